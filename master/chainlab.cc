@@ -1,0 +1,14 @@
+// The `chainlab` executable: one program, one subcommand per task. Each subcommand lives beside the
+// code it drives (worker/eval_command.h, ...); this file only assembles them.
+#include <CLI/CLI.hpp>
+
+#include "worker/eval_command.h"
+
+int main(int argc, char** argv) {
+  CLI::App app{"chainlab: behaviour-chaining campaigns (Bongard 2008) on ODE"};
+  app.require_subcommand(1);
+  int exit_code = 0;
+  chainlab::AddEvalCommand(app, &exit_code);
+  CLI11_PARSE(app, argc, argv);
+  return exit_code;
+}

@@ -1,0 +1,1 @@
+# proto/: the versioned wire protocol between master and workers (issue 3). Nothing is built yet.
