@@ -32,15 +32,15 @@ constexpr double kHipY = table1::kMainBodySize.y / 2 + table1::kLegRadius;   // 
 // Standing on straight legs: hip to foot 2 * 0.7, plus the foot capsule's end cap.
 constexpr double kBodyHeight = 2 * table1::kLegLength + table1::kLegRadius;  // 1.5
 // The claw base sits just ahead of and below the front edge of the main body.
-constexpr Vec3 kClawBaseLocal{table1::kMainBodySize.x / 2 + table1::kClawBaseRadius, 0.0, -0.25};
+constexpr Vec3 kClawBaseLocal{table1::kMainBodySize.x / 2 + table1::kClawBaseRadius, 0.0, -0.45};
 // Both claw arms hinge at the claw base's centre; at rest each points forward and outward by
 // kArmOpenAngle; each tip hinges at its arm's end and points forward and outward by kTipOpenAngle.
 constexpr double kArmOpenAngle = Degrees(45);
 constexpr double kTipOpenAngle = Degrees(0);
 // The back sensor: on the top face, on the centre line, kBackSensorX ahead of the body's centre.
-constexpr double kBackSensorX = 1.0;
+constexpr double kBackSensorX = 1.2;
 // d = 0: the target's centre this far ahead of the claw base's centre, between the open tips.
-constexpr double kTargetAheadOfClawBase = 1.2;
+constexpr double kTargetAheadOfClawBase = 0.9;
 }  // namespace layout
 
 Vec3 Add(Vec3 a, Vec3 b) { return {a.x + b.x, a.y + b.y, a.z + b.z}; }

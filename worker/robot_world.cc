@@ -90,7 +90,9 @@ RobotWorld::RobotWorld(const RobotModel& model, double target_distance, TouchRul
     dJointID joint = dJointCreateHinge(world_, nullptr);
     dJointAttach(joint, bodies_[spec.parent], bodies_[spec.child]);
     dJointSetHingeAnchor(joint, spec.anchor.x, spec.anchor.y, spec.anchor.z);
-    dJointSetHingeAxis(joint, spec.axis.x, spec.axis.y, spec.axis.z);
+    // ODE's hinge angle grows as body 2 turns about the negated axis (checked by the test
+    // JointSigns*), so it gets -axis: a positive angle then turns the child about spec.axis.
+    dJointSetHingeAxis(joint, -spec.axis.x, -spec.axis.y, -spec.axis.z);
     dJointSetHingeParam(joint, dParamLoStop, spec.lo);
     dJointSetHingeParam(joint, dParamHiStop, spec.hi);
     dJointSetHingeParam(joint, dParamFMax, spec.max_force);

@@ -42,27 +42,27 @@ class ScriptedLift : public Controller {
   Neurons n_;
 };
 
-// An open-loop sinusoidal gait: a trot for the quadruped (diagonal legs in phase), a tripod for the
-// hexapod; each knee lags its hip. The claw is raised out of the way.
+// An open-loop sinusoidal gait; each knee follows its hip with a lag. The quadruped trots
+// (diagonal legs in phase); the hexapod moves its legs in rows, left and right together, the middle
+// row half a cycle from the front and back rows. The claw is raised out of the way. The numbers
+// come from a grid search over frequency, knee lag and phase pattern (docs/model.md).
 class ScriptedWalk : public Controller {
  public:
-  static constexpr double kFrequency = 1.5;   // Hz
-  static constexpr double kAmplitude = 1.0;   // share of the joint range
-  static constexpr double kKneeLag = std::numbers::pi / 2;
-
   ScriptedWalk(Morphology m, NeuronLayout layout) : n_(m, layout) {
-    const int legs = LegCount(m);
-    for (int leg = 0; leg < legs; ++leg) {
-      const int row = leg / 2, side = leg % 2;
-      phase_.push_back(((row + side) % 2) * std::numbers::pi);
+    const bool quadruped = m == Morphology::kQuadruped;
+    frequency_ = 1.0;                                                       // Hz
+    knee_lag_ = quadruped ? std::numbers::pi / 4 : std::numbers::pi / 2;  // radians
+    for (int leg = 0; leg < LegCount(m); ++leg) {
+      const int row = leg / 2, side = leg % 2;  // rows front to back; left, right
+      phase_.push_back((quadruped ? (row + side) % 2 : row % 2) * std::numbers::pi);
     }
   }
   void Act(int step, const SensorValues&, double dt, std::span<double> o) override {
     const double t = step * dt;
     for (std::size_t leg = 0; leg < phase_.size(); ++leg) {
-      const double a = 2 * std::numbers::pi * kFrequency * t + phase_[leg];
-      o[2 * leg] = 0.5 + 0.5 * kAmplitude * std::sin(a);
-      o[2 * leg + 1] = 0.5 + 0.5 * kAmplitude * std::sin(a - kKneeLag);
+      const double a = 2 * std::numbers::pi * frequency_ * t + phase_[leg];
+      o[2 * leg] = 0.5 + 0.5 * std::sin(a);                  // hip, over its whole range
+      o[2 * leg + 1] = 0.5 + 0.5 * std::sin(a - knee_lag_);  // knee
     }
     o[n_.claw_base] = 1.0;
     o[n_.arms] = 1.0;
@@ -71,6 +71,8 @@ class ScriptedWalk : public Controller {
 
  private:
   Neurons n_;
+  double frequency_;
+  double knee_lag_;
   std::vector<double> phase_;
 };
 
