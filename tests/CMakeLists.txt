@@ -1,1 +1,20 @@
+# tests/: GoogleTest under ctest, one test file per module, mirroring the source tree.
+# Labels: every test has "unit" or "integration"; tests that take more than ~20 s also have "slow"
+# (run them apart with `ctest -L slow`, or skip them with `ctest -LE slow`).
+find_package(GTest REQUIRED)
+include(GoogleTest)
 
+# chainlab_test(NAME SOURCES... [LABELS label...]): one test executable, its cases registered with
+# ctest by gtest_discover_tests. CHAINLAB_BINARY is the path of the built `chainlab` executable, for
+# tests that run it as a separate process.
+function(chainlab_test name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;LABELS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE chainlab_worker chainlab_common GTest::gtest_main)
+  target_compile_definitions(${name} PRIVATE CHAINLAB_BINARY="$<TARGET_FILE:chainlab>")
+  add_dependencies(${name} chainlab)
+  gtest_discover_tests(${name} PROPERTIES LABELS "${ARG_LABELS}" DISCOVERY_TIMEOUT 60)
+endfunction()
+
+add_subdirectory(common)
+add_subdirectory(worker)

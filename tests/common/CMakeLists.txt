@@ -1,0 +1,1 @@
+# tests/common: one test file per module of common/.

@@ -1,0 +1,1 @@
+# tests/worker: one test file per module of worker/.
