@@ -88,6 +88,7 @@ EvaluationResult Simulate(Morphology morphology, NeuronLayout layout, Controller
         motors.DesiredAngles(outputs, desired);
         world.DriveMotors(desired);
         if (options.trace) RecordRow(world, step, sensors, desired, *options.trace);
+        if (options.inject_fault) options.inject_fault(world, step);
         watch.Lap(&profile.own_seconds);
         // 4. Step the world.
         world.Collide();

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -72,8 +73,11 @@ struct EvaluationProfile {
 };
 
 struct SimulationOptions {
-  Trace* trace = nullptr;            // if set, filled with one row per step
+  Trace* trace = nullptr;                // if set, filled with one row per step
   EvaluationProfile* profile = nullptr;  // if set, timings are added to it
+  // Fault injection for tests only: if set, called every step after the motors are set and before
+  // the world steps, with the world and the 0-based step.
+  std::function<void(RobotWorld&, int)> inject_fault;
 };
 
 // Runs `controller` on the robot of `morphology` for up to `steps` steps with the target at

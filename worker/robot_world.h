@@ -54,6 +54,9 @@ class RobotWorld {
   double JointAngle(int joint) const { return dJointGetHingeAngle(joints_[joint]); }
   int body_count() const { return static_cast<int>(bodies_.size()); }  // robot parts, then target
   BodyPose Pose(int body) const;
+  // The ODE body of a robot part (model order) or of the target (index body_count() - 1), for
+  // diagnostics and fault injection in tests. The world keeps ownership.
+  dBodyID body(int index) const { return bodies_[index]; }
   // The main body's centre x, for the forward displacement.
   double MainBodyX() const { return dBodyGetPosition(bodies_[model_.main_body])[0]; }
 
