@@ -1,1 +1,4 @@
-
+# bench/: Google Benchmark programs. Figures and commands are in the README.
+find_package(benchmark REQUIRED)
+add_executable(evaluation_bench evaluation_bench.cc)
+target_link_libraries(evaluation_bench PRIVATE chainlab_worker benchmark::benchmark)
