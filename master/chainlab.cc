@@ -3,12 +3,14 @@
 #include <CLI/CLI.hpp>
 
 #include "worker/eval_command.h"
+#include "worker/model_command.h"
 
 int main(int argc, char** argv) {
   CLI::App app{"chainlab: behaviour-chaining campaigns (Bongard 2008) on ODE"};
   app.require_subcommand(1);
   int exit_code = 0;
   chainlab::AddEvalCommand(app, &exit_code);
+  chainlab::AddModelCommand(app, &exit_code);
   CLI11_PARSE(app, argc, argv);
   return exit_code;
 }

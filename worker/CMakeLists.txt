@@ -10,5 +10,5 @@ add_library(chainlab_worker STATIC
 )
 target_link_libraries(chainlab_worker PUBLIC chainlab_common PkgConfig::ODE)
 
-add_library(chainlab_worker_commands STATIC eval_command.cc)
+add_library(chainlab_worker_commands STATIC eval_command.cc model_command.cc)
 target_link_libraries(chainlab_worker_commands PUBLIC chainlab_worker CLI11::CLI11 nlohmann_json::nlohmann_json)
