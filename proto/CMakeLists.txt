@@ -1,1 +1,5 @@
-# proto/: the versioned wire protocol between master and workers (issue 3). Nothing is built yet.
+# proto/: the versioned wire protocol between master and workers (docs/protocol.md).
+add_library(chainlab_proto STATIC chainlab.proto wire.cc)
+protobuf_generate(TARGET chainlab_proto LANGUAGE cpp)
+target_include_directories(chainlab_proto PUBLIC ${CMAKE_CURRENT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+target_link_libraries(chainlab_proto PUBLIC protobuf::libprotobuf chainlab_common)

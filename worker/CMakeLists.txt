@@ -6,9 +6,10 @@ add_library(chainlab_worker STATIC
   ode_runtime.cc
   robot_model.cc
   robot_world.cc
+  model_description.cc
   scripted.cc
 )
-target_link_libraries(chainlab_worker PUBLIC chainlab_common PkgConfig::ODE)
+target_link_libraries(chainlab_worker PUBLIC chainlab_common PkgConfig::ODE nlohmann_json::nlohmann_json)
 
 add_library(chainlab_worker_commands STATIC eval_command.cc model_command.cc)
 target_link_libraries(chainlab_worker_commands PUBLIC chainlab_worker CLI11::CLI11 nlohmann_json::nlohmann_json)

@@ -1,0 +1,250 @@
+#include "master/campaign_config.h"
+
+#include <cmath>
+#include <fstream>
+#include <set>
+#include <sstream>
+
+#include <toml++/toml.h>
+
+#include "master/presets.h"
+
+namespace chainlab {
+namespace {
+
+// Walks the TOML document, converting and checking one key at a time; the first problem wins.
+class Reader {
+ public:
+  Reader(const toml::table& root, std::string source) : root_(root), source_(std::move(source)) {}
+
+  const Status& status() const { return status_; }
+  bool ok() const { return status_.ok(); }
+
+  void Fail(const std::string& key, const std::string& problem) {
+    if (status_.ok()) status_ = Status::InvalidArgument(source_ + ": " + key + ": " + problem);
+  }
+
+  // Refuses sections and keys that are not in `known` ("section" or "section.key").
+  void CheckKnownKeys(const std::set<std::string>& known) {
+    for (const auto& [section, node] : root_) {
+      const std::string s(section.str());
+      if (!known.count(s)) { Fail(s, "unknown section"); return; }
+      const toml::table* table = node.as_table();
+      if (table == nullptr) { Fail(s, "must be a table ([" + s + "])"); return; }
+      for (const auto& [key, value] : *table) {
+        const std::string k = s + "." + std::string(key.str());
+        if (!known.count(k)) { Fail(k, "unknown key"); return; }
+      }
+    }
+  }
+
+  template <typename T>
+  std::optional<T> Get(const std::string& section, const std::string& key, bool required) {
+    const std::string name = section + "." + key;
+    const toml::node* node = root_.at_path(name).node();
+    if (node == nullptr) {
+      if (required) Fail(name, "missing");
+      return std::nullopt;
+    }
+    if constexpr (std::is_same_v<T, double>) {
+      if (auto v = node->value<double>()) return *v;  // integers convert too
+      Fail(name, "must be a number");
+    } else if constexpr (std::is_same_v<T, std::int64_t>) {
+      if (node->is_integer()) return node->value<std::int64_t>();
+      Fail(name, "must be an integer");
+    } else if constexpr (std::is_same_v<T, bool>) {
+      if (node->is_boolean()) return node->value<bool>();
+      Fail(name, "must be true or false");
+    } else if constexpr (std::is_same_v<T, std::string>) {
+      if (node->is_string()) return node->value<std::string>();
+      Fail(name, "must be a string");
+    }
+    return std::nullopt;
+  }
+
+  const toml::array* GetArray(const std::string& name) {
+    const toml::node* node = root_.at_path(name).node();
+    if (node == nullptr) { Fail(name, "missing"); return nullptr; }
+    if (!node->is_array()) { Fail(name, "must be an array"); return nullptr; }
+    return node->as_array();
+  }
+
+ private:
+  const toml::table& root_;
+  std::string source_;
+  Status status_;
+};
+
+const std::set<std::string> kKnownKeys = {
+    "campaign", "campaign.name", "campaign.seed", "campaign.regimes", "campaign.initial_distances",
+    "campaign.runs_per_trial", "budget", "budget.unit", "budget.per_run", "rules", "rules.layout",
+    "rules.integrator", "rules.touch", "rules.bias_range", "rules.expected_replacements", "scaffold",
+    "scaffold.initial_steps", "scaffold.harden_distance", "scaffold.ease_steps",
+    "scaffold.failure_generations", "store", "store.record_evaluations", "store.checkpoint_every"};
+
+}  // namespace
+
+std::string_view BudgetUnitName(BudgetUnit unit) {
+  return unit == BudgetUnit::kSteps ? "steps" : "cpu_seconds";
+}
+
+Result<CampaignConfig> ParseCampaignConfig(std::string_view toml_text, std::string_view source) {
+  toml::table root;
+  try {
+    root = toml::parse(toml_text, std::string_view(source));
+  } catch (const toml::parse_error& error) {
+    const auto& where = error.source().begin;
+    return Status::InvalidArgument(std::string(source) + ":" + std::to_string(where.line) + ":" +
+                                   std::to_string(where.column) + ": " + std::string(error.description()));
+  }
+  Reader r(root, std::string(source));
+  r.CheckKnownKeys(kKnownKeys);
+  if (!r.ok()) return r.status();
+
+  CampaignConfig c;
+  c.name = r.Get<std::string>("campaign", "name", true).value_or("");
+  if (r.ok() && c.name.empty()) r.Fail("campaign.name", "must not be empty");
+  if (auto seed = r.Get<std::int64_t>("campaign", "seed", true); seed) {
+    if (*seed < 0) r.Fail("campaign.seed", "must be >= 0");
+    c.seed = static_cast<std::uint64_t>(*seed);
+  }
+  if (const toml::array* regimes = r.GetArray("campaign.regimes")) {
+    if (regimes->empty()) r.Fail("campaign.regimes", "must list at least one morphology");
+    for (const toml::node& n : *regimes) {
+      auto name = n.value<std::string>();
+      if (!name) { r.Fail("campaign.regimes", "must be strings"); break; }
+      auto m = ParseMorphology(*name);
+      if (!m.ok()) { r.Fail("campaign.regimes", m.status().message()); break; }
+      c.regimes.push_back(m.value());
+    }
+  }
+  if (const toml::array* distances = r.GetArray("campaign.initial_distances")) {
+    if (distances->empty()) r.Fail("campaign.initial_distances", "must list at least one distance");
+    for (const toml::node& n : *distances) {
+      auto d = n.value<double>();
+      if (!d || !std::isfinite(*d) || *d < 0) {
+        r.Fail("campaign.initial_distances", "must be numbers >= 0 (metres)");
+        break;
+      }
+      c.initial_distances.push_back(*d);
+    }
+  }
+  if (auto runs = r.Get<std::int64_t>("campaign", "runs_per_trial", true); runs) {
+    if (*runs < 1 || *runs > 1000000) r.Fail("campaign.runs_per_trial", "must be between 1 and 1000000");
+    c.runs_per_trial = static_cast<int>(*runs);
+  }
+  if (auto unit = r.Get<std::string>("budget", "unit", true); unit) {
+    if (*unit == "steps") c.budget_unit = BudgetUnit::kSteps;
+    else if (*unit == "cpu_seconds") c.budget_unit = BudgetUnit::kCpuSeconds;
+    else r.Fail("budget.unit", "must be \"steps\" or \"cpu_seconds\", not \"" + *unit + "\"");
+  }
+  if (auto budget = r.Get<double>("budget", "per_run", true); budget) {
+    if (!std::isfinite(*budget) || *budget <= 0) r.Fail("budget.per_run", "must be > 0");
+    c.budget_per_run = *budget;
+  }
+  if (auto layout = r.Get<std::string>("rules", "layout", false); layout) {
+    auto l = ParseNeuronLayout(*layout);
+    if (!l.ok()) r.Fail("rules.layout", l.status().message());
+    else c.rules.layout = l.value();
+  }
+  if (auto integrator = r.Get<std::string>("rules", "integrator", false); integrator) {
+    auto i = ParseIntegrator(*integrator);
+    if (!i.ok()) r.Fail("rules.integrator", i.status().message());
+    else c.rules.integrator = i.value();
+  }
+  if (auto touch = r.Get<std::string>("rules", "touch", false); touch) {
+    if (*touch == "target") c.rules.touch = TouchRule::kTargetOnly;
+    else if (*touch == "any") c.rules.touch = TouchRule::kAnyObject;
+    else r.Fail("rules.touch", "must be \"target\" or \"any\", not \"" + *touch + "\"");
+  }
+  if (auto bias = r.Get<double>("rules", "bias_range", false); bias) {
+    if (!std::isfinite(*bias) || *bias <= 0 || *bias > 100) r.Fail("rules.bias_range", "must be in (0, 100]");
+    c.bias_range = *bias;
+  }
+  c.rules.ranges = PaperRanges();
+  c.rules.ranges.bias = {-c.bias_range, c.bias_range};
+  if (auto expected = r.Get<double>("rules", "expected_replacements", false); expected) {
+    c.expected_replacements = *expected;
+  }
+  if (auto v = r.Get<std::int64_t>("scaffold", "initial_steps", false); v) {
+    if (*v < 1 || *v > 10000000) r.Fail("scaffold.initial_steps", "must be between 1 and 10000000");
+    c.scaffold.initial_steps = static_cast<int>(*v);
+  }
+  if (auto v = r.Get<double>("scaffold", "harden_distance", false); v) {
+    if (!std::isfinite(*v) || *v <= 0 || *v > 10) r.Fail("scaffold.harden_distance", "must be in (0, 10] metres");
+    c.scaffold.harden_distance = *v;
+  }
+  if (auto v = r.Get<std::int64_t>("scaffold", "ease_steps", false); v) {
+    if (*v < 0 || *v > 1000000) r.Fail("scaffold.ease_steps", "must be between 0 and 1000000");
+    c.scaffold.ease_steps = static_cast<int>(*v);
+  }
+  if (auto v = r.Get<std::int64_t>("scaffold", "failure_generations", false); v) {
+    if (*v < 1 || *v > 100000000) r.Fail("scaffold.failure_generations", "must be >= 1");
+    c.scaffold.failure_generations = static_cast<int>(*v);
+  }
+  if (auto v = r.Get<bool>("store", "record_evaluations", false); v) c.record_evaluations = *v;
+  if (auto v = r.Get<std::int64_t>("store", "checkpoint_every", false); v) {
+    if (*v < 1 || *v > 1000000) r.Fail("store.checkpoint_every", "must be between 1 and 1000000");
+    c.checkpoint_every = static_cast<int>(*v);
+  }
+  if (!r.ok()) return r.status();
+  // Checked last: it depends on the genome size of every regime.
+  for (Morphology m : c.regimes) {
+    const double size = static_cast<double>(GenomeShape::For(m, c.rules.layout).size());
+    if (!std::isfinite(c.expected_replacements) || c.expected_replacements <= 0 || c.expected_replacements > size) {
+      return Status::InvalidArgument(std::string(source) +
+                                     ": rules.expected_replacements: must be in (0, genome size " +
+                                     std::to_string(static_cast<int>(size)) + "]");
+    }
+  }
+  return c;
+}
+
+std::string_view PresetText(std::string_view name) {
+  if (name == "demo") return kDemoPreset;
+  if (name == "paper") return kPaperPreset;
+  return {};
+}
+
+Result<CampaignConfig> LoadCampaignConfig(const std::string& preset_or_path) {
+  if (std::string_view preset = PresetText(preset_or_path); !preset.empty()) {
+    return ParseCampaignConfig(preset, "preset " + preset_or_path);
+  }
+  std::ifstream in(preset_or_path);
+  if (!in) {
+    return Status::IoError("cannot read campaign config '" + preset_or_path +
+                           "' (not a preset: demo, paper; and not a readable file)");
+  }
+  std::stringstream text;
+  text << in.rdbuf();
+  return ParseCampaignConfig(text.str(), preset_or_path);
+}
+
+std::string FormatCampaignConfig(const CampaignConfig& c) {
+  toml::array regimes, distances;
+  for (Morphology m : c.regimes) regimes.push_back(std::string(MorphologyName(m)));
+  for (double d : c.initial_distances) distances.push_back(d);
+  toml::table root{
+      {"campaign", toml::table{{"name", c.name},
+                               {"seed", static_cast<std::int64_t>(c.seed)},
+                               {"regimes", regimes},
+                               {"initial_distances", distances},
+                               {"runs_per_trial", c.runs_per_trial}}},
+      {"budget", toml::table{{"unit", std::string(BudgetUnitName(c.budget_unit))}, {"per_run", c.budget_per_run}}},
+      {"rules", toml::table{{"layout", std::string(NeuronLayoutName(c.rules.layout))},
+                            {"integrator", std::string(IntegratorName(c.rules.integrator))},
+                            {"touch", c.rules.touch == TouchRule::kTargetOnly ? "target" : "any"},
+                            {"bias_range", c.bias_range},
+                            {"expected_replacements", c.expected_replacements}}},
+      {"scaffold", toml::table{{"initial_steps", c.scaffold.initial_steps},
+                               {"harden_distance", c.scaffold.harden_distance},
+                               {"ease_steps", c.scaffold.ease_steps},
+                               {"failure_generations", c.scaffold.failure_generations}}},
+      {"store", toml::table{{"record_evaluations", c.record_evaluations}, {"checkpoint_every", c.checkpoint_every}}},
+  };
+  std::ostringstream out;
+  out << root << "\n";
+  return out.str();
+}
+
+}  // namespace chainlab

@@ -1,0 +1,61 @@
+// A campaign's configuration: which runs exist (regimes x initial distances x runs per trial), their
+// budget, the seed, every configurable ruling and the scaffold constants. Read from TOML
+// (docs/config.md lists every key); the presets `demo` and `paper` ship in master/presets/.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "common/morphology.h"
+#include "common/status.h"
+#include "worker/evaluate.h"
+
+namespace chainlab {
+
+enum class BudgetUnit { kSteps, kCpuSeconds };
+std::string_view BudgetUnitName(BudgetUnit unit);  // "steps", "cpu_seconds"
+
+struct ScaffoldConstants {
+  int initial_steps = 100;        // evaluation time of a run's first evaluation
+  double harden_distance = 0.01;  // m added to the target distance on each success
+  int ease_steps = 10;            // steps added to the evaluation time on each failure
+  int failure_generations = 100;  // generations without success or easing that make a failure
+};
+
+struct CampaignConfig {
+  std::string name;
+  std::uint64_t seed = 0;
+  std::vector<Morphology> regimes;         // regime I, II, ...
+  std::vector<double> initial_distances;   // trial 1, 2, ...: the target distance a run starts at
+  int runs_per_trial = 1;
+  BudgetUnit budget_unit = BudgetUnit::kSteps;
+  double budget_per_run = 0;               // simulated steps, or CPU seconds
+  EvaluationRules rules;                   // layout, integrator, touch, gene ranges
+  double bias_range = 1.0;                 // theta in [-bias_range, bias_range]
+  double expected_replacements = 10.0;
+  ScaffoldConstants scaffold;
+  bool record_evaluations = false;         // one row per evaluation (large)
+  int checkpoint_every = 64;               // lineage rows between full-genome checkpoints
+
+  int trials() const { return static_cast<int>(initial_distances.size()); }
+  int total_runs() const { return static_cast<int>(regimes.size()) * trials() * runs_per_trial; }
+};
+
+// Parses and validates TOML text. `source` names the text in errors (a path or "preset demo").
+// Every error names the key and the problem, e.g. "demo.toml: budget.per_run: must be > 0".
+// Unknown keys are errors too (a misspelt key must not be silently ignored).
+Result<CampaignConfig> ParseCampaignConfig(std::string_view toml_text, std::string_view source);
+
+// "demo" or "paper" load a shipped preset; anything else is read as a file path.
+Result<CampaignConfig> LoadCampaignConfig(const std::string& preset_or_path);
+
+// The preset's TOML text, or an empty string if there is no such preset.
+std::string_view PresetText(std::string_view name);
+
+// A canonical TOML rendering of the config, stored in the database; parsing it gives back an
+// equal config.
+std::string FormatCampaignConfig(const CampaignConfig& config);
+
+}  // namespace chainlab

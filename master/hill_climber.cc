@@ -1,0 +1,147 @@
+#include "master/hill_climber.h"
+
+#include "common/mutation.h"
+#include "common/rng.h"
+
+namespace chainlab {
+namespace {
+
+// Harden: record the success at the current distance, move the target, reset the failure count,
+// and re-evaluate the parent there.
+void Harden(const CampaignConfig& config, RunState& s, const EvaluationResult& result, Transition& t) {
+  t.success = SuccessEntry{s.generation, s.target_distance, s.evaluation_steps, result.fitness,
+                           result.first_success_step, s.parent};
+  const double before = s.target_distance;
+  s.target_distance = before + config.scaffold.harden_distance;
+  t.scaffold.push_back({ScaffoldEvent::kHarden, s.generation, before, s.target_distance,
+                        s.evaluation_steps, s.evaluation_steps, s.parent_fitness});
+  s.generations_since_event = 0;
+  ++s.successes;
+  s.phase = RunPhase::kReevaluate;
+}
+
+// Ease: lengthen the evaluation, reset the failure count, and re-evaluate the parent.
+void Ease(const CampaignConfig& config, RunState& s, Transition& t) {
+  const int before = s.evaluation_steps;
+  s.evaluation_steps = before + config.scaffold.ease_steps;
+  t.scaffold.push_back({ScaffoldEvent::kEase, s.generation, s.target_distance, s.target_distance,
+                        before, s.evaluation_steps, s.parent_fitness});
+  s.generations_since_event = 0;
+  ++s.easings;
+  s.phase = RunPhase::kReevaluate;
+}
+
+LineageEntry Adopt(RunState& s, const PendingEvaluation& pending, double fitness) {
+  s.parent = pending.genome;
+  s.parent_fitness = fitness;
+  ++s.lineage_length;
+  return LineageEntry{s.generation,       fitness,     s.target_distance, s.evaluation_steps,
+                      pending.replacements, s.steps_spent, s.cpu_seconds_spent, s.lineage_length - 1};
+}
+
+}  // namespace
+
+std::string_view RunPhaseName(RunPhase phase) {
+  switch (phase) {
+    case RunPhase::kInitial: return "initial";
+    case RunPhase::kChild: return "child";
+    case RunPhase::kReevaluate: return "reevaluate";
+    case RunPhase::kDone: return "done";
+  }
+  return "?";
+}
+
+RunState InitialRunState(const CampaignConfig& config, int run_id) {
+  RunState s;
+  s.run_id = run_id;
+  s.index = run_id % config.runs_per_trial;
+  s.trial = (run_id / config.runs_per_trial) % config.trials();
+  s.regime = run_id / (config.runs_per_trial * config.trials());
+  s.morphology = config.regimes[s.regime];
+  s.parent = Genome(GenomeShape::For(s.morphology, config.rules.layout));
+  s.initial_distance = config.initial_distances[s.trial];
+  s.target_distance = s.initial_distance;
+  s.campaign_seed = config.seed;
+  s.evaluation_steps = config.scaffold.initial_steps;
+  return s;
+}
+
+bool BudgetSpent(const CampaignConfig& config, const RunState& s) {
+  return config.budget_unit == BudgetUnit::kSteps
+             ? static_cast<double>(s.steps_spent) >= config.budget_per_run
+             : s.cpu_seconds_spent >= config.budget_per_run;
+}
+
+std::optional<PendingEvaluation> NextEvaluation(const CampaignConfig& config, RunState& s) {
+  if (s.phase == RunPhase::kDone) return std::nullopt;
+  if (BudgetSpent(config, s)) {
+    s.phase = RunPhase::kDone;
+    return std::nullopt;
+  }
+  const GenomeShape shape = GenomeShape::For(s.morphology, config.rules.layout);
+  PendingEvaluation p;
+  p.ordinal = s.evaluations;
+  p.target_distance = s.target_distance;
+  p.steps = s.evaluation_steps;
+  p.seed = DeriveSeed(config.seed, s.run_id, static_cast<std::uint64_t>(s.evaluations), SeedPurpose::kEvaluation);
+  switch (s.phase) {
+    case RunPhase::kInitial: {
+      Rng rng(DeriveSeed(config.seed, s.run_id, 0, SeedPurpose::kRandomGenome));
+      p.genome = RandomGenome(shape, config.rules.ranges, rng);
+      break;
+    }
+    case RunPhase::kChild: {
+      Rng rng(DeriveSeed(config.seed, s.run_id, static_cast<std::uint64_t>(s.generation + 1), SeedPurpose::kMutation));
+      Mutation m = Mutate(s.parent, config.rules.ranges, config.expected_replacements, rng);
+      p.genome = std::move(m.child);
+      p.replacements = m.replacements;
+      break;
+    }
+    case RunPhase::kReevaluate:
+      p.genome = s.parent;
+      break;
+    case RunPhase::kDone:
+      return std::nullopt;
+  }
+  return p;
+}
+
+Transition Apply(const CampaignConfig& config, RunState& s, const PendingEvaluation& pending,
+                 const EvaluationResult& result) {
+  Transition t;
+  ++s.evaluations;
+  s.steps_spent += result.steps_simulated;
+  s.cpu_seconds_spent += result.cpu_seconds;
+  switch (s.phase) {
+    case RunPhase::kInitial:
+      t.adopted = Adopt(s, pending, result.fitness);
+      if (result.success) Harden(config, s, result, t);
+      else s.phase = RunPhase::kChild;
+      break;
+    case RunPhase::kChild: {
+      ++s.generation;
+      ++s.generations_since_event;
+      const bool adopted = result.fitness >= s.parent_fitness;
+      if (adopted) t.adopted = Adopt(s, pending, result.fitness);
+      if (s.generations_since_event >= config.scaffold.failure_generations) {
+        Ease(config, s, t);  // Failure(): then the re-evaluated parent may succeed and harden
+      } else if (adopted && result.success) {
+        Harden(config, s, result, t);
+      } else {
+        s.phase = RunPhase::kChild;
+      }
+      break;
+    }
+    case RunPhase::kReevaluate:
+      t.reevaluated = true;
+      s.parent_fitness = result.fitness;
+      if (result.success) Harden(config, s, result, t);
+      else s.phase = RunPhase::kChild;
+      break;
+    case RunPhase::kDone:
+      break;
+  }
+  return t;
+}
+
+}  // namespace chainlab

@@ -1,0 +1,115 @@
+// One run's hill climber and scaffold: the paper's Fig. 2 as the rulings read it, as an explicit
+// state machine with one transition function. No I/O and no clocks: the scheduler asks a run for
+// its next evaluation (NextEvaluation), sends it to a worker, and hands the result back (Apply),
+// which returns what happened so that the store can record it.
+//
+//   kInitial  --result-->  (harden while the parent succeeds) --> kChild
+//   kChild    --result-->  adopt if child >= parent; then Failure()? ease + kReevaluate
+//                          : parent succeeded? harden + kReevaluate : kChild
+//   kReevaluate --result--> parent fitness replaced; succeeded? harden + kReevaluate : kChild
+//   any phase: budget spent before the next evaluation --> kDone
+//
+// All randomness is derived from (campaign seed, run, generation): the initial parent from
+// generation 0 (SeedPurpose::kRandomGenome), the child of generation g from g (kMutation), and ODE's
+// seed of the run's n-th evaluation from n (kEvaluation). So a run's lineage depends only on the
+// config and the seed: not on which worker evaluates what, nor when, nor how often the master was
+// interrupted (its state is committed between transitions).
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <optional>
+#include <string_view>
+#include <vector>
+
+#include "common/genome.h"
+#include "master/campaign_config.h"
+#include "worker/evaluate.h"
+
+namespace chainlab {
+
+enum class RunPhase { kInitial = 0, kChild = 1, kReevaluate = 2, kDone = 3 };
+std::string_view RunPhaseName(RunPhase phase);  // "initial", "child", "reevaluate", "done"
+
+// Everything a run is: what the store keeps in the runs table.
+struct RunState {
+  int run_id = 0;              // 0-based index over the campaign: regime, then trial, then run
+  Morphology morphology = Morphology::kQuadruped;
+  int regime = 0;              // index into config.regimes
+  int trial = 0;               // index into config.initial_distances
+  int index = 0;               // run within its trial
+  double initial_distance = 0; // the trial's initial target distance, m
+  std::uint64_t campaign_seed = 0;  // every draw of the run derives from (campaign_seed, run_id, ...)
+  RunPhase phase = RunPhase::kInitial;
+  Genome parent{GenomeShape{}};
+  double parent_fitness = 0;
+  double target_distance = 0;  // m
+  int evaluation_steps = 0;
+  std::int64_t generation = 0;           // children evaluated so far
+  int generations_since_event = 0;       // since the last success or easing (Failure() at 100)
+  std::int64_t evaluations = 0;          // evaluations of any kind so far (initial, child, re-)
+  std::int64_t steps_spent = 0;          // simulated steps over all evaluations
+  double cpu_seconds_spent = 0;          // CPU seconds the workers reported
+  std::int64_t lineage_length = 0;       // parents adopted so far, initial included
+  int successes = 0;
+  int easings = 0;
+};
+
+// The initial state of run `run_id` of `config` (before its first evaluation).
+RunState InitialRunState(const CampaignConfig& config, int run_id);
+
+// What a run needs evaluated next. `replacements` is set for a child.
+struct PendingEvaluation {
+  std::int64_t ordinal = 0;   // the run's evaluation number (RunState::evaluations at dispatch)
+  Genome genome{GenomeShape{}};
+  double target_distance = 0;
+  int steps = 0;
+  std::uint64_t seed = 0;     // ODE's seed
+  std::array<int, kGeneGroupCount> replacements{};
+};
+
+// The evaluation the run needs next; nullopt if the run is done (or its budget is spent: then the
+// state moves to kDone). Deterministic in (config, state).
+std::optional<PendingEvaluation> NextEvaluation(const CampaignConfig& config, RunState& state);
+
+// What one result did to the run.
+struct LineageEntry {     // a parent adopted
+  std::int64_t generation;
+  double fitness;
+  double target_distance;
+  int evaluation_steps;
+  std::array<int, kGeneGroupCount> replacements;
+  std::int64_t steps_spent;
+  double cpu_seconds_spent;
+  std::int64_t ordinal;   // lineage_length - 1 at adoption: 0 for the initial parent
+};
+struct ScaffoldEvent {
+  enum Kind { kHarden, kEase } kind;
+  std::int64_t generation;
+  double distance_before, distance_after;
+  int steps_before, steps_after;
+  double parent_fitness;
+};
+struct SuccessEntry {
+  std::int64_t generation;
+  double target_distance;  // the distance at which the parent succeeded
+  int evaluation_steps;
+  double fitness;
+  int first_success_step;
+  Genome genome{GenomeShape{}};
+};
+struct Transition {
+  std::optional<LineageEntry> adopted;
+  std::vector<ScaffoldEvent> scaffold;
+  std::optional<SuccessEntry> success;
+  bool reevaluated = false;  // the result was a re-evaluation of the parent
+};
+
+// Applies the result of `pending` (which NextEvaluation produced from this state) to the run.
+Transition Apply(const CampaignConfig& config, RunState& state, const PendingEvaluation& pending,
+                 const EvaluationResult& result);
+
+// True once the run's budget is spent (steps or CPU seconds, per the config).
+bool BudgetSpent(const CampaignConfig& config, const RunState& state);
+
+}  // namespace chainlab

@@ -1,0 +1,75 @@
+// A thin RAII layer over the SQLite C API: a connection and prepared statements, with errors as
+// Status values that carry SQLite's message.
+#pragma once
+
+#include <sqlite3.h>
+
+#include <cstdint>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "common/status.h"
+
+namespace chainlab {
+
+class Statement {
+ public:
+  Statement() = default;
+  Statement(sqlite3* db, std::string_view sql);  // check ok() after
+  ~Statement();
+  Statement(Statement&& other) noexcept;
+  Statement& operator=(Statement&& other) noexcept;
+  Statement(const Statement&) = delete;
+  Statement& operator=(const Statement&) = delete;
+
+  bool ok() const { return stmt_ != nullptr; }
+  Statement& Bind(int index, std::int64_t value);
+  Statement& Bind(int index, double value);
+  Statement& Bind(int index, std::string_view value);
+  Statement& BindBlob(int index, const void* data, int bytes);
+  Statement& BindNull(int index);
+  // Steps once. Returns true while a row is available; false when done; sets error() on failure.
+  bool Step();
+  // Runs to completion and resets for reuse; the Status of the run.
+  Status Run();
+  void Reset();
+
+  std::int64_t Int(int column) const { return sqlite3_column_int64(stmt_, column); }
+  double Real(int column) const { return sqlite3_column_double(stmt_, column); }
+  std::string Text(int column) const;
+  std::vector<std::uint8_t> Blob(int column) const;
+  bool IsNull(int column) const { return sqlite3_column_type(stmt_, column) == SQLITE_NULL; }
+  const Status& error() const { return error_; }
+
+ private:
+  sqlite3* db_ = nullptr;
+  sqlite3_stmt* stmt_ = nullptr;
+  Status error_;
+};
+
+class Database {
+ public:
+  // Opens (and with `create`, creates) the file. Errors name the path.
+  static Result<Database> Open(const std::string& path, bool create);
+  Database() = default;
+  ~Database();
+  Database(Database&& other) noexcept : db_(other.db_), path_(std::move(other.path_)) { other.db_ = nullptr; }
+  Database& operator=(Database&& other) noexcept;
+  Database(const Database&) = delete;
+  Database& operator=(const Database&) = delete;
+
+  // Runs one or more statements without results.
+  Status Exec(std::string_view sql);
+  Statement Prepare(std::string_view sql) { return Statement(db_, sql); }
+  // The Status for the last failed call on this connection, naming the file.
+  Status LastError(std::string_view what) const;
+  sqlite3* handle() const { return db_; }
+  const std::string& path() const { return path_; }
+
+ private:
+  sqlite3* db_ = nullptr;
+  std::string path_;
+};
+
+}  // namespace chainlab

@@ -1,0 +1,44 @@
+#include "proto/wire.h"
+
+namespace chainlab {
+
+std::string EncodeEnvelope(wire::Envelope& envelope) {
+  envelope.set_protocol_version(kProtocolVersion);
+  return envelope.SerializeAsString();
+}
+
+Result<wire::Envelope> DecodeEnvelope(const void* data, std::size_t size) {
+  if (size > kMaxMessageBytes) {
+    return Status::InvalidArgument("message of " + std::to_string(size) + " bytes exceeds the limit of " +
+                                   std::to_string(kMaxMessageBytes));
+  }
+  wire::Envelope envelope;
+  if (!envelope.ParseFromArray(data, static_cast<int>(size))) {
+    return Status::InvalidArgument("malformed message (" + std::to_string(size) + " bytes are not a chainlab Envelope)");
+  }
+  if (envelope.protocol_version() != kProtocolVersion) {
+    return Status::InvalidArgument("protocol version " + std::to_string(envelope.protocol_version()) +
+                                   " is not this chainlab's (" + std::to_string(kProtocolVersion) + ")");
+  }
+  if (envelope.body_case() == wire::Envelope::BODY_NOT_SET) {
+    return Status::InvalidArgument("message has no body");
+  }
+  return envelope;
+}
+
+std::string BodyName(const wire::Envelope& envelope) {
+  switch (envelope.body_case()) {
+    case wire::Envelope::kHello: return "hello";
+    case wire::Envelope::kWelcome: return "welcome";
+    case wire::Envelope::kRequest: return "request";
+    case wire::Envelope::kResults: return "results";
+    case wire::Envelope::kHeartbeat: return "heartbeat";
+    case wire::Envelope::kDrain: return "drain";
+    case wire::Envelope::kShutdown: return "shutdown";
+    case wire::Envelope::kReject: return "reject";
+    case wire::Envelope::BODY_NOT_SET: break;
+  }
+  return "empty";
+}
+
+}  // namespace chainlab

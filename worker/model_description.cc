@@ -1,0 +1,96 @@
+#include "worker/model_description.h"
+
+#include <cstdio>
+#include <numbers>
+
+#include "common/genome.h"
+#include "worker/fitness.h"
+#include "worker/robot_world.h"
+
+namespace chainlab {
+namespace {
+
+nlohmann::json ToJson(Vec3 v) { return {v.x, v.y, v.z}; }
+double Deg(double radians) { return radians * 180.0 / std::numbers::pi; }
+
+std::string_view PartKindName(PartKind kind) {
+  switch (kind) {
+    case PartKind::kMainBody: return "box";
+    case PartKind::kClawBase: return "sphere";
+    default: return "capsule";
+  }
+}
+
+}  // namespace
+
+nlohmann::json DescribeModel(const RobotModel& model) {
+  nlohmann::json parts = nlohmann::json::array();
+  double total_mass = 0;
+  for (const PartSpec& p : model.parts) {
+    nlohmann::json part = {{"name", p.name}, {"shape", PartKindName(p.kind)}, {"centre", ToJson(p.centre)},
+                           {"mass", p.mass}};
+    if (p.kind == PartKind::kMainBody) part["size"] = ToJson(p.box_size);
+    if (p.kind == PartKind::kClawBase) part["radius"] = p.radius;
+    if (p.kind != PartKind::kMainBody && p.kind != PartKind::kClawBase) {
+      part["axis"] = ToJson(p.axis);
+      part["radius"] = p.radius;
+      part["length"] = p.length;
+    }
+    total_mass += p.mass;
+    parts.push_back(part);
+  }
+  nlohmann::json joints = nlohmann::json::array();
+  for (const JointSpec& j : model.joints) {
+    joints.push_back({{"name", j.name},
+                      {"parent", model.parts[j.parent].name},
+                      {"child", model.parts[j.child].name},
+                      {"anchor", ToJson(j.anchor)},
+                      {"axis", ToJson(j.axis)},
+                      {"lo_degrees", Deg(j.lo)},
+                      {"hi_degrees", Deg(j.hi)},
+                      {"max_force", j.max_force}});
+  }
+  const PartSpec& body = model.parts[model.main_body];
+  const Vec3 back{body.centre.x + model.back_sensor_local.x, body.centre.y + model.back_sensor_local.y,
+                  body.centre.z + model.back_sensor_local.z};
+  return {{"morphology", MorphologyName(model.morphology)},
+          {"robot_mass", total_mass},
+          {"parts", parts},
+          {"joints", joints},
+          {"back_sensor", ToJson(back)},
+          {"target", {{"size", ToJson(model.target_size)}, {"mass", model.target_mass},
+                      {"centre_at_d0", {model.target_x_at_zero, 0.0, model.target_size.z / 2}}}},
+          {"genome_size", {{"standard", GenomeShape::For(model.morphology, NeuronLayout::kStandard).size()},
+                           {"compact", GenomeShape::For(model.morphology, NeuronLayout::kCompact).size()}}}};
+}
+
+
+nlohmann::json DescribeConstants() {
+  using namespace world_constants;
+  using namespace world_limits;
+  return {{"time_step", kTimeStep}, {"gravity", kGravity}, {"servo_gain", kServoGain},
+          {"target_margin", kTargetMargin}, {"strong_max_force", kStrongMaxForce},
+          {"claw_max_force", kClawMaxForce}, {"joint_fudge_factor", kJointFudgeFactor},
+          {"ground_friction", kGroundFriction}, {"claw_friction", kClawFriction},
+          {"claw_rolling_friction", kClawRollingFriction}, {"other_friction", kOtherFriction},
+          {"max_contacts_per_pair", kMaxContactsPerPair}, {"distance_sensor_range", kDistanceSensorRange},
+          {"max_linear_speed", kMaxLinearSpeed}, {"max_angular_speed", kMaxAngularSpeed},
+          {"max_part_spread", kMaxPartSpread}, {"max_travel", kMaxTravel}, {"max_joint_gap", kMaxJointGap},
+          {"still_linear_speed", kStillLinearSpeed}, {"still_angular_speed", kStillAngularSpeed},
+          {"still_window_steps", kStillWindowSteps}, {"success_back_distance", kSuccessBackDistance}};
+}
+
+std::string ModelFingerprint() {
+  const nlohmann::json all = {{"quadruped", DescribeModel(RobotModelFor(Morphology::kQuadruped))},
+                              {"hexapod", DescribeModel(RobotModelFor(Morphology::kHexapod))},
+                              {"constants", DescribeConstants()},
+                              {"rules_revision", kEvaluationRulesRevision}};
+  const std::string text = all.dump();
+  std::uint64_t h = 0xcbf29ce484222325ull;  // FNV-1a, 64 bits
+  for (unsigned char c : text) h = (h ^ c) * 0x100000001b3ull;
+  char buffer[17];
+  std::snprintf(buffer, sizeof buffer, "%016llx", static_cast<unsigned long long>(h));
+  return buffer;
+}
+
+}  // namespace chainlab
