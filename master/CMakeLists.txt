@@ -1,5 +1,25 @@
-# master/: the campaign side (hill climbers, scaffold, scheduler, SQLite store; issue 3) and, for now,
-# the `chainlab` executable that assembles every subcommand.
+# master/: the campaign side: config, hill climbers and scaffold, the scheduler (one poll loop), the
+# SQLite store; and the `chainlab` executable that assembles every subcommand.
+file(READ presets/demo.toml DEMO_PRESET)
+file(READ presets/paper.toml PAPER_PRESET)
+configure_file(presets.h.in ${CMAKE_CURRENT_BINARY_DIR}/generated/master/presets.h @ONLY)
+
+add_library(chainlab_master STATIC
+  campaign.cc
+  campaign_config.cc
+  hill_climber.cc
+  scheduler.cc
+  sqlite_util.cc
+  store.cc
+  summary.cc
+)
+target_include_directories(chainlab_master PUBLIC ${CMAKE_CURRENT_BINARY_DIR}/generated)
+target_link_libraries(chainlab_master PUBLIC chainlab_worker chainlab_net SQLite::SQLite3 tomlplusplus::tomlplusplus
+                      spdlog::spdlog cppzmq)
+
+add_library(chainlab_master_commands STATIC campaign_commands.cc)
+target_link_libraries(chainlab_master_commands PUBLIC chainlab_master CLI11::CLI11)
+
 add_executable(chainlab chainlab.cc)
-target_link_libraries(chainlab PRIVATE chainlab_worker_commands)
+target_link_libraries(chainlab PRIVATE chainlab_master_commands chainlab_worker_commands)
 install(TARGETS chainlab RUNTIME DESTINATION bin)

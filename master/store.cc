@@ -212,15 +212,19 @@ Result<std::unique_ptr<Store>> Store::Open(const std::string& path) {
   std::unique_ptr<Store> store(new Store(std::move(opened).value()));
   Database& db = store->db_;
   // Reading the header tells a non-database file apart ("file is not a database").
-  Statement app = db.Prepare("PRAGMA application_id");
-  if (!app.ok() || !app.Step()) {
-    return Status::InvalidArgument("'" + path + "' is not an SQLite database (or is corrupt): " +
-                                   std::string(sqlite3_errmsg(db.handle())));
-  }
-  const std::int64_t application_id = app.Int(0);
-  Statement count = db.Prepare("SELECT count(*) FROM sqlite_schema");
-  if (!count.ok() || !count.Step()) return db.LastError("reading the schema");
-  const bool empty = count.Int(0) == 0;
+  std::int64_t application_id = 0;
+  bool empty = false;
+  {
+    Statement app = db.Prepare("PRAGMA application_id");
+    if (!app.ok() || !app.Step()) {
+      return Status::InvalidArgument("'" + path + "' is not an SQLite database (or is corrupt): " +
+                                     std::string(sqlite3_errmsg(db.handle())));
+    }
+    application_id = app.Int(0);
+    Statement count = db.Prepare("SELECT count(*) FROM sqlite_schema");
+    if (!count.ok() || !count.Step()) return db.LastError("reading the schema");
+    empty = count.Int(0) == 0;
+  }  // statements finalised: no read transaction stays open
   if (empty) {
     if (Status s = store->CreateSchema(); !s.ok()) return s;
     return store;
@@ -228,17 +232,21 @@ Result<std::unique_ptr<Store>> Store::Open(const std::string& path) {
   if (application_id != kApplicationId) {
     return Status::InvalidArgument("'" + path + "' is an SQLite database of another application, not a chainlab campaign");
   }
-  Statement version = db.Prepare("SELECT version FROM schema_version");
-  if (!version.ok() || !version.Step()) {
-    return Status::InvalidArgument("'" + path + "' is a chainlab database without a schema_version row (corrupt?)");
+  std::int64_t schema = 0;
+  {
+    Statement version = db.Prepare("SELECT version FROM schema_version");
+    if (!version.ok() || !version.Step()) {
+      return Status::InvalidArgument("'" + path + "' is a chainlab database without a schema_version row (corrupt?)");
+    }
+    schema = version.Int(0);
   }
-  if (version.Int(0) > kSchemaVersion) {
+  if (schema > kSchemaVersion) {
     return Status::FailedPrecondition("'" + path + "' was made by a newer chainlab (schema version " +
-                                      std::to_string(version.Int(0)) + "; this one reads up to " +
+                                      std::to_string(schema) + "; this one reads up to " +
                                       std::to_string(kSchemaVersion) + ")");
   }
-  if (version.Int(0) < kSchemaVersion) {
-    return Status::FailedPrecondition("'" + path + "' has schema version " + std::to_string(version.Int(0)) +
+  if (schema < kSchemaVersion) {
+    return Status::FailedPrecondition("'" + path + "' has schema version " + std::to_string(schema) +
                                       "; migrate it first (docs/schema.md)");
   }
   if (Status s = db.Exec("PRAGMA journal_mode = WAL; PRAGMA synchronous = NORMAL;"); !s.ok()) return s;

@@ -1,0 +1,80 @@
+#include "master/campaign.h"
+
+#include <sys/stat.h>
+
+#include "proto/wire.h"
+
+namespace chainlab {
+namespace {
+
+constexpr const char* kChainlabVersion = "0.1.0";
+
+Result<OpenCampaign> Resume(std::unique_ptr<Store> store, const std::string& db_path) {
+  auto record = store->ReadCampaign();
+  if (!record.ok()) return record.status();
+  auto config = ParseCampaignConfig(record.value().config_toml, db_path + " (stored config)");
+  if (!config.ok()) return config.status();
+  auto runs = store->LoadRuns(config.value());
+  if (!runs.ok()) return runs.status();
+  OpenCampaign open;
+  open.config = std::move(config).value();
+  open.store = std::move(store);
+  open.runs = std::move(runs).value();
+  open.resumed = true;
+  return open;
+}
+
+}  // namespace
+
+Result<OpenCampaign> OpenExistingCampaign(const std::string& db_path) {
+  struct stat info;
+  if (stat(db_path.c_str(), &info) != 0) return Status::NotFound("no database at '" + db_path + "'");
+  auto store = Store::Open(db_path);
+  if (!store.ok()) return store.status();
+  if (!store.value()->HasCampaign()) return Status::NotFound("database '" + db_path + "' holds no campaign");
+  return Resume(std::move(store).value(), db_path);
+}
+
+Result<OpenCampaign> OpenOrCreateCampaign(const std::string& db_path, const std::optional<std::string>& config_arg,
+                                          std::string_view fingerprint) {
+  std::optional<CampaignConfig> requested;
+  if (config_arg) {
+    auto config = LoadCampaignConfig(*config_arg);
+    if (!config.ok()) return config.status();
+    requested = std::move(config).value();
+  }
+  auto opened = Store::Open(db_path);
+  if (!opened.ok()) return opened.status();
+  std::unique_ptr<Store> store = std::move(opened).value();
+
+  if (store->HasCampaign()) {
+    auto record = store->ReadCampaign();
+    if (!record.ok()) return record.status();
+    if (record.value().model_fingerprint != fingerprint) {
+      return Status::FailedPrecondition("database '" + db_path + "' was made with robot model " +
+                                        record.value().model_fingerprint + "; this chainlab simulates " +
+                                        std::string(fingerprint) + ": resuming would mix two models");
+    }
+    if (requested && FormatCampaignConfig(*requested) != record.value().config_toml) {
+      return Status::FailedPrecondition("database '" + db_path + "' holds campaign '" + record.value().name +
+                                        "' with another config than " + *config_arg +
+                                        ": omit --config to resume it, or use another --db");
+    }
+    return Resume(std::move(store), db_path);
+  }
+  if (!requested) {
+    return Status::InvalidArgument("database '" + db_path + "' holds no campaign yet: give --config demo|paper|FILE");
+  }
+  std::vector<RunState> runs;
+  for (int id = 0; id < requested->total_runs(); ++id) runs.push_back(InitialRunState(*requested, id));
+  if (Status s = store->CreateCampaign(*requested, fingerprint, kChainlabVersion, kProtocolVersion, runs); !s.ok()) {
+    return s;
+  }
+  OpenCampaign open;
+  open.config = std::move(*requested);
+  open.store = std::move(store);
+  open.runs = std::move(runs);
+  return open;
+}
+
+}  // namespace chainlab

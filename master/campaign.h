@@ -1,0 +1,35 @@
+// Opening a campaign database for the master: create the campaign from a config, or resume the one
+// the database holds, with the checks that keep a database from being mixed up with another
+// campaign or another robot model.
+#pragma once
+
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "common/status.h"
+#include "master/campaign_config.h"
+#include "master/hill_climber.h"
+#include "master/store.h"
+
+namespace chainlab {
+
+struct OpenCampaign {
+  CampaignConfig config;
+  std::unique_ptr<Store> store;
+  std::vector<RunState> runs;
+  bool resumed = false;
+};
+
+// Opens `db_path`. With no campaign in it, creates one from `config_arg` (a preset name or a
+// file; required then). With a campaign in it, resumes it: `config_arg`, if given, must describe
+// the same campaign (else an error says the database holds another campaign), and the stored model
+// fingerprint must equal `fingerprint` (else the database was made with another robot model).
+Result<OpenCampaign> OpenOrCreateCampaign(const std::string& db_path, const std::optional<std::string>& config_arg,
+                                          std::string_view fingerprint);
+
+// Opens an existing campaign database read-only in spirit (for status and reports).
+Result<OpenCampaign> OpenExistingCampaign(const std::string& db_path);
+
+}  // namespace chainlab

@@ -1,0 +1,169 @@
+#include "master/campaign_commands.h"
+
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <iostream>
+#include <memory>
+#include <optional>
+#include <thread>
+
+#include <spdlog/spdlog.h>
+
+#include "master/campaign.h"
+#include "master/scheduler.h"
+#include "master/summary.h"
+#include "worker/model_description.h"
+
+namespace chainlab {
+namespace {
+
+std::atomic<bool> stop_requested{false};  // set by SIGINT/SIGTERM; the master loop polls it
+void OnStopSignal(int) { stop_requested.store(true); }
+
+void InstallStopHandlers() {
+  struct sigaction action {};
+  action.sa_handler = OnStopSignal;
+  sigemptyset(&action.sa_mask);
+  sigaction(SIGTERM, &action, nullptr);
+  sigaction(SIGINT, &action, nullptr);
+}
+
+int Fail(const std::string& command, const std::string& message) {
+  std::cerr << "chainlab " << command << ": error: " << message << "\n";
+  return 2;
+}
+
+// Binding anything but loopback is refused until authentication exists (issue 5), unless the
+// user says --insecure.
+bool IsLoopback(const std::string& endpoint) {
+  return endpoint.rfind("tcp://127.", 0) == 0 || endpoint.rfind("tcp://localhost:", 0) == 0 ||
+         endpoint.rfind("tcp://[::1]:", 0) == 0 || endpoint.rfind("ipc://", 0) == 0 || endpoint.rfind("inproc://", 0) == 0;
+}
+
+struct CampaignOptions {
+  std::string db = "campaign.db";
+  std::optional<std::string> config;
+  std::string bind = "tcp://127.0.0.1:5555";
+  bool insecure = false;
+  int processes = 0;
+  bool quiet = false;
+  bool allow_null = false;
+  int prefetch = 2;
+  int heartbeat_ms = 1000;
+  int worker_timeout_ms = 10000;
+};
+
+MasterOptions ToMasterOptions(const CampaignOptions& o) {
+  MasterOptions m;
+  m.bind = o.bind;
+  m.progress = !o.quiet;
+  m.allow_null_evaluators = o.allow_null;
+  m.prefetch = o.prefetch;
+  m.heartbeat_ms = o.heartbeat_ms;
+  m.worker_timeout_ms = o.worker_timeout_ms;
+  return m;
+}
+
+int RunMasterCommand(const std::string& command, const CampaignOptions& o, bool local_workers) {
+  InstallStopHandlers();
+  if (!IsLoopback(o.bind) && !o.insecure) {
+    return Fail(command, "binding " + o.bind + " exposes the master to the network without authentication; "
+                         "add --insecure to do it anyway (authentication comes with CurveZMQ keys)");
+  }
+  const std::string fingerprint = ModelFingerprint();
+  auto opened = OpenOrCreateCampaign(o.db, o.config, fingerprint);
+  if (!opened.ok()) return Fail(command, opened.status().message());
+  OpenCampaign& campaign = opened.value();
+  spdlog::info("{} campaign '{}' in {} ({} runs)", campaign.resumed ? "resuming" : "created", campaign.config.name, o.db,
+               campaign.runs.size());
+
+  pid_t workers = -1;
+  auto start_workers = [&](const std::string& endpoint) {
+    if (!local_workers) return;
+    workers = fork();
+    if (workers == 0) {
+      const std::string processes = std::to_string(o.processes > 0 ? o.processes : std::max(1u, std::thread::hardware_concurrency()));
+      execl("/proc/self/exe", "chainlab", "worker", "--connect", endpoint.c_str(), "-j", processes.c_str(),
+            static_cast<char*>(nullptr));
+      _exit(127);
+    }
+  };
+  auto summary = RunMaster(campaign.config, fingerprint, *campaign.store, std::move(campaign.runs),
+                           ToMasterOptions(o), stop_requested, start_workers);
+  if (workers > 0) {
+    kill(workers, SIGTERM);
+    int status = 0;
+    waitpid(workers, &status, 0);
+  }
+  if (!summary.ok()) return Fail(command, summary.status().message());
+  if (local_workers || summary.value().complete) {
+    auto text = FormatSummary(*campaign.store);
+    if (text.ok()) std::cout << text.value();
+  }
+  return summary.value().complete ? 0 : (stop_requested.load() ? 130 : 1);
+}
+
+void AddCampaignOptions(CLI::App* cmd, CampaignOptions& o, bool need_db) {
+  auto* db = cmd->add_option("--db", o.db, "The campaign database (SQLite)");
+  if (need_db) db->required();
+  else db->capture_default_str();
+  cmd->add_option("--config", o.config, "demo, paper, or a TOML file (docs/config.md); only to create");
+  cmd->add_flag("-q,--quiet", o.quiet, "No progress line");
+  cmd->add_option("--prefetch", o.prefetch, "Items kept queued at each worker beyond its capacity")->capture_default_str();
+  cmd->add_option("--heartbeat-ms", o.heartbeat_ms, "Heartbeat interval")->capture_default_str();
+  cmd->add_option("--worker-timeout-ms", o.worker_timeout_ms, "A worker silent this long is gone")->capture_default_str();
+}
+
+}  // namespace
+
+void AddMasterCommand(CLI::App& app, int* exit_code) {
+  auto o = std::make_shared<CampaignOptions>();
+  CLI::App* cmd = app.add_subcommand("master", "Run a campaign's master: create it, or resume it from its database");
+  AddCampaignOptions(cmd, *o, true);
+  cmd->add_option("--bind", o->bind, "Endpoint to listen on, e.g. tcp://*:5555")->capture_default_str();
+  cmd->add_flag("--insecure", o->insecure, "Allow binding a non-loopback address without authentication");
+  cmd->add_flag("--allow-null", o->allow_null, "Accept null evaluators (benchmarks)");
+  cmd->callback([o, exit_code] { *exit_code = RunMasterCommand("master", *o, false); });
+}
+
+void AddRunCommand(CLI::App& app, int* exit_code) {
+  auto o = std::make_shared<CampaignOptions>();
+  CLI::App* cmd = app.add_subcommand("run", "Run a campaign on this machine: master and local workers");
+  AddCampaignOptions(cmd, *o, false);
+  cmd->add_option("-j,--processes", o->processes, "Local evaluator processes (default: one per core)");
+  cmd->callback([o, exit_code] {
+    o->bind = "tcp://127.0.0.1:*";
+    if (!o->config) {
+      if (access(o->db.c_str(), F_OK) != 0) o->config = "demo";  // a new database: the demo campaign
+    }
+    *exit_code = RunMasterCommand("run", *o, true);
+  });
+}
+
+void AddStatusCommand(CLI::App& app, int* exit_code) {
+  auto db = std::make_shared<std::string>();
+  auto hash = std::make_shared<bool>(false);
+  CLI::App* cmd = app.add_subcommand("status", "Print the summary of a campaign database");
+  cmd->add_option("--db", *db, "The campaign database")->required();
+  cmd->add_flag("--lineage-hash", *hash, "Print only the hash of the lineage, scaffold and success tables");
+  cmd->callback([db, hash, exit_code] {
+    auto campaign = OpenExistingCampaign(*db);
+    if (!campaign.ok()) {
+      *exit_code = Fail("status", campaign.status().message());
+      return;
+    }
+    Store& store = *campaign.value().store;
+    auto text = *hash ? store.LineageHash() : FormatSummary(store);
+    if (!text.ok()) {
+      *exit_code = Fail("status", text.status().message());
+      return;
+    }
+    std::cout << text.value() << (*hash ? "\n" : "");
+    *exit_code = 0;
+  });
+}
+
+}  // namespace chainlab

@@ -1,0 +1,51 @@
+// The master's scheduler: one ZeroMQ ROUTER socket in one poll loop (the ZeroMQ guide's Paranoid
+// Pirate queue, with leases as in beanstalkd):
+//   poll -> worker messages (hello, results, heartbeats, drain) -> dispatch work -> heartbeats
+//   -> purge silent workers and expired leases -> commit -> progress line.
+// Every run has at most one evaluation in flight. A dispatched evaluation is leased to a worker;
+// when the worker goes silent or the lease expires the evaluation goes back to the queue, and a
+// late result for it is ignored. Each worker is kept `prefetch` items ahead of its capacity so that
+// it never waits on the network between evaluations.
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "common/status.h"
+#include "master/campaign_config.h"
+#include "master/hill_climber.h"
+#include "master/store.h"
+
+namespace chainlab {
+
+struct MasterOptions {
+  std::string bind = "tcp://127.0.0.1:5555";
+  int heartbeat_ms = 1000;          // to each worker when nothing else was sent for this long
+  int worker_timeout_ms = 10000;    // a worker silent this long is gone: its leases are requeued
+  int prefetch = 2;                 // items kept queued at a worker beyond its capacity
+  double lease_base_seconds = 60;   // a lease expires after base + per_step * steps
+  double lease_per_step_seconds = 0.01;
+  double commit_interval_seconds = 0.5;
+  double progress_interval_seconds = 2.0;
+  bool progress = true;             // print the progress line on stderr
+  bool allow_null_evaluators = false;  // accept `chainlab worker --null` (benchmarks)
+  int max_batch = 64;               // items per request message
+};
+
+struct MasterSummary {
+  bool complete = false;            // every run is done
+  std::int64_t evaluations = 0;     // results applied in this session
+  double wall_seconds = 0;
+};
+
+// Runs the campaign until every run is done or *stop becomes true. `on_bound` is called once with
+// the endpoint actually bound (useful with tcp://127.0.0.1:*). On return everything is committed.
+Result<MasterSummary> RunMaster(const CampaignConfig& config, std::string_view fingerprint, Store& store,
+                                std::vector<RunState> runs, const MasterOptions& options,
+                                const std::atomic<bool>& stop,
+                                const std::function<void(const std::string&)>& on_bound = {});
+
+}  // namespace chainlab

@@ -1,0 +1,198 @@
+#include "worker/evaluator_peer.h"
+
+#include <unistd.h>
+
+#include <chrono>
+#include <deque>
+#include <thread>
+
+#include <spdlog/spdlog.h>
+#include <zmq.hpp>
+
+#include "proto/wire.h"
+#include "worker/model_description.h"
+#include "worker/ode_runtime.h"
+#include "worker/wire_evaluation.h"
+
+namespace chainlab {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+long MillisSince(Clock::time_point t) {
+  return std::chrono::duration_cast<std::chrono::milliseconds>(Clock::now() - t).count();
+}
+
+bool Send(zmq::socket_t& socket, wire::Envelope& envelope) {
+  const std::string bytes = EncodeEnvelope(envelope);
+  return socket.send(zmq::buffer(bytes), zmq::send_flags::dontwait).has_value();
+}
+
+// One connection's life: returns when the master is gone (reconnect), refused us, or we stop.
+enum class SessionEnd { kMasterGone, kRefused, kStopped };
+
+class Session {
+ public:
+  Session(zmq::context_t& context, const EvaluatorOptions& options, const std::atomic<bool>& stop)
+      : options_(options), stop_(stop), socket_(context, zmq::socket_type::dealer) {
+    socket_.set(zmq::sockopt::linger, 0);
+    socket_.set(zmq::sockopt::maxmsgsize, static_cast<int64_t>(4 * kMaxMessageBytes));
+    socket_.connect(options.endpoint);
+  }
+
+  SessionEnd Run(bool* welcomed) {
+    SendHello();
+    last_received_ = Clock::now();
+    while (true) {
+      if (stop_.load()) return Leave();
+      // Wait for a message while idle; only peek while there is work queued.
+      zmq::pollitem_t item{socket_.handle(), 0, ZMQ_POLLIN, 0};
+      zmq::poll(&item, 1, std::chrono::milliseconds(work_.empty() ? options_.heartbeat_ms / 2 : 0));
+      if (item.revents & ZMQ_POLLIN) {
+        if (auto end = Receive(welcomed)) return *end;
+      }
+      if (!work_.empty()) EvaluateOne();
+      if (MillisSince(last_sent_) >= options_.heartbeat_ms) {
+        wire::Envelope heartbeat;
+        heartbeat.mutable_heartbeat();
+        Send(socket_, heartbeat);
+        last_sent_ = Clock::now();
+      }
+      if (MillisSince(last_received_) >= options_.master_timeout_ms) {
+        spdlog::warn("master at {} silent for {} ms: reconnecting", options_.endpoint, MillisSince(last_received_));
+        return SessionEnd::kMasterGone;
+      }
+    }
+  }
+
+ private:
+  void SendHello() {
+    wire::Envelope hello;
+    wire::Hello* h = hello.mutable_hello();
+    char host[256] = {0};
+    gethostname(host, sizeof host - 1);
+    h->set_worker_id(options_.worker_id);
+    h->set_host(host);
+    h->set_pid(static_cast<std::uint32_t>(getpid()));
+    h->set_capacity(1);
+    h->set_model_fingerprint(ModelFingerprint());
+    h->set_null_evaluator(options_.null_evaluator);
+    Send(socket_, hello);
+    last_sent_ = Clock::now();
+  }
+
+  // Handles every message waiting; returns a session end if one of them ends the session.
+  std::optional<SessionEnd> Receive(bool* welcomed) {
+    zmq::message_t message;
+    while (socket_.recv(message, zmq::recv_flags::dontwait)) {
+      last_received_ = Clock::now();
+      auto decoded = DecodeEnvelope(message.data(), message.size());
+      if (!decoded.ok()) {
+        spdlog::warn("refusing a message from the master: {}", decoded.status().message());
+        continue;
+      }
+      wire::Envelope& envelope = decoded.value();
+      switch (envelope.body_case()) {
+        case wire::Envelope::kWelcome:
+          *welcomed = true;
+          spdlog::info("joined campaign '{}' at {}", envelope.welcome().campaign(), options_.endpoint);
+          break;
+        case wire::Envelope::kRequest:
+          for (const auto& item : envelope.request().items()) work_.push_back(item);
+          break;
+        case wire::Envelope::kHeartbeat:
+          break;
+        case wire::Envelope::kDrain:
+          spdlog::info("master asks to drain: {}", envelope.drain().reason());
+          break;
+        case wire::Envelope::kShutdown:
+          spdlog::info("master is shutting down ({}); will reconnect", envelope.shutdown().reason());
+          work_.clear();
+          return SessionEnd::kMasterGone;
+        case wire::Envelope::kReject:
+          if (envelope.reject().fatal()) {
+            spdlog::error("master refused this worker: {}", envelope.reject().reason());
+            return SessionEnd::kRefused;
+          }
+          spdlog::warn("master rejected a message: {}", envelope.reject().reason());
+          if (envelope.reject().reason().find("hello") != std::string::npos) SendHello();
+          break;
+        default:
+          spdlog::warn("unexpected {} from the master", BodyName(envelope));
+      }
+    }
+    return std::nullopt;
+  }
+
+  void EvaluateOne() {
+    const wire::EvaluationItem item = std::move(work_.front());
+    work_.pop_front();
+    wire::Envelope reply;
+    wire::EvaluationResult* out = reply.mutable_results()->add_results();
+    if (options_.null_evaluator) {
+      ToWire(NullEvaluation(item), item.evaluation_id(), out);
+    } else {
+      auto input = FromWire(item);
+      auto result = input.ok() ? Evaluate(input.value()) : Result<EvaluationResult>(input.status());
+      if (result.ok()) {
+        ToWire(result.value(), item.evaluation_id(), out);
+      } else {
+        out->set_evaluation_id(item.evaluation_id());
+        out->set_error(result.status().message());
+        spdlog::warn("refused evaluation {}: {}", item.evaluation_id(), result.status().message());
+      }
+    }
+    Send(socket_, reply);
+    last_sent_ = Clock::now();
+  }
+
+  SessionEnd Leave() {
+    wire::Envelope drain;
+    drain.mutable_drain()->set_reason("worker stopping");
+    socket_.set(zmq::sockopt::linger, 2000);  // let the last result and the drain reach the master
+    Send(socket_, drain);
+    return SessionEnd::kStopped;
+  }
+
+  const EvaluatorOptions& options_;
+  const std::atomic<bool>& stop_;
+  zmq::socket_t socket_;
+  std::deque<wire::EvaluationItem> work_;
+  Clock::time_point last_sent_ = Clock::now();
+  Clock::time_point last_received_ = Clock::now();
+};
+
+}  // namespace
+
+int RunEvaluator(const EvaluatorOptions& options, const std::atomic<bool>& stop) {
+  if (!options.null_evaluator) {
+    if (Status ode = InitOde(); !ode.ok()) {
+      spdlog::error("{}", ode.message());
+      return kEvaluatorFailed;
+    }
+  }
+  zmq::context_t context(1);
+  int backoff_ms = options.backoff_initial_ms;
+  while (!stop.load()) {
+    bool welcomed = false;
+    SessionEnd end;
+    try {
+      Session session(context, options, stop);
+      end = session.Run(&welcomed);
+    } catch (const zmq::error_t& error) {
+      spdlog::error("cannot connect to {}: {}", options.endpoint, error.what());
+      return kEvaluatorFailed;
+    }
+    if (end == SessionEnd::kStopped) return kEvaluatorStopped;
+    if (end == SessionEnd::kRefused) return kEvaluatorRefused;
+    if (welcomed) backoff_ms = options.backoff_initial_ms;
+    // Back off before reconnecting, waking early to stop.
+    for (int waited = 0; waited < backoff_ms && !stop.load(); waited += 50) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    }
+    backoff_ms = std::min(backoff_ms * 2, options.backoff_max_ms);
+  }
+  return kEvaluatorStopped;
+}
+
+}  // namespace chainlab

@@ -1,0 +1,33 @@
+// One evaluator process of `chainlab worker`: a DEALER peer of the master that evaluates the items
+// it is sent, one at a time, and sends each result back. It holds no campaign state: everything an
+// evaluation needs comes in the item. Modelled on the ZeroMQ guide's Paranoid Pirate worker: a
+// liveness deadline, reconnection with exponential back-off, LINGER 0, the socket rebuilt after
+// each failure.
+#pragma once
+
+#include <atomic>
+#include <string>
+
+namespace chainlab {
+
+struct EvaluatorOptions {
+  std::string endpoint;          // tcp://HOST:PORT of the master
+  std::string worker_id;         // stable name for the master's records, e.g. "host:pid"
+  bool null_evaluator = false;   // answer instantly with synthetic results (benchmarks)
+  int heartbeat_ms = 1000;       // send a heartbeat when idle this long
+  int master_timeout_ms = 10000; // master silent this long: reconnect
+  int backoff_initial_ms = 250;  // first reconnection delay, doubled up to backoff_max_ms
+  int backoff_max_ms = 8000;
+};
+
+// Exit codes of RunEvaluator (and of the evaluator process).
+inline constexpr int kEvaluatorStopped = 0;   // asked to stop (SIGTERM) and did
+inline constexpr int kEvaluatorRefused = 3;   // the master refused this worker for good (fingerprint, version)
+inline constexpr int kEvaluatorFailed = 4;    // could not start (ODE not usable, bad endpoint)
+
+// Runs until *stop becomes true (checked between evaluations and at least every heartbeat) or the
+// master refuses the worker. On stop: finishes the evaluation in hand, sends its result, tells the
+// master it is leaving (Drain), and returns.
+int RunEvaluator(const EvaluatorOptions& options, const std::atomic<bool>& stop);
+
+}  // namespace chainlab

@@ -1,0 +1,97 @@
+#include "worker/wire_evaluation.h"
+
+#include <cstring>
+
+namespace chainlab {
+
+Result<EvaluationInput> FromWire(const wire::EvaluationItem& item) {
+  EvaluationInput input;
+  switch (item.morphology()) {
+    case wire::QUADRUPED: input.morphology = Morphology::kQuadruped; break;
+    case wire::HEXAPOD: input.morphology = Morphology::kHexapod; break;
+    default: return Status::InvalidArgument("evaluation " + std::to_string(item.evaluation_id()) + ": unknown morphology " +
+                                            std::to_string(item.morphology()));
+  }
+  const wire::EvaluationRules& rules = item.rules();
+  input.rules.layout = rules.layout() == wire::LAYOUT_COMPACT ? NeuronLayout::kCompact : NeuronLayout::kStandard;
+  input.rules.integrator = rules.integrator() == wire::INTEGRATOR_EULER ? Integrator::kForwardEuler : Integrator::kRungeKutta4;
+  input.rules.touch = rules.touch() == wire::TOUCH_ANY_OBJECT ? TouchRule::kAnyObject : TouchRule::kTargetOnly;
+  input.rules.ranges = rules.wide_bias() ? WideBiasRanges() : PaperRanges();
+  const GenomeShape shape = GenomeShape::For(input.morphology, input.rules.layout);
+  if (static_cast<std::size_t>(item.genome_size()) != shape.size()) {
+    return Status::InvalidArgument("evaluation " + std::to_string(item.evaluation_id()) + ": genome has " +
+                                   std::to_string(item.genome_size()) + " genes, expected " + std::to_string(shape.size()));
+  }
+  input.genome = Genome(shape, std::vector<double>(item.genome().begin(), item.genome().end()));
+  input.target_distance = item.target_distance();
+  input.steps = static_cast<int>(item.steps());
+  input.seed = item.seed();
+  return input;
+}
+
+wire::EvaluationRules RulesToWire(const EvaluationRules& rules, bool wide_bias) {
+  wire::EvaluationRules out;
+  out.set_layout(rules.layout == NeuronLayout::kCompact ? wire::LAYOUT_COMPACT : wire::LAYOUT_STANDARD);
+  out.set_integrator(rules.integrator == Integrator::kForwardEuler ? wire::INTEGRATOR_EULER : wire::INTEGRATOR_RK4);
+  out.set_touch(rules.touch == TouchRule::kAnyObject ? wire::TOUCH_ANY_OBJECT : wire::TOUCH_TARGET_ONLY);
+  out.set_wide_bias(wide_bias);
+  return out;
+}
+
+void ToWire(const EvaluationInput& input, std::uint64_t evaluation_id, std::uint64_t run_id, wire::EvaluationItem* item) {
+  item->set_evaluation_id(evaluation_id);
+  item->set_run_id(run_id);
+  item->set_morphology(input.morphology == Morphology::kQuadruped ? wire::QUADRUPED : wire::HEXAPOD);
+  item->mutable_genome()->Assign(input.genome.genes().begin(), input.genome.genes().end());
+  item->set_target_distance(input.target_distance);
+  item->set_steps(static_cast<std::uint32_t>(input.steps));
+  item->set_seed(input.seed);
+  *item->mutable_rules() = RulesToWire(input.rules, input.rules.ranges.bias.hi > 1.0);
+}
+
+void ToWire(const EvaluationResult& r, std::uint64_t evaluation_id, wire::EvaluationResult* out) {
+  out->set_evaluation_id(evaluation_id);
+  out->set_fitness(r.fitness);
+  out->set_success(r.success);
+  out->set_first_success_step(r.first_success_step);
+  out->set_steps_simulated(static_cast<std::uint32_t>(r.steps_simulated));
+  out->set_early_stopped(r.early_stopped);
+  out->set_exploded(r.exploded);
+  out->set_explosion(r.explosion);
+  out->set_displacement(r.displacement);
+  out->set_cpu_seconds(r.cpu_seconds);
+}
+
+EvaluationResult FromWire(const wire::EvaluationResult& in) {
+  EvaluationResult r;
+  r.fitness = in.fitness();
+  r.success = in.success();
+  r.first_success_step = in.first_success_step();
+  r.steps_simulated = static_cast<int>(in.steps_simulated());
+  r.early_stopped = in.early_stopped();
+  r.exploded = in.exploded();
+  r.explosion = in.explosion();
+  r.displacement = in.displacement();
+  r.cpu_seconds = in.cpu_seconds();
+  return r;
+}
+
+EvaluationResult NullEvaluation(const wire::EvaluationItem& item) {
+  std::uint64_t h = 0xcbf29ce484222325ull;
+  auto mix = [&h](const void* p, std::size_t n) {
+    const auto* bytes = static_cast<const unsigned char*>(p);
+    for (std::size_t i = 0; i < n; ++i) h = (h ^ bytes[i]) * 0x100000001b3ull;
+  };
+  mix(item.genome().data(), sizeof(double) * static_cast<std::size_t>(item.genome_size()));
+  const double d = item.target_distance();
+  mix(&d, sizeof d);
+  EvaluationResult r;
+  r.fitness = static_cast<double>(h >> 11) * 0x1.0p-53;
+  r.success = (h & 1023) == 0;
+  r.first_success_step = r.success ? 0 : -1;
+  if (r.success) r.fitness += 1.0;
+  r.steps_simulated = static_cast<int>(item.steps());
+  return r;
+}
+
+}  // namespace chainlab

@@ -1,0 +1,123 @@
+#include "worker/worker_command.h"
+
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <map>
+#include <memory>
+#include <thread>
+
+#include <spdlog/spdlog.h>
+
+#include "worker/evaluator_peer.h"
+
+namespace chainlab {
+namespace {
+
+std::atomic<bool> stop_requested{false};  // set by the signal handler; read by the loops below
+void OnStopSignal(int) { stop_requested.store(true); }
+
+void InstallStopHandlers() {
+  struct sigaction action {};
+  action.sa_handler = OnStopSignal;
+  sigemptyset(&action.sa_mask);
+  sigaction(SIGTERM, &action, nullptr);
+  sigaction(SIGINT, &action, nullptr);
+}
+
+struct WorkerOptions {
+  std::string endpoint;
+  int processes = 0;
+  bool null_evaluator = false;
+  int heartbeat_ms = 1000;
+  int master_timeout_ms = 10000;
+};
+
+pid_t StartEvaluator(const WorkerOptions& o, int index) {
+  const pid_t pid = fork();
+  if (pid != 0) return pid;  // parent (or -1)
+  // Child: a fresh process with no ZeroMQ state inherited (the supervisor never creates any).
+  InstallStopHandlers();
+  char host[256] = {0};
+  gethostname(host, sizeof host - 1);
+  EvaluatorOptions e;
+  e.endpoint = o.endpoint;
+  e.worker_id = std::string(host) + ":" + std::to_string(getpid()) + "/" + std::to_string(index);
+  e.null_evaluator = o.null_evaluator;
+  e.heartbeat_ms = o.heartbeat_ms;
+  e.master_timeout_ms = o.master_timeout_ms;
+  spdlog::set_pattern("[%Y-%m-%d %H:%M:%S.%e] [worker " + std::to_string(getpid()) + "] [%l] %v");
+  _exit(RunEvaluator(e, stop_requested));
+}
+
+int Supervise(const WorkerOptions& o) {
+  InstallStopHandlers();
+  std::map<pid_t, int> children;  // pid -> evaluator index
+  std::map<int, int> restarts;    // index -> consecutive quick deaths
+  for (int i = 0; i < o.processes; ++i) {
+    const pid_t pid = StartEvaluator(o, i);
+    if (pid < 0) {
+      spdlog::error("cannot start evaluator process {}", i);
+      continue;
+    }
+    children[pid] = i;
+  }
+  spdlog::info("{} evaluator process(es) connecting to {}", children.size(), o.endpoint);
+  bool forwarded = false;
+  int refused = 0;
+  while (!children.empty()) {
+    if (stop_requested.load() && !forwarded) {
+      spdlog::info("stopping: each evaluator finishes the evaluation in hand");
+      for (const auto& [pid, index] : children) kill(pid, SIGTERM);
+      forwarded = true;
+    }
+    int status = 0;
+    const pid_t pid = waitpid(-1, &status, WNOHANG);
+    if (pid <= 0) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+      continue;
+    }
+    auto it = children.find(pid);
+    if (it == children.end()) continue;
+    const int index = it->second;
+    children.erase(it);
+    const int code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    if (stop_requested.load()) continue;
+    if (code == kEvaluatorRefused || code == kEvaluatorFailed) {
+      spdlog::error("evaluator {} exited with code {}: not restarting it", index, code);
+      if (code == kEvaluatorRefused) ++refused;
+      continue;
+    }
+    const int delay_ms = std::min(100 << std::min(restarts[index]++, 6), 10000);
+    spdlog::warn("evaluator {} (pid {}) died ({}); restarting in {} ms", index, pid,
+                 WIFSIGNALED(status) ? "signal " + std::to_string(WTERMSIG(status)) : "exit " + std::to_string(code),
+                 delay_ms);
+    std::this_thread::sleep_for(std::chrono::milliseconds(delay_ms));
+    const pid_t replacement = StartEvaluator(o, index);
+    if (replacement > 0) children[replacement] = index;
+  }
+  return refused > 0 ? kEvaluatorRefused : 0;
+}
+
+}  // namespace
+
+void AddWorkerCommand(CLI::App& app, int* exit_code) {
+  auto o = std::make_shared<WorkerOptions>();
+  CLI::App* cmd = app.add_subcommand("worker", "Evaluate genomes for a master");
+  cmd->add_option("--connect", o->endpoint, "The master's endpoint, tcp://HOST:PORT")->required();
+  cmd->add_option("-j,--processes", o->processes, "Evaluator processes (default: one per core)");
+  cmd->add_flag("--null", o->null_evaluator, "Answer instantly with synthetic results (benchmarks only)");
+  cmd->add_option("--heartbeat-ms", o->heartbeat_ms, "Heartbeat interval")->capture_default_str();
+  cmd->add_option("--master-timeout-ms", o->master_timeout_ms, "Reconnect after the master is silent this long")
+      ->capture_default_str();
+  cmd->callback([o, exit_code] {
+    if (o->processes <= 0) o->processes = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+    spdlog::set_pattern("[%Y-%m-%d %H:%M:%S.%e] [worker supervisor " + std::to_string(getpid()) + "] [%l] %v");
+    *exit_code = Supervise(*o);
+  });
+}
+
+}  // namespace chainlab
