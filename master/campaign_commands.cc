@@ -1,6 +1,7 @@
 #include "master/campaign_commands.h"
 
 #include <signal.h>
+#include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -83,8 +84,12 @@ int RunMasterCommand(const std::string& command, const CampaignOptions& o, bool 
   pid_t workers = -1;
   auto start_workers = [&](const std::string& endpoint) {
     if (!local_workers) return;
+    const pid_t master_pid = getpid();
     workers = fork();
     if (workers == 0) {
+      // Local workers end with their master, even one killed with SIGKILL.
+      prctl(PR_SET_PDEATHSIG, SIGTERM);
+      if (getppid() != master_pid) _exit(0);  // the master died before prctl took effect
       const std::string processes = std::to_string(o.processes > 0 ? o.processes : std::max(1u, std::thread::hardware_concurrency()));
       execl("/proc/self/exe", "chainlab", "worker", "--connect", endpoint.c_str(), "-j", processes.c_str(),
             static_cast<char*>(nullptr));

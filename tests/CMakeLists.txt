@@ -18,3 +18,4 @@ endfunction()
 
 add_subdirectory(common)
 add_subdirectory(worker)
+add_subdirectory(analysis)

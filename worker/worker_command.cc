@@ -1,6 +1,7 @@
 #include "worker/worker_command.h"
 
 #include <signal.h>
+#include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -37,9 +38,13 @@ struct WorkerOptions {
 };
 
 pid_t StartEvaluator(const WorkerOptions& o, int index) {
+  const pid_t supervisor = getpid();
   const pid_t pid = fork();
   if (pid != 0) return pid;  // parent (or -1)
   // Child: a fresh process with no ZeroMQ state inherited (the supervisor never creates any).
+  // It ends with its supervisor, even one killed with SIGKILL.
+  prctl(PR_SET_PDEATHSIG, SIGTERM);
+  if (getppid() != supervisor) _exit(0);  // the supervisor died before prctl took effect
   InstallStopHandlers();
   char host[256] = {0};
   gethostname(host, sizeof host - 1);
