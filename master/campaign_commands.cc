@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include <atomic>
+#include <cstdio>
 #include <iostream>
 #include <memory>
 #include <optional>
@@ -55,6 +56,7 @@ struct CampaignOptions {
   int prefetch = 2;
   int heartbeat_ms = 1000;
   int worker_timeout_ms = 10000;
+  std::string endpoint_file;
 };
 
 MasterOptions ToMasterOptions(const CampaignOptions& o) {
@@ -83,6 +85,15 @@ int RunMasterCommand(const std::string& command, const CampaignOptions& o, bool 
 
   pid_t workers = -1;
   auto start_workers = [&](const std::string& endpoint) {
+    if (!o.endpoint_file.empty()) {
+      // Written to a temporary name and renamed, so that a reader never sees half an endpoint.
+      const std::string partial = o.endpoint_file + ".partial";
+      if (std::FILE* f = std::fopen(partial.c_str(), "w")) {
+        std::fprintf(f, "%s\n", endpoint.c_str());
+        std::fclose(f);
+        std::rename(partial.c_str(), o.endpoint_file.c_str());
+      }
+    }
     if (!local_workers) return;
     const pid_t master_pid = getpid();
     workers = fork();
@@ -131,6 +142,7 @@ void AddMasterCommand(CLI::App& app, int* exit_code) {
   cmd->add_option("--bind", o->bind, "Endpoint to listen on, e.g. tcp://*:5555")->capture_default_str();
   cmd->add_flag("--insecure", o->insecure, "Allow binding a non-loopback address without authentication");
   cmd->add_flag("--allow-null", o->allow_null, "Accept null evaluators (benchmarks)");
+  cmd->add_option("--endpoint-file", o->endpoint_file, "Write the bound endpoint to this file (with --bind ...:*)");
   cmd->callback([o, exit_code] { *exit_code = RunMasterCommand("master", *o, false); });
 }
 
