@@ -1,0 +1,1 @@
+# tests/integration: real master and worker processes over real sockets.

@@ -1,0 +1,1 @@
+# tests/master: one test file per module of master/.
