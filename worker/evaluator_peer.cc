@@ -124,14 +124,18 @@ class Session {
     return std::nullopt;
   }
 
+  // Evaluates the next queued item and sends its result; a null evaluator answers everything queued
+  // in one message (it exists to measure the master, so it must not be the bottleneck).
   void EvaluateOne() {
-    const wire::EvaluationItem item = std::move(work_.front());
-    work_.pop_front();
     wire::Envelope reply;
-    wire::EvaluationResult* out = reply.mutable_results()->add_results();
-    if (options_.null_evaluator) {
-      ToWire(NullEvaluation(item), item.evaluation_id(), out);
-    } else {
+    do {
+      const wire::EvaluationItem item = std::move(work_.front());
+      work_.pop_front();
+      wire::EvaluationResult* out = reply.mutable_results()->add_results();
+      if (options_.null_evaluator) {
+        ToWire(NullEvaluation(item), item.evaluation_id(), out);
+        continue;
+      }
       auto input = FromWire(item);
       auto result = input.ok() ? Evaluate(input.value()) : Result<EvaluationResult>(input.status());
       if (result.ok()) {
@@ -141,7 +145,7 @@ class Session {
         out->set_error(result.status().message());
         spdlog::warn("refused evaluation {}: {}", item.evaluation_id(), result.status().message());
       }
-    }
+    } while (options_.null_evaluator && !work_.empty());
     Send(socket_, reply);
     last_sent_ = Clock::now();
   }
