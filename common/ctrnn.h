@@ -22,7 +22,8 @@ class Ctrnn {
 
   // Advances the state by one step of size h with sensor values s (size: genome sensors).
   void Step(const Eigen::VectorXd& sensors, double h);
-  // The outputs sigma(y_i - theta_i), each in (0, 1).
+  // The outputs sigma(y_i - theta_i), each in [0, 1] (in double precision sigma rounds to exactly
+  // 1 for inputs above ~36.7, and to 0 below ~-745).
   Eigen::VectorXd Outputs() const;
   const Eigen::VectorXd& state() const { return y_; }
   int neurons() const { return static_cast<int>(y_.size()); }

@@ -1,5 +1,8 @@
 #include "common/genome.h"
 
+#include <sys/stat.h>
+
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
@@ -81,7 +84,12 @@ Status ValidateGenome(const Genome& genome, GenomeShape expected, const GeneRang
 std::string FormatGenome(const Genome& genome, std::string_view comment) {
   std::string out = "# chainlab genome: " + std::to_string(genome.size()) + " genes, " +
                     std::to_string(genome.shape().neurons) + " neurons; order tau, w, theta, n\n";
-  if (!comment.empty()) out += "# " + std::string(comment) + "\n";
+  std::size_t start = 0;
+  while (start < comment.size()) {
+    const std::size_t end = std::min(comment.find('\n', start), comment.size());
+    out += "# " + std::string(comment.substr(start, end - start)) + "\n";
+    start = end + 1;
+  }
   char buffer[40];
   for (std::size_t i = 0; i < genome.size(); ++i) {
     std::snprintf(buffer, sizeof buffer, "%.17g\n", genome.genes()[i]);
@@ -122,6 +130,10 @@ Result<Genome> ParseGenome(std::string_view text, GenomeShape shape) {
 }
 
 Result<Genome> ReadGenomeFile(const std::string& path, GenomeShape shape) {
+  struct stat info;
+  if (stat(path.c_str(), &info) == 0 && S_ISDIR(info.st_mode)) {
+    return Status::IoError("cannot read genome file '" + path + "': Is a directory");
+  }
   std::ifstream in(path);
   if (!in) {
     return Status::IoError("cannot read genome file '" + path + "': " + std::strerror(errno));

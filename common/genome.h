@@ -53,6 +53,7 @@ struct GenomeShape {
   }
   // The group a flat index belongs to. REQUIRES: index < size().
   GeneGroup GroupOf(std::size_t index) const;
+  bool operator==(const GenomeShape&) const = default;
 };
 
 class Genome {
@@ -96,12 +97,13 @@ Status ValidateGenome(const Genome& genome, GenomeShape expected, const GeneRang
 
 // The text format (docs/genome-format.md): '#' starts a comment to the end of the line; every other
 // token is one gene, in flat-index order, printed with 17 significant digits so that a genome
-// survives a write and a read bit for bit.
+// survives a write and a read bit for bit. Every line of `comment` becomes a '#' line.
 std::string FormatGenome(const Genome& genome, std::string_view comment);
 // Parses the text format into a genome of `shape`. Errors name the line and token of a token that is
 // not a number, and a count that differs from shape.size(). Ranges are not checked here.
 Result<Genome> ParseGenome(std::string_view text, GenomeShape shape);
-// Reads and parses a genome file; an unreadable file is an error naming the path and the reason.
+// Reads and parses a genome file; an unreadable file (missing, a directory, no permission) is an
+// I/O error naming the path and the reason.
 Result<Genome> ReadGenomeFile(const std::string& path, GenomeShape shape);
 
 }  // namespace chainlab

@@ -188,9 +188,50 @@ TEST(Ctrnn, OnlyTheSensorWeightFromKToIDrivesNeuronI) {
   EXPECT_EQ(net.state()(1), 0.0);
 }
 
-TEST(Ctrnn, OutputsStayInsideZeroOne) {
-  // Paper ranges, the standard quadruped, sensors anywhere in [0, 1], a few hundred steps.
+TEST(Ctrnn, AllSixSensorsDriveTheirOwnWeights) {
+  // GenomeShape{2, 6}: w = 0, theta = 0, tau = 0.5 (1/tau = 2), s_k = 0.1 (k + 1),
+  // n(k, 0) = k + 1:          d_0 = 0.1 (1 + 4 + 9 + 16 + 25 + 36) = 9.1
+  // n(k, 1) = +1 / -1 (k even / odd): d_1 = 0.1 - 0.2 + 0.3 - 0.4 + 0.5 - 0.6 = -0.3
+  // syn = (0 * 1/2 + 0 * 1/2, same) = 0, so k1 = 2 d = (18.2, -0.6) and y = 0.01 k1 = (0.182, -0.006).
+  Genome g(GenomeShape{2, 6});
+  g.tau(0) = 0.5;
+  g.tau(1) = 0.5;
+  Eigen::VectorXd s(6);
+  for (int k = 0; k < 6; ++k) {
+    g.n(k, 0) = k + 1;
+    g.n(k, 1) = k % 2 == 0 ? 1.0 : -1.0;
+    s(k) = 0.1 * (k + 1);
+  }
+  Ctrnn net(g, Integrator::kForwardEuler);
+  net.Step(s, 0.01);
+  EXPECT_NEAR(net.state()(0), 0.182, kTol);
+  EXPECT_NEAR(net.state()(1), -0.006, kTol);
+}
+
+TEST(Ctrnn, LastSensorWeightOfTheStandardQuadrupedReachesOnlyTheLastNeuron) {
+  // Only gene 208 = n(5, 10) is nonzero: sensor 5 drives neuron 10 alone. With tau = 0.25
+  // (1/tau = 4), s_5 = 0.5 and n(5, 10) = 2: k1_10 = 4 (2 * 0.5) = 4, so y_10 = 0.01 * 4 = 0.04.
   const GenomeShape shape = GenomeShape::For(Morphology::kQuadruped, NeuronLayout::kStandard);
+  Genome g(shape);
+  for (int i = 0; i < shape.neurons; ++i) g.tau(i) = 0.25;
+  g.n(5, 10) = 2.0;
+  ASSERT_EQ(g.genes()[208], 2.0);
+  Ctrnn net(g, Integrator::kForwardEuler);
+  Eigen::VectorXd s = Eigen::VectorXd::Zero(shape.sensors);
+  s(5) = 0.5;
+  net.Step(s, 0.01);
+  for (int i = 0; i < 10; ++i) EXPECT_EQ(net.state()(i), 0.0) << "neuron " << i;
+  EXPECT_NEAR(net.state()(10), 0.04, kTol);
+}
+
+TEST(Ctrnn, OutputsStayInsideZeroOneUpToDoubleRounding) {
+  // Paper ranges, the standard quadruped, sensors anywhere in [0, 1], a few hundred steps.
+  // sigma(x) = 1 / (1 + e^-x) is strictly inside (0, 1), but in doubles it rounds to exactly 1 once
+  // x > ~36.7 (e^-x < 2^-53), which these genomes reach often (|y| up to ~85). So: every output is
+  // finite and in [0, 1], and strictly inside (0, 1) wherever |y_i - theta_i| < 30. Exactly 0 would
+  // need y_i - theta_i < -709; |y| is bounded by sum |w| + sum |n s| <= 16 * 17 = 272 here.
+  const GenomeShape shape = GenomeShape::For(Morphology::kQuadruped, NeuronLayout::kStandard);
+  int unsaturated = 0;
   for (std::uint64_t seed = 0; seed < 20; ++seed) {
     Rng rng(seed);
     const Genome genome = RandomGenome(shape, PaperRanges(), rng);
@@ -203,12 +244,30 @@ TEST(Ctrnn, OutputsStayInsideZeroOne) {
         const Eigen::VectorXd o = net.Outputs();
         ASSERT_EQ(o.size(), shape.neurons);
         for (int i = 0; i < o.size(); ++i) {
+          ASSERT_TRUE(std::isfinite(net.state()(i))) << "seed " << seed << " step " << step << " neuron " << i;
           ASSERT_GT(o(i), 0.0) << "seed " << seed << " step " << step << " neuron " << i;
-          ASSERT_LT(o(i), 1.0) << "seed " << seed << " step " << step << " neuron " << i;
-          ASSERT_TRUE(std::isfinite(net.state()(i)));
+          ASSERT_LE(o(i), 1.0) << "seed " << seed << " step " << step << " neuron " << i;
+          if (std::abs(net.state()(i) - genome.theta(i)) < 30.0) {
+            ++unsaturated;
+            ASSERT_LT(o(i), 1.0) << "seed " << seed << " step " << step << " neuron " << i;
+          }
         }
       }
     }
+  }
+  EXPECT_GT(unsaturated, 1000);  // the strict check did run
+}
+
+TEST(Ctrnn, OutputIsSigmaOfStateMinusTheta) {
+  const GenomeShape shape = GenomeShape::For(Morphology::kHexapod, NeuronLayout::kCompact);
+  Rng rng(4);
+  const Genome genome = RandomGenome(shape, WideBiasRanges(), rng);
+  Ctrnn net(genome, Integrator::kRungeKutta4);
+  const Eigen::VectorXd s = Eigen::VectorXd::Constant(shape.sensors, 0.5);
+  for (int step = 0; step < 20; ++step) net.Step(s, 0.01);
+  const Eigen::VectorXd o = net.Outputs();
+  for (int i = 0; i < shape.neurons; ++i) {
+    EXPECT_NEAR(o(i), 1.0 / (1.0 + std::exp(-(net.state()(i) - genome.theta(i)))), 1e-15) << "neuron " << i;
   }
 }
 
@@ -293,7 +352,10 @@ TEST(Ctrnn, ParseIntegratorRefusesAnUnknownNameNamingIt) {
     const Result<Integrator> parsed = ParseIntegrator(bad);
     ASSERT_FALSE(parsed.ok()) << "'" << bad << "'";
     EXPECT_EQ(parsed.status().code(), Status::Code::kInvalidArgument);
-    EXPECT_TRUE(HasSubstr(parsed.status().message(), "'" + std::string(bad) + "'"));
+    std::string quoted = "'";
+    quoted += bad;
+    quoted += "'";
+    EXPECT_TRUE(HasSubstr(parsed.status().message(), quoted));
   }
 }
 

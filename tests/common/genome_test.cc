@@ -7,6 +7,9 @@
 #include <algorithm>
 #include <array>
 #include <bit>
+#include <cerrno>
+#include <cstring>
+#include <concepts>
 #include <cmath>
 #include <cstdint>
 #include <filesystem>
@@ -28,6 +31,17 @@ namespace {
 }
 
 GenomeShape Quadruped() { return GenomeShape::For(Morphology::kQuadruped, NeuronLayout::kStandard); }
+
+// Genome::operator== is declared defaulted in genome.h but is implicitly deleted (GenomeShape has no
+// operator==), so genomes are compared here field by field.
+::testing::AssertionResult SameGenome(const Genome& a, const Genome& b) {
+  if (a.shape().neurons != b.shape().neurons || a.shape().sensors != b.shape().sensors) {
+    return ::testing::AssertionFailure() << "shapes differ: " << a.shape().neurons << "/" << a.shape().sensors
+                                         << " vs " << b.shape().neurons << "/" << b.shape().sensors;
+  }
+  if (a.genes() != b.genes()) return ::testing::AssertionFailure() << "genes differ";
+  return ::testing::AssertionSuccess();
+}
 
 // A genome of `shape` whose gene i holds the value i, so that an accessor's flat index can be read
 // back from the value it returns.
@@ -144,6 +158,11 @@ TEST(Genome, LayoutFollowsTheShapeNotAFixedNeuronCount) {
   EXPECT_EQ(genome.theta(0), n + n * n);
   EXPECT_EQ(genome.n(0, 0), 2 * n + n * n);
   EXPECT_EQ(genome.n(5, 14), 344.0);
+}
+
+TEST(Genome, GenomesAreEqualityComparable) {
+  EXPECT_TRUE(std::equality_comparable<GenomeShape>);
+  EXPECT_TRUE(std::equality_comparable<Genome>);
 }
 
 // ---- gene groups -------------------------------------------------------------------------------
@@ -281,11 +300,11 @@ TEST(Genome, RandomGenomeIsDeterministicForASeed) {
   Rng a(12345), b(12345);
   const Genome first = RandomGenome(Quadruped(), PaperRanges(), a);
   const Genome second = RandomGenome(Quadruped(), PaperRanges(), b);
-  EXPECT_EQ(first, second);
+  EXPECT_TRUE(SameGenome(first, second));
   EXPECT_EQ(a.Next(), b.Next());  // both generators advanced by the same number of draws
 
   Rng c(12346);
-  EXPECT_NE(RandomGenome(Quadruped(), PaperRanges(), c), first);
+  EXPECT_FALSE(SameGenome(RandomGenome(Quadruped(), PaperRanges(), c), first));
 }
 
 TEST(Genome, RandomGenomeDrawsInFlatIndexOrderOneDrawPerGene) {
@@ -392,18 +411,32 @@ TEST(Genome, ValidateNamesTheFirstBadGene) {
   EXPECT_TRUE(HasSubstr(status.message(), "gene 40 (w)"));
 }
 
-TEST(Genome, ValidateAcceptsTheLowEndOfARange) {
-  // RandomGenome can draw lo itself (Uniform is [lo, hi)), so lo must validate; just below must not.
+TEST(Genome, ValidateAcceptsBothEndsOfARange) {
+  // Ranges are closed (docs/genome-format.md: tau in [0.1, 0.5], ...); RandomGenome can draw lo
+  // itself. Just outside either end is refused.
   Genome genome = ValidQuadruped();
   genome.tau(0) = 0.1;
+  genome.tau(1) = 0.5;
   genome.w(0, 0) = -16.0;
+  genome.w(0, 1) = 16.0;
   genome.theta(0) = -1.0;
+  genome.theta(1) = 1.0;
   genome.n(0, 0) = -16.0;
-  EXPECT_TRUE(ValidateGenome(genome, Quadruped(), PaperRanges()).ok());
-  genome.tau(0) = std::nextafter(0.1, 0.0);
-  const Status status = ValidateGenome(genome, Quadruped(), PaperRanges());
-  ASSERT_FALSE(status.ok());
-  EXPECT_TRUE(HasSubstr(status.message(), "gene 0 (tau)"));
+  genome.n(0, 1) = 16.0;
+  const Status ends = ValidateGenome(genome, Quadruped(), PaperRanges());
+  EXPECT_TRUE(ends.ok()) << ends.message();
+
+  Genome below = genome;
+  below.tau(0) = std::nextafter(0.1, 0.0);
+  const Status low = ValidateGenome(below, Quadruped(), PaperRanges());
+  ASSERT_FALSE(low.ok());
+  EXPECT_TRUE(HasSubstr(low.message(), "gene 0 (tau)"));
+
+  Genome above = genome;
+  above.theta(1) = std::nextafter(1.0, 2.0);  // gene 133
+  const Status high = ValidateGenome(above, Quadruped(), PaperRanges());
+  ASSERT_FALSE(high.ok());
+  EXPECT_TRUE(HasSubstr(high.message(), "gene 133 (theta)"));
 }
 
 TEST(Genome, WideBiasRangesAcceptThetaThreeWherePaperRangesRefuseIt) {
@@ -432,7 +465,7 @@ TEST(Genome, FormatParseRoundTripIsBitIdentical) {
     for (std::size_t i = 0; i < genome.size(); ++i) {
       EXPECT_EQ(parsed.value().genes()[i], genome.genes()[i]) << "gene " << i;
     }
-    EXPECT_EQ(parsed.value(), genome);
+    EXPECT_TRUE(SameGenome(parsed.value(), genome));
   }
 }
 
@@ -490,10 +523,11 @@ TEST(Genome, ParseAcceptsCommentRightAfterANumber) {
 
 TEST(Genome, ParseRefusesANonNumberTokenNamingLineAndToken) {
   const GenomeShape shape{1, 1};
-  const Result<Genome> parsed = ParseGenome("# header\n1 2\n3 abc\n4\n", shape);
+  // Lines count from 1 and include comment and blank lines: the bad token is on line 5.
+  const Result<Genome> parsed = ParseGenome("# header\n\n1 2\n   # comment\n3 abc\n4\n", shape);
   ASSERT_FALSE(parsed.ok());
   EXPECT_EQ(parsed.status().code(), Status::Code::kInvalidArgument);
-  EXPECT_TRUE(HasSubstr(parsed.status().message(), "line 3"));
+  EXPECT_TRUE(HasSubstr(parsed.status().message(), "line 5"));
   EXPECT_TRUE(HasSubstr(parsed.status().message(), "abc"));
 }
 
@@ -543,7 +577,7 @@ TEST(Genome, ReadGenomeFileReadsWhatFormatWrote) {
   }
   const Result<Genome> read = ReadGenomeFile(path, Quadruped());
   ASSERT_TRUE(read.ok()) << read.status().message();
-  EXPECT_EQ(read.value(), genome);
+  EXPECT_TRUE(SameGenome(read.value(), genome));
   std::filesystem::remove_all(dir);
 }
 
@@ -553,6 +587,7 @@ TEST(Genome, ReadGenomeFileOnMissingPathNamesThePath) {
   const Result<Genome> read = ReadGenomeFile(path, Quadruped());
   ASSERT_FALSE(read.ok());
   EXPECT_TRUE(HasSubstr(read.status().message(), path));
+  EXPECT_TRUE(HasSubstr(read.status().message(), std::strerror(ENOENT)));  // the reason
   std::filesystem::remove_all(dir);
 }
 
@@ -561,6 +596,15 @@ TEST(Genome, ReadGenomeFileOnADirectoryIsAnErrorNamingThePath) {
   const Result<Genome> read = ReadGenomeFile(dir.string(), Quadruped());
   ASSERT_FALSE(read.ok());
   EXPECT_TRUE(HasSubstr(read.status().message(), dir.string()));
+  std::filesystem::remove_all(dir);
+}
+
+TEST(Genome, ReadGenomeFileOnADirectoryGivesTheReason) {
+  const std::filesystem::path dir = MakeTempDir("directory_reason");
+  const Result<Genome> read = ReadGenomeFile(dir.string(), Quadruped());
+  ASSERT_FALSE(read.ok());
+  EXPECT_EQ(read.status().code(), Status::Code::kIoError);
+  EXPECT_TRUE(HasSubstr(read.status().message(), std::strerror(EISDIR)));
   std::filesystem::remove_all(dir);
 }
 
