@@ -43,6 +43,10 @@ Result<OpenCampaign> OpenOrCreateCampaign(const std::string& db_path, const std:
     if (!config.ok()) return config.status();
     requested = std::move(config).value();
   }
+  struct stat info;
+  if (!requested && stat(db_path.c_str(), &info) != 0) {
+    return Status::InvalidArgument("no database at '" + db_path + "' yet: give --config demo|paper|FILE to create one");
+  }
   auto opened = Store::Open(db_path);
   if (!opened.ok()) return opened.status();
   std::unique_ptr<Store> store = std::move(opened).value();

@@ -56,6 +56,7 @@ struct RunState {
 };
 
 // The initial state of run `run_id` of `config` (before its first evaluation).
+// REQUIRES: 0 <= run_id < config.total_runs().
 RunState InitialRunState(const CampaignConfig& config, int run_id);
 
 // What a run needs evaluated next. `replacements` is set for a child.

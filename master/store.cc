@@ -286,11 +286,8 @@ Status Store::CreateCampaign(const CampaignConfig& config, std::string_view fing
   for (const RunState& run : runs) RecordRunState(run);
   if (s.ok()) s = WriteBuffer();
   if (s.ok()) s = db_.Exec("COMMIT");
-  if (!s.ok()) {
-    db_.Exec("ROLLBACK");
-    return s;
-  }
-  ClearBuffer();
+  ClearBuffer();  // on failure too: the buffered run rows belong to a campaign that was not created
+  if (!s.ok()) db_.Exec("ROLLBACK");
   return s;
 }
 

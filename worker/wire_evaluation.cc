@@ -1,5 +1,6 @@
 #include "worker/wire_evaluation.h"
 
+#include <cmath>
 #include <cstring>
 
 namespace chainlab {
@@ -16,7 +17,14 @@ Result<EvaluationInput> FromWire(const wire::EvaluationItem& item) {
   input.rules.layout = rules.layout() == wire::LAYOUT_COMPACT ? NeuronLayout::kCompact : NeuronLayout::kStandard;
   input.rules.integrator = rules.integrator() == wire::INTEGRATOR_EULER ? Integrator::kForwardEuler : Integrator::kRungeKutta4;
   input.rules.touch = rules.touch() == wire::TOUCH_ANY_OBJECT ? TouchRule::kAnyObject : TouchRule::kTargetOnly;
-  input.rules.ranges = rules.wide_bias() ? WideBiasRanges() : PaperRanges();
+  input.rules.ranges = PaperRanges();
+  if (rules.bias_range() != 0) {
+    if (!std::isfinite(rules.bias_range()) || rules.bias_range() < 0) {
+      return Status::InvalidArgument("evaluation " + std::to_string(item.evaluation_id()) + ": bias range " +
+                                     std::to_string(rules.bias_range()) + " is not a positive number");
+    }
+    input.rules.ranges.bias = {-rules.bias_range(), rules.bias_range()};
+  }
   const GenomeShape shape = GenomeShape::For(input.morphology, input.rules.layout);
   if (static_cast<std::size_t>(item.genome_size()) != shape.size()) {
     return Status::InvalidArgument("evaluation " + std::to_string(item.evaluation_id()) + ": genome has " +
@@ -29,12 +37,12 @@ Result<EvaluationInput> FromWire(const wire::EvaluationItem& item) {
   return input;
 }
 
-wire::EvaluationRules RulesToWire(const EvaluationRules& rules, bool wide_bias) {
+wire::EvaluationRules RulesToWire(const EvaluationRules& rules) {
   wire::EvaluationRules out;
   out.set_layout(rules.layout == NeuronLayout::kCompact ? wire::LAYOUT_COMPACT : wire::LAYOUT_STANDARD);
   out.set_integrator(rules.integrator == Integrator::kForwardEuler ? wire::INTEGRATOR_EULER : wire::INTEGRATOR_RK4);
   out.set_touch(rules.touch == TouchRule::kAnyObject ? wire::TOUCH_ANY_OBJECT : wire::TOUCH_TARGET_ONLY);
-  out.set_wide_bias(wide_bias);
+  out.set_bias_range(rules.ranges.bias.hi);
   return out;
 }
 
@@ -46,7 +54,7 @@ void ToWire(const EvaluationInput& input, std::uint64_t evaluation_id, std::uint
   item->set_target_distance(input.target_distance);
   item->set_steps(static_cast<std::uint32_t>(input.steps));
   item->set_seed(input.seed);
-  *item->mutable_rules() = RulesToWire(input.rules, input.rules.ranges.bias.hi > 1.0);
+  *item->mutable_rules() = RulesToWire(input.rules);
 }
 
 void ToWire(const EvaluationResult& r, std::uint64_t evaluation_id, wire::EvaluationResult* out) {
@@ -60,6 +68,7 @@ void ToWire(const EvaluationResult& r, std::uint64_t evaluation_id, wire::Evalua
   out->set_explosion(r.explosion);
   out->set_displacement(r.displacement);
   out->set_cpu_seconds(r.cpu_seconds);
+  out->set_ode_messages(r.ode_messages);
 }
 
 EvaluationResult FromWire(const wire::EvaluationResult& in) {
@@ -73,6 +82,7 @@ EvaluationResult FromWire(const wire::EvaluationResult& in) {
   r.explosion = in.explosion();
   r.displacement = in.displacement();
   r.cpu_seconds = in.cpu_seconds();
+  r.ode_messages = in.ode_messages();
   return r;
 }
 

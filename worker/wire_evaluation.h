@@ -17,7 +17,7 @@ void ToWire(const EvaluationInput& input, std::uint64_t evaluation_id, std::uint
 void ToWire(const EvaluationResult& result, std::uint64_t evaluation_id, wire::EvaluationResult* out);
 EvaluationResult FromWire(const wire::EvaluationResult& result);
 
-wire::EvaluationRules RulesToWire(const EvaluationRules& rules, bool wide_bias);
+wire::EvaluationRules RulesToWire(const EvaluationRules& rules);
 
 // A synthetic, instant result for benchmarking the master (`chainlab worker --null`): fitness is a
 // hash of the genome in [0, 1), success one time in a thousand, steps as requested, no CPU time.

@@ -1,1 +1,8 @@
-# tests/master: one test file per module of master/.
+# tests/master: one test file per module of master/ (wire_test covers proto/wire.h and the
+# evaluation messages of worker/wire_evaluation.h as the master uses them).
+chainlab_test(campaign_config_test SOURCES campaign_config_test.cc LABELS unit)
+chainlab_test(hill_climber_test SOURCES hill_climber_test.cc LABELS unit)
+chainlab_test(store_test SOURCES store_test.cc LABELS unit)
+chainlab_test(campaign_open_test SOURCES campaign_open_test.cc LABELS unit)
+chainlab_test(wire_test SOURCES wire_test.cc LABELS unit)
+chainlab_test(summary_test SOURCES summary_test.cc LABELS unit)

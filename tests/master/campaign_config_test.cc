@@ -1,0 +1,334 @@
+// Tests of master/campaign_config.h: the shipped presets parse to the campaigns docs/config.md
+// describes, the canonical rendering round-trips, and every malformed config is refused with an
+// error naming the key (or the line) and the problem.
+#include "master/campaign_config.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <regex>
+#include <string>
+#include <string_view>
+
+#include "common/genome.h"
+#include "common/morphology.h"
+#include "master_test_util.h"
+
+namespace chainlab {
+namespace {
+
+using testing::Contains;
+
+// `text` with the first occurrence of `from` replaced by `to` (fails the test if `from` is absent,
+// so that a preset edit cannot silently make a test vacuous).
+std::string With(std::string text, std::string_view from, std::string_view to) {
+  const std::size_t at = text.find(from);
+  EXPECT_NE(at, std::string::npos) << "no '" << from << "' in:\n" << text;
+  if (at != std::string::npos) text.replace(at, from.size(), to);
+  return text;
+}
+
+// The demo preset's text with the first occurrence of `from` replaced by `to`.
+std::string DemoWith(std::string_view from, std::string_view to) {
+  return With(std::string(PresetText("demo")), from, to);
+}
+
+// The error message of parsing `text`, or a failure if it parses.
+std::string ErrorOf(const std::string& text, std::string_view source = "test.toml") {
+  auto parsed = ParseCampaignConfig(text, source);
+  EXPECT_FALSE(parsed.ok()) << "parsed, but should have been refused:\n" << text;
+  return parsed.ok() ? std::string() : parsed.status().message();
+}
+
+TEST(CampaignConfigPresets, PaperIsTwoRegimesSevenTrialsHundredRunsOfEighteenCpuHours) {
+  auto paper = LoadCampaignConfig("paper");
+  ASSERT_TRUE(paper.ok()) << paper.status().message();
+  const CampaignConfig& c = paper.value();
+  EXPECT_EQ(c.name, "paper");
+  ASSERT_EQ(c.regimes.size(), 2u);
+  EXPECT_EQ(c.regimes[0], Morphology::kQuadruped);
+  EXPECT_EQ(c.regimes[1], Morphology::kHexapod);
+  EXPECT_EQ(c.trials(), 7);
+  EXPECT_EQ(c.runs_per_trial, 100);
+  EXPECT_EQ(c.total_runs(), 1400);
+  EXPECT_EQ(c.budget_unit, BudgetUnit::kCpuSeconds);
+  EXPECT_EQ(c.budget_per_run, 64800.0);
+  const std::vector<double> distances = {0.0, 0.5, 1.0, 1.5, 2.0, 2.5, 3.0};
+  EXPECT_EQ(c.initial_distances, distances);
+  // The rulings' defaults.
+  EXPECT_EQ(c.expected_replacements, 10.0);
+  EXPECT_EQ(c.scaffold.initial_steps, 100);
+  EXPECT_EQ(c.scaffold.harden_distance, 0.01);
+  EXPECT_EQ(c.scaffold.ease_steps, 10);
+  EXPECT_EQ(c.scaffold.failure_generations, 100);
+  EXPECT_EQ(c.rules.layout, NeuronLayout::kStandard);
+  EXPECT_EQ(c.rules.ranges.bias.lo, -1.0);
+  EXPECT_EQ(c.rules.ranges.bias.hi, 1.0);
+}
+
+TEST(CampaignConfigPresets, DemoHasBothRegimesAndSevenTrialsWithAStepsBudget) {
+  auto demo = LoadCampaignConfig("demo");
+  ASSERT_TRUE(demo.ok()) << demo.status().message();
+  const CampaignConfig& c = demo.value();
+  EXPECT_EQ(c.name, "demo");
+  ASSERT_EQ(c.regimes.size(), 2u);
+  EXPECT_EQ(c.regimes[0], Morphology::kQuadruped);
+  EXPECT_EQ(c.regimes[1], Morphology::kHexapod);
+  EXPECT_EQ(c.trials(), 7);
+  EXPECT_EQ(c.total_runs(), 2 * 7 * c.runs_per_trial);
+  EXPECT_EQ(c.budget_unit, BudgetUnit::kSteps);
+  EXPECT_GT(c.budget_per_run, 0.0);
+}
+
+TEST(CampaignConfigPresets, UnknownPresetNameHasNoText) {
+  EXPECT_FALSE(PresetText("demo").empty());
+  EXPECT_FALSE(PresetText("paper").empty());
+  EXPECT_TRUE(PresetText("octopus").empty());
+}
+
+void ExpectSameConfig(const CampaignConfig& a, const CampaignConfig& b) {
+  EXPECT_EQ(a.name, b.name);
+  EXPECT_EQ(a.seed, b.seed);
+  EXPECT_EQ(a.regimes, b.regimes);
+  EXPECT_EQ(a.initial_distances, b.initial_distances);
+  EXPECT_EQ(a.runs_per_trial, b.runs_per_trial);
+  EXPECT_EQ(a.budget_unit, b.budget_unit);
+  EXPECT_EQ(a.budget_per_run, b.budget_per_run);
+  EXPECT_EQ(a.rules.layout, b.rules.layout);
+  EXPECT_EQ(a.rules.integrator, b.rules.integrator);
+  EXPECT_EQ(a.rules.touch, b.rules.touch);
+  EXPECT_EQ(a.rules.ranges.bias.lo, b.rules.ranges.bias.lo);
+  EXPECT_EQ(a.rules.ranges.bias.hi, b.rules.ranges.bias.hi);
+  EXPECT_EQ(a.bias_range, b.bias_range);
+  EXPECT_EQ(a.expected_replacements, b.expected_replacements);
+  EXPECT_EQ(a.scaffold.initial_steps, b.scaffold.initial_steps);
+  EXPECT_EQ(a.scaffold.harden_distance, b.scaffold.harden_distance);
+  EXPECT_EQ(a.scaffold.ease_steps, b.scaffold.ease_steps);
+  EXPECT_EQ(a.scaffold.failure_generations, b.scaffold.failure_generations);
+  EXPECT_EQ(a.record_evaluations, b.record_evaluations);
+  EXPECT_EQ(a.checkpoint_every, b.checkpoint_every);
+}
+
+TEST(CampaignConfigFormat, PresetsRoundTripThroughTheCanonicalForm) {
+  for (const char* preset : {"demo", "paper"}) {
+    SCOPED_TRACE(preset);
+    auto config = LoadCampaignConfig(preset);
+    ASSERT_TRUE(config.ok()) << config.status().message();
+    const std::string formatted = FormatCampaignConfig(config.value());
+    auto reparsed = ParseCampaignConfig(formatted, "formatted");
+    ASSERT_TRUE(reparsed.ok()) << reparsed.status().message() << "\n" << formatted;
+    EXPECT_EQ(FormatCampaignConfig(reparsed.value()), formatted);
+    ExpectSameConfig(reparsed.value(), config.value());
+  }
+}
+
+TEST(CampaignConfigFormat, NonDefaultValuesAndInexactDoublesRoundTripExactly) {
+  const std::string text = R"(
+[campaign]
+name = "odd \"name\""
+seed = 9007199254740993
+regimes = ["hexapod"]
+initial_distances = [0.30000000000000004, 0.1, 2.0]
+runs_per_trial = 3
+[budget]
+unit = "cpu_seconds"
+per_run = 12.345678901234567
+[rules]
+layout = "compact"
+integrator = "euler"
+touch = "any"
+bias_range = 4
+expected_replacements = 1.5
+[scaffold]
+initial_steps = 7
+harden_distance = 0.123456789012345678
+ease_steps = 0
+failure_generations = 5
+[store]
+record_evaluations = true
+checkpoint_every = 3
+)";
+  auto config = ParseCampaignConfig(text, "custom");
+  ASSERT_TRUE(config.ok()) << config.status().message();
+  EXPECT_EQ(config.value().seed, 9007199254740993ull);  // not representable as a double
+  EXPECT_EQ(config.value().initial_distances[0], 0.1 + 0.2);
+  const std::string formatted = FormatCampaignConfig(config.value());
+  auto reparsed = ParseCampaignConfig(formatted, "formatted");
+  ASSERT_TRUE(reparsed.ok()) << reparsed.status().message() << "\n" << formatted;
+  ExpectSameConfig(reparsed.value(), config.value());
+  EXPECT_EQ(FormatCampaignConfig(reparsed.value()), formatted);
+}
+
+TEST(CampaignConfigFormat, DifferentConfigsFormatDifferently) {
+  auto a = ParseCampaignConfig(PresetText("demo"), "a");
+  auto b = ParseCampaignConfig(DemoWith("runs_per_trial = 2", "runs_per_trial = 3"), "b");
+  ASSERT_TRUE(a.ok() && b.ok());
+  EXPECT_NE(FormatCampaignConfig(a.value()), FormatCampaignConfig(b.value()));
+}
+
+TEST(CampaignConfigRules, BiasRangeFourWidensThetaOnly) {
+  auto config = ParseCampaignConfig(DemoWith("bias_range = 1.0", "bias_range = 4"), "wide");
+  ASSERT_TRUE(config.ok()) << config.status().message();
+  const GeneRanges& r = config.value().rules.ranges;
+  EXPECT_EQ(config.value().bias_range, 4.0);
+  EXPECT_EQ(r.bias.lo, -4.0);
+  EXPECT_EQ(r.bias.hi, 4.0);
+  const GeneRanges paper = PaperRanges();
+  EXPECT_EQ(r.tau.lo, paper.tau.lo);
+  EXPECT_EQ(r.tau.hi, paper.tau.hi);
+  EXPECT_EQ(r.weight.lo, paper.weight.lo);
+  EXPECT_EQ(r.weight.hi, paper.weight.hi);
+  EXPECT_EQ(r.sensor_weight.lo, paper.sensor_weight.lo);
+  EXPECT_EQ(r.sensor_weight.hi, paper.sensor_weight.hi);
+}
+
+TEST(CampaignConfigRules, OptionalKeysTakeTheRulingsDefaults) {
+  const std::string minimal = R"(
+[campaign]
+name = "min"
+seed = 0
+regimes = ["quadruped"]
+initial_distances = [0]
+runs_per_trial = 1
+[budget]
+unit = "steps"
+per_run = 10
+)";
+  auto config = ParseCampaignConfig(minimal, "minimal");
+  ASSERT_TRUE(config.ok()) << config.status().message();
+  const CampaignConfig& c = config.value();
+  EXPECT_EQ(c.rules.layout, NeuronLayout::kStandard);
+  EXPECT_EQ(c.bias_range, 1.0);
+  EXPECT_EQ(c.expected_replacements, 10.0);
+  EXPECT_EQ(c.scaffold.initial_steps, 100);
+  EXPECT_EQ(c.scaffold.harden_distance, 0.01);
+  EXPECT_EQ(c.scaffold.ease_steps, 10);
+  EXPECT_EQ(c.scaffold.failure_generations, 100);
+  EXPECT_FALSE(c.record_evaluations);
+  EXPECT_EQ(c.checkpoint_every, 64);
+  EXPECT_EQ(c.initial_distances, std::vector<double>{0.0});  // an integer is a number of metres too
+}
+
+TEST(CampaignConfigRules, ExpectedReplacementsUpToTheSmallestGenomeSize) {
+  const std::string both = "regimes = [\"quadruped\", \"hexapod\"]";
+  const std::string expected = "expected_replacements = 10.0";
+  // Quadruped, standard layout: 209 genes; 209 is allowed, 210 is not.
+  const std::string quadruped = DemoWith(both, "regimes = [\"quadruped\"]");
+  auto at_size = ParseCampaignConfig(With(quadruped, expected, "expected_replacements = 209"), "q");
+  EXPECT_TRUE(at_size.ok()) << at_size.status().message();
+  const std::string message = ErrorOf(With(quadruped, expected, "expected_replacements = 210"));
+  EXPECT_TRUE(Contains(message, "rules.expected_replacements"));
+  EXPECT_TRUE(Contains(message, "209"));
+
+  // A hexapod-only campaign (345 genes) accepts 300; a campaign with the quadruped too does not.
+  const std::string hexapod = DemoWith(both, "regimes = [\"hexapod\"]");
+  auto hexapod300 = ParseCampaignConfig(With(hexapod, expected, "expected_replacements = 300"), "h");
+  EXPECT_TRUE(hexapod300.ok()) << hexapod300.status().message();
+  EXPECT_TRUE(Contains(ErrorOf(DemoWith(expected, "expected_replacements = 300")), "209"));
+  // The compact layout's quadruped has 180 genes.
+  const std::string compact = With(quadruped, "layout = \"standard\"", "layout = \"compact\"");
+  EXPECT_TRUE(Contains(ErrorOf(With(compact, expected, "expected_replacements = 181")), "180"));
+  EXPECT_TRUE(Contains(ErrorOf(DemoWith(expected, "expected_replacements = 0")), "rules.expected_replacements"));
+  EXPECT_TRUE(Contains(ErrorOf(DemoWith(expected, "expected_replacements = -1")), "rules.expected_replacements"));
+}
+
+TEST(CampaignConfigErrors, UnknownKeyIsNamed) {
+  const std::string message = ErrorOf(DemoWith("seed = 2008\n", "seed = 2008\nsed = 2008\n"), "demo.toml");
+  EXPECT_TRUE(Contains(message, "demo.toml"));
+  EXPECT_TRUE(Contains(message, "campaign.sed"));
+  EXPECT_TRUE(Contains(message, "unknown"));
+}
+
+TEST(CampaignConfigErrors, UnknownSectionIsNamed) {
+  const std::string message = ErrorOf(DemoWith("[store]", "[storage]"));
+  EXPECT_TRUE(Contains(message, "storage"));
+  EXPECT_TRUE(Contains(message, "unknown section"));
+}
+
+TEST(CampaignConfigErrors, MissingRequiredKeyIsNamed) {
+  const std::string message = ErrorOf(DemoWith("seed = 2008\n", ""));
+  EXPECT_TRUE(Contains(message, "campaign.seed"));
+  EXPECT_TRUE(Contains(message, "missing"));
+  EXPECT_TRUE(Contains(ErrorOf(DemoWith("per_run = 60000", "")), "budget.per_run: missing"));
+}
+
+TEST(CampaignConfigErrors, WrongTypeIsNamed) {
+  const std::string message = ErrorOf(DemoWith("runs_per_trial = 2", "runs_per_trial = \"two\""));
+  EXPECT_TRUE(Contains(message, "campaign.runs_per_trial"));
+  EXPECT_TRUE(Contains(message, "integer"));
+  EXPECT_TRUE(Contains(ErrorOf(DemoWith("runs_per_trial = 2", "runs_per_trial = 2.5")), "campaign.runs_per_trial"));
+  EXPECT_TRUE(Contains(ErrorOf(DemoWith("record_evaluations = false", "record_evaluations = 0")), "store.record_evaluations"));
+  EXPECT_TRUE(Contains(ErrorOf(DemoWith("per_run = 60000", "per_run = \"lots\"")), "budget.per_run: must be a number"));
+}
+
+TEST(CampaignConfigErrors, SectionThatIsNotATableIsNamed) {
+  const std::string text = "campaign = 3\n" + DemoWith("[campaign]", "[other]");
+  EXPECT_TRUE(Contains(ErrorOf(text), "campaign: must be a table"));
+}
+
+TEST(CampaignConfigErrors, OutOfRangeValuesAreNamed) {
+  EXPECT_TRUE(Contains(ErrorOf(DemoWith("per_run = 60000", "per_run = 0"), "demo.toml"), "demo.toml: budget.per_run: must be > 0"));
+  EXPECT_TRUE(Contains(ErrorOf(DemoWith("per_run = 60000", "per_run = -5")), "budget.per_run"));
+  EXPECT_TRUE(Contains(ErrorOf(DemoWith("per_run = 60000", "per_run = nan")), "budget.per_run"));
+  EXPECT_TRUE(Contains(ErrorOf(DemoWith("runs_per_trial = 2", "runs_per_trial = 0")), "campaign.runs_per_trial"));
+  EXPECT_TRUE(Contains(ErrorOf(DemoWith("seed = 2008", "seed = -1")), "campaign.seed"));
+
+  const std::string negative = ErrorOf(DemoWith("[0.0, 0.5,", "[0.0, -0.5,"));
+  EXPECT_TRUE(Contains(negative, "campaign.initial_distances"));
+  EXPECT_TRUE(Contains(negative, ">= 0"));
+  EXPECT_TRUE(Contains(ErrorOf(DemoWith("initial_distances = [0.0, 0.5, 1.0, 1.5, 2.0, 2.5, 3.0]", "initial_distances = []")), "campaign.initial_distances"));
+
+  const std::string octopod = ErrorOf(DemoWith("\"hexapod\"]", "\"octopod\"]"));
+  EXPECT_TRUE(Contains(octopod, "campaign.regimes"));
+  EXPECT_TRUE(Contains(octopod, "octopod"));
+  EXPECT_TRUE(Contains(ErrorOf(DemoWith("regimes = [\"quadruped\", \"hexapod\"]", "regimes = []")), "campaign.regimes"));
+
+  const std::string hours = ErrorOf(DemoWith("unit = \"steps\"", "unit = \"hours\""));
+  EXPECT_TRUE(Contains(hours, "budget.unit"));
+  EXPECT_TRUE(Contains(hours, "hours"));
+
+  EXPECT_TRUE(Contains(ErrorOf(DemoWith("bias_range = 1.0", "bias_range = 0")), "rules.bias_range"));
+  EXPECT_TRUE(Contains(ErrorOf(DemoWith("layout = \"standard\"", "layout = \"tiny\"")), "rules.layout"));
+  EXPECT_TRUE(Contains(ErrorOf(DemoWith("integrator = \"rk4\"", "integrator = \"leapfrog\"")), "rules.integrator"));
+  EXPECT_TRUE(Contains(ErrorOf(DemoWith("touch = \"target\"", "touch = \"some\"")), "rules.touch"));
+  EXPECT_TRUE(Contains(ErrorOf(DemoWith("initial_steps = 100", "initial_steps = 0")), "scaffold.initial_steps"));
+  EXPECT_TRUE(Contains(ErrorOf(DemoWith("harden_distance = 0.01", "harden_distance = 0")), "scaffold.harden_distance"));
+  EXPECT_TRUE(Contains(ErrorOf(DemoWith("ease_steps = 10", "ease_steps = -1")), "scaffold.ease_steps"));
+  EXPECT_TRUE(Contains(ErrorOf(DemoWith("failure_generations = 100", "failure_generations = 0")), "scaffold.failure_generations"));
+  EXPECT_TRUE(Contains(ErrorOf(DemoWith("checkpoint_every = 64", "checkpoint_every = 0")), "store.checkpoint_every"));
+}
+
+TEST(CampaignConfigErrors, TomlSyntaxErrorGivesSourceLineAndColumn) {
+  const std::string text = "[campaign]\nname = \"x\"\nseed = = 3\n";
+  const std::string message = ErrorOf(text, "broken.toml");
+  EXPECT_TRUE(std::regex_search(message, std::regex("^broken\\.toml:3:[0-9]+: ")))
+      << "no 'broken.toml:3:<column>: ' prefix in: " << message;
+}
+
+TEST(CampaignConfigErrors, UnreadableFileIsNamed) {
+  const std::string path = "/nonexistent-chainlab-dir/campaign.toml";
+  auto config = LoadCampaignConfig(path);
+  ASSERT_FALSE(config.ok());
+  EXPECT_EQ(config.status().code(), Status::Code::kIoError);
+  EXPECT_TRUE(Contains(config.status().message(), path));
+}
+
+TEST(CampaignConfigFiles, AFileIsReadAndItsPathNamesItsErrors) {
+  const std::filesystem::path dir = std::filesystem::path(::testing::TempDir()) / "campaign_config_test";
+  std::filesystem::create_directories(dir);
+  const std::string good = (dir / "good.toml").string();
+  const std::string bad = (dir / "bad.toml").string();
+  std::ofstream(good) << DemoWith("runs_per_trial = 2", "runs_per_trial = 5");
+  std::ofstream(bad) << DemoWith("per_run = 60000", "per_run = 0");
+  auto loaded = LoadCampaignConfig(good);
+  ASSERT_TRUE(loaded.ok()) << loaded.status().message();
+  EXPECT_EQ(loaded.value().runs_per_trial, 5);
+  auto refused = LoadCampaignConfig(bad);
+  ASSERT_FALSE(refused.ok());
+  EXPECT_TRUE(Contains(refused.status().message(), bad + ": budget.per_run"));
+  std::filesystem::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace chainlab

@@ -1,0 +1,187 @@
+// Tests of master/campaign.h: creating a campaign database from a config, resuming it, and the
+// checks that keep a database from being resumed with another campaign's config or another robot
+// model.
+#include "master/campaign.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include "master/campaign_config.h"
+#include "master_test_util.h"
+#include "proto/wire.h"
+
+namespace chainlab {
+namespace {
+
+using testing::Contains;
+using testing::SameGenome;
+using testing::ScratchDir;
+
+constexpr const char* kModel = "model-aaaa";
+
+std::string WriteFile(const ScratchDir& dir, const std::string& name, std::string_view text) {
+  const std::string path = dir.File(name);
+  std::ofstream(path) << text;
+  return path;
+}
+
+TEST(OpenOrCreateCampaign, NewDatabaseWithoutConfigAsksForOne) {
+  ScratchDir dir;
+  const std::string db = dir.File("c.db");
+  auto open = OpenOrCreateCampaign(db, std::nullopt, kModel);
+  ASSERT_FALSE(open.ok());
+  EXPECT_TRUE(Contains(open.status().message(), "--config"));
+  EXPECT_TRUE(Contains(open.status().message(), db));
+}
+
+TEST(OpenOrCreateCampaign, CreatesTheDemoCampaign) {
+  ScratchDir dir;
+  const std::string db = dir.File("c.db");
+  auto open = OpenOrCreateCampaign(db, std::string("demo"), kModel);
+  ASSERT_TRUE(open.ok()) << open.status().message();
+  const OpenCampaign& c = open.value();
+  EXPECT_FALSE(c.resumed);
+  EXPECT_EQ(c.config.name, "demo");
+  ASSERT_EQ(c.runs.size(), 28u);
+  for (int id = 0; id < 28; ++id) {
+    EXPECT_EQ(c.runs[id].run_id, id);
+    EXPECT_EQ(c.runs[id].phase, RunPhase::kInitial);
+  }
+  ASSERT_TRUE(c.store);
+  auto record = c.store->ReadCampaign();
+  ASSERT_TRUE(record.ok());
+  EXPECT_EQ(record.value().model_fingerprint, kModel);
+  EXPECT_EQ(record.value().protocol_version, static_cast<int>(kProtocolVersion));
+  EXPECT_EQ(record.value().total_runs, 28);
+  EXPECT_EQ(record.value().config_toml, FormatCampaignConfig(c.config));
+}
+
+TEST(OpenOrCreateCampaign, ReopeningWithoutConfigResumesTheSameRuns) {
+  ScratchDir dir;
+  const std::string db = dir.File("c.db");
+  std::vector<RunState> created;
+  std::string config_text;
+  {
+    auto open = OpenOrCreateCampaign(db, std::string("demo"), kModel);
+    ASSERT_TRUE(open.ok()) << open.status().message();
+    OpenCampaign& c = open.value();
+    // Move run 5 on a little, so that "the same runs" means the committed state, not the initial one.
+    RunState& run = c.runs[5];
+    auto p = NextEvaluation(c.config, run);
+    ASSERT_TRUE(p);
+    EvaluationResult r;
+    r.fitness = 0.25;
+    r.steps_simulated = 100;
+    const Transition t = Apply(c.config, run, *p, r);
+    c.store->RecordTransition(c.config, run, *p, r, t, "w");
+    ASSERT_TRUE(c.store->Commit().ok());
+    created = c.runs;
+    config_text = FormatCampaignConfig(c.config);
+  }
+  for (const std::optional<std::string>& config : {std::optional<std::string>(), std::optional<std::string>("demo")}) {
+    SCOPED_TRACE(config.value_or("(no config)"));
+    auto resumed = OpenOrCreateCampaign(db, config, kModel);
+    ASSERT_TRUE(resumed.ok()) << resumed.status().message();
+    const OpenCampaign& c = resumed.value();
+    EXPECT_TRUE(c.resumed);
+    EXPECT_EQ(FormatCampaignConfig(c.config), config_text);
+    ASSERT_EQ(c.runs.size(), created.size());
+    for (std::size_t i = 0; i < created.size(); ++i) {
+      EXPECT_EQ(c.runs[i].phase, created[i].phase) << i;
+      EXPECT_EQ(c.runs[i].evaluations, created[i].evaluations) << i;
+      EXPECT_EQ(c.runs[i].parent_fitness, created[i].parent_fitness) << i;
+      EXPECT_TRUE(SameGenome(c.runs[i].parent, created[i].parent)) << i;
+    }
+    EXPECT_EQ(c.runs[5].phase, RunPhase::kChild);
+    EXPECT_EQ(c.runs[5].evaluations, 1);
+  }
+}
+
+TEST(OpenOrCreateCampaign, ConfigFileWithTheSameCampaignResumes) {
+  ScratchDir dir;
+  const std::string db = dir.File("c.db");
+  ASSERT_TRUE(OpenOrCreateCampaign(db, std::string("demo"), kModel).ok());
+  const std::string same = WriteFile(dir, "same.toml", PresetText("demo"));
+  auto resumed = OpenOrCreateCampaign(db, same, kModel);
+  ASSERT_TRUE(resumed.ok()) << resumed.status().message();
+  EXPECT_TRUE(resumed.value().resumed);
+}
+
+TEST(OpenOrCreateCampaign, ConfigOfAnotherCampaignIsRefused) {
+  ScratchDir dir;
+  const std::string db = dir.File("c.db");
+  ASSERT_TRUE(OpenOrCreateCampaign(db, std::string("demo"), kModel).ok());
+  std::string text(PresetText("demo"));
+  text.replace(text.find("runs_per_trial = 2"), 18, "runs_per_trial = 3");
+  const std::string other = WriteFile(dir, "other.toml", text);
+  auto refused = OpenOrCreateCampaign(db, other, kModel);
+  ASSERT_FALSE(refused.ok());
+  EXPECT_TRUE(Contains(refused.status().message(), "another config"));
+  EXPECT_TRUE(Contains(refused.status().message(), other));
+  EXPECT_TRUE(Contains(refused.status().message(), db));
+  auto paper = OpenOrCreateCampaign(db, std::string("paper"), kModel);
+  ASSERT_FALSE(paper.ok());
+  EXPECT_TRUE(Contains(paper.status().message(), "another config"));
+  // The database is unchanged: it still resumes as the demo.
+  auto resumed = OpenOrCreateCampaign(db, std::nullopt, kModel);
+  ASSERT_TRUE(resumed.ok());
+  EXPECT_EQ(resumed.value().runs.size(), 28u);
+}
+
+TEST(OpenOrCreateCampaign, AnotherRobotModelIsRefused) {
+  ScratchDir dir;
+  const std::string db = dir.File("c.db");
+  ASSERT_TRUE(OpenOrCreateCampaign(db, std::string("demo"), kModel).ok());
+  for (const std::optional<std::string>& config : {std::optional<std::string>(), std::optional<std::string>("demo")}) {
+    auto refused = OpenOrCreateCampaign(db, config, "model-bbbb");
+    ASSERT_FALSE(refused.ok());
+    EXPECT_TRUE(Contains(refused.status().message(), "robot model"));
+    EXPECT_TRUE(Contains(refused.status().message(), kModel));
+    EXPECT_TRUE(Contains(refused.status().message(), "model-bbbb"));
+  }
+}
+
+TEST(OpenOrCreateCampaign, BadConfigIsReportedBeforeTouchingTheDatabase) {
+  ScratchDir dir;
+  const std::string db = dir.File("c.db");
+  const std::string bad = WriteFile(dir, "bad.toml", "[campaign]\nname = \"x\"\n");
+  auto refused = OpenOrCreateCampaign(db, bad, kModel);
+  ASSERT_FALSE(refused.ok());
+  EXPECT_TRUE(Contains(refused.status().message(), bad));
+  EXPECT_FALSE(std::filesystem::exists(db));
+}
+
+TEST(OpenExistingCampaign, MissingPathIsAnErrorAndCreatesNothing) {
+  ScratchDir dir;
+  const std::string db = dir.File("missing.db");
+  auto open = OpenExistingCampaign(db);
+  ASSERT_FALSE(open.ok());
+  EXPECT_TRUE(Contains(open.status().message(), db));
+  EXPECT_FALSE(std::filesystem::exists(db));
+}
+
+TEST(OpenExistingCampaign, DatabaseWithoutCampaignIsAnError) {
+  ScratchDir dir;
+  const std::string db = dir.File("empty.db");
+  ASSERT_TRUE(Store::Open(db).ok());
+  auto open = OpenExistingCampaign(db);
+  ASSERT_FALSE(open.ok());
+  EXPECT_TRUE(Contains(open.status().message(), "no campaign"));
+}
+
+TEST(OpenExistingCampaign, OpensACreatedCampaign) {
+  ScratchDir dir;
+  const std::string db = dir.File("c.db");
+  ASSERT_TRUE(OpenOrCreateCampaign(db, std::string("paper"), kModel).ok());
+  auto open = OpenExistingCampaign(db);
+  ASSERT_TRUE(open.ok()) << open.status().message();
+  EXPECT_TRUE(open.value().resumed);
+  EXPECT_EQ(open.value().config.name, "paper");
+  EXPECT_EQ(open.value().runs.size(), 1400u);
+}
+
+}  // namespace
+}  // namespace chainlab

@@ -1,0 +1,86 @@
+// Tests of master/summary.h: the per-regime, per-trial campaign summary.
+#include "master/summary.h"
+
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <regex>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "master/campaign.h"
+#include "master_test_util.h"
+
+namespace chainlab {
+namespace {
+
+using testing::Contains;
+using testing::ScratchDir;
+
+std::vector<std::string> Lines(const std::string& text) {
+  std::vector<std::string> lines;
+  std::istringstream in(text);
+  for (std::string line; std::getline(in, line);) lines.push_back(line);
+  return lines;
+}
+
+TEST(Summary, FreshDemoCampaignHasOneLinePerRegimeAndTrial) {
+  ScratchDir dir;
+  auto open = OpenOrCreateCampaign(dir.File("s.db"), std::string("demo"), "model");
+  ASSERT_TRUE(open.ok()) << open.status().message();
+  auto summary = FormatSummary(*open.value().store);
+  ASSERT_TRUE(summary.ok()) << summary.status().message();
+  const std::string& text = summary.value();
+  EXPECT_TRUE(Contains(text, "campaign 'demo' (seed 2008"));
+  EXPECT_TRUE(Contains(text, "0 of 28 runs done"));
+  const std::vector<std::string> lines = Lines(text);
+  // Title, column header, 14 rows, total.
+  ASSERT_EQ(lines.size(), 17u) << text;
+  for (int row = 0; row < 14; ++row) {
+    // Regime I (quadruped) trials 1-7, then regime II (hexapod): d0 = 0, 0.5, ..., 3 m; 2 runs, none
+    // done, every run still at its initial distance.
+    const bool hexapod = row >= 7;
+    char d0[16];
+    std::snprintf(d0, sizeof d0, "%.2f", 0.5 * (row % 7));
+    const std::string pattern = std::string("^") + (hexapod ? "II\\s+hexapod" : "I\\s+quadruped") + "\\s+" +
+                                std::to_string(row % 7 + 1) + "\\s+" + d0 + "\\s+2\\s+0\\s+" + d0 + "\\s";
+    EXPECT_TRUE(std::regex_search(lines[2 + row], std::regex(pattern))) << lines[2 + row] << "\n  vs " << pattern;
+  }
+  EXPECT_TRUE(Contains(lines[16], "0 of 28 runs done, 0 evaluations"));
+}
+
+TEST(Summary, CountsDoneRunsAndEvaluations) {
+  ScratchDir dir;
+  auto open = OpenOrCreateCampaign(dir.File("s.db"), std::string("demo"), "model");
+  ASSERT_TRUE(open.ok()) << open.status().message();
+  OpenCampaign& c = open.value();
+  for (int id : {0, 15}) {
+    RunState& run = c.runs[id];
+    for (int i = 0; i < 3; ++i) {
+      auto p = NextEvaluation(c.config, run);
+      ASSERT_TRUE(p);
+      EvaluationResult r;
+      r.fitness = 0.1 * i;
+      r.steps_simulated = 100;
+      const Transition t = Apply(c.config, run, *p, r);
+      c.store->RecordTransition(c.config, run, *p, r, t, "w");
+    }
+  }
+  c.runs[15].phase = RunPhase::kDone;
+  c.store->RecordRunState(c.runs[15]);
+  ASSERT_TRUE(c.store->Commit().ok());
+  auto summary = FormatSummary(*c.store);
+  ASSERT_TRUE(summary.ok());
+  EXPECT_TRUE(Contains(summary.value(), "1 of 28 runs done, 6 evaluations")) << summary.value();
+}
+
+TEST(Summary, DatabaseWithoutCampaignIsAnError) {
+  ScratchDir dir;
+  auto store = Store::Open(dir.File("e.db"));
+  ASSERT_TRUE(store.ok());
+  EXPECT_FALSE(FormatSummary(*store.value()).ok());
+}
+
+}  // namespace
+}  // namespace chainlab
