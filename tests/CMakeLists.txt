@@ -13,7 +13,14 @@ function(chainlab_test name)
   target_link_libraries(${name} PRIVATE chainlab_master chainlab_net chainlab_worker chainlab_common GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE CHAINLAB_BINARY="$<TARGET_FILE:chainlab>")
   add_dependencies(${name} chainlab)
-  gtest_discover_tests(${name} PROPERTIES LABELS "${ARG_LABELS}" DISCOVERY_TIMEOUT 60)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+  # Labels are set after discovery: gtest_discover_tests(PROPERTIES LABELS a;b) passes them on a
+  # command line and keeps only the first. This file runs after the discovered tests' file, whose
+  # ${name}_TESTS lists them.
+  set(labels_file ${CMAKE_CURRENT_BINARY_DIR}/${name}_labels.cmake)
+  file(WRITE ${labels_file}
+       "if(${name}_TESTS)\n  set_tests_properties(\${${name}_TESTS} PROPERTIES LABELS \"${ARG_LABELS}\")\nendif()\n")
+  set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${labels_file})
 endfunction()
 
 add_subdirectory(common)

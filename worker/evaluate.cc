@@ -74,6 +74,7 @@ EvaluationResult Simulate(Morphology morphology, NeuronLayout layout, Controller
     const double start_x = world.MainBodyX();
     std::vector<double> outputs(motors.neurons(), 0.5);
     std::vector<double> desired(motors.joints(), 0.0);
+    std::vector<double> previous_desired(motors.joints(), 0.0);
     FitnessTracker fitness;
     int still_steps = 0;
     watch.Lap(&profile.build_seconds);
@@ -102,7 +103,14 @@ EvaluationResult Simulate(Morphology morphology, NeuronLayout layout, Controller
           result.explosion = *explosion;
           break;
         }
-        still_steps = world.IsStill() ? still_steps + 1 : 0;
+        // Still: every body at rest and the controller's commands steady (a controller still
+        // changing its targets has not ceased to move, it is about to move).
+        bool steady = step > 0;
+        for (std::size_t j = 0; j < desired.size(); ++j) {
+          steady = steady && std::fabs(desired[j] - previous_desired[j]) < world_limits::kStillTargetChange;
+        }
+        previous_desired = desired;
+        still_steps = steady && world.IsStill() ? still_steps + 1 : 0;
         watch.Lap(&profile.own_seconds);
         if (still_steps >= world_limits::kStillWindowSteps && !fitness.success()) {
           result.early_stopped = true;

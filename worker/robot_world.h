@@ -86,6 +86,7 @@ inline constexpr double kMaxTravel = 1000.0;       // m from the origin, for any
 inline constexpr double kMaxJointGap = 0.25;       // m between a hinge's two anchors
 inline constexpr double kStillLinearSpeed = 0.01;  // m/s
 inline constexpr double kStillAngularSpeed = 0.05; // rad/s
+inline constexpr double kStillTargetChange = 1e-4; // rad per step: the controller's commands are steady
 inline constexpr int kStillWindowSteps = 50;       // 0.25 s of stillness ends an evaluation early
 }  // namespace world_limits
 

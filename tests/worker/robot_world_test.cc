@@ -27,6 +27,9 @@ class RobotWorldTest : public ::testing::TestWithParam<Morphology> {
   const RobotModel& model() const { return RobotModelFor(GetParam()); }
 };
 
+// The sign conventions of docs/model.md (robot_world.cc refers to these tests as JointSigns*).
+class JointSigns : public RobotWorldTest {};
+
 // A world point in the main body's frame.
 Vec3 InBodyFrame(const RobotWorld& world, int main_body, const dReal* p) {
   dVector3 local;
@@ -47,7 +50,7 @@ void DriveOne(RobotWorld& world, const RobotModel& model, int joint, double angl
   }
 }
 
-TEST_P(RobotWorldTest, PositiveHipAngleSwingsFootForward) {
+TEST_P(JointSigns, PositiveHipAngleSwingsFootForward) {
   const RobotModel& m = model();
   const Vec3 body_centre = m.parts[m.main_body].centre;
   int hips = 0;
@@ -75,7 +78,7 @@ TEST_P(RobotWorldTest, PositiveHipAngleSwingsFootForward) {
   EXPECT_EQ(hips, LegCount(GetParam()));
 }
 
-TEST_P(RobotWorldTest, PositiveKneeAngleSwingsLowerLegForward) {
+TEST_P(JointSigns, PositiveKneeAngleSwingsLowerLegForward) {
   const RobotModel& m = model();
   for (int j = 0; j < static_cast<int>(m.joints.size()); ++j) {
     const JointSpec& knee = m.joints[j];
@@ -90,7 +93,7 @@ TEST_P(RobotWorldTest, PositiveKneeAngleSwingsLowerLegForward) {
   }
 }
 
-TEST_P(RobotWorldTest, PositiveClawBaseAngleRaisesTheTips) {
+TEST_P(JointSigns, PositiveClawBaseAngleRaisesTheTips) {
   const RobotModel& m = model();
   RobotWorld world(m, kFarAway, TouchRule::kTargetOnly);
   const double left_z0 = BodyInBodyFrame(world, m.main_body, m.left_tip).z;
@@ -110,7 +113,7 @@ int JointOfChild(const RobotModel& m, int child) {
   return -1;
 }
 
-TEST_P(RobotWorldTest, NegativeClawArmAndTipAnglesClosePincers) {
+TEST_P(JointSigns, NegativeClawArmAndTipAnglesClosePincers) {
   const RobotModel& m = model();
   const int left_arm = JointOfChild(m, m.left_arm), right_arm = JointOfChild(m, m.right_arm);
   const int left_tip = JointOfChild(m, m.left_tip), right_tip = JointOfChild(m, m.right_tip);
@@ -156,14 +159,23 @@ TEST_P(RobotWorldTest, JointsStayWithinStopsWhenDrivenHard) {
       }
     }
   }
+  double worst = 0;
+  std::string worst_joint;
   for (int j = 0; j < n; ++j) {
     const JointSpec& spec = m.joints[j];
+    const double excursion = std::max(max_angle[j] - spec.hi, spec.lo - min_angle[j]);
+    if (excursion > worst) {
+      worst = excursion;
+      worst_joint = spec.name + (max_angle[j] - spec.hi > spec.lo - min_angle[j] ? " (hi)" : " (lo)");
+    }
     EXPECT_LE(max_angle[j], spec.hi + 3 * kDegree) << spec.name;
     EXPECT_GE(min_angle[j], spec.lo - 3 * kDegree) << spec.name;
     // And the stops are reached: the joint was driven across its whole range.
     EXPECT_GT(max_angle[j], spec.hi - 3 * kDegree) << spec.name;
     EXPECT_LT(min_angle[j], spec.lo + 3 * kDegree) << spec.name;
   }
+  std::cout << MorphologyName(GetParam()) << ": largest excursion beyond a stop " << worst / kDegree
+            << " degrees, " << worst_joint << "\n";
 }
 
 TEST_P(RobotWorldTest, JointAndBodyCounts) {
@@ -179,7 +191,9 @@ TEST_P(RobotWorldTest, JointAndBodyCounts) {
 
 TEST_P(RobotWorldTest, PartMassesSumToTable1) {
   const RobotModel& m = model();
-  const double expected = GetParam() == Morphology::kQuadruped ? 10.25 : 12.25;
+  // Table 1: main body 1 kg, each upper and lower leg 1 kg, claw base and each claw arm and tip
+  // 0.25 kg. Quadruped 1 + 8 + 0.25 + 1 = 10.25; the hexapod's two more legs add 4 kg: 14.25.
+  const double expected = GetParam() == Morphology::kQuadruped ? 10.25 : 14.25;
   double model_sum = 0;
   for (const PartSpec& part : m.parts) model_sum += part.mass;
   EXPECT_NEAR(model_sum, expected, 1e-12);
@@ -278,6 +292,11 @@ TEST_P(RobotWorldTest, ExplosionNamesAPartFarFromTheBody) {
   EXPECT_NE(reason->find("from the main body"), std::string::npos) << *reason;
 }
 
+std::string MorphologyParamName(const ::testing::TestParamInfo<Morphology>& info) {
+  return std::string(MorphologyName(info.param));
+}
+INSTANTIATE_TEST_SUITE_P(BothMorphologies, JointSigns,
+                         ::testing::Values(Morphology::kQuadruped, Morphology::kHexapod), MorphologyParamName);
 INSTANTIATE_TEST_SUITE_P(BothMorphologies, RobotWorldTest,
                          ::testing::Values(Morphology::kQuadruped, Morphology::kHexapod),
                          [](const ::testing::TestParamInfo<Morphology>& info) {

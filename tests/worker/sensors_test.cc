@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <iostream>
+#include <string>
 #include <tuple>
 
 #include "worker/ode_runtime.h"
@@ -83,7 +84,13 @@ TEST_P(FreshWorldSensors, ClawRotationAtRestIsNormalisedZeroAngle) {
 
 INSTANTIATE_TEST_SUITE_P(AtRest, FreshWorldSensors,
                          ::testing::Combine(::testing::Values(Morphology::kQuadruped, Morphology::kHexapod),
-                                            ::testing::Values(0.0, 1.5)));
+                                            ::testing::Values(0.0, 1.5)),
+                         [](const auto& info) {
+                           const double d = std::get<1>(info.param);
+                           return std::string(MorphologyName(std::get<0>(info.param))) + "_d" +
+                                  std::to_string(static_cast<int>(d)) + "_" +
+                                  std::to_string(static_cast<int>(10 * d) % 10);
+                         });
 
 TEST(FreshWorldSensors, CloserTargetReadsHigher) {
   ASSERT_TRUE(InitOde().ok());
@@ -103,6 +110,64 @@ TEST(FreshWorldSensors, AllDistancesReadZeroAtTenMetres) {
     EXPECT_EQ(s[kDistanceRight], 0.0) << MorphologyName(m);
     EXPECT_EQ(s[kDistanceBack], 0.0) << MorphologyName(m);
   }
+}
+
+// Touch: after one step with a tip pushed into the ground or into the target. The target-only rule
+// (the default) fires for the target alone; the any-object rule for the ground too.
+SensorValues TouchAfterPlacingTip(TouchRule rule, bool into_target, bool left) {
+  const RobotModel& model = RobotModelFor(Morphology::kQuadruped);
+  RobotWorld world(model, 0.0, rule);
+  const int tip = left ? model.left_tip : model.right_tip;
+  const Vec3 target = TargetCentre(model, 0.0);
+  if (into_target) {
+    // The tip's centre just inside the target's side face that faces it.
+    const double side = left ? 1.0 : -1.0;
+    dBodySetPosition(world.body(tip), target.x, side * (model.target_size.y / 2 + 0.05), 1.0);
+  } else {
+    const Vec3 c = model.parts[tip].centre;
+    dBodySetPosition(world.body(tip), c.x + 1.0, c.y, 0.05);  // half sunk into the ground
+  }
+  world.Step();
+  return world.ReadSensors();
+}
+
+TEST(TouchSensors, TargetOnlyRuleFiresForTheTargetAlone) {
+  ASSERT_TRUE(InitOde().ok());
+  for (bool left : {true, false}) {
+    const SensorValues on_target = TouchAfterPlacingTip(TouchRule::kTargetOnly, true, left);
+    EXPECT_EQ(on_target[left ? kTouchLeft : kTouchRight], 1.0) << (left ? "left" : "right");
+    EXPECT_EQ(on_target[left ? kTouchRight : kTouchLeft], 0.0) << (left ? "left" : "right");
+    const SensorValues on_ground = TouchAfterPlacingTip(TouchRule::kTargetOnly, false, left);
+    EXPECT_EQ(on_ground[kTouchLeft], 0.0);
+    EXPECT_EQ(on_ground[kTouchRight], 0.0);
+  }
+}
+
+TEST(TouchSensors, AnyObjectRuleFiresForTheGroundToo) {
+  ASSERT_TRUE(InitOde().ok());
+  for (bool left : {true, false}) {
+    const SensorValues on_ground = TouchAfterPlacingTip(TouchRule::kAnyObject, false, left);
+    EXPECT_EQ(on_ground[left ? kTouchLeft : kTouchRight], 1.0) << (left ? "left" : "right");
+    EXPECT_EQ(on_ground[left ? kTouchRight : kTouchLeft], 0.0) << (left ? "left" : "right");
+    const SensorValues on_target = TouchAfterPlacingTip(TouchRule::kAnyObject, true, left);
+    EXPECT_EQ(on_target[left ? kTouchLeft : kTouchRight], 1.0) << (left ? "left" : "right");
+  }
+}
+
+TEST(TouchSensors, ClearedByAStepWithoutContact) {
+  ASSERT_TRUE(InitOde().ok());
+  const RobotModel& model = RobotModelFor(Morphology::kQuadruped);
+  RobotWorld world(model, 0.0, TouchRule::kTargetOnly);
+  const Vec3 target = TargetCentre(model, 0.0);
+  dBodySetPosition(world.body(model.left_tip), target.x, model.target_size.y / 2 + 0.05, 1.0);
+  world.Step();
+  ASSERT_EQ(world.ReadSensors()[kTouchLeft], 1.0);
+  // Put it back where it was, clear of the target.
+  const Vec3 c = model.parts[model.left_tip].centre;
+  dBodySetPosition(world.body(model.left_tip), c.x, c.y, c.z);
+  dBodySetLinearVel(world.body(model.left_tip), 0, 0, 0);
+  world.Step();
+  EXPECT_EQ(world.ReadSensors()[kTouchLeft], 0.0);
 }
 
 }  // namespace
