@@ -12,6 +12,7 @@
 #include <zmq.hpp>
 
 #include "proto/wire.h"
+#include "proto/zmq_wait.h"
 #include "worker/wire_evaluation.h"
 
 namespace chainlab {
@@ -83,9 +84,7 @@ class Scheduler {
     start_steps_ = TotalSteps();
 
     while (!stop.load() && !AllDone()) {
-      zmq::pollitem_t item{socket_.handle(), 0, ZMQ_POLLIN, 0};
-      zmq::poll(&item, 1, std::chrono::milliseconds(std::max(10, options_.heartbeat_ms / 4)));
-      if (item.revents & ZMQ_POLLIN) ReceiveAll();
+      if (WaitReadable(socket_, std::chrono::milliseconds(std::max(10, options_.heartbeat_ms / 4)))) ReceiveAll();
       Dispatch();
       const Clock::time_point now = Clock::now();
       SendHeartbeats(now);
@@ -147,10 +146,11 @@ class Scheduler {
       zmq::message_t identity_frame, body;
       if (!socket_.recv(identity_frame, zmq::recv_flags::dontwait)) return;
       if (!identity_frame.more()) continue;  // not from a DEALER: ignore
-      (void)socket_.recv(body, zmq::recv_flags::none);
+      // The frames of one message arrive together: reading them never blocks.
+      (void)socket_.recv(body, zmq::recv_flags::dontwait);
       while (body.more()) {  // extra frames are not ours: drain them and refuse the message
         zmq::message_t extra;
-        (void)socket_.recv(extra, zmq::recv_flags::none);
+        (void)socket_.recv(extra, zmq::recv_flags::dontwait);
         body = std::move(extra);
       }
       const std::string identity = identity_frame.to_string();

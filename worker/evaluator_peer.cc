@@ -10,6 +10,7 @@
 #include <zmq.hpp>
 
 #include "proto/wire.h"
+#include "proto/zmq_wait.h"
 #include "worker/model_description.h"
 #include "worker/ode_runtime.h"
 #include "worker/wire_evaluation.h"
@@ -46,9 +47,7 @@ class Session {
     while (true) {
       if (stop_.load()) return Leave();
       // Wait for a message while idle; only peek while there is work queued.
-      zmq::pollitem_t item{socket_.handle(), 0, ZMQ_POLLIN, 0};
-      zmq::poll(&item, 1, std::chrono::milliseconds(work_.empty() ? options_.heartbeat_ms / 2 : 0));
-      if (item.revents & ZMQ_POLLIN) {
+      if (WaitReadable(socket_, std::chrono::milliseconds(work_.empty() ? options_.heartbeat_ms / 2 : 0))) {
         if (auto end = Receive(welcomed)) return *end;
       }
       if (!work_.empty()) EvaluateOne();
@@ -184,6 +183,7 @@ int RunEvaluator(const EvaluatorOptions& options, const std::atomic<bool>& stop)
       Session session(context, options, stop);
       end = session.Run(&welcomed);
     } catch (const zmq::error_t& error) {
+      if (error.num() == EINTR) continue;  // a signal during a send: the loop sees the stop flag
       spdlog::error("cannot connect to {}: {}", options.endpoint, error.what());
       return kEvaluatorFailed;
     }

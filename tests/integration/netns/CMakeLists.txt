@@ -1,0 +1,4 @@
+# tests/integration/netns: a small campaign across network namespaces (master and two workers on a
+# bridge, a link cut mid-run). Needs root and `ip netns`; otherwise it exits 77 and ctest skips it.
+add_test(NAME integration.netns_campaign COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/netns_campaign_test.sh $<TARGET_FILE:chainlab>)
+set_tests_properties(integration.netns_campaign PROPERTIES LABELS "integration;slow" SKIP_RETURN_CODE 77 TIMEOUT 400)
