@@ -2,6 +2,8 @@
 // code it drives (worker/eval_command.h, master/campaign_commands.h, ...); this file only assembles
 // them.
 #include <CLI/CLI.hpp>
+#include <spdlog/sinks/stdout_sinks.h>
+#include <spdlog/spdlog.h>
 
 #include "master/campaign_commands.h"
 #include "worker/eval_command.h"
@@ -9,6 +11,9 @@
 #include "worker/worker_command.h"
 
 int main(int argc, char** argv) {
+  // Logs go to stderr, so that stdout holds only what a command prints (summaries, JSON, hashes).
+  spdlog::set_default_logger(spdlog::stderr_logger_mt("chainlab"));
+  spdlog::set_pattern("[%Y-%m-%d %H:%M:%S.%e] [%l] %v");
   CLI::App app{"chainlab: behaviour-chaining campaigns (Bongard 2008) on ODE"};
   app.require_subcommand(1);
   int exit_code = 0;

@@ -208,15 +208,19 @@ class Scheduler {
       Reject(identity, "hello with capacity " + std::to_string(hello.capacity()) + " or an empty worker id", true);
       return;
     }
-    if (workers_.count(identity)) DropWorker(identity, "said hello again");
+    // A repeated hello on the same connection (the same routing id) is the same worker session: its
+    // leases stay; the record is refreshed and the worker welcomed again.
+    const bool known = workers_.count(identity) > 0;
     Worker& worker = workers_[identity];
     worker.identity = identity;
     worker.record = {hello.worker_id(), hello.host(), static_cast<int>(hello.pid()), static_cast<int>(hello.capacity()),
                      hello.null_evaluator()};
     worker.last_seen = Clock::now();
     store_.RecordWorker(worker.record);
-    spdlog::info("worker {} joined ({} slot{}), {} connected", hello.worker_id(), hello.capacity(),
-                 hello.capacity() == 1 ? "" : "s", workers_.size());
+    if (!known) {
+      spdlog::info("worker {} joined ({} slot{}), {} connected", hello.worker_id(), hello.capacity(),
+                   hello.capacity() == 1 ? "" : "s", workers_.size());
+    }
     wire::Envelope welcome;
     welcome.mutable_welcome()->set_campaign(config_.name);
     welcome.mutable_welcome()->set_heartbeat_ms(static_cast<std::uint32_t>(options_.heartbeat_ms));

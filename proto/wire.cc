@@ -16,6 +16,9 @@ Result<wire::Envelope> DecodeEnvelope(const void* data, std::size_t size) {
   if (!envelope.ParseFromArray(data, static_cast<int>(size))) {
     return Status::InvalidArgument("malformed message (" + std::to_string(size) + " bytes are not a chainlab Envelope)");
   }
+  if (envelope.protocol_version() == 0 && envelope.body_case() == wire::Envelope::BODY_NOT_SET) {
+    return Status::InvalidArgument("malformed message (empty: no protocol version, no body)");
+  }
   if (envelope.protocol_version() != kProtocolVersion) {
     return Status::InvalidArgument("protocol version " + std::to_string(envelope.protocol_version()) +
                                    " is not this chainlab's (" + std::to_string(kProtocolVersion) + ")");

@@ -77,7 +77,7 @@ class Session {
     h->set_model_fingerprint(ModelFingerprint());
     h->set_null_evaluator(options_.null_evaluator);
     Send(socket_, hello);
-    last_sent_ = Clock::now();
+    last_sent_ = last_hello_ = Clock::now();
   }
 
   // Handles every message waiting; returns a session end if one of them ends the session.
@@ -113,8 +113,12 @@ class Session {
             spdlog::error("master refused this worker: {}", envelope.reject().reason());
             return SessionEnd::kRefused;
           }
-          spdlog::warn("master rejected a message: {}", envelope.reject().reason());
-          if (envelope.reject().reason().find("hello") != std::string::npos) SendHello();
+          if (envelope.reject().reason().find("hello") != std::string::npos) {
+            // The master does not know us (it restarted): say hello once, not once per reject.
+            if (MillisSince(last_hello_) >= options_.heartbeat_ms) SendHello();
+          } else {
+            spdlog::warn("master rejected a message: {}", envelope.reject().reason());
+          }
           break;
         default:
           spdlog::warn("unexpected {} from the master", BodyName(envelope));
@@ -163,6 +167,7 @@ class Session {
   std::deque<wire::EvaluationItem> work_;
   Clock::time_point last_sent_ = Clock::now();
   Clock::time_point last_received_ = Clock::now();
+  Clock::time_point last_hello_ = Clock::now();
 };
 
 }  // namespace

@@ -1,10 +1,10 @@
 # tests/integration: real master and worker processes over real sockets.
 # Shared helpers (processes by PID, bounded waits, temp dirs, SQLite reads): process_harness.h.
 chainlab_test(run_command_test SOURCES run_command_test.cc LABELS integration)
-# Five full runs of the small campaign and a few restarts: ~1 minute.
+# Five full runs of the small campaign, SIGKILLed masters and restarts: 35-60 s.
 chainlab_test(campaign_determinism_test SOURCES campaign_determinism_test.cc LABELS integration slow)
-# A raw ZeroMQ DEALER against a real master; one full campaign at the end: ~20 s.
+# A raw ZeroMQ DEALER against a real master; one full campaign at the end: ~15 s.
 chainlab_test(master_protocol_test SOURCES master_protocol_test.cc LABELS integration)
-# Worker supervisors and masters stopped and killed mid-campaign: four full runs, ~45 s.
+# Worker supervisors and masters stopped and killed mid-campaign: four full runs, 30-40 s.
 chainlab_test(worker_lifecycle_test SOURCES worker_lifecycle_test.cc LABELS integration slow)
 add_subdirectory(netns)
