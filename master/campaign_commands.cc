@@ -45,6 +45,21 @@ bool IsLoopback(const std::string& endpoint) {
          endpoint.rfind("tcp://[::1]:", 0) == 0 || endpoint.rfind("ipc://", 0) == 0 || endpoint.rfind("inproc://", 0) == 0;
 }
 
+// Stops the local worker supervisor: SIGTERM (repeated each second: one sent while the child was
+// still between fork and exec is lost), then SIGKILL after 15 s. Its evaluators follow it.
+void StopLocalWorkers(pid_t supervisor) {
+  for (int tick = 0; tick < 150; ++tick) {
+    if (tick % 10 == 0) kill(supervisor, SIGTERM);
+    int status = 0;
+    if (waitpid(supervisor, &status, WNOHANG) == supervisor) return;
+    usleep(100000);
+  }
+  spdlog::warn("local workers (pid {}) did not stop within 15 s: killing them", supervisor);
+  kill(supervisor, SIGKILL);
+  int status = 0;
+  waitpid(supervisor, &status, 0);
+}
+
 struct CampaignOptions {
   std::string db = "campaign.db";
   std::optional<std::string> config;
@@ -109,11 +124,7 @@ int RunMasterCommand(const std::string& command, const CampaignOptions& o, bool 
   };
   auto summary = RunMaster(campaign.config, fingerprint, *campaign.store, std::move(campaign.runs),
                            ToMasterOptions(o), stop_requested, start_workers);
-  if (workers > 0) {
-    kill(workers, SIGTERM);
-    int status = 0;
-    waitpid(workers, &status, 0);
-  }
+  if (workers > 0) StopLocalWorkers(workers);
   if (!summary.ok()) return Fail(command, summary.status().message());
   if (local_workers || summary.value().complete) {
     auto text = FormatSummary(*campaign.store);

@@ -99,7 +99,7 @@ class MasterProtocolTest : public ::testing::Test {
     peer.Send(Hello("itest-probe-" + std::to_string(++probes_), ModelFingerprint()));
     EXPECT_TRUE(peer.Next(wire::Envelope::kWelcome).has_value()) << "no welcome after " << after;
     peer.Send(Drain());
-    EXPECT_TRUE(WaitForText(master_.out_path(), "itest-probe-" + std::to_string(probes_) + " is leaving", 5s));
+    EXPECT_TRUE(WaitForText(master_.err_path(), "itest-probe-" + std::to_string(probes_) + " is leaving", 5s));
     EXPECT_TRUE(master_.Running()) << "after " << after;
   }
 
@@ -173,7 +173,7 @@ class MasterProtocolTest : public ::testing::Test {
     EXPECT_FALSE(peer.Next(wire::Envelope::kReject, 500ms).has_value()) << "unknown results were rejected";
     EXPECT_TRUE(peer.Next(wire::Envelope::kHeartbeat, 2s).has_value());
     peer.Send(Drain());
-    EXPECT_TRUE(WaitForText(master_.out_path(), "itest-liar is leaving", 5s)) << master_.Log();
+    EXPECT_TRUE(WaitForText(master_.err_path(), "itest-liar is leaving", 5s)) << master_.Log();
   }
 
   // (e) A message over the 16 MiB limit: refused and logged.
@@ -188,7 +188,7 @@ class MasterProtocolTest : public ::testing::Test {
     ASSERT_TRUE(reject.has_value()) << "no reject for a 17 MiB message";
     EXPECT_NE(reject->reject().reason().find("exceeds the limit"), std::string::npos) << reject->reject().reason();
     EXPECT_FALSE(peer.Next(wire::Envelope::kWelcome, 300ms).has_value()) << "an oversized hello was welcomed";
-    EXPECT_TRUE(WaitForText(master_.out_path(), "exceeds the limit of " + std::to_string(kMaxMessageBytes), 5s))
+    EXPECT_TRUE(WaitForText(master_.err_path(), "exceeds the limit of " + std::to_string(kMaxMessageBytes), 5s))
         << master_.Log();
   }
 

@@ -48,7 +48,7 @@ class WorkerLifecycleTest : public ::testing::Test {
     ASSERT_TRUE(WaitUntil([&] { return ChildrenOf(supervisor).size() == count; }, 10s))
         << "supervisor " << supervisor << " does not have " << count << " evaluators";
     for (pid_t child : ChildrenOf(supervisor)) {
-      ASSERT_TRUE(WaitForText(master_.out_path(), PidInWorkerId(child), 10s))
+      ASSERT_TRUE(WaitForText(master_.err_path(), PidInWorkerId(child), 10s))
           << "evaluator " << child << " did not join:\n" << master_.Log();
     }
     ASSERT_TRUE(WaitUntil([&] { return QueryInt(db_, "SELECT total(evaluations) FROM run_state").value_or(0) > 0; },
@@ -130,14 +130,14 @@ TEST_F(WorkerLifecycleTest, ASupervisorRestartsAKilledEvaluator) {
   ASSERT_TRUE(restarted) << "no replacement for evaluator " << victim << " within 5 s:\n" << worker.Log();
   const pid_t survivor = before.back();
   EXPECT_NE(std::find(after.begin(), after.end(), survivor), after.end()) << "the other evaluator was restarted too";
-  EXPECT_TRUE(WaitForText(worker.out_path(), "(pid " + std::to_string(victim) + ") died (signal 9)", 5s))
+  EXPECT_TRUE(WaitForText(worker.err_path(), "(pid " + std::to_string(victim) + ") died (signal 9)", 5s))
       << worker.Log();
 
   // The master notices the dead evaluator (its leases go back), the replacement joins.
   const pid_t replacement = after.front() == survivor ? after.back() : after.front();
   const std::vector<std::string> silent = {PidInWorkerId(victim), "went silent"};
   EXPECT_TRUE(WaitUntil([&] { return !LinesWith(master_.Log(), silent).empty(); }, 10s, 50ms)) << master_.Log();
-  EXPECT_TRUE(WaitForText(master_.out_path(), PidInWorkerId(replacement), 10s)) << master_.Log();
+  EXPECT_TRUE(WaitForText(master_.err_path(), PidInWorkerId(replacement), 10s)) << master_.Log();
 
   ExpectCampaignCompletes();
   ASSERT_TRUE(worker.Running()) << "the supervisor ended";
@@ -183,7 +183,7 @@ TEST_F(WorkerLifecycleTest, SigtermedMasterCommitsAndResumesToTheSameLineage) {
   // ... and resumes to the same campaign.
   RunResult resume = RunChainlab({"run", "--db", db_, "-j", "2", "-q"}, 120s);
   ASSERT_EQ(resume.code(), 0) << resume.Describe();
-  EXPECT_NE(resume.out.find("resuming campaign 'small'"), std::string::npos) << resume.out;
+  EXPECT_NE(resume.err.find("resuming campaign 'small'"), std::string::npos) << resume.err;  // logs: stderr
   EXPECT_NE(resume.out.find("8 of 8 runs done"), std::string::npos) << resume.out;
   EXPECT_EQ(LineageHash(db_), reference_hash);
 }
@@ -226,7 +226,7 @@ TEST_F(WorkerLifecycleTest, AnIdleEvaluatorTellsItsMasterItIsLeavingOnSigterm) {
   const std::string bytes = EncodeEnvelope(welcome);
   router.send(zmq::buffer(identity), zmq::send_flags::sndmore);
   router.send(zmq::buffer(bytes), zmq::send_flags::none);
-  ASSERT_TRUE(WaitForText(worker.out_path(), "joined campaign 'fake'", 5s)) << worker.Log();
+  ASSERT_TRUE(WaitForText(worker.err_path(), "joined campaign 'fake'", 5s)) << worker.Log();
   std::this_thread::sleep_for(500ms);  // idle: waiting in its poll for work
 
   worker.Signal(SIGTERM);
