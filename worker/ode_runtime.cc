@@ -46,6 +46,12 @@ Status InitOde() {
                                           "); chainlab needs Debian's double-precision libode");
     }
   });
+  // ODE keeps collision data per thread: every thread that builds worlds needs its own.
+  thread_local bool thread_ready = false;
+  if (status.ok() && !thread_ready) {
+    if (!dAllocateODEDataForThread(dAllocateMaskAll)) return Status::Internal("dAllocateODEDataForThread failed");
+    thread_ready = true;
+  }
   return status;
 }
 

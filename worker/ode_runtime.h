@@ -21,8 +21,10 @@ class OdeFatalError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-// Initialises ODE once for the process (later calls return the first call's status). Fails if the
-// library is not built with double precision: results would differ from every other worker's.
+// Initialises ODE once for the process (later calls return the first call's status) and once for
+// each calling thread (ODE's per-thread collision data). Call it on every thread that simulates;
+// Evaluate() does. Fails if the library is not built with double precision: results would differ
+// from every other worker's.
 Status InitOde();
 
 // Where ODE's messages go while an evaluation runs on this thread.

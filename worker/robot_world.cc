@@ -26,6 +26,10 @@ RobotWorld::RobotWorld(const RobotModel& model, double target_distance, TouchRul
     : model_(model), touch_rule_(touch_rule) {
   using namespace world_constants;
   world_ = dWorldCreate();
+  // A threading implementation of the world's own: ODE's default one is shared by every world of
+  // the process and unsafe when worlds step on several threads at once.
+  threading_ = dThreadingAllocateSelfThreadedImplementation();
+  dWorldSetStepThreadingImplementation(world_, dThreadingImplementationGetFunctions(threading_), threading_);
   dWorldSetGravity(world_, 0, 0, -kGravity);
   space_ = dSimpleSpaceCreate(nullptr);
   contacts_ = dJointGroupCreate(0);
@@ -106,6 +110,7 @@ RobotWorld::~RobotWorld() {
   dJointGroupDestroy(contacts_);
   dSpaceDestroy(space_);  // destroys its geoms
   dWorldDestroy(world_);  // destroys its bodies and joints
+  dThreadingFreeImplementation(threading_);
 }
 
 SensorValues RobotWorld::ReadSensors() const {

@@ -67,6 +67,7 @@ class RobotWorld {
   const RobotModel& model_;
   TouchRule touch_rule_;
   dWorldID world_ = nullptr;
+  dThreadingImplementationID threading_ = nullptr;
   dSpaceID space_ = nullptr;
   dJointGroupID contacts_ = nullptr;
   dGeomID ground_ = nullptr;
