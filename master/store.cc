@@ -91,7 +91,7 @@ CREATE TABLE successes (
   cpu_seconds_spent REAL NOT NULL,
   genome BLOB NOT NULL,
   PRIMARY KEY (run_id, seq)
-) WITHOUT ROWID;
+);  -- a rowid table: its genome BLOBs fit in the row (an index b-tree would spill them)
 CREATE TABLE workers (
   worker_id TEXT PRIMARY KEY,
   host TEXT NOT NULL,
@@ -254,7 +254,12 @@ Result<std::unique_ptr<Store>> Store::Open(const std::string& path) {
 }
 
 Status Store::CreateSchema() {
-  if (Status s = db_.Exec("PRAGMA journal_mode = WAL; PRAGMA synchronous = NORMAL;"); !s.ok()) return s;
+  // 16 KiB pages pack the 1.7-2.8 kB genome BLOBs of the successes and runs tables several to a page
+  // (with 4 KiB pages each took a page of its own, half empty). Set before the first table.
+  if (Status s = db_.Exec("PRAGMA page_size = 16384; PRAGMA journal_mode = WAL; PRAGMA synchronous = NORMAL;");
+      !s.ok()) {
+    return s;
+  }
   if (Status s = db_.Exec("BEGIN"); !s.ok()) return s;
   Status s = db_.Exec(kSchema);
   if (s.ok()) s = db_.Exec("INSERT INTO schema_version VALUES (" + std::to_string(kSchemaVersion) + ")");
