@@ -1,5 +1,6 @@
 #include "master/scheduler.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -74,11 +75,9 @@ class Scheduler {
     if (on_bound) on_bound(endpoint);
 
     for (RunState& run : runs_) {
-      if (run.phase != RunPhase::kDone && BudgetSpent(config_, run)) {
-        run.phase = RunPhase::kDone;
-        store_.RecordRunState(run);
-      }
-      if (run.phase != RunPhase::kDone) ready_.push_back(run.run_id);
+      if (run.phase == RunPhase::kDone) ++done_;
+      else if (BudgetSpent(config_, run)) MarkDone(run);
+      else ready_.push_back(run.run_id);
     }
     start_ = last_commit_ = last_progress_ = Clock::now();
     start_steps_ = TotalSteps();
@@ -115,11 +114,13 @@ class Scheduler {
   }
 
  private:
-  bool AllDone() const { return CountDone() == runs_.size(); }
-  std::size_t CountDone() const {
-    std::size_t n = 0;
-    for (const RunState& r : runs_) n += r.phase == RunPhase::kDone;
-    return n;
+  bool AllDone() const { return done_ == static_cast<int>(runs_.size()); }
+  std::size_t CountDone() const { return static_cast<std::size_t>(done_); }
+  // A run whose budget is spent: done, recorded, counted.
+  void MarkDone(RunState& run) {
+    run.phase = RunPhase::kDone;
+    store_.RecordRunState(run);
+    ++done_;
   }
   std::int64_t TotalSteps() const {
     std::int64_t n = 0;
@@ -294,8 +295,7 @@ class Scheduler {
     ++worker.evaluations;
     --worker.in_flight;
     if (BudgetSpent(config_, run)) {
-      run.phase = RunPhase::kDone;
-      store_.RecordRunState(run);
+      MarkDone(run);
     } else {
       ready_.push_back(lease.run_id);
     }
@@ -303,9 +303,15 @@ class Scheduler {
   }
 
   void Dispatch() {
-    if (!fatal_.ok()) return;
+    if (!fatal_.ok() || workers_.empty()) return;
+    // Prefetch only while there are runs enough for every slot to hold that many: near the end of a
+    // campaign, items queued at one worker would wait there while another worker idles.
+    int slots = 0;
+    for (const auto& [identity, worker] : workers_) slots += worker.slots();
+    const int active = static_cast<int>(runs_.size() - CountDone());
+    const int prefetch = std::clamp(active / std::max(1, slots) - 1, 0, options_.prefetch);
     for (auto& [identity, worker] : workers_) {
-      const int room = worker.slots() * (1 + options_.prefetch) - worker.in_flight;
+      const int room = worker.slots() * (1 + prefetch) - worker.in_flight;
       if (room <= 0 || ready_.empty()) continue;
       wire::Envelope envelope;
       wire::EvaluationRequest* request = envelope.mutable_request();
@@ -313,11 +319,12 @@ class Scheduler {
         const int run_id = ready_.front();
         ready_.pop_front();
         RunState& run = runs_[run_id];
-        std::optional<PendingEvaluation> pending = NextEvaluation(config_, run);
-        if (!pending) {
-          store_.RecordRunState(run);  // done: budget spent
+        if (BudgetSpent(config_, run)) {  // cannot happen (checked on every result), but never dispatch past it
+          MarkDone(run);
           continue;
         }
+        std::optional<PendingEvaluation> pending = NextEvaluation(config_, run);
+        if (!pending) continue;
         EvaluationInput input;
         input.morphology = run.morphology;
         input.genome = pending->genome;
@@ -419,6 +426,7 @@ class Scheduler {
   std::deque<int> ready_;                            // runs waiting for a worker
   std::unordered_map<std::uint64_t, Lease> leases_;  // evaluation id -> lease
   std::map<std::string, Worker> workers_;            // routing id -> worker
+  int done_ = 0;                                     // runs in phase kDone
   std::int64_t applied_ = 0, ignored_ = 0;
   std::int64_t start_steps_ = 0;
   Status fatal_;
