@@ -50,14 +50,7 @@ int main(int argc, char** argv) {
       RunState& run = runs[run_id];  // owned by this thread until pushed back
       pending = NextEvaluation(c, run);
       if (!pending) continue;
-      EvaluationInput input;
-      input.morphology = run.morphology;
-      input.genome = pending->genome;
-      input.target_distance = pending->target_distance;
-      input.steps = pending->steps;
-      input.seed = pending->seed;
-      input.rules = c.rules;
-      auto result = Evaluate(input);
+      auto result = Evaluate(InputFor(c, run, *pending));
       if (!result.ok()) {
         std::fprintf(stderr, "%s\n", result.status().message().c_str());
         std::abort();

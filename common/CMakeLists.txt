@@ -5,6 +5,7 @@ add_library(chainlab_common STATIC
   morphology.cc
   mutation.cc
   rng.cc
+  stop_signal.cc
 )
 target_include_directories(chainlab_common PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(chainlab_common PUBLIC Eigen3::Eigen)

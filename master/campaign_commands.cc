@@ -14,6 +14,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include "common/stop_signal.h"
 #include "master/campaign.h"
 #include "master/scheduler.h"
 #include "master/summary.h"
@@ -22,16 +23,6 @@
 namespace chainlab {
 namespace {
 
-std::atomic<bool> stop_requested{false};  // set by SIGINT/SIGTERM; the master loop polls it
-void OnStopSignal(int) { stop_requested.store(true); }
-
-void InstallStopHandlers() {
-  struct sigaction action {};
-  action.sa_handler = OnStopSignal;
-  sigemptyset(&action.sa_mask);
-  sigaction(SIGTERM, &action, nullptr);
-  sigaction(SIGINT, &action, nullptr);
-}
 
 int Fail(const std::string& command, const std::string& message) {
   std::cerr << "chainlab " << command << ": error: " << message << "\n";
@@ -86,7 +77,7 @@ MasterOptions ToMasterOptions(const CampaignOptions& o) {
 }
 
 int RunMasterCommand(const std::string& command, const CampaignOptions& o, bool local_workers) {
-  InstallStopHandlers();
+  InstallStopSignalHandlers();
   if (!IsLoopback(o.bind) && !o.insecure) {
     return Fail(command, "binding " + o.bind + " exposes the master to the network without authentication; "
                          "add --insecure to do it anyway (authentication comes with CurveZMQ keys)");
@@ -123,14 +114,14 @@ int RunMasterCommand(const std::string& command, const CampaignOptions& o, bool 
     }
   };
   auto summary = RunMaster(campaign.config, fingerprint, *campaign.store, std::move(campaign.runs),
-                           ToMasterOptions(o), stop_requested, start_workers);
+                           ToMasterOptions(o), StopRequested(), start_workers);
   if (workers > 0) StopLocalWorkers(workers);
   if (!summary.ok()) return Fail(command, summary.status().message());
   if (local_workers || summary.value().complete) {
     auto text = FormatSummary(*campaign.store);
     if (text.ok()) std::cout << text.value();
   }
-  return summary.value().complete ? 0 : (stop_requested.load() ? 130 : 1);
+  return summary.value().complete ? 0 : (StopRequested().load() ? 130 : 1);
 }
 
 void AddCampaignOptions(CLI::App* cmd, CampaignOptions& o, bool need_db) {

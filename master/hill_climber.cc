@@ -106,6 +106,17 @@ std::optional<PendingEvaluation> NextEvaluation(const CampaignConfig& config, Ru
   return p;
 }
 
+EvaluationInput InputFor(const CampaignConfig& config, const RunState& s, const PendingEvaluation& pending) {
+  EvaluationInput input;
+  input.morphology = s.morphology;
+  input.genome = pending.genome;
+  input.target_distance = pending.target_distance;
+  input.steps = pending.steps;
+  input.seed = pending.seed;
+  input.rules = config.rules;
+  return input;
+}
+
 Transition Apply(const CampaignConfig& config, RunState& s, const PendingEvaluation& pending,
                  const EvaluationResult& result) {
   Transition t;

@@ -73,6 +73,9 @@ struct PendingEvaluation {
 // state moves to kDone). Deterministic in (config, state).
 std::optional<PendingEvaluation> NextEvaluation(const CampaignConfig& config, RunState& state);
 
+// The evaluation function's input for `pending`, a run's next evaluation.
+EvaluationInput InputFor(const CampaignConfig& config, const RunState& state, const PendingEvaluation& pending);
+
 // What one result did to the run.
 struct LineageEntry {     // a parent adopted
   std::int64_t generation;

@@ -325,15 +325,8 @@ class Scheduler {
         }
         std::optional<PendingEvaluation> pending = NextEvaluation(config_, run);
         if (!pending) continue;
-        EvaluationInput input;
-        input.morphology = run.morphology;
-        input.genome = pending->genome;
-        input.target_distance = pending->target_distance;
-        input.steps = pending->steps;
-        input.seed = pending->seed;
-        input.rules = config_.rules;
         const std::uint64_t id = EvaluationId(run_id, pending->ordinal);
-        ToWire(input, id, static_cast<std::uint64_t>(run_id), request->add_items());
+        ToWire(InputFor(config_, run, *pending), id, static_cast<std::uint64_t>(run_id), request->add_items());
         const auto lease_seconds = options_.lease_base_seconds + options_.lease_per_step_seconds * pending->steps;
         leases_[id] = Lease{run_id, std::move(*pending), identity,
                             Clock::now() + std::chrono::duration_cast<Clock::duration>(

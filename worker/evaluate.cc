@@ -118,6 +118,7 @@ EvaluationResult Simulate(Morphology morphology, NeuronLayout layout, Controller
         }
       }
     } catch (const OdeFatalError& error) {
+      world.MarkBroken();
       result.exploded = true;
       result.explosion = error.what();
     }

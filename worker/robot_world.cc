@@ -110,7 +110,7 @@ RobotWorld::~RobotWorld() {
   dJointGroupDestroy(contacts_);
   dSpaceDestroy(space_);  // destroys its geoms
   dWorldDestroy(world_);  // destroys its bodies and joints
-  dThreadingFreeImplementation(threading_);
+  if (!broken_) dThreadingFreeImplementation(threading_);
 }
 
 SensorValues RobotWorld::ReadSensors() const {

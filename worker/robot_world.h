@@ -54,6 +54,11 @@ class RobotWorld {
   double JointAngle(int joint) const { return dJointGetHingeAngle(joints_[joint]); }
   int body_count() const { return static_cast<int>(bodies_.size()); }  // robot parts, then target
   BodyPose Pose(int body) const;
+  // Marks the world as left inconsistent by an ODE fatal error (an OdeFatalError thrown out of a
+  // step). Its threading implementation is then not freed (ODE would assert on its unfinished job
+  // list and end the process): a small leak per such failure, instead of a crash.
+  void MarkBroken() { broken_ = true; }
+
   // The ODE body of a robot part (model order) or of the target (index body_count() - 1), for
   // diagnostics and fault injection in tests. The world keeps ownership.
   dBodyID body(int index) const { return bodies_[index]; }
@@ -76,6 +81,7 @@ class RobotWorld {
   std::vector<dJointID> joints_;  // model joints in motor order
   int target_ = -1;               // index of the target in bodies_
   bool touch_left_ = false, touch_right_ = false;
+  bool broken_ = false;
 };
 
 // Bounds and thresholds of the integrity and stillness checks (docs/model.md).

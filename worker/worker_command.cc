@@ -13,21 +13,12 @@
 
 #include <spdlog/spdlog.h>
 
+#include "common/stop_signal.h"
 #include "worker/evaluator_peer.h"
 
 namespace chainlab {
 namespace {
 
-std::atomic<bool> stop_requested{false};  // set by the signal handler; read by the loops below
-void OnStopSignal(int) { stop_requested.store(true); }
-
-void InstallStopHandlers() {
-  struct sigaction action {};
-  action.sa_handler = OnStopSignal;
-  sigemptyset(&action.sa_mask);
-  sigaction(SIGTERM, &action, nullptr);
-  sigaction(SIGINT, &action, nullptr);
-}
 
 struct WorkerOptions {
   std::string endpoint;
@@ -45,7 +36,7 @@ pid_t StartEvaluator(const WorkerOptions& o, int index) {
   // It ends with its supervisor, even one killed with SIGKILL.
   prctl(PR_SET_PDEATHSIG, SIGTERM);
   if (getppid() != supervisor) _exit(0);  // the supervisor died before prctl took effect
-  InstallStopHandlers();
+  InstallStopSignalHandlers();
   char host[256] = {0};
   gethostname(host, sizeof host - 1);
   EvaluatorOptions e;
@@ -55,11 +46,11 @@ pid_t StartEvaluator(const WorkerOptions& o, int index) {
   e.heartbeat_ms = o.heartbeat_ms;
   e.master_timeout_ms = o.master_timeout_ms;
   spdlog::set_pattern("[%Y-%m-%d %H:%M:%S.%e] [worker " + std::to_string(getpid()) + "] [%l] %v");
-  _exit(RunEvaluator(e, stop_requested));
+  _exit(RunEvaluator(e, StopRequested()));
 }
 
 int Supervise(const WorkerOptions& o) {
-  InstallStopHandlers();
+  InstallStopSignalHandlers();
   std::map<pid_t, int> children;  // pid -> evaluator index
   std::map<int, int> restarts;    // index -> consecutive quick deaths
   for (int i = 0; i < o.processes; ++i) {
@@ -74,7 +65,7 @@ int Supervise(const WorkerOptions& o) {
   bool forwarded = false;
   int refused = 0;
   while (!children.empty()) {
-    if (stop_requested.load() && !forwarded) {
+    if (StopRequested().load() && !forwarded) {
       spdlog::info("stopping: each evaluator finishes the evaluation in hand");
       for (const auto& [pid, index] : children) kill(pid, SIGTERM);
       forwarded = true;
@@ -90,7 +81,7 @@ int Supervise(const WorkerOptions& o) {
     const int index = it->second;
     children.erase(it);
     const int code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    if (stop_requested.load()) continue;
+    if (StopRequested().load()) continue;
     if (code == kEvaluatorRefused || code == kEvaluatorFailed) {
       spdlog::error("evaluator {} exited with code {}: not restarting it", index, code);
       if (code == kEvaluatorRefused) ++refused;
