@@ -261,8 +261,8 @@ class Scheduler {
     auto it = leases_.find(result.evaluation_id());
     if (it == leases_.end()) {
       ++ignored_;
-      spdlog::debug("ignored a result for unknown or finished evaluation {:#x} from {}", result.evaluation_id(),
-                    worker.record.worker_id);
+      spdlog::info("ignored a result for an unknown or finished evaluation {:#x} from {} (a late duplicate?)",
+                   result.evaluation_id(), worker.record.worker_id);
       return;
     }
     Lease& lease = it->second;
