@@ -3,6 +3,8 @@
 file(READ presets/demo.toml DEMO_PRESET)
 file(READ presets/paper.toml PAPER_PRESET)
 configure_file(presets.h.in ${CMAKE_CURRENT_BINARY_DIR}/generated/master/presets.h @ONLY)
+# Editing a preset re-runs the configuration that embeds it.
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS presets/demo.toml presets/paper.toml)
 
 add_library(chainlab_master STATIC
   campaign.cc

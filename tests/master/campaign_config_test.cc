@@ -250,7 +250,7 @@ TEST(CampaignConfigErrors, MissingRequiredKeyIsNamed) {
   const std::string message = ErrorOf(DemoWith("seed = 2008\n", ""));
   EXPECT_TRUE(Contains(message, "campaign.seed"));
   EXPECT_TRUE(Contains(message, "missing"));
-  EXPECT_TRUE(Contains(ErrorOf(DemoWith("per_run = 60000", "")), "budget.per_run: missing"));
+  EXPECT_TRUE(Contains(ErrorOf(DemoWith("per_run = 120000", "")), "budget.per_run: missing"));
 }
 
 TEST(CampaignConfigErrors, WrongTypeIsNamed) {
@@ -259,7 +259,7 @@ TEST(CampaignConfigErrors, WrongTypeIsNamed) {
   EXPECT_TRUE(Contains(message, "integer"));
   EXPECT_TRUE(Contains(ErrorOf(DemoWith("runs_per_trial = 2", "runs_per_trial = 2.5")), "campaign.runs_per_trial"));
   EXPECT_TRUE(Contains(ErrorOf(DemoWith("record_evaluations = false", "record_evaluations = 0")), "store.record_evaluations"));
-  EXPECT_TRUE(Contains(ErrorOf(DemoWith("per_run = 60000", "per_run = \"lots\"")), "budget.per_run: must be a number"));
+  EXPECT_TRUE(Contains(ErrorOf(DemoWith("per_run = 120000", "per_run = \"lots\"")), "budget.per_run: must be a number"));
 }
 
 TEST(CampaignConfigErrors, SectionThatIsNotATableIsNamed) {
@@ -268,9 +268,9 @@ TEST(CampaignConfigErrors, SectionThatIsNotATableIsNamed) {
 }
 
 TEST(CampaignConfigErrors, OutOfRangeValuesAreNamed) {
-  EXPECT_TRUE(Contains(ErrorOf(DemoWith("per_run = 60000", "per_run = 0"), "demo.toml"), "demo.toml: budget.per_run: must be > 0"));
-  EXPECT_TRUE(Contains(ErrorOf(DemoWith("per_run = 60000", "per_run = -5")), "budget.per_run"));
-  EXPECT_TRUE(Contains(ErrorOf(DemoWith("per_run = 60000", "per_run = nan")), "budget.per_run"));
+  EXPECT_TRUE(Contains(ErrorOf(DemoWith("per_run = 120000", "per_run = 0"), "demo.toml"), "demo.toml: budget.per_run: must be > 0"));
+  EXPECT_TRUE(Contains(ErrorOf(DemoWith("per_run = 120000", "per_run = -5")), "budget.per_run"));
+  EXPECT_TRUE(Contains(ErrorOf(DemoWith("per_run = 120000", "per_run = nan")), "budget.per_run"));
   EXPECT_TRUE(Contains(ErrorOf(DemoWith("runs_per_trial = 2", "runs_per_trial = 0")), "campaign.runs_per_trial"));
   EXPECT_TRUE(Contains(ErrorOf(DemoWith("seed = 2008", "seed = -1")), "campaign.seed"));
 
@@ -320,7 +320,7 @@ TEST(CampaignConfigFiles, AFileIsReadAndItsPathNamesItsErrors) {
   const std::string good = (dir / "good.toml").string();
   const std::string bad = (dir / "bad.toml").string();
   std::ofstream(good) << DemoWith("runs_per_trial = 2", "runs_per_trial = 5");
-  std::ofstream(bad) << DemoWith("per_run = 60000", "per_run = 0");
+  std::ofstream(bad) << DemoWith("per_run = 120000", "per_run = 0");
   auto loaded = LoadCampaignConfig(good);
   ASSERT_TRUE(loaded.ok()) << loaded.status().message();
   EXPECT_EQ(loaded.value().runs_per_trial, 5);
