@@ -1,5 +1,6 @@
 #include "master/store.h"
 
+#include "common/fnv_hash.h"
 #include "common/mutation.h"
 #include "common/rng.h"
 
@@ -167,25 +168,17 @@ RunPhase ParsePhase(const std::string& name) {
   return RunPhase::kDone;
 }
 
-// FNV-1a, 64 bits, over the bytes of values fed in order.
+// The lineage hash: FNV-1a over each value's bytes, strings and blobs followed by their length.
 class Hasher {
  public:
-  void Add(const void* data, std::size_t n) {
-    const auto* p = static_cast<const unsigned char*>(data);
-    for (std::size_t i = 0; i < n; ++i) h_ = (h_ ^ p[i]) * 0x100000001b3ull;
-  }
-  void Add(std::int64_t v) { Add(&v, sizeof v); }
-  void Add(double v) { Add(&v, sizeof v); }
-  void Add(const std::string& s) { Add(s.data(), s.size()); Add(static_cast<std::int64_t>(s.size())); }
-  void Add(const std::vector<std::uint8_t>& b) { Add(b.data(), b.size()); Add(static_cast<std::int64_t>(b.size())); }
-  std::string Hex() const {
-    char buffer[17];
-    std::snprintf(buffer, sizeof buffer, "%016llx", static_cast<unsigned long long>(h_));
-    return buffer;
-  }
+  void Add(std::int64_t v) { hash_.Add(&v, sizeof v); }
+  void Add(double v) { hash_.Add(&v, sizeof v); }
+  void Add(const std::string& s) { hash_.Add(s); Add(static_cast<std::int64_t>(s.size())); }
+  void Add(const std::vector<std::uint8_t>& b) { hash_.Add(b.data(), b.size()); Add(static_cast<std::int64_t>(b.size())); }
+  std::string Hex() const { return hash_.Hex(); }
 
  private:
-  std::uint64_t h_ = 0xcbf29ce484222325ull;
+  Fnv1a64 hash_;
 };
 
 }  // namespace

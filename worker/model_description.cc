@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <numbers>
 
+#include "common/fnv_hash.h"
 #include "common/genome.h"
 #include "worker/fitness.h"
 #include "worker/robot_world.h"
@@ -85,12 +86,9 @@ std::string ModelFingerprint() {
                               {"hexapod", DescribeModel(RobotModelFor(Morphology::kHexapod))},
                               {"constants", DescribeConstants()},
                               {"rules_revision", kEvaluationRulesRevision}};
-  const std::string text = all.dump();
-  std::uint64_t h = 0xcbf29ce484222325ull;  // FNV-1a, 64 bits
-  for (unsigned char c : text) h = (h ^ c) * 0x100000001b3ull;
-  char buffer[17];
-  std::snprintf(buffer, sizeof buffer, "%016llx", static_cast<unsigned long long>(h));
-  return buffer;
+  Fnv1a64 hash;
+  hash.Add(all.dump());
+  return hash.Hex();
 }
 
 }  // namespace chainlab

@@ -1,5 +1,7 @@
 #include "worker/wire_evaluation.h"
 
+#include "common/fnv_hash.h"
+
 #include <cmath>
 #include <cstring>
 
@@ -87,14 +89,11 @@ EvaluationResult FromWire(const wire::EvaluationResult& in) {
 }
 
 EvaluationResult NullEvaluation(const wire::EvaluationItem& item) {
-  std::uint64_t h = 0xcbf29ce484222325ull;
-  auto mix = [&h](const void* p, std::size_t n) {
-    const auto* bytes = static_cast<const unsigned char*>(p);
-    for (std::size_t i = 0; i < n; ++i) h = (h ^ bytes[i]) * 0x100000001b3ull;
-  };
-  mix(item.genome().data(), sizeof(double) * static_cast<std::size_t>(item.genome_size()));
+  Fnv1a64 hash;
+  hash.Add(item.genome().data(), sizeof(double) * static_cast<std::size_t>(item.genome_size()));
   const double d = item.target_distance();
-  mix(&d, sizeof d);
+  hash.Add(&d, sizeof d);
+  const std::uint64_t h = hash.value();
   EvaluationResult r;
   r.fitness = static_cast<double>(h >> 11) * 0x1.0p-53;
   r.success = (h & 1023) == 0;
