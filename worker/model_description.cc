@@ -78,6 +78,7 @@ nlohmann::json DescribeConstants() {
           {"max_linear_speed", kMaxLinearSpeed}, {"max_angular_speed", kMaxAngularSpeed},
           {"max_part_spread", kMaxPartSpread}, {"max_travel", kMaxTravel}, {"max_joint_gap", kMaxJointGap},
           {"still_linear_speed", kStillLinearSpeed}, {"still_angular_speed", kStillAngularSpeed},
+          {"still_target_change", kStillTargetChange},
           {"still_window_steps", kStillWindowSteps}, {"success_back_distance", kSuccessBackDistance}};
 }
 
