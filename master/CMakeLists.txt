@@ -10,6 +10,7 @@ add_library(chainlab_master STATIC
   campaign.cc
   campaign_config.cc
   hill_climber.cc
+  replay.cc
   scheduler.cc
   sqlite_util.cc
   store.cc
@@ -19,9 +20,15 @@ target_include_directories(chainlab_master PUBLIC ${CMAKE_CURRENT_BINARY_DIR}/ge
 target_link_libraries(chainlab_master PUBLIC chainlab_worker chainlab_net SQLite::SQLite3 tomlplusplus::tomlplusplus
                       spdlog::spdlog cppzmq)
 
-add_library(chainlab_master_commands STATIC campaign_commands.cc)
-target_link_libraries(chainlab_master_commands PUBLIC chainlab_master CLI11::CLI11)
+add_library(chainlab_master_commands STATIC analysis_commands.cc analysis_scripts.cc campaign_commands.cc)
+target_link_libraries(chainlab_master_commands PUBLIC chainlab_master CLI11::CLI11 nlohmann_json::nlohmann_json)
+# Where `chainlab report` finds analysis/*.py when it runs from the build tree (installed, it uses
+# PREFIX/share/chainlab/analysis, below).
+target_compile_definitions(chainlab_master_commands PRIVATE
+                           CHAINLAB_SOURCE_ANALYSIS_DIR="${PROJECT_SOURCE_DIR}/analysis")
 
 add_executable(chainlab chainlab.cc)
 target_link_libraries(chainlab PRIVATE chainlab_master_commands chainlab_worker_commands)
 install(TARGETS chainlab RUNTIME DESTINATION bin)
+install(DIRECTORY ${PROJECT_SOURCE_DIR}/analysis/ DESTINATION share/chainlab/analysis
+        USE_SOURCE_PERMISSIONS FILES_MATCHING PATTERN "*.py" PATTERN "test_*" EXCLUDE PATTERN "__pycache__" EXCLUDE)

@@ -5,6 +5,7 @@
 #include <spdlog/sinks/stdout_sinks.h>
 #include <spdlog/spdlog.h>
 
+#include "master/analysis_commands.h"
 #include "master/campaign_commands.h"
 #include "worker/eval_command.h"
 #include "worker/model_command.h"
@@ -23,6 +24,8 @@ int main(int argc, char** argv) {
   chainlab::AddStatusCommand(app, &exit_code);
   chainlab::AddEvalCommand(app, &exit_code);
   chainlab::AddModelCommand(app, &exit_code);
+  chainlab::AddReplayCommand(app, &exit_code);
+  chainlab::AddReportCommand(app, &exit_code);
   CLI11_PARSE(app, argc, argv);
   return exit_code;
 }

@@ -10,8 +10,9 @@
 namespace chainlab {
 namespace {
 
-// The schema of kSchemaVersion (docs/schema.md explains every table and column).
-constexpr const char* kSchema = R"sql(
+// The schema of version 1; a new database gets it and then every migration below, so that a new
+// and a migrated database are the same (docs/schema.md explains every table and column).
+constexpr const char* kSchemaV1 = R"sql(
 CREATE TABLE schema_version (version INTEGER NOT NULL);
 CREATE TABLE campaign (
   id INTEGER PRIMARY KEY CHECK (id = 1),
@@ -147,6 +148,31 @@ SELECT r.run_id, s.share, r.regime, r.morphology, r.trial, r.initial_distance,
 FROM runs r CROSS JOIN shares s CROSS JOIN campaign c;
 )sql";
 
+// Migrations: kMigrations[v - 1] turns a database of schema v into schema v + 1 (run in one
+// transaction by Store::Open, which then updates schema_version).
+constexpr const char* kMigrations[] = {
+    // 1 -> 2: the re-evaluations of parents (their fitness after each harden or ease, for Fig. 3a)
+    // and the evaluation ordinal of lineage entries and successes (so that a replay uses the exact
+    // ODE seed). Rows written before the migration keep NULL there.
+    R"sql(
+ALTER TABLE lineage ADD COLUMN evaluation_ordinal INTEGER;
+ALTER TABLE successes ADD COLUMN evaluation_ordinal INTEGER;
+CREATE TABLE reevaluations (  -- schema 2
+  run_id INTEGER NOT NULL,
+  ordinal INTEGER NOT NULL,
+  generation INTEGER NOT NULL,
+  target_distance REAL NOT NULL,
+  evaluation_steps INTEGER NOT NULL,
+  fitness REAL NOT NULL,
+  success INTEGER NOT NULL,
+  steps_spent INTEGER NOT NULL,
+  cpu_seconds_spent REAL NOT NULL,
+  PRIMARY KEY (run_id, ordinal)
+) WITHOUT ROWID;
+)sql",
+};
+static_assert(std::size(kMigrations) == kSchemaVersion - 1, "one migration per schema version step");
+
 double Now() { return static_cast<double>(std::time(nullptr)); }
 
 std::string IsoNow() {
@@ -238,11 +264,17 @@ Result<std::unique_ptr<Store>> Store::Open(const std::string& path) {
                                       std::to_string(schema) + "; this one reads up to " +
                                       std::to_string(kSchemaVersion) + ")");
   }
-  if (schema < kSchemaVersion) {
-    return Status::FailedPrecondition("'" + path + "' has schema version " + std::to_string(schema) +
-                                      "; migrate it first (docs/schema.md)");
+  if (schema < 1) {
+    return Status::InvalidArgument("'" + path + "' has schema version " + std::to_string(schema) +
+                                   ", which no chainlab wrote (corrupt?)");
   }
   if (Status s = db.Exec("PRAGMA journal_mode = WAL; PRAGMA synchronous = NORMAL;"); !s.ok()) return s;
+  if (schema < kSchemaVersion) {
+    if (Status s = store->Migrate(static_cast<int>(schema)); !s.ok()) {
+      return Status::IoError("'" + path + "': migrating from schema version " + std::to_string(schema) +
+                                  " failed, the file is unchanged: " + s.message());
+    }
+  }
   return store;
 }
 
@@ -254,7 +286,8 @@ Status Store::CreateSchema() {
     return s;
   }
   if (Status s = db_.Exec("BEGIN"); !s.ok()) return s;
-  Status s = db_.Exec(kSchema);
+  Status s = db_.Exec(kSchemaV1);
+  for (int from = 1; s.ok() && from < kSchemaVersion; ++from) s = db_.Exec(kMigrations[from - 1]);
   if (s.ok()) s = db_.Exec("INSERT INTO schema_version VALUES (" + std::to_string(kSchemaVersion) + ")");
   if (s.ok()) s = db_.Exec("PRAGMA application_id = " + std::to_string(kApplicationId));
   if (!s.ok()) {
@@ -262,6 +295,16 @@ Status Store::CreateSchema() {
     return s;
   }
   return db_.Exec("COMMIT");
+}
+
+Status Store::Migrate(int from) {
+  if (Status s = db_.Exec("BEGIN IMMEDIATE"); !s.ok()) return s;
+  Status s;
+  for (int v = from; s.ok() && v < kSchemaVersion; ++v) s = db_.Exec(kMigrations[v - 1]);
+  if (s.ok()) s = db_.Exec("UPDATE schema_version SET version = " + std::to_string(kSchemaVersion));
+  if (s.ok()) s = db_.Exec("COMMIT");
+  if (!s.ok()) db_.Exec("ROLLBACK");
+  return s;
 }
 
 bool Store::HasCampaign() {
@@ -365,14 +408,20 @@ void Store::RecordTransition(const CampaignConfig& config, const RunState& after
                              const EvaluationResult& result, const Transition& t, std::string_view worker_id) {
   if (t.adopted) {
     const bool checkpoint = t.adopted->ordinal % config.checkpoint_every == 0;
-    lineage_.push_back({after.run_id, *t.adopted, checkpoint, checkpoint ? pending.genome : Genome(GenomeShape{})});
+    lineage_.push_back({after.run_id, *t.adopted, checkpoint, checkpoint ? pending.genome : Genome(GenomeShape{}),
+                        pending.ordinal});
   }
   int seq = after.successes + after.easings - static_cast<int>(t.scaffold.size());
   for (const ScaffoldEvent& e : t.scaffold) {
     events_.push_back({after.run_id, seq++, e, after.steps_spent, after.cpu_seconds_spent});
   }
   if (t.success) {
-    successes_.push_back({after.run_id, after.successes - 1, *t.success, after.steps_spent, after.cpu_seconds_spent});
+    successes_.push_back({after.run_id, after.successes - 1, *t.success, after.steps_spent, after.cpu_seconds_spent,
+                          pending.ordinal});
+  }
+  if (t.reevaluated) {
+    reevaluations_.push_back({after.run_id, pending.ordinal, after.generation, pending.target_distance, pending.steps,
+                              result.fitness, result.success, after.steps_spent, after.cpu_seconds_spent});
   }
   if (config.record_evaluations) {
     evaluations_.push_back({after.run_id, pending.ordinal, result, std::string(worker_id)});
@@ -405,6 +454,7 @@ void Store::ClearBuffer() {
   lineage_.clear();
   events_.clear();
   successes_.clear();
+  reevaluations_.clear();
   evaluations_.clear();
   workers_.clear();
   worker_counts_.clear();
@@ -417,7 +467,7 @@ Status Store::WriteBuffer() {
   auto check = [&status](Status s) { if (status.ok() && !s.ok()) status = s; };
 
   Statement lineage = db_.Prepare(
-      "INSERT OR REPLACE INTO lineage VALUES (?,?,?,?,?,?,?,?,?,?,?,?,?)");
+      "INSERT OR REPLACE INTO lineage VALUES (?,?,?,?,?,?,?,?,?,?,?,?,?,?)");
   for (const LineageRow& row : lineage_) {
     const LineageEntry& e = row.entry;
     lineage.Bind(1, static_cast<std::int64_t>(row.run_id)).Bind(2, e.ordinal).Bind(3, e.generation).Bind(4, e.fitness)
@@ -431,6 +481,7 @@ Status Store::WriteBuffer() {
     } else {
       lineage.BindNull(13);
     }
+    lineage.Bind(14, row.evaluation_ordinal);
     check(lineage.Run());
   }
   Statement events = db_.Prepare("INSERT OR REPLACE INTO scaffold_events VALUES (?,?,?,?,?,?,?,?,?,?,?)");
@@ -443,15 +494,23 @@ Status Store::WriteBuffer() {
         .Bind(11, row.cpu_spent);
     check(events.Run());
   }
-  Statement successes = db_.Prepare("INSERT OR REPLACE INTO successes VALUES (?,?,?,?,?,?,?,?,?,?)");
+  Statement successes = db_.Prepare("INSERT OR REPLACE INTO successes VALUES (?,?,?,?,?,?,?,?,?,?,?)");
   for (const SuccessRow& row : successes_) {
     const SuccessEntry& e = row.entry;
     const auto blob = GenomeToBlob(e.genome);
     successes.Bind(1, static_cast<std::int64_t>(row.run_id)).Bind(2, static_cast<std::int64_t>(row.seq))
         .Bind(3, e.target_distance).Bind(4, e.generation).Bind(5, static_cast<std::int64_t>(e.evaluation_steps))
         .Bind(6, e.fitness).Bind(7, static_cast<std::int64_t>(e.first_success_step)).Bind(8, row.steps_spent)
-        .Bind(9, row.cpu_spent).BindBlob(10, blob.data(), static_cast<int>(blob.size()));
+        .Bind(9, row.cpu_spent).BindBlob(10, blob.data(), static_cast<int>(blob.size()))
+        .Bind(11, row.evaluation_ordinal);
     check(successes.Run());
+  }
+  Statement reevaluations = db_.Prepare("INSERT OR REPLACE INTO reevaluations VALUES (?,?,?,?,?,?,?,?,?)");
+  for (const ReevaluationRow& row : reevaluations_) {
+    reevaluations.Bind(1, static_cast<std::int64_t>(row.run_id)).Bind(2, row.ordinal).Bind(3, row.generation)
+        .Bind(4, row.target_distance).Bind(5, static_cast<std::int64_t>(row.evaluation_steps)).Bind(6, row.fitness)
+        .Bind(7, static_cast<std::int64_t>(row.success)).Bind(8, row.steps_spent).Bind(9, row.cpu_spent);
+    check(reevaluations.Run());
   }
   Statement evaluations = db_.Prepare("INSERT OR REPLACE INTO evaluations VALUES (?,?,?,?,?,?,?,?,?,?)");
   for (const EvaluationRow& row : evaluations_) {
@@ -558,6 +617,14 @@ Result<std::string> Store::LineageHash() {
     for (int c : {2, 5}) h.Add(successes.Real(c));
     h.Add(successes.Blob(8));
   }
+  Statement reevaluations = db_.Prepare(
+      "SELECT run_id, ordinal, generation, evaluation_steps, success, steps_spent, target_distance, fitness "
+      "FROM reevaluations ORDER BY run_id, ordinal");
+  while (reevaluations.Step()) {
+    for (int c : {0, 1, 2, 3, 4, 5}) h.Add(reevaluations.Int(c));
+    for (int c : {6, 7}) h.Add(reevaluations.Real(c));
+  }
+  if (!reevaluations.error().ok()) return reevaluations.error();
   if (!lineage.error().ok()) return lineage.error();
   if (!events.error().ok()) return events.error();
   if (!successes.error().ok()) return successes.error();

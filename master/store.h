@@ -19,7 +19,7 @@
 
 namespace chainlab {
 
-inline constexpr int kSchemaVersion = 1;
+inline constexpr int kSchemaVersion = 2;
 inline constexpr std::int64_t kApplicationId = 0x43484c42;  // "CHLB": marks a chainlab database
 
 struct CampaignRecord {
@@ -45,7 +45,8 @@ class Store {
  public:
   // Opens or creates the database at `path`. Refuses, with an error naming the file and the
   // problem, a file that is not an SQLite database, an SQLite database of another application, and
-  // a chainlab database of a newer schema. A new or empty file gets the schema.
+  // a chainlab database of a newer schema. A new or empty file gets the schema; a database of an
+  // older schema is migrated in place, in one transaction (unchanged if that fails).
   static Result<std::unique_ptr<Store>> Open(const std::string& path);
 
   bool HasCampaign();
@@ -67,13 +68,16 @@ class Store {
   // Writes everything buffered in one transaction. On error nothing of the batch is written and
   // the buffer is kept, so that a later Commit can retry.
   Status Commit();
-  std::size_t buffered() const { return lineage_.size() + events_.size() + successes_.size() + dirty_runs_.size(); }
+  std::size_t buffered() const {
+    return lineage_.size() + events_.size() + successes_.size() + reevaluations_.size() + dirty_runs_.size();
+  }
 
   // The genome of lineage entry `ordinal` of a run: read from the nearest checkpoint at or before
   // it, then rebuilt by replaying the run's seeded mutations.
   Result<Genome> LineageGenome(const CampaignConfig& config, int run_id, std::int64_t ordinal);
-  // A hash over the lineage, scaffold-event and success tables, every column but CPU and wall-clock
-  // times (so equal for campaigns that made the same decisions). Hex string.
+  // A hash over the lineage, scaffold-event, success and re-evaluation tables, every column but CPU
+  // and wall-clock times and the lineage's and successes' evaluation_ordinal (so equal for campaigns
+  // that made the same decisions). Hex string.
   Result<std::string> LineageHash();
 
   Database& db() { return db_; }
@@ -81,18 +85,26 @@ class Store {
  private:
   explicit Store(Database db) : db_(std::move(db)) {}
   Status CreateSchema();
+  Status Migrate(int from);  // from schema version `from` to kSchemaVersion, in one transaction
   Status WriteBuffer();  // inside a transaction the caller opened
   void ClearBuffer();
 
-  struct LineageRow { int run_id; LineageEntry entry; bool checkpoint; Genome genome; };
+  struct LineageRow { int run_id; LineageEntry entry; bool checkpoint; Genome genome; std::int64_t evaluation_ordinal; };
   struct EventRow { int run_id; int seq; ScaffoldEvent event; std::int64_t steps_spent; double cpu_spent; };
-  struct SuccessRow { int run_id; int seq; SuccessEntry entry; std::int64_t steps_spent; double cpu_spent; };
+  struct SuccessRow {
+    int run_id; int seq; SuccessEntry entry; std::int64_t steps_spent; double cpu_spent; std::int64_t evaluation_ordinal;
+  };
+  struct ReevaluationRow {
+    int run_id; std::int64_t ordinal; std::int64_t generation; double target_distance; int evaluation_steps;
+    double fitness; bool success; std::int64_t steps_spent; double cpu_spent;
+  };
   struct EvaluationRow { int run_id; std::int64_t ordinal; EvaluationResult result; std::string worker; };
 
   Database db_;
   std::vector<LineageRow> lineage_;
   std::vector<EventRow> events_;
   std::vector<SuccessRow> successes_;
+  std::vector<ReevaluationRow> reevaluations_;
   std::vector<EvaluationRow> evaluations_;
   std::vector<WorkerRecord> workers_;
   std::vector<std::pair<std::string, std::int64_t>> worker_counts_;

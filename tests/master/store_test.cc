@@ -181,8 +181,8 @@ TEST(StoreSchema, NewFileGetsEveryTableAndView) {
   Statement q = store->db().Prepare("SELECT name, type FROM sqlite_schema WHERE name NOT LIKE 'sqlite_%'");
   ASSERT_TRUE(q.ok());
   while (q.Step()) objects[q.Text(0)] = q.Text(1);
-  for (const char* table : {"campaign", "runs", "lineage", "scaffold_events", "successes", "workers", "evaluations",
-                            "schema_version"}) {
+  for (const char* table : {"campaign", "runs", "lineage", "scaffold_events", "successes", "reevaluations", "workers",
+                            "evaluations", "schema_version"}) {
     EXPECT_EQ(objects[table], "table") << table;
   }
   for (const char* view : {"run_state", "run_performance_hourly", "run_performance_by_share"}) {
@@ -296,6 +296,36 @@ TEST(StoreRuns, CommittedTransitionsGiveTheStateAfter) {
   EXPECT_FALSE(SameGenome(genome.value(), driven.state.parent));
   // The run_state view follows.
   EXPECT_EQ(Count(*reopened, "SELECT evaluations FROM run_state WHERE run_id = 1"), 7);
+  // Evaluation 3 (the success) is the success's and its lineage entry's evaluation ordinal.
+  EXPECT_EQ(Count(*reopened, "SELECT evaluation_ordinal FROM successes WHERE run_id = 1"), 3);
+  EXPECT_EQ(Count(*reopened, "SELECT evaluation_ordinal FROM lineage WHERE run_id = 1 AND ordinal = 3"), 3);
+  EXPECT_EQ(Count(*reopened, "SELECT count(*) FROM lineage WHERE run_id = 1 AND evaluation_ordinal IS NULL"), 0);
+}
+
+TEST(StoreRuns, ReevaluationsRecordTheParentsFitnessAfterEachHarden) {
+  ScratchDir dir;
+  const std::string path = dir.File("r.db");
+  const CampaignConfig config = StoreConfig();
+  std::unique_ptr<Store> store = CreateStore(path, config);
+  ASSERT_TRUE(store);
+  // Evaluation 3 succeeds, so the parent is re-evaluated (evaluation 4) 0.01 m further, and fails
+  // there with fitness 0.4 (4 % 5 * 0.1); then children again.
+  auto outcome = [](std::int64_t n, const RunState&) {
+    return n == 3 ? Outcome(1.5, true, 100, 0.125) : Outcome(0.1 * static_cast<double>(n % 5), false, 90, 0.25);
+  };
+  const Driven driven = Drive(config, store.get(), 1, outcome, [](const RunState& s) { return s.evaluations >= 7; });
+  ASSERT_EQ(driven.state.successes, 1);
+  EXPECT_EQ(Count(*store, "SELECT count(*) FROM reevaluations"), 1);
+  Statement q = store->db().Prepare(
+      "SELECT run_id, ordinal, target_distance, evaluation_steps, fitness, success, steps_spent FROM reevaluations");
+  ASSERT_TRUE(q.Step());
+  EXPECT_EQ(q.Int(0), 1);
+  EXPECT_EQ(q.Int(1), 4);
+  EXPECT_DOUBLE_EQ(q.Real(2), 1.01);
+  EXPECT_EQ(q.Int(3), config.scaffold.initial_steps);
+  EXPECT_DOUBLE_EQ(q.Real(4), 0.4);
+  EXPECT_EQ(q.Int(5), 0);
+  EXPECT_EQ(q.Int(6), 90 * 4 + 100);  // evaluations 0-2 and 4 took 90 steps, evaluation 3 100
 }
 
 TEST(StoreRuns, RecordRunStateAloneIsCommitted) {
@@ -472,18 +502,96 @@ TEST(StoreRefusal, DatabaseOfANewerSchema) {
   EXPECT_TRUE(Contains(store.status().message(), std::to_string(kSchemaVersion + 1)));
 }
 
-TEST(StoreRefusal, DatabaseOfAnOlderSchemaAsksForAMigration) {
+// Turns a schema-2 database into the schema-1 database the previous chainlab wrote (schema 2 only
+// added the reevaluations table and the two evaluation_ordinal columns).
+void DowngradeToSchema1(Store& store) {
+  ASSERT_TRUE(store.db().Exec("DROP TABLE reevaluations; ALTER TABLE lineage DROP COLUMN evaluation_ordinal; "
+                              "ALTER TABLE successes DROP COLUMN evaluation_ordinal; "
+                              "UPDATE schema_version SET version = 1").ok());
+}
+
+TEST(StoreMigration, SchemaOneDatabaseIsMigratedAndKeepsItsRows) {
   ScratchDir dir;
-  const std::string path = dir.File("older.db");
+  const std::string path = dir.File("v1.db");
+  const CampaignConfig config = StoreConfig();
+  auto outcome = [](std::int64_t n, const RunState&) {
+    return n == 3 ? Outcome(1.5, true, 100, 0.125) : Outcome(0.1 * static_cast<double>(n % 5), false, 90, 0.25);
+  };
+  Driven driven;
+  {
+    std::unique_ptr<Store> store = CreateStore(path, config);
+    ASSERT_TRUE(store);
+    driven = Drive(config, store.get(), 1, outcome, [](const RunState& s) { return s.evaluations >= 7; });
+    DowngradeToSchema1(*store);
+  }
+  std::unique_ptr<Store> store = OpenStore(path);
+  ASSERT_TRUE(store);
+  EXPECT_EQ(Count(*store, "SELECT version FROM schema_version"), kSchemaVersion);
+  EXPECT_EQ(Count(*store, "SELECT count(*) FROM reevaluations"), 0);  // the history before is not known
+  EXPECT_EQ(Count(*store, "SELECT count(*) FROM lineage WHERE evaluation_ordinal IS NULL"), driven.state.lineage_length);
+  EXPECT_EQ(Count(*store, "SELECT count(*) FROM successes WHERE evaluation_ordinal IS NULL"), 1);
+  auto runs = store->LoadRuns(config);
+  ASSERT_TRUE(runs.ok()) << runs.status().message();
+  ExpectSameRunState(runs.value()[1], driven.state);
+  // The migrated file has the columns a new file has, in the same order.
+  auto columns = [](Store& s, const std::string& table) {
+    std::string names;
+    Statement q = s.db().Prepare("SELECT name FROM pragma_table_info('" + table + "') ORDER BY cid");
+    while (q.Step()) names += q.Text(0) + ",";
+    return names;
+  };
+  std::unique_ptr<Store> fresh = OpenStore(dir.File("fresh.db"));
+  ASSERT_TRUE(fresh);
+  for (const char* table : {"lineage", "successes", "reevaluations"}) {
+    EXPECT_EQ(columns(*store, table), columns(*fresh, table)) << table;
+  }
+  // And the campaign goes on: new rows get their evaluation ordinals.
+  Drive(config, store.get(), 0, outcome, [](const RunState& s) { return s.evaluations >= 7; });
+  EXPECT_EQ(Count(*store, "SELECT count(*) FROM reevaluations WHERE run_id = 0"), 1);
+  EXPECT_EQ(Count(*store, "SELECT count(*) FROM lineage WHERE run_id = 0 AND evaluation_ordinal IS NULL"), 0);
+}
+
+TEST(StoreMigration, FailedMigrationLeavesTheFileUnchanged) {
+  ScratchDir dir;
+  const std::string path = dir.File("v1.db");
   {
     std::unique_ptr<Store> store = CreateStore(path, StoreConfig());
     ASSERT_TRUE(store);
-    ASSERT_TRUE(store->db().Exec("UPDATE schema_version SET version = " + std::to_string(kSchemaVersion - 1)).ok());
+    DowngradeToSchema1(*store);
+    // A table in the way of the migration's CREATE TABLE.
+    ASSERT_TRUE(store->db().Exec("CREATE TABLE reevaluations (x INTEGER)").ok());
   }
   auto store = Store::Open(path);
   ASSERT_FALSE(store.ok());
   EXPECT_TRUE(Contains(store.status().message(), path));
-  EXPECT_TRUE(Contains(store.status().message(), "migrate"));
+  EXPECT_TRUE(Contains(store.status().message(), "schema version 1"));
+  {
+    sqlite3* db = nullptr;
+    ASSERT_EQ(sqlite3_open(path.c_str(), &db), SQLITE_OK);
+    sqlite3_stmt* q = nullptr;
+    ASSERT_EQ(sqlite3_prepare_v2(db, "SELECT (SELECT version FROM schema_version), "
+                                     "(SELECT count(*) FROM pragma_table_info('lineage') WHERE name = 'evaluation_ordinal')",
+                                 -1, &q, nullptr), SQLITE_OK);
+    ASSERT_EQ(sqlite3_step(q), SQLITE_ROW);
+    EXPECT_EQ(sqlite3_column_int(q, 0), 1);
+    EXPECT_EQ(sqlite3_column_int(q, 1), 0);  // the ALTER TABLE before the failure was rolled back
+    sqlite3_finalize(q);
+    sqlite3_close(db);
+  }
+}
+
+TEST(StoreRefusal, SchemaVersionZeroIsRefused) {
+  ScratchDir dir;
+  const std::string path = dir.File("zero.db");
+  {
+    std::unique_ptr<Store> store = CreateStore(path, StoreConfig());
+    ASSERT_TRUE(store);
+    ASSERT_TRUE(store->db().Exec("UPDATE schema_version SET version = 0").ok());
+  }
+  auto store = Store::Open(path);
+  ASSERT_FALSE(store.ok());
+  EXPECT_TRUE(Contains(store.status().message(), path));
+  EXPECT_TRUE(Contains(store.status().message(), "schema version 0"));
 }
 
 TEST(StoreRefusal, MissingDirectoryIsAnErrorNamingThePath) {

@@ -1,0 +1,386 @@
+#!/usr/bin/python3
+"""The campaign report: the paper's figures and statistics regenerated from a campaign database.
+
+    chainlab report --db campaign.db --out report/          (the installed wrapper)
+    /usr/bin/python3 analysis/report.py --db campaign.db --out report/ [--chainlab PATH] [--run ID]
+
+Writes into --out: report.md (every table behind every figure, and what could not be drawn and
+why), fig4.png (mean performance of the best 30 % of runs per regime and trial, with Welch's t-tests
+of trial 1 against the others at the end), fig3ab.png (one run's parent fitness over CPU time and over
+cumulative mutations, with the first success at each 0.2 m marked), fig3-sensors.png (the sensor
+series of those successes, re-evaluated with `chainlab replay`) and fig1.png (a filmstrip of the
+run's furthest success, drawn by render_robot.py). The run of Figs. 1 and 3 is --run, by default
+the best run of regime I, trial 1.
+
+Reads the database only (read-only); the re-evaluations go through `chainlab replay` (--chainlab,
+default: `chainlab` on PATH). Needs Debian's python3-numpy, -scipy and -matplotlib (hence
+/usr/bin/python3). Exit status 0 when the report was written (also when parts of it could not be
+drawn: report.md says which and why), 2 for a database that cannot be read.
+"""
+
+import argparse
+import csv
+import datetime
+import json
+import math
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+
+import campaign_db  # noqa: E402
+import campaign_stats  # noqa: E402
+import report_figures  # noqa: E402
+
+REGIME_NAMES = ["I", "II", "III", "IV"]
+FILMSTRIP_FRAMES = 7  # the paper's Fig. 1a-g
+
+
+def regime_name(index):
+    return REGIME_NAMES[index] if index < len(REGIME_NAMES) else str(index + 1)
+
+
+def fmt(value, digits=4):
+    return "n/a" if value is None or (isinstance(value, float) and math.isnan(value)) else f"{value:.{digits}f}"
+
+
+def fmt_p(p):
+    return "n/a" if p is None else f"{p:.4g}"
+
+
+def table(lines, table_id, header, rows):
+    """Appends a markdown table, preceded by an id comment (the tests find tables by it)."""
+    lines.append(f"<!-- table: {table_id} -->")
+    lines.append("| " + " | ".join(header) + " |")
+    lines.append("|" + "---|" * len(header))
+    for row in rows:
+        lines.append("| " + " | ".join(str(c) for c in row) + " |")
+    lines.append("")
+
+
+class Report:
+    def __init__(self, db_path, out_dir, chainlab, run_choice):
+        self.db_path = db_path
+        self.out = out_dir
+        self.chainlab = chainlab
+        self.run_choice = run_choice
+        self.conn = campaign_db.open_campaign(db_path)
+        self.campaign = campaign_db.campaign(self.conn)
+        self.runs = campaign_db.runs(self.conn)
+        self.lines = []
+        self.figures = []  # PNG files written
+
+    # ----- the campaign table -------------------------------------------------------------------
+    def campaign_section(self):
+        c, runs = self.campaign, self.runs
+        unit = c["budget_unit"]
+        budget = (f"{c['budget_per_run']:,.0f} simulated steps per run" if unit == "steps"
+                  else f"{c['budget_per_run']:,.0f} CPU seconds ({c['budget_per_run'] / 3600:.1f} h) per run")
+        done = sum(1 for r in runs if r["status"] == "done")
+        workers, _ = campaign_db.workers_seen(self.conn)
+        L = self.lines
+        L.append("## The campaign")
+        L.append("")
+        table(L, "campaign", ["campaign", "seed", "budget", "runs", "done", "evaluations", "CPU hours",
+                              "simulated steps", "successes", "workers seen", "schema", "created"],
+              [[c["name"], c["seed"], budget, len(runs), done, sum(r["evaluations"] for r in runs),
+                fmt(sum(r["cpu_seconds_spent"] for r in runs) / 3600, 3), sum(r["steps_spent"] for r in runs),
+                sum(r["successes"] for r in runs), workers, campaign_db.schema_version(self.conn),
+                c["created_at"]]])
+        rows = []
+        for g, morphology in enumerate(c["regimes"]):
+            for t, d0 in enumerate(c["initial_distances"]):
+                group = [r for r in runs if r["regime"] == g and r["trial"] == t]
+                rows.append([f"{regime_name(g)} ({morphology})", t + 1, fmt(d0, 2), len(group),
+                             sum(1 for r in group if r["status"] == "done"), sum(r["evaluations"] for r in group),
+                             fmt(sum(r["cpu_seconds_spent"] for r in group) / 3600, 3),
+                             sum(r["steps_spent"] for r in group), sum(r["successes"] for r in group),
+                             fmt(max((r["target_distance"] for r in group), default=math.nan), 2)])
+        table(L, "trials", ["regime", "trial", "initial distance (m)", "runs", "done", "evaluations", "CPU hours",
+                            "simulated steps", "successes", "furthest target (m)"], rows)
+        if done < len(runs):
+            L.append(f"**The campaign is not finished**: {len(runs) - done} of {len(runs)} runs are still going; "
+                     "their performance below is where they are now.")
+            L.append("")
+        missing = [name for name in ("quadruped", "hexapod") if name not in c["regimes"]]
+        paper_trials = [0.0, 0.5, 1.0, 1.5, 2.0, 2.5, 3.0]
+        absent = [d for d in paper_trials if not any(abs(d - x) < 1e-9 for x in c["initial_distances"])]
+        if missing or absent:
+            notes = []
+            if missing:
+                notes.append("regime " + " and ".join(f"'{m}'" for m in missing))
+            if absent:
+                notes.append("the trials at " + ", ".join(f"{d:.1f}" for d in absent) + " m")
+            L.append("Compared with the paper's campaign (2 regimes x 7 trials x 100 runs), this one lacks "
+                     + " and ".join(notes) + ": those parts of the figures are absent.")
+            L.append("")
+
+    # ----- Fig. 4 -----------------------------------------------------------------------------------
+    def fig4_section(self):
+        c = self.campaign
+        L = self.lines
+        L.append("## Fig. 4: performance of the best runs per trial")
+        L.append("")
+        perf = campaign_db.performance(self.conn, c["budget_unit"])
+        if c["budget_unit"] == "steps":
+            n_points = campaign_db.SHARES + 1
+            labels = [f"{k}/{campaign_db.SHARES}" for k in range(n_points)]
+            x_label = "share of the run's step budget (the step-budget equivalent of the paper's CPU hours)"
+            L.append("The budget is in simulated steps, so the points are the start and each 18th of the budget "
+                     "(the equivalent share of the paper's 18 CPU hours), labelled k/18.")
+        else:
+            n_points = int(c["budget_per_run"] // 3600) + 1
+            n_points = max(n_points, max((len(v) for v in perf.values()), default=1))
+            labels = ["start"] + [f"{h} h" for h in range(1, n_points)]
+            x_label = "CPU hours"
+            L.append("The points are the start and each CPU hour of the run.")
+        L.append(f"Performance is the target distance (m). Per regime and trial, the best "
+                 f"{campaign_stats.BEST_FRACTION:.0%} of the runs by final performance (the paper's 30 of 100; "
+                 "rounded half up, at least one; ties by run id); mean ± standard error of the mean.")
+        L.append("")
+        panels = []
+        for g, morphology in enumerate(c["regimes"]):
+            trials_plot, rows, finals = [], [], {}
+            for t, d0 in enumerate(c["initial_distances"]):
+                group = [r for r in self.runs if r["regime"] == g and r["trial"] == t]
+                best = campaign_stats.best_runs(group)
+                means, ses, cells = [], [], []
+                for k in range(n_points):
+                    values = [perf[r["run_id"]][k] for r in best if k < len(perf.get(r["run_id"], []))]
+                    m, se = campaign_stats.mean_se(values)
+                    means.append(m)
+                    ses.append(0.0 if math.isnan(se) else se)
+                    cell = f"{fmt(m)} ± {fmt(se)}"
+                    if len(values) != len(best):
+                        cell += f" (n={len(values)})"
+                    cells.append(cell)
+                finals[t] = [r["target_distance"] for r in best]
+                trials_plot.append((f"trial {t + 1} (d = {d0:.1f} m)", means, ses))
+                rows.append([t + 1, fmt(d0, 2), f"{len(best)} of {len(group)}",
+                             " ".join(str(r["run_id"]) for r in best)] + cells)
+            panels.append((f"regime {regime_name(g)}: {morphology}", trials_plot))
+            L.append(f"### Regime {regime_name(g)} ({morphology})")
+            L.append("")
+            table(L, f"fig4-regime-{g}", ["trial", "d (m)", "best runs", "run ids"] + labels, rows)
+            self.welch_table(g, finals)
+        path = os.path.join(self.out, "fig4.png")
+        report_figures.fig4(path, panels, labels, x_label)
+        self.figures.append(path)
+        L.append("![Fig. 4](fig4.png)")
+        L.append("")
+
+    def welch_table(self, g, finals):
+        L = self.lines
+        d = self.campaign["initial_distances"]
+        if len(d) < 2:
+            L.append("Only one trial: no t-test of trial 1 against the others.")
+            L.append("")
+            return
+        rows = []
+        for t in range(1, len(d)):
+            stat, p, note = campaign_stats.welch(finals[0], finals[t])
+            m1, _ = campaign_stats.mean_se(finals[0])
+            mt, _ = campaign_stats.mean_se(finals[t])
+            verdict = note if stat is None else ("trial 1 higher" if stat > 0 else "trial 1 not higher") + (
+                ", significant (p < 0.05)" if p < 0.05 else ", not significant")
+            rows.append([f"1 vs {t + 1}", fmt(m1), fmt(mt), fmt(stat, 3) if stat is not None else "n/a", fmt_p(p),
+                         verdict])
+        L.append(f"Welch's t-test (two-sided) of trial 1 against each other trial, final performance of the best runs:")
+        L.append("")
+        table(L, f"welch-regime-{g}", ["trials", "mean trial 1 (m)", "mean other (m)", "t", "p", "verdict"], rows)
+
+    # ----- Fig. 3 and Fig. 1 ------------------------------------------------------------------------
+    def chosen_run(self):
+        if self.run_choice is not None:
+            matches = [r for r in self.runs if r["run_id"] == self.run_choice]
+            if not matches:
+                raise campaign_db.CampaignDbError(
+                    f"{self.db_path}: no run {self.run_choice} (runs 0 to {len(self.runs) - 1})")
+            return matches[0], f"run {self.run_choice} (chosen with --run)"
+        group = [r for r in self.runs if r["regime"] == 0 and r["trial"] == 0]
+        best = campaign_stats.best_runs(group)
+        return best[0], (f"run {best[0]['run_id']}, the best run of regime I, trial 1 "
+                         f"(final target distance {best[0]['target_distance']:.2f} m)")
+
+    def replay(self, run_id, seq, trace):
+        out = subprocess.run([self.chainlab, "replay", "--db", self.db_path, "--run", str(run_id), "--success",
+                              str(seq), "--trace", trace, "--json"], capture_output=True, text=True, check=False)
+        if out.returncode != 0:
+            raise RuntimeError(f"chainlab replay --run {run_id} --success {seq} failed: {out.stderr.strip()}")
+        return json.loads(out.stdout)
+
+    def fig3_and_fig1_sections(self, scratch):
+        L = self.lines
+        run, why = self.chosen_run()
+        run_id = run["run_id"]
+        L.append(f"## Fig. 3: the fitness progression of {why}")
+        L.append("")
+        lineage = campaign_db.lineage(self.conn, run_id)
+        reevaluations = campaign_db.reevaluations(self.conn, run_id)
+        successes = campaign_db.successes(self.conn, run_id)
+        if not lineage:
+            L.append(f"Run {run_id} has not been evaluated yet: Figs. 1 and 3 need a run that has. "
+                     "No fig3ab.png, fig3-sensors.png or fig1.png was written.")
+            L.append("")
+            return
+        max_cpu = max(e["cpu_seconds_spent"] for e in lineage + reevaluations)
+        scale, unit = (3600.0, "h") if max_cpu >= 7200 else ((60.0, "min") if max_cpu >= 120 else (1.0, "s"))
+        # The parent's fitness after each evaluation that changed it: adoptions and re-evaluations, in
+        # evaluation order (steps_spent grows with every evaluation).
+        points = sorted([(e["steps_spent"], e["cpu_seconds_spent"], e["fitness"]) for e in lineage] +
+                        [(e["steps_spent"], e["cpu_seconds_spent"], e["fitness"]) for e in reevaluations])
+        curve = [(cpu / scale, campaign_stats.cumulative_mutations(lineage, steps), fitness)
+                 for steps, cpu, fitness in points]
+        marks = campaign_stats.marked_successes(successes, run["initial_distance"])
+        mark_rows, plot_marks = [], []
+        previous = None
+        for i, s in enumerate(marks):
+            mutations = campaign_stats.cumulative_mutations(lineage, s["steps_spent"])
+            plot_marks.append((s["cpu_seconds_spent"] / scale, mutations, f"{s['target_distance']:.1f} m"))
+            mark_rows.append([chr(ord("c") + i) if i < 24 else str(i), fmt(s["target_distance"], 2), s["seq"],
+                              s["generation"], fmt(s["cpu_seconds_spent"], 2), s["steps_spent"], mutations,
+                              "" if previous is None else mutations - previous, fmt(s["fitness"])])
+            previous = mutations
+        schema_note = ("" if campaign_db.schema_version(self.conn) >= 2 else
+                       " (a schema-1 database has no re-evaluations: the drops after each harden show only at the "
+                       "next adoption)")
+        L.append(f"Parent fitness after every adoption ({len(lineage)}) and every re-evaluation after a harden "
+                 f"or ease ({len(reevaluations)}){schema_note}; "
+                 f"x: CPU time in {unit} (a) and cumulative mutations, the genes replaced along the lineage (b). "
+                 f"The run reached {run['target_distance']:.2f} m with {len(successes)} successes.")
+        L.append("")
+        path = os.path.join(self.out, "fig3ab.png")
+        report_figures.fig3ab(path, f"run {run_id}: {run['morphology']}, trial {run['trial'] + 1} "
+                                    f"(d = {run['initial_distance']:.1f} m)", curve, plot_marks, unit)
+        self.figures.append(path)
+        L.append("![Fig. 3a, b](fig3ab.png)")
+        L.append("")
+        if not marks:
+            L.append(f"Run {run_id} has no successes yet: nothing to mark, and no controller to re-evaluate for "
+                     "Figs. 3c–r or to draw for Fig. 1 (no fig3-sensors.png or fig1.png was written).")
+            L.append("")
+            return
+        L.append(f"The first success at each {campaign_stats.MARK_STEP:.1f} m of target distance "
+                 f"(the paper's 16 controllers at 0.0, 0.2, … 3.0 m); mutations since the previous mark in the "
+                 "last but one column:")
+        L.append("")
+        table(L, "fig3-marks", ["panel", "target distance (m)", "success seq", "generation", "CPU s", "steps spent",
+                                "cumulative mutations", "since previous", "fitness"], mark_rows)
+        self.fig3_sensors_section(run, marks, scratch)
+        self.fig1_section(run, successes, scratch)
+
+    def fig3_sensors_section(self, run, marks, scratch):
+        L = self.lines
+        L.append("## Fig. 3c–r: the sensors of those controllers")
+        L.append("")
+        panels, rows = [], []
+        for i, s in enumerate(marks):
+            trace = os.path.join(scratch, f"success-{s['seq']}.csv")
+            result = self.replay(run["run_id"], s["seq"], trace)
+            times, series = read_trace(trace, [c for c, _, _ in report_figures.SENSOR_SERIES])
+            panels.append((f"{s['target_distance']:.1f} m", times, series))
+            rows.append([chr(ord("c") + i) if i < 24 else str(i), fmt(s["target_distance"], 2), s["seq"],
+                         fmt(s["fitness"], 6), fmt(result["fitness"], 6), "yes" if result["reproduced"] else "NO",
+                         result["first_success_step"], result["steps"]])
+        path = os.path.join(self.out, "fig3-sensors.png")
+        report_figures.fig3_sensors(path, panels)
+        self.figures.append(path)
+        L.append("Each controller re-evaluated from its genome in the database (`chainlab replay --success SEQ`), "
+                 "in the environment it succeeded in. Blue: claw base rotation; black: distance sensor on the "
+                 "back; red: left claw tip; green: right claw tip (touch sensors not shown).")
+        L.append("")
+        table(L, "fig3-replays", ["panel", "target distance (m)", "success seq", "recorded fitness",
+                                  "re-evaluated fitness", "reproduced", "first success step", "steps"], rows)
+        L.append("![Fig. 3c-r](fig3-sensors.png)")
+        L.append("")
+
+    def fig1_section(self, run, successes, scratch):
+        L = self.lines
+        furthest = successes[-1]
+        L.append(f"## Fig. 1: the furthest success of run {run['run_id']} ({furthest['target_distance']:.2f} m)")
+        L.append("")
+        trace = os.path.join(scratch, "fig1.csv")
+        result = self.replay(run["run_id"], furthest["seq"], trace)
+        last = max(0, result["steps"] - 1)
+        steps = sorted({round(last * k / (FILMSTRIP_FRAMES - 1)) for k in range(FILMSTRIP_FRAMES)})
+        path = os.path.join(self.out, "fig1.png")
+        render = os.path.join(os.path.dirname(os.path.abspath(__file__)), "render_robot.py")
+        out = subprocess.run([sys.executable, render, "--trace", trace, "--steps", ",".join(map(str, steps)),
+                              "--out", path, "--chainlab", self.chainlab, "--dpi", "80"],
+                             capture_output=True, text=True, check=False)
+        if out.returncode != 0:
+            raise RuntimeError(f"render_robot.py failed: {out.stderr.strip()}")
+        self.figures.append(path)
+        L.append(f"Success {furthest['seq']} re-evaluated (fitness {result['fitness']:.6f}, recorded "
+                 f"{furthest['fitness']:.6f}; first success at step {result['first_success_step']}), frames at steps "
+                 + ", ".join(map(str, steps)) + " (0.005 s each).")
+        L.append("")
+        table(L, "fig1", ["run", "success seq", "target distance (m)", "frames (steps)", "first success step"],
+              [[run["run_id"], furthest["seq"], fmt(furthest["target_distance"], 2), " ".join(map(str, steps)),
+                result["first_success_step"]]])
+        L.append("![Fig. 1](fig1.png)")
+        L.append("")
+
+    # ----- the whole report ---------------------------------------------------------------------------
+    def write(self):
+        os.makedirs(self.out, exist_ok=True)
+        c = self.campaign
+        self.lines = [f"# Campaign report: {c['name']}", "",
+                      f"From `{os.path.basename(self.db_path)}` (`chainlab report --db {os.path.basename(self.db_path)} "
+                      f"--out DIR`), {datetime.datetime.now(datetime.timezone.utc).strftime('%Y-%m-%d %H:%M UTC')}. "
+                      "Every number below is read from the database; the tables are the data behind the figures.",
+                      ""]
+        self.campaign_section()
+        self.fig4_section()
+        scratch = tempfile.mkdtemp(prefix="chainlab-report-")
+        try:
+            self.fig3_and_fig1_sections(scratch)
+        finally:
+            shutil.rmtree(scratch, ignore_errors=True)
+        with open(os.path.join(self.out, "report.md"), "w") as f:
+            f.write("\n".join(self.lines))
+
+
+def read_trace(path, columns):
+    """(times, {column: values}) of a `chainlab eval/replay --trace` CSV."""
+    times, series = [], {c: [] for c in columns}
+    with open(path, newline="") as f:
+        for row in csv.DictReader(f):
+            times.append(float(row["time"]))
+            for c in columns:
+                series[c].append(float(row[c]))
+    return times, series
+
+
+def find_chainlab(given):
+    if given:
+        return given
+    on_path = shutil.which("chainlab")
+    if on_path:
+        return on_path
+    return os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "build", "master", "chainlab")
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--db", required=True, help="the campaign database")
+    ap.add_argument("--out", required=True, help="folder for report.md and the figures")
+    ap.add_argument("--chainlab", help="the chainlab executable (default: on PATH)")
+    ap.add_argument("--run", type=int, help="the run of Figs. 1 and 3 (default: the best of regime I, trial 1)")
+    args = ap.parse_args(argv)
+    try:
+        report = Report(args.db, args.out, find_chainlab(args.chainlab), args.run)
+        report.write()
+    except campaign_db.CampaignDbError as e:
+        print(f"chainlab report: error: {e}", file=sys.stderr)
+        return 2
+    print(f"chainlab report: wrote {os.path.join(args.out, 'report.md')} and {len(report.figures)} figures: "
+          + ", ".join(os.path.basename(p) for p in report.figures))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,81 @@
+"""The report's figures, drawn with matplotlib (Agg) from the values report.py computed.
+
+Each function writes one PNG and returns nothing; the data tables behind each figure are written
+by report.py, not here.
+"""
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+
+# Fig. 4's markers, trial 1 to 7, as the paper's caption lists them.
+TRIAL_MARKERS = ["^", "s", "v", "o", ">", "D", "<"]
+# Fig. 3c-r's colours: claw base rotation blue, back distance black, left tip red, right tip green.
+SENSOR_SERIES = [("claw_rotation", "blue", "claw base rotation"), ("distance_back", "black", "back distance"),
+                 ("distance_left", "red", "left tip distance"), ("distance_right", "green", "right tip distance")]
+
+
+def fig4(path, regimes, point_labels, x_label):
+    """Mean performance of the best runs per trial at each budget point, one panel per regime.
+    regimes: list of (title, [(trial label, means, ses)]), means/ses one per point (nan allowed)."""
+    fig, axes = plt.subplots(1, len(regimes), figsize=(7 * len(regimes), 4.5), squeeze=False)
+    for ax, (title, trials) in zip(axes[0], regimes):
+        width = 0.8 / max(1, len(trials))
+        for i, (label, means, ses) in enumerate(trials):
+            xs = [p - 0.4 + width * (i + 0.5) for p in range(len(means))]
+            ax.errorbar(xs, means, yerr=ses, fmt=TRIAL_MARKERS[i % len(TRIAL_MARKERS)], markersize=4,
+                        capsize=2, linewidth=0.8, label=label, markerfacecolor="none", color=f"C{i}")
+        ax.set_title(title)
+        ax.set_xticks(range(len(point_labels)))
+        ax.set_xticklabels(point_labels, rotation=60, fontsize=7)
+        ax.set_xlabel(x_label)
+        ax.set_ylabel("performance: target distance (m)")
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=7, loc="upper left")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def fig3ab(path, title, curve, marks, time_unit):
+    """Parent fitness over CPU time (a) and over cumulative mutations (b).
+    curve: list of (cpu_time, mutations, fitness) in evaluation order; marks: list of
+    (cpu_time, mutations, label)."""
+    fig, (a, b) = plt.subplots(2, 1, figsize=(9, 7))
+    for ax, index, x_label in ((a, 0, f"CPU time ({time_unit})"), (b, 1, "cumulative mutations")):
+        ax.step([c[index] for c in curve], [c[2] for c in curve], where="post", color="black", linewidth=1.6)
+        for mark in marks:
+            ax.axvline(mark[index], color="grey", linewidth=0.6)
+            ax.text(mark[index], 2.02, mark[2], rotation=90, fontsize=6, va="bottom", ha="center")
+        ax.set_xlabel(x_label)
+        ax.set_ylabel("parent fitness")
+        ax.set_ylim(0, 2.25)
+        ax.grid(alpha=0.3)
+    a.set_title(title, fontsize=10)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def fig3_sensors(path, panels):
+    """One panel per successful controller: the four sensor series over its evaluation.
+    panels: list of (title, times, {sensor column: values})."""
+    columns = 4
+    rows = max(1, (len(panels) + columns - 1) // columns)
+    fig, axes = plt.subplots(rows, columns, figsize=(3.2 * columns, 2.3 * rows), squeeze=False)
+    for i, ax in enumerate(axes.flat):
+        if i >= len(panels):
+            ax.axis("off")
+            continue
+        title, times, series = panels[i]
+        for column, colour, label in SENSOR_SERIES:
+            ax.plot(times, series[column], color=colour, linewidth=0.8, label=label)
+        ax.set_title(f"{chr(ord('c') + i) if i < 24 else i}: {title}", fontsize=8)
+        ax.set_ylim(-0.05, 1.05)
+        ax.tick_params(labelsize=6)
+        ax.set_xlabel("time (s)", fontsize=7)
+    axes.flat[0].legend(fontsize=5, loc="upper left")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
