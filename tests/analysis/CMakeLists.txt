@@ -5,3 +5,8 @@ add_test(NAME analysis.render_robot
          COMMAND ${DEBIAN_PYTHON} -m unittest discover -s ${PROJECT_SOURCE_DIR}/analysis -p test_render_robot.py -v)
 set_tests_properties(analysis.render_robot PROPERTIES
                      LABELS "integration" ENVIRONMENT "CHAINLAB_BINARY=$<TARGET_FILE:chainlab>")
+# chainlab report and chainlab replay end to end: two small real campaigns (about a minute on 2 cores).
+add_test(NAME analysis.report
+         COMMAND ${DEBIAN_PYTHON} -m unittest discover -s ${PROJECT_SOURCE_DIR}/analysis -p test_report.py -v)
+set_tests_properties(analysis.report PROPERTIES LABELS "integration;slow" TIMEOUT 900
+                     ENVIRONMENT "CHAINLAB_BINARY=$<TARGET_FILE:chainlab>")

@@ -1,0 +1,343 @@
+#!/usr/bin/python3
+"""End-to-end test of `chainlab report` and `chainlab replay` (standard library unittest).
+
+  CHAINLAB_BINARY=build/master/chainlab /usr/bin/python3 -m unittest discover -s analysis -p 'test_report.py' -v
+
+Runs two small real campaigns with `chainlab run` (master and two local workers), writes their
+reports, and checks every number in the report's tables against the same quantity computed here
+by direct SQL on the database (and, for the t-tests, by Welch's formula written out here). Needs
+Debian's python3 with numpy, scipy and matplotlib, and CHAINLAB_BINARY (ctest sets it; without it
+every test is skipped, saying so).
+"""
+
+import math
+import os
+import re
+import shutil
+import sqlite3
+import subprocess
+import sys
+import tempfile
+import unittest
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
+SHARES = 18
+
+# Both regimes, two trials, 7 runs each (so the best 30 % is 2 runs, and the t-test is defined);
+# trial 1 reaches beyond 0.2 m within the budget (two marked successes), trial 2 does not succeed.
+CAMPAIGN = """
+[campaign]
+name = "report-test"
+seed = 5
+regimes = ["quadruped", "hexapod"]
+initial_distances = [0.0, 0.5]
+runs_per_trial = 7
+[budget]
+unit = "steps"
+per_run = 14000
+"""
+
+# One regime, one trial far away, a budget too small for any success.
+NO_SUCCESS = """
+[campaign]
+name = "report-no-success"
+seed = 6
+regimes = ["hexapod"]
+initial_distances = [3.0]
+runs_per_trial = 3
+[budget]
+unit = "steps"
+per_run = 1500
+"""
+
+
+def chainlab():
+    binary = os.environ.get("CHAINLAB_BINARY")
+    if not binary:
+        raise unittest.SkipTest("CHAINLAB_BINARY is not set")
+    return binary
+
+
+def run_campaign(directory, name, toml):
+    config = os.path.join(directory, name + ".toml")
+    with open(config, "w") as f:
+        f.write(toml)
+    db = os.path.join(directory, name + ".db")
+    subprocess.run([chainlab(), "run", "--db", db, "--config", config, "-j", "2", "-q"], check=True, timeout=300,
+                   stdout=subprocess.DEVNULL)
+    return db
+
+
+def report(db, out, *extra):
+    return subprocess.run([chainlab(), "report", "--db", db, "--out", out, *extra], capture_output=True, text=True,
+                          timeout=300)
+
+
+def tables(markdown):
+    """{table id: [row cells]} of the report's tables (each follows a '<!-- table: ID -->' line)."""
+    result, current, lines = {}, None, markdown.splitlines()
+    for line in lines:
+        m = re.match(r"<!-- table: (\S+) -->", line)
+        if m:
+            current = m.group(1)
+            result[current] = []
+            continue
+        if current is None:
+            continue
+        if not line.startswith("|"):
+            current = None
+            continue
+        cells = [c.strip() for c in line.strip().strip("|").split("|")]
+        if all(set(c) <= {"-"} for c in cells):
+            continue
+        result[current].append(cells)
+    return {k: v[1:] for k, v in result.items()}  # drop the header rows
+
+
+def mean_se_formula(values):
+    n = len(values)
+    mean = sum(values) / n
+    se = math.sqrt(sum((v - mean) ** 2 for v in values) / (n - 1) / n) if n > 1 else math.nan
+    return mean, se
+
+
+def welch_formula(a, b):
+    """Welch's t and two-sided p (Welch-Satterthwaite degrees of freedom), written out."""
+    from scipy.stats import t as student_t
+    ma, va = sum(a) / len(a), sum((x - sum(a) / len(a)) ** 2 for x in a) / (len(a) - 1)
+    mb, vb = sum(b) / len(b), sum((x - sum(b) / len(b)) ** 2 for x in b) / (len(b) - 1)
+    se2 = va / len(a) + vb / len(b)
+    t = (ma - mb) / math.sqrt(se2)
+    df = se2 ** 2 / ((va / len(a)) ** 2 / (len(a) - 1) + (vb / len(b)) ** 2 / (len(b) - 1))
+    return t, 2 * student_t.sf(abs(t), df)
+
+
+def parse_mean_se(cell):
+    m = re.match(r"(\S+) ± (\S+)", cell)
+    return float(m.group(1)), (math.nan if m.group(2) == "n/a" else float(m.group(2)))
+
+
+class ReportOfASmallCampaign(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        cls.dir = tempfile.mkdtemp(prefix="chainlab-report-test-")
+        cls.db = run_campaign(cls.dir, "small", CAMPAIGN)
+        cls.out = os.path.join(cls.dir, "report")
+        cls.result = report(cls.db, cls.out)
+        cls.sql = sqlite3.connect(cls.db)
+        with open(os.path.join(cls.out, "report.md")) as f:
+            cls.markdown = f.read()
+        cls.tables = tables(cls.markdown)
+
+    @classmethod
+    def tearDownClass(cls):
+        cls.sql.close()
+        shutil.rmtree(cls.dir, ignore_errors=True)
+
+    def q(self, query, *args):
+        return self.sql.execute(query, args).fetchall()
+
+    def test_the_report_runs_and_writes_every_figure(self):
+        self.assertEqual(self.result.returncode, 0, self.result.stderr)
+        for name in ("fig4.png", "fig3ab.png", "fig3-sensors.png", "fig1.png"):
+            path = os.path.join(self.out, name)
+            with open(path, "rb") as f:
+                self.assertEqual(f.read(8), PNG_MAGIC, name)
+            self.assertGreater(os.path.getsize(path), 10000, name)
+            self.assertIn(f"]({name})", self.markdown)
+
+    def test_campaign_tables_equal_sql(self):
+        (row,) = self.tables["campaign"]
+        runs, evaluations, steps, successes = self.q(
+            "SELECT count(*), sum(evaluations), sum(steps_spent), sum(successes) FROM runs")[0]
+        self.assertEqual(int(row[3]), runs)
+        self.assertEqual(int(row[5]), evaluations)
+        self.assertEqual(int(row[7]), steps)
+        self.assertEqual(int(row[8]), successes)
+        self.assertEqual(int(row[4]), self.q("SELECT count(*) FROM runs WHERE status = 'done'")[0][0])
+        trials = self.tables["trials"]
+        self.assertEqual(len(trials), 4)
+        for cells in trials:
+            regime = 0 if cells[0].startswith("I ") else 1
+            trial = int(cells[1]) - 1
+            n, ev, st, su, furthest = self.q(
+                "SELECT count(*), sum(evaluations), sum(steps_spent), sum(successes), max(target_distance) "
+                "FROM runs WHERE regime = ? AND trial = ?", regime, trial)[0]
+            self.assertEqual([int(cells[3]), int(cells[5]), int(cells[7]), int(cells[8])], [n, ev, st, su], cells)
+            self.assertAlmostEqual(float(cells[9]), furthest, places=2)
+        self.assertGreater(successes, 0, "the test campaign should have successes")
+
+    def best(self, regime, trial):
+        n = self.q("SELECT count(*) FROM runs WHERE regime = ? AND trial = ?", regime, trial)[0][0]
+        k = max(1, math.floor(0.3 * n + 0.5))
+        return [r[0] for r in self.q("SELECT run_id FROM runs WHERE regime = ? AND trial = ? "
+                                     "ORDER BY target_distance DESC, run_id LIMIT ?", regime, trial, k)]
+
+    def performance_at_share(self, run_id, share):
+        """From the scaffold events directly (not through the report's view)."""
+        budget = self.q("SELECT budget_per_run FROM campaign")[0][0]
+        row = self.q("SELECT distance_after FROM scaffold_events WHERE run_id = ? AND kind = 'harden' AND "
+                     "steps_spent <= ? ORDER BY seq DESC LIMIT 1", run_id, share * budget / SHARES)
+        return row[0][0] if row else self.q("SELECT initial_distance FROM runs WHERE run_id = ?", run_id)[0][0]
+
+    def test_fig4_means_and_errors_equal_sql(self):
+        for regime in (0, 1):
+            rows = self.tables[f"fig4-regime-{regime}"]
+            self.assertEqual(len(rows), 2)
+            for cells in rows:
+                trial = int(cells[0]) - 1
+                best = self.best(regime, trial)
+                self.assertEqual(len(best), 2)
+                self.assertEqual(cells[3].split(), [str(r) for r in best])
+                self.assertEqual(len(cells), 4 + SHARES + 1)
+                for share in range(SHARES + 1):
+                    mean, se = mean_se_formula([self.performance_at_share(r, share) for r in best])
+                    got_mean, got_se = parse_mean_se(cells[4 + share])
+                    self.assertAlmostEqual(got_mean, mean, places=4, msg=(regime, trial, share))
+                    self.assertAlmostEqual(got_se, se, places=4, msg=(regime, trial, share))
+                # At the end of the budget the performance is the run's final target distance.
+                finals = [self.q("SELECT target_distance FROM runs WHERE run_id = ?", r)[0][0] for r in best]
+                self.assertAlmostEqual(parse_mean_se(cells[-1])[0], sum(finals) / len(finals), places=4)
+
+    def test_welch_p_values_equal_the_formula_on_sql(self):
+        defined = 0
+        for regime in (0, 1):
+            (cells,) = self.tables[f"welch-regime-{regime}"]
+            a = [self.q("SELECT target_distance FROM runs WHERE run_id = ?", r)[0][0] for r in self.best(regime, 0)]
+            b = [self.q("SELECT target_distance FROM runs WHERE run_id = ?", r)[0][0] for r in self.best(regime, 1)]
+            self.assertAlmostEqual(float(cells[1]), sum(a) / len(a), places=4)
+            self.assertAlmostEqual(float(cells[2]), sum(b) / len(b), places=4)
+            if len(set(a)) == 1 and len(set(b)) == 1:
+                self.assertEqual(cells[4], "n/a")
+                continue
+            t, p = welch_formula(a, b)
+            self.assertAlmostEqual(float(cells[3]), t, places=3)
+            self.assertAlmostEqual(float(cells[4]), p, delta=max(1e-12, 1e-3 * p))
+            defined += 1
+        self.assertGreater(defined, 0, "the test campaign should give at least one defined t-test")
+
+    def test_fig3_marks_equal_sql(self):
+        run_id = self.best(0, 0)[0]
+        self.assertIn(f"run {run_id}, the best run of regime I, trial 1", self.markdown)
+        marks = self.tables["fig3-marks"]
+        self.assertGreaterEqual(len(marks), 2, "the test campaign's best run should pass 0.2 m")
+        for k, cells in enumerate(marks):
+            # The first success at or beyond k * 0.2 m.
+            seq, distance, generation, steps = self.q(
+                "SELECT seq, target_distance, generation, steps_spent FROM successes WHERE run_id = ? AND "
+                "target_distance >= ? - 1e-6 ORDER BY seq LIMIT 1", run_id, 0.2 * k)[0]
+            self.assertEqual(int(cells[2]), seq)
+            self.assertAlmostEqual(float(cells[1]), distance, places=2)
+            self.assertEqual(int(cells[3]), generation)
+            self.assertEqual(int(cells[5]), steps)
+            mutations = self.q("SELECT coalesce(sum(replaced_tau + replaced_w + replaced_theta + replaced_n), 0) "
+                               "FROM lineage WHERE run_id = ? AND ordinal > 0 AND steps_spent <= ?", run_id, steps)[0][0]
+            self.assertEqual(int(cells[6]), mutations)
+
+    def test_fig3_sensor_replays_reproduce_the_recorded_fitness(self):
+        rows = self.tables["fig3-replays"]
+        self.assertEqual(len(rows), len(self.tables["fig3-marks"]))
+        run_id = self.best(0, 0)[0]
+        for cells in rows:
+            fitness = self.q("SELECT fitness FROM successes WHERE run_id = ? AND seq = ?", run_id, int(cells[2]))[0][0]
+            self.assertAlmostEqual(float(cells[3]), fitness, places=6)
+            self.assertEqual(cells[4], cells[3])
+            self.assertEqual(cells[5], "yes")
+
+    def test_fig1_is_the_furthest_success(self):
+        (cells,) = self.tables["fig1"]
+        run_id = self.best(0, 0)[0]
+        seq, distance = self.q("SELECT seq, target_distance FROM successes WHERE run_id = ? ORDER BY seq DESC LIMIT 1",
+                               run_id)[0]
+        self.assertEqual(int(cells[0]), run_id)
+        self.assertEqual(int(cells[1]), seq)
+        self.assertAlmostEqual(float(cells[2]), distance, places=2)
+        self.assertEqual(len(cells[3].split()), 7)
+
+    def test_another_run_can_be_chosen(self):
+        run_id = self.best(1, 0)[0]
+        out = os.path.join(self.dir, "report-run")
+        result = report(self.db, out, "--run", str(run_id))
+        self.assertEqual(result.returncode, 0, result.stderr)
+        with open(os.path.join(out, "report.md")) as f:
+            self.assertIn(f"run {run_id} (chosen with --run)", f.read())
+
+    def test_replay_of_a_lineage_entry_with_frames(self):
+        run_id = self.best(0, 0)[0]
+        generation, ordinal, fitness = self.q(
+            "SELECT generation, ordinal, fitness FROM lineage WHERE run_id = ? AND ordinal = 5", run_id)[0]
+        trace = os.path.join(self.dir, "replay.csv")
+        frames = os.path.join(self.dir, "frames")
+        result = subprocess.run([chainlab(), "replay", "--db", self.db, "--run", str(run_id), "--generation",
+                                 str(generation), "--trace", trace, "--frames", frames, "--frame-every", "50"],
+                                capture_output=True, text=True, timeout=120)
+        self.assertEqual(result.returncode, 0, result.stderr)
+        self.assertIn(f"lineage entry {ordinal}", result.stdout)
+        self.assertIn(f"recorded {fitness:.6f}: reproduced exactly", result.stdout)
+        with open(trace) as f:
+            self.assertTrue(f.readline().startswith("step,time,"))
+        pngs = sorted(os.listdir(frames))
+        self.assertGreaterEqual(len(pngs), 2)
+        with open(os.path.join(frames, pngs[0]), "rb") as f:
+            self.assertEqual(f.read(8), PNG_MAGIC)
+
+    def test_replay_errors_name_what_is_missing(self):
+        result = subprocess.run([chainlab(), "replay", "--db", self.db, "--run", "999"], capture_output=True,
+                                text=True, timeout=60)
+        self.assertEqual(result.returncode, 2)
+        self.assertIn("no run 999", result.stderr)
+        result = subprocess.run([chainlab(), "replay", "--db", self.db, "--run", "0", "--success", "100000"],
+                                capture_output=True, text=True, timeout=60)
+        self.assertEqual(result.returncode, 2)
+        self.assertIn("no success 100000", result.stderr)
+
+
+class ReportOfACampaignWithoutSuccesses(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        cls.dir = tempfile.mkdtemp(prefix="chainlab-report-test-")
+        cls.db = run_campaign(cls.dir, "none", NO_SUCCESS)
+
+    @classmethod
+    def tearDownClass(cls):
+        shutil.rmtree(cls.dir, ignore_errors=True)
+
+    def test_the_report_says_what_it_cannot_draw(self):
+        with sqlite3.connect(self.db) as sql:
+            self.assertEqual(sql.execute("SELECT count(*) FROM successes").fetchone()[0], 0)
+        out = os.path.join(self.dir, "report")
+        result = report(self.db, out)
+        self.assertEqual(result.returncode, 0, result.stderr)
+        with open(os.path.join(out, "report.md")) as f:
+            markdown = f.read()
+        self.assertIn("no successes yet", markdown)
+        self.assertIn("Only one trial: no t-test", markdown)
+        self.assertIn("lacks regime 'quadruped'", markdown)
+        self.assertIn("the trials at 0.0, 0.5, 1.0, 1.5, 2.0, 2.5 m", markdown)
+        self.assertTrue(os.path.exists(os.path.join(out, "fig4.png")))
+        self.assertTrue(os.path.exists(os.path.join(out, "fig3ab.png")))
+        self.assertFalse(os.path.exists(os.path.join(out, "fig1.png")))
+        self.assertFalse(os.path.exists(os.path.join(out, "fig3-sensors.png")))
+
+
+class ReportRefusesWhatIsNotACampaign(unittest.TestCase):
+    def test_foreign_and_corrupt_files(self):
+        with tempfile.TemporaryDirectory() as d:
+            foreign = os.path.join(d, "foreign.db")
+            with sqlite3.connect(foreign) as sql:
+                sql.execute("CREATE TABLE t (x)")
+            garbage = os.path.join(d, "garbage.db")
+            with open(garbage, "wb") as f:
+                f.write(os.urandom(4096))
+            for path, words in ((foreign, "another application"), (garbage, "not an SQLite database"),
+                                (os.path.join(d, "missing.db"), "no such file")):
+                result = report(path, os.path.join(d, "out"))
+                self.assertEqual(result.returncode, 2, path)
+                self.assertIn(path, result.stderr)
+                self.assertIn(words, result.stderr)
+            self.assertFalse(os.path.exists(os.path.join(d, "out", "report.md")))
+
+
+if __name__ == "__main__":
+    unittest.main()
