@@ -65,12 +65,11 @@ def runs(conn):
     return [dict(r) for r in conn.execute("SELECT * FROM run_state ORDER BY run_id")]
 
 
-def performance(conn, budget_unit):
+def performance(conn, points):
     """Each run's performance (target distance, m) at each point of the budget: {run_id: [d0, d1, ...]}.
-    For a CPU-seconds budget the points are the start and each CPU hour the run has spent
-    (run_performance_hourly); for a steps budget the 19 shares k/18 of the budget
-    (run_performance_by_share)."""
-    if budget_unit == "cpu_seconds":
+    points "cpu_seconds": the start and each CPU hour the run has spent (run_performance_hourly);
+    "shares": the 19 shares k/18 of the budget, in the budget's unit (run_performance_by_share)."""
+    if points == "cpu_seconds":
         query = "SELECT run_id, hour AS point, target_distance FROM run_performance_hourly ORDER BY run_id, hour"
     else:
         query = "SELECT run_id, share AS point, target_distance FROM run_performance_by_share ORDER BY run_id, share"

@@ -37,6 +37,7 @@ import report_figures  # noqa: E402
 
 REGIME_NAMES = ["I", "II", "III", "IV"]
 FILMSTRIP_FRAMES = 7  # the paper's Fig. 1a-g
+MIN_HOURLY_BUDGET = 7200.0  # CPU s: a shorter CPU budget is shown in 18ths, like a step budget
 
 
 def regime_name(index):
@@ -124,19 +125,21 @@ class Report:
         L = self.lines
         L.append("## Fig. 4: performance of the best runs per trial")
         L.append("")
-        perf = campaign_db.performance(self.conn, c["budget_unit"])
-        if c["budget_unit"] == "steps":
-            n_points = campaign_db.SHARES + 1
-            labels = [f"{k}/{campaign_db.SHARES}" for k in range(n_points)]
-            x_label = "share of the run's step budget (the step-budget equivalent of the paper's CPU hours)"
-            L.append("The budget is in simulated steps, so the points are the start and each 18th of the budget "
-                     "(the equivalent share of the paper's 18 CPU hours), labelled k/18.")
-        else:
+        hourly = c["budget_unit"] == "cpu_seconds" and c["budget_per_run"] >= MIN_HOURLY_BUDGET
+        perf = campaign_db.performance(self.conn, "cpu_seconds" if hourly else "shares")
+        if hourly:
             n_points = int(c["budget_per_run"] // 3600) + 1
             n_points = max(n_points, max((len(v) for v in perf.values()), default=1))
             labels = ["start"] + [f"{h} h" for h in range(1, n_points)]
             x_label = "CPU hours"
-            L.append("The points are the start and each CPU hour of the run.")
+            L.append("The points are the start and each CPU hour of the run (the paper's Fig. 4).")
+        else:
+            n_points = campaign_db.SHARES + 1
+            labels = [f"{k}/{campaign_db.SHARES}" for k in range(n_points)]
+            unit = "simulated steps" if c["budget_unit"] == "steps" else "CPU seconds, under 2 hours"
+            x_label = f"share of the run's budget ({unit}), the equivalent of the paper's 18 CPU hours"
+            L.append(f"The budget is in {unit}, so the points are the start and each 18th of the budget "
+                     "(the equivalent share of the paper's 18 CPU hours), labelled k/18.")
         L.append(f"Performance is the target distance (m). Per regime and trial, the best "
                  f"{campaign_stats.BEST_FRACTION:.0%} of the runs by final performance (the paper's 30 of 100; "
                  "rounded half up, at least one; ties by run id); mean ± standard error of the mean.")

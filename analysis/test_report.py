@@ -38,7 +38,8 @@ unit = "steps"
 per_run = 14000
 """
 
-# One regime, one trial far away, a budget too small for any success.
+# One regime, one trial far away, a CPU budget too small for any success (and under 2 hours, so
+# Fig. 4 uses 18ths of it).
 NO_SUCCESS = """
 [campaign]
 name = "report-no-success"
@@ -47,8 +48,8 @@ regimes = ["hexapod"]
 initial_distances = [3.0]
 runs_per_trial = 3
 [budget]
-unit = "steps"
-per_run = 1500
+unit = "cpu_seconds"
+per_run = 0.2
 """
 
 
@@ -315,6 +316,10 @@ class ReportOfACampaignWithoutSuccesses(unittest.TestCase):
         self.assertIn("Only one trial: no t-test", markdown)
         self.assertIn("lacks regime 'quadruped'", markdown)
         self.assertIn("the trials at 0.0, 0.5, 1.0, 1.5, 2.0, 2.5 m", markdown)
+        self.assertIn("The budget is in CPU seconds, under 2 hours", markdown)
+        (row,) = tables(markdown)["fig4-regime-0"]
+        self.assertEqual(len(row), 4 + SHARES + 1)
+        self.assertTrue(all(cell.startswith("3.0000 ± ") for cell in row[4:]), row)
         self.assertTrue(os.path.exists(os.path.join(out, "fig4.png")))
         self.assertTrue(os.path.exists(os.path.join(out, "fig3ab.png")))
         self.assertFalse(os.path.exists(os.path.join(out, "fig1.png")))
