@@ -15,7 +15,8 @@ the best run of regime I, trial 1.
 Reads the database only (read-only); the re-evaluations go through `chainlab replay` (--chainlab,
 default: `chainlab` on PATH). Needs Debian's python3-numpy, -scipy and -matplotlib (hence
 /usr/bin/python3). Exit status 0 when the report was written (also when parts of it could not be
-drawn: report.md says which and why), 2 for a database that cannot be read.
+drawn: report.md says which and why), 2 for a database that cannot be read or an --out that cannot be
+written, 1 if a re-evaluation or a rendering failed.
 """
 
 import argparse
@@ -380,6 +381,12 @@ def main(argv=None):
     except campaign_db.CampaignDbError as e:
         print(f"chainlab report: error: {e}", file=sys.stderr)
         return 2
+    except OSError as e:  # e.g. an --out folder that cannot be written
+        print(f"chainlab report: error: {e}", file=sys.stderr)
+        return 2
+    except RuntimeError as e:  # a re-evaluation or a rendering failed
+        print(f"chainlab report: error: {e}", file=sys.stderr)
+        return 1
     print(f"chainlab report: wrote {os.path.join(args.out, 'report.md')} and {len(report.figures)} figures: "
           + ", ".join(os.path.basename(p) for p in report.figures))
     return 0
