@@ -35,6 +35,7 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import campaign_db  # noqa: E402
 import campaign_stats  # noqa: E402
 import report_figures  # noqa: E402
+from render_robot import find_chainlab  # noqa: E402  (one lookup of the chainlab executable)
 
 REGIME_NAMES = ["I", "II", "III", "IV"]
 FILMSTRIP_FRAMES = 7  # the paper's Fig. 1a-g
@@ -357,15 +358,6 @@ def read_trace(path, columns):
             for c in columns:
                 series[c].append(float(row[c]))
     return times, series
-
-
-def find_chainlab(given):
-    if given:
-        return given
-    on_path = shutil.which("chainlab")
-    if on_path:
-        return on_path
-    return os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "build", "master", "chainlab")
 
 
 def main(argv=None):

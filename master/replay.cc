@@ -17,6 +17,17 @@ std::uint64_t EvaluationSeed(const CampaignConfig& config, int run_id, std::int6
 
 std::string RunName(int run_id) { return "run " + std::to_string(run_id); }
 
+// Both queries below select, as columns 2 to 5: fitness, target_distance, evaluation_steps and
+// evaluation_ordinal (NULL in a schema-1 row). Sets the recorded fitness, the environment and the
+// ODE seed from them.
+void SetRecorded(const CampaignConfig& config, int run_id, const Statement& row, ReplayTarget& target) {
+  target.recorded_fitness = row.Real(2);
+  target.input.target_distance = row.Real(3);
+  target.input.steps = static_cast<int>(row.Int(4));
+  target.exact_seed = !row.IsNull(5);
+  target.input.seed = EvaluationSeed(config, run_id, target.exact_seed ? row.Int(5) : 0);
+}
+
 Result<ReplayTarget> FromLineage(Store& store, const CampaignConfig& config, const ReplaySelection& sel,
                                  ReplayTarget target) {
   // The parent after generation G: the last entry adopted at or before G (ordinal 0 at generation 0).
@@ -34,11 +45,7 @@ Result<ReplayTarget> FromLineage(Store& store, const CampaignConfig& config, con
   auto genome = store.LineageGenome(config, sel.run_id, ordinal);
   if (!genome.ok()) return genome.status();
   target.input.genome = std::move(genome).value();
-  target.input.target_distance = q.Real(3);
-  target.input.steps = static_cast<int>(q.Int(4));
-  target.recorded_fitness = q.Real(2);
-  target.exact_seed = !q.IsNull(5);
-  target.input.seed = EvaluationSeed(config, sel.run_id, target.exact_seed ? q.Int(5) : 0);
+  SetRecorded(config, sel.run_id, q, target);
   target.description = RunName(sel.run_id) + ", lineage entry " + std::to_string(ordinal) + " (adopted at generation " +
                        std::to_string(q.Int(1)) + ")";
   return target;
@@ -63,11 +70,7 @@ Result<ReplayTarget> FromSuccess(Store& store, const CampaignConfig& config, con
   if (!genome.ok()) return Status::InvalidArgument(RunName(sel.run_id) + ", success " + std::to_string(q.Int(0)) +
                                                    ": " + genome.status().message());
   target.input.genome = std::move(genome).value();
-  target.input.target_distance = q.Real(3);
-  target.input.steps = static_cast<int>(q.Int(4));
-  target.recorded_fitness = q.Real(2);
-  target.exact_seed = !q.IsNull(5);
-  target.input.seed = EvaluationSeed(config, sel.run_id, target.exact_seed ? q.Int(5) : 0);
+  SetRecorded(config, sel.run_id, q, target);
   char distance[32];
   std::snprintf(distance, sizeof distance, "%.2f", q.Real(3));
   target.description = RunName(sel.run_id) + ", success " + std::to_string(q.Int(0)) + " (at " + distance +
