@@ -162,6 +162,14 @@ EvaluationResult Growing(std::int64_t ordinal, const RunState&) { return Outcome
 
 bool AtGeneration150(const RunState& s) { return s.generation >= 150; }
 
+// A few children, a success at evaluation 3 and its hardening, a failed re-evaluation (evaluation
+// 4, fitness 0.05), then children again; CPU time on every evaluation.
+EvaluationResult SucceedsAtThree(std::int64_t n, const RunState&) {
+  if (n == 3) return Outcome(1.5, true, 100, 0.125);
+  return Outcome(n == 4 ? 0.05 : 0.1 * static_cast<double>(n % 4), false, 90, 0.25);
+}
+bool UpToSevenEvaluations(const RunState& s) { return s.evaluations >= 7; }
+
 void WriteBytes(const std::string& path, const std::vector<std::uint8_t>& bytes) {
   std::ofstream out(path, std::ios::binary);
   out.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
@@ -265,10 +273,7 @@ TEST(StoreRuns, CommittedTransitionsGiveTheStateAfter) {
   std::unique_ptr<Store> store = CreateStore(path, config);
   ASSERT_TRUE(store);
   // Run 1: a few children, a success and its hardening, a failed re-evaluation, with CPU time.
-  auto outcome = [](std::int64_t n, const RunState&) {
-    return n == 3 ? Outcome(1.5, true, 100, 0.125) : Outcome(0.1 * static_cast<double>(n % 4), false, 90, 0.25);
-  };
-  const Driven driven = Drive(config, store.get(), 1, outcome, [](const RunState& s) { return s.evaluations >= 7; });
+  const Driven driven = Drive(config, store.get(), 1, SucceedsAtThree, UpToSevenEvaluations);
   ASSERT_EQ(driven.state.successes, 1);
   ASSERT_GT(driven.state.lineage_length, 1);
   store.reset();
@@ -309,11 +314,8 @@ TEST(StoreRuns, ReevaluationsRecordTheParentsFitnessAfterEachHarden) {
   std::unique_ptr<Store> store = CreateStore(path, config);
   ASSERT_TRUE(store);
   // Evaluation 3 succeeds, so the parent is re-evaluated (evaluation 4) 0.01 m further, and fails
-  // there with fitness 0.4 (4 % 5 * 0.1); then children again.
-  auto outcome = [](std::int64_t n, const RunState&) {
-    return n == 3 ? Outcome(1.5, true, 100, 0.125) : Outcome(0.1 * static_cast<double>(n % 5), false, 90, 0.25);
-  };
-  const Driven driven = Drive(config, store.get(), 1, outcome, [](const RunState& s) { return s.evaluations >= 7; });
+  // there with fitness 0.05; then children again.
+  const Driven driven = Drive(config, store.get(), 1, SucceedsAtThree, UpToSevenEvaluations);
   ASSERT_EQ(driven.state.successes, 1);
   EXPECT_EQ(Count(*store, "SELECT count(*) FROM reevaluations"), 1);
   Statement q = store->db().Prepare(
@@ -323,7 +325,7 @@ TEST(StoreRuns, ReevaluationsRecordTheParentsFitnessAfterEachHarden) {
   EXPECT_EQ(q.Int(1), 4);
   EXPECT_DOUBLE_EQ(q.Real(2), 1.01);
   EXPECT_EQ(q.Int(3), config.scaffold.initial_steps);
-  EXPECT_DOUBLE_EQ(q.Real(4), 0.4);
+  EXPECT_DOUBLE_EQ(q.Real(4), 0.05);
   EXPECT_EQ(q.Int(5), 0);
   EXPECT_EQ(q.Int(6), 90 * 4 + 100);  // evaluations 0-2 and 4 took 90 steps, evaluation 3 100
 }
@@ -514,14 +516,11 @@ TEST(StoreMigration, SchemaOneDatabaseIsMigratedAndKeepsItsRows) {
   ScratchDir dir;
   const std::string path = dir.File("v1.db");
   const CampaignConfig config = StoreConfig();
-  auto outcome = [](std::int64_t n, const RunState&) {
-    return n == 3 ? Outcome(1.5, true, 100, 0.125) : Outcome(0.1 * static_cast<double>(n % 5), false, 90, 0.25);
-  };
   Driven driven;
   {
     std::unique_ptr<Store> store = CreateStore(path, config);
     ASSERT_TRUE(store);
-    driven = Drive(config, store.get(), 1, outcome, [](const RunState& s) { return s.evaluations >= 7; });
+    driven = Drive(config, store.get(), 1, SucceedsAtThree, UpToSevenEvaluations);
     DowngradeToSchema1(*store);
   }
   std::unique_ptr<Store> store = OpenStore(path);
@@ -546,7 +545,7 @@ TEST(StoreMigration, SchemaOneDatabaseIsMigratedAndKeepsItsRows) {
     EXPECT_EQ(columns(*store, table), columns(*fresh, table)) << table;
   }
   // And the campaign goes on: new rows get their evaluation ordinals.
-  Drive(config, store.get(), 0, outcome, [](const RunState& s) { return s.evaluations >= 7; });
+  Drive(config, store.get(), 0, SucceedsAtThree, UpToSevenEvaluations);
   EXPECT_EQ(Count(*store, "SELECT count(*) FROM reevaluations WHERE run_id = 0"), 1);
   EXPECT_EQ(Count(*store, "SELECT count(*) FROM lineage WHERE run_id = 0 AND evaluation_ordinal IS NULL"), 0);
 }
