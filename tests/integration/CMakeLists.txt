@@ -8,3 +8,6 @@ chainlab_test(master_protocol_test SOURCES master_protocol_test.cc LABELS integr
 # Worker supervisors and masters stopped and killed mid-campaign: four full runs, 30-40 s.
 chainlab_test(worker_lifecycle_test SOURCES worker_lifecycle_test.cc LABELS integration slow)
 add_subdirectory(netns)
+add_subdirectory(slurm)
+add_subdirectory(ssh)
+add_subdirectory(systemd)

@@ -1,0 +1,74 @@
+# Shell helpers shared by the shell integration tests (slurm/, ssh/, systemd/). Source it after
+# setting TEST_NAME; it defines no traps and starts nothing.
+#
+#   log MSG...                 a line with the test's name and the seconds since it started
+#   fail MSG...                log "FAIL: MSG" and exit 1 (the caller's EXIT trap cleans up)
+#   alive PID                  true while PID runs (a zombie does not count)
+#   wait_gone PID SECONDS      wait for PID to end; false if it still runs then
+#   stop_pid PID SECONDS       SIGTERM, then SIGKILL after SECONDS; only PIDs the test started
+#   wait_for_line FILE ERE SECONDS [PID]
+#                              wait for a line matching ERE in FILE; fail after SECONDS, or as soon
+#                              as PID (if given) has ended
+#   elapsed SINCE              seconds since SINCE (a `date +%s.%N`), one decimal
+#   sql DB QUERY               sqlite3 with a busy timeout (the master writes meanwhile, in WAL)
+#   require_root WHY           fail (not skip) unless root
+#   require_tools TOOL...      fail (not skip) naming every missing tool and the package set that
+#                              brings it (deploy/install-deps.sh)
+
+HARNESS_T0=${HARNESS_T0:-$(date +%s.%N)}
+
+elapsed() { printf '%.1f' "$(echo "$(date +%s.%N) - $1" | bc)"; }
+log() { printf '[%s %6.1fs] %s\n' "${TEST_NAME:-test}" "$(echo "$(date +%s.%N) - $HARNESS_T0" | bc)" "$*"; }
+fail() {
+  log "FAIL: $*"
+  exit 1
+}
+
+alive() {
+  local state
+  [ -n "${1:-}" ] && [ -r "/proc/$1/stat" ] || return 1
+  state=$(sed -E 's/^.*\) (.).*$/\1/' "/proc/$1/stat" 2>/dev/null) || return 1
+  [ -n "$state" ] && [ "$state" != Z ] && [ "$state" != X ]
+}
+
+wait_gone() {
+  local pid=$1 deadline
+  deadline=$(($(date +%s%N) + $2 * 1000000000))
+  while alive "$pid"; do
+    [ "$(date +%s%N)" -lt "$deadline" ] || return 1
+    sleep 0.05
+  done
+}
+
+stop_pid() {
+  local pid=$1 grace=$2
+  alive "$pid" || return 0
+  kill -TERM "$pid" 2>/dev/null || true
+  if ! wait_gone "$pid" "$grace"; then
+    log "cleanup: pid $pid ignored SIGTERM for ${grace}s: SIGKILL"
+    kill -KILL "$pid" 2>/dev/null || true
+    wait_gone "$pid" 5 || log "cleanup: pid $pid survives SIGKILL"
+  fi
+}
+
+wait_for_line() {
+  local file=$1 pattern=$2 limit=$3 pid=${4:-} deadline
+  deadline=$(($(date +%s%N) + limit * 1000000000))
+  until grep -Eq -- "$pattern" "$file" 2>/dev/null; do
+    [ "$(date +%s%N)" -lt "$deadline" ] || fail "no line /$pattern/ in $(basename "$file") after ${limit}s"
+    if [ -n "$pid" ] && ! alive "$pid"; then fail "pid $pid ended before /$pattern/ appeared in $(basename "$file")"; fi
+    sleep 0.05
+  done
+}
+
+sql() { sqlite3 -cmd ".timeout 5000" "$1" "$2"; }
+
+require_root() {
+  [ "$(id -u)" -eq 0 ] || fail "needs root ($1); CI runs as root"
+}
+
+require_tools() {
+  local tool missing=()
+  for tool in "$@"; do command -v "$tool" >/dev/null 2>&1 || missing+=("$tool"); done
+  [ ${#missing[@]} -eq 0 ] || fail "missing: ${missing[*]} (deploy/install-deps.sh installs them)"
+}

@@ -1,0 +1,343 @@
+#!/usr/bin/env bash
+# deploy/slurm/chainlab.sbatch on a real Slurm cluster brought up on this machine.
+#
+#   slurm_campaign_test.sh /path/to/chainlab
+#
+# The cluster (Debian's slurm-wlm and munge, daemons started by hand, all state in a temp dir,
+# never /etc/slurm; everything named with this script's PID so that parallel runs do not clash):
+#   cl-sbr-PID  a bridge (br0, 10.78.0.254/24) and slurmctld, its hostname "ctl" (own UTS namespace);
+#               sbatch, squeue, scontrol and scancel run here too
+#   cl-sn1-PID  node n1: slurmd, eth0 10.78.0.1/24, hostname n1, 2 CPUs
+#   cl-sn2-PID  node n2: slurmd, eth0 10.78.0.2/24, hostname n2, 2 CPUs
+#   munged      on a socket in the temp dir, with a key made here
+# slurmd needs /sys/fs/cgroup, which `ip netns exec` hides: it enters its namespace with nsenter.
+# Nothing is created in the root namespace, and 10.78.0.0/24 is only contacted from inside them.
+#
+# The test
+#   1. runs the campaign locally (`chainlab run`, loopback) for the reference lineage hash;
+#   2. submits chainlab.sbatch with sbatch (4 tasks on n1+n2: the master and three workers);
+#   3. once workers on both nodes have evaluated, cancels the job with scancel: the master must get
+#      SIGTERM, commit and exit 130, and the script must say so;
+#   4. resubmits the same command: the master resumes the database and the campaign completes;
+#   5. checks "8 of 8 runs done", the lineage hash equals the reference, workers of both nodes are
+#      in the workers table, and no process of the job outlives it.
+# Every daemon is stopped by PID, any job process left over (found by the SLURM_CONF of this test in
+# its environment, which nothing else has) is killed by PID, the namespaces and the temp dir are
+# removed on any exit (CL_SLURM_KEEP=1 keeps the temp dir). Needs root and the packages of
+# deploy/install-deps.sh; without them it FAILS.
+set -euo pipefail
+TEST_NAME=slurm
+source "$(dirname "$0")/../lib/harness.sh"
+export PATH=$PATH:/usr/sbin:/sbin
+
+[ $# -ge 1 ] || { echo "usage: $0 /path/to/chainlab" >&2; exit 2; }
+CHAINLAB=$(readlink -f "$1")
+[ -x "$CHAINLAB" ] || { echo "$0: $1 is not an executable" >&2; exit 2; }
+SBATCH_SCRIPT=$(readlink -f "$(dirname "$0")/../../../deploy/slurm/chainlab.sbatch")
+[ -r "$SBATCH_SCRIPT" ] || fail "no $SBATCH_SCRIPT"
+require_root "network namespaces and Slurm's daemons"
+require_tools ip nsenter unshare slurmctld slurmd slurmstepd sbatch squeue scontrol scancel sinfo munged mungekey \
+  sqlite3 bc timeout flock
+
+readonly NS_BR="cl-sbr-$$" NS_N1="cl-sn1-$$" NS_N2="cl-sn2-$$"
+readonly NAMESPACES=("$NS_BR" "$NS_N1" "$NS_N2")
+readonly CTLD_IP=10.78.0.254
+readonly REFERENCE_DEADLINE_S=150 CLUSTER_UP_S=30 FIRST_JOB_PROGRESS_S=120 JOB_END_S=60 SECOND_JOB_S=240
+readonly JOB_NAME="cl-test-$$"
+
+TMP="" MUNGED_PID="" CTLD_PID="" N1_PID="" N2_PID=""
+CREATED_NS=()
+
+# ---------------------------------------------------------------------------------------------
+# Slurm commands run in the controller's namespace, against this test's config.
+in_ctl() { nsenter --net="/run/netns/$NS_BR" env SLURM_CONF="$TMP/slurm.conf" "$@"; }
+job_state() { in_ctl scontrol show job -o "$1" 2>/dev/null | grep -o 'JobState=[A-Z_]*' | cut -d= -f2; }
+
+# The PIDs of processes that carry this test's SLURM_CONF in their environment (the daemons, the
+# step daemons and every job process), other than this script and its own children.
+marked_pids() {
+  local env_file pid
+  for env_file in /proc/[0-9]*/environ; do
+    pid=${env_file#/proc/}
+    pid=${pid%/environ}
+    [ "$pid" != $$ ] || continue
+    if tr '\0' '\n' <"$env_file" 2>/dev/null | grep -qxF "SLURM_CONF=$TMP/slurm.conf"; then echo "$pid"; fi
+  done
+}
+
+LEFT=()
+TORN_DOWN=0
+teardown() {
+  local pid ns job
+  LEFT=()
+  [ "$TORN_DOWN" = 0 ] || return 0
+  TORN_DOWN=1
+  # Jobs first, through Slurm (their processes get SIGTERM, then SIGKILL after KillWait).
+  if alive "$CTLD_PID"; then
+    for job in $(in_ctl squeue -h -o %i 2>/dev/null); do in_ctl scancel "$job" 2>/dev/null || true; done
+    for _ in $(seq 1 200); do
+      [ -z "$(in_ctl squeue -h -o %i 2>/dev/null)" ] && break
+      sleep 0.1
+    done
+  fi
+  for pid in $N1_PID $N2_PID $CTLD_PID; do stop_pid "$pid" 10; done
+  # Step daemons and job processes are not the slurmds' children: whatever is left, by PID.
+  for pid in $(marked_pids); do
+    [ "$pid" = "$MUNGED_PID" ] && continue
+    log "cleanup: pid $pid ($(tr '\0' ' ' <"/proc/$pid/cmdline" 2>/dev/null | cut -c1-60)) outlived the cluster"
+    stop_pid "$pid" 5
+  done
+  stop_pid "$MUNGED_PID" 10
+  for pid in $N1_PID $N2_PID $CTLD_PID $MUNGED_PID; do wait "$pid" 2>/dev/null || true; done
+  for pid in $N1_PID $N2_PID $CTLD_PID $MUNGED_PID $(marked_pids); do
+    if alive "$pid"; then LEFT+=("pid:$pid"); fi
+  done
+  for ns in "${CREATED_NS[@]}"; do ip netns delete "$ns" 2>/dev/null || true; done
+  for ns in "${NAMESPACES[@]}"; do
+    if ip netns list 2>/dev/null | grep -qw -- "$ns"; then LEFT+=("netns:$ns"); fi
+  done
+  if [ -n "$TMP" ] && [ -d "$TMP" ]; then
+    if [ "${CL_SLURM_KEEP:-0}" = 1 ]; then echo "cleanup: kept $TMP"; else rm -rf -- "$TMP"; fi
+    if [ -d "$TMP" ] && [ "${CL_SLURM_KEEP:-0}" != 1 ]; then LEFT+=("dir:$TMP"); fi
+  fi
+  [ ${#LEFT[@]} -eq 0 ] || echo "cleanup: left behind: ${LEFT[*]}" >&2
+}
+
+cleanup() {
+  local rc=$?
+  set +e
+  trap - EXIT INT TERM
+  if [ "$rc" -ne 0 ] && [ -n "$TMP" ] && [ "$TORN_DOWN" = 0 ]; then
+    for f in "$TMP"/job-*.out "$TMP"/log/*.log "$TMP"/*.log; do
+      [ -s "$f" ] || continue
+      echo "----- last lines of ${f#$TMP/} -----"
+      tail -n 25 "$f"
+    done
+  fi
+  if [ "$TORN_DOWN" = 0 ]; then
+    teardown
+    [ ${#LEFT[@]} -ne 0 ] || log "cleanup: daemons stopped, namespaces and temp dir removed"
+  fi
+  exit "$rc"
+}
+trap cleanup EXIT
+trap 'log "interrupted (SIGINT): cleaning up"; exit 130' INT
+trap 'log "interrupted (SIGTERM): cleaning up"; exit 143' TERM
+
+# ---------------------------------------------------------------------------------------------
+# The campaign: 8 runs, like the netns test's, a little longer so that the cancel lands mid-run.
+TMP=$(mktemp -d /tmp/cl-slurm-$$.XXXXXX)
+chmod 755 "$TMP"
+cat >"$TMP/small.toml" <<'EOF'
+[campaign]
+name = "slurm-small"
+seed = 11
+regimes = ["quadruped", "hexapod"]
+initial_distances = [0.0, 1.0]
+runs_per_trial = 2
+[budget]
+unit = "steps"
+per_run = 12000
+[scaffold]
+failure_generations = 20
+EOF
+
+# The reference first, alone on the machine (it times how long the campaign takes).
+log "reference: chainlab run -j 2 (local, loopback)"
+ref_start=$(date +%s.%N)
+timeout -k 10 "$REFERENCE_DEADLINE_S" "$CHAINLAB" run --db "$TMP/reference.db" --config "$TMP/small.toml" -j 2 -q \
+  >"$TMP/reference.log" 2>&1 || fail "the local reference campaign failed or took more than ${REFERENCE_DEADLINE_S}s"
+REF_HASH=$("$CHAINLAB" status --db "$TMP/reference.db" --lineage-hash)
+[ -n "$REF_HASH" ] || fail "empty reference lineage hash"
+log "reference: $(elapsed "$ref_start") s, lineage hash $REF_HASH"
+
+# ---------------------------------------------------------------------------------------------
+# The network.
+log "creating namespaces ${NAMESPACES[*]}"
+for ns in "${NAMESPACES[@]}"; do
+  ip netns add "$ns" 2>"$TMP/netns-add.err" || fail "ip netns add $ns: $(cat "$TMP/netns-add.err")"
+  CREATED_NS+=("$ns")
+  ip -n "$ns" link set lo up
+done
+ip -n "$NS_BR" link add br0 type bridge
+ip -n "$NS_BR" addr add "$CTLD_IP/24" dev br0
+ip -n "$NS_BR" link set br0 up
+connect_node() {  # veth pair made in the bridge namespace, its other end moved straight into $1
+  ip -n "$NS_BR" link add "$2" type veth peer name eth0 netns "$1"
+  ip -n "$NS_BR" link set "$2" master br0
+  ip -n "$NS_BR" link set "$2" up
+  ip -n "$1" addr add "$3/24" dev eth0
+  ip -n "$1" link set eth0 up
+}
+connect_node "$NS_N1" vn1 10.78.0.1
+connect_node "$NS_N2" vn2 10.78.0.2
+
+# ---------------------------------------------------------------------------------------------
+# munge and Slurm.
+mkdir -p "$TMP/munge" "$TMP/munge-socket" "$TMP/state" "$TMP/spool/n1" "$TMP/spool/n2" "$TMP/log"
+chmod 700 "$TMP/munge"
+chmod 755 "$TMP/munge-socket"
+mungekey --create --keyfile="$TMP/munge/munge.key" >"$TMP/log/mungekey.log" 2>&1 || fail "mungekey: $(cat "$TMP/log/mungekey.log")"
+SLURM_CONF="$TMP/slurm.conf" munged -F --force --socket="$TMP/munge-socket/munge.socket" \
+  --key-file="$TMP/munge/munge.key" --log-file="$TMP/log/munged.log" --pid-file="$TMP/munge/munged.pid" \
+  --seed-file="$TMP/munge/munged.seed" >"$TMP/log/munged.out" 2>&1 &
+MUNGED_PID=$!
+
+cat >"$TMP/slurm.conf" <<EOF
+# A two-node test cluster; every path is under $TMP.
+ClusterName=cltest$$
+SlurmctldHost=ctl($CTLD_IP)
+SlurmUser=root
+SlurmdUser=root
+AuthType=auth/munge
+AuthInfo=socket=$TMP/munge-socket/munge.socket
+CredType=cred/munge
+StateSaveLocation=$TMP/state
+SlurmdSpoolDir=$TMP/spool/%n
+SlurmctldPidFile=$TMP/slurmctld.pid
+SlurmdPidFile=$TMP/slurmd-%n.pid
+SlurmctldLogFile=$TMP/log/slurmctld.log
+SlurmdLogFile=$TMP/log/slurmd-%n.log
+ProctrackType=proctrack/linuxproc
+TaskPlugin=task/none
+SelectType=select/cons_tres
+SelectTypeParameters=CR_Core
+SchedulerType=sched/backfill
+JobAcctGatherType=jobacct_gather/none
+AccountingStorageType=accounting_storage/none
+JobCompType=jobcomp/none
+MpiDefault=none
+MailProg=/bin/true
+ReturnToService=2
+SlurmctldTimeout=30
+SlurmdTimeout=30
+# The master needs about a second to commit; a short KillWait keeps the test short.
+KillWait=10
+MinJobAge=60
+NodeName=n1 NodeAddr=10.78.0.1 CPUs=2 RealMemory=2000 State=UNKNOWN
+NodeName=n2 NodeAddr=10.78.0.2 CPUs=2 RealMemory=2000 State=UNKNOWN
+PartitionName=test Nodes=n1,n2 Default=YES MaxTime=INFINITE State=UP
+EOF
+deadline=$(($(date +%s) + 10))
+until [ -S "$TMP/munge-socket/munge.socket" ]; do
+  alive "$MUNGED_PID" || fail "munged ended: $(tail -n 5 "$TMP/log/munged.out")"
+  [ "$(date +%s)" -lt "$deadline" ] || fail "munged did not create its socket within 10 s"
+  sleep 0.05
+done
+
+# Each daemon in its own UTS namespace (hostname ctl, n1, n2: slurmctld checks SlurmctldHost against
+# it, and the workers' ids then name their node); SLURM_CONF marks every process of this cluster.
+start_daemon() {  # start_daemon NAMESPACE HOSTNAME LOG COMMAND...
+  local ns=$1 host=$2 logf=$3
+  shift 3
+  nsenter --net="/run/netns/$ns" env SLURM_CONF="$TMP/slurm.conf" \
+    unshare --uts sh -c 'hostname "$0" && exec "$@"' "$host" "$@" >"$logf" 2>&1 &
+}
+start_daemon "$NS_BR" ctl "$TMP/log/slurmctld.out" slurmctld -D -i -f "$TMP/slurm.conf"
+CTLD_PID=$!
+start_daemon "$NS_N1" n1 "$TMP/log/slurmd-n1.out" slurmd -D -N n1 -f "$TMP/slurm.conf"
+N1_PID=$!
+start_daemon "$NS_N2" n2 "$TMP/log/slurmd-n2.out" slurmd -D -N n2 -f "$TMP/slurm.conf"
+N2_PID=$!
+up_start=$(date +%s.%N)
+deadline=$(($(date +%s) + CLUSTER_UP_S))
+until [ "$(in_ctl sinfo -h -t idle -o %D 2>/dev/null)" = 2 ]; do
+  for pid in $CTLD_PID $N1_PID $N2_PID; do alive "$pid" || fail "a Slurm daemon (pid $pid) ended"; done
+  [ "$(date +%s)" -lt "$deadline" ] || fail "the nodes are not idle after ${CLUSTER_UP_S}s: $(in_ctl sinfo 2>&1)"
+  sleep 0.1
+done
+log "cluster up in $(elapsed "$up_start") s: slurmctld $CTLD_PID ($NS_BR), slurmd n1 $N1_PID ($NS_N1), n2 $N2_PID ($NS_N2), munged $MUNGED_PID"
+
+# ---------------------------------------------------------------------------------------------
+# The job, as a user would submit it (the header's defaults overridden on sbatch's command line).
+DB="$TMP/campaign.db"
+submit() {
+  in_ctl sbatch --parsable -J "$JOB_NAME" -D "$TMP" -o "$TMP/job-%j.out" --ntasks=4 --mem-per-cpu=100M --time=30 \
+    "$SBATCH_SCRIPT" --db "$DB" --config "$TMP/small.toml" --chainlab "$CHAINLAB"
+}
+
+# Waits up to $2 s for job $1 to leave the running states; sets FINAL_STATE.
+wait_job_end() {
+  local deadline
+  deadline=$(($(date +%s) + $2))
+  while :; do
+    FINAL_STATE=$(job_state "$1")
+    case "$FINAL_STATE" in PENDING | RUNNING | CONFIGURING | COMPLETING | SUSPENDED | REQUEUED) ;; *) return 0 ;; esac
+    [ "$(date +%s)" -lt "$deadline" ] || fail "job $1 is still $FINAL_STATE after $2 s"
+    sleep 0.2
+  done
+}
+
+# The hosts (n1, n2) of the workers that have evaluations in the database.
+worker_hosts() { sql "$DB" "select distinct substr(worker_id, 1, instr(worker_id, ':') - 1) from workers where evaluations > 0 order by 1" | tr '\n' ' '; }
+
+JOB1=$(submit) || fail "sbatch failed"
+log "job $JOB1 submitted (sbatch $(basename "$SBATCH_SCRIPT"))"
+OUT1="$TMP/job-$JOB1.out"
+job_start=$(date +%s.%N)
+wait_for_line "$OUT1" 'workers connect to tcp://10\.78\.0\.1:[0-9]+' 60
+log "job $JOB1: $(grep -Eo 'master bound .*' "$OUT1")"
+grep -q 'WARNING: no CurveZMQ keys' "$OUT1" || fail "the job did not warn about running without keys"
+
+# Mid-run: evaluations from workers on both nodes, and the campaign not done.
+deadline=$(($(date +%s) + FIRST_JOB_PROGRESS_S))
+until [ -f "$DB" ] && [ "$(worker_hosts 2>/dev/null)" = "n1 n2 " ]; do
+  [ "$(date +%s)" -lt "$deadline" ] || fail "no evaluations from workers on both nodes after ${FIRST_JOB_PROGRESS_S}s (hosts: $(worker_hosts 2>/dev/null))"
+  [ "$(job_state "$JOB1")" = RUNNING ] || fail "job $JOB1 is $(job_state "$JOB1") before the cancel"
+  sleep 0.2
+done
+sleep 2
+done_before=$(sql "$DB" "select count(*) from runs where status = 'done'")
+evals_before=$(sql "$DB" "select sum(evaluations) from runs")
+[ "$done_before" -lt 8 ] || fail "the campaign was complete before the cancel: nothing was tested"
+log "job $JOB1 running $(elapsed "$job_start") s: $evals_before evaluations, $done_before of 8 runs done, workers on: $(worker_hosts)"
+
+cancel_time=$(date +%s.%N)
+in_ctl scancel "$JOB1"
+log "scancel $JOB1"
+wait_job_end "$JOB1" "$JOB_END_S"
+log "job $JOB1 ended $(elapsed "$cancel_time") s after scancel: $FINAL_STATE"
+[ "$FINAL_STATE" = CANCELLED ] || fail "job $JOB1 ended $FINAL_STATE, not CANCELLED"
+wait_for_line "$OUT1" 'master step ended with status 130' 10
+grep -q 'campaign interrupted; everything is committed' "$OUT1" || fail "the batch script did not report the interruption"
+evals_after=$(sql "$DB" "select sum(evaluations) from runs")
+done_after=$(sql "$DB" "select count(*) from runs where status = 'done'")
+log "committed: $evals_after evaluations, $done_after of 8 runs done"
+[ "$evals_after" -ge "$evals_before" ] || fail "evaluations went down across the cancel ($evals_before -> $evals_after)"
+[ -z "$(marked_pids | grep -vxF -e "$MUNGED_PID" -e "$CTLD_PID" -e "$N1_PID" -e "$N2_PID" | tr '\n' ' ')" ] ||
+  log "note: step processes still ending after the cancel: $(marked_pids | tr '\n' ' ')"
+
+# ---------------------------------------------------------------------------------------------
+# The same command again: the master resumes, the campaign completes.
+JOB2=$(submit) || fail "sbatch (resubmission) failed"
+OUT2="$TMP/job-$JOB2.out"
+log "job $JOB2 submitted (the same command)"
+wait_job_end "$JOB2" "$SECOND_JOB_S"
+log "job $JOB2 ended: $FINAL_STATE, $(elapsed "$cancel_time") s after the cancel"
+[ "$FINAL_STATE" = COMPLETED ] || fail "job $JOB2 ended $FINAL_STATE, not COMPLETED"
+grep -q 'resuming campaign' "$OUT2" || fail "job $JOB2's master did not resume the database"
+grep -q 'campaign complete' "$OUT2" || fail "job $JOB2 did not report the campaign complete"
+
+status_text=$("$CHAINLAB" status --db "$DB")
+echo "$status_text" | sed 's/^/    /'
+grep -q "8 of 8 runs done" <<<"$status_text" || fail "chainlab status does not say '8 of 8 runs done'"
+HASH=$("$CHAINLAB" status --db "$DB" --lineage-hash)
+log "lineage hash: slurm $HASH, reference $REF_HASH"
+[ "$HASH" = "$REF_HASH" ] || fail "the lineage hash differs from the local reference"
+[ "$(worker_hosts)" = "n1 n2 " ] || fail "evaluations are not from workers on both nodes: $(worker_hosts)"
+log "workers (worker_id | evaluations):"
+sql "$DB" "select worker_id, evaluations from workers order by worker_id" | sed 's/^/    /'
+
+# No process of either job outlives it (steps end with their job; give the step daemons a moment).
+deadline=$(($(date +%s) + 15))
+while :; do
+  stray=$(marked_pids | grep -vxF -e "$MUNGED_PID" -e "$CTLD_PID" -e "$N1_PID" -e "$N2_PID" | tr '\n' ' ' || true)
+  [ -n "$stray" ] || break
+  [ "$(date +%s)" -lt "$deadline" ] || fail "processes of the jobs outlive them: $stray"
+  sleep 0.2
+done
+
+teardown
+[ ${#LEFT[@]} -eq 0 ] || fail "cleanup left behind: ${LEFT[*]}"
+log "cleanup: no process, namespace or file left (run took $(elapsed "$HARNESS_T0") s)"
+echo "slurm campaign: PASS (hash $HASH)"

@@ -1,0 +1,171 @@
+#!/usr/bin/env bash
+# The systemd units of deploy/systemd/, checked two ways:
+#   1. `systemd-analyze verify` on temp copies whose ExecStart points at the built binary and whose
+#      EnvironmentFile points at the example env files: exit 0 and not one warning (an unknown key
+#      is only a warning to systemd; here it fails). `systemd-analyze security --offline` must rate
+#      both units at most 2.5 ("OK").
+#   2. The units' command lines, expanded from env files by this script the way systemd does for
+#      the forms they use (${VAR} one word, $VAR split into words, an empty $VAR none), run for real
+#      on loopback: the master starts and listens, the worker joins it, the ExecStartPre warnings
+#      appear exactly when there are no keys, SIGTERM stops the worker (0) and the master (130, which
+#      the unit declares a success).
+#
+#   systemd_units_test.sh /path/to/chainlab
+#
+# Fails (does not skip) when systemd-analyze is missing: install-deps.sh installs systemd.
+# The keyed variant (CHAINLAB_*_AUTH with CurveZMQ keys) is only verified, not run: this binary
+# has no keys yet.
+set -euo pipefail
+TEST_NAME=systemd
+source "$(dirname "$0")/../lib/harness.sh"
+
+[ $# -ge 1 ] || { echo "usage: $0 /path/to/chainlab" >&2; exit 2; }
+CHAINLAB=$(readlink -f "$1")
+[ -x "$CHAINLAB" ] || { echo "$0: $1 is not an executable" >&2; exit 2; }
+UNITS=$(cd "$(dirname "$0")/../../../deploy/systemd" && pwd)
+require_tools systemd-analyze sqlite3 bc
+
+TMP="" MASTER_PID="" WORKER_PID=""
+cleanup() {
+  local rc=$?
+  set +e
+  trap - EXIT INT TERM
+  stop_pid "$WORKER_PID" 10
+  stop_pid "$MASTER_PID" 10
+  if [ "$rc" -ne 0 ] && [ -n "$TMP" ]; then
+    for f in "$TMP"/*.log; do [ -s "$f" ] && { echo "----- $(basename "$f") -----"; tail -n 20 "$f"; }; done
+  fi
+  [ -z "$TMP" ] || rm -rf -- "$TMP"
+  exit "$rc"
+}
+trap cleanup EXIT
+trap 'exit 130' INT
+trap 'exit 143' TERM
+TMP=$(mktemp -d /tmp/cl-systemd-$$.XXXXXX)
+
+# ---------------------------------------------------------------------------------------------
+# 1. systemd-analyze.
+for unit in chainlab-master chainlab-worker; do
+  env_name=${unit#chainlab-}.env
+  cp "$UNITS/$env_name.example" "$TMP/$env_name"
+  sed -e "s|/usr/local/bin/chainlab|$CHAINLAB|" -e "s|EnvironmentFile=/etc/chainlab/|EnvironmentFile=$TMP/|" \
+    "$UNITS/$unit.service" >"$TMP/$unit.service"
+  grep -q "^ExecStart=$CHAINLAB " "$TMP/$unit.service" || fail "$unit.service: no ExecStart=/usr/local/bin/chainlab ... line"
+  if ! out=$(cd "$TMP" && systemd-analyze verify --man=no "./$unit.service" 2>&1); then
+    fail "systemd-analyze verify $unit.service: $out"
+  fi
+  [ -z "$out" ] || fail "systemd-analyze verify $unit.service warns: $out"
+  score=$(cd "$TMP" && systemd-analyze security --offline=yes "./$unit.service" 2>&1 | grep -o 'exposure level for [^:]*: [0-9.]*' | grep -o '[0-9.]*$')
+  [ -n "$score" ] || fail "systemd-analyze security gave no exposure level for $unit.service"
+  [ "$(echo "$score <= 2.5" | bc)" -eq 1 ] || fail "$unit.service: exposure level $score > 2.5"
+  log "$unit.service: systemd-analyze verify clean, exposure level $score"
+done
+
+# ---------------------------------------------------------------------------------------------
+# 2. The command lines, run.
+
+# Prints the value of VAR in env file $1 (the last assignment wins, like systemd).
+env_value() { sed -n "s/^$2=//p" "$1" | tail -n 1; }
+
+# Expands unit line $2 (ExecStart= or ExecStartPre=) of unit file $1 with env file $3 into the array
+# CMD, as systemd does for ${VAR}, $VAR and $$.
+expand_line() {
+  local unit=$1 key=$2 env=$3 line word name value
+  line=$(sed -n "s/^$key=//p" "$unit" | head -n 1)
+  [ -n "$line" ] || fail "$(basename "$unit"): no $key line"
+  CMD=()
+  if [ "$key" = ExecStartPre ]; then
+    # One shell command: pass it to sh with the env file's variables, $$ meaning $.
+    CMD=(env)
+    while IFS= read -r value; do CMD+=("$value"); done < <(grep -E '^[A-Z_]+=' "$env")
+    line=${line#/bin/sh -c \'}
+    line=${line%\'}
+    CMD+=(/bin/sh -c "${line//\$\$/\$}")
+    return
+  fi
+  for word in $line; do
+    if [[ $word =~ ^\$\{([A-Z_]+)\}$ ]]; then
+      CMD+=("$(env_value "$env" "${BASH_REMATCH[1]}")")
+    elif [[ $word =~ ^\$([A-Z_]+)$ ]]; then
+      value=$(env_value "$env" "${BASH_REMATCH[1]}")
+      for name in $value; do CMD+=("$name"); done
+    else
+      CMD+=("$word")
+    fi
+  done
+}
+
+cat >"$TMP/tiny.toml" <<'EOF'
+[campaign]
+name = "systemd-units"
+seed = 3
+regimes = ["quadruped"]
+initial_distances = [0.0]
+runs_per_trial = 1
+[budget]
+unit = "steps"
+per_run = 400000
+EOF
+# Loopback without keys (--insecure is harmless there and exercises the warning), on any free port:
+# the worker's env file is written once the master says which.
+cat >"$TMP/master-run.env" <<EOF
+CHAINLAB_DB=$TMP/campaign.db
+CHAINLAB_CONFIG=$TMP/tiny.toml
+CHAINLAB_BIND=tcp://127.0.0.1:*
+CHAINLAB_MASTER_AUTH=--insecure
+CHAINLAB_MASTER_ARGS=--heartbeat-ms 200
+EOF
+write_worker_env() {
+  cat >"$TMP/worker-run.env" <<EOF
+CHAINLAB_MASTER=tcp://127.0.0.1:$1
+CHAINLAB_WORKER_AUTH=
+CHAINLAB_WORKER_ARGS=-j 1 --heartbeat-ms 200
+EOF
+}
+write_worker_env 1
+
+expand_line "$TMP/chainlab-master.service" ExecStartPre "$TMP/master-run.env"
+"${CMD[@]}" >"$TMP/master-pre.log" 2>&1 || fail "the master's ExecStartPre failed"
+grep -q 'WARNING: chainlab master on tcp://127.0.0.1:.* WITHOUT authentication' "$TMP/master-pre.log" ||
+  fail "the master's ExecStartPre did not warn about --insecure: $(cat "$TMP/master-pre.log")"
+expand_line "$TMP/chainlab-master.service" ExecStartPre "$TMP/master.env"
+out=$("${CMD[@]}" 2>&1) || fail "the master's ExecStartPre failed with the example env"
+[ -z "$out" ] || fail "the master's ExecStartPre warns with keys configured: $out"
+expand_line "$TMP/chainlab-worker.service" ExecStartPre "$TMP/worker-run.env"
+"${CMD[@]}" >"$TMP/worker-pre.log" 2>&1 || fail "the worker's ExecStartPre failed"
+grep -q 'WARNING: chainlab worker without CurveZMQ keys' "$TMP/worker-pre.log" ||
+  fail "the worker's ExecStartPre did not warn without keys: $(cat "$TMP/worker-pre.log")"
+expand_line "$TMP/chainlab-worker.service" ExecStartPre "$TMP/worker.env"
+out=$("${CMD[@]}" 2>&1) || fail "the worker's ExecStartPre failed with the example env"
+[ -z "$out" ] || fail "the worker's ExecStartPre warns with keys configured: $out"
+log "ExecStartPre: warns without keys, silent with them"
+
+expand_line "$TMP/chainlab-master.service" ExecStart "$TMP/master-run.env"
+log "master: ${CMD[*]}"
+"${CMD[@]}" >"$TMP/master.log" 2>&1 &
+MASTER_PID=$!
+wait_for_line "$TMP/master.log" "listening on tcp://127.0.0.1:[0-9]+" 30 "$MASTER_PID"
+port=$(grep -Eo 'listening on tcp://127.0.0.1:[0-9]+' "$TMP/master.log" | head -n 1 | grep -Eo '[0-9]+$')
+write_worker_env "$port"
+expand_line "$TMP/chainlab-worker.service" ExecStart "$TMP/worker-run.env"
+log "worker: ${CMD[*]}"
+"${CMD[@]}" >"$TMP/worker.log" 2>&1 &
+WORKER_PID=$!
+wait_for_line "$TMP/worker.log" 'joined campaign' 30 "$WORKER_PID"
+wait_for_line "$TMP/master.log" 'joined' 30 "$MASTER_PID"
+log "worker joined the master; stopping both with SIGTERM (the units' KillSignal)"
+
+kill -TERM "$WORKER_PID"
+wait_gone "$WORKER_PID" 60 || fail "the worker still runs 60 s (its TimeoutStopSec) after SIGTERM"
+rc=0
+wait "$WORKER_PID" || rc=$?
+[ "$rc" -eq 0 ] || fail "the worker exited $rc after SIGTERM (expected 0)"
+kill -TERM "$MASTER_PID"
+wait_gone "$MASTER_PID" 120 || fail "the master still runs 120 s (its TimeoutStopSec) after SIGTERM"
+rc=0
+wait "$MASTER_PID" || rc=$?
+success=$(sed -n 's/^SuccessExitStatus=//p' "$TMP/chainlab-master.service")
+[ "$rc" -eq 0 ] || [[ " $success " == *" $rc "* ]] || fail "the master exited $rc, not 0 nor in SuccessExitStatus=$success"
+log "worker exited 0, master exited $rc (SuccessExitStatus=$success)"
+[ "$(sql "$TMP/campaign.db" "select count(*) from runs")" -eq 1 ] || fail "the master's database has no run"
+echo "systemd units: PASS"
