@@ -124,13 +124,23 @@ log "database $DB, config ${CONFIG:-(stored in the database)}, master on $MASTER
 # --------------------------------------------------------------------------------------------
 # Signals. scancel, preemption and the time limit send SIGTERM to every process of the job (the
 # master included, which commits and exits 130) and SIGKILL KillWait seconds later. This shell
-# forwards SIGTERM to its steps as well (harmless twice) and waits for the master before it exits.
+# sends SIGTERM to the master's step as well (harmless twice; what stops the master on SIGUSR1) and
+# waits for the master before it exits.
 MASTER_STEP="" WORKER_STEP="" STOPPING=0 TIMEOUT_SIGNAL=0
 alive() { [ -n "$1" ] && kill -0 "$1" 2>/dev/null; }
+# Sends SIGTERM to the tasks of this job's step named $1 (srun --job-name) and to nothing else.
+# `kill` on the srun would not do: srun answers SIGTERM by cancelling the whole step, which kills
+# its tasks after a moment instead of letting them finish. Falls back to signalling srun $2.
+signal_step() {
+  local step
+  step=$(squeue -h -s -j "$SLURM_JOB_ID" -o '%i %j' 2>/dev/null | awk -v name="$1" '$2 == name { print $1; exit }')
+  if [ -n "$step" ] && scancel --signal=TERM "$step" 2>/dev/null; then return 0; fi
+  alive "$2" && kill -TERM "$2" 2>/dev/null
+}
 on_stop() {
   STOPPING=1
   log "$1: stopping the master (it commits) and the workers"
-  if alive "$MASTER_STEP"; then kill -TERM "$MASTER_STEP" 2>/dev/null; fi
+  if alive "$MASTER_STEP"; then signal_step chainlab-master "$MASTER_STEP"; fi
 }
 trap 'on_stop SIGTERM' TERM
 trap 'on_stop SIGINT' INT
@@ -153,11 +163,12 @@ wait_bounded() {
 stop_workers() {
   alive "$WORKER_STEP" || return 0
   log "stopping the workers (SIGTERM; each finishes the evaluation in hand)"
-  kill -TERM "$WORKER_STEP" 2>/dev/null
+  signal_step chainlab-workers "$WORKER_STEP"
   wait_bounded "$WORKER_STEP" "$WORKER_STOP_S"
   if alive "$WORKER_STEP"; then
-    log "the workers did not stop within ${WORKER_STOP_S}s: killing their step"
-    scancel --signal=KILL "$SLURM_JOB_ID.$WORKER_STEP_ID" 2>/dev/null || kill -KILL "$WORKER_STEP" 2>/dev/null
+    log "the workers did not stop within ${WORKER_STOP_S}s: cancelling their step"
+    kill -TERM "$WORKER_STEP" 2>/dev/null
+    wait_bounded "$WORKER_STEP" "$WORKER_STOP_S"
   fi
 }
 
@@ -215,8 +226,6 @@ if [ "$STOPPING" = 0 ]; then
     --kill-on-bad-exit=0 --job-name=chainlab-workers \
     "$CHAINLAB_PATH" worker --connect "$ENDPOINT" -j "$CPUS_PER_TASK" "${WORKER_AUTH[@]}" &
   WORKER_STEP=$!
-  # The step id for a last-resort scancel: steps are numbered in order, the master's is 0.
-  WORKER_STEP_ID=1
   log "worker step started: $((NTASKS - 1)) worker(s) x $CPUS_PER_TASK evaluator(s) (srun pid $WORKER_STEP)"
 fi
 

@@ -18,7 +18,9 @@
 #   2. submits chainlab.sbatch with sbatch (4 tasks on n1+n2: the master and three workers);
 #   3. once workers on both nodes have evaluated, cancels the job with scancel: the master must get
 #      SIGTERM, commit and exit 130, and the script must say so;
-#   4. resubmits the same command: the master resumes the database and the campaign completes;
+#   4. resubmits the same command (with --requeue-at-timeout); mid-run sends the batch shell the
+#      time-limit warning (SIGUSR1, `scancel --batch --signal=USR1`): the job must stop its master
+#      and requeue itself, and its second start resumes the database and completes the campaign;
 #   5. checks "8 of 8 runs done", the lineage hash equals the reference, workers of both nodes are
 #      in the workers table, and no process of the job outlives it.
 # Every daemon is stopped by PID, any job process left over (found by the SLURM_CONF of this test in
@@ -54,14 +56,20 @@ in_ctl() { nsenter --net="/run/netns/$NS_BR" env SLURM_CONF="$TMP/slurm.conf" "$
 job_state() { in_ctl scontrol show job -o "$1" 2>/dev/null | grep -o 'JobState=[A-Z_]*' | cut -d= -f2; }
 
 # The PIDs of processes that carry this test's SLURM_CONF in their environment (the daemons, the
-# step daemons and every job process), other than this script and its own children.
+# step daemons and every job process), other than this script.
 marked_pids() {
-  local env_file pid
-  for env_file in /proc/[0-9]*/environ; do
-    pid=${env_file#/proc/}
-    pid=${pid%/environ}
-    [ "$pid" != $$ ] || continue
-    if tr '\0' '\n' <"$env_file" 2>/dev/null | grep -qxF "SLURM_CONF=$TMP/slurm.conf"; then echo "$pid"; fi
+  grep -lzxF "SLURM_CONF=$TMP/slurm.conf" /proc/[0-9]*/environ 2>/dev/null | sed -E 's|^/proc/([0-9]+)/environ$|\1|' |
+    grep -vx "$$" || true
+}
+# Those of them that belong to jobs: neither the daemons nor their own children (slurmctld's
+# slurmscriptd).
+job_pids() {
+  local pid ppid
+  for pid in $(marked_pids); do
+    case " $MUNGED_PID $CTLD_PID $N1_PID $N2_PID " in *" $pid "*) continue ;; esac
+    ppid=$(sed -E 's/^.*\) . ([0-9]+) .*$/\1/' "/proc/$pid/stat" 2>/dev/null) || continue
+    case " $MUNGED_PID $CTLD_PID $N1_PID $N2_PID " in *" $ppid "*) continue ;; esac
+    echo "$pid"
   done
 }
 
@@ -190,7 +198,8 @@ SlurmctldHost=ctl($CTLD_IP)
 SlurmUser=root
 SlurmdUser=root
 AuthType=auth/munge
-AuthInfo=socket=$TMP/munge-socket/munge.socket
+# cred_expire (default 120 s) is also how long a requeued job waits before it may start again.
+AuthInfo=socket=$TMP/munge-socket/munge.socket,cred_expire=10
 CredType=cred/munge
 StateSaveLocation=$TMP/state
 SlurmdSpoolDir=$TMP/spool/%n
@@ -253,7 +262,7 @@ log "cluster up in $(elapsed "$up_start") s: slurmctld $CTLD_PID ($NS_BR), slurm
 DB="$TMP/campaign.db"
 submit() {
   in_ctl sbatch --parsable -J "$JOB_NAME" -D "$TMP" -o "$TMP/job-%j.out" --ntasks=4 --mem-per-cpu=100M --time=30 \
-    "$SBATCH_SCRIPT" --db "$DB" --config "$TMP/small.toml" --chainlab "$CHAINLAB"
+    "$SBATCH_SCRIPT" --db "$DB" --config "$TMP/small.toml" --chainlab "$CHAINLAB" --requeue-at-timeout
 }
 
 # Waits up to $2 s for job $1 to leave the running states; sets FINAL_STATE.
@@ -304,19 +313,36 @@ evals_after=$(sql "$DB" "select sum(evaluations) from runs")
 done_after=$(sql "$DB" "select count(*) from runs where status = 'done'")
 log "committed: $evals_after evaluations, $done_after of 8 runs done"
 [ "$evals_after" -ge "$evals_before" ] || fail "evaluations went down across the cancel ($evals_before -> $evals_after)"
-[ -z "$(marked_pids | grep -vxF -e "$MUNGED_PID" -e "$CTLD_PID" -e "$N1_PID" -e "$N2_PID" | tr '\n' ' ')" ] ||
-  log "note: step processes still ending after the cancel: $(marked_pids | tr '\n' ' ')"
+stray=$(job_pids | tr '\n' ' ')
+[ -z "$stray" ] || log "note: job processes still ending after the cancel: $stray"
 
 # ---------------------------------------------------------------------------------------------
 # The same command again: the master resumes, the campaign completes.
 JOB2=$(submit) || fail "sbatch (resubmission) failed"
 OUT2="$TMP/job-$JOB2.out"
 log "job $JOB2 submitted (the same command)"
+# Mid-run, the time-limit warning (SIGUSR1 to the batch shell, as --signal=B:USR1@300 sends it):
+# with --requeue-at-timeout the job stops its master and requeues itself.
+wait_for_line "$OUT2" 'workers connect to' 60
+deadline=$(($(date +%s) + 60))
+until [ "$(sql "$DB" "select sum(evaluations) from runs")" -gt $((evals_after + 40)) ]; do
+  [ "$(date +%s)" -lt "$deadline" ] || fail "job $JOB2 made no progress within 60 s"
+  sleep 0.2
+done
+[ "$(sql "$DB" "select count(*) from runs where status = 'done'")" -lt 8 ] || fail "job $JOB2 completed before the time-limit signal"
+usr1_time=$(date +%s.%N)
+in_ctl scancel --batch --signal=USR1 "$JOB2"
+log "job $JOB2: SIGUSR1 to the batch shell (time limit near) at $(sql "$DB" "select sum(evaluations) from runs") evaluations"
+wait_for_line "$OUT2" 'requeueing job' 30
+wait_for_line "$OUT2" 'restart 1\)' 120
+log "job $JOB2 requeued itself and restarted $(elapsed "$usr1_time") s after SIGUSR1"
 wait_job_end "$JOB2" "$SECOND_JOB_S"
 log "job $JOB2 ended: $FINAL_STATE, $(elapsed "$cancel_time") s after the cancel"
 [ "$FINAL_STATE" = COMPLETED ] || fail "job $JOB2 ended $FINAL_STATE, not COMPLETED"
-grep -q 'resuming campaign' "$OUT2" || fail "job $JOB2's master did not resume the database"
+[ "$(grep -c 'resuming campaign' "$OUT2")" -eq 2 ] || fail "job $JOB2's master did not resume the database in both of its runs"
 grep -q 'campaign complete' "$OUT2" || fail "job $JOB2 did not report the campaign complete"
+# At the end the workers get SIGTERM (scancel --signal to their step) and leave cleanly, not killed.
+if grep -Eq 'Killed|did not stop within' "$OUT2"; then fail "job $JOB2's workers were killed instead of stopping"; fi
 
 status_text=$("$CHAINLAB" status --db "$DB")
 echo "$status_text" | sed 's/^/    /'
@@ -331,7 +357,7 @@ sql "$DB" "select worker_id, evaluations from workers order by worker_id" | sed 
 # No process of either job outlives it (steps end with their job; give the step daemons a moment).
 deadline=$(($(date +%s) + 15))
 while :; do
-  stray=$(marked_pids | grep -vxF -e "$MUNGED_PID" -e "$CTLD_PID" -e "$N1_PID" -e "$N2_PID" | tr '\n' ' ' || true)
+  stray=$(job_pids | tr '\n' ' ')
   [ -n "$stray" ] || break
   [ "$(date +%s)" -lt "$deadline" ] || fail "processes of the jobs outlive them: $stray"
   sleep 0.2
