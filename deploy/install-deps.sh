@@ -19,6 +19,10 @@ PACKAGES=(
   googletest libgtest-dev libgmock-dev libbenchmark-dev
   # analysis and figures
   python3 python3-numpy python3-scipy python3-matplotlib
+  # cluster launchers and their tests (deploy/slurm, deploy/ssh, deploy/systemd): a Slurm cluster
+  # brought up by hand (slurmctld, slurmd, munged), sshd instances on loopback, systemd-analyze;
+  # util-linux for flock, nsenter and unshare
+  slurm-wlm munge openssh-server openssh-client systemd util-linux
 )
 
 missing=()
