@@ -24,11 +24,11 @@
 set -euo pipefail
 
 readonly T0=$(date +%s.%N)
-log() { printf '[netns %6.1fs] %s\n' "$(echo "$(date +%s.%N) - $T0" | bc)" "$*"; }
-fail() {
-  log "FAIL: $*"
-  exit 1
-}
+TEST_NAME=netns
+HARNESS_T0=$T0
+# log, fail, alive, wait_gone, stop_pid, wait_for_line, sql; netns_bridge, netns_connect.
+source "$(dirname "$0")/../lib/harness.sh"
+source "$(dirname "$0")/../lib/netns.sh"
 skip() {
   echo "SKIP: $*"
   exit 77
@@ -64,41 +64,11 @@ declare -A EVALUATOR_PIDS=()  # evaluator children of the worker supervisors (ki
 # ---------------------------------------------------------------------------------------------
 # Processes, by PID only.
 
-# True while PID is a running (not zombie) process.
-alive() {
-  local state
-  [ -n "$1" ] && [ -r "/proc/$1/stat" ] || return 1
-  state=$(sed -E 's/^.*\) (.).*$/\1/' "/proc/$1/stat" 2>/dev/null) || return 1
-  [ -n "$state" ] && [ "$state" != Z ] && [ "$state" != X ]
-}
-
-# Waits up to $2 seconds for PID $1 to end; false if it is still running.
-wait_gone() {
-  local pid=$1 deadline
-  deadline=$(($(date +%s%N) + $2 * 1000000000))
-  while alive "$pid"; do
-    [ "$(date +%s%N)" -lt "$deadline" ] || return 1
-    sleep 0.05
-  done
-}
-
 # Records the current evaluator children of worker supervisor $1.
 note_children() {
   local sup=$1 child
   [ -n "$sup" ] && [ -r "/proc/$sup/task/$sup/children" ] || return 0
   for child in $(cat "/proc/$sup/task/$sup/children" 2>/dev/null); do EVALUATOR_PIDS[$child]=1; done
-}
-
-# TERM, then KILL after a bounded wait. Only PIDs this script started (or their evaluator children).
-stop_pid() {
-  local pid=$1 grace=$2
-  alive "$pid" || return 0
-  kill -TERM "$pid" 2>/dev/null || true
-  if ! wait_gone "$pid" "$grace"; then
-    log "cleanup: pid $pid ignored SIGTERM for ${grace}s: SIGKILL"
-    kill -KILL "$pid" 2>/dev/null || true
-    wait_gone "$pid" 5 || log "cleanup: pid $pid survives SIGKILL"
-  fi
 }
 
 # Stops every process started here (workers' evaluators included), deletes the namespaces (and so
@@ -160,23 +130,8 @@ trap 'log "interrupted (SIGTERM): cleaning up"; exit 143' TERM
 # ---------------------------------------------------------------------------------------------
 # Helpers.
 
-# sqlite3 on the campaign database with a busy timeout (the master writes it meanwhile, in WAL).
-sql() { sqlite3 -cmd ".timeout 5000" "$1" "$2"; }
-
 # Seconds since the epoch of a spdlog line "[YYYY-mm-dd HH:MM:SS.mmm] ..." (local time).
 line_time() { date -d "$(sed -E 's/^\[([^]]+)\].*$/\1/' <<<"$1")" +%s.%N; }
-
-# Waits up to $3 seconds for file $1 to hold a line matching the extended regex $2; fails the
-# test otherwise, or as soon as process $4 (if given) has ended.
-wait_for_line() {
-  local file=$1 pattern=$2 limit=$3 pid=${4:-} deadline
-  deadline=$(($(date +%s%N) + limit * 1000000000))
-  until grep -Eq -- "$pattern" "$file" 2>/dev/null; do
-    [ "$(date +%s%N)" -lt "$deadline" ] || fail "no line /$pattern/ in $(basename "$file") after ${limit}s"
-    if [ -n "$pid" ] && ! alive "$pid"; then fail "pid $pid ended before /$pattern/ appeared in $(basename "$file")"; fi
-    sleep 0.05
-  done
-}
 
 # The worker id (host:pid/index) of the first evaluator that joined, from a worker's log.
 evaluator_id() {
@@ -215,21 +170,10 @@ for ns in "${NAMESPACES[@]}"; do
   CREATED_NS+=("$ns")
   ip -n "$ns" link set lo up
 done
-ip -n "$NS_BR" link add br0 type bridge
-ip -n "$NS_BR" link set br0 up
-# Each veth pair is created inside the bridge namespace with its other end moved straight into the
-# host's namespace, so no interface ever exists in the root namespace.
-connect_host() {
-  local ns=$1 bridge_end=$2 address=$3
-  ip -n "$NS_BR" link add "$bridge_end" type veth peer name eth0 netns "$ns"
-  ip -n "$NS_BR" link set "$bridge_end" master br0
-  ip -n "$NS_BR" link set "$bridge_end" up
-  ip -n "$ns" addr add "$address/24" dev eth0
-  ip -n "$ns" link set eth0 up
-}
-connect_host "$NS_M" vm 10.77.0.1
-connect_host "$NS_W1" vw1 10.77.0.2
-connect_host "$NS_W2" vw2 10.77.0.3
+netns_bridge "$NS_BR"
+netns_connect "$NS_BR" "$NS_M" vm 10.77.0.1
+netns_connect "$NS_BR" "$NS_W1" vw1 10.77.0.2
+netns_connect "$NS_BR" "$NS_W2" vw2 10.77.0.3
 log "bridge br0 in $NS_BR; master 10.77.0.1 in $NS_M, workers 10.77.0.2 in $NS_W1, 10.77.0.3 in $NS_W2"
 
 # ---------------------------------------------------------------------------------------------

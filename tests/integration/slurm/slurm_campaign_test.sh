@@ -30,6 +30,7 @@
 set -euo pipefail
 TEST_NAME=slurm
 source "$(dirname "$0")/../lib/harness.sh"
+source "$(dirname "$0")/../lib/netns.sh"
 export PATH=$PATH:/usr/sbin:/sbin
 
 [ $# -ge 1 ] || { echo "usage: $0 /path/to/chainlab" >&2; exit 2; }
@@ -167,18 +168,9 @@ for ns in "${NAMESPACES[@]}"; do
   CREATED_NS+=("$ns")
   ip -n "$ns" link set lo up
 done
-ip -n "$NS_BR" link add br0 type bridge
-ip -n "$NS_BR" addr add "$CTLD_IP/24" dev br0
-ip -n "$NS_BR" link set br0 up
-connect_node() {  # veth pair made in the bridge namespace, its other end moved straight into $1
-  ip -n "$NS_BR" link add "$2" type veth peer name eth0 netns "$1"
-  ip -n "$NS_BR" link set "$2" master br0
-  ip -n "$NS_BR" link set "$2" up
-  ip -n "$1" addr add "$3/24" dev eth0
-  ip -n "$1" link set eth0 up
-}
-connect_node "$NS_N1" vn1 10.78.0.1
-connect_node "$NS_N2" vn2 10.78.0.2
+netns_bridge "$NS_BR" "$CTLD_IP/24"
+netns_connect "$NS_BR" "$NS_N1" vn1 10.78.0.1
+netns_connect "$NS_BR" "$NS_N2" vn2 10.78.0.2
 
 # ---------------------------------------------------------------------------------------------
 # munge and Slurm.
@@ -212,6 +204,8 @@ TaskPlugin=task/none
 SelectType=select/cons_tres
 SelectTypeParameters=CR_Core
 SchedulerType=sched/backfill
+# Schedule every 2 s (default 60 s): a requeued job starts soon after its cred_expire delay.
+SchedulerParameters=sched_interval=2,bf_interval=2
 JobAcctGatherType=jobacct_gather/none
 AccountingStorageType=accounting_storage/none
 JobCompType=jobcomp/none
