@@ -254,9 +254,23 @@ log "cluster up in $(elapsed "$up_start") s: slurmctld $CTLD_PID ($NS_BR), slurm
 # ---------------------------------------------------------------------------------------------
 # The job, as a user would submit it (the header's defaults overridden on sbatch's command line).
 DB="$TMP/campaign.db"
+# Keys: with a binary that has them (`chainlab keygen`), the job runs keyed; without, --insecure.
+KEY_ARGS=()
+if "$CHAINLAB" master --help 2>&1 | grep -q -- --curve-secret; then
+  KEYED=1
+  mkdir -p -m 700 "$TMP/keys/workers"
+  "$CHAINLAB" keygen --out "$TMP/keys/master" >/dev/null || fail "chainlab keygen (master) failed"
+  "$CHAINLAB" keygen --out "$TMP/keys/worker" >/dev/null || fail "chainlab keygen (worker) failed"
+  cp "$TMP/keys/worker.pub" "$TMP/keys/workers/"
+  KEY_ARGS=(--curve-secret "$TMP/keys/master.key" --allow "$TMP/keys/workers"
+    --curve-key "$TMP/keys/worker.key" --server-public "$TMP/keys/master.pub")
+else
+  KEYED=0
+fi
+log "keys: $([ "$KEYED" = 1 ] && echo "CurveZMQ (chainlab keygen)" || echo "none: the job runs --insecure (this binary has no CurveZMQ keys)")"
 submit() {
   in_ctl sbatch --parsable -J "$JOB_NAME" -D "$TMP" -o "$TMP/job-%j.out" --ntasks=4 --mem-per-cpu=100M --time=30 \
-    "$SBATCH_SCRIPT" --db "$DB" --config "$TMP/small.toml" --chainlab "$CHAINLAB" --requeue-at-timeout
+    "$SBATCH_SCRIPT" --db "$DB" --config "$TMP/small.toml" --chainlab "$CHAINLAB" --requeue-at-timeout "${KEY_ARGS[@]}"
 }
 
 # Waits up to $2 s for job $1 to leave the running states; sets FINAL_STATE.
@@ -280,7 +294,12 @@ OUT1="$TMP/job-$JOB1.out"
 job_start=$(date +%s.%N)
 wait_for_line "$OUT1" 'workers connect to tcp://10\.78\.0\.1:[0-9]+' 60
 log "job $JOB1: $(grep -Eo 'master bound .*' "$OUT1")"
-grep -q 'WARNING: no CurveZMQ keys' "$OUT1" || fail "the job did not warn about running without keys"
+if [ "$KEYED" = 1 ]; then
+  grep -q 'authentication: CurveZMQ' "$OUT1" || fail "the job did not use the keys"
+  if grep -q 'WARNING: no CurveZMQ keys' "$OUT1"; then fail "the job warns about keys it was given"; fi
+else
+  grep -q 'WARNING: no CurveZMQ keys' "$OUT1" || fail "the job did not warn about running without keys"
+fi
 
 # Mid-run: evaluations from workers on both nodes, and the campaign not done.
 deadline=$(($(date +%s) + FIRST_JOB_PROGRESS_S))

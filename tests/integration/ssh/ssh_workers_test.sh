@@ -14,7 +14,10 @@
 #   4. waits for the campaign: "8 of 8 runs done", the reference hash, both workers evaluated;
 #   5. `chainlab-workers stop`: both PIDs and their evaluators gone, pid files removed, the shared
 #      connections closed; `status` says down (3);
-#   6. each sshd accepted exactly one connection for start, status, stop and status (ControlMaster).
+#   6. each sshd accepted exactly one connection for start, status, stop and status (ControlMaster);
+#   7. keys: with a binary that has CurveZMQ keys, steps 2-6 run keyed (chainlab keygen); without,
+#      the key files' transport alone is checked (copied intact, mode 600, on the worker's command
+#      line, which that binary refuses).
 # Everything started is stopped by PID on any exit. Needs root (sshd) and openssh-server; without
 # them it FAILS.
 set -euo pipefail
@@ -169,10 +172,26 @@ EOF
 log "sshd pids $SSHD1_PID (port $PORT1), $SSHD2_PID (port $PORT2)"
 workers() { "$LAUNCHER" "$@" --hosts "$TMP/hosts" -F "$TMP/ssh_config" -i "$TMP/user_key" --control-dir "$TMP/ctl" --chainlab "$CHAINLAB"; }
 
+# Keys: with a binary that has them (`chainlab keygen`, --curve-key), the whole test runs keyed;
+# without, unkeyed, and the key files' transport alone is checked (below).
+MASTER_AUTH=() WORKER_AUTH=()
+if "$CHAINLAB" worker --help 2>&1 | grep -q -- --curve-key; then
+  KEYED=1
+  mkdir -p -m 700 "$TMP/keys/workers"
+  "$CHAINLAB" keygen --out "$TMP/keys/master" >/dev/null || fail "chainlab keygen (master) failed"
+  "$CHAINLAB" keygen --out "$TMP/keys/worker" >/dev/null || fail "chainlab keygen (worker) failed"
+  cp "$TMP/keys/worker.pub" "$TMP/keys/workers/"
+  MASTER_AUTH=(--curve-secret "$TMP/keys/master.key" --allow "$TMP/keys/workers")
+  WORKER_AUTH=(--curve-key "$TMP/keys/worker.key" --server-public "$TMP/keys/master.pub")
+else
+  KEYED=0
+fi
+log "keys: $([ "$KEYED" = 1 ] && echo "CurveZMQ (chainlab keygen)" || echo "none (this binary has no CurveZMQ keys)")"
+
 # ---------------------------------------------------------------------------------------------
 # 2. The master, then the workers.
 "$CHAINLAB" master --db "$TMP/campaign.db" --config "$TMP/small.toml" --bind 'tcp://127.0.0.1:*' \
-  --endpoint-file "$TMP/endpoint" -q >"$TMP/master.log" 2>&1 &
+  --endpoint-file "$TMP/endpoint" -q "${MASTER_AUTH[@]}" >"$TMP/master.log" 2>&1 &
 MASTER_PID=$!
 deadline=$(($(date +%s) + 30))
 until [ -s "$TMP/endpoint" ]; do
@@ -184,7 +203,7 @@ ENDPOINT=$(cat "$TMP/endpoint")
 log "master pid $MASTER_PID on $ENDPOINT"
 campaign_start=$(date +%s.%N)
 set +e
-start_out=$(workers start --master "$ENDPOINT" 2>&1)
+start_out=$(workers start --master "$ENDPOINT" "${WORKER_AUTH[@]}" 2>&1)
 start_rc=$?
 set -e
 echo "$start_out" | sed 's/^/    /'
@@ -276,6 +295,28 @@ done
 # The last status opened shared connections again: close them (ControlPersist would keep them).
 "$LAUNCHER" stop --hosts "$TMP/hosts" -F "$TMP/ssh_config" -i "$TMP/user_key" --control-dir "$TMP/ctl" >/dev/null 2>&1 || true
 [ -z "$(ls -A "$TMP/ctl")" ] || fail "connections left open: $(ls "$TMP/ctl")"
+
+# ---------------------------------------------------------------------------------------------
+# 7. Without keys in the binary: the key files still travel (mode 600, same bytes) and reach the
+#    worker's command line; the worker, which does not know the flags, dies at once and start says so.
+if [ "$KEYED" = 0 ]; then
+  printf 'test-secret-key\n' >"$TMP/fake-worker.key"
+  printf 'test-master-public-key\n' >"$TMP/fake-master.pub"
+  echo "h1 -j 1 --dir $TMP/remote-keys" >"$TMP/hosts-keys"
+  set +e
+  out=$("$LAUNCHER" start --hosts "$TMP/hosts-keys" -F "$TMP/ssh_config" -i "$TMP/user_key" --control-dir "$TMP/ctl" \
+    --chainlab "$CHAINLAB" --master "$ENDPOINT" --curve-key "$TMP/fake-worker.key" --server-public "$TMP/fake-master.pub" 2>&1)
+  rc=$?
+  set -e
+  [ "$rc" -eq 1 ] || fail "start with keys the binary does not know exited $rc (expected 1): $out"
+  grep -q 'did not stay up' <<<"$out" || fail "start did not say the worker died: $out"
+  cmp -s "$TMP/fake-worker.key" "$TMP/remote-keys/worker.key" || fail "the worker key did not arrive intact"
+  cmp -s "$TMP/fake-master.pub" "$TMP/remote-keys/master.pub" || fail "the master's public key did not arrive intact"
+  [ "$(stat -c %a "$TMP/remote-keys/worker.key")" = 600 ] || fail "the remote worker key is not mode 600"
+  grep -q -- "--curve-key" "$TMP/remote-keys/worker.log" || fail "the worker was not given --curve-key"
+  "$LAUNCHER" stop --hosts "$TMP/hosts-keys" -F "$TMP/ssh_config" -i "$TMP/user_key" --control-dir "$TMP/ctl" >/dev/null 2>&1 || true
+  log "keys' transport: copied intact (mode 600) and passed as --curve-key/--server-public; start reported the worker's refusal"
+fi
 
 teardown
 log "cleanup: done (run took $(elapsed "$HARNESS_T0") s)"

@@ -13,8 +13,8 @@
 #   systemd_units_test.sh /path/to/chainlab
 #
 # Fails (does not skip) when systemd-analyze is missing: install-deps.sh installs systemd.
-# The keyed variant (CHAINLAB_*_AUTH with CurveZMQ keys) is only verified, not run: this binary
-# has no keys yet.
+# The pair runs keyed (CHAINLAB_*_AUTH with keys from `chainlab keygen`) when the binary has CurveZMQ
+# keys, with --insecure otherwise.
 set -euo pipefail
 TEST_NAME=systemd
 source "$(dirname "$0")/../lib/harness.sh"
@@ -106,32 +106,55 @@ runs_per_trial = 1
 unit = "steps"
 per_run = 400000
 EOF
-# Loopback without keys (--insecure is harmless there and exercises the warning), on any free port:
-# the worker's env file is written once the master says which.
+# Keys: with a binary that has them (`chainlab keygen`), the pair below runs keyed; without, with
+# --insecure (harmless on loopback).
+if "$CHAINLAB" master --help 2>&1 | grep -q -- --curve-secret; then
+  KEYED=1
+  mkdir -p -m 700 "$TMP/keys/workers"
+  "$CHAINLAB" keygen --out "$TMP/keys/master" >/dev/null || fail "chainlab keygen (master) failed"
+  "$CHAINLAB" keygen --out "$TMP/keys/worker" >/dev/null || fail "chainlab keygen (worker) failed"
+  cp "$TMP/keys/worker.pub" "$TMP/keys/workers/"
+  MASTER_AUTH_VALUE="--curve-secret $TMP/keys/master.key --allow $TMP/keys/workers"
+  WORKER_AUTH_VALUE="--curve-key $TMP/keys/worker.key --server-public $TMP/keys/master.pub"
+else
+  KEYED=0
+  MASTER_AUTH_VALUE=--insecure
+  WORKER_AUTH_VALUE=
+fi
+log "keys: $([ "$KEYED" = 1 ] && echo "CurveZMQ (chainlab keygen)" || echo "none (this binary has no CurveZMQ keys): --insecure")"
+# On loopback, any free port: the worker's env file is written once the master says which.
 cat >"$TMP/master-run.env" <<EOF
 CHAINLAB_DB=$TMP/campaign.db
 CHAINLAB_CONFIG=$TMP/tiny.toml
 CHAINLAB_BIND=tcp://127.0.0.1:*
-CHAINLAB_MASTER_AUTH=--insecure
+CHAINLAB_MASTER_AUTH=$MASTER_AUTH_VALUE
 CHAINLAB_MASTER_ARGS=--heartbeat-ms 200
 EOF
 write_worker_env() {
   cat >"$TMP/worker-run.env" <<EOF
 CHAINLAB_MASTER=tcp://127.0.0.1:$1
-CHAINLAB_WORKER_AUTH=
+CHAINLAB_WORKER_AUTH=$WORKER_AUTH_VALUE
 CHAINLAB_WORKER_ARGS=-j 1 --heartbeat-ms 200
 EOF
 }
-write_worker_env 1
+# The warnings, from env files without keys.
+cat >"$TMP/master-insecure.env" <<EOF
+CHAINLAB_BIND=tcp://*:5555
+CHAINLAB_MASTER_AUTH=--insecure
+EOF
+cat >"$TMP/worker-insecure.env" <<EOF
+CHAINLAB_MASTER=tcp://master.example.org:5555
+CHAINLAB_WORKER_AUTH=
+EOF
 
-expand_line "$TMP/chainlab-master.service" ExecStartPre "$TMP/master-run.env"
+expand_line "$TMP/chainlab-master.service" ExecStartPre "$TMP/master-insecure.env"
 "${CMD[@]}" >"$TMP/master-pre.log" 2>&1 || fail "the master's ExecStartPre failed"
-grep -q 'WARNING: chainlab master on tcp://127.0.0.1:.* WITHOUT authentication' "$TMP/master-pre.log" ||
+grep -q 'WARNING: chainlab master on tcp://\*:5555 WITHOUT authentication' "$TMP/master-pre.log" ||
   fail "the master's ExecStartPre did not warn about --insecure: $(cat "$TMP/master-pre.log")"
 expand_line "$TMP/chainlab-master.service" ExecStartPre "$TMP/master.env"
 out=$("${CMD[@]}" 2>&1) || fail "the master's ExecStartPre failed with the example env"
 [ -z "$out" ] || fail "the master's ExecStartPre warns with keys configured: $out"
-expand_line "$TMP/chainlab-worker.service" ExecStartPre "$TMP/worker-run.env"
+expand_line "$TMP/chainlab-worker.service" ExecStartPre "$TMP/worker-insecure.env"
 "${CMD[@]}" >"$TMP/worker-pre.log" 2>&1 || fail "the worker's ExecStartPre failed"
 grep -q 'WARNING: chainlab worker without CurveZMQ keys' "$TMP/worker-pre.log" ||
   fail "the worker's ExecStartPre did not warn without keys: $(cat "$TMP/worker-pre.log")"
