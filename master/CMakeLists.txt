@@ -14,12 +14,13 @@ add_library(chainlab_master STATIC
   sqlite_util.cc
   store.cc
   summary.cc
+  zap_handler.cc
 )
 target_include_directories(chainlab_master PUBLIC ${CMAKE_CURRENT_BINARY_DIR}/generated)
-target_link_libraries(chainlab_master PUBLIC chainlab_worker chainlab_net SQLite::SQLite3 tomlplusplus::tomlplusplus
+target_link_libraries(chainlab_master PUBLIC chainlab_worker chainlab_net chainlab_curve SQLite::SQLite3 tomlplusplus::tomlplusplus
                       spdlog::spdlog cppzmq)
 
-add_library(chainlab_master_commands STATIC campaign_commands.cc)
+add_library(chainlab_master_commands STATIC campaign_commands.cc keygen_command.cc)
 target_link_libraries(chainlab_master_commands PUBLIC chainlab_master CLI11::CLI11)
 
 add_executable(chainlab chainlab.cc)

@@ -18,6 +18,7 @@
 #include "master/campaign.h"
 #include "master/scheduler.h"
 #include "master/summary.h"
+#include "proto/curve_keys.h"
 #include "worker/model_description.h"
 
 namespace chainlab {
@@ -29,8 +30,7 @@ int Fail(const std::string& command, const std::string& message) {
   return 2;
 }
 
-// Binding anything but loopback is refused until authentication exists (issue 5), unless the
-// user says --insecure.
+// Without CURVE keys, binding anything but loopback is refused unless the user says --insecure.
 bool IsLoopback(const std::string& endpoint) {
   return endpoint.rfind("tcp://127.", 0) == 0 || endpoint.rfind("tcp://localhost:", 0) == 0 ||
          endpoint.rfind("tcp://[::1]:", 0) == 0 || endpoint.rfind("ipc://", 0) == 0 || endpoint.rfind("inproc://", 0) == 0;
@@ -63,7 +63,30 @@ struct CampaignOptions {
   int heartbeat_ms = 1000;
   int worker_timeout_ms = 10000;
   std::string endpoint_file;
+  std::string curve_secret;  // FILE.key of the master, or ""
+  std::string allow;         // allow-list file or folder, or ""
 };
+
+// The master's CURVE keys from --curve-secret and --allow: nullopt if neither is given; an error
+// if only one is, if libzmq lacks CURVE, or if a file is unreadable or malformed.
+Result<std::optional<CurveServerKeys>> LoadCurveServerKeys(const CampaignOptions& o) {
+  if (o.curve_secret.empty() && o.allow.empty()) return std::optional<CurveServerKeys>();
+  if (o.curve_secret.empty() || o.allow.empty()) {
+    return Status::InvalidArgument(std::string(o.allow.empty() ? "--curve-secret needs --allow" : "--allow needs --curve-secret") +
+                                   " (the master's key pair and the allow-list of worker public keys go together)");
+  }
+  if (!CurveAvailable()) {
+    return Status::FailedPrecondition("this libzmq was built without CURVE support (zmq_has(\"curve\") is false): "
+                                      "--curve-secret cannot work");
+  }
+  auto pair = ReadKeyPairFile(o.curve_secret);
+  if (!pair.ok()) return Status::InvalidArgument("--curve-secret: " + pair.status().message());
+  auto allowed = ReadAllowList(o.allow);
+  if (!allowed.ok()) return Status::InvalidArgument("--allow: " + allowed.status().message());
+  spdlog::info("CURVE: master public key {}; {} worker key(s) allowed from {}", pair.value().public_z85,
+               allowed.value().size(), o.allow);
+  return std::optional<CurveServerKeys>(CurveServerKeys{pair.value().secret_z85, std::move(allowed.value())});
+}
 
 MasterOptions ToMasterOptions(const CampaignOptions& o) {
   MasterOptions m;
@@ -78,9 +101,12 @@ MasterOptions ToMasterOptions(const CampaignOptions& o) {
 
 int RunMasterCommand(const std::string& command, const CampaignOptions& o, bool local_workers) {
   InstallStopSignalHandlers();
-  if (!IsLoopback(o.bind) && !o.insecure) {
+  auto curve = LoadCurveServerKeys(o);
+  if (!curve.ok()) return Fail(command, curve.status().message());
+  if (!curve.value() && !IsLoopback(o.bind) && !o.insecure) {
     return Fail(command, "binding " + o.bind + " exposes the master to the network without authentication; "
-                         "add --insecure to do it anyway (authentication comes with CurveZMQ keys)");
+                         "give it keys (--curve-secret FILE.key --allow PATH, see docs/security.md) "
+                         "or add --insecure to do it anyway");
   }
   const std::string fingerprint = ModelFingerprint();
   auto opened = OpenOrCreateCampaign(o.db, o.config, fingerprint);
@@ -113,8 +139,10 @@ int RunMasterCommand(const std::string& command, const CampaignOptions& o, bool 
       _exit(127);
     }
   };
-  auto summary = RunMaster(campaign.config, fingerprint, *campaign.store, std::move(campaign.runs),
-                           ToMasterOptions(o), StopRequested(), start_workers);
+  MasterOptions options = ToMasterOptions(o);
+  options.curve = std::move(curve.value());
+  auto summary = RunMaster(campaign.config, fingerprint, *campaign.store, std::move(campaign.runs), options,
+                           StopRequested(), start_workers);
   if (workers > 0) StopLocalWorkers(workers);
   if (!summary.ok()) return Fail(command, summary.status().message());
   if (local_workers || summary.value().complete) {
@@ -143,6 +171,8 @@ void AddMasterCommand(CLI::App& app, int* exit_code) {
   AddCampaignOptions(cmd, *o, true);
   cmd->add_option("--bind", o->bind, "Endpoint to listen on, e.g. tcp://*:5555")->capture_default_str();
   cmd->add_flag("--insecure", o->insecure, "Allow binding a non-loopback address without authentication");
+  cmd->add_option("--curve-secret", o->curve_secret, "The master's key pair (FILE.key from chainlab keygen); needs --allow");
+  cmd->add_option("--allow", o->allow, "Worker public keys let in: a folder of *.pub files or a file of keys, one a line");
   cmd->add_flag("--allow-null", o->allow_null, "Accept null evaluators (benchmarks)");
   cmd->add_option("--endpoint-file", o->endpoint_file, "Write the bound endpoint to this file (with --bind ...:*)");
   cmd->callback([o, exit_code] { *exit_code = RunMasterCommand("master", *o, false); });

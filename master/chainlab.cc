@@ -6,6 +6,7 @@
 #include <spdlog/spdlog.h>
 
 #include "master/campaign_commands.h"
+#include "master/keygen_command.h"
 #include "worker/eval_command.h"
 #include "worker/model_command.h"
 #include "worker/worker_command.h"
@@ -23,6 +24,7 @@ int main(int argc, char** argv) {
   chainlab::AddStatusCommand(app, &exit_code);
   chainlab::AddEvalCommand(app, &exit_code);
   chainlab::AddModelCommand(app, &exit_code);
+  chainlab::AddKeygenCommand(app, &exit_code);
   CLI11_PARSE(app, argc, argv);
   return exit_code;
 }

@@ -6,12 +6,16 @@
 #include <cstdio>
 #include <deque>
 #include <map>
+#include <memory>
 #include <optional>
 #include <unordered_map>
 
 #include <spdlog/spdlog.h>
 #include <zmq.hpp>
 
+#include "master/zap_handler.h"
+#include "proto/handshake_monitor.h"
+#include "proto/repeat_limiter.h"
 #include "proto/wire.h"
 #include "proto/zmq_wait.h"
 #include "worker/wire_evaluation.h"
@@ -65,13 +69,16 @@ class Scheduler {
     socket_.set(zmq::sockopt::linger, 1000);
     socket_.set(zmq::sockopt::maxmsgsize, static_cast<int64_t>(4 * kMaxMessageBytes));
     socket_.set(zmq::sockopt::router_handover, 1);
+    if (Status s = SetUpCurve(); !s.ok()) return s;
     try {
       socket_.bind(options_.bind);
     } catch (const zmq::error_t& error) {
       return Status::IoError("cannot bind " + options_.bind + ": " + error.what());
     }
     const std::string endpoint = socket_.get(zmq::sockopt::last_endpoint);
-    spdlog::info("campaign '{}': {} runs, listening on {}", config_.name, runs_.size(), endpoint);
+    spdlog::info("campaign '{}': {} runs, listening on {} ({})", config_.name, runs_.size(), endpoint,
+                 zap_ ? "CURVE, " + std::to_string(options_.curve->allowed.size()) + " allowed worker key(s)"
+                      : std::string("plaintext, no authentication"));
     if (on_bound) on_bound(endpoint);
 
     for (RunState& run : runs_) {
@@ -83,7 +90,13 @@ class Scheduler {
     start_steps_ = TotalSteps();
 
     while (!stop.load() && !AllDone()) {
-      if (WaitReadable(socket_, std::chrono::milliseconds(std::max(10, options_.heartbeat_ms / 4)))) ReceiveAll();
+      // The ZAP handler first: a handshake waiting on it holds up a worker's hello.
+      const std::vector<bool> readable =
+          WaitReadable({&socket_, zap_ ? &zap_->socket() : nullptr},
+                       std::chrono::milliseconds(std::max(10, options_.heartbeat_ms / 4)));
+      if (readable[1]) zap_->ServeWaiting();
+      if (readable[0]) ReceiveAll();
+      LogHandshakeFailures();
       Dispatch();
       const Clock::time_point now = Clock::now();
       SendHeartbeats(now);
@@ -114,6 +127,41 @@ class Scheduler {
   }
 
  private:
+  // With keys: the ZAP handler bound (before the ROUTER binds: libzmq lets every CURVE client in
+  // while no handler is bound), the ROUTER a CURVE server in the ZAP domain, its handshake
+  // failures monitored.
+  Status SetUpCurve() {
+    if (!options_.curve) return Status::Ok();
+    zap_ = std::make_unique<ZapHandler>(context_, options_.curve->allowed);
+    if (Status s = zap_->Bind(); !s.ok()) return s;
+    try {
+      socket_.set(zmq::sockopt::zap_domain, kZapDomain);
+      socket_.set(zmq::sockopt::curve_server, 1);
+      socket_.set(zmq::sockopt::curve_secretkey, options_.curve->secret_z85);
+    } catch (const zmq::error_t& error) {
+      return Status::FailedPrecondition(std::string("cannot make the master a CURVE server: ") + error.what());
+    }
+    monitor_ = std::make_unique<HandshakeMonitor>(context_, socket_);
+    if (!monitor_->ok()) spdlog::warn("cannot monitor handshakes: failed ones (plaintext clients) will not be logged");
+    return Status::Ok();
+  }
+
+  // Handshakes that failed before ZAP: the ZAP handler logs its own refusals (kAuth).
+  void LogHandshakeFailures() {
+    if (!monitor_) return;
+    for (const HandshakeFailure& failure : monitor_->Drain()) {
+      if (failure.kind == HandshakeFailure::Kind::kAuth) continue;
+      const std::string hint = IsMechanismMismatch(failure)    ? ": a client without CURVE keys (plaintext)?"
+                               : IsCryptographicError(failure) ? ": a worker with the wrong --server-public key?"
+                                                               : "";
+      const std::string what = DescribeHandshakeFailure(failure);
+      if (const int count = handshake_log_.Occurred(what)) {
+        spdlog::warn("refused a connection on {}: {}{}{}", failure.endpoint, what, hint,
+                     count > 1 ? " (" + std::to_string(count) + " since the last report)" : "");
+      }
+    }
+  }
+
   bool AllDone() const { return done_ == static_cast<int>(runs_.size()); }
   std::size_t CountDone() const { return static_cast<std::size_t>(done_); }
   // A run whose budget is spent: done, recorded, counted.
@@ -416,6 +464,9 @@ class Scheduler {
   MasterOptions options_;
   zmq::context_t context_{1};
   zmq::socket_t socket_;
+  std::unique_ptr<ZapHandler> zap_;            // with CURVE keys only; destroyed before socket_
+  std::unique_ptr<HandshakeMonitor> monitor_;  // with CURVE keys only
+  RepeatLimiter handshake_log_{std::chrono::seconds(30)};
   std::deque<int> ready_;                            // runs waiting for a worker
   std::unordered_map<std::uint64_t, Lease> leases_;  // evaluation id -> lease
   std::map<std::string, Worker> workers_;            // routing id -> worker

@@ -11,6 +11,7 @@
 #include <atomic>
 #include <cstdint>
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -20,6 +21,13 @@
 #include "master/store.h"
 
 namespace chainlab {
+
+// CurveZMQ on the master's socket (docs/security.md): traffic encrypted, and only workers whose
+// public key is in `allowed` get past the handshake (master/zap_handler.h).
+struct CurveServerKeys {
+  std::string secret_z85;             // the master's secret key (40 Z85 characters)
+  std::vector<std::string> allowed;   // worker public keys (Z85); not empty
+};
 
 struct MasterOptions {
   std::string bind = "tcp://127.0.0.1:5555";
@@ -33,6 +41,7 @@ struct MasterOptions {
   bool progress = true;             // print the progress line on stderr
   bool allow_null_evaluators = false;  // accept `chainlab worker --null` (benchmarks)
   int max_batch = 64;               // items per request message
+  std::optional<CurveServerKeys> curve;  // unset: plaintext (the caller restricts it to loopback)
 };
 
 struct MasterSummary {

@@ -3,3 +3,8 @@ add_library(chainlab_proto STATIC chainlab.proto wire.cc)
 protobuf_generate(TARGET chainlab_proto LANGUAGE cpp)
 target_include_directories(chainlab_proto PUBLIC ${CMAKE_CURRENT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 target_link_libraries(chainlab_proto PUBLIC protobuf::libprotobuf chainlab_common)
+
+# CurveZMQ key files and allow-lists, and the handshake monitor (docs/security.md).
+add_library(chainlab_curve STATIC curve_keys.cc handshake_monitor.cc)
+target_include_directories(chainlab_curve PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(chainlab_curve PUBLIC chainlab_common cppzmq)

@@ -5,6 +5,7 @@
 
 #include <cerrno>
 #include <chrono>
+#include <vector>
 
 #include <zmq.hpp>
 
@@ -20,6 +21,21 @@ inline bool WaitReadable(zmq::socket_t& socket, std::chrono::milliseconds timeou
     throw zmq::error_t();
   }
   return (item.revents & ZMQ_POLLIN) != 0;
+}
+
+// The same for several sockets: one flag per socket in `sockets`, true if it has a message to
+// read; all false on timeout or an interrupting signal. A null entry is never readable.
+inline std::vector<bool> WaitReadable(const std::vector<zmq::socket_t*>& sockets, std::chrono::milliseconds timeout) {
+  std::vector<zmq_pollitem_t> items;
+  for (zmq::socket_t* socket : sockets) items.push_back({socket ? socket->handle() : nullptr, -1, ZMQ_POLLIN, 0});
+  std::vector<bool> readable(sockets.size(), false);
+  const int rc = zmq_poll(items.data(), static_cast<int>(items.size()), static_cast<long>(timeout.count()));
+  if (rc < 0) {
+    if (zmq_errno() == EINTR) return readable;
+    throw zmq::error_t();
+  }
+  for (std::size_t i = 0; i < items.size(); ++i) readable[i] = sockets[i] && (items[i].revents & ZMQ_POLLIN) != 0;
+  return readable;
 }
 
 }  // namespace chainlab

@@ -14,7 +14,7 @@ add_library(chainlab_worker STATIC
 target_link_libraries(chainlab_worker PUBLIC chainlab_common PkgConfig::ODE nlohmann_json::nlohmann_json)
 
 add_library(chainlab_net STATIC evaluator_peer.cc wire_evaluation.cc)
-target_link_libraries(chainlab_net PUBLIC chainlab_worker chainlab_proto cppzmq spdlog::spdlog)
+target_link_libraries(chainlab_net PUBLIC chainlab_worker chainlab_proto chainlab_curve cppzmq spdlog::spdlog)
 
 add_library(chainlab_worker_commands STATIC eval_command.cc model_command.cc worker_command.cc)
 target_link_libraries(chainlab_worker_commands PUBLIC chainlab_net CLI11::CLI11 nlohmann_json::nlohmann_json)

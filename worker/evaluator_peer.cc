@@ -4,11 +4,14 @@
 
 #include <chrono>
 #include <deque>
+#include <memory>
+#include <set>
 #include <thread>
 
 #include <spdlog/spdlog.h>
 #include <zmq.hpp>
 
+#include "proto/handshake_monitor.h"
 #include "proto/wire.h"
 #include "proto/zmq_wait.h"
 #include "worker/model_description.h"
@@ -38,6 +41,12 @@ class Session {
       : options_(options), stop_(stop), socket_(context, zmq::socket_type::dealer) {
     socket_.set(zmq::sockopt::linger, 0);
     socket_.set(zmq::sockopt::maxmsgsize, static_cast<int64_t>(4 * kMaxMessageBytes));
+    if (options.curve) {
+      socket_.set(zmq::sockopt::curve_serverkey, options.curve->server_public_z85);
+      socket_.set(zmq::sockopt::curve_publickey, options.curve->public_z85);
+      socket_.set(zmq::sockopt::curve_secretkey, options.curve->secret_z85);
+    }
+    monitor_ = std::make_unique<HandshakeMonitor>(context, socket_);  // before connect: no event missed
     socket_.connect(options.endpoint);
   }
 
@@ -50,6 +59,7 @@ class Session {
       if (WaitReadable(socket_, std::chrono::milliseconds(work_.empty() ? options_.heartbeat_ms / 2 : 0))) {
         if (auto end = Receive(welcomed)) return *end;
       }
+      if (HandshakeRefused()) return SessionEnd::kRefused;
       if (!work_.empty()) EvaluateOne();
       if (MillisSince(last_sent_) >= options_.heartbeat_ms) {
         wire::Envelope heartbeat;
@@ -78,6 +88,31 @@ class Session {
     h->set_null_evaluator(options_.null_evaluator);
     Send(socket_, hello);
     last_sent_ = last_hello_ = Clock::now();
+  }
+
+  // Reads the handshake failures: true if the master's ZAP handler refused our key (for good: the
+  // allow-list is read when the master starts). Other failures are logged, each kind once per session.
+  bool HandshakeRefused() {
+    for (const HandshakeFailure& failure : monitor_->Drain()) {
+      if (failure.kind == HandshakeFailure::Kind::kAuth) {
+        spdlog::error("the master at {} refused this worker's CURVE key {}: {} (is the key on the master's --allow list?)",
+                      options_.endpoint, options_.curve ? options_.curve->public_z85 : "(none)",
+                      DescribeHandshakeFailure(failure));
+        return true;
+      }
+      const std::string what = DescribeHandshakeFailure(failure);
+      if (!handshake_warned_.insert(what).second) continue;  // each kind of failure once per session
+      std::string hint;
+      if (IsMechanismMismatch(failure) && options_.curve) {
+        hint = "the master does not use CURVE (drop --curve-key/--server-public, or give the master keys)";
+      } else if (!options_.curve) {
+        hint = "does the master require CURVE? then give this worker --curve-key and --server-public";
+      } else {
+        hint = "is --server-public the public key of this master?";
+      }
+      spdlog::warn("handshake with the master at {} failed: {}; {}", options_.endpoint, what, hint);
+    }
+    return false;
   }
 
   // Handles every message waiting; returns a session end if one of them ends the session.
@@ -164,6 +199,8 @@ class Session {
   const EvaluatorOptions& options_;
   const std::atomic<bool>& stop_;
   zmq::socket_t socket_;
+  std::unique_ptr<HandshakeMonitor> monitor_;  // of socket_; destroyed before it
+  std::set<std::string> handshake_warned_;  // failures already logged in this session
   std::deque<wire::EvaluationItem> work_;
   Clock::time_point last_sent_ = Clock::now();
   Clock::time_point last_received_ = Clock::now();

@@ -6,9 +6,18 @@
 #pragma once
 
 #include <atomic>
+#include <optional>
 #include <string>
 
 namespace chainlab {
+
+// CurveZMQ on the evaluator's socket (docs/security.md): its own key pair, and the master's public
+// key, which it checks the master against. All three are 40-character Z85 text.
+struct CurveClientKeys {
+  std::string public_z85;
+  std::string secret_z85;
+  std::string server_public_z85;
+};
 
 struct EvaluatorOptions {
   std::string endpoint;          // tcp://HOST:PORT of the master
@@ -18,15 +27,18 @@ struct EvaluatorOptions {
   int master_timeout_ms = 10000; // master silent this long: reconnect
   int backoff_initial_ms = 250;  // first reconnection delay, doubled up to backoff_max_ms
   int backoff_max_ms = 8000;
+  std::optional<CurveClientKeys> curve;  // unset: plaintext
 };
 
 // Exit codes of RunEvaluator (and of the evaluator process).
 inline constexpr int kEvaluatorStopped = 0;   // asked to stop (SIGTERM) and did
-inline constexpr int kEvaluatorRefused = 3;   // the master refused this worker for good (fingerprint, version)
+inline constexpr int kEvaluatorRefused = 3;   // the master refused this worker for good (fingerprint, version, key)
 inline constexpr int kEvaluatorFailed = 4;    // could not start (ODE not usable, bad endpoint)
 
 // Runs until *stop becomes true (checked between evaluations and at least every heartbeat) or the
-// master refuses the worker. On stop: finishes the evaluation in hand, sends its result, tells the
+// master refuses the worker (a fatal Reject, or its ZAP handler refusing this worker's CURVE key).
+// A handshake that fails otherwise (no keys against a CURVE master, a wrong server key) is logged
+// and retried like an absent master. On stop: finishes the evaluation in hand, sends its result, tells the
 // master it is leaving (Drain), and returns.
 int RunEvaluator(const EvaluatorOptions& options, const std::atomic<bool>& stop);
 

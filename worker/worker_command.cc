@@ -8,12 +8,15 @@
 #include <atomic>
 #include <chrono>
 #include <map>
+#include <iostream>
 #include <memory>
+#include <optional>
 #include <thread>
 
 #include <spdlog/spdlog.h>
 
 #include "common/stop_signal.h"
+#include "proto/curve_keys.h"
 #include "worker/evaluator_peer.h"
 
 namespace chainlab {
@@ -26,7 +29,29 @@ struct WorkerOptions {
   bool null_evaluator = false;
   int heartbeat_ms = 1000;
   int master_timeout_ms = 10000;
+  std::string curve_key;      // this worker's FILE.key, or ""
+  std::string server_public;  // the master's .pub, or ""
+  std::optional<CurveClientKeys> curve;  // read from the two files above, once, by the supervisor
 };
+
+// The worker's CURVE keys from --curve-key and --server-public: nullopt if neither is given; an
+// error if only one is, if libzmq lacks CURVE, or if a file is unreadable or malformed.
+Result<std::optional<CurveClientKeys>> LoadCurveClientKeys(const WorkerOptions& o) {
+  if (o.curve_key.empty() && o.server_public.empty()) return std::optional<CurveClientKeys>();
+  if (o.curve_key.empty() || o.server_public.empty()) {
+    return Status::InvalidArgument(std::string(o.curve_key.empty() ? "--server-public needs --curve-key" : "--curve-key needs --server-public") +
+                                   " (this worker's key pair and the master's public key go together)");
+  }
+  if (!CurveAvailable()) {
+    return Status::FailedPrecondition("this libzmq was built without CURVE support (zmq_has(\"curve\") is false): "
+                                      "--curve-key cannot work");
+  }
+  auto pair = ReadKeyPairFile(o.curve_key);
+  if (!pair.ok()) return Status::InvalidArgument("--curve-key: " + pair.status().message());
+  auto server = ReadPublicKeyFile(o.server_public);
+  if (!server.ok()) return Status::InvalidArgument("--server-public: " + server.status().message());
+  return std::optional<CurveClientKeys>(CurveClientKeys{pair.value().public_z85, pair.value().secret_z85, server.value()});
+}
 
 pid_t StartEvaluator(const WorkerOptions& o, int index) {
   const pid_t supervisor = getpid();
@@ -45,6 +70,7 @@ pid_t StartEvaluator(const WorkerOptions& o, int index) {
   e.null_evaluator = o.null_evaluator;
   e.heartbeat_ms = o.heartbeat_ms;
   e.master_timeout_ms = o.master_timeout_ms;
+  e.curve = o.curve;
   spdlog::set_pattern("[%Y-%m-%d %H:%M:%S.%e] [worker " + std::to_string(getpid()) + "] [%l] %v");
   _exit(RunEvaluator(e, StopRequested()));
 }
@@ -61,7 +87,8 @@ int Supervise(const WorkerOptions& o) {
     }
     children[pid] = i;
   }
-  spdlog::info("{} evaluator process(es) connecting to {}", children.size(), o.endpoint);
+  spdlog::info("{} evaluator process(es) connecting to {} ({})", children.size(), o.endpoint,
+               o.curve ? "CURVE, worker key " + o.curve->public_z85 : std::string("plaintext"));
   bool forwarded = false;
   int refused = 0;
   while (!children.empty()) {
@@ -109,7 +136,16 @@ void AddWorkerCommand(CLI::App& app, int* exit_code) {
   cmd->add_option("--heartbeat-ms", o->heartbeat_ms, "Heartbeat interval")->capture_default_str();
   cmd->add_option("--master-timeout-ms", o->master_timeout_ms, "Reconnect after the master is silent this long")
       ->capture_default_str();
+  cmd->add_option("--curve-key", o->curve_key, "This worker's key pair (FILE.key from chainlab keygen); needs --server-public");
+  cmd->add_option("--server-public", o->server_public, "The master's public key file (MASTER.pub); needs --curve-key");
   cmd->callback([o, exit_code] {
+    auto curve = LoadCurveClientKeys(*o);
+    if (!curve.ok()) {
+      std::cerr << "chainlab worker: error: " << curve.status().message() << "\n";
+      *exit_code = 2;
+      return;
+    }
+    o->curve = std::move(curve.value());
     if (o->processes <= 0) o->processes = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
     spdlog::set_pattern("[%Y-%m-%d %H:%M:%S.%e] [worker supervisor " + std::to_string(getpid()) + "] [%l] %v");
     *exit_code = Supervise(*o);

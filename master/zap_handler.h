@@ -1,0 +1,61 @@
+// The master's ZAP handler (ZeroMQ RFC 27): the gate every CURVE client passes before a single
+// message of it reaches the scheduler. libzmq hands each CURVE handshake to the REP socket bound
+// at inproc://zeromq.zap.01 in the socket's context; this handler answers 200 for a client whose
+// public key is on the allow-list and 400 for any other key or mechanism, and logs each refusal
+// (at warn: peer address and Z85 key) and the first acceptance of each key (at info).
+//
+// It is served from the scheduler's poll loop (master/scheduler.cc), not from a thread of its own:
+// the loop already wakes on every socket it polls, a handshake waits at most one loop turn (the
+// loop never blocks longer than one SQLite commit), and one thread keeps the allow-list and the
+// log free of locks.
+//
+// REQUIRES, for the gate to hold: Bind() succeeded before the CURVE server socket binds. libzmq
+// 4.3 lets every CURVE client in when no handler is bound (ZMQ_ZAP_ENFORCE_DOMAIN is a draft API).
+#pragma once
+
+#include <cstdint>
+#include <set>
+#include <string>
+#include <vector>
+
+#include <zmq.hpp>
+
+#include "common/status.h"
+#include "proto/repeat_limiter.h"
+
+namespace chainlab {
+
+inline constexpr const char* kZapEndpoint = "inproc://zeromq.zap.01";
+inline constexpr const char* kZapDomain = "chainlab";  // set as ZMQ_ZAP_DOMAIN on the master's ROUTER
+
+class ZapHandler {
+ public:
+  // `allowed`: the Z85 public keys let in. `context` must outlive this object.
+  ZapHandler(zmq::context_t& context, const std::vector<std::string>& allowed);
+  ZapHandler(const ZapHandler&) = delete;
+  ZapHandler& operator=(const ZapHandler&) = delete;
+
+  // Binds the handler's socket. Fails if the endpoint is taken (another handler in this context).
+  Status Bind();
+
+  // For the poll loop: the socket to wait on for requests.
+  zmq::socket_t& socket() { return socket_; }
+
+  // Answers every request waiting; never blocks.
+  void ServeWaiting();
+
+  std::int64_t accepted() const { return accepted_; }
+  std::int64_t refused() const { return refused_; }
+
+ private:
+  // The reply to one request (frames as received); logs the decision.
+  std::vector<std::string> Decide(const std::vector<std::string>& request);
+
+  zmq::socket_t socket_;
+  std::set<std::string> allowed_;
+  std::set<std::string> announced_;  // keys whose acceptance was logged
+  RepeatLimiter refusal_log_;
+  std::int64_t accepted_ = 0, refused_ = 0;
+};
+
+}  // namespace chainlab
