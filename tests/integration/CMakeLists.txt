@@ -7,4 +7,6 @@ chainlab_test(campaign_determinism_test SOURCES campaign_determinism_test.cc LAB
 chainlab_test(master_protocol_test SOURCES master_protocol_test.cc LABELS integration)
 # Worker supervisors and masters stopped and killed mid-campaign: four full runs, 30-40 s.
 chainlab_test(worker_lifecycle_test SOURCES worker_lifecycle_test.cc LABELS integration slow)
+# CurveZMQ: a listed worker's campaign (~20 s) and three refused workers (~5 s each).
+chainlab_test(curve_auth_test SOURCES curve_auth_test.cc LABELS integration slow)
 add_subdirectory(netns)

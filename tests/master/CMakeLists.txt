@@ -8,3 +8,5 @@ chainlab_test(wire_test SOURCES wire_test.cc LABELS unit)
 chainlab_test(summary_test SOURCES summary_test.cc LABELS unit)
 # Real CURVE sockets on 127.0.0.1 in one process: ~6 s (each refusal test waits 1.5 s).
 chainlab_test(zap_handler_test SOURCES zap_handler_test.cc LABELS integration)
+# `chainlab keygen` run as a process.
+chainlab_test(keygen_command_test SOURCES keygen_command_test.cc LABELS integration)
