@@ -27,14 +27,19 @@ inline bool WaitReadable(zmq::socket_t& socket, std::chrono::milliseconds timeou
 // read; all false on timeout or an interrupting signal. A null entry is never readable.
 inline std::vector<bool> WaitReadable(const std::vector<zmq::socket_t*>& sockets, std::chrono::milliseconds timeout) {
   std::vector<zmq_pollitem_t> items;
-  for (zmq::socket_t* socket : sockets) items.push_back({socket ? socket->handle() : nullptr, -1, ZMQ_POLLIN, 0});
+  std::vector<std::size_t> index;  // items[i] polls sockets[index[i]]
+  for (std::size_t i = 0; i < sockets.size(); ++i) {
+    if (sockets[i] == nullptr) continue;
+    items.push_back({sockets[i]->handle(), 0, ZMQ_POLLIN, 0});
+    index.push_back(i);
+  }
   std::vector<bool> readable(sockets.size(), false);
   const int rc = zmq_poll(items.data(), static_cast<int>(items.size()), static_cast<long>(timeout.count()));
   if (rc < 0) {
     if (zmq_errno() == EINTR) return readable;
     throw zmq::error_t();
   }
-  for (std::size_t i = 0; i < items.size(); ++i) readable[i] = sockets[i] && (items[i].revents & ZMQ_POLLIN) != 0;
+  for (std::size_t i = 0; i < items.size(); ++i) readable[index[i]] = (items[i].revents & ZMQ_POLLIN) != 0;
   return readable;
 }
 

@@ -11,7 +11,8 @@
 # Nothing is created in the root namespace, and 10.77.0.0/24 is only ever contacted from inside
 # the namespaces. The test
 #   1. runs the campaign locally (`chainlab run`, loopback, root namespace) for the reference hash;
-#   2. runs it again with the master in cl-m and one worker in each of cl-w1 and cl-w2;
+#   2. runs it again with the master in cl-m and one worker in each of cl-w1 and cl-w2, with CURVE
+#      keys from `chainlab keygen` (CL_NETNS_CURVE=0: plaintext with --insecure);
 #   3. takes worker 1's link down mid-run for ~4 s (the master must notice the silent worker and
 #      requeue its evaluations; worker 2 carries on), then brings it back (worker 1 should rejoin);
 #   4. optionally drops worker 2's packets to the master with iptables for 3 s (CL_NETNS_IPTABLES=0
@@ -246,23 +247,43 @@ log "reference: done in $(printf '%.1f' "$(echo "$(date +%s.%N) - $ref_start" | 
 
 # ---------------------------------------------------------------------------------------------
 # The campaign across namespaces.
-log "starting the master in $NS_M on $ENDPOINT"
-ip netns exec "$NS_M" "$CHAINLAB" master --db "$DB" --config "$TMP/small.toml" --bind "$ENDPOINT" --insecure -q \
+# With CURVE keys (docs/security.md), as a campaign across machines should run; CL_NETNS_CURVE=0
+# runs it plaintext with --insecure instead.
+MASTER_SECURITY=(--insecure) W1_SECURITY=() W2_SECURITY=()
+if [ "${CL_NETNS_CURVE:-1}" = 1 ]; then
+  mkdir "$TMP/allowed"
+  for name in master w1 w2; do
+    "$CHAINLAB" keygen --out "$TMP/$name" >/dev/null 2>>"$TMP/keygen.log" || fail "chainlab keygen --out $name failed"
+  done
+  cp "$TMP/w1.pub" "$TMP/w2.pub" "$TMP/allowed/"
+  MASTER_SECURITY=(--curve-secret "$TMP/master.key" --allow "$TMP/allowed")
+  W1_SECURITY=(--curve-key "$TMP/w1.key" --server-public "$TMP/master.pub")
+  W2_SECURITY=(--curve-key "$TMP/w2.key" --server-public "$TMP/master.pub")
+fi
+log "starting the master in $NS_M on $ENDPOINT (${MASTER_SECURITY[0]})"
+ip netns exec "$NS_M" "$CHAINLAB" master --db "$DB" --config "$TMP/small.toml" --bind "$ENDPOINT" "${MASTER_SECURITY[@]}" -q \
   --heartbeat-ms 200 --worker-timeout-ms 3000 >"$TMP/master.log" 2>&1 &
 MASTER_PID=$!
 wait_for_line "$TMP/master.log" "listening on tcp://$MASTER_IP:$PORT" 30 "$MASTER_PID"
 log "master pid $MASTER_PID listening"
 
 ip netns exec "$NS_W1" "$CHAINLAB" worker --connect "$ENDPOINT" -j 1 --heartbeat-ms 200 --master-timeout-ms 2000 \
-  >"$TMP/worker1.log" 2>&1 &
+  "${W1_SECURITY[@]}" >"$TMP/worker1.log" 2>&1 &
 W1_PID=$!
 ip netns exec "$NS_W2" "$CHAINLAB" worker --connect "$ENDPOINT" -j 1 --heartbeat-ms 200 --master-timeout-ms 2000 \
-  >"$TMP/worker2.log" 2>&1 &
+  "${W2_SECURITY[@]}" >"$TMP/worker2.log" 2>&1 &
 W2_PID=$!
 campaign_start=$(date +%s.%N)
 log "workers: supervisor pids $W1_PID ($NS_W1), $W2_PID ($NS_W2)"
 wait_for_line "$TMP/worker1.log" 'joined campaign' 30 "$MASTER_PID"
 wait_for_line "$TMP/worker2.log" 'joined campaign' 30 "$MASTER_PID"
+if [ "${CL_NETNS_CURVE:-1}" = 1 ]; then
+  for name in w1 w2; do
+    grep -Fq "accepted CURVE key $(cat "$TMP/$name.pub") (first seen from 10.77.0." "$TMP/master.log" ||
+      fail "the master did not log accepting $name's CURVE key from its namespace address"
+  done
+  log "both workers joined over CURVE"
+fi
 wait_for_line "$TMP/master.log" 'joined .*2 connected' 30 "$MASTER_PID"
 note_children "$W1_PID"
 note_children "$W2_PID"
