@@ -81,6 +81,7 @@ Result<std::optional<CurveServerKeys>> LoadCurveServerKeys(const CampaignOptions
   }
   auto pair = ReadKeyPairFile(o.curve_secret);
   if (!pair.ok()) return Status::InvalidArgument("--curve-secret: " + pair.status().message());
+  if (std::string problem = KeyFilePermissionProblem(o.curve_secret); !problem.empty()) spdlog::warn("{}", problem);
   auto allowed = ReadAllowList(o.allow);
   if (!allowed.ok()) return Status::InvalidArgument("--allow: " + allowed.status().message());
   spdlog::info("CURVE: master public key {}; {} worker key(s) allowed from {}", pair.value().public_z85,

@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cerrno>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -201,6 +202,14 @@ Result<CurveKeyPair> ReadKeyPairFile(const std::string& path) {
     return Status::InvalidArgument(path + ": the public key is not the one of the secret key (a mixed-up pair?)");
   }
   return keys;
+}
+
+std::string KeyFilePermissionProblem(const std::string& path) {
+  struct stat info;
+  if (stat(path.c_str(), &info) != 0 || (info.st_mode & 077) == 0) return "";
+  char mode[8];
+  std::snprintf(mode, sizeof mode, "%04o", static_cast<unsigned>(info.st_mode & 07777));
+  return path + " holds a secret key but is accessible to others (mode " + mode + "); chmod 600 " + path;
 }
 
 Result<std::vector<std::string>> ReadAllowList(const std::string& path) {

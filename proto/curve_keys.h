@@ -50,6 +50,11 @@ Status WriteKeyPairFiles(const std::string& out_base, const CurveKeyPair& keys, 
 // repeated or not valid Z85, or the public key is not the one the secret key gives.
 Result<CurveKeyPair> ReadKeyPairFile(const std::string& path);
 
+// "" if the secret key file `path` is accessible to its owner only (no group or other bits, as
+// keygen writes it); else a warning naming the file and its mode, for the caller to log. The key
+// is still usable: refusing would break shared set-ups that protect the folder instead.
+std::string KeyFilePermissionProblem(const std::string& path);
+
 // Reads an allow-list (a file or a folder of *.pub files, see above): the distinct keys, in the
 // order first seen (folder entries in name order). Fails, naming the file and line, on a line
 // that is not a valid key; and fails if the list holds no key at all.

@@ -48,6 +48,7 @@ Result<std::optional<CurveClientKeys>> LoadCurveClientKeys(const WorkerOptions& 
   }
   auto pair = ReadKeyPairFile(o.curve_key);
   if (!pair.ok()) return Status::InvalidArgument("--curve-key: " + pair.status().message());
+  if (std::string problem = KeyFilePermissionProblem(o.curve_key); !problem.empty()) spdlog::warn("{}", problem);
   auto server = ReadPublicKeyFile(o.server_public);
   if (!server.ok()) return Status::InvalidArgument("--server-public: " + server.status().message());
   return std::optional<CurveClientKeys>(CurveClientKeys{pair.value().public_z85, pair.value().secret_z85, server.value()});

@@ -98,6 +98,15 @@ TEST_F(CurveKeysTest, WritingOverAnExistingPairNeedsForceAndLeavesItUntouchedWit
   EXPECT_EQ(ModeOf(base + ".key"), 0600u);
 }
 
+TEST_F(CurveKeysTest, AKeyFileOthersCanReadGetsAPermissionWarning) {
+  const std::string base = File("w");
+  ASSERT_TRUE(WriteKeyPairFiles(base, a_, false).ok());
+  EXPECT_EQ(KeyFilePermissionProblem(base + ".key"), "");
+  ASSERT_EQ(chmod((base + ".key").c_str(), 0640), 0);
+  EXPECT_TRUE(Contains(KeyFilePermissionProblem(base + ".key"), "mode 0640"));
+  EXPECT_TRUE(ReadKeyPairFile(base + ".key").ok()) << "a warning, not a refusal";
+}
+
 TEST_F(CurveKeysTest, KeyFileAcceptsCommentsSpacesAndEitherOrder) {
   Write(File("k.key"), "# header\n  # indented comment\n\nsecret=" + a_.secret_z85 + "\r\n\tpublic   =  " + a_.public_z85 + "  \n");
   auto read = ReadKeyPairFile(File("k.key"));
