@@ -10,3 +10,4 @@ chainlab_test(summary_test SOURCES summary_test.cc LABELS unit)
 chainlab_test(zap_handler_test SOURCES zap_handler_test.cc LABELS integration)
 # `chainlab keygen` run as a process.
 chainlab_test(keygen_command_test SOURCES keygen_command_test.cc LABELS integration)
+chainlab_test(replay_test SOURCES replay_test.cc LABELS unit)
