@@ -44,6 +44,7 @@ class ZapHandler {
   // Answers every request waiting; never blocks.
   void ServeWaiting();
 
+  // How many requests were answered 200 (accepted) and otherwise (refused) so far.
   std::int64_t accepted() const { return accepted_; }
   std::int64_t refused() const { return refused_; }
 

@@ -30,9 +30,18 @@ std::string Trimmed(std::string_view s) {
   return std::string(s);
 }
 
+// Key files and allow-lists are small: anything larger is not one (and /dev/zero never ends).
+constexpr std::uintmax_t kMaxKeyFileBytes = 1 << 20;
+
 Result<std::string> ReadWholeFile(const std::string& path) {
   std::error_code error;
   if (std::filesystem::is_directory(path, error)) return Status::InvalidArgument(path + " is a folder, not a key file");
+  if (std::filesystem::exists(path, error) && !std::filesystem::is_regular_file(path, error)) {
+    return Status::InvalidArgument(path + " is not a regular file");
+  }
+  if (const std::uintmax_t size = std::filesystem::file_size(path, error); !error && size > kMaxKeyFileBytes) {
+    return Status::InvalidArgument(path + " is " + std::to_string(size) + " bytes: too large for a key file or allow-list");
+  }
   std::ifstream in(path, std::ios::binary);
   if (!in) return Status::IoError("cannot read " + path + ": " + std::strerror(errno));
   std::ostringstream text;
@@ -64,8 +73,19 @@ Result<std::string> WriteTemporary(const std::string& path, const std::string& t
 
 // Moves a temporary file to `path`: replacing what is there with `force`, else only if nothing is.
 Status Install(const std::string& temporary, const std::string& path, bool force) {
-  const int rc = force ? rename(temporary.c_str(), path.c_str()) : link(temporary.c_str(), path.c_str());
-  const int saved = errno;
+  int rc = force ? rename(temporary.c_str(), path.c_str()) : link(temporary.c_str(), path.c_str());
+  int saved = errno;
+  if (!force && rc != 0 && (saved == EPERM || saved == EOPNOTSUPP)) {
+    // A file system without hard links: check, then rename (not atomic, but keygen is run by hand).
+    struct stat info;
+    if (lstat(path.c_str(), &info) == 0) {
+      saved = EEXIST;
+    } else {
+      rc = rename(temporary.c_str(), path.c_str());
+      saved = errno;
+      if (rc == 0) return Status::Ok();
+    }
+  }
   if (!force || rc != 0) unlink(temporary.c_str());
   if (rc == 0) return Status::Ok();
   if (saved == EEXIST) return Status::FailedPrecondition(path + " exists; add --force to replace it");

@@ -192,6 +192,16 @@ TEST_F(CurveKeysTest, AnEmptyAllowListIsAnError) {
   EXPECT_FALSE(ReadAllowList(File("absent")).ok());
 }
 
+TEST_F(CurveKeysTest, ADeviceOrAHugeFileIsNotAKeyFile) {
+  auto device = ReadAllowList("/dev/zero");
+  ASSERT_FALSE(device.ok());
+  EXPECT_TRUE(Contains(device.status().message(), "not a regular file"));
+  Write(File("huge.txt"), std::string((1 << 20) + 1, '#'));
+  auto huge = ReadAllowList(File("huge.txt"));
+  ASSERT_FALSE(huge.ok());
+  EXPECT_TRUE(Contains(huge.status().message(), "too large"));
+}
+
 TEST_F(CurveKeysTest, APublicKeyFileHoldsExactlyOneKey) {
   Write(File("two.pub"), a_.public_z85 + "\n" + b_.public_z85 + "\n");
   auto two = ReadPublicKeyFile(File("two.pub"));
