@@ -1,7 +1,8 @@
 // The master's scheduler: one ZeroMQ ROUTER socket in one poll loop (the ZeroMQ guide's Paranoid
 // Pirate queue, with leases as in beanstalkd):
-//   poll -> worker messages (hello, results, heartbeats, drain) -> dispatch work -> heartbeats
-//   -> purge silent workers and expired leases -> commit -> progress line.
+//   poll -> ZAP requests (with CURVE keys: master/zap_handler.h) -> worker messages (hello,
+//   results, heartbeats, drain) -> dispatch work -> heartbeats -> purge silent workers and
+//   expired leases -> commit -> progress line.
 // Every run has at most one evaluation in flight. A dispatched evaluation is leased to a worker;
 // when the worker goes silent or the lease expires the evaluation goes back to the queue, and a
 // late result for it is ignored. Each worker is kept `prefetch` items ahead of its capacity so that
