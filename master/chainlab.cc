@@ -7,6 +7,7 @@
 
 #include "master/analysis_commands.h"
 #include "master/campaign_commands.h"
+#include "master/keygen_command.h"
 #include "worker/eval_command.h"
 #include "worker/model_command.h"
 #include "worker/worker_command.h"
@@ -26,6 +27,7 @@ int main(int argc, char** argv) {
   chainlab::AddModelCommand(app, &exit_code);
   chainlab::AddReplayCommand(app, &exit_code);
   chainlab::AddReportCommand(app, &exit_code);
+  chainlab::AddKeygenCommand(app, &exit_code);
   CLI11_PARSE(app, argc, argv);
   return exit_code;
 }

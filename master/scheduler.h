@@ -1,7 +1,8 @@
 // The master's scheduler: one ZeroMQ ROUTER socket in one poll loop (the ZeroMQ guide's Paranoid
 // Pirate queue, with leases as in beanstalkd):
-//   poll -> worker messages (hello, results, heartbeats, drain) -> dispatch work -> heartbeats
-//   -> purge silent workers and expired leases -> commit -> progress line.
+//   poll -> ZAP requests (with CURVE keys: master/zap_handler.h) -> worker messages (hello,
+//   results, heartbeats, drain) -> dispatch work -> heartbeats -> purge silent workers and
+//   expired leases -> commit -> progress line.
 // Every run has at most one evaluation in flight. A dispatched evaluation is leased to a worker;
 // when the worker goes silent or the lease expires the evaluation goes back to the queue, and a
 // late result for it is ignored. Each worker is kept `prefetch` items ahead of its capacity so that
@@ -11,6 +12,7 @@
 #include <atomic>
 #include <cstdint>
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -20,6 +22,13 @@
 #include "master/store.h"
 
 namespace chainlab {
+
+// CurveZMQ on the master's socket (docs/security.md): traffic encrypted, and only workers whose
+// public key is in `allowed` get past the handshake (master/zap_handler.h).
+struct CurveServerKeys {
+  std::string secret_z85;             // the master's secret key (40 Z85 characters)
+  std::vector<std::string> allowed;   // worker public keys (Z85); not empty
+};
 
 struct MasterOptions {
   std::string bind = "tcp://127.0.0.1:5555";
@@ -33,6 +42,7 @@ struct MasterOptions {
   bool progress = true;             // print the progress line on stderr
   bool allow_null_evaluators = false;  // accept `chainlab worker --null` (benchmarks)
   int max_batch = 64;               // items per request message
+  std::optional<CurveServerKeys> curve;  // unset: plaintext (the caller restricts it to loopback)
 };
 
 struct MasterSummary {
