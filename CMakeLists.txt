@@ -40,4 +40,4 @@ if(CHAINLAB_BUILD_BENCH)
   add_subdirectory(bench)
 endif()
 
-# install(PROGRAMS analysis/render_robot.py ...) once the analysis exists
+# The analysis scripts are installed by master/CMakeLists.txt (with the chainlab executable).

@@ -12,6 +12,7 @@
 #include "master/analysis_scripts.h"
 #include "master/campaign.h"
 #include "master/replay.h"
+#include "worker/model_description.h"
 #include "worker/ode_runtime.h"
 
 namespace chainlab {
@@ -48,10 +49,18 @@ Status RenderFrames(const std::string& trace, const std::string& dir, int steps,
 int Replay(const ReplayOptions& o) {
   if (Status ode = InitOde(); !ode.ok()) return Fail("replay", ode.message());
   if (!o.frames.empty() && o.trace.empty()) return Fail("replay", "--frames needs --trace FILE.csv (the frames are drawn from it)");
-  if (o.frame_every < 0) return Fail("replay", "--frame-every must be >= 1");
+  if (o.frame_every < 0) return Fail("replay", "--frame-every must be >= 1 (or 0: about 100 frames)");
   auto campaign = OpenExistingCampaign(o.db);
   if (!campaign.ok()) return Fail("replay", campaign.status().message());
   OpenCampaign& c = campaign.value();
+  // Another robot model would not reproduce what the campaign recorded: refuse, as the master does.
+  auto record = c.store->ReadCampaign();
+  if (!record.ok()) return Fail("replay", record.status().message());
+  if (record.value().model_fingerprint != ModelFingerprint()) {
+    return Fail("replay", "database '" + o.db + "' was made with robot model " + record.value().model_fingerprint +
+                              ", this chainlab simulates model " + ModelFingerprint() +
+                              ": its replays would not reproduce the campaign (use the chainlab that ran it)");
+  }
   auto target = FindReplayTarget(*c.store, c.config, ReplaySelection{o.run, o.generation, o.success});
   if (!target.ok()) return Fail("replay", o.db + ": " + target.status().message());
   const ReplayTarget& t = target.value();
@@ -111,7 +120,8 @@ void AddReplayCommand(CLI::App& app, int* exit_code) {
   cmd->add_option("--db", o->db, "The campaign database")->required();
   cmd->add_option("--run", o->run, "The run (run_id, 0-based)")->required();
   auto* generation = cmd->add_option("--generation", o->generation,
-                                     "The parent the run had after this generation (default: its current parent)");
+                                     "The parent the run had after this generation, in the environment it was adopted in "
+                                     "(default: its current parent)");
   cmd->add_option("--success", o->success, "Success number SEQ of the run instead (0-based; -1: the last)")
       ->excludes(generation);
   cmd->add_option("--trace", o->trace, "Write the per-step trace to this CSV file");

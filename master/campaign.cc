@@ -29,7 +29,7 @@ Result<OpenCampaign> Resume(std::unique_ptr<Store> store, const std::string& db_
 Result<OpenCampaign> OpenExistingCampaign(const std::string& db_path) {
   struct stat info;
   if (stat(db_path.c_str(), &info) != 0) return Status::NotFound("no database at '" + db_path + "'");
-  auto store = Store::Open(db_path);
+  auto store = Store::Open(db_path, Store::Access::kReadOnly);
   if (!store.ok()) return store.status();
   if (!store.value()->HasCampaign()) return Status::NotFound("database '" + db_path + "' holds no campaign");
   return Resume(std::move(store).value(), db_path);

@@ -29,7 +29,8 @@ struct OpenCampaign {
 Result<OpenCampaign> OpenOrCreateCampaign(const std::string& db_path, const std::optional<std::string>& config_arg,
                                           std::string_view fingerprint);
 
-// Opens an existing campaign database read-only in spirit (for status and reports).
+// Opens an existing campaign database read-only (for status, replay and reports): nothing is
+// written, not even a migration of an older schema.
 Result<OpenCampaign> OpenExistingCampaign(const std::string& db_path);
 
 }  // namespace chainlab

@@ -17,6 +17,11 @@ std::uint64_t EvaluationSeed(const CampaignConfig& config, int run_id, std::int6
 
 std::string RunName(int run_id) { return "run " + std::to_string(run_id); }
 
+// The evaluation_ordinal column, or NULL in a schema-1 database (opened read-only, not migrated).
+std::string OrdinalColumn(const Store& store) {
+  return store.schema_version() >= 2 ? "evaluation_ordinal" : "NULL";
+}
+
 // Both queries below select, as columns 2 to 5: fitness, target_distance, evaluation_steps and
 // evaluation_ordinal (NULL in a schema-1 row). Sets the recorded fitness, the environment and the
 // ODE seed from them.
@@ -32,8 +37,8 @@ Result<ReplayTarget> FromLineage(Store& store, const CampaignConfig& config, con
                                  ReplayTarget target) {
   // The parent after generation G: the last entry adopted at or before G (ordinal 0 at generation 0).
   Statement q = store.db().Prepare(
-      "SELECT ordinal, generation, fitness, target_distance, evaluation_steps, evaluation_ordinal FROM lineage "
-      "WHERE run_id = ? AND generation <= ? ORDER BY ordinal DESC LIMIT 1");
+      "SELECT ordinal, generation, fitness, target_distance, evaluation_steps, " + OrdinalColumn(store) +
+      " FROM lineage WHERE run_id = ? AND generation <= ? ORDER BY ordinal DESC LIMIT 1");
   q.Bind(1, static_cast<std::int64_t>(sel.run_id)).Bind(2, sel.generation.value_or(std::numeric_limits<std::int64_t>::max()));
   if (!q.Step()) {
     if (!q.error().ok()) return q.error();
@@ -54,11 +59,9 @@ Result<ReplayTarget> FromLineage(Store& store, const CampaignConfig& config, con
 Result<ReplayTarget> FromSuccess(Store& store, const CampaignConfig& config, const ReplaySelection& sel,
                                  ReplayTarget target) {
   Statement q = store.db().Prepare(
-      *sel.success < 0
-          ? "SELECT seq, generation, fitness, target_distance, evaluation_steps, evaluation_ordinal, genome "
-            "FROM successes WHERE run_id = ? ORDER BY seq DESC LIMIT 1"
-          : "SELECT seq, generation, fitness, target_distance, evaluation_steps, evaluation_ordinal, genome "
-            "FROM successes WHERE run_id = ? AND seq = ?");
+      "SELECT seq, generation, fitness, target_distance, evaluation_steps, " + OrdinalColumn(store) +
+      ", genome FROM successes WHERE run_id = ? " +
+      (*sel.success < 0 ? "ORDER BY seq DESC LIMIT 1" : "AND seq = ?"));
   q.Bind(1, static_cast<std::int64_t>(sel.run_id));
   if (*sel.success >= 0) q.Bind(2, static_cast<std::int64_t>(*sel.success));
   if (!q.Step()) {
@@ -87,6 +90,7 @@ Result<ReplayTarget> FindReplayTarget(Store& store, const CampaignConfig& config
   }
   if (sel.generation && sel.success) return Status::InvalidArgument("give a generation or a success, not both");
   if (sel.generation && *sel.generation < 0) return Status::InvalidArgument("the generation must be >= 0");
+  if (sel.success && *sel.success < -1) return Status::InvalidArgument("the success number must be >= 0, or -1 for the last");
   const RunState run = InitialRunState(config, sel.run_id);
   ReplayTarget target;
   target.input.morphology = run.morphology;

@@ -17,7 +17,8 @@ namespace chainlab {
 // Which controller of a run: exactly one of the two, or neither (the run's current parent).
 struct ReplaySelection {
   int run_id = 0;
-  std::optional<std::int64_t> generation;  // the parent the run had after generation G
+  std::optional<std::int64_t> generation;  // the parent the run had after generation G (replayed in the
+                                           // environment it was adopted in, not the run's at G)
   std::optional<int> success;              // success number SEQ of the run (0-based; -1: the last)
 };
 

@@ -50,8 +50,10 @@ class Statement {
 
 class Database {
  public:
-  // Opens (and with `create`, creates) the file. Errors name the path.
-  static Result<Database> Open(const std::string& path, bool create);
+  enum class Mode { kReadWrite, kCreate, kReadOnly };
+  // Opens the file: read-write, read-write creating it if missing, or read-only (nothing is ever
+  // written through it). Errors name the path.
+  static Result<Database> Open(const std::string& path, Mode mode);
   Database() = default;
   ~Database();
   Database(Database&& other) noexcept : db_(other.db_), path_(std::move(other.path_)) { other.db_ = nullptr; }

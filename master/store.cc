@@ -225,8 +225,9 @@ Result<Genome> GenomeFromBlob(const std::vector<std::uint8_t>& blob, GenomeShape
   return genome;
 }
 
-Result<std::unique_ptr<Store>> Store::Open(const std::string& path) {
-  auto opened = Database::Open(path, true);
+Result<std::unique_ptr<Store>> Store::Open(const std::string& path, Access access) {
+  const bool read_only = access == Access::kReadOnly;
+  auto opened = Database::Open(path, read_only ? Database::Mode::kReadOnly : Database::Mode::kCreate);
   if (!opened.ok()) return opened.status();
   std::unique_ptr<Store> store(new Store(std::move(opened).value()));
   Database& db = store->db_;
@@ -245,7 +246,9 @@ Result<std::unique_ptr<Store>> Store::Open(const std::string& path) {
     empty = count.Int(0) == 0;
   }  // statements finalised: no read transaction stays open
   if (empty) {
+    if (read_only) return Status::NotFound("'" + path + "' is empty: it holds no campaign");
     if (Status s = store->CreateSchema(); !s.ok()) return s;
+    store->schema_version_ = kSchemaVersion;
     return store;
   }
   if (application_id != kApplicationId) {
@@ -268,12 +271,15 @@ Result<std::unique_ptr<Store>> Store::Open(const std::string& path) {
     return Status::InvalidArgument("'" + path + "' has schema version " + std::to_string(schema) +
                                    ", which no chainlab wrote (corrupt?)");
   }
+  store->schema_version_ = static_cast<int>(schema);
+  if (read_only) return store;  // an older schema is read as it is (see schema_version())
   if (Status s = db.Exec("PRAGMA journal_mode = WAL; PRAGMA synchronous = NORMAL;"); !s.ok()) return s;
   if (schema < kSchemaVersion) {
     if (Status s = store->Migrate(static_cast<int>(schema)); !s.ok()) {
       return Status::IoError("'" + path + "': migrating from schema version " + std::to_string(schema) +
                                   " failed, the file is unchanged: " + s.message());
     }
+    store->schema_version_ = kSchemaVersion;
   }
   return store;
 }
@@ -299,6 +305,11 @@ Status Store::CreateSchema() {
 
 Status Store::Migrate(int from) {
   if (Status s = db_.Exec("BEGIN IMMEDIATE"); !s.ok()) return s;
+  // Another process may have migrated the file since `from` was read: read it again under the lock.
+  {
+    Statement version = db_.Prepare("SELECT version FROM schema_version");
+    if (version.ok() && version.Step()) from = static_cast<int>(version.Int(0));
+  }
   Status s;
   for (int v = from; s.ok() && v < kSchemaVersion; ++v) s = db_.Exec(kMigrations[v - 1]);
   if (s.ok()) s = db_.Exec("UPDATE schema_version SET version = " + std::to_string(kSchemaVersion));
@@ -617,14 +628,16 @@ Result<std::string> Store::LineageHash() {
     for (int c : {2, 5}) h.Add(successes.Real(c));
     h.Add(successes.Blob(8));
   }
-  Statement reevaluations = db_.Prepare(
-      "SELECT run_id, ordinal, generation, evaluation_steps, success, steps_spent, target_distance, fitness "
-      "FROM reevaluations ORDER BY run_id, ordinal");
-  while (reevaluations.Step()) {
-    for (int c : {0, 1, 2, 3, 4, 5}) h.Add(reevaluations.Int(c));
-    for (int c : {6, 7}) h.Add(reevaluations.Real(c));
+  if (schema_version_ >= 2) {  // a schema-1 file opened read-only has no reevaluations table
+    Statement reevaluations = db_.Prepare(
+        "SELECT run_id, ordinal, generation, evaluation_steps, success, steps_spent, target_distance, fitness "
+        "FROM reevaluations ORDER BY run_id, ordinal");
+    while (reevaluations.Step()) {
+      for (int c : {0, 1, 2, 3, 4, 5}) h.Add(reevaluations.Int(c));
+      for (int c : {6, 7}) h.Add(reevaluations.Real(c));
+    }
+    if (!reevaluations.error().ok()) return reevaluations.error();
   }
-  if (!reevaluations.error().ok()) return reevaluations.error();
   if (!lineage.error().ok()) return lineage.error();
   if (!events.error().ok()) return events.error();
   if (!successes.error().ok()) return successes.error();

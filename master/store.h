@@ -43,11 +43,15 @@ struct WorkerRecord {
 
 class Store {
  public:
+  enum class Access { kReadWrite, kReadOnly };
   // Opens or creates the database at `path`. Refuses, with an error naming the file and the
   // problem, a file that is not an SQLite database, an SQLite database of another application, and
   // a chainlab database of a newer schema. A new or empty file gets the schema; a database of an
   // older schema is migrated in place, in one transaction (unchanged if that fails).
-  static Result<std::unique_ptr<Store>> Open(const std::string& path);
+  // kReadOnly (status, replay): never writes, creates or migrates; a missing or empty file is an
+  // error and an older schema is read as it is (schema_version() says which).
+  static Result<std::unique_ptr<Store>> Open(const std::string& path, Access access = Access::kReadWrite);
+  int schema_version() const { return schema_version_; }
 
   bool HasCampaign();
   // Creates the campaign and its runs in one transaction. REQUIRES: !HasCampaign().
@@ -101,6 +105,7 @@ class Store {
   struct EvaluationRow { int run_id; std::int64_t ordinal; EvaluationResult result; std::string worker; };
 
   Database db_;
+  int schema_version_ = kSchemaVersion;
   std::vector<LineageRow> lineage_;
   std::vector<EventRow> events_;
   std::vector<SuccessRow> successes_;

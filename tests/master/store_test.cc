@@ -10,6 +10,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <functional>
 #include <limits>
@@ -548,6 +549,43 @@ TEST(StoreMigration, SchemaOneDatabaseIsMigratedAndKeepsItsRows) {
   Drive(config, store.get(), 0, SucceedsAtThree, UpToSevenEvaluations);
   EXPECT_EQ(Count(*store, "SELECT count(*) FROM reevaluations WHERE run_id = 0"), 1);
   EXPECT_EQ(Count(*store, "SELECT count(*) FROM lineage WHERE run_id = 0 AND evaluation_ordinal IS NULL"), 0);
+}
+
+TEST(StoreMigration, ReadOnlyOpenReadsSchemaOneWithoutMigrating) {
+  ScratchDir dir;
+  const std::string path = dir.File("v1.db");
+  const CampaignConfig config = StoreConfig();
+  {
+    std::unique_ptr<Store> store = CreateStore(path, config);
+    ASSERT_TRUE(store);
+    Drive(config, store.get(), 1, SucceedsAtThree, UpToSevenEvaluations);
+    DowngradeToSchema1(*store);
+  }
+  const std::vector<std::uint8_t> before = ReadBytes(path);
+  {
+    auto store = Store::Open(path, Store::Access::kReadOnly);
+    ASSERT_TRUE(store.ok()) << store.status().message();
+    EXPECT_EQ(store.value()->schema_version(), 1);
+    auto hash = store.value()->LineageHash();
+    ASSERT_TRUE(hash.ok()) << hash.status().message();
+    auto runs = store.value()->LoadRuns(config);
+    ASSERT_TRUE(runs.ok()) << runs.status().message();
+    EXPECT_EQ(runs.value()[1].successes, 1);
+  }
+  EXPECT_EQ(ReadBytes(path), before);  // not a byte written
+}
+
+TEST(StoreRefusal, ReadOnlyOpenCreatesNothing) {
+  ScratchDir dir;
+  const std::string missing = dir.File("missing.db");
+  EXPECT_FALSE(Store::Open(missing, Store::Access::kReadOnly).ok());
+  EXPECT_FALSE(std::filesystem::exists(missing));
+  const std::string empty = dir.File("empty.db");
+  WriteBytes(empty, {});
+  auto store = Store::Open(empty, Store::Access::kReadOnly);
+  ASSERT_FALSE(store.ok());
+  EXPECT_TRUE(Contains(store.status().message(), "holds no campaign"));
+  EXPECT_EQ(std::filesystem::file_size(empty), 0u);
 }
 
 TEST(StoreMigration, FailedMigrationLeavesTheFileUnchanged) {
