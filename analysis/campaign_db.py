@@ -8,6 +8,7 @@ chainlab campaign database (or is one of a newer schema than this script knows).
 import os
 import sqlite3
 import tomllib
+import urllib.parse
 
 APPLICATION_ID = 0x43484C42  # "CHLB", master/store.h kApplicationId
 NEWEST_SCHEMA = 2            # master/store.h kSchemaVersion
@@ -25,7 +26,7 @@ def open_campaign(path):
     if not os.path.isfile(path):
         raise CampaignDbError(f"{path}: no such file")
     try:
-        conn = sqlite3.connect(f"file:{os.path.abspath(path)}?mode=ro", uri=True)
+        conn = sqlite3.connect(f"file:{urllib.parse.quote(os.path.abspath(path))}?mode=ro", uri=True)
         conn.row_factory = sqlite3.Row
         app_id = conn.execute("PRAGMA application_id").fetchone()[0]
     except sqlite3.DatabaseError as e:

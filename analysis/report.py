@@ -37,13 +37,11 @@ import campaign_stats  # noqa: E402
 import report_figures  # noqa: E402
 from render_robot import find_chainlab  # noqa: E402  (one lookup of the chainlab executable)
 
-REGIME_NAMES = ["I", "II", "III", "IV"]
+PAPER_REGIMES = {"quadruped": "I", "hexapod": "II"}
 FILMSTRIP_FRAMES = 7  # the paper's Fig. 1a-g
 MIN_HOURLY_BUDGET = 7200.0  # CPU s: a shorter CPU budget is shown in 18ths, like a step budget
-
-
-def regime_name(index):
-    return REGIME_NAMES[index] if index < len(REGIME_NAMES) else str(index + 1)
+REPLAY_TIMEOUT_S = 900      # one re-evaluation: seconds even for thousands of steps; a hang is an error
+OUTPUTS = ("report.md", "fig4.png", "fig3ab.png", "fig3-sensors.png", "fig1.png")
 
 
 def fmt(value, digits=4):
@@ -97,7 +95,7 @@ class Report:
         for g, morphology in enumerate(c["regimes"]):
             for t, d0 in enumerate(c["initial_distances"]):
                 group = [r for r in runs if r["regime"] == g and r["trial"] == t]
-                rows.append([f"{regime_name(g)} ({morphology})", t + 1, fmt(d0, 2), len(group),
+                rows.append([f"{self.regime_label(g)} ({morphology})", t + 1, fmt(d0, 2), len(group),
                              sum(1 for r in group if r["status"] == "done"), sum(r["evaluations"] for r in group),
                              fmt(sum(r["cpu_seconds_spent"] for r in group) / 3600, 3),
                              sum(r["steps_spent"] for r in group), sum(r["successes"] for r in group),
@@ -122,29 +120,52 @@ class Report:
             L.append("")
 
     # ----- Fig. 4 -----------------------------------------------------------------------------------
+    def budget_points(self):
+        """(labels, x label, point values {run_id: [...]}, description) of Fig. 4's points before the
+        end: the start and each CPU hour before the budget (CPU budgets of 2 h or more), or each 18th
+        of the budget before the last. A run's value at a point it has not reached is absent."""
+        c = self.campaign
+        hourly = c["budget_unit"] == "cpu_seconds" and c["budget_per_run"] >= MIN_HOURLY_BUDGET
+        if hourly:
+            perf = campaign_db.performance(self.conn, "cpu_seconds")  # rows only for hours a run reached
+            n = math.ceil(c["budget_per_run"] / 3600)                  # hours 0 .. n-1 lie before the budget's end
+            labels = ["start"] + [f"{h} h" for h in range(1, n)]
+            return (labels, "CPU hours", {r: v[:n] for r, v in perf.items()},
+                    "The points are the start and each CPU hour of the run before its budget ends (the paper's "
+                    "Fig. 4 shows the start to hour 17 of 18), then the end: each run's final performance.")
+        perf = campaign_db.performance(self.conn, "shares")
+        spent = {r["run_id"]: (r["steps_spent"] if c["budget_unit"] == "steps" else r["cpu_seconds_spent"])
+                 for r in self.runs}
+        n = campaign_db.SHARES
+        reached = {r: [v[k] for k in range(n) if k * c["budget_per_run"] / n <= spent[r] + 1e-9]
+                   for r, v in perf.items()}
+        unit = "simulated steps" if c["budget_unit"] == "steps" else "CPU seconds, under 2 hours"
+        return ([f"{k}/{n}" for k in range(n)],
+                f"share of the run's budget ({unit}), the equivalent of the paper's CPU hours",
+                reached,
+                f"The budget is in {unit}, so the points are the start and each 18th of the budget before its "
+                "end, labelled k/18 (the equivalent of the paper's hours 0 to 17 of 18), then the end: each "
+                "run's final performance.")
+
+    def reference_trial(self):
+        """The trial the t-tests compare the others with: the one at d = 0.0 m (the paper's trial 1),
+        else the campaign's first."""
+        d = self.campaign["initial_distances"]
+        return next((t for t, x in enumerate(d) if abs(x) < 1e-9), 0)
+
     def fig4_section(self):
         c = self.campaign
         L = self.lines
         L.append("## Fig. 4: performance of the best runs per trial")
         L.append("")
-        hourly = c["budget_unit"] == "cpu_seconds" and c["budget_per_run"] >= MIN_HOURLY_BUDGET
-        perf = campaign_db.performance(self.conn, "cpu_seconds" if hourly else "shares")
-        if hourly:
-            n_points = int(c["budget_per_run"] // 3600) + 1
-            n_points = max(n_points, max((len(v) for v in perf.values()), default=1))
-            labels = ["start"] + [f"{h} h" for h in range(1, n_points)]
-            x_label = "CPU hours"
-            L.append("The points are the start and each CPU hour of the run (the paper's Fig. 4).")
-        else:
-            n_points = campaign_db.SHARES + 1
-            labels = [f"{k}/{campaign_db.SHARES}" for k in range(n_points)]
-            unit = "simulated steps" if c["budget_unit"] == "steps" else "CPU seconds, under 2 hours"
-            x_label = f"share of the run's budget ({unit}), the equivalent of the paper's 18 CPU hours"
-            L.append(f"The budget is in {unit}, so the points are the start and each 18th of the budget "
-                     "(the equivalent share of the paper's 18 CPU hours), labelled k/18.")
+        labels, x_label, perf, description = self.budget_points()
+        labels = labels + ["end"]
+        L.append(description)
         L.append(f"Performance is the target distance (m). Per regime and trial, the best "
                  f"{campaign_stats.BEST_FRACTION:.0%} of the runs by final performance (the paper's 30 of 100; "
-                 "rounded half up, at least one; ties by run id); mean ± standard error of the mean.")
+                 "rounded half up, at least one; ties by run id); mean ± standard error of the mean; (n=k) where "
+                 "fewer of those runs have reached the point. Trials are numbered in the campaign's order, with "
+                 "their initial distance d.")
         L.append("")
         panels = []
         for g, morphology in enumerate(c["regimes"]):
@@ -153,21 +174,28 @@ class Report:
                 group = [r for r in self.runs if r["regime"] == g and r["trial"] == t]
                 best = campaign_stats.best_runs(group)
                 means, ses, cells = [], [], []
-                for k in range(n_points):
-                    values = [perf[r["run_id"]][k] for r in best if k < len(perf.get(r["run_id"], []))]
+                for k in range(len(labels)):
+                    if k < len(labels) - 1:
+                        values = [perf[r["run_id"]][k] for r in best if k < len(perf.get(r["run_id"], []))]
+                    else:
+                        values = [r["target_distance"] for r in best]
                     m, se = campaign_stats.mean_se(values)
                     means.append(m)
                     ses.append(0.0 if math.isnan(se) else se)
                     cell = f"{fmt(m)} ± {fmt(se)}"
                     if len(values) != len(best):
                         cell += f" (n={len(values)})"
+                    unfinished = sum(1 for r in best if r["status"] != "done")
+                    if k == len(labels) - 1 and unfinished:
+                        cell += f" ({unfinished} not done)"
                     cells.append(cell)
                 finals[t] = [r["target_distance"] for r in best]
                 trials_plot.append((f"trial {t + 1} (d = {d0:.1f} m)", means, ses))
                 rows.append([t + 1, fmt(d0, 2), f"{len(best)} of {len(group)}",
                              " ".join(str(r["run_id"]) for r in best)] + cells)
-            panels.append((f"regime {regime_name(g)}: {morphology}", trials_plot))
-            L.append(f"### Regime {regime_name(g)} ({morphology})")
+            name = self.regime_label(g)
+            panels.append((f"{name}: {morphology}", trials_plot))
+            L.append(f"### {name[0].upper() + name[1:]} ({morphology})")
             L.append("")
             table(L, f"fig4-regime-{g}", ["trial", "d (m)", "best runs", "run ids"] + labels, rows)
             self.welch_table(g, finals)
@@ -184,18 +212,34 @@ class Report:
             L.append("Only one trial: no t-test of trial 1 against the others.")
             L.append("")
             return
+        ref = self.reference_trial()
         rows = []
-        for t in range(1, len(d)):
-            stat, p, note = campaign_stats.welch(finals[0], finals[t])
-            m1, _ = campaign_stats.mean_se(finals[0])
+        for t in range(len(d)):
+            if t == ref:
+                continue
+            stat, p, note = campaign_stats.welch(finals[ref], finals[t])
+            m1, _ = campaign_stats.mean_se(finals[ref])
             mt, _ = campaign_stats.mean_se(finals[t])
-            verdict = note if stat is None else ("trial 1 higher" if stat > 0 else "trial 1 not higher") + (
+            verdict = note if stat is None else (f"trial {ref + 1} higher" if stat > 0 else
+                                                 f"trial {ref + 1} not higher") + (
                 ", significant (p < 0.05)" if p < 0.05 else ", not significant")
-            rows.append([f"1 vs {t + 1}", fmt(m1), fmt(mt), fmt(stat, 3) if stat is not None else "n/a", fmt_p(p),
-                         verdict])
-        L.append(f"Welch's t-test (two-sided) of trial 1 against each other trial, final performance of the best runs:")
+            rows.append([f"{ref + 1} vs {t + 1}", fmt(m1), fmt(mt), fmt(stat, 3) if stat is not None else "n/a",
+                         fmt_p(p), verdict])
+        reference = (f"trial {ref + 1} (d = {d[ref]:.1f} m, the paper's trial 1)" if abs(d[ref]) < 1e-9 else
+                     f"trial {ref + 1} (d = {d[ref]:.1f} m: this campaign has no trial at d = 0.0 m)")
+        L.append(f"Welch's t-test (two-sided) of {reference} against each other trial, final performance of the "
+                 "best runs:")
         L.append("")
-        table(L, f"welch-regime-{g}", ["trials", "mean trial 1 (m)", "mean other (m)", "t", "p", "verdict"], rows)
+        table(L, f"welch-regime-{g}", ["trials", "mean reference (m)", "mean other (m)", "t", "p", "verdict"], rows)
+
+    def regime_label(self, g):
+        """'regime I' for the quadruped and 'regime II' for the hexapod, as in the paper (whatever the
+        campaign's order); the campaign's position for a morphology listed twice."""
+        regimes = self.campaign["regimes"]
+        morphology = regimes[g]
+        if regimes.count(morphology) == 1 and morphology in PAPER_REGIMES:
+            return f"regime {PAPER_REGIMES[morphology]}"
+        return f"regime {g + 1} of the campaign"
 
     # ----- Fig. 3 and Fig. 1 ------------------------------------------------------------------------
     def chosen_run(self):
@@ -205,17 +249,37 @@ class Report:
                 raise campaign_db.CampaignDbError(
                     f"{self.db_path}: no run {self.run_choice} (runs 0 to {len(self.runs) - 1})")
             return matches[0], f"run {self.run_choice} (chosen with --run)"
-        group = [r for r in self.runs if r["regime"] == 0 and r["trial"] == 0]
-        best = campaign_stats.best_runs(group)
-        return best[0], (f"run {best[0]['run_id']}, the best run of regime I, trial 1 "
-                         f"(final target distance {best[0]['target_distance']:.2f} m)")
+        # The paper's sample run: the best of regime I (quadruped), trial 1 (d = 0.0 m); where the
+        # campaign lacks either, its first regime or trial, said so.
+        regimes = self.campaign["regimes"]
+        g = regimes.index("quadruped") if "quadruped" in regimes else 0
+        t = self.reference_trial()
+        best = campaign_stats.best_runs([r for r in self.runs if r["regime"] == g and r["trial"] == t])
+        d0 = self.campaign["initial_distances"][t]
+        paper = regimes[g] == "quadruped" and abs(d0) < 1e-9
+        where = (f"the best run of regime I, trial 1" if paper else
+                 f"the best run of {self.regime_label(g)} ({regimes[g]}), trial {t + 1} (d = {d0:.1f} m), "
+                 "this campaign having no quadruped trial at d = 0.0 m")
+        return best[0], f"run {best[0]['run_id']}, {where} (final target distance {best[0]['target_distance']:.2f} m)"
 
     def replay(self, run_id, seq, trace):
-        out = subprocess.run([self.chainlab, "replay", "--db", self.db_path, "--run", str(run_id), "--success",
-                              str(seq), "--trace", trace, "--json"], capture_output=True, text=True, check=False)
+        command = [self.chainlab, "replay", "--db", self.db_path, "--run", str(run_id), "--success", str(seq),
+                   "--trace", trace, "--json"]
+        what = f"chainlab replay --run {run_id} --success {seq}"
+        try:
+            out = subprocess.run(command, capture_output=True, text=True, check=False, timeout=REPLAY_TIMEOUT_S)
+        except subprocess.TimeoutExpired as e:
+            raise RuntimeError(f"{what} did not finish within {REPLAY_TIMEOUT_S} s") from e
+        if out.returncode < 0:
+            raise RuntimeError(f"{what} was killed by signal {-out.returncode}")
         if out.returncode != 0:
-            raise RuntimeError(f"chainlab replay --run {run_id} --success {seq} failed: {out.stderr.strip()}")
-        return json.loads(out.stdout)
+            raise RuntimeError(f"{what} failed (exit status {out.returncode}): {out.stderr.strip()}")
+        try:
+            result = json.loads(out.stdout)
+            result["fitness"], result["reproduced"], result["steps"], result["first_success_step"]
+        except (ValueError, KeyError, TypeError) as e:
+            raise RuntimeError(f"{what} printed no result this report understands: {out.stdout[:200]!r}") from e
+        return result
 
     def fig3_and_fig1_sections(self, scratch):
         L = self.lines
@@ -268,9 +332,14 @@ class Report:
                      "Figs. 3c–r or to draw for Fig. 1 (no fig3-sensors.png or fig1.png was written).")
             L.append("")
             return
-        L.append(f"The first success at each {campaign_stats.MARK_STEP:.1f} m of target distance "
-                 f"(the paper's 16 controllers at 0.0, 0.2, … 3.0 m); mutations since the previous mark in the "
-                 "last but one column:")
+        gaps = [int(r[7]) for r in mark_rows if r[7] != ""]
+        mean_gap = (f"; on average {sum(gaps) / len(gaps):.1f} mutations separate one mark from the next "
+                    "(the paper: 50 to 100)" if gaps else "")
+        L.append(f"The first success at each {campaign_stats.MARK_STEP:.1f} m of target distance beyond the initial "
+                 f"distance (the paper's 16 controllers at 0.0, 0.2, … 3.0 m). Mutations are the genes replaced in "
+                 f"the children the run adopted (the lineage's replaced_* columns), counted from its random "
+                 f"initial parent: rejected children do not count, as they leave no trace in the controller"
+                 f"{mean_gap}.")
         L.append("")
         table(L, "fig3-marks", ["panel", "target distance (m)", "success seq", "generation", "CPU s", "steps spent",
                                 "cumulative mutations", "since previous", "fitness"], mark_rows)
@@ -313,11 +382,14 @@ class Report:
         steps = sorted({round(last * k / (FILMSTRIP_FRAMES - 1)) for k in range(FILMSTRIP_FRAMES)})
         path = os.path.join(self.out, "fig1.png")
         render = os.path.join(os.path.dirname(os.path.abspath(__file__)), "render_robot.py")
-        out = subprocess.run([sys.executable, render, "--trace", trace, "--steps", ",".join(map(str, steps)),
-                              "--out", path, "--chainlab", self.chainlab, "--dpi", "80"],
-                             capture_output=True, text=True, check=False)
+        try:
+            out = subprocess.run([sys.executable, render, "--trace", trace, "--steps", ",".join(map(str, steps)),
+                                  "--out", path, "--chainlab", self.chainlab, "--dpi", "80"],
+                                 capture_output=True, text=True, check=False, timeout=REPLAY_TIMEOUT_S)
+        except subprocess.TimeoutExpired as e:
+            raise RuntimeError(f"render_robot.py did not finish within {REPLAY_TIMEOUT_S} s") from e
         if out.returncode != 0:
-            raise RuntimeError(f"render_robot.py failed: {out.stderr.strip()}")
+            raise RuntimeError(f"render_robot.py failed (exit status {out.returncode}): {out.stderr.strip()}")
         self.figures.append(path)
         L.append(f"Success {furthest['seq']} re-evaluated (fitness {result['fitness']:.6f}, recorded "
                  f"{furthest['fitness']:.6f}; first success at step {result['first_success_step']}), frames at steps "
@@ -332,6 +404,9 @@ class Report:
     # ----- the whole report ---------------------------------------------------------------------------
     def write(self):
         os.makedirs(self.out, exist_ok=True)
+        for name in OUTPUTS:  # an earlier report's files must not pass for this one's
+            if os.path.exists(os.path.join(self.out, name)):
+                os.remove(os.path.join(self.out, name))
         c = self.campaign
         self.lines = [f"# Campaign report: {c['name']}", "",
                       f"From `{os.path.basename(self.db_path)}` (`chainlab report --db {os.path.basename(self.db_path)} "

@@ -160,7 +160,7 @@ class ReportOfASmallCampaign(unittest.TestCase):
         trials = self.tables["trials"]
         self.assertEqual(len(trials), 4)
         for cells in trials:
-            regime = 0 if cells[0].startswith("I ") else 1
+            regime = 0 if cells[0] == "regime I (quadruped)" else 1  # the campaign lists the quadruped first
             trial = int(cells[1]) - 1
             n, ev, st, su, furthest = self.q(
                 "SELECT count(*), sum(evaluations), sum(steps_spent), sum(successes), max(target_distance) "
@@ -176,11 +176,13 @@ class ReportOfASmallCampaign(unittest.TestCase):
                                      "ORDER BY target_distance DESC, run_id LIMIT ?", regime, trial, k)]
 
     def performance_at_share(self, run_id, share):
-        """From the scaffold events directly (not through the report's view)."""
+        """From the successes (each moved the target one harden_distance further), not through the
+        scaffold events the report's view reads."""
         budget = self.q("SELECT budget_per_run FROM campaign")[0][0]
-        row = self.q("SELECT distance_after FROM scaffold_events WHERE run_id = ? AND kind = 'harden' AND "
-                     "steps_spent <= ? ORDER BY seq DESC LIMIT 1", run_id, share * budget / SHARES)
-        return row[0][0] if row else self.q("SELECT initial_distance FROM runs WHERE run_id = ?", run_id)[0][0]
+        initial, = self.q("SELECT initial_distance FROM runs WHERE run_id = ?", run_id)[0]
+        successes = self.q("SELECT count(*) FROM successes WHERE run_id = ? AND steps_spent <= ?", run_id,
+                           share * budget / SHARES)[0][0]
+        return initial + 0.01 * successes
 
     def test_fig4_means_and_errors_equal_sql(self):
         for regime in (0, 1):
@@ -191,13 +193,16 @@ class ReportOfASmallCampaign(unittest.TestCase):
                 best = self.best(regime, trial)
                 self.assertEqual(len(best), 2)
                 self.assertEqual(cells[3].split(), [str(r) for r in best])
-                self.assertEqual(len(cells), 4 + SHARES + 1)
-                for share in range(SHARES + 1):
+                self.assertEqual(len(cells), 4 + SHARES + 1)  # shares 0..17, then the end
+                for share in range(SHARES):
                     mean, se = mean_se_formula([self.performance_at_share(r, share) for r in best])
                     got_mean, got_se = parse_mean_se(cells[4 + share])
                     self.assertAlmostEqual(got_mean, mean, places=4, msg=(regime, trial, share))
                     self.assertAlmostEqual(got_se, se, places=4, msg=(regime, trial, share))
-                # At the end of the budget the performance is the run's final target distance.
+                # The end is the runs' final performance: every success counted.
+                mean, se = mean_se_formula([self.performance_at_share(r, 10 ** 9) for r in best])
+                self.assertAlmostEqual(parse_mean_se(cells[-1])[0], mean, places=4)
+                self.assertAlmostEqual(parse_mean_se(cells[-1])[1], se, places=4)
                 finals = [self.q("SELECT target_distance FROM runs WHERE run_id = ?", r)[0][0] for r in best]
                 self.assertAlmostEqual(parse_mean_se(cells[-1])[0], sum(finals) / len(finals), places=4)
 
@@ -220,7 +225,7 @@ class ReportOfASmallCampaign(unittest.TestCase):
 
     def test_fig3_marks_equal_sql(self):
         run_id = self.best(0, 0)[0]
-        self.assertIn(f"run {run_id}, the best run of regime I, trial 1", self.markdown)
+        self.assertIn(f"run {run_id}, the best run of regime I, trial 1 ", self.markdown)
         marks = self.tables["fig3-marks"]
         self.assertGreaterEqual(len(marks), 2, "the test campaign's best run should pass 0.2 m")
         for k, cells in enumerate(marks):
@@ -308,22 +313,49 @@ class ReportOfACampaignWithoutSuccesses(unittest.TestCase):
         with sqlite3.connect(self.db) as sql:
             self.assertEqual(sql.execute("SELECT count(*) FROM successes").fetchone()[0], 0)
         out = os.path.join(self.dir, "report")
+        os.makedirs(out)
+        with open(os.path.join(out, "fig1.png"), "wb") as f:  # an earlier report's figure
+            f.write(PNG_MAGIC)
         result = report(self.db, out)
         self.assertEqual(result.returncode, 0, result.stderr)
         with open(os.path.join(out, "report.md")) as f:
             markdown = f.read()
         self.assertIn("no successes yet", markdown)
         self.assertIn("Only one trial: no t-test", markdown)
+        self.assertIn("Regime II (hexapod)", markdown)  # the paper's numbering, whatever the campaign's order
+        self.assertIn("this campaign having no quadruped trial at d = 0.0 m", markdown)
         self.assertIn("lacks regime 'quadruped'", markdown)
         self.assertIn("the trials at 0.0, 0.5, 1.0, 1.5, 2.0, 2.5 m", markdown)
         self.assertIn("The budget is in CPU seconds, under 2 hours", markdown)
         (row,) = tables(markdown)["fig4-regime-0"]
         self.assertEqual(len(row), 4 + SHARES + 1)
         self.assertTrue(all(cell.startswith("3.0000 ± ") for cell in row[4:]), row)
+        self.assertTrue(row[-1].startswith("3.0000 ± "), row)
         self.assertTrue(os.path.exists(os.path.join(out, "fig4.png")))
         self.assertTrue(os.path.exists(os.path.join(out, "fig3ab.png")))
         self.assertFalse(os.path.exists(os.path.join(out, "fig1.png")))
         self.assertFalse(os.path.exists(os.path.join(out, "fig3-sensors.png")))
+
+
+    def test_unwritable_out_is_a_clear_error(self):
+        db = self.db
+        with tempfile.TemporaryDirectory() as d:
+            blocker = os.path.join(d, "a-file")
+            with open(blocker, "w") as f:
+                f.write("x")
+            result = report(db, os.path.join(blocker, "out"))
+            self.assertEqual(result.returncode, 2, result.stderr)
+            self.assertIn("a-file", result.stderr)
+
+    def test_a_path_with_uri_characters_is_opened_read_only(self):
+        db = self.db
+        with tempfile.TemporaryDirectory() as d:
+            odd = os.path.join(d, "odd#name?x=1%.db")
+            shutil.copy(db, odd)
+            result = report(odd, os.path.join(d, "out"))
+            self.assertEqual(result.returncode, 0, result.stderr)
+            # Nothing was made under a name cut at '#' or '?' (SQLite's own -wal/-shm files aside).
+            self.assertEqual([n for n in os.listdir(d) if not n.startswith(os.path.basename(odd))], ["out"])
 
 
 class ReportRefusesWhatIsNotACampaign(unittest.TestCase):
