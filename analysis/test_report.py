@@ -206,6 +206,51 @@ class ReportOfASmallCampaign(unittest.TestCase):
                 finals = [self.q("SELECT target_distance FROM runs WHERE run_id = ?", r)[0][0] for r in best]
                 self.assertAlmostEqual(parse_mean_se(cells[-1])[0], sum(finals) / len(finals), places=4)
 
+    def test_fig4_hourly_points_of_a_cpu_budget_equal_sql(self):
+        # The same campaign read as if it had a CPU-seconds budget of several hours: every CPU time
+        # scaled so that the longest run spent about 5.5 h (the hourly path of the paper's preset).
+        db = os.path.join(self.dir, "hourly.db")
+        shutil.copy(self.db, db)
+        with sqlite3.connect(db) as sql:
+            longest = sql.execute("SELECT max(cpu_seconds_spent) FROM runs").fetchone()[0]
+            scale = 5.5 * 3600 / longest
+            for table in ("runs", "lineage", "scaffold_events", "successes", "reevaluations"):
+                sql.execute(f"UPDATE {table} SET cpu_seconds_spent = cpu_seconds_spent * ?", (scale,))
+            sql.execute("UPDATE campaign SET budget_unit = 'cpu_seconds', budget_per_run = ?", (5.0 * 3600,))
+        out = os.path.join(self.dir, "report-hourly")
+        result = report(db, out)
+        self.assertEqual(result.returncode, 0, result.stderr)
+        with open(os.path.join(out, "report.md")) as f:
+            markdown = f.read()
+        self.assertIn("each CPU hour of the run", markdown)
+        sql = sqlite3.connect(db)
+        try:
+            for regime in (0, 1):
+                for cells in tables(markdown)[f"fig4-regime-{regime}"]:
+                    best = [int(r) for r in cells[3].split()]
+                    self.assertEqual(len(cells), 4 + 5 + 1)  # start, 1 h .. 4 h, end
+                    for hour in range(5):
+                        values = []
+                        for r in best:
+                            initial, spent = sql.execute(
+                                "SELECT initial_distance, cpu_seconds_spent FROM runs WHERE run_id = ?", (r,)).fetchone()
+                            if spent < hour * 3600:
+                                continue  # the run never reached this hour
+                            n = sql.execute("SELECT count(*) FROM successes WHERE run_id = ? AND cpu_seconds_spent <= ?",
+                                            (r, hour * 3600.0)).fetchone()[0]
+                            values.append(initial + 0.01 * n)
+                        if not values:
+                            self.assertTrue(cells[4 + hour].startswith("n/a ± n/a (n=0)"), cells)
+                            continue
+                        mean, se = mean_se_formula(values)
+                        got_mean, got_se = parse_mean_se(cells[4 + hour])
+                        self.assertAlmostEqual(got_mean, mean, places=4, msg=(regime, cells[0], hour))
+                        if not math.isnan(se):
+                            self.assertAlmostEqual(got_se, se, places=4, msg=(regime, cells[0], hour))
+                        self.assertEqual(f"(n={len(values)})" in cells[4 + hour], len(values) != len(best))
+        finally:
+            sql.close()
+
     def test_welch_p_values_equal_the_formula_on_sql(self):
         defined = 0
         for regime in (0, 1):
