@@ -466,7 +466,7 @@ class Scheduler {
   zmq::socket_t socket_;
   std::unique_ptr<ZapHandler> zap_;            // with CURVE keys only; destroyed before socket_
   std::unique_ptr<HandshakeMonitor> monitor_;  // with CURVE keys only
-  RepeatLimiter handshake_log_{std::chrono::seconds(30)};
+  RepeatLimiter handshake_log_{kHandshakeReportInterval};
   std::deque<int> ready_;                            // runs waiting for a worker
   std::unordered_map<std::uint64_t, Lease> leases_;  // evaluation id -> lease
   std::map<std::string, Worker> workers_;            // routing id -> worker

@@ -20,7 +20,7 @@ std::vector<std::string> Reply(const std::string& request_id, const std::string&
 ZapHandler::ZapHandler(zmq::context_t& context, const std::vector<std::string>& allowed)
     : socket_(context, zmq::socket_type::rep),
       allowed_(allowed.begin(), allowed.end()),
-      refusal_log_(std::chrono::seconds(30)) {
+      refusal_log_(kHandshakeReportInterval) {
   socket_.set(zmq::sockopt::linger, 0);
 }
 
@@ -33,12 +33,13 @@ Status ZapHandler::Bind() {
   return Status::Ok();
 }
 
-void ZapHandler::ServeWaiting() {
-  while (true) {
+int ZapHandler::ServeWaiting() {
+  int answered = 0;
+  for (; answered < kMaxZapRequestsPerTurn; ++answered) {
     std::vector<std::string> request;
     try {
       zmq::message_t frame;
-      if (!socket_.recv(frame, zmq::recv_flags::dontwait)) return;
+      if (!socket_.recv(frame, zmq::recv_flags::dontwait)) return answered;
       request.push_back(frame.to_string());
       while (frame.more()) {  // the frames of one request arrive together
         if (!socket_.recv(frame, zmq::recv_flags::dontwait)) break;
@@ -49,11 +50,11 @@ void ZapHandler::ServeWaiting() {
         socket_.send(zmq::buffer(reply[i]), i + 1 < reply.size() ? zmq::send_flags::sndmore : zmq::send_flags::none);
       }
     } catch (const zmq::error_t& error) {
-      if (error.num() == EINTR) return;  // the loop comes back
-      spdlog::error("ZAP handler: {}", error.what());
-      return;
+      if (error.num() != EINTR) spdlog::error("ZAP handler: {}", error.what());  // EINTR: the loop comes back
+      return answered;
     }
   }
+  return answered;
 }
 
 std::vector<std::string> ZapHandler::Decide(const std::vector<std::string>& request) {

@@ -28,6 +28,12 @@ namespace chainlab {
 inline constexpr const char* kZapEndpoint = "inproc://zeromq.zap.01";
 inline constexpr const char* kZapDomain = "chainlab";  // set as ZMQ_ZAP_DOMAIN on the master's ROUTER
 
+// At most this many requests are answered per ServeWaiting() (one poll-loop turn). One answer costs
+// microseconds; a handshake flood (hundreds of clients connecting at once, or reconnecting every
+// 100 ms) then adds well under a millisecond to a turn, so heartbeats, leases and commits are never
+// starved. The rest wait in the socket, which stays readable, for the next turns.
+inline constexpr int kMaxZapRequestsPerTurn = 64;
+
 class ZapHandler {
  public:
   // `allowed`: the Z85 public keys let in. `context` must outlive this object.
@@ -41,8 +47,9 @@ class ZapHandler {
   // For the poll loop: the socket to wait on for requests.
   zmq::socket_t& socket() { return socket_; }
 
-  // Answers every request waiting; never blocks.
-  void ServeWaiting();
+  // Answers the requests waiting, oldest first, at most kMaxZapRequestsPerTurn of them; never
+  // blocks. Returns how many it answered (0: none was waiting, or the socket failed: logged).
+  int ServeWaiting();
 
   // How many requests were answered 200 (accepted) and otherwise (refused) so far.
   std::int64_t accepted() const { return accepted_; }

@@ -1,10 +1,8 @@
 #include "proto/handshake_monitor.h"
 
-#include <atomic>
+#include <cerrno>
 #include <cstdio>
 #include <cstring>
-
-#include <unistd.h>
 
 namespace chainlab {
 namespace {
@@ -12,10 +10,15 @@ namespace {
 constexpr int kEvents = ZMQ_EVENT_HANDSHAKE_FAILED_NO_DETAIL | ZMQ_EVENT_HANDSHAKE_FAILED_PROTOCOL |
                         ZMQ_EVENT_HANDSHAKE_FAILED_AUTH;
 
-// Each monitor gets its own inproc endpoint (one per process and monitor).
-std::string MonitorEndpoint() {
-  static std::atomic<int> next{0};
-  return "inproc://chainlab.handshake-monitor." + std::to_string(getpid()) + "." + std::to_string(next++);
+// Tries of MonitorEndpoint's names: a bind can only collide with the endpoint of a monitored socket
+// at the same address that was just closed and is still being torn down by libzmq's reaper.
+constexpr int kEndpointAttempts = 4;
+
+// The inproc endpoint of `monitored`'s monitor, attempt `attempt` (inproc names are per context).
+std::string MonitorEndpoint(const zmq::socket_t& monitored, int attempt) {
+  char address[32];
+  std::snprintf(address, sizeof address, "%p", static_cast<const void*>(monitored.handle()));
+  return std::string("inproc://chainlab.handshake-monitor.") + address + "-" + std::to_string(attempt);
 }
 
 }  // namespace
@@ -46,8 +49,13 @@ bool IsCryptographicError(const HandshakeFailure& failure) {
 
 HandshakeMonitor::HandshakeMonitor(zmq::context_t& context, zmq::socket_t& monitored)
     : monitored_(monitored), events_(context, zmq::socket_type::pair) {
-  const std::string endpoint = MonitorEndpoint();
-  if (zmq_socket_monitor(monitored_.handle(), endpoint.c_str(), kEvents) != 0) return;
+  std::string endpoint;
+  for (int attempt = 0;; ++attempt) {
+    if (attempt == kEndpointAttempts) return;
+    endpoint = MonitorEndpoint(monitored_, attempt);
+    if (zmq_socket_monitor(monitored_.handle(), endpoint.c_str(), kEvents) == 0) break;
+    if (zmq_errno() != EADDRINUSE) return;
+  }
   events_.set(zmq::sockopt::linger, 0);
   try {
     events_.connect(endpoint);
@@ -65,7 +73,9 @@ HandshakeMonitor::~HandshakeMonitor() {
 std::vector<HandshakeFailure> HandshakeMonitor::Drain() {
   std::vector<HandshakeFailure> failures;
   if (!started_) return failures;
-  while (true) {
+  // Each turn reads one event (or a stray frame); bounded by the cap and by the reads themselves.
+  for (std::size_t reads = 0; failures.size() < kMaxHandshakeEventsPerDrain && reads < 2 * kMaxHandshakeEventsPerDrain;
+       ++reads) {
     // An event is two frames: 6 bytes (uint16 event, uint32 value, native order), the endpoint.
     zmq::message_t header, endpoint;
     zmq::recv_result_t got;
@@ -90,6 +100,7 @@ std::vector<HandshakeFailure> HandshakeMonitor::Drain() {
     failure.endpoint = endpoint.to_string();
     failures.push_back(std::move(failure));
   }
+  return failures;
 }
 
 }  // namespace chainlab

@@ -10,6 +10,11 @@
 
 namespace chainlab {
 
+// How often a repeating handshake failure or refusal is reported (the master's ZAP refusals and
+// failed handshakes): a refused peer retries every 100 ms, so 30 s turns some 300 lines into one,
+// while a new problem still shows at once and a lasting one at least twice a minute.
+inline constexpr std::chrono::seconds kHandshakeReportInterval{30};
+
 class RepeatLimiter {
  public:
   using Clock = std::chrono::steady_clock;
