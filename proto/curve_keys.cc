@@ -10,6 +10,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <set>
 #include <sstream>
 
@@ -169,12 +170,38 @@ Status WriteKeyPairFiles(const std::string& out_base, const CurveKeyPair& keys, 
     unlink(key_tmp.value().c_str());
     return pub_tmp.status();
   }
-  if (Status s = Install(key_tmp.value(), key, force); !s.ok()) {
-    unlink(pub_tmp.value().c_str());
-    return s;
+  // A pair is installed whole or not at all: the .pub first, then the .key. If the .key fails,
+  // the .pub is put back as it was: without `force` the one just made is removed; with it, the
+  // old one (read beforehand) is written back, or the new one removed if there was none. A
+  // mismatched pair (a .pub that is not the .key's) is thus never left behind.
+  std::optional<std::string> old_pub;  // with force: the .pub being replaced, if any
+  if (force) {
+    struct stat info;
+    if (lstat(pub.c_str(), &info) == 0) {
+      auto text = ReadWholeFile(pub);
+      if (!text.ok()) {
+        unlink(key_tmp.value().c_str());
+        unlink(pub_tmp.value().c_str());
+        return Status::IoError("cannot replace " + pub + ": " + text.status().message());
+      }
+      old_pub = text.value();
+    }
   }
   if (Status s = Install(pub_tmp.value(), pub, force); !s.ok()) {
-    if (!force) unlink(key.c_str());  // the .key just made: a pair is written whole or not at all
+    unlink(key_tmp.value().c_str());
+    return s;
+  }
+  if (Status s = Install(key_tmp.value(), key, force); !s.ok()) {
+    if (!old_pub) {
+      unlink(pub.c_str());  // the .pub just made
+      return s;
+    }
+    auto restore = WriteTemporary(pub, *old_pub, 0644);
+    if (!restore.ok() || rename(restore.value().c_str(), pub.c_str()) != 0) {
+      if (restore.ok()) unlink(restore.value().c_str());
+      unlink(pub.c_str());  // no .pub rather than one of another pair
+      return Status::IoError(s.message() + "; and the previous " + pub + " could not be restored: removed it");
+    }
     return s;
   }
   return Status::Ok();

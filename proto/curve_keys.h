@@ -42,7 +42,8 @@ Result<CurveKeyPair> GenerateKeyPair();
 
 // Writes `out_base`.pub (mode 0644) and `out_base`.key (mode 0600). Without `force`, fails if
 // either file exists and leaves both untouched; with it, replaces them. The folder must exist.
-// On failure no half-written key file is left behind under either name.
+// On failure no half-written key file is left behind under either name, and neither is a
+// mismatched pair: the .pub is installed first and put back as it was if the .key fails.
 Status WriteKeyPairFiles(const std::string& out_base, const CurveKeyPair& keys, bool force);
 
 // Reads a NAME.key file. Fails (naming the file and, for bad content, the line) if it cannot be

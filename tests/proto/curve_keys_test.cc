@@ -98,6 +98,40 @@ TEST_F(CurveKeysTest, WritingOverAnExistingPairNeedsForceAndLeavesItUntouchedWit
   EXPECT_EQ(ModeOf(base + ".key"), 0600u);
 }
 
+// --force replacing a pair where one of the two cannot be installed (a folder in its place): the
+// pair left behind is the old one, whole, and no temporary file remains.
+TEST_F(CurveKeysTest, AForcedReplacementThatFailsAtThePubLeavesTheOldKey) {
+  const std::string base = File("w");
+  ASSERT_TRUE(WriteKeyPairFiles(base, a_, false).ok());
+  std::filesystem::remove(base + ".pub");
+  std::filesystem::create_directory(base + ".pub");
+  EXPECT_FALSE(WriteKeyPairFiles(base, b_, true).ok());
+  auto key = ReadKeyPairFile(base + ".key");
+  ASSERT_TRUE(key.ok()) << key.status().message();
+  EXPECT_EQ(key.value().secret_z85, a_.secret_z85) << "the .key was replaced though its .pub could not be";
+  EXPECT_EQ(std::distance(std::filesystem::directory_iterator(dir_.path()), {}), 2) << "temporary files left behind";
+}
+
+TEST_F(CurveKeysTest, AForcedReplacementThatFailsAtTheKeyPutsTheOldPubBack) {
+  const std::string base = File("w");
+  ASSERT_TRUE(WriteKeyPairFiles(base, a_, false).ok());
+  std::filesystem::remove(base + ".key");
+  std::filesystem::create_directory(base + ".key");
+  EXPECT_FALSE(WriteKeyPairFiles(base, b_, true).ok());
+  EXPECT_EQ(ReadAll(base + ".pub"), a_.public_z85 + "\n") << "the .pub is not the old one";
+  EXPECT_EQ(ModeOf(base + ".pub"), 0644u);
+  EXPECT_TRUE(std::filesystem::is_directory(base + ".key"));
+  EXPECT_EQ(std::distance(std::filesystem::directory_iterator(dir_.path()), {}), 2) << "temporary files left behind";
+}
+
+TEST_F(CurveKeysTest, AFailedKeyWithoutAnOldPubLeavesNoPub) {
+  const std::string base = File("w");
+  std::filesystem::create_directory(base + ".key");
+  EXPECT_FALSE(WriteKeyPairFiles(base, b_, true).ok());
+  EXPECT_FALSE(std::filesystem::exists(base + ".pub"));
+  EXPECT_EQ(std::distance(std::filesystem::directory_iterator(dir_.path()), {}), 1) << "temporary files left behind";
+}
+
 TEST_F(CurveKeysTest, AKeyFileOthersCanReadGetsAPermissionWarning) {
   const std::string base = File("w");
   ASSERT_TRUE(WriteKeyPairFiles(base, a_, false).ok());
