@@ -104,6 +104,9 @@ int RunMasterCommand(const std::string& command, const CampaignOptions& o, bool 
   InstallStopSignalHandlers();
   auto curve = LoadCurveServerKeys(o);
   if (!curve.ok()) return Fail(command, curve.status().message());
+  if (curve.value() && o.insecure) {
+    spdlog::warn("--insecure has no effect: with --curve-secret the master authenticates every worker (CurveZMQ)");
+  }
   if (!curve.value() && !IsLoopback(o.bind) && !o.insecure) {
     return Fail(command, "binding " + o.bind + " exposes the master to the network without authentication; "
                          "give it keys (--curve-secret FILE.key --allow PATH, see docs/security.md) "

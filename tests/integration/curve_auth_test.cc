@@ -209,5 +209,19 @@ TEST_F(CurveAuthTest, WithKeysAMasterMayBindANonLoopbackAddress) {
   ASSERT_TRUE(exit.has_value()) << "the master did not stop on SIGTERM";
 }
 
+// --insecure together with keys changes nothing (the master still authenticates), and says so.
+TEST_F(CurveAuthTest, InsecureWithKeysIsWarnedAboutAndIgnored) {
+  master_ = SpawnChainlab({"master", "--db", db_, "--config", config_, "--bind", "tcp://127.0.0.1:*", "--endpoint-file",
+                           endpoint_file_, "-q", "--insecure", "--curve-secret", dir_.File("master.key"), "--allow", allowed_},
+                          dir_.File("master.out"), dir_.File("master.err"));
+  auto endpoint = WaitForEndpoint(master_, endpoint_file_);
+  ASSERT_TRUE(endpoint.has_value()) << master_.Log();
+  EXPECT_NE(master_.Log().find("--insecure has no effect"), std::string::npos) << master_.Log();
+  EXPECT_NE(master_.Log().find("CURVE, 1 allowed worker key(s)"), std::string::npos) << master_.Log();
+  master_.Signal(SIGTERM);
+  auto exit = master_.Wait(15s);
+  ASSERT_TRUE(exit.has_value()) << "the master did not stop on SIGTERM";
+}
+
 }  // namespace
 }  // namespace chainlab::itest
