@@ -1,11 +1,14 @@
 #!/usr/bin/env bash
-# A chainlab campaign on a Slurm allocation: the master on the first task, one worker on every other
-# task (one evaluator per allocated CPU), the database where the user says. Resubmit the same command
-# to resume: the master picks the campaign up from its database. Guide: deploy/slurm/README.md.
+# A chainlab campaign on a Slurm allocation: the master in this batch shell on the first node, one
+# worker on every other task (one evaluator per allocated CPU), the database where the user says.
+# Resubmit the same command to resume: the master picks the campaign up from its database.
+# Guide: deploy/slurm/README.md.
 #
+# usage:
 #   sbatch [SBATCH OPTIONS] deploy/slurm/chainlab.sbatch --db /shared/PATH.db --config paper|demo|FILE.toml
 #          [--port P] [--master-addr ADDR] [--chainlab BIN] [--requeue-at-timeout]
 #          [--curve-secret MASTER.key --allow DIR_OR_FILE --curve-key WORKER.key --server-public MASTER.pub]
+# usage.
 #
 # Without the four key options the master runs with --insecure on the cluster network (this script
 # says so loudly in the job's output); with them it authenticates every worker (CurveZMQ).
@@ -22,7 +25,9 @@
 # Slurm runs at most one job of this name and user at a time: a second submission waits instead of
 # opening the same database with a second master.
 #SBATCH --dependency=singleton
-# Five minutes before the time limit the batch shell gets SIGUSR1 (used by --requeue-at-timeout).
+# Five minutes before the time limit the batch shell gets SIGUSR1: the script then stops the master
+# (it commits with time to spare instead of racing KillWait at the limit) and, with
+# --requeue-at-timeout, requeues the job. Without that option the job then ends; resubmit to go on.
 #SBATCH --signal=B:USR1@300
 set -uo pipefail
 
@@ -30,14 +35,18 @@ set -uo pipefail
 # Tunables, each with its reason.
 readonly ENDPOINT_WAIT_S=300  # opening (or creating) a large database before binding: minutes at most
 readonly WORKER_STOP_S=30     # workers finish the evaluation in hand: one evaluation, ~seconds
-readonly MASTER_STOP_S=60     # the master commits and exits within a second or two; KillWait is longer
+readonly MASTER_STOP_S=60     # the master commits and exits within a second or two; a large database
+                              # may take longer. Then SIGKILL (Slurm's KillWait may come first)
+readonly WORKERS_GONE_S=5     # a scancel may end the workers' step before this shell hears of it
+readonly POLL_S=1             # how often the waiting loop looks at the master and the workers
 
 log() { printf '[chainlab.sbatch %(%F %T)T] %s\n' -1 "$*"; }
 die() {
   log "error: $*" >&2
   exit 2
 }
-usage() { sed -n '5,9p' "$0" | sed 's/^# \{0,1\}//' >&2; }
+# The lines between the `# usage:` and `# usage.` markers of the header.
+usage() { sed -n '/^# usage:$/,/^# usage\.$/{/^# usage[:.]$/d;s/^# \{0,1\}//;p}' "$0" >&2; }
 
 # --------------------------------------------------------------------------------------------
 # Arguments.
@@ -111,40 +120,91 @@ ENDPOINT_FILE=$RUN_DIR/endpoint
 BIND_PORT=$PORT
 [ "$PORT" != 0 ] || BIND_PORT='*'  # ZeroMQ's spelling of "any free port"
 
-# A job given memory per node (--mem) would hand all of it to the first step, and the workers' step
-# would wait forever: split it per CPU instead. With --mem-per-cpu (the default above) steps inherit it.
+# In a job given memory per node (--mem), a step without a memory request of its own takes all of
+# it, leaving none to any other step (an `srun --jobid` to look at the node): the workers' step asks
+# for it per CPU instead. With --mem-per-cpu (the default above) steps inherit it.
 STEP_MEM=()
 if [ -n "${SLURM_MEM_PER_NODE:-}" ] && [ -z "${SLURM_MEM_PER_CPU:-}" ]; then
   STEP_MEM=(--mem-per-cpu=$((SLURM_MEM_PER_NODE / ${SLURM_CPUS_ON_NODE:-1}))M)
+fi
+
+# The workers' task layout: the allocation's own (SLURM_TASKS_PER_NODE, e.g. "2(x3),1" over the
+# nodes of SLURM_JOB_NODELIST) minus one task on the master's node. That task's CPUs stay with the
+# master, which runs in this batch shell (whose cgroup spans the job's CPUs on this node) and uses
+# them; no worker step is placed on them. Given to srun as an arbitrary distribution (SLURM_HOSTFILE,
+# one line per task).
+HOSTFILE=$RUN_DIR/worker-hosts
+worker_layout() {
+  local nodes=() counts=() items=() item n reps node i=0 master_left=1
+  mapfile -t nodes < <(scontrol show hostnames "${SLURM_JOB_NODELIST:-$MASTER_NODE}" 2>/dev/null)
+  [ ${#nodes[@]} -gt 0 ] || nodes=("$MASTER_NODE")
+  IFS=, read -ra items <<<"${SLURM_TASKS_PER_NODE:-$NTASKS}"
+  for item in "${items[@]}"; do
+    n=${item%%(*}
+    reps=1
+    case "$item" in *'(x'*) reps=${item##*(x}; reps=${reps%)} ;; esac
+    for ((; reps > 0; reps--)); do counts+=("$n"); done
+  done
+  [ ${#counts[@]} -eq ${#nodes[@]} ] || return 1
+  : >"$HOSTFILE"
+  for node in "${nodes[@]}"; do
+    n=${counts[i]}
+    i=$((i + 1))
+    if [ "$master_left" = 1 ] && [ "$node" = "$MASTER_NODE" ]; then n=$((n - 1)); master_left=0; fi
+    for ((; n > 0; n--)); do echo "$node" >>"$HOSTFILE"; done
+  done
+  [ "$master_left" = 0 ] && [ "$(wc -l <"$HOSTFILE")" -eq $((NTASKS - 1)) ]
+}
+WORKER_LAYOUT=() LAYOUT_ENV=()
+if worker_layout; then
+  WORKER_LAYOUT=(--distribution=arbitrary) LAYOUT_ENV=("SLURM_HOSTFILE=$HOSTFILE")
+  log "worker tasks per node: $(sort "$HOSTFILE" | uniq -c | awk '{ printf "%s%s x%s", sep, $2, $1; sep = ", " }')"
+else
+  rm -f -- "$HOSTFILE"
+  log "note: cannot read the task layout (SLURM_TASKS_PER_NODE=${SLURM_TASKS_PER_NODE:-}); Slurm places the workers"
 fi
 
 log "job $SLURM_JOB_ID (restart ${SLURM_RESTART_COUNT:-0}) on ${SLURM_JOB_NODELIST:-?}: $NTASKS tasks x $CPUS_PER_TASK CPU(s)"
 log "database $DB, config ${CONFIG:-(stored in the database)}, master on $MASTER_NODE ($MASTER_ADDR)"
 
 # --------------------------------------------------------------------------------------------
-# Signals. scancel, preemption and the time limit send SIGTERM to every process of the job (the
-# master included, which commits and exits 130) and SIGKILL KillWait seconds later. This shell
-# sends SIGTERM to the master's step as well (harmless twice; what stops the master on SIGUSR1) and
-# waits for the master before it exits.
-MASTER_STEP="" WORKER_STEP="" STOPPING=0 TIMEOUT_SIGNAL=0
+# Signals. scancel, preemption and the time limit send SIGTERM to every process of the job (this
+# shell, the master and the srun of the workers), and SIGKILL KillWait seconds later. The master
+# runs in this shell, not under srun: srun answers SIGTERM by SIGKILLing its step's tasks
+# (src/srun/signals.c), which could catch a master mid-commit. This shell sends the master SIGTERM
+# too (harmless twice; what stops it on SIGUSR1) and waits for it, at most MASTER_STOP_S.
+MASTER_PID="" WORKER_STEP="" STOPPING=0 STOP_DEADLINE=0 TIMEOUT_SIGNAL=0 WORKERS_GONE=0
 alive() { [ -n "$1" ] && kill -0 "$1" 2>/dev/null; }
 # Sends SIGTERM to the tasks of this job's step named $1 (srun --job-name) and to nothing else.
-# `kill` on the srun would not do: srun answers SIGTERM by cancelling the whole step, which kills
-# its tasks after a moment instead of letting them finish. Falls back to signalling srun $2.
+# `kill` on the srun would not do: srun answers SIGTERM by killing its tasks instead of letting
+# them finish. Falls back to signalling srun $2.
 signal_step() {
   local step
   step=$(squeue -h -s -j "$SLURM_JOB_ID" -o '%i %j' 2>/dev/null | awk -v name="$1" '$2 == name { print $1; exit }')
   if [ -n "$step" ] && scancel --signal=TERM "$step" 2>/dev/null; then return 0; fi
   alive "$2" && kill -TERM "$2" 2>/dev/null
 }
+# Asks the master to stop (it commits, exits 130); the waiting loop SIGKILLs it at STOP_DEADLINE.
 on_stop() {
-  STOPPING=1
+  if [ "$STOPPING" = 0 ]; then
+    STOPPING=1
+    STOP_DEADLINE=$(($(date +%s) + MASTER_STOP_S))
+  fi
   log "$1: stopping the master (it commits) and the workers"
-  if alive "$MASTER_STEP"; then signal_step chainlab-master "$MASTER_STEP"; fi
+  if alive "$MASTER_PID"; then kill -TERM "$MASTER_PID" 2>/dev/null; fi
 }
 trap 'on_stop SIGTERM' TERM
 trap 'on_stop SIGINT' INT
 trap 'TIMEOUT_SIGNAL=1; on_stop "SIGUSR1 (time limit near)"' USR1
+
+# Sleeps $1 seconds; a trapped signal ends the sleep at once (`wait` returns early, sleep is ended).
+pause() {
+  sleep "$1" &
+  local sleeper=$!
+  wait "$sleeper" 2>/dev/null
+  kill "$sleeper" 2>/dev/null
+  wait "$sleeper" 2>/dev/null
+}
 
 # Waits up to $2 seconds for background process $1; its exit status in WAITED_RC (or 255 if it runs on).
 wait_bounded() {
@@ -157,6 +217,18 @@ wait_bounded() {
   if ! alive "$pid"; then
     wait "$pid" 2>/dev/null
     WAITED_RC=$?
+  fi
+}
+
+# Stops the master (SIGTERM, then SIGKILL by PID after MASTER_STOP_S); its status in WAITED_RC.
+stop_master() {
+  alive "$MASTER_PID" || { wait "$MASTER_PID" 2>/dev/null; WAITED_RC=$?; return 0; }
+  kill -TERM "$MASTER_PID" 2>/dev/null
+  wait_bounded "$MASTER_PID" "$MASTER_STOP_S"
+  if alive "$MASTER_PID"; then
+    log "the master (pid $MASTER_PID) did not stop within ${MASTER_STOP_S}s of SIGTERM: SIGKILL"
+    kill -KILL "$MASTER_PID" 2>/dev/null
+    wait_bounded "$MASTER_PID" 5
   fi
 }
 
@@ -176,6 +248,12 @@ finish() {
   local rc=$1
   stop_workers
   rm -rf -- "$RUN_DIR"
+  if [ "$WORKERS_GONE" = 1 ] && [ "$rc" -ne 0 ]; then
+    log "error: every worker exited (worker step status $WORKERS_RC) while the campaign was not done;" \
+      "the master was stopped (status $rc; what it finished is committed). A status of 3: the master" \
+      "refused the workers (their public key not in --allow, or another chainlab version): see above."
+    exit 1
+  fi
   if [ "$rc" -eq 0 ]; then
     log "campaign complete: '$CHAINLAB_PATH status --db $DB' for the summary"
   elif [ "$rc" -eq 130 ]; then
@@ -191,26 +269,24 @@ finish() {
 }
 
 # --------------------------------------------------------------------------------------------
-# The master: one task, one CPU, on this node. It writes its bound endpoint to ENDPOINT_FILE.
+# The master, in this shell on the first node. It writes its bound endpoint to ENDPOINT_FILE.
 CONFIG_ARG=()
 [ -z "$CONFIG" ] || CONFIG_ARG=(--config "$CONFIG")
-srun --nodes=1 --ntasks=1 --cpus-per-task=1 --exact "${STEP_MEM[@]}" --nodelist="$MASTER_NODE" \
-  --kill-on-bad-exit=0 --job-name=chainlab-master \
-  "$CHAINLAB_PATH" master --db "$DB" "${CONFIG_ARG[@]}" --bind "tcp://*:$BIND_PORT" --endpoint-file "$ENDPOINT_FILE" \
+"$CHAINLAB_PATH" master --db "$DB" "${CONFIG_ARG[@]}" --bind "tcp://*:$BIND_PORT" --endpoint-file "$ENDPOINT_FILE" \
   "${MASTER_AUTH[@]}" -q &
-MASTER_STEP=$!
-log "master step started (srun pid $MASTER_STEP)"
+MASTER_PID=$!
+log "master started (pid $MASTER_PID)"
 
 waited=0
 until [ -s "$ENDPOINT_FILE" ]; do
-  if ! alive "$MASTER_STEP"; then
-    wait "$MASTER_STEP"
+  if ! alive "$MASTER_PID"; then
+    wait "$MASTER_PID"
     rc=$?
     [ "$STOPPING" = 1 ] || log "the master ended before listening"
     finish "$rc"
   fi
-  [ "$waited" -lt $((ENDPOINT_WAIT_S * 10)) ] || { log "the master did not listen within ${ENDPOINT_WAIT_S}s"; on_stop timeout; wait_bounded "$MASTER_STEP" "$MASTER_STOP_S"; finish 1; }
-  [ "$STOPPING" = 0 ] || { wait_bounded "$MASTER_STEP" "$MASTER_STOP_S"; finish "$WAITED_RC"; }
+  [ "$waited" -lt $((ENDPOINT_WAIT_S * 10)) ] || { log "the master did not listen within ${ENDPOINT_WAIT_S}s"; stop_master; finish 1; }
+  [ "$STOPPING" = 0 ] || { stop_master; finish "$WAITED_RC"; }
   sleep 0.1
   waited=$((waited + 1))
 done
@@ -220,29 +296,47 @@ ENDPOINT="tcp://$MASTER_ADDR:$BOUND_PORT"
 log "master bound $BOUND; workers connect to $ENDPOINT"
 
 # --------------------------------------------------------------------------------------------
-# The workers: every other task, each a supervisor with one evaluator per CPU of its task.
+# The workers: every other task, each a supervisor with one evaluator per CPU of its task. They
+# do not inherit the database lock (fd 9): only this shell and the master hold it.
 if [ "$STOPPING" = 0 ]; then
-  srun --ntasks=$((NTASKS - 1)) --cpus-per-task="$CPUS_PER_TASK" --exact "${STEP_MEM[@]}" \
-    --kill-on-bad-exit=0 --job-name=chainlab-workers \
-    "$CHAINLAB_PATH" worker --connect "$ENDPOINT" -j "$CPUS_PER_TASK" "${WORKER_AUTH[@]}" &
+  env "${LAYOUT_ENV[@]}" srun --ntasks=$((NTASKS - 1)) --cpus-per-task="$CPUS_PER_TASK" --exact \
+    "${WORKER_LAYOUT[@]}" "${STEP_MEM[@]}" --kill-on-bad-exit=0 --job-name=chainlab-workers \
+    "$CHAINLAB_PATH" worker --connect "$ENDPOINT" -j "$CPUS_PER_TASK" "${WORKER_AUTH[@]}" 9>&- &
   WORKER_STEP=$!
   log "worker step started: $((NTASKS - 1)) worker(s) x $CPUS_PER_TASK evaluator(s) (srun pid $WORKER_STEP)"
 fi
 
 # --------------------------------------------------------------------------------------------
-# Until the master ends: complete (0), stopped by a signal (130) or failed. `wait` returns early
-# when a trapped signal arrives; the loop then goes on waiting for the master to commit.
-rc=0
-while :; do
-  wait "$MASTER_STEP"
-  rc=$?
-  alive "$MASTER_STEP" || break
+# Until the master ends: complete (0), stopped by a signal (130) or failed. Each turn sleeps
+# POLL_S (a trapped signal cuts it short). Bounded in time: while running by the job's time limit
+# (Slurm stops the job), once stopping by MASTER_STOP_S (then SIGKILL by PID), and once every
+# worker has gone by WORKERS_GONE_S + MASTER_STOP_S.
+WORKERS_RC="" master_rc=""
+while alive "$MASTER_PID"; do
+  if [ "$STOPPING" = 1 ] && [ "$(date +%s)" -ge "$STOP_DEADLINE" ]; then
+    log "the master (pid $MASTER_PID) did not stop within ${MASTER_STOP_S}s of SIGTERM: SIGKILL"
+    kill -KILL "$MASTER_PID" 2>/dev/null
+    wait_bounded "$MASTER_PID" 5
+    master_rc=$WAITED_RC
+    break
+  fi
+  if [ "$STOPPING" = 0 ] && [ -n "$WORKER_STEP" ] && ! alive "$WORKER_STEP"; then
+    wait "$WORKER_STEP" 2>/dev/null
+    WORKERS_RC=$?
+    # A scancel may end the workers' step a moment before this shell's own SIGTERM arrives.
+    for ((i = 0; i < WORKERS_GONE_S && STOPPING == 0; i++)); do pause 1; done
+    if [ "$STOPPING" = 0 ] && alive "$MASTER_PID"; then
+      WORKERS_GONE=1
+      log "every worker exited (worker step status $WORKERS_RC): stopping the master"
+      on_stop "no workers left"
+    fi
+    continue
+  fi
+  pause "$POLL_S"
 done
-# A `wait` cut short by a trapped signal returns 128+signal even if the master ended meanwhile;
-# asking again returns the status bash recorded for it (127 if that `wait` already had it).
-wait "$MASTER_STEP" 2>/dev/null
-again=$?
-[ "$again" -eq 127 ] || rc=$again
-master_rc=$rc
-log "master step ended with status $master_rc"
+if [ -z "$master_rc" ]; then
+  wait "$MASTER_PID" 2>/dev/null
+  master_rc=$?
+fi
+log "master ended with status $master_rc"
 finish "$master_rc"

@@ -15,14 +15,18 @@
 #
 # The test
 #   1. runs the campaign locally (`chainlab run`, loopback) for the reference lineage hash;
-#   2. submits chainlab.sbatch with sbatch (4 tasks on n1+n2: the master and three workers);
+#   2. submits chainlab.sbatch with sbatch (4 tasks on n1+n2: the master in the batch shell on n1, not
+#      a step of its own, and three workers laid out n1 x1, n2 x2), keyed (CurveZMQ; CL_SLURM_CURVE=0:
+#      plaintext with --insecure);
 #   3. once workers on both nodes have evaluated, cancels the job with scancel: the master must get
 #      SIGTERM, commit and exit 130, and the script must say so;
 #   4. resubmits the same command (with --requeue-at-timeout); mid-run sends the batch shell the
 #      time-limit warning (SIGUSR1, `scancel --batch --signal=USR1`): the job must stop its master
 #      and requeue itself, and its second start resumes the database and completes the campaign;
 #   5. checks "8 of 8 runs done", the lineage hash equals the reference, workers of both nodes are
-#      in the workers table, and no process of the job outlives it.
+#      in the workers table, and no process of the job outlives it;
+#   6. (keyed) submits a job on a fresh database whose workers' key is not on the allow-list: every
+#      worker exits 3, and the job must stop its master and FAIL saying so, not idle to its limit.
 # Every daemon is stopped by PID, any job process left over (found by the SLURM_CONF of this test in
 # its environment, which nothing else has) is killed by PID, the namespaces and the temp dir are
 # removed on any exit (CL_SLURM_KEEP=1 keeps the temp dir). Needs root and the packages of
@@ -39,6 +43,11 @@ CHAINLAB=$(readlink -f "$1")
 SBATCH_SCRIPT=$(readlink -f "$(dirname "$0")/../../../deploy/slurm/chainlab.sbatch")
 [ -r "$SBATCH_SCRIPT" ] || fail "no $SBATCH_SCRIPT"
 require_root "network namespaces and Slurm's daemons"
+# --help (answered before the script looks for Slurm): the header's usage block, and only it.
+help_out=$(bash "$SBATCH_SCRIPT" --help 2>&1) || fail "chainlab.sbatch --help exited non-zero"
+grep -q '^  sbatch \[SBATCH OPTIONS\] deploy/slurm/chainlab.sbatch --db' <<<"$help_out" || fail "--help lacks the usage line: $help_out"
+grep -q -- '--server-public MASTER.pub\]$' <<<"$help_out" || fail "--help lacks the key options: $help_out"
+[ "$(wc -l <<<"$help_out")" -eq 3 ] || fail "--help prints more than the 3 usage lines: $help_out"
 require_tools ip nsenter unshare slurmctld slurmd slurmstepd sbatch squeue scontrol scancel sinfo munged mungekey \
   sqlite3 bc timeout flock
 
@@ -254,23 +263,29 @@ log "cluster up in $(elapsed "$up_start") s: slurmctld $CTLD_PID ($NS_BR), slurm
 # ---------------------------------------------------------------------------------------------
 # The job, as a user would submit it (the header's defaults overridden on sbatch's command line).
 DB="$TMP/campaign.db"
-# Keys: with a binary that has them (`chainlab keygen`), the job runs keyed; without, --insecure.
+# Keys (`chainlab keygen`), as a campaign on a cluster network should run; CL_SLURM_CURVE=0 runs the
+# job with --insecure instead. A binary without `chainlab keygen` fails the test.
 KEY_ARGS=()
-if "$CHAINLAB" master --help 2>&1 | grep -q -- --curve-secret; then
+if [ "${CL_SLURM_CURVE:-1}" = 1 ]; then
   KEYED=1
+  "$CHAINLAB" keygen --help >/dev/null 2>&1 || fail "this chainlab has no 'keygen' command (CL_SLURM_CURVE=0 for plaintext)"
   mkdir -p -m 700 "$TMP/keys/workers"
-  "$CHAINLAB" keygen --out "$TMP/keys/master" >/dev/null || fail "chainlab keygen (master) failed"
-  "$CHAINLAB" keygen --out "$TMP/keys/worker" >/dev/null || fail "chainlab keygen (worker) failed"
+  for name in master worker stranger; do
+    "$CHAINLAB" keygen --out "$TMP/keys/$name" >/dev/null || fail "chainlab keygen ($name) failed"
+  done
   cp "$TMP/keys/worker.pub" "$TMP/keys/workers/"
   KEY_ARGS=(--curve-secret "$TMP/keys/master.key" --allow "$TMP/keys/workers"
     --curve-key "$TMP/keys/worker.key" --server-public "$TMP/keys/master.pub")
 else
   KEYED=0
 fi
-log "keys: $([ "$KEYED" = 1 ] && echo "CurveZMQ (chainlab keygen)" || echo "none: the job runs --insecure (this binary has no CurveZMQ keys)")"
-submit() {
+log "keys: $([ "$KEYED" = 1 ] && echo "CurveZMQ (chainlab keygen)" || echo "none: the job runs --insecure (CL_SLURM_CURVE=0)")"
+submit() {  # submit [DB [KEY OPTIONS...]]: the command as a user gives it (default: this test's DB and keys)
+  local db=${1:-$DB}
+  local keys=("${KEY_ARGS[@]}")
+  [ $# -lt 2 ] || keys=("${@:2}")
   in_ctl sbatch --parsable -J "$JOB_NAME" -D "$TMP" -o "$TMP/job-%j.out" --ntasks=4 --mem-per-cpu=100M --time=30 \
-    "$SBATCH_SCRIPT" --db "$DB" --config "$TMP/small.toml" --chainlab "$CHAINLAB" --requeue-at-timeout "${KEY_ARGS[@]}"
+    "$SBATCH_SCRIPT" --db "$db" --config "$TMP/small.toml" --chainlab "$CHAINLAB" --requeue-at-timeout "${keys[@]}"
 }
 
 # Waits up to $2 s for job $1 to leave the running states; sets FINAL_STATE.
@@ -309,6 +324,19 @@ until [ -f "$DB" ] && [ "$(worker_hosts 2>/dev/null)" = "n1 n2 " ]; do
   sleep 0.2
 done
 sleep 2
+# The master runs in the batch shell (srun would SIGKILL it on SIGTERM), the workers as one step laid
+# out around it: one task on n1 (the other is the master's), two on n2.
+grep -q 'worker tasks per node: n1 x1, n2 x2' "$OUT1" || fail "the workers' layout is not n1 x1, n2 x2: $(grep 'worker tasks' "$OUT1")"
+steps=$(in_ctl squeue -h -s -j "$JOB1" -o %j | sort | tr '\n' ' ')
+case "$steps" in *chainlab-master*) fail "the master runs as a Slurm step ($steps), not in the batch shell" ;; esac
+case "$steps" in *chainlab-workers*) ;; *) fail "no chainlab-workers step in job $JOB1 (steps: $steps)" ;; esac
+master_pid=$(grep -Eo 'master started \(pid [0-9]+\)' "$OUT1" | grep -Eo '[0-9]+' || true)
+cmdline() { tr '\0' ' ' <"/proc/$1/cmdline" 2>/dev/null || true; }
+[ -n "$master_pid" ] && [[ "$(cmdline "$master_pid")" == *" master "* ]] || fail "no master process at the pid the job logged ($master_pid)"
+master_parent=$(sed -E 's/^.*\) . ([0-9]+) .*$/\1/' "/proc/$master_pid/stat")
+[[ "$(cmdline "$master_parent")" == *slurm_script* ]] || fail "the master's parent is not the batch shell: $(cmdline "$master_parent")"
+log "job $JOB1: master pid $master_pid in the batch shell; steps: $steps"
+
 done_before=$(sql "$DB" "select count(*) from runs where status = 'done'")
 evals_before=$(sql "$DB" "select sum(evaluations) from runs")
 [ "$done_before" -lt 8 ] || fail "the campaign was complete before the cancel: nothing was tested"
@@ -320,7 +348,7 @@ log "scancel $JOB1"
 wait_job_end "$JOB1" "$JOB_END_S"
 log "job $JOB1 ended $(elapsed "$cancel_time") s after scancel: $FINAL_STATE"
 [ "$FINAL_STATE" = CANCELLED ] || fail "job $JOB1 ended $FINAL_STATE, not CANCELLED"
-wait_for_line "$OUT1" 'master step ended with status 130' 10
+wait_for_line "$OUT1" 'master ended with status 130' 10
 grep -q 'campaign interrupted; everything is committed' "$OUT1" || fail "the batch script did not report the interruption"
 evals_after=$(sql "$DB" "select sum(evaluations) from runs")
 done_after=$(sql "$DB" "select count(*) from runs where status = 'done'")
@@ -375,6 +403,24 @@ while :; do
   [ "$(date +%s)" -lt "$deadline" ] || fail "processes of the jobs outlive them: $stray"
   sleep 0.2
 done
+
+# ---------------------------------------------------------------------------------------------
+# Workers the master refuses (their key is not on the allow-list): they exit 3, and the job must stop
+# its master and fail with a clear message within seconds, not wait for its time limit.
+if [ "$KEYED" = 1 ]; then
+  JOB3=$(submit "$TMP/refused.db" --curve-secret "$TMP/keys/master.key" --allow "$TMP/keys/workers" \
+    --curve-key "$TMP/keys/stranger.key" --server-public "$TMP/keys/master.pub") || fail "sbatch (refused workers) failed"
+  OUT3="$TMP/job-$JOB3.out"
+  log "job $JOB3 submitted: workers with a key not on the allow-list"
+  refused_start=$(date +%s.%N)
+  wait_job_end "$JOB3" "$JOB_END_S"
+  log "job $JOB3 ended $(elapsed "$refused_start") s after submission: $FINAL_STATE"
+  [ "$FINAL_STATE" = FAILED ] || fail "job $JOB3 (refused workers) ended $FINAL_STATE, not FAILED"
+  grep -q 'every worker exited (worker step status 3)' "$OUT3" || fail "job $JOB3 did not say that every worker exited with status 3"
+  grep -q 'master ended with status 130' "$OUT3" || fail "job $JOB3 did not stop its master cleanly (130)"
+  grep -q 'the master refused' "$OUT3" || fail "job $JOB3's message does not name the refusal"
+  if grep -q 'did not stop within' "$OUT3"; then fail "job $JOB3's master had to be killed"; fi
+fi
 
 teardown
 [ ${#LEFT[@]} -eq 0 ] || fail "cleanup left behind: ${LEFT[*]}"
