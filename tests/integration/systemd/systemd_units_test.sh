@@ -13,8 +13,10 @@
 #   systemd_units_test.sh /path/to/chainlab
 #
 # Fails (does not skip) when systemd-analyze is missing: install-deps.sh installs systemd.
-# The pair runs keyed (CHAINLAB_*_AUTH with keys from `chainlab keygen`) when the binary has CurveZMQ
-# keys, with --insecure otherwise.
+# The pair runs keyed (CHAINLAB_*_AUTH with keys from `chainlab keygen`; a binary without it fails
+# the test), or with --insecure when CL_SYSTEMD_CURVE=0. Keyed, a second worker whose key is not on
+# the allow-list must exit 3, and the worker unit must restart on 3 (its key may be listed later),
+# after a long RestartSec.
 set -euo pipefail
 TEST_NAME=systemd
 source "$(dirname "$0")/../lib/harness.sh"
@@ -25,12 +27,13 @@ CHAINLAB=$(readlink -f "$1")
 UNITS=$(cd "$(dirname "$0")/../../../deploy/systemd" && pwd)
 require_tools systemd-analyze sqlite3 bc
 
-TMP="" MASTER_PID="" WORKER_PID=""
+TMP="" MASTER_PID="" WORKER_PID="" STRANGER_PID=""
 cleanup() {
   local rc=$?
   set +e
   trap - EXIT INT TERM
   stop_pid "$WORKER_PID" 10
+  stop_pid "$STRANGER_PID" 10
   stop_pid "$MASTER_PID" 10
   if [ "$rc" -ne 0 ] && [ -n "$TMP" ]; then
     for f in "$TMP"/*.log; do [ -s "$f" ] && { echo "----- $(basename "$f") -----"; tail -n 20 "$f"; }; done
@@ -106,13 +109,15 @@ runs_per_trial = 1
 unit = "steps"
 per_run = 400000
 EOF
-# Keys: with a binary that has them (`chainlab keygen`), the pair below runs keyed; without, with
-# --insecure (harmless on loopback).
-if "$CHAINLAB" master --help 2>&1 | grep -q -- --curve-secret; then
+# Keys (`chainlab keygen`): the pair below runs keyed; CL_SYSTEMD_CURVE=0 runs it with --insecure
+# (harmless on loopback).
+if [ "${CL_SYSTEMD_CURVE:-1}" = 1 ]; then
   KEYED=1
+  "$CHAINLAB" keygen --help >/dev/null 2>&1 || fail "this chainlab has no 'keygen' command (CL_SYSTEMD_CURVE=0 for --insecure)"
   mkdir -p -m 700 "$TMP/keys/workers"
-  "$CHAINLAB" keygen --out "$TMP/keys/master" >/dev/null || fail "chainlab keygen (master) failed"
-  "$CHAINLAB" keygen --out "$TMP/keys/worker" >/dev/null || fail "chainlab keygen (worker) failed"
+  for name in master worker stranger; do
+    "$CHAINLAB" keygen --out "$TMP/keys/$name" >/dev/null || fail "chainlab keygen ($name) failed"
+  done
   cp "$TMP/keys/worker.pub" "$TMP/keys/workers/"
   MASTER_AUTH_VALUE="--curve-secret $TMP/keys/master.key --allow $TMP/keys/workers"
   WORKER_AUTH_VALUE="--curve-key $TMP/keys/worker.key --server-public $TMP/keys/master.pub"
@@ -121,7 +126,7 @@ else
   MASTER_AUTH_VALUE=--insecure
   WORKER_AUTH_VALUE=
 fi
-log "keys: $([ "$KEYED" = 1 ] && echo "CurveZMQ (chainlab keygen)" || echo "none (this binary has no CurveZMQ keys): --insecure")"
+log "keys: $([ "$KEYED" = 1 ] && echo "CurveZMQ (chainlab keygen)" || echo "none (CL_SYSTEMD_CURVE=0): --insecure")"
 # On loopback, any free port: the worker's env file is written once the master says which.
 cat >"$TMP/master-run.env" <<EOF
 CHAINLAB_DB=$TMP/campaign.db
@@ -176,7 +181,29 @@ log "worker: ${CMD[*]}"
 WORKER_PID=$!
 wait_for_line "$TMP/worker.log" 'joined campaign' 30 "$WORKER_PID"
 wait_for_line "$TMP/master.log" 'joined' 30 "$MASTER_PID"
-log "worker joined the master; stopping both with SIGTERM (the units' KillSignal)"
+log "worker joined the master"
+
+# A worker whose key is not (yet) on the master's allow-list exits 3; the unit restarts it on 3,
+# no sooner than a minute later, so that listing its key later lets it in without a hand restart.
+if [ "$KEYED" = 1 ]; then
+  sed "s|^CHAINLAB_WORKER_AUTH=.*|CHAINLAB_WORKER_AUTH=--curve-key $TMP/keys/stranger.key --server-public $TMP/keys/master.pub|" \
+    "$TMP/worker-run.env" >"$TMP/stranger-run.env"
+  expand_line "$TMP/chainlab-worker.service" ExecStart "$TMP/stranger-run.env"
+  "${CMD[@]}" >"$TMP/stranger.log" 2>&1 &
+  STRANGER_PID=$!
+  wait_gone "$STRANGER_PID" 30 || { stop_pid "$STRANGER_PID" 5; fail "the unlisted worker still runs after 30 s (expected exit 3)"; }
+  rc=0
+  wait "$STRANGER_PID" || rc=$?
+  [ "$rc" -eq 3 ] || fail "the unlisted worker exited $rc (expected 3, refused): $(tail -n 5 "$TMP/stranger.log")"
+  restart=$(sed -n 's/^Restart=//p' "$TMP/chainlab-worker.service")
+  prevent=$(sed -n 's/^RestartPreventExitStatus=//p' "$TMP/chainlab-worker.service")
+  restart_sec=$(sed -n 's/^RestartSec=//p' "$TMP/chainlab-worker.service")
+  [ "$restart" = on-failure ] || fail "the worker unit has Restart=$restart (expected on-failure)"
+  [[ " $prevent " != *" 3 "* ]] || fail "the worker unit does not restart a refused worker (RestartPreventExitStatus=$prevent)"
+  [ "${restart_sec:-0}" -ge 60 ] 2>/dev/null || fail "the worker unit restarts after RestartSec=$restart_sec (expected >= 60 s)"
+  log "an unlisted worker exits 3; the unit restarts it after ${restart_sec}s (RestartPreventExitStatus=$prevent)"
+fi
+log "stopping both with SIGTERM (the units' KillSignal)"
 
 kill -TERM "$WORKER_PID"
 wait_gone "$WORKER_PID" 60 || fail "the worker still runs 60 s (its TimeoutStopSec) after SIGTERM"
