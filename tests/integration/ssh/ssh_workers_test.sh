@@ -15,9 +15,11 @@
 #   5. `chainlab-workers stop`: both PIDs and their evaluators gone, pid files removed, the shared
 #      connections closed; `status` says down (3);
 #   6. each sshd accepted exactly one connection for start, status, stop and status (ControlMaster);
-#   7. keys: with a binary that has CurveZMQ keys, steps 2-6 run keyed (chainlab keygen); without,
-#      the key files' transport alone is checked (copied intact, mode 600, on the worker's command
-#      line, which that binary refuses).
+#   7. keys: steps 2-6 run keyed (chainlab keygen; a binary without it fails the test): the key
+#      files reach each remote folder intact, mode 600, and are on the worker's command line.
+#      CL_SSH_CURVE=0 runs them plaintext instead, and then checks the keys' transport alone with
+#      stand-in files (which the worker, given no real keys, refuses);
+#   8. `chainlab-workers --help` prints the usage block of the script's header, and only it.
 # Everything started is stopped by PID on any exit. Needs root (sshd) and openssh-server; without
 # them it FAILS.
 set -euo pipefail
@@ -172,11 +174,12 @@ EOF
 log "sshd pids $SSHD1_PID (port $PORT1), $SSHD2_PID (port $PORT2)"
 workers() { "$LAUNCHER" "$@" --hosts "$TMP/hosts" -F "$TMP/ssh_config" -i "$TMP/user_key" --control-dir "$TMP/ctl" --chainlab "$CHAINLAB"; }
 
-# Keys: with a binary that has them (`chainlab keygen`, --curve-key), the whole test runs keyed;
-# without, unkeyed, and the key files' transport alone is checked (below).
+# Keys (`chainlab keygen`): the whole test runs keyed; CL_SSH_CURVE=0 runs it plaintext, and the
+# key files' transport alone is checked (below).
 MASTER_AUTH=() WORKER_AUTH=()
-if "$CHAINLAB" worker --help 2>&1 | grep -q -- --curve-key; then
+if [ "${CL_SSH_CURVE:-1}" = 1 ]; then
   KEYED=1
+  "$CHAINLAB" keygen --help >/dev/null 2>&1 || fail "this chainlab has no 'keygen' command (CL_SSH_CURVE=0 for plaintext)"
   mkdir -p -m 700 "$TMP/keys/workers"
   "$CHAINLAB" keygen --out "$TMP/keys/master" >/dev/null || fail "chainlab keygen (master) failed"
   "$CHAINLAB" keygen --out "$TMP/keys/worker" >/dev/null || fail "chainlab keygen (worker) failed"
@@ -186,7 +189,7 @@ if "$CHAINLAB" worker --help 2>&1 | grep -q -- --curve-key; then
 else
   KEYED=0
 fi
-log "keys: $([ "$KEYED" = 1 ] && echo "CurveZMQ (chainlab keygen)" || echo "none (this binary has no CurveZMQ keys)")"
+log "keys: $([ "$KEYED" = 1 ] && echo "CurveZMQ (chainlab keygen)" || echo "none (CL_SSH_CURVE=0)")"
 
 # ---------------------------------------------------------------------------------------------
 # 2. The master, then the workers.
@@ -222,6 +225,22 @@ for h in h1 h2; do
   grep -q "chainlab" "/proc/$pid/cmdline" || fail "pid $pid is not chainlab"
 done
 log "workers up: pids ${!WORKER_PIDS[*]}, each its own session leader"
+# Keyed: each remote folder got both key files intact, the secret one mode 600, and the worker runs
+# with them.
+if [ "$KEYED" = 1 ]; then
+  for h in h1 h2; do
+    remote="$TMP/remote-$h"
+    cmp -s "$TMP/keys/worker.key" "$remote/worker.key" || fail "the worker key did not reach $remote intact"
+    cmp -s "$TMP/keys/master.pub" "$remote/master.pub" || fail "the master's public key did not reach $remote intact"
+    [ "$(stat -c %a "$remote/worker.key")" = 600 ] || fail "$remote/worker.key is mode $(stat -c %a "$remote/worker.key"), not 600"
+  done
+  for pid in "${!WORKER_PIDS[@]}"; do
+    args=$(tr '\0' ' ' <"/proc/$pid/cmdline")
+    [[ "$args" == *"--curve-key $TMP/remote-h"[12]"/worker.key --server-public $TMP/remote-h"[12]"/master.pub"* ]] ||
+      fail "worker $pid does not run with the copied keys: $args"
+  done
+  log "keys: copied intact to both remote folders (worker.key mode 600) and given to the workers"
+fi
 set +e
 status_out=$(workers status 2>&1)
 status_rc=$?
@@ -297,8 +316,8 @@ done
 [ -z "$(ls -A "$TMP/ctl")" ] || fail "connections left open: $(ls "$TMP/ctl")"
 
 # ---------------------------------------------------------------------------------------------
-# 7. Without keys in the binary: the key files still travel (mode 600, same bytes) and reach the
-#    worker's command line; the worker, which does not know the flags, dies at once and start says so.
+# 7. Plaintext (CL_SSH_CURVE=0): stand-in key files still travel (mode 600, same bytes) and reach the
+#    worker's command line; the worker, which cannot read them as keys, dies at once and start says so.
 if [ "$KEYED" = 0 ]; then
   printf 'test-secret-key\n' >"$TMP/fake-worker.key"
   printf 'test-master-public-key\n' >"$TMP/fake-master.pub"
@@ -317,6 +336,13 @@ if [ "$KEYED" = 0 ]; then
   "$LAUNCHER" stop --hosts "$TMP/hosts-keys" -F "$TMP/ssh_config" -i "$TMP/user_key" --control-dir "$TMP/ctl" >/dev/null 2>&1 || true
   log "keys' transport: copied intact (mode 600) and passed as --curve-key/--server-public; start reported the worker's refusal"
 fi
+
+# ---------------------------------------------------------------------------------------------
+# 8. --help: the header's usage block, from the subcommands to the exit statuses, and no code.
+help_out=$("$LAUNCHER" --help 2>&1) || fail "chainlab-workers --help exited non-zero"
+grep -q '^  chainlab-workers start  --hosts FILE' <<<"$help_out" || fail "--help lacks the usage lines: $help_out"
+grep -q '^2 for bad usage\.$' <<<"$help_out" || fail "--help lacks the end of the usage block: $help_out"
+if grep -Eq '^#|set -uo|readonly|^usage[:.]$' <<<"$help_out"; then fail "--help prints more than the usage block: $help_out"; fi
 
 teardown
 log "cleanup: done (run took $(elapsed "$HARNESS_T0") s)"
