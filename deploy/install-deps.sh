@@ -44,6 +44,24 @@ if [ "$(id -u)" -ne 0 ]; then
   exit 1
 fi
 
+# Installing openssh-server, munge and slurm-wlm would start sshd (port 22, every interface),
+# munged, slurmctld and slurmd on this machine; chainlab's tests start instances of their own by
+# hand and use none of these. A policy-rc.d answering 101 ("action forbidden") keeps invoke-rc.d
+# and deb-systemd-invoke from starting any service during the install. It is removed afterwards
+# (trap, on any exit), and only if this script made it: an existing one is left alone, and then
+# decides. Debian still enables the units for the next boot; `systemctl disable ssh munge slurmd
+# slurmctld` if this machine should not run them.
+readonly POLICY_RC=/usr/sbin/policy-rc.d
+if [ -e "$POLICY_RC" ] || [ -L "$POLICY_RC" ]; then
+  echo "install-deps: $POLICY_RC exists: left as it is (it decides whether the install starts daemons)"
+else
+  trap 'rm -f -- "$POLICY_RC"' EXIT
+  trap 'exit 130' INT TERM HUP
+  printf '#!/bin/sh\n# Made by chainlab deploy/install-deps.sh for its apt-get install, removed after it.\nexit 101\n' >"$POLICY_RC"
+  chmod 755 "$POLICY_RC"
+  echo "install-deps: no daemon starts during the install ($POLICY_RC, removed afterwards)"
+fi
+
 echo "install-deps: installing ${missing[*]}"
 export DEBIAN_FRONTEND=noninteractive
 apt-get update -qq
