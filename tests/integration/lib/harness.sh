@@ -14,6 +14,10 @@
 #   require_root WHY           fail (not skip) unless root
 #   require_tools TOOL...      fail (not skip) naming every missing tool and the package set that
 #                              brings it (deploy/install-deps.sh)
+#   reference_run DIR CONFIG   the campaign CONFIG run locally (`chainlab run -j 2`, loopback) into
+#                              DIR/reference.db within REFERENCE_DEADLINE_S; sets REF_HASH to its
+#                              lineage hash (needs CHAINLAB); fails the test if it fails
+#   remove_tmp DIR KEEP        removes DIR unless KEEP is 1; appends "dir:DIR" to LEFT if it remains
 
 HARNESS_T0=${HARNESS_T0:-$(date +%s.%N)}
 
@@ -71,4 +75,22 @@ require_tools() {
   local tool missing=()
   for tool in "$@"; do command -v "$tool" >/dev/null 2>&1 || missing+=("$tool"); done
   [ ${#missing[@]} -eq 0 ] || fail "missing: ${missing[*]} (deploy/install-deps.sh installs them)"
+}
+
+reference_run() {
+  local dir=$1 config=$2 start
+  log "reference: chainlab run -j 2 (local, loopback)"
+  start=$(date +%s.%N)
+  timeout -k 10 "$REFERENCE_DEADLINE_S" "$CHAINLAB" run --db "$dir/reference.db" --config "$config" -j 2 -q \
+    >"$dir/reference.log" 2>&1 || fail "the local reference campaign failed or took more than ${REFERENCE_DEADLINE_S}s"
+  REF_HASH=$("$CHAINLAB" status --db "$dir/reference.db" --lineage-hash)
+  [ -n "$REF_HASH" ] || fail "empty reference lineage hash"
+  log "reference: $(elapsed "$start") s, lineage hash $REF_HASH"
+}
+
+remove_tmp() {
+  local dir=$1 keep=$2
+  [ -n "$dir" ] && [ -d "$dir" ] || return 0
+  if [ "$keep" = 1 ]; then echo "cleanup: kept $dir"; else rm -rf -- "$dir"; fi
+  if [ -d "$dir" ] && [ "$keep" != 1 ]; then LEFT+=("dir:$dir"); fi
 }

@@ -7,6 +7,8 @@
 #   netns_connect BRIDGE_NS NS VETH ADDRESS
 #                                      a veth pair: VETH on BRIDGE_NS's br0, eth0 with ADDRESS/24
 #                                      in NS, both up
+#   netns_teardown                     deletes the namespaces in CREATED_NS (the ones this test made),
+#                                      then appends "netns:NS" to LEFT for any of NAMESPACES still there
 
 netns_bridge() {
   ip -n "$1" link add br0 type bridge
@@ -21,4 +23,12 @@ netns_connect() {
   ip -n "$bridge_ns" link set "$bridge_end" up
   ip -n "$ns" addr add "$address/24" dev eth0
   ip -n "$ns" link set eth0 up
+}
+
+netns_teardown() {
+  local ns
+  for ns in "${CREATED_NS[@]}"; do ip netns delete "$ns" 2>/dev/null || true; done
+  for ns in "${NAMESPACES[@]}"; do
+    if ip netns list 2>/dev/null | grep -qw -- "$ns"; then LEFT+=("netns:$ns"); fi
+  done
 }

@@ -96,14 +96,8 @@ teardown() {
   for pid in $MASTER_PID $W1_PID $W2_PID "${!EVALUATOR_PIDS[@]}"; do
     if alive "$pid"; then LEFT+=("pid:$pid"); fi
   done
-  for ns in "${CREATED_NS[@]}"; do ip netns delete "$ns" 2>/dev/null || true; done
-  for ns in "${NAMESPACES[@]}"; do
-    if ip netns list 2>/dev/null | grep -qw -- "$ns"; then LEFT+=("netns:$ns"); fi
-  done
-  if [ -n "$TMP" ] && [ -d "$TMP" ]; then
-    if [ "${CL_NETNS_KEEP:-0}" = 1 ]; then echo "cleanup: kept $TMP"; else rm -rf -- "$TMP"; fi
-    if [ -d "$TMP" ] && [ "${CL_NETNS_KEEP:-0}" != 1 ]; then LEFT+=("dir:$TMP"); fi
-  fi
+  netns_teardown
+  remove_tmp "$TMP" "${CL_NETNS_KEEP:-0}"
   [ ${#LEFT[@]} -eq 0 ] || echo "cleanup: left behind: ${LEFT[*]}" >&2
 }
 
@@ -179,15 +173,7 @@ log "bridge br0 in $NS_BR; master 10.77.0.1 in $NS_M, workers 10.77.0.2 in $NS_W
 
 # ---------------------------------------------------------------------------------------------
 # The local reference, on loopback in the root namespace.
-log "reference: chainlab run -j 2 (local, loopback)"
-ref_start=$(date +%s.%N)
-if ! timeout -k 10 "$REFERENCE_DEADLINE_S" "$CHAINLAB" run --db "$TMP/reference.db" --config "$TMP/small.toml" -j 2 -q \
-  >"$TMP/reference.log" 2>&1; then
-  fail "the local reference campaign failed or took more than ${REFERENCE_DEADLINE_S}s"
-fi
-REF_HASH=$("$CHAINLAB" status --db "$TMP/reference.db" --lineage-hash)
-[ -n "$REF_HASH" ] || fail "empty reference lineage hash"
-log "reference: done in $(printf '%.1f' "$(echo "$(date +%s.%N) - $ref_start" | bc)") s, lineage hash $REF_HASH"
+reference_run "$TMP" "$TMP/small.toml"
 
 # ---------------------------------------------------------------------------------------------
 # The campaign across namespaces.

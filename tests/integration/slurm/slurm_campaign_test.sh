@@ -110,14 +110,8 @@ teardown() {
   for pid in $N1_PID $N2_PID $CTLD_PID $MUNGED_PID $(marked_pids); do
     if alive "$pid"; then LEFT+=("pid:$pid"); fi
   done
-  for ns in "${CREATED_NS[@]}"; do ip netns delete "$ns" 2>/dev/null || true; done
-  for ns in "${NAMESPACES[@]}"; do
-    if ip netns list 2>/dev/null | grep -qw -- "$ns"; then LEFT+=("netns:$ns"); fi
-  done
-  if [ -n "$TMP" ] && [ -d "$TMP" ]; then
-    if [ "${CL_SLURM_KEEP:-0}" = 1 ]; then echo "cleanup: kept $TMP"; else rm -rf -- "$TMP"; fi
-    if [ -d "$TMP" ] && [ "${CL_SLURM_KEEP:-0}" != 1 ]; then LEFT+=("dir:$TMP"); fi
-  fi
+  netns_teardown
+  remove_tmp "$TMP" "${CL_SLURM_KEEP:-0}"
   [ ${#LEFT[@]} -eq 0 ] || echo "cleanup: left behind: ${LEFT[*]}" >&2
 }
 
@@ -161,13 +155,7 @@ failure_generations = 20
 EOF
 
 # The reference first, alone on the machine (it times how long the campaign takes).
-log "reference: chainlab run -j 2 (local, loopback)"
-ref_start=$(date +%s.%N)
-timeout -k 10 "$REFERENCE_DEADLINE_S" "$CHAINLAB" run --db "$TMP/reference.db" --config "$TMP/small.toml" -j 2 -q \
-  >"$TMP/reference.log" 2>&1 || fail "the local reference campaign failed or took more than ${REFERENCE_DEADLINE_S}s"
-REF_HASH=$("$CHAINLAB" status --db "$TMP/reference.db" --lineage-hash)
-[ -n "$REF_HASH" ] || fail "empty reference lineage hash"
-log "reference: $(elapsed "$ref_start") s, lineage hash $REF_HASH"
+reference_run "$TMP" "$TMP/small.toml"
 
 # ---------------------------------------------------------------------------------------------
 # The network.

@@ -69,9 +69,7 @@ teardown() {
   stop_pid "$SSHD2_PID" 10
   for pid in $MASTER_PID $SSHD1_PID $SSHD2_PID; do wait "$pid" 2>/dev/null || true; done
   [ "$MADE_RUN_SSHD" = 0 ] || rmdir /run/sshd 2>/dev/null || true
-  if [ -n "$TMP" ] && [ -d "$TMP" ]; then
-    if [ "${CL_SSH_KEEP:-0}" = 1 ]; then echo "cleanup: kept $TMP"; else rm -rf -- "$TMP"; fi
-  fi
+  remove_tmp "$TMP" "${CL_SSH_KEEP:-0}"
 }
 cleanup() {
   local rc=$?
@@ -109,12 +107,7 @@ EOF
 
 # ---------------------------------------------------------------------------------------------
 # 1. The reference.
-log "reference: chainlab run -j 2 (local, loopback)"
-ref_start=$(date +%s.%N)
-timeout -k 10 "$REFERENCE_DEADLINE_S" "$CHAINLAB" run --db "$TMP/reference.db" --config "$TMP/small.toml" -j 2 -q \
-  >"$TMP/reference.log" 2>&1 || fail "the local reference campaign failed or took more than ${REFERENCE_DEADLINE_S}s"
-REF_HASH=$("$CHAINLAB" status --db "$TMP/reference.db" --lineage-hash)
-log "reference: $(elapsed "$ref_start") s, lineage hash $REF_HASH"
+reference_run "$TMP" "$TMP/small.toml"
 
 # ---------------------------------------------------------------------------------------------
 # Two sshd "hosts" on loopback.
