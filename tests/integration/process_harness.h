@@ -1,6 +1,7 @@
-// Helpers for the integration tests that run `chainlab` (CHAINLAB_BINARY) as real processes:
-// temporary directories, files, processes started with fork/exec and tracked by PID, bounded
-// waits, the process tree read from /proc, and a guard that leaves no process behind.
+// Helpers for the tests that run `chainlab` (CHAINLAB_BINARY) as real processes (tests/integration,
+// and the command tests of tests/worker): temporary directories, files, processes started with
+// fork/exec and tracked by PID, bounded waits, the process tree read from /proc, and a guard that
+// leaves no process behind.
 //
 // Every wait here is bounded. Processes are only ever signalled by PID, and only processes this
 // test started (or their orphaned descendants, which the guard adopts as a child subreaper).

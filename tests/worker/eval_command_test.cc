@@ -9,7 +9,7 @@
 #include <sstream>
 #include <string>
 
-#include "tests/worker/process_util.h"
+#include "tests/integration/process_harness.h"
 #include "worker/evaluate.h"
 #include "worker/ode_runtime.h"
 #include "worker/scripted.h"
@@ -17,22 +17,22 @@
 namespace chainlab {
 namespace {
 
-using testing_util::ProcessResult;
-using testing_util::ReadFile;
-using testing_util::RunChainlab;
-using testing_util::TempDir;
-using testing_util::WriteFile;
+using itest::RunResult;
+using itest::ReadFile;
+using itest::RunChainlab;
+using itest::TempDir;
+using itest::WriteFile;
 
-void ExpectBadInput(const ProcessResult& r, const std::string& named) {
-  EXPECT_EQ(r.exit_code, 2) << r.err;
+void ExpectBadInput(const RunResult& r, const std::string& named) {
+  EXPECT_EQ(r.code(), 2) << r.err;
   EXPECT_NE(r.err.find("chainlab eval: error: "), std::string::npos) << r.err;
   EXPECT_NE(r.err.find(named), std::string::npos) << r.err;
   EXPECT_TRUE(r.out.empty()) << r.out;
 }
 
 TEST(EvalCommand, ScriptedLiftPrintsOneJsonObjectWithSuccess) {
-  const ProcessResult r = RunChainlab("eval --scripted lift --json");
-  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const RunResult r = RunChainlab({"eval", "--scripted", "lift", "--json"});
+  ASSERT_EQ(r.code(), 0) << r.err;
   EXPECT_TRUE(r.err.empty()) << r.err;
   EXPECT_EQ(std::count(r.out.begin(), r.out.end(), '\n'), 1) << r.out;
   const nlohmann::json j = nlohmann::json::parse(r.out);
@@ -50,8 +50,8 @@ TEST(EvalCommand, ScriptedLiftPrintsOneJsonObjectWithSuccess) {
 }
 
 TEST(EvalCommand, ScriptedLiftMatchesInProcessSimulation) {
-  const ProcessResult r = RunChainlab("eval --scripted lift --json --morphology hexapod");
-  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const RunResult r = RunChainlab({"eval", "--scripted", "lift", "--json", "--morphology", "hexapod"});
+  ASSERT_EQ(r.code(), 0) << r.err;
   const nlohmann::json j = nlohmann::json::parse(r.out);
   ASSERT_TRUE(InitOde().ok());
   auto controller = MakeScriptedController(ScriptedBehaviour::kLift, Morphology::kHexapod, NeuronLayout::kStandard);
@@ -64,22 +64,22 @@ TEST(EvalCommand, ScriptedLiftMatchesInProcessSimulation) {
 }
 
 TEST(EvalCommand, HumanSummaryWithoutJson) {
-  const ProcessResult r = RunChainlab("eval --seed 3 --steps 20");
-  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const RunResult r = RunChainlab({"eval", "--seed", "3", "--steps", "20"});
+  ASSERT_EQ(r.code(), 0) << r.err;
   EXPECT_NE(r.out.find("fitness"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("genome size   209"), std::string::npos) << r.out;
 }
 
 TEST(EvalCommand, UnknownMorphologyExits2NamingIt) {
-  ExpectBadInput(RunChainlab("eval --seed 1 --morphology octopod --json"), "octopod");
+  ExpectBadInput(RunChainlab({"eval", "--seed", "1", "--morphology", "octopod", "--json"}), "octopod");
 }
 
 TEST(EvalCommand, UnknownScriptedBehaviourExits2NamingIt) {
-  ExpectBadInput(RunChainlab("eval --scripted jump --json"), "jump");
+  ExpectBadInput(RunChainlab({"eval", "--scripted", "jump", "--json"}), "jump");
 }
 
 TEST(EvalCommand, MissingGenomeFileExits2NamingThePath) {
-  ExpectBadInput(RunChainlab("eval --genome /nonexistent/file --json"), "/nonexistent/file");
+  ExpectBadInput(RunChainlab({"eval", "--genome", "/nonexistent/file", "--json"}), "/nonexistent/file");
 }
 
 TEST(EvalCommand, GenomeFileOfWrongSizeExits2NamingTheCount) {
@@ -89,24 +89,24 @@ TEST(EvalCommand, GenomeFileOfWrongSizeExits2NamingTheCount) {
   text << "# 208 genes, one short\n";
   for (int i = 0; i < 208; ++i) text << (i < 11 ? "0.3" : "0.5") << (i % 10 == 9 ? "\n" : " ");
   WriteFile(path, text.str());
-  ExpectBadInput(RunChainlab("eval --genome '" + path + "' --json"), "has 208 genes");
+  ExpectBadInput(RunChainlab({"eval", "--genome", path, "--json"}), "has 208 genes");
 }
 
 TEST(EvalCommand, BadDistanceAndStepsExit2) {
-  ExpectBadInput(RunChainlab("eval --seed 1 --distance -1 --json"), "distance");
-  ExpectBadInput(RunChainlab("eval --seed 1 --steps 0 --json"), "steps");
-  ExpectBadInput(RunChainlab("eval --scripted lift --steps 0 --json"), "steps");
-  ExpectBadInput(RunChainlab("eval --scripted lift --distance -1 --json"), "distance");
+  ExpectBadInput(RunChainlab({"eval", "--seed", "1", "--distance", "-1", "--json"}), "distance");
+  ExpectBadInput(RunChainlab({"eval", "--seed", "1", "--steps", "0", "--json"}), "steps");
+  ExpectBadInput(RunChainlab({"eval", "--scripted", "lift", "--steps", "0", "--json"}), "steps");
+  ExpectBadInput(RunChainlab({"eval", "--scripted", "lift", "--distance", "-1", "--json"}), "distance");
 }
 
 TEST(EvalCommand, WrittenGenomeEvaluatesToTheSameResult) {
   TempDir dir;
   const std::string path = dir.File("seed5.genome");
-  const ProcessResult seeded = RunChainlab("eval --seed 5 --json --write-genome '" + path + "'");
-  ASSERT_EQ(seeded.exit_code, 0) << seeded.err;
+  const RunResult seeded = RunChainlab({"eval", "--seed", "5", "--json", "--write-genome", path});
+  ASSERT_EQ(seeded.code(), 0) << seeded.err;
   ASSERT_FALSE(ReadFile(path).empty());
-  const ProcessResult from_file = RunChainlab("eval --genome '" + path + "' --json");
-  ASSERT_EQ(from_file.exit_code, 0) << from_file.err;
+  const RunResult from_file = RunChainlab({"eval", "--genome", path, "--json"});
+  ASSERT_EQ(from_file.code(), 0) << from_file.err;
   nlohmann::json a = nlohmann::json::parse(seeded.out), b = nlohmann::json::parse(from_file.out);
   EXPECT_EQ(a["fitness"].get<double>(), b["fitness"].get<double>());
   // Everything but the CPU time and the description of where the genome came from.
@@ -117,23 +117,23 @@ TEST(EvalCommand, WrittenGenomeEvaluatesToTheSameResult) {
   }
   EXPECT_EQ(a.dump(), b.dump());
   // A different seed gives a different genome, so the comparison above could fail.
-  const ProcessResult other = RunChainlab("eval --seed 6 --json");
-  ASSERT_EQ(other.exit_code, 0) << other.err;
+  const RunResult other = RunChainlab({"eval", "--seed", "6", "--json"});
+  ASSERT_EQ(other.code(), 0) << other.err;
   EXPECT_NE(nlohmann::json::parse(other.out)["fitness"], nlohmann::json::parse(seeded.out)["fitness"]);
 }
 
 TEST(EvalCommand, NoSourceExits2) {
-  ExpectBadInput(RunChainlab("eval --json"), "exactly one");
+  ExpectBadInput(RunChainlab({"eval", "--json"}), "exactly one");
 }
 
 TEST(EvalCommand, TwoSourcesExit2) {
-  ExpectBadInput(RunChainlab("eval --seed 1 --scripted lift --json"), "exactly one");
-  ExpectBadInput(RunChainlab("eval --seed 1 --genome /tmp/whatever --json"), "exactly one");
+  ExpectBadInput(RunChainlab({"eval", "--seed", "1", "--scripted", "lift", "--json"}), "exactly one");
+  ExpectBadInput(RunChainlab({"eval", "--seed", "1", "--genome", "/tmp/whatever", "--json"}), "exactly one");
 }
 
 TEST(EvalCommand, UnwritableTraceExits1) {
-  const ProcessResult r = RunChainlab("eval --seed 1 --steps 5 --json --trace /nonexistent-dir/t.csv");
-  EXPECT_EQ(r.exit_code, 1) << r.err;
+  const RunResult r = RunChainlab({"eval", "--seed", "1", "--steps", "5", "--json", "--trace", "/nonexistent-dir/t.csv"});
+  EXPECT_EQ(r.code(), 1) << r.err;
   EXPECT_NE(r.err.find("/nonexistent-dir/t.csv"), std::string::npos) << r.err;
 }
 

@@ -19,7 +19,7 @@
 
 #include "common/genome.h"
 #include "common/rng.h"
-#include "tests/worker/process_util.h"
+#include "tests/integration/process_harness.h"
 #include "worker/fitness.h"
 #include "worker/ode_runtime.h"
 #include "worker/robot_model.h"
@@ -28,10 +28,10 @@
 namespace chainlab {
 namespace {
 
-using testing_util::ProcessResult;
-using testing_util::ReadFile;
-using testing_util::RunChainlab;
-using testing_util::TempDir;
+using itest::RunResult;
+using itest::ReadFile;
+using itest::RunChainlab;
+using itest::TempDir;
 
 Genome RandomGenomeFor(Morphology m, std::uint64_t seed, NeuronLayout layout = NeuronLayout::kStandard) {
   Rng rng(seed);
@@ -126,11 +126,17 @@ nlohmann::json ParseWithoutCpu(const std::string& out) {
 void ExpectDeterministicAcrossProcesses(const std::string& morphology) {
   TempDir dir;
   const std::string a_csv = dir.File("a.csv"), b_csv = dir.File("b.csv");
-  const std::string args = "eval --seed 11 --json --steps 300 --morphology " + morphology;
-  const ProcessResult a = RunChainlab(args + " --trace '" + a_csv + "'");
-  const ProcessResult b = RunChainlab(args + " --trace '" + b_csv + "'");
-  ASSERT_EQ(a.exit_code, 0) << a.err;
-  ASSERT_EQ(b.exit_code, 0) << b.err;
+  const std::vector<std::string> args{"eval", "--seed", "11", "--json", "--steps", "300", "--morphology", morphology,
+                                      "--trace"};
+  auto with_trace = [&args](const std::string& csv) {
+    std::vector<std::string> all = args;
+    all.push_back(csv);
+    return all;
+  };
+  const RunResult a = RunChainlab(with_trace(a_csv));
+  const RunResult b = RunChainlab(with_trace(b_csv));
+  ASSERT_EQ(a.code(), 0) << a.err;
+  ASSERT_EQ(b.code(), 0) << b.err;
   const nlohmann::json ja = ParseWithoutCpu(a.out), jb = ParseWithoutCpu(b.out);
   EXPECT_FALSE(ja.contains("cpu_seconds"));
   EXPECT_TRUE(ja.contains("fitness"));
