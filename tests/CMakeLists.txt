@@ -11,7 +11,8 @@ function(chainlab_test name)
   cmake_parse_arguments(ARG "" "" "SOURCES;LABELS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE chainlab_master chainlab_net chainlab_curve chainlab_worker chainlab_common GTest::gtest_main)
-  target_compile_definitions(${name} PRIVATE CHAINLAB_BINARY="$<TARGET_FILE:chainlab>")
+  target_compile_definitions(${name} PRIVATE CHAINLAB_BINARY="$<TARGET_FILE:chainlab>"
+                             CHAINLAB_SMALL_CONFIG="${PROJECT_SOURCE_DIR}/tests/integration/small.toml")
   add_dependencies(${name} chainlab)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
   # Labels are set after discovery: gtest_discover_tests(PROPERTIES LABELS a;b) passes them on a

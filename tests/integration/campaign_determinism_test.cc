@@ -15,7 +15,7 @@ class CampaignDeterminismTest : public ::testing::Test {
  protected:
   void SetUp() override {
     ASSERT_TRUE(guard_.subreaper()) << "cannot become a child subreaper";
-    WriteFile(config_, kSmallConfig);
+    WriteFile(config_, SmallConfig());
   }
 
   // Runs the small campaign uninterrupted into `db` and returns its lineage hash.

@@ -17,7 +17,7 @@ class CurveAuthTest : public ::testing::Test {
  protected:
   void SetUp() override {
     ASSERT_TRUE(guard_.subreaper()) << "cannot become a child subreaper";
-    WriteFile(config_, kSmallConfig);
+    WriteFile(config_, SmallConfig());
     for (const char* name : {"master", "listed", "unlisted"}) {
       RunResult keygen = RunChainlab({"keygen", "--out", dir_.File(name)}, 30s);
       ASSERT_EQ(keygen.code(), 0) << keygen.Describe();

@@ -77,7 +77,7 @@ class MasterProtocolTest : public ::testing::Test {
  protected:
   void SetUp() override {
     ASSERT_TRUE(guard_.subreaper()) << "cannot become a child subreaper";
-    WriteFile(config_, kSmallConfig);
+    WriteFile(config_, SmallConfig());
     master_ = SpawnChainlab({"master", "--db", db_, "--config", config_, "--bind", "tcp://127.0.0.1:*",
                              "--endpoint-file", endpoint_file_, "-q", "--heartbeat-ms", "200",
                              "--worker-timeout-ms", "2000"},

@@ -35,6 +35,9 @@
 #ifndef CHAINLAB_BINARY
 #error "CHAINLAB_BINARY must be defined (the path of the chainlab executable)"
 #endif
+#ifndef CHAINLAB_SMALL_CONFIG
+#error "CHAINLAB_SMALL_CONFIG must be defined (the path of tests/integration/small.toml)"
+#endif
 
 namespace chainlab::itest {
 
@@ -440,19 +443,13 @@ inline std::string PortOf(const std::string& endpoint) {
   return colon == std::string::npos ? "" : endpoint.substr(colon + 1);
 }
 
-// The small campaign of the tests: 2 regimes x 2 trials x 2 runs = 8 runs, ~10 s of CPU.
-inline constexpr const char* kSmallConfig = R"toml([campaign]
-name = "small"
-seed = 7
-regimes = ["quadruped", "hexapod"]
-initial_distances = [0.0, 1.0]
-runs_per_trial = 2
-[budget]
-unit = "steps"
-per_run = 8000
-[scaffold]
-failure_generations = 20
-)toml";
+// The small campaign of the tests (tests/integration/small.toml, shared with the shell tests): 2
+// regimes x 2 trials x 2 runs = 8 runs, ~10 s of CPU. Its TOML text.
+inline std::string SmallConfig() {
+  const std::string text = ReadFile(CHAINLAB_SMALL_CONFIG);
+  if (text.empty()) throw std::runtime_error(std::string("cannot read ") + CHAINLAB_SMALL_CONFIG);
+  return text;
+}
 
 // `chainlab status --db DB --lineage-hash`, or "" (with the reason in *error) if it fails.
 inline std::string LineageHash(const std::string& db, std::string* error = nullptr) {

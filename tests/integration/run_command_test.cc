@@ -13,7 +13,7 @@ class RunCommandTest : public ::testing::Test {
  protected:
   void SetUp() override {
     ASSERT_TRUE(guard_.subreaper()) << "cannot become a child subreaper";
-    WriteFile(config_, kSmallConfig);
+    WriteFile(config_, SmallConfig());
   }
 
   ProcessGuard guard_;  // first: destroyed last
@@ -75,7 +75,7 @@ TEST_F(RunCommandTest, StatusOfAMissingDatabaseFailsClearly) {
 
 TEST_F(RunCommandTest, AConfigWithAnUnknownKeyFailsWithExit2NamingTheKey) {
   const std::string broken = dir_.File("broken.toml");
-  WriteFile(broken, std::string(kSmallConfig) + "[rules]\nintegrater = \"rk4\"\n");
+  WriteFile(broken, SmallConfig() + "[rules]\nintegrater = \"rk4\"\n");
   RunResult run = RunChainlab({"run", "--db", db_, "--config", broken, "-j", "1", "-q"}, 30s);
   EXPECT_EQ(run.code(), 2) << run.Describe();
   EXPECT_NE(run.err.find("rules.integrater"), std::string::npos) << run.Describe();

@@ -18,7 +18,7 @@ class WorkerLifecycleTest : public ::testing::Test {
  protected:
   void SetUp() override {
     ASSERT_TRUE(guard_.subreaper()) << "cannot become a child subreaper";
-    WriteFile(config_, kSmallConfig);
+    WriteFile(config_, SmallConfig());
   }
 
   void TearDown() override {

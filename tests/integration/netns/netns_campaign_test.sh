@@ -141,19 +141,7 @@ worker_evaluations() { sql "$DB" "select coalesce(sum(evaluations), 0) from work
 # The namespaces.
 TMP=$(mktemp -d /tmp/cl-netns-$$.XXXXXX)
 DB="$TMP/netns.db"
-cat >"$TMP/small.toml" <<'EOF'
-[campaign]
-name = "small"
-seed = 7
-regimes = ["quadruped", "hexapod"]
-initial_distances = [0.0, 1.0]
-runs_per_trial = 2
-[budget]
-unit = "steps"
-per_run = 8000
-[scaffold]
-failure_generations = 20
-EOF
+cp "$(dirname "$0")/../small.toml" "$TMP/small.toml"  # the integration tests' small campaign
 
 log "chainlab: $CHAINLAB"
 log "creating namespaces ${NAMESPACES[*]}"

@@ -91,19 +91,7 @@ trap 'log "interrupted (SIGTERM): cleaning up"; exit 143' TERM
 
 TMP=$(mktemp -d /tmp/cl-ssh-$$.XXXXXX)
 mkdir -p -m 700 "$TMP/ctl"
-cat >"$TMP/small.toml" <<'EOF'
-[campaign]
-name = "ssh-small"
-seed = 5
-regimes = ["quadruped", "hexapod"]
-initial_distances = [0.0, 1.0]
-runs_per_trial = 2
-[budget]
-unit = "steps"
-per_run = 8000
-[scaffold]
-failure_generations = 20
-EOF
+cp "$(dirname "$0")/../small.toml" "$TMP/small.toml"  # the integration tests' small campaign
 
 # ---------------------------------------------------------------------------------------------
 # 1. The reference.
