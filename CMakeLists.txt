@@ -27,10 +27,12 @@ find_package(Threads REQUIRED)
 option(CHAINLAB_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(CHAINLAB_BUILD_BENCH "Build the Google Benchmark programs" ON)
 
+# The architecture, as targets (README "Where things are"): common <- proto <- {worker, master} <- cli.
 add_subdirectory(common)
 add_subdirectory(proto)
 add_subdirectory(worker)
 add_subdirectory(master)
+add_subdirectory(cli)
 
 if(CHAINLAB_BUILD_TESTS)
   enable_testing()
@@ -40,4 +42,4 @@ if(CHAINLAB_BUILD_BENCH)
   add_subdirectory(bench)
 endif()
 
-# The analysis scripts are installed by master/CMakeLists.txt (with the chainlab executable).
+# The analysis scripts are installed by cli/CMakeLists.txt (with the chainlab executable).

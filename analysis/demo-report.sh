@@ -1,12 +1,12 @@
 #!/usr/bin/env bash
 # Remakes docs/report/ (the demo campaign's report): runs the demo campaign into DB (default
 # /tmp/chainlab-demo.db; resumed if it is there, so a finished one is only reported), then writes
-# its report. Uses build/master/chainlab if it exists, else chainlab on the PATH.
+# its report. Uses build/cli/chainlab if it exists, else chainlab on the PATH.
 # Usage: analysis/demo-report.sh [DB]
 set -euo pipefail
 cd "$(dirname "$0")/.."
 db=${1:-/tmp/chainlab-demo.db}
-chainlab=build/master/chainlab
+chainlab=build/cli/chainlab
 [ -x "$chainlab" ] || chainlab=$(command -v chainlab)
 "$chainlab" run --db "$db" --config demo -q
 rm -rf docs/report

@@ -4,11 +4,11 @@ target box from a per-step trace written by `chainlab eval --trace`, as PNG.
 
 Regenerate the pictures in docs/ (from the repository root):
 
-  build/master/chainlab eval --scripted lift --trace /tmp/lift.csv && /usr/bin/python3 analysis/render_robot.py --trace /tmp/lift.csv --steps 0,110,300 --out docs/robot.png
+  build/cli/chainlab eval --scripted lift --trace /tmp/lift.csv && /usr/bin/python3 analysis/render_robot.py --trace /tmp/lift.csv --steps 0,110,300 --out docs/robot.png
 
-  build/master/chainlab eval --scripted walk --morphology hexapod --steps 800 --trace /tmp/walk-hexapod.csv && /usr/bin/python3 analysis/render_robot.py --trace /tmp/walk-hexapod.csv --steps 0,400 --out docs/robot-hexapod.png
+  build/cli/chainlab eval --scripted walk --morphology hexapod --steps 800 --trace /tmp/walk-hexapod.csv && /usr/bin/python3 analysis/render_robot.py --trace /tmp/walk-hexapod.csv --steps 0,400 --out docs/robot-hexapod.png
 
-  build/master/chainlab eval --scripted lift --trace /tmp/lift.csv && /usr/bin/python3 analysis/render_robot.py --trace /tmp/lift.csv --steps 0 --labels --azim 70 --elev 30 --out docs/robot-labels.png
+  build/cli/chainlab eval --scripted lift --trace /tmp/lift.csv && /usr/bin/python3 analysis/render_robot.py --trace /tmp/lift.csv --steps 0 --labels --azim 70 --elev 30 --out docs/robot-labels.png
 
 Uses only the standard library plus Debian's python3-numpy and
 python3-matplotlib (Agg backend), hence /usr/bin/python3: a pyenv
@@ -22,7 +22,7 @@ Inputs
   --model FILE.json  the robot model (`chainlab model --morphology M`); if
                      omitted the script runs `chainlab model` itself
                      (--chainlab PATH, default `chainlab` on PATH, else
-                     ../build/master/chainlab next to this script).
+                     ../build/cli/chainlab next to this script).
                      The morphology is read from the CSV header unless
                      --morphology is given.
 
@@ -686,7 +686,7 @@ def main(argv=None):
     ap.add_argument("--trace", required=True, help="CSV from chainlab eval --trace")
     ap.add_argument("--model", help="model JSON (else run chainlab model)")
     ap.add_argument("--chainlab", help="chainlab binary (default: on PATH, "
-                    "else ../build/master/chainlab next to this script)")
+                    "else ../build/cli/chainlab next to this script)")
     ap.add_argument("--morphology", choices=("quadruped", "hexapod"),
                     help="default: inferred from the trace header")
     ap.add_argument("--steps", default="0",

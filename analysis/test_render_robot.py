@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """Self-test of analysis/render_robot.py (standard library unittest).
 
-  CHAINLAB_BINARY=build/master/chainlab python3 -m unittest discover -s analysis -p 'test_render_robot.py' -v
+  CHAINLAB_BINARY=build/cli/chainlab python3 -m unittest discover -s analysis -p 'test_render_robot.py' -v
 
 The geometry tests run under any Python 3 (render_robot imports numpy and
 matplotlib lazily).  The rendering tests need CHAINLAB_BINARY (a built
@@ -109,7 +109,7 @@ class RenderTest(unittest.TestCase):
         if not cls.binary:
             raise unittest.SkipTest(
                 "CHAINLAB_BINARY is not set: set it to a built chainlab "
-                "(e.g. build/master/chainlab) to run the rendering tests")
+                "(e.g. build/cli/chainlab) to run the rendering tests")
         if not os.access(cls.binary, os.X_OK):
             raise unittest.SkipTest("CHAINLAB_BINARY=%s is not an executable"
                                     % cls.binary)

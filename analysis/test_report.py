@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """End-to-end test of `chainlab report` and `chainlab replay` (standard library unittest).
 
-  CHAINLAB_BINARY=build/master/chainlab /usr/bin/python3 -m unittest discover -s analysis -p 'test_report.py' -v
+  CHAINLAB_BINARY=build/cli/chainlab /usr/bin/python3 -m unittest discover -s analysis -p 'test_report.py' -v
 
 Runs two small real campaigns with `chainlab run` (master and two local workers), writes their
 reports, and checks every number in the report's tables against the same quantity computed here

@@ -1,7 +1,8 @@
 # bench/: Google Benchmark programs. Figures and commands are in the README.
 find_package(benchmark REQUIRED)
 add_executable(evaluation_bench evaluation_bench.cc)
-target_link_libraries(evaluation_bench PRIVATE chainlab_worker benchmark::benchmark)
+target_link_libraries(evaluation_bench PRIVATE chainlab_sim benchmark::benchmark)
 
 add_executable(inprocess_campaign inprocess_campaign.cc)
-target_link_libraries(inprocess_campaign PRIVATE chainlab_master)
+# The master's climbers with the simulator in the same process: the distributed run's reference.
+target_link_libraries(inprocess_campaign PRIVATE chainlab_master chainlab_sim)

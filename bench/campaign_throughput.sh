@@ -12,7 +12,7 @@ trap 'rm -rf "$tmp"' EXIT
 
 read -r evals steps inproc < <("$BUILD/bench/inprocess_campaign" "$CONFIG" 2)
 start=$(date +%s.%N)
-"$BUILD/master/chainlab" run --db "$tmp/c.db" --config "$CONFIG" -j 2 -q > /dev/null 2> "$tmp/log"
+"$BUILD/cli/chainlab" run --db "$tmp/c.db" --config "$CONFIG" -j 2 -q > /dev/null 2> "$tmp/log"
 end=$(date +%s.%N)
 distributed=$(echo "$end - $start" | bc -l)
 run_evals=$(sqlite3 "$tmp/c.db" "SELECT sum(evaluations) FROM runs")

@@ -10,7 +10,7 @@ BUILD=${1:-build}
 CONFIG=${2:-demo}
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
-"$BUILD/master/chainlab" run --db "$tmp/c.db" --config "$CONFIG" -q > /dev/null 2>&1
+"$BUILD/cli/chainlab" run --db "$tmp/c.db" --config "$CONFIG" -q > /dev/null 2>&1
 sqlite3 "$tmp/c.db" "PRAGMA wal_checkpoint(TRUNCATE); VACUUM;" > /dev/null
 db=$tmp/c.db
 bytes=$(stat -c %s "$db")

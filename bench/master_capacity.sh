@@ -7,7 +7,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 BUILD=${1:-build}
 PROCESSES=${2:-1}
-B="$BUILD/master/chainlab"
+B="$BUILD/cli/chainlab"
 tmp=$(mktemp -d)
 master=""; worker=""
 cleanup() {

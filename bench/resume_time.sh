@@ -7,7 +7,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 BUILD=${1:-build}
-B="$BUILD/master/chainlab"
+B="$BUILD/cli/chainlab"
 tmp=$(mktemp -d)
 master=""; worker=""
 cleanup() {

@@ -1,11 +1,18 @@
-# common/: what master and worker share: genome, mutation, CTRNN, random generator, errors.
+# common/: what master and worker share: the evaluation contract (evaluation.h), genome, mutation,
+# CTRNN, the random generator and the run's seeds, errors, and process plumbing (logging, host facts,
+# child processes, the stop signal). No ODE, no ZeroMQ, no SQLite.
 add_library(chainlab_common STATIC
   ctrnn.cc
+  evaluation.cc
   genome.cc
+  host.cc
+  logging.cc
   morphology.cc
   mutation.cc
   rng.cc
+  run_seeds.cc
   stop_signal.cc
+  subprocess.cc
 )
 target_include_directories(chainlab_common PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(chainlab_common PUBLIC Eigen3::Eigen)
+target_link_libraries(chainlab_common PUBLIC Eigen3::Eigen spdlog::spdlog)

@@ -1,5 +1,7 @@
 # master/: the campaign side: config, hill climbers and scaffold, the scheduler (one poll loop), the
-# SQLite store; and the `chainlab` executable that assembles every subcommand.
+# SQLite store. It shares only the evaluation contract with the worker (common/, proto/): it never
+# simulates, so it neither includes worker/ nor links ODE (checked below and by
+# tests/architecture_test.sh).
 file(READ presets/demo.toml DEMO_PRESET)
 file(READ presets/paper.toml PAPER_PRESET)
 configure_file(presets.h.in ${CMAKE_CURRENT_BINARY_DIR}/generated/master/presets.h @ONLY)
@@ -10,26 +12,39 @@ add_library(chainlab_master STATIC
   campaign.cc
   campaign_config.cc
   hill_climber.cc
+  lineage_hash.cc
   replay.cc
   scheduler.cc
+  schema.cc
   sqlite_util.cc
   store.cc
+  store_queries.cc
   summary.cc
   zap_handler.cc
 )
 target_include_directories(chainlab_master PUBLIC ${CMAKE_CURRENT_BINARY_DIR}/generated)
-target_link_libraries(chainlab_master PUBLIC chainlab_worker chainlab_net chainlab_curve SQLite::SQLite3 tomlplusplus::tomlplusplus
-                      spdlog::spdlog cppzmq)
+target_link_libraries(chainlab_master PUBLIC chainlab_common chainlab_proto chainlab_curve SQLite::SQLite3
+                      tomlplusplus::tomlplusplus spdlog::spdlog cppzmq)
 
-add_library(chainlab_master_commands STATIC analysis_commands.cc analysis_scripts.cc campaign_commands.cc keygen_command.cc)
-target_link_libraries(chainlab_master_commands PUBLIC chainlab_master CLI11::CLI11 nlohmann_json::nlohmann_json)
-# Where `chainlab report` finds analysis/*.py when it runs from the build tree (installed, it uses
-# PREFIX/share/chainlab/analysis, below).
-target_compile_definitions(chainlab_master_commands PRIVATE
-                           CHAINLAB_SOURCE_ANALYSIS_DIR="${PROJECT_SOURCE_DIR}/analysis")
-
-add_executable(chainlab chainlab.cc)
-target_link_libraries(chainlab PRIVATE chainlab_master_commands chainlab_worker_commands)
-install(TARGETS chainlab RUNTIME DESTINATION bin)
-install(DIRECTORY ${PROJECT_SOURCE_DIR}/analysis/ DESTINATION share/chainlab/analysis
-        USE_SOURCE_PERMISSIONS FILES_MATCHING PATTERN "*.py" PATTERN "test_*" EXCLUDE PATTERN "__pycache__" EXCLUDE)
+# The master's library must not depend on the simulator: walk its link dependencies.
+function(chainlab_collect_links target out)
+  set(seen ${${out}})
+  get_target_property(links ${target} INTERFACE_LINK_LIBRARIES)
+  get_target_property(private ${target} LINK_LIBRARIES)
+  foreach(dep IN LISTS links private)
+    if(dep AND NOT dep IN_LIST seen)
+      list(APPEND seen ${dep})
+      if(TARGET ${dep})
+        chainlab_collect_links(${dep} seen)
+      endif()
+    endif()
+  endforeach()
+  set(${out} ${seen} PARENT_SCOPE)
+endfunction()
+set(master_links "")
+chainlab_collect_links(chainlab_master master_links)
+foreach(forbidden PkgConfig::ODE chainlab_sim chainlab_worker)
+  if(forbidden IN_LIST master_links)
+    message(FATAL_ERROR "chainlab_master links ${forbidden}: the master must not depend on the simulator")
+  endif()
+endforeach()

@@ -153,8 +153,7 @@ Result<CampaignConfig> ParseCampaignConfig(std::string_view toml_text, std::stri
     else c.rules.integrator = i.value();
   }
   if (auto touch = r.Get<std::string>("rules", "touch", false); touch) {
-    if (*touch == "target") c.rules.touch = TouchRule::kTargetOnly;
-    else if (*touch == "any") c.rules.touch = TouchRule::kAnyObject;
+    if (auto t = ParseTouchRule(*touch); t.ok()) c.rules.touch = t.value();
     else r.Fail("rules.touch", "must be \"target\" or \"any\", not \"" + *touch + "\"");
   }
   if (auto bias = r.Get<double>("rules", "bias_range", false); bias) {
@@ -233,7 +232,7 @@ std::string FormatCampaignConfig(const CampaignConfig& c) {
       {"budget", toml::table{{"unit", std::string(BudgetUnitName(c.budget_unit))}, {"per_run", c.budget_per_run}}},
       {"rules", toml::table{{"layout", std::string(NeuronLayoutName(c.rules.layout))},
                             {"integrator", std::string(IntegratorName(c.rules.integrator))},
-                            {"touch", c.rules.touch == TouchRule::kTargetOnly ? "target" : "any"},
+                            {"touch", std::string(TouchRuleName(c.rules.touch))},
                             {"bias_range", c.bias_range},
                             {"expected_replacements", c.expected_replacements}}},
       {"scaffold", toml::table{{"initial_steps", c.scaffold.initial_steps},

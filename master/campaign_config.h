@@ -10,7 +10,7 @@
 
 #include "common/morphology.h"
 #include "common/status.h"
-#include "worker/evaluate.h"
+#include "common/evaluation.h"
 
 namespace chainlab {
 

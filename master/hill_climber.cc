@@ -1,7 +1,6 @@
 #include "master/hill_climber.h"
 
-#include "common/mutation.h"
-#include "common/rng.h"
+#include "common/run_seeds.h"
 
 namespace chainlab {
 namespace {
@@ -51,6 +50,14 @@ std::string_view RunPhaseName(RunPhase phase) {
   return "?";
 }
 
+Result<RunPhase> ParseRunPhase(std::string_view name) {
+  for (RunPhase phase : {RunPhase::kInitial, RunPhase::kChild, RunPhase::kReevaluate, RunPhase::kDone}) {
+    if (name == RunPhaseName(phase)) return phase;
+  }
+  return Status::InvalidArgument("unknown run status '" + std::string(name) +
+                                 "' (expected initial, child, reevaluate or done)");
+}
+
 RunState InitialRunState(const CampaignConfig& config, int run_id) {
   RunState s;
   s.run_id = run_id;
@@ -83,16 +90,14 @@ std::optional<PendingEvaluation> NextEvaluation(const CampaignConfig& config, Ru
   p.ordinal = s.evaluations;
   p.target_distance = s.target_distance;
   p.steps = s.evaluation_steps;
-  p.seed = DeriveSeed(config.seed, s.run_id, static_cast<std::uint64_t>(s.evaluations), SeedPurpose::kEvaluation);
+  p.seed = EvaluationSeed(config.seed, s.run_id, s.evaluations);
   switch (s.phase) {
-    case RunPhase::kInitial: {
-      Rng rng(DeriveSeed(config.seed, s.run_id, 0, SeedPurpose::kRandomGenome));
-      p.genome = RandomGenome(shape, config.rules.ranges, rng);
+    case RunPhase::kInitial:
+      p.genome = InitialParent(config.seed, s.run_id, shape, config.rules.ranges);
       break;
-    }
     case RunPhase::kChild: {
-      Rng rng(DeriveSeed(config.seed, s.run_id, static_cast<std::uint64_t>(s.generation + 1), SeedPurpose::kMutation));
-      Mutation m = Mutate(s.parent, config.rules.ranges, config.expected_replacements, rng);
+      Mutation m = ChildOfGeneration(config.seed, s.run_id, s.generation + 1, s.parent, config.rules.ranges,
+                                     config.expected_replacements);
       p.genome = std::move(m.child);
       p.replacements = m.replacements;
       break;

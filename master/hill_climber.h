@@ -9,9 +9,8 @@
 //   kReevaluate --result--> parent fitness replaced; succeeded? harden + kReevaluate : kChild
 //   any phase: budget spent before the next evaluation --> kDone
 //
-// All randomness is derived from (campaign seed, run, generation): the initial parent from
-// generation 0 (SeedPurpose::kRandomGenome), the child of generation g from g (kMutation), and ODE's
-// seed of the run's n-th evaluation from n (kEvaluation). So a run's lineage depends only on the
+// All randomness is derived from (campaign seed, run, generation) as common/run_seeds.h says: the
+// initial parent, the child of generation g, and ODE's seed of the run's n-th evaluation. So a run's lineage depends only on the
 // config and the seed: not on which worker evaluates what, nor when, nor how often the master was
 // interrupted (its state is committed between transitions).
 #pragma once
@@ -23,13 +22,16 @@
 #include <vector>
 
 #include "common/genome.h"
+#include "common/status.h"
 #include "master/campaign_config.h"
-#include "worker/evaluate.h"
+#include "common/evaluation.h"
 
 namespace chainlab {
 
 enum class RunPhase { kInitial = 0, kChild = 1, kReevaluate = 2, kDone = 3 };
 std::string_view RunPhaseName(RunPhase phase);  // "initial", "child", "reevaluate", "done"
+// The phase RunPhaseName names; an error for any other text.
+Result<RunPhase> ParseRunPhase(std::string_view name);
 
 // Everything a run is: what the store keeps in the runs table.
 struct RunState {

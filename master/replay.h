@@ -7,10 +7,10 @@
 #include <optional>
 #include <string>
 
+#include "common/evaluation.h"
 #include "common/status.h"
 #include "master/campaign_config.h"
 #include "master/store.h"
-#include "worker/evaluate.h"
 
 namespace chainlab {
 

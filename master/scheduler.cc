@@ -15,10 +15,10 @@
 
 #include "master/zap_handler.h"
 #include "proto/handshake_monitor.h"
+#include "proto/evaluation_wire.h"
 #include "proto/repeat_limiter.h"
 #include "proto/wire.h"
 #include "proto/zmq_wait.h"
-#include "worker/wire_evaluation.h"
 
 namespace chainlab {
 namespace {
@@ -183,10 +183,8 @@ class Scheduler {
     if (auto it = workers_.find(identity); it != workers_.end()) it->second.last_sent = Clock::now();
   }
 
-  void Reject(const std::string& identity, const std::string& reason, bool fatal) {
-    wire::Envelope reject;
-    reject.mutable_reject()->set_reason(reason);
-    reject.mutable_reject()->set_fatal(fatal);
+  void Reject(const std::string& identity, wire::RejectCode code, const std::string& reason, bool fatal) {
+    wire::Envelope reject = MakeReject(code, reason, fatal);
     SendTo(identity, reject);
   }
 
@@ -197,18 +195,22 @@ class Scheduler {
       if (!identity_frame.more()) continue;  // not from a DEALER: ignore
       // The frames of one message arrive together: reading them never blocks.
       (void)socket_.recv(body, zmq::recv_flags::dontwait);
-      while (body.more()) {  // extra frames are not ours: drain them and refuse the message
-        zmq::message_t extra;
-        (void)socket_.recv(extra, zmq::recv_flags::dontwait);
-        body = std::move(extra);
-      }
       const std::string identity = identity_frame.to_string();
+      if (body.more()) {  // a chainlab message is one frame: drain the rest and refuse the message
+        int frames = 1;
+        for (zmq::message_t extra; body.more(); body = std::move(extra), ++frames) {
+          (void)socket_.recv(extra, zmq::recv_flags::dontwait);
+        }
+        const std::string why = "message of " + std::to_string(frames) + " frames (a chainlab message is one frame)";
+        spdlog::warn("peer {}: {}; message refused", Hex(identity), why);
+        Reject(identity, wire::REJECT_MALFORMED, why, false);
+        continue;
+      }
       auto decoded = DecodeEnvelope(body.data(), body.size());
       if (!decoded.ok()) {
-        spdlog::warn("peer {}: {}; message refused", Hex(identity), decoded.status().message());
-        const bool version = decoded.status().message().find("protocol version") != std::string::npos;
-        Reject(identity, decoded.status().message(), version);
-        if (version) DropWorker(identity, "speaks another protocol version");
+        spdlog::warn("peer {}: {}; message refused", Hex(identity), decoded.message());
+        Reject(identity, decoded.reject_code(), decoded.message(), decoded.fatal());
+        if (decoded.error() == DecodeError::kProtocolVersion) DropWorker(identity, "speaks another protocol version");
         continue;
       }
       Handle(identity, decoded.value());
@@ -219,7 +221,9 @@ class Scheduler {
     if (envelope.body_case() == wire::Envelope::kHello) return HandleHello(identity, envelope.hello());
     auto it = workers_.find(identity);
     if (it == workers_.end()) {
-      if (envelope.body_case() != wire::Envelope::kDrain) Reject(identity, "unknown worker: send hello first", false);
+      if (envelope.body_case() != wire::Envelope::kDrain) {
+        Reject(identity, wire::REJECT_UNKNOWN_WORKER, "unknown worker: send hello first", false);
+      }
       return;
     }
     Worker& worker = it->second;
@@ -236,7 +240,7 @@ class Scheduler {
         break;
       default:
         spdlog::warn("worker {}: unexpected {}", worker.record.worker_id, BodyName(envelope));
-        Reject(identity, "unexpected " + BodyName(envelope), false);
+        Reject(identity, wire::REJECT_UNEXPECTED_MESSAGE, "unexpected " + BodyName(envelope), false);
     }
   }
 
@@ -244,17 +248,17 @@ class Scheduler {
     if (hello.model_fingerprint() != fingerprint_) {
       spdlog::warn("refused worker {} ({}:{}): model fingerprint {} differs from the master's {}", hello.worker_id(),
                    hello.host(), hello.pid(), hello.model_fingerprint(), fingerprint_);
-      Reject(identity, "model fingerprint " + hello.model_fingerprint() + " differs from the master's " + fingerprint_ +
+      Reject(identity, wire::REJECT_MODEL_FINGERPRINT, "model fingerprint " + hello.model_fingerprint() + " differs from the master's " + fingerprint_ +
                            ": this worker simulates another robot model or rules", true);
       return;
     }
     if (hello.null_evaluator() && !options_.allow_null_evaluators) {
       spdlog::warn("refused worker {}: a null evaluator, and this master does not allow them", hello.worker_id());
-      Reject(identity, "null evaluators are not allowed by this master", true);
+      Reject(identity, wire::REJECT_NULL_EVALUATOR, "null evaluators are not allowed by this master", true);
       return;
     }
     if (hello.capacity() < 1 || hello.capacity() > 4096 || hello.worker_id().empty()) {
-      Reject(identity, "hello with capacity " + std::to_string(hello.capacity()) + " or an empty worker id", true);
+      Reject(identity, wire::REJECT_BAD_HELLO, "hello with capacity " + std::to_string(hello.capacity()) + " or an empty worker id", true);
       return;
     }
     // A repeated hello on the same connection (the same routing id) is the same worker session: its
@@ -296,7 +300,9 @@ class Scheduler {
   }
 
   static std::optional<std::string> InvalidResult(const wire::EvaluationResult& r, const PendingEvaluation& p) {
-    if (!std::isfinite(r.fitness()) || r.fitness() < 0 || r.fitness() > 2) return "fitness " + std::to_string(r.fitness()) + " outside [0, 2]";
+    if (!std::isfinite(r.fitness()) || r.fitness() < kFitnessMin || r.fitness() > kFitnessMax) {
+      return "fitness " + std::to_string(r.fitness()) + " outside [0, 2]";
+    }
     if (r.steps_simulated() < 1 || static_cast<int>(r.steps_simulated()) > p.steps) {
       return "steps_simulated " + std::to_string(r.steps_simulated()) + " outside [1, " + std::to_string(p.steps) + "]";
     }
@@ -329,7 +335,7 @@ class Scheduler {
     if (auto problem = InvalidResult(result, lease.pending)) {
       spdlog::warn("worker {} sent an invalid result for evaluation {:#x}: {}; requeued", worker.record.worker_id,
                    result.evaluation_id(), *problem);
-      Reject(worker.identity, "invalid result: " + *problem, false);
+      Reject(worker.identity, wire::REJECT_INVALID_RESULT, "invalid result: " + *problem, false);
       ready_.push_front(lease.run_id);
       --worker.in_flight;
       leases_.erase(it);

@@ -20,15 +20,9 @@
 #include "master/campaign_config.h"
 #include "master/hill_climber.h"
 #include "master/store.h"
+#include "proto/curve_keys.h"
 
 namespace chainlab {
-
-// CurveZMQ on the master's socket (docs/security.md): traffic encrypted, and only workers whose
-// public key is in `allowed` get past the handshake (master/zap_handler.h).
-struct CurveServerKeys {
-  std::string secret_z85;             // the master's secret key (40 Z85 characters)
-  std::vector<std::string> allowed;   // worker public keys (Z85); not empty
-};
 
 struct MasterOptions {
   std::string bind = "tcp://127.0.0.1:5555";
@@ -42,7 +36,8 @@ struct MasterOptions {
   bool progress = true;             // print the progress line on stderr
   bool allow_null_evaluators = false;  // accept `chainlab worker --null` (benchmarks)
   int max_batch = 64;               // items per request message
-  std::optional<CurveServerKeys> curve;  // unset: plaintext (the caller restricts it to loopback)
+  std::optional<CurveServerKeys> curve;  // CurveZMQ (docs/security.md); unset: plaintext (the caller
+                                         // restricts it to loopback)
 };
 
 struct MasterSummary {

@@ -14,7 +14,7 @@ Statement::~Statement() {
 }
 
 Statement::Statement(Statement&& other) noexcept
-    : db_(other.db_), stmt_(other.stmt_), error_(std::move(other.error_)) {
+    : db_(other.db_), stmt_(other.stmt_), error_(std::move(other.error_)), bind_error_(std::move(other.bind_error_)) {
   other.stmt_ = nullptr;
 }
 
@@ -24,6 +24,7 @@ Statement& Statement::operator=(Statement&& other) noexcept {
     db_ = other.db_;
     stmt_ = other.stmt_;
     error_ = std::move(other.error_);
+    bind_error_ = std::move(other.bind_error_);
     other.stmt_ = nullptr;
   }
   return *this;
@@ -50,7 +51,20 @@ Statement& Statement::BindNull(int index) {
   return *this;
 }
 
+int Statement::Index(std::string_view name) {
+  if (stmt_ == nullptr) return 0;  // error_ already says why it was not prepared
+  const int index = sqlite3_bind_parameter_index(stmt_, std::string(name).c_str());
+  if (index == 0 && bind_error_.ok()) {
+    bind_error_ = Status::Internal("SQL error: no parameter " + std::string(name) + " in: " + sqlite3_sql(stmt_));
+  }
+  return index;
+}
+
 bool Statement::Step() {
+  if (!bind_error_.ok()) {
+    error_ = bind_error_;
+    return false;
+  }
   const int rc = sqlite3_step(stmt_);
   if (rc == SQLITE_ROW) return true;
   if (rc != SQLITE_DONE) error_ = Status::IoError(std::string("SQLite: ") + sqlite3_errmsg(db_));
@@ -69,6 +83,18 @@ Status Statement::Run() {
 void Statement::Reset() {
   sqlite3_reset(stmt_);
   sqlite3_clear_bindings(stmt_);
+  bind_error_ = Status::Ok();
+}
+
+std::string InsertSql(std::string_view table, std::initializer_list<std::string_view> columns,
+                      std::string_view conflict) {
+  std::string names, parameters;
+  for (std::string_view column : columns) {
+    names += (names.empty() ? "" : ", ") + std::string(column);
+    parameters += (parameters.empty() ? ":" : ", :") + std::string(column);
+  }
+  return "INSERT " + (conflict.empty() ? std::string() : "OR " + std::string(conflict) + " ") + "INTO " +
+         std::string(table) + " (" + names + ") VALUES (" + parameters + ")";
 }
 
 std::string Statement::Text(int column) const {

@@ -5,6 +5,7 @@
 #include <sqlite3.h>
 
 #include <cstdint>
+#include <initializer_list>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -29,6 +30,15 @@ class Statement {
   Statement& Bind(int index, std::string_view value);
   Statement& BindBlob(int index, const void* data, int bytes);
   Statement& BindNull(int index);
+  // By parameter name (":name", as InsertSql writes them). An unknown name is an error that the
+  // next Step() or Run() reports (a misspelt column is never silently left unbound).
+  Statement& Bind(std::string_view name, std::int64_t value) { return Bind(Index(name), value); }
+  Statement& Bind(std::string_view name, int value) { return Bind(Index(name), static_cast<std::int64_t>(value)); }
+  Statement& Bind(std::string_view name, double value) { return Bind(Index(name), value); }
+  Statement& Bind(std::string_view name, std::string_view value) { return Bind(Index(name), value); }
+  Statement& Bind(std::string_view name, const char* value) { return Bind(Index(name), std::string_view(value)); }
+  Statement& BindBlob(std::string_view name, const void* data, int bytes) { return BindBlob(Index(name), data, bytes); }
+  Statement& BindNull(std::string_view name) { return BindNull(Index(name)); }
   // Steps once. Returns true while a row is available; false when done; sets error() on failure.
   bool Step();
   // Runs to completion and resets for reuse; the Status of the run.
@@ -43,10 +53,17 @@ class Statement {
   const Status& error() const { return error_; }
 
  private:
+  int Index(std::string_view name);  // sets bind_error_ for an unknown name
   sqlite3* db_ = nullptr;
   sqlite3_stmt* stmt_ = nullptr;
   Status error_;
+  Status bind_error_;  // the first unknown parameter name since the last Reset()
 };
+
+// "INSERT [OR conflict] INTO table (a, b, ...) VALUES (:a, :b, ...)": every column named, bound by
+// name. `conflict` is empty or e.g. "REPLACE".
+std::string InsertSql(std::string_view table, std::initializer_list<std::string_view> columns,
+                      std::string_view conflict = "");
 
 class Database {
  public:

@@ -1,6 +1,8 @@
 // The campaign database: one SQLite file (WAL) holding the campaign, its runs' state, every parent
-// each run adopted (the lineage), scaffold events, successes and the workers seen. The schema is
-// documented table by table in docs/schema.md; kSchemaVersion and the migration procedure are there.
+// each run adopted (the lineage), scaffold events, successes and the workers seen. Every SQL
+// statement of the master is behind this interface: the DDL and migrations in master/schema.h, the
+// writes in store.cc, the reads in store_queries.cc, the determinism hash in lineage_hash.cc.
+// docs/schema.md documents every table and column.
 //
 // Writes are buffered and committed together in one transaction (Commit), so the database always
 // holds a state the master actually passed through: killing the master loses only the uncommitted
@@ -9,18 +11,17 @@
 
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "common/status.h"
 #include "master/campaign_config.h"
 #include "master/hill_climber.h"
+#include "master/schema.h"
 #include "master/sqlite_util.h"
 
 namespace chainlab {
-
-inline constexpr int kSchemaVersion = 2;
-inline constexpr std::int64_t kApplicationId = 0x43484c42;  // "CHLB": marks a chainlab database
 
 struct CampaignRecord {
   std::string name;
@@ -41,6 +42,30 @@ struct WorkerRecord {
   bool null_evaluator = false;
 };
 
+// One regime x trial group of runs, as `chainlab status` summarises it (from the run_state view).
+struct TrialSummary {
+  int regime = 0;
+  std::string morphology;
+  int trial = 0;                  // 0-based
+  double initial_distance = 0;    // m
+  std::int64_t runs = 0, done = 0;
+  double best_distance = 0, mean_distance = 0;  // m: the runs' target distances
+  std::int64_t successes = 0, evaluations = 0, steps = 0;
+  double cpu_seconds = 0;
+};
+
+// What the campaign recorded about one evaluated controller (a lineage entry or a success): the
+// evaluation's environment and result, and the controller itself.
+struct RecordedController {
+  std::int64_t number = 0;       // the lineage ordinal, or the success seq
+  std::int64_t generation = 0;   // when it was adopted, or when it succeeded
+  double fitness = 0;
+  double target_distance = 0;
+  int evaluation_steps = 0;
+  std::optional<std::int64_t> evaluation_ordinal;  // the run's evaluation number; unset before schema 2
+  Genome genome{GenomeShape{}};
+};
+
 class Store {
  public:
   enum class Access { kReadWrite, kReadOnly };
@@ -52,6 +77,7 @@ class Store {
   // error and an older schema is read as it is (schema_version() says which).
   static Result<std::unique_ptr<Store>> Open(const std::string& path, Access access = Access::kReadWrite);
   int schema_version() const { return schema_version_; }
+  const std::string& path() const { return db_.path(); }
 
   bool HasCampaign();
   // Creates the campaign and its runs in one transaction. REQUIRES: !HasCampaign().
@@ -59,7 +85,8 @@ class Store {
                         std::string_view chainlab_version, int protocol_version,
                         const std::vector<RunState>& runs);
   Result<CampaignRecord> ReadCampaign();
-  // Every run's last committed state, in run order.
+  // Every run's last committed state, in run order. Errors name the run and what does not fit (a
+  // run the config does not have, an unknown status, a parent genome of the wrong size).
   Result<std::vector<RunState>> LoadRuns(const CampaignConfig& config);
 
   // Buffers what one result did (the run's state after it, and the rows the transition adds).
@@ -76,20 +103,26 @@ class Store {
     return lineage_.size() + events_.size() + successes_.size() + reevaluations_.size() + dirty_runs_.size();
   }
 
+  // Reads (store_queries.cc).
+  // Per regime and trial, in that order.
+  Result<std::vector<TrialSummary>> TrialSummaries();
+  // The parent run `run_id` had after generation `generation` (the last lineage entry adopted at
+  // or before it; unset: its current parent); nullopt if it has none yet.
+  Result<std::optional<RecordedController>> ParentAfterGeneration(const CampaignConfig& config, int run_id,
+                                                                  std::optional<std::int64_t> generation);
+  // Success `seq` of run `run_id` (-1: its last); nullopt if there is no such success.
+  Result<std::optional<RecordedController>> Success(const CampaignConfig& config, int run_id, int seq);
   // The genome of lineage entry `ordinal` of a run: read from the nearest checkpoint at or before
-  // it, then rebuilt by replaying the run's seeded mutations.
+  // it, then rebuilt by replaying the run's seeded mutations (common/run_seeds.h).
   Result<Genome> LineageGenome(const CampaignConfig& config, int run_id, std::int64_t ordinal);
+
   // A hash over the lineage, scaffold-event, success and re-evaluation tables, every column but CPU
   // and wall-clock times and the lineage's and successes' evaluation_ordinal (so equal for campaigns
-  // that made the same decisions). Hex string.
+  // that made the same decisions). Hex string. lineage_hash.cc lists the columns.
   Result<std::string> LineageHash();
-
-  Database& db() { return db_; }
 
  private:
   explicit Store(Database db) : db_(std::move(db)) {}
-  Status CreateSchema();
-  Status Migrate(int from);  // from schema version `from` to kSchemaVersion, in one transaction
   Status WriteBuffer();  // inside a transaction the caller opened
   void ClearBuffer();
 

@@ -27,6 +27,21 @@ struct CurveKeyPair {
   std::string secret_z85;  // 40 characters
 };
 
+// The master's side: traffic encrypted, and only workers whose public key is in `allowed` get past
+// the handshake (master/zap_handler.h).
+struct CurveServerKeys {
+  std::string secret_z85;             // the master's secret key
+  std::vector<std::string> allowed;   // worker public keys; not empty
+};
+
+// An evaluator's side: its own key pair, and the master's public key, which it checks the master
+// against.
+struct CurveClientKeys {
+  std::string public_z85;
+  std::string secret_z85;
+  std::string server_public_z85;
+};
+
 // True if this libzmq was built with CURVE (zmq_has("curve")); without it no key option works.
 bool CurveAvailable();
 

@@ -7,25 +7,38 @@ std::string EncodeEnvelope(wire::Envelope& envelope) {
   return envelope.SerializeAsString();
 }
 
-Result<wire::Envelope> DecodeEnvelope(const void* data, std::size_t size) {
+wire::RejectCode DecodedEnvelope::reject_code() const {
+  if (ok()) return wire::REJECT_UNSPECIFIED;
+  return error_ == DecodeError::kProtocolVersion ? wire::REJECT_PROTOCOL_VERSION : wire::REJECT_MALFORMED;
+}
+
+DecodedEnvelope DecodeEnvelope(const void* data, std::size_t size) {
   if (size > kMaxMessageBytes) {
-    return Status::InvalidArgument("message of " + std::to_string(size) + " bytes exceeds the limit of " +
-                                   std::to_string(kMaxMessageBytes));
+    return {DecodeError::kOversized, "message of " + std::to_string(size) + " bytes exceeds the limit of " +
+                                         std::to_string(kMaxMessageBytes)};
   }
   wire::Envelope envelope;
   if (!envelope.ParseFromArray(data, static_cast<int>(size))) {
-    return Status::InvalidArgument("malformed message (" + std::to_string(size) + " bytes are not a chainlab Envelope)");
+    return {DecodeError::kMalformed,
+            "malformed message (" + std::to_string(size) + " bytes are not a chainlab Envelope)"};
   }
   if (envelope.protocol_version() == 0 && envelope.body_case() == wire::Envelope::BODY_NOT_SET) {
-    return Status::InvalidArgument("malformed message (empty: no protocol version, no body)");
+    return {DecodeError::kEmpty, "malformed message (empty: no protocol version, no body)"};
   }
   if (envelope.protocol_version() != kProtocolVersion) {
-    return Status::InvalidArgument("protocol version " + std::to_string(envelope.protocol_version()) +
-                                   " is not this chainlab's (" + std::to_string(kProtocolVersion) + ")");
+    return {DecodeError::kProtocolVersion, "protocol version " + std::to_string(envelope.protocol_version()) +
+                                               " is not this chainlab's (" + std::to_string(kProtocolVersion) + ")"};
   }
-  if (envelope.body_case() == wire::Envelope::BODY_NOT_SET) {
-    return Status::InvalidArgument("message has no body");
-  }
+  if (envelope.body_case() == wire::Envelope::BODY_NOT_SET) return {DecodeError::kNoBody, "message has no body"};
+  return DecodedEnvelope(std::move(envelope));
+}
+
+wire::Envelope MakeReject(wire::RejectCode code, const std::string& reason, bool fatal) {
+  wire::Envelope envelope;
+  wire::Reject* reject = envelope.mutable_reject();
+  reject->set_code(code);
+  reject->set_reason(reason);
+  reject->set_fatal(fatal);
   return envelope;
 }
 

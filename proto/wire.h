@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstddef>
+#include <optional>
 #include <string>
 
 #include "chainlab.pb.h"
@@ -12,7 +13,8 @@
 namespace chainlab {
 
 // Incremented whenever a change to proto/chainlab.proto would be misread by an older peer.
-inline constexpr std::uint32_t kProtocolVersion = 1;
+// 2: Reject carries a RejectCode, and peers act on it instead of the reason's text.
+inline constexpr std::uint32_t kProtocolVersion = 2;
 
 // The largest message either side accepts (a batch of evaluations is a few hundred kB at most).
 inline constexpr std::size_t kMaxMessageBytes = 16u << 20;
@@ -20,9 +22,45 @@ inline constexpr std::size_t kMaxMessageBytes = 16u << 20;
 // Serializes `envelope` after setting its protocol version.
 std::string EncodeEnvelope(wire::Envelope& envelope);
 
-// Parses a message. Errors: oversized, not a valid Envelope, no body, or another protocol version
-// (the message names both versions).
-Result<wire::Envelope> DecodeEnvelope(const void* data, std::size_t size);
+// Why a message could not be decoded.
+enum class DecodeError {
+  kOversized,         // larger than kMaxMessageBytes
+  kMalformed,         // not a valid Envelope
+  kEmpty,             // no protocol version and no body
+  kProtocolVersion,   // another protocol version
+  kNoBody,            // this version, but no body
+};
+
+// The outcome of DecodeEnvelope: an Envelope, or the typed reason it was refused.
+class DecodedEnvelope {
+ public:
+  explicit DecodedEnvelope(wire::Envelope envelope) : envelope_(std::move(envelope)) {}
+  DecodedEnvelope(DecodeError error, std::string message) : error_(error), message_(std::move(message)) {}
+
+  bool ok() const { return envelope_.has_value(); }
+  // REQUIRES: ok().
+  const wire::Envelope& value() const { return *envelope_; }
+  wire::Envelope& value() { return *envelope_; }
+  // REQUIRES: !ok(). What was wrong, and a message that says it with the numbers.
+  DecodeError error() const { return error_; }
+  const std::string& message() const { return message_; }
+  // How a receiver refuses such a message: the code, and fatal only for another protocol version
+  // (the peer cannot fix the others by retrying, but they need not end its session either).
+  wire::RejectCode reject_code() const;
+  bool fatal() const { return !ok() && error_ == DecodeError::kProtocolVersion; }
+
+ private:
+  std::optional<wire::Envelope> envelope_;
+  DecodeError error_ = DecodeError::kMalformed;
+  std::string message_;
+};
+
+// Parses a message: oversized, not a valid Envelope, empty, another protocol version (the message
+// names both versions) or no body are refused with their DecodeError.
+DecodedEnvelope DecodeEnvelope(const void* data, std::size_t size);
+
+// A Reject envelope with its code, reason and fatality.
+wire::Envelope MakeReject(wire::RejectCode code, const std::string& reason, bool fatal);
 
 // The name of an envelope's body, for logs ("hello", "results", ...).
 std::string BodyName(const wire::Envelope& envelope);

@@ -4,13 +4,17 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-# chainlab_test(NAME SOURCES... [LABELS label...]): one test executable, its cases registered with
-# ctest by gtest_discover_tests. CHAINLAB_BINARY is the path of the built `chainlab` executable, for
-# tests that run it as a separate process.
+# chainlab_test(NAME SOURCES... LIBS lib... [LABELS label...]): one test executable linking only
+# the libraries it tests (so that, e.g., the master's tests link without the simulator), its cases
+# registered with ctest by gtest_discover_tests. CHAINLAB_BINARY is the path of the built `chainlab`
+# executable, for tests that run it as a separate process.
 function(chainlab_test name)
-  cmake_parse_arguments(ARG "" "" "SOURCES;LABELS" ${ARGN})
+  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS;LABELS" ${ARGN})
+  if(NOT ARG_LIBS)
+    message(FATAL_ERROR "chainlab_test(${name}): LIBS is required")
+  endif()
   add_executable(${name} ${ARG_SOURCES})
-  target_link_libraries(${name} PRIVATE chainlab_master chainlab_net chainlab_curve chainlab_worker chainlab_common GTest::gtest_main)
+  target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE CHAINLAB_BINARY="$<TARGET_FILE:chainlab>"
                              CHAINLAB_SMALL_CONFIG="${PROJECT_SOURCE_DIR}/tests/integration/small.toml")
   add_dependencies(${name} chainlab)
@@ -28,5 +32,11 @@ add_subdirectory(common)
 add_subdirectory(proto)
 add_subdirectory(worker)
 add_subdirectory(master)
+add_subdirectory(cli)
 add_subdirectory(integration)
 add_subdirectory(analysis)
+
+# The architecture the folders promise: master/ never includes worker/ (nor the reverse), common/
+# and proto/ include neither, and only cli/ joins them. Plain greps over the sources.
+add_test(NAME architecture.includes COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/architecture_test.sh ${PROJECT_SOURCE_DIR})
+set_tests_properties(architecture.includes PROPERTIES LABELS unit)

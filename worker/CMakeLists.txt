@@ -1,8 +1,8 @@
-# worker/: the simulation every worker runs: the robot model, its ODE world, sensors, motors,
-# fitness, the scripted controllers and the evaluation function (chainlab_worker); the evaluator
-# peer that serves a master over ZeroMQ (chainlab_net); and the `eval`, `model` and `worker`
-# commands.
-add_library(chainlab_worker STATIC
+# worker/: the simulation (chainlab_sim: the robot model, its ODE world, sensors, motors, fitness,
+# the scripted controllers, the evaluation function and the model fingerprint) and the worker
+# processes that serve a master with it over ZeroMQ (chainlab_worker: the evaluator peer, the null
+# evaluator, the supervisor).
+add_library(chainlab_sim STATIC
   evaluate.cc
   model_description.cc
   motors.cc
@@ -11,10 +11,7 @@ add_library(chainlab_worker STATIC
   robot_world.cc
   scripted.cc
 )
-target_link_libraries(chainlab_worker PUBLIC chainlab_common PkgConfig::ODE nlohmann_json::nlohmann_json)
+target_link_libraries(chainlab_sim PUBLIC chainlab_common PkgConfig::ODE nlohmann_json::nlohmann_json)
 
-add_library(chainlab_net STATIC evaluator_peer.cc wire_evaluation.cc)
-target_link_libraries(chainlab_net PUBLIC chainlab_worker chainlab_proto chainlab_curve cppzmq spdlog::spdlog)
-
-add_library(chainlab_worker_commands STATIC eval_command.cc model_command.cc worker_command.cc)
-target_link_libraries(chainlab_worker_commands PUBLIC chainlab_net CLI11::CLI11 nlohmann_json::nlohmann_json)
+add_library(chainlab_worker STATIC evaluator_peer.cc null_evaluator.cc supervisor.cc)
+target_link_libraries(chainlab_worker PUBLIC chainlab_sim chainlab_proto chainlab_curve cppzmq spdlog::spdlog)

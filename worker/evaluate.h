@@ -1,6 +1,7 @@
 // One evaluation: a plain function from (morphology, genome, target distance, evaluation steps,
-// seed) to its result. No files, no globals: the worker process, `chainlab eval` and the tests all
-// call Evaluate(); the scripted controllers go through Simulate(), which Evaluate() is built on.
+// seed) to its result (the types of common/evaluation.h, the contract the master shares). No files,
+// no globals: the evaluator process, `chainlab eval`, `chainlab replay` and the tests all call
+// Evaluate(); the scripted controllers go through Simulate(), which Evaluate() is built on.
 #pragma once
 
 #include <cstdint>
@@ -9,6 +10,7 @@
 #include <vector>
 
 #include "common/ctrnn.h"
+#include "common/evaluation.h"
 #include "common/genome.h"
 #include "common/morphology.h"
 #include "common/status.h"
@@ -16,36 +18,6 @@
 #include "worker/robot_world.h"
 
 namespace chainlab {
-
-// The configurable rulings that change what an evaluation computes (defaults are the rulings').
-struct EvaluationRules {
-  NeuronLayout layout = NeuronLayout::kStandard;
-  Integrator integrator = Integrator::kRungeKutta4;
-  TouchRule touch = TouchRule::kTargetOnly;
-  GeneRanges ranges = PaperRanges();  // what a valid genome's genes lie in
-};
-
-struct EvaluationInput {
-  Morphology morphology = Morphology::kQuadruped;
-  Genome genome{GenomeShape{}};
-  double target_distance = 0.0;  // m beyond the d = 0 placement; >= 0
-  int steps = 100;               // evaluation time t, in steps of 0.005 s; >= 1
-  std::uint64_t seed = 0;        // ODE's own generator (dRandSetSeed) is set from it
-  EvaluationRules rules;
-};
-
-struct EvaluationResult {
-  double fitness = 0.0;          // max over steps of the step score; 0 if exploded
-  bool success = false;          // Success(): both tips touch and D_back > 0.825 at one step
-  int first_success_step = -1;   // 0-based step of the first success, -1 if none
-  int steps_simulated = 0;       // physics steps taken (fewer than asked if stopped early)
-  bool early_stopped = false;    // the robot stopped moving before succeeding
-  bool exploded = false;         // the simulation blew up; see explosion
-  std::string explosion;         // what blew up, empty if nothing did
-  double displacement = 0.0;     // forward (x) displacement of the main body's centre, m
-  double cpu_seconds = 0.0;      // this thread's CPU time spent on the evaluation
-  int ode_messages = 0;          // ODE's warnings during the evaluation (e.g. LCP internal error)
-};
 
 // One row per step, recorded on request: what was read, what was commanded, where every body was
 // (the poses at the moment the sensors were read, before the step's physics).

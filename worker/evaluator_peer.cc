@@ -11,12 +11,15 @@
 #include <spdlog/spdlog.h>
 #include <zmq.hpp>
 
+#include "common/host.h"
+#include "proto/evaluation_wire.h"
 #include "proto/handshake_monitor.h"
 #include "proto/wire.h"
 #include "proto/zmq_wait.h"
+#include "worker/evaluate.h"
 #include "worker/model_description.h"
+#include "worker/null_evaluator.h"
 #include "worker/ode_runtime.h"
-#include "worker/wire_evaluation.h"
 
 namespace chainlab {
 namespace {
@@ -78,10 +81,8 @@ class Session {
   void SendHello() {
     wire::Envelope hello;
     wire::Hello* h = hello.mutable_hello();
-    char host[256] = {0};
-    gethostname(host, sizeof host - 1);
     h->set_worker_id(options_.worker_id);
-    h->set_host(host);
+    h->set_host(HostName());
     h->set_pid(static_cast<std::uint32_t>(getpid()));
     h->set_capacity(1);
     h->set_model_fingerprint(ModelFingerprint());
@@ -122,7 +123,7 @@ class Session {
       last_received_ = Clock::now();
       auto decoded = DecodeEnvelope(message.data(), message.size());
       if (!decoded.ok()) {
-        spdlog::warn("refusing a message from the master: {}", decoded.status().message());
+        spdlog::warn("refusing a message from the master: {}", decoded.message());
         continue;
       }
       wire::Envelope& envelope = decoded.value();
@@ -148,7 +149,7 @@ class Session {
             spdlog::error("master refused this worker: {}", envelope.reject().reason());
             return SessionEnd::kRefused;
           }
-          if (envelope.reject().reason().find("hello") != std::string::npos) {
+          if (envelope.reject().code() == wire::REJECT_UNKNOWN_WORKER) {
             // The master does not know us (it restarted): say hello once, not once per reject.
             if (MillisSince(last_hello_) >= options_.heartbeat_ms) SendHello();
           } else {

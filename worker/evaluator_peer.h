@@ -9,15 +9,9 @@
 #include <optional>
 #include <string>
 
-namespace chainlab {
+#include "proto/curve_keys.h"
 
-// CurveZMQ on the evaluator's socket (docs/security.md): its own key pair, and the master's public
-// key, which it checks the master against. All three are 40-character Z85 text.
-struct CurveClientKeys {
-  std::string public_z85;
-  std::string secret_z85;
-  std::string server_public_z85;
-};
+namespace chainlab {
 
 struct EvaluatorOptions {
   std::string endpoint;          // tcp://HOST:PORT of the master
@@ -27,7 +21,7 @@ struct EvaluatorOptions {
   int master_timeout_ms = 10000; // master silent this long: reconnect
   int backoff_initial_ms = 250;  // first reconnection delay, doubled up to backoff_max_ms
   int backoff_max_ms = 8000;
-  std::optional<CurveClientKeys> curve;  // unset: plaintext
+  std::optional<CurveClientKeys> curve;  // CurveZMQ (docs/security.md); unset: plaintext
 };
 
 // Exit codes of RunEvaluator (and of the evaluator process).

@@ -6,11 +6,13 @@
 //   success:    at some single step both tips touch and D_back > 0.825
 #pragma once
 
+#include "common/evaluation.h"
 #include "worker/sensors.h"
 
 namespace chainlab {
 
-inline constexpr double kSuccessBackDistance = 0.825;
+// kSuccessBackDistance, kFitnessMin/Max and kSuccessFitness: common/evaluation.h (the master checks
+// results against them).
 
 inline bool BothTipsTouch(const SensorValues& s) { return s[kTouchLeft] > 0.5 && s[kTouchRight] > 0.5; }
 inline double StepScore(const SensorValues& s) {

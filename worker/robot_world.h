@@ -13,13 +13,11 @@
 #include <string>
 #include <vector>
 
+#include "common/evaluation.h"
 #include "worker/robot_model.h"
 #include "worker/sensors.h"
 
 namespace chainlab {
-
-// What a touch sensor responds to (configurable ruling; kTargetOnly is the default).
-enum class TouchRule { kTargetOnly, kAnyObject };
 
 struct BodyPose {
   double position[3];

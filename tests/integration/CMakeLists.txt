@@ -1,14 +1,14 @@
 # tests/integration: real master and worker processes over real sockets.
 # Shared helpers (processes by PID, bounded waits, temp dirs, SQLite reads): process_harness.h.
-chainlab_test(run_command_test SOURCES run_command_test.cc LABELS integration)
+chainlab_test(run_command_test SOURCES run_command_test.cc LIBS chainlab_master chainlab_worker LABELS integration)
 # Five full runs of the small campaign, SIGKILLed masters and restarts: 35-60 s.
-chainlab_test(campaign_determinism_test SOURCES campaign_determinism_test.cc LABELS integration slow)
+chainlab_test(campaign_determinism_test SOURCES campaign_determinism_test.cc LIBS chainlab_master chainlab_worker LABELS integration slow)
 # A raw ZeroMQ DEALER against a real master; one full campaign at the end: ~15 s.
-chainlab_test(master_protocol_test SOURCES master_protocol_test.cc LABELS integration)
+chainlab_test(master_protocol_test SOURCES master_protocol_test.cc LIBS chainlab_master chainlab_worker LABELS integration)
 # Worker supervisors and masters stopped and killed mid-campaign: four full runs, 30-40 s.
-chainlab_test(worker_lifecycle_test SOURCES worker_lifecycle_test.cc LABELS integration slow)
+chainlab_test(worker_lifecycle_test SOURCES worker_lifecycle_test.cc LIBS chainlab_master chainlab_worker LABELS integration slow)
 # CurveZMQ: a listed worker's campaign (~20 s) and three refused workers (~5 s each).
-chainlab_test(curve_auth_test SOURCES curve_auth_test.cc LABELS integration slow)
+chainlab_test(curve_auth_test SOURCES curve_auth_test.cc LIBS chainlab_master chainlab_worker LABELS integration slow)
 add_subdirectory(netns)
 add_subdirectory(slurm)
 add_subdirectory(ssh)

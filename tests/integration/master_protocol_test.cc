@@ -39,7 +39,7 @@ class RawPeer {
       if (!socket_.recv(message, zmq::recv_flags::dontwait)) continue;
       auto decoded = DecodeEnvelope(message.data(), message.size());
       if (!decoded.ok()) {
-        ADD_FAILURE() << "the master sent an undecodable message: " << decoded.status().message();
+        ADD_FAILURE() << "the master sent an undecodable message: " << decoded.message();
         continue;
       }
       if (decoded.value().body_case() == body) return decoded.value();

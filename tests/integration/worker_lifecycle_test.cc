@@ -210,7 +210,7 @@ TEST_F(WorkerLifecycleTest, AnIdleEvaluatorTellsItsMasterItIsLeavingOnSigterm) {
       if (!router.recv(body, zmq::recv_flags::none)) continue;
       auto decoded = DecodeEnvelope(body.data(), body.size());
       if (decoded.ok()) return std::make_pair(identity.to_string(), decoded.value());
-      ADD_FAILURE() << "the worker sent an undecodable message: " << decoded.status().message();
+      ADD_FAILURE() << "the worker sent an undecodable message: " << decoded.message();
     }
     return std::nullopt;
   };

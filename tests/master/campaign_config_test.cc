@@ -13,7 +13,7 @@
 
 #include "common/genome.h"
 #include "common/morphology.h"
-#include "master_test_util.h"
+#include "tests/test_util.h"
 
 namespace chainlab {
 namespace {

@@ -10,7 +10,7 @@
 #include <string>
 
 #include "master/campaign_config.h"
-#include "master_test_util.h"
+#include "tests/test_util.h"
 #include "proto/wire.h"
 
 namespace chainlab {

@@ -13,7 +13,7 @@
 #include "common/mutation.h"
 #include "common/rng.h"
 #include "master/campaign_config.h"
-#include "master_test_util.h"
+#include "tests/test_util.h"
 
 namespace chainlab {
 namespace {

@@ -12,7 +12,7 @@
 #include "master/hill_climber.h"
 #include "master/store.h"
 #include "proto/wire.h"
-#include "tests/master/master_test_util.h"
+#include "tests/test_util.h"
 
 namespace chainlab {
 namespace {
@@ -104,7 +104,9 @@ TEST(FindReplayTarget, GenerationSelectsTheParentAdoptedAtOrBeforeIt) {
   EXPECT_EQ(initial.value().input.target_distance, 0.0);
   EXPECT_EQ(initial.value().input.steps, config.scaffold.initial_steps);
   // Generation 2: whatever was adopted last by then.
-  Statement q = r.store->db().Prepare("SELECT max(ordinal) FROM lineage WHERE run_id = 0 AND generation <= 2");
+  auto raw = Database::Open(r.store->path(), Database::Mode::kReadOnly);
+  ASSERT_TRUE(raw.ok());
+  Statement q = raw.value().Prepare("SELECT max(ordinal) FROM lineage WHERE run_id = 0 AND generation <= 2");
   ASSERT_TRUE(q.Step());
   const std::int64_t ordinal = q.Int(0);
   auto at2 = FindReplayTarget(*r.store, config, ReplaySelection{0, 2, std::nullopt});
@@ -135,7 +137,9 @@ TEST(FindReplayTarget, RowsFromSchemaOneUseEvaluationZerosSeedAndSaySo) {
   ScratchDir dir;
   const CampaignConfig config = ReplayConfig();
   Recorded r = Record(dir.File("c.db"), config);
-  ASSERT_TRUE(r.store->db().Exec("UPDATE successes SET evaluation_ordinal = NULL").ok());
+  auto raw = Database::Open(r.store->path(), Database::Mode::kReadWrite);
+  ASSERT_TRUE(raw.ok());
+  ASSERT_TRUE(raw.value().Exec("UPDATE successes SET evaluation_ordinal = NULL").ok());
   auto target = FindReplayTarget(*r.store, config, ReplaySelection{0, std::nullopt, 0});
   ASSERT_TRUE(target.ok()) << target.status().message();
   EXPECT_FALSE(target.value().exact_seed);

@@ -25,7 +25,7 @@
 #include "common/rng.h"
 #include "master/campaign_config.h"
 #include "master/hill_climber.h"
-#include "master_test_util.h"
+#include "tests/test_util.h"
 #include "proto/wire.h"
 
 namespace chainlab {
@@ -80,8 +80,16 @@ std::unique_ptr<Store> CreateStore(const std::string& path, const CampaignConfig
   return store;
 }
 
+// A second connection to the store's file, for the raw SQL of the tests (the store keeps its own
+// connection to itself).
+Database Raw(const Store& store) {
+  auto db = Database::Open(store.path(), Database::Mode::kReadWrite);
+  EXPECT_TRUE(db.ok()) << db.status().message();
+  return db.ok() ? std::move(db).value() : Database();
+}
+
 std::int64_t Count(Store& store, const std::string& sql) {
-  Statement q = store.db().Prepare(sql);
+  Database raw = Raw(store); Statement q = raw.Prepare(sql);
   EXPECT_TRUE(q.ok()) << q.error().message();
   if (!q.ok() || !q.Step()) return -1;
   return q.Int(0);
@@ -187,7 +195,7 @@ TEST(StoreSchema, NewFileGetsEveryTableAndView) {
   std::unique_ptr<Store> store = OpenStore(path);
   ASSERT_TRUE(store);
   std::map<std::string, std::string> objects;  // name -> type
-  Statement q = store->db().Prepare("SELECT name, type FROM sqlite_schema WHERE name NOT LIKE 'sqlite_%'");
+  Database raw = Raw(*store); Statement q = raw.Prepare("SELECT name, type FROM sqlite_schema WHERE name NOT LIKE 'sqlite_%'");
   ASSERT_TRUE(q.ok());
   while (q.Step()) objects[q.Text(0)] = q.Text(1);
   for (const char* table : {"campaign", "runs", "lineage", "scaffold_events", "successes", "reevaluations", "workers",
@@ -290,7 +298,7 @@ TEST(StoreRuns, CommittedTransitionsGiveTheStateAfter) {
   EXPECT_EQ(Count(*reopened, "SELECT count(*) FROM successes WHERE run_id = 1"), 1);
   EXPECT_EQ(Count(*reopened, "SELECT count(*) FROM scaffold_events WHERE run_id = 1 AND kind = 'harden'"), 1);
   // The success row holds the genome that succeeded, at the distance it succeeded at.
-  Statement q = reopened->db().Prepare("SELECT target_distance, genome, fitness FROM successes WHERE run_id = 1");
+  Database raw = Raw(*reopened); Statement q = raw.Prepare("SELECT target_distance, genome, fitness FROM successes WHERE run_id = 1");
   ASSERT_TRUE(q.Step());
   EXPECT_EQ(q.Real(0), 1.0);
   EXPECT_EQ(q.Real(2), 1.5);
@@ -319,7 +327,7 @@ TEST(StoreRuns, ReevaluationsRecordTheParentsFitnessAfterEachHarden) {
   const Driven driven = Drive(config, store.get(), 1, SucceedsAtThree, UpToSevenEvaluations);
   ASSERT_EQ(driven.state.successes, 1);
   EXPECT_EQ(Count(*store, "SELECT count(*) FROM reevaluations"), 1);
-  Statement q = store->db().Prepare(
+  Database raw = Raw(*store); Statement q = raw.Prepare(
       "SELECT run_id, ordinal, target_distance, evaluation_steps, fitness, success, steps_spent FROM reevaluations");
   ASSERT_TRUE(q.Step());
   EXPECT_EQ(q.Int(0), 1);
@@ -495,7 +503,7 @@ TEST(StoreRefusal, DatabaseOfANewerSchema) {
   {
     std::unique_ptr<Store> store = CreateStore(path, StoreConfig());
     ASSERT_TRUE(store);
-    ASSERT_TRUE(store->db().Exec("UPDATE schema_version SET version = " + std::to_string(kSchemaVersion + 1)).ok());
+    ASSERT_TRUE(Raw(*store).Exec("UPDATE schema_version SET version = " + std::to_string(kSchemaVersion + 1)).ok());
   }
   auto store = Store::Open(path);
   ASSERT_FALSE(store.ok());
@@ -508,7 +516,7 @@ TEST(StoreRefusal, DatabaseOfANewerSchema) {
 // Turns a schema-2 database into the schema-1 database the previous chainlab wrote (schema 2 only
 // added the reevaluations table and the two evaluation_ordinal columns).
 void DowngradeToSchema1(Store& store) {
-  ASSERT_TRUE(store.db().Exec("DROP TABLE reevaluations; ALTER TABLE lineage DROP COLUMN evaluation_ordinal; "
+  ASSERT_TRUE(Raw(store).Exec("DROP TABLE reevaluations; ALTER TABLE lineage DROP COLUMN evaluation_ordinal; "
                               "ALTER TABLE successes DROP COLUMN evaluation_ordinal; "
                               "UPDATE schema_version SET version = 1").ok());
 }
@@ -536,7 +544,7 @@ TEST(StoreMigration, SchemaOneDatabaseIsMigratedAndKeepsItsRows) {
   // The migrated file has the columns a new file has, in the same order.
   auto columns = [](Store& s, const std::string& table) {
     std::string names;
-    Statement q = s.db().Prepare("SELECT name FROM pragma_table_info('" + table + "') ORDER BY cid");
+    Database raw = Raw(s); Statement q = raw.Prepare("SELECT name FROM pragma_table_info('" + table + "') ORDER BY cid");
     while (q.Step()) names += q.Text(0) + ",";
     return names;
   };
@@ -596,7 +604,7 @@ TEST(StoreMigration, FailedMigrationLeavesTheFileUnchanged) {
     ASSERT_TRUE(store);
     DowngradeToSchema1(*store);
     // A table in the way of the migration's CREATE TABLE.
-    ASSERT_TRUE(store->db().Exec("CREATE TABLE reevaluations (x INTEGER)").ok());
+    ASSERT_TRUE(Raw(*store).Exec("CREATE TABLE reevaluations (x INTEGER)").ok());
   }
   auto store = Store::Open(path);
   ASSERT_FALSE(store.ok());
@@ -623,7 +631,7 @@ TEST(StoreRefusal, SchemaVersionZeroIsRefused) {
   {
     std::unique_ptr<Store> store = CreateStore(path, StoreConfig());
     ASSERT_TRUE(store);
-    ASSERT_TRUE(store->db().Exec("UPDATE schema_version SET version = 0").ok());
+    ASSERT_TRUE(Raw(*store).Exec("UPDATE schema_version SET version = 0").ok());
   }
   auto store = Store::Open(path);
   ASSERT_FALSE(store.ok());
@@ -781,7 +789,7 @@ TEST(StoreViews, PerformanceByShareHasNineteenRowsPerRun) {
   // re-evaluation (200 steps), then the second fails.
   auto outcome = [](std::int64_t n, const RunState&) { return n < 2 ? Outcome(1.5, true) : Outcome(0.5); };
   Drive(config, store.get(), 1, outcome, [](const RunState& s) { return s.evaluations >= 3; });
-  Statement q = store->db().Prepare(
+  Database raw = Raw(*store); Statement q = raw.Prepare(
       "SELECT share, target_distance FROM run_performance_by_share WHERE run_id = 1 ORDER BY share");
   std::vector<double> distances;
   while (q.Step()) distances.push_back(q.Real(1));

@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "master/campaign.h"
-#include "master_test_util.h"
+#include "tests/test_util.h"
 
 namespace chainlab {
 namespace {

@@ -12,7 +12,7 @@
 
 #include <gtest/gtest.h>
 
-#include "tests/master/master_test_util.h"
+#include "tests/test_util.h"
 
 namespace chainlab {
 namespace {

@@ -1,0 +1,25 @@
+# cli/: the `chainlab` executable: main and one small file per subcommand, on top of the libraries.
+# The only target that links both the master's library and the simulator (replay needs both).
+add_executable(chainlab
+  analysis_scripts.cc
+  campaign_session.cc
+  curve_options.cc
+  eval_command.cc
+  fail.cc
+  keygen_command.cc
+  main.cc
+  master_command.cc
+  model_command.cc
+  replay_command.cc
+  report_command.cc
+  run_command.cc
+  status_command.cc
+  worker_command.cc
+)
+target_link_libraries(chainlab PRIVATE chainlab_master chainlab_worker CLI11::CLI11 nlohmann_json::nlohmann_json)
+# Where `chainlab report` finds analysis/*.py when it runs from the build tree (installed, it uses
+# PREFIX/share/chainlab/analysis, below).
+target_compile_definitions(chainlab PRIVATE CHAINLAB_SOURCE_ANALYSIS_DIR="${PROJECT_SOURCE_DIR}/analysis")
+install(TARGETS chainlab RUNTIME DESTINATION bin)
+install(DIRECTORY ${PROJECT_SOURCE_DIR}/analysis/ DESTINATION share/chainlab/analysis
+        USE_SOURCE_PERMISSIONS FILES_MATCHING PATTERN "*.py" PATTERN "test_*" EXCLUDE PATTERN "__pycache__" EXCLUDE)

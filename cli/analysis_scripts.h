@@ -1,0 +1,26 @@
+// Finding and running the Python analysis scripts (analysis/*.py) from `chainlab report` and
+// `chainlab replay --frames`: they are installed with chainlab under share/chainlab/analysis, and run
+// with Debian's /usr/bin/python3 (which has numpy, scipy and matplotlib; a pyenv python3 may not).
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "common/status.h"
+
+namespace chainlab {
+
+// The path of analysis script `name` (e.g. "report.py"), looked for in order: $CHAINLAB_ANALYSIS_DIR;
+// <this executable's directory>/../share/chainlab/analysis (an installed chainlab); the source tree's
+// analysis/ this chainlab was built from. NotFound, naming every place tried, if none has it.
+Result<std::string> FindAnalysisScript(const std::string& name);
+
+// The path of the running chainlab executable (/proc/self/exe), for scripts that call it back.
+std::string SelfExecutable();
+
+// Runs `python script args...` (python: $CHAINLAB_PYTHON, else /usr/bin/python3) in the foreground
+// with stdin/stdout/stderr inherited (common/subprocess.h: it dies with chainlab), and returns its
+// exit status (128 + signal if it was killed). Error if it cannot be started.
+Result<int> RunPythonScript(const std::string& script, const std::vector<std::string>& args);
+
+}  // namespace chainlab

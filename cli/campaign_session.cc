@@ -1,0 +1,108 @@
+#include "cli/campaign_session.h"
+
+#include <unistd.h>
+
+#include <cstdio>
+#include <iostream>
+
+#include <spdlog/spdlog.h>
+
+#include "cli/curve_options.h"
+#include "cli/fail.h"
+#include "common/host.h"
+#include "common/stop_signal.h"
+#include "common/subprocess.h"
+#include "master/campaign.h"
+#include "master/scheduler.h"
+#include "master/summary.h"
+#include "worker/model_description.h"
+
+namespace chainlab {
+namespace {
+
+// Without CURVE keys, binding anything but loopback is refused unless the user says --insecure.
+bool IsLoopback(const std::string& endpoint) {
+  return endpoint.rfind("tcp://127.", 0) == 0 || endpoint.rfind("tcp://localhost:", 0) == 0 ||
+         endpoint.rfind("tcp://[::1]:", 0) == 0 || endpoint.rfind("ipc://", 0) == 0 || endpoint.rfind("inproc://", 0) == 0;
+}
+
+// Written to a temporary name and renamed, so that a reader never sees half an endpoint.
+void WriteEndpointFile(const std::string& path, const std::string& endpoint) {
+  const std::string partial = path + ".partial";
+  if (std::FILE* f = std::fopen(partial.c_str(), "w")) {
+    std::fprintf(f, "%s\n", endpoint.c_str());
+    std::fclose(f);
+    std::rename(partial.c_str(), path.c_str());
+  }
+}
+
+MasterOptions ToMasterOptions(const CampaignOptions& o) {
+  MasterOptions m;
+  m.bind = o.bind;
+  m.progress = !o.quiet;
+  m.allow_null_evaluators = o.allow_null;
+  m.prefetch = o.prefetch;
+  m.heartbeat_ms = o.heartbeat_ms;
+  m.worker_timeout_ms = o.worker_timeout_ms;
+  return m;
+}
+
+}  // namespace
+
+void AddCampaignOptions(CLI::App* cmd, CampaignOptions& o, bool need_db) {
+  auto* db = cmd->add_option("--db", o.db, "The campaign database (SQLite)");
+  if (need_db) db->required();
+  else db->capture_default_str();
+  cmd->add_option("--config", o.config, "demo, paper, or a TOML file (docs/config.md); only to create");
+  cmd->add_flag("-q,--quiet", o.quiet, "No progress line");
+  cmd->add_option("--prefetch", o.prefetch, "Items kept queued at each worker beyond its capacity")->capture_default_str();
+  cmd->add_option("--heartbeat-ms", o.heartbeat_ms, "Heartbeat interval")->capture_default_str();
+  cmd->add_option("--worker-timeout-ms", o.worker_timeout_ms, "A worker silent this long is gone")->capture_default_str();
+}
+
+int RunCampaignSession(const std::string& command, const CampaignOptions& o, bool local_workers) {
+  InstallStopSignalHandlers();
+  auto curve = LoadCurveServerKeys(o.curve_secret, o.allow);
+  if (!curve.ok()) return Fail(command, curve.status().message());
+  if (curve.value() && o.insecure) {
+    spdlog::warn("--insecure has no effect: with --curve-secret the master authenticates every worker (CurveZMQ)");
+  }
+  if (!curve.value() && !IsLoopback(o.bind) && !o.insecure) {
+    return Fail(command, "binding " + o.bind + " exposes the master to the network without authentication; "
+                         "give it keys (--curve-secret FILE.key --allow PATH, see docs/security.md) "
+                         "or add --insecure to do it anyway");
+  }
+  const std::string fingerprint = ModelFingerprint();
+  auto opened = OpenOrCreateCampaign(o.db, o.config, fingerprint);
+  if (!opened.ok()) return Fail(command, opened.status().message());
+  OpenCampaign& campaign = opened.value();
+  spdlog::info("{} campaign '{}' in {} ({} runs)", campaign.resumed ? "resuming" : "created", campaign.config.name, o.db,
+               campaign.runs.size());
+
+  pid_t workers = -1;
+  auto on_bound = [&](const std::string& endpoint) {
+    if (!o.endpoint_file.empty()) WriteEndpointFile(o.endpoint_file, endpoint);
+    if (!local_workers) return;
+    const std::string processes = std::to_string(o.processes > 0 ? o.processes : DefaultProcessCount());
+    auto pid = SpawnProgram("/proc/self/exe", {"chainlab", "worker", "--connect", endpoint, "-j", processes});
+    if (pid.ok()) workers = pid.value();
+    else spdlog::error("cannot start the local workers: {}", pid.status().message());
+  };
+  MasterOptions options = ToMasterOptions(o);
+  options.curve = std::move(curve.value());
+  auto summary = RunMaster(campaign.config, fingerprint, *campaign.store, std::move(campaign.runs), options,
+                           StopRequested(), on_bound);
+  if (workers > 0) {
+    // Its evaluators follow the supervisor; they finish the evaluation in hand first.
+    auto end = StopChild(workers);
+    if (end && end->killed) spdlog::warn("local workers (pid {}) did not stop within 15 s: killed them", workers);
+  }
+  if (!summary.ok()) return Fail(command, summary.status().message());
+  if (local_workers || summary.value().complete) {
+    auto text = FormatSummary(*campaign.store);
+    if (text.ok()) std::cout << text.value();
+  }
+  return summary.value().complete ? 0 : (StopRequested().load() ? 130 : 1);
+}
+
+}  // namespace chainlab

@@ -1,0 +1,22 @@
+// The subcommands of the `chainlab` executable, one file each in cli/ on top of the libraries:
+//   run, master, status (campaigns: master/), worker (worker/supervisor.h), eval, model (the
+//   simulation: worker/), replay, report (analysis), keygen (proto/curve_keys.h).
+// Each Add*Command registers its subcommand on `app`; when it runs, it sets *exit_code: 0 on
+// success, kExitUsage (2) for bad input (flags, files, databases), other codes as each says.
+#pragma once
+
+#include <CLI/CLI.hpp>
+
+namespace chainlab {
+
+void AddRunCommand(CLI::App& app, int* exit_code);
+void AddMasterCommand(CLI::App& app, int* exit_code);
+void AddStatusCommand(CLI::App& app, int* exit_code);
+void AddWorkerCommand(CLI::App& app, int* exit_code);
+void AddEvalCommand(CLI::App& app, int* exit_code);
+void AddModelCommand(CLI::App& app, int* exit_code);
+void AddReplayCommand(CLI::App& app, int* exit_code);
+void AddReportCommand(CLI::App& app, int* exit_code);
+void AddKeygenCommand(CLI::App& app, int* exit_code);
+
+}  // namespace chainlab

@@ -1,0 +1,46 @@
+// `chainlab worker --connect tcp://HOST:PORT [-j N] [--null] [--curve-key FILE.key --server-public
+// MASTER.pub]`: N evaluator processes (default: one per core) under a supervisor
+// (worker/supervisor.h). With keys (both or neither; read once here, inherited by the evaluators)
+// the connection is CurveZMQ and the master is authenticated by its public key; a key error exits 2
+// at once, and a master that refuses the key ends every evaluator with exit 3 (kEvaluatorRefused).
+#include <memory>
+
+#include "cli/commands.h"
+#include "cli/curve_options.h"
+#include "cli/fail.h"
+#include "common/host.h"
+#include "worker/supervisor.h"
+
+namespace chainlab {
+
+void AddWorkerCommand(CLI::App& app, int* exit_code) {
+  struct Options {
+    SupervisorOptions supervisor;
+    std::string curve_key;      // this worker's FILE.key, or ""
+    std::string server_public;  // the master's .pub, or ""
+  };
+  auto o = std::make_shared<Options>();
+  o->supervisor.processes = 0;
+  CLI::App* cmd = app.add_subcommand("worker", "Evaluate genomes for a master");
+  cmd->add_option("--connect", o->supervisor.endpoint, "The master's endpoint, tcp://HOST:PORT")->required();
+  cmd->add_option("-j,--processes", o->supervisor.processes, "Evaluator processes (default: one per core)");
+  cmd->add_flag("--null", o->supervisor.null_evaluator, "Answer instantly with synthetic results (benchmarks only)");
+  cmd->add_option("--heartbeat-ms", o->supervisor.heartbeat_ms, "Heartbeat interval")->capture_default_str();
+  cmd->add_option("--master-timeout-ms", o->supervisor.master_timeout_ms,
+                  "Reconnect after the master is silent this long")
+      ->capture_default_str();
+  cmd->add_option("--curve-key", o->curve_key, "This worker's key pair (FILE.key from chainlab keygen); needs --server-public");
+  cmd->add_option("--server-public", o->server_public, "The master's public key file (MASTER.pub); needs --curve-key");
+  cmd->callback([o, exit_code] {
+    auto curve = LoadCurveClientKeys(o->curve_key, o->server_public);
+    if (!curve.ok()) {
+      *exit_code = Fail("worker", curve.status().message());
+      return;
+    }
+    o->supervisor.curve = std::move(curve.value());
+    if (o->supervisor.processes <= 0) o->supervisor.processes = DefaultProcessCount();
+    *exit_code = Supervise(o->supervisor);
+  });
+}
+
+}  // namespace chainlab

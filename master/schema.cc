@@ -1,0 +1,246 @@
+#include "master/schema.h"
+
+#include <iterator>
+
+namespace chainlab {
+namespace {
+
+// The schema of version 1; a new database gets it and then every migration below, so that a new
+// and a migrated database are the same (docs/schema.md explains every table and column).
+constexpr const char* kSchemaV1 = R"sql(
+CREATE TABLE schema_version (version INTEGER NOT NULL);
+CREATE TABLE campaign (
+  id INTEGER PRIMARY KEY CHECK (id = 1),
+  name TEXT NOT NULL,
+  config_toml TEXT NOT NULL,
+  seed INTEGER NOT NULL,
+  budget_unit TEXT NOT NULL,
+  budget_per_run REAL NOT NULL,
+  total_runs INTEGER NOT NULL,
+  model_fingerprint TEXT NOT NULL,
+  chainlab_version TEXT NOT NULL,
+  protocol_version INTEGER NOT NULL,
+  created_at TEXT NOT NULL
+);
+CREATE TABLE runs (
+  run_id INTEGER PRIMARY KEY,
+  regime INTEGER NOT NULL,
+  morphology TEXT NOT NULL,
+  trial INTEGER NOT NULL,
+  initial_distance REAL NOT NULL,
+  run_index INTEGER NOT NULL,
+  seed INTEGER NOT NULL,
+  status TEXT NOT NULL,
+  parent_genome BLOB,
+  parent_fitness REAL NOT NULL,
+  target_distance REAL NOT NULL,
+  evaluation_steps INTEGER NOT NULL,
+  generation INTEGER NOT NULL,
+  generations_since_event INTEGER NOT NULL,
+  evaluations INTEGER NOT NULL,
+  steps_spent INTEGER NOT NULL,
+  cpu_seconds_spent REAL NOT NULL,
+  lineage_length INTEGER NOT NULL,
+  successes INTEGER NOT NULL,
+  easings INTEGER NOT NULL,
+  rng_state TEXT NOT NULL,
+  updated_at REAL NOT NULL
+);
+CREATE TABLE lineage (
+  run_id INTEGER NOT NULL,
+  ordinal INTEGER NOT NULL,
+  generation INTEGER NOT NULL,
+  fitness REAL NOT NULL,
+  target_distance REAL NOT NULL,
+  evaluation_steps INTEGER NOT NULL,
+  replaced_tau INTEGER NOT NULL,
+  replaced_w INTEGER NOT NULL,
+  replaced_theta INTEGER NOT NULL,
+  replaced_n INTEGER NOT NULL,
+  steps_spent INTEGER NOT NULL,
+  cpu_seconds_spent REAL NOT NULL,
+  genome BLOB,
+  PRIMARY KEY (run_id, ordinal)
+) WITHOUT ROWID;
+CREATE TABLE scaffold_events (
+  run_id INTEGER NOT NULL,
+  seq INTEGER NOT NULL,
+  kind TEXT NOT NULL CHECK (kind IN ('harden', 'ease')),
+  generation INTEGER NOT NULL,
+  distance_before REAL NOT NULL,
+  distance_after REAL NOT NULL,
+  steps_before INTEGER NOT NULL,
+  steps_after INTEGER NOT NULL,
+  parent_fitness REAL NOT NULL,
+  steps_spent INTEGER NOT NULL,
+  cpu_seconds_spent REAL NOT NULL,
+  PRIMARY KEY (run_id, seq)
+) WITHOUT ROWID;
+CREATE TABLE successes (
+  run_id INTEGER NOT NULL,
+  seq INTEGER NOT NULL,
+  target_distance REAL NOT NULL,
+  generation INTEGER NOT NULL,
+  evaluation_steps INTEGER NOT NULL,
+  fitness REAL NOT NULL,
+  first_success_step INTEGER NOT NULL,
+  steps_spent INTEGER NOT NULL,
+  cpu_seconds_spent REAL NOT NULL,
+  genome BLOB NOT NULL,
+  PRIMARY KEY (run_id, seq)
+);  -- a rowid table: its genome BLOBs fit in the row (an index b-tree would spill them)
+CREATE TABLE workers (
+  worker_id TEXT PRIMARY KEY,
+  host TEXT NOT NULL,
+  pid INTEGER NOT NULL,
+  capacity INTEGER NOT NULL,
+  null_evaluator INTEGER NOT NULL,
+  first_seen REAL NOT NULL,
+  last_seen REAL NOT NULL,
+  evaluations INTEGER NOT NULL DEFAULT 0
+);
+CREATE TABLE evaluations (
+  run_id INTEGER NOT NULL,
+  ordinal INTEGER NOT NULL,
+  fitness REAL NOT NULL,
+  success INTEGER NOT NULL,
+  steps_simulated INTEGER NOT NULL,
+  early_stopped INTEGER NOT NULL,
+  exploded INTEGER NOT NULL,
+  displacement REAL NOT NULL,
+  cpu_seconds REAL NOT NULL,
+  worker_id TEXT NOT NULL,
+  PRIMARY KEY (run_id, ordinal)
+) WITHOUT ROWID;
+
+CREATE VIEW run_state AS
+SELECT run_id, regime, morphology, trial, initial_distance, run_index, status, target_distance,
+       target_distance - initial_distance AS progress, evaluation_steps, parent_fitness, generation,
+       evaluations, steps_spent, cpu_seconds_spent, lineage_length, successes, easings
+FROM runs;
+
+CREATE VIEW run_performance_hourly AS
+WITH RECURSIVE hours(run_id, hour) AS (
+  SELECT run_id, 0 FROM runs
+  UNION ALL
+  SELECT h.run_id, h.hour + 1 FROM hours h JOIN runs r ON r.run_id = h.run_id
+  WHERE (h.hour + 1) * 3600.0 <= r.cpu_seconds_spent
+)
+SELECT h.run_id, h.hour, r.regime, r.morphology, r.trial, r.initial_distance,
+       COALESCE((SELECT e.distance_after FROM scaffold_events e
+                 WHERE e.run_id = h.run_id AND e.kind = 'harden' AND e.cpu_seconds_spent <= h.hour * 3600.0
+                 ORDER BY e.seq DESC LIMIT 1), r.initial_distance) AS target_distance
+FROM hours h JOIN runs r ON r.run_id = h.run_id;
+
+CREATE VIEW run_performance_by_share AS
+WITH RECURSIVE shares(share) AS (SELECT 0 UNION ALL SELECT share + 1 FROM shares WHERE share < 18)
+SELECT r.run_id, s.share, r.regime, r.morphology, r.trial, r.initial_distance,
+       COALESCE((SELECT e.distance_after FROM scaffold_events e
+                 WHERE e.run_id = r.run_id AND e.kind = 'harden'
+                   AND (CASE c.budget_unit WHEN 'steps' THEN e.steps_spent ELSE e.cpu_seconds_spent END)
+                       <= s.share * c.budget_per_run / 18.0
+                 ORDER BY e.seq DESC LIMIT 1), r.initial_distance) AS target_distance
+FROM runs r CROSS JOIN shares s CROSS JOIN campaign c;
+)sql";
+
+// Migrations: kMigrations[v - 1] turns a database of schema v into schema v + 1 (run in one
+// transaction by Store::Open, which then updates schema_version).
+constexpr const char* kMigrations[] = {
+    // 1 -> 2: the re-evaluations of parents (their fitness after each harden or ease, for Fig. 3a)
+    // and the evaluation ordinal of lineage entries and successes (so that a replay uses the exact
+    // ODE seed). Rows written before the migration keep NULL there.
+    R"sql(
+ALTER TABLE lineage ADD COLUMN evaluation_ordinal INTEGER;
+ALTER TABLE successes ADD COLUMN evaluation_ordinal INTEGER;
+CREATE TABLE reevaluations (  -- schema 2
+  run_id INTEGER NOT NULL,
+  ordinal INTEGER NOT NULL,
+  generation INTEGER NOT NULL,
+  target_distance REAL NOT NULL,
+  evaluation_steps INTEGER NOT NULL,
+  fitness REAL NOT NULL,
+  success INTEGER NOT NULL,
+  steps_spent INTEGER NOT NULL,
+  cpu_seconds_spent REAL NOT NULL,
+  PRIMARY KEY (run_id, ordinal)
+) WITHOUT ROWID;
+)sql",
+};
+static_assert(std::size(kMigrations) == kSchemaVersion - 1, "one migration per schema version step");
+
+}  // namespace
+
+Result<SchemaInfo> InspectSchema(Database& db, const std::string& path) {
+  SchemaInfo info;
+  std::int64_t application_id = 0;
+  {
+    // Reading the header tells a non-database file apart ("file is not a database").
+    Statement app = db.Prepare("PRAGMA application_id");
+    if (!app.ok() || !app.Step()) {
+      return Status::InvalidArgument("'" + path + "' is not an SQLite database (or is corrupt): " +
+                                     std::string(sqlite3_errmsg(db.handle())));
+    }
+    application_id = app.Int(0);
+    Statement count = db.Prepare("SELECT count(*) FROM sqlite_schema");
+    if (!count.ok() || !count.Step()) return db.LastError("reading the schema");
+    info.empty = count.Int(0) == 0;
+  }  // statements finalised: no read transaction stays open
+  if (info.empty) return info;
+  if (application_id != kApplicationId) {
+    return Status::InvalidArgument("'" + path + "' is an SQLite database of another application, not a chainlab campaign");
+  }
+  std::int64_t version = 0;
+  {
+    Statement row = db.Prepare("SELECT version FROM schema_version");
+    if (!row.ok() || !row.Step()) {
+      return Status::InvalidArgument("'" + path + "' is a chainlab database without a schema_version row (corrupt?)");
+    }
+    version = row.Int(0);
+  }
+  if (version > kSchemaVersion) {
+    return Status::FailedPrecondition("'" + path + "' was made by a newer chainlab (schema version " +
+                                      std::to_string(version) + "; this one reads up to " +
+                                      std::to_string(kSchemaVersion) + ")");
+  }
+  if (version < 1) {
+    return Status::InvalidArgument("'" + path + "' has schema version " + std::to_string(version) +
+                                   ", which no chainlab wrote (corrupt?)");
+  }
+  info.version = static_cast<int>(version);
+  return info;
+}
+
+Status CreateSchema(Database& db) {
+  // 16 KiB pages pack the 1.7-2.8 kB genome BLOBs of the successes and runs tables several to a page
+  // (with 4 KiB pages each took a page of its own, half empty). Set before the first table.
+  if (Status s = db.Exec("PRAGMA page_size = 16384; PRAGMA journal_mode = WAL; PRAGMA synchronous = NORMAL;");
+      !s.ok()) {
+    return s;
+  }
+  if (Status s = db.Exec("BEGIN"); !s.ok()) return s;
+  Status s = db.Exec(kSchemaV1);
+  for (int from = 1; s.ok() && from < kSchemaVersion; ++from) s = db.Exec(kMigrations[from - 1]);
+  if (s.ok()) s = db.Exec("INSERT INTO schema_version VALUES (" + std::to_string(kSchemaVersion) + ")");
+  if (s.ok()) s = db.Exec("PRAGMA application_id = " + std::to_string(kApplicationId));
+  if (!s.ok()) {
+    db.Exec("ROLLBACK");
+    return s;
+  }
+  return db.Exec("COMMIT");
+}
+
+Status MigrateSchema(Database& db, int from) {
+  if (Status s = db.Exec("BEGIN IMMEDIATE"); !s.ok()) return s;
+  {
+    Statement version = db.Prepare("SELECT version FROM schema_version");
+    if (version.ok() && version.Step()) from = static_cast<int>(version.Int(0));
+  }
+  Status s;
+  for (int v = from; s.ok() && v < kSchemaVersion; ++v) s = db.Exec(kMigrations[v - 1]);
+  if (s.ok()) s = db.Exec("UPDATE schema_version SET version = " + std::to_string(kSchemaVersion));
+  if (s.ok()) s = db.Exec("COMMIT");
+  if (!s.ok()) db.Exec("ROLLBACK");
+  return s;
+}
+
+}  // namespace chainlab

@@ -1,0 +1,89 @@
+#include "proto/evaluation_wire.h"
+
+#include <cmath>
+#include <cstring>
+
+namespace chainlab {
+
+Result<EvaluationInput> FromWire(const wire::EvaluationItem& item) {
+  EvaluationInput input;
+  switch (item.morphology()) {
+    case wire::QUADRUPED: input.morphology = Morphology::kQuadruped; break;
+    case wire::HEXAPOD: input.morphology = Morphology::kHexapod; break;
+    default: return Status::InvalidArgument("evaluation " + std::to_string(item.evaluation_id()) + ": unknown morphology " +
+                                            std::to_string(item.morphology()));
+  }
+  const wire::EvaluationRules& rules = item.rules();
+  input.rules.layout = rules.layout() == wire::LAYOUT_COMPACT ? NeuronLayout::kCompact : NeuronLayout::kStandard;
+  input.rules.integrator = rules.integrator() == wire::INTEGRATOR_EULER ? Integrator::kForwardEuler : Integrator::kRungeKutta4;
+  input.rules.touch = rules.touch() == wire::TOUCH_ANY_OBJECT ? TouchRule::kAnyObject : TouchRule::kTargetOnly;
+  input.rules.ranges = PaperRanges();
+  if (rules.bias_range() != 0) {
+    if (!std::isfinite(rules.bias_range()) || rules.bias_range() < 0) {
+      return Status::InvalidArgument("evaluation " + std::to_string(item.evaluation_id()) + ": bias range " +
+                                     std::to_string(rules.bias_range()) + " is not a positive number");
+    }
+    input.rules.ranges.bias = {-rules.bias_range(), rules.bias_range()};
+  }
+  const GenomeShape shape = GenomeShape::For(input.morphology, input.rules.layout);
+  if (static_cast<std::size_t>(item.genome_size()) != shape.size()) {
+    return Status::InvalidArgument("evaluation " + std::to_string(item.evaluation_id()) + ": genome has " +
+                                   std::to_string(item.genome_size()) + " genes, expected " + std::to_string(shape.size()));
+  }
+  input.genome = Genome(shape, std::vector<double>(item.genome().begin(), item.genome().end()));
+  input.target_distance = item.target_distance();
+  input.steps = static_cast<int>(item.steps());
+  input.seed = item.seed();
+  return input;
+}
+
+wire::EvaluationRules RulesToWire(const EvaluationRules& rules) {
+  wire::EvaluationRules out;
+  out.set_layout(rules.layout == NeuronLayout::kCompact ? wire::LAYOUT_COMPACT : wire::LAYOUT_STANDARD);
+  out.set_integrator(rules.integrator == Integrator::kForwardEuler ? wire::INTEGRATOR_EULER : wire::INTEGRATOR_RK4);
+  out.set_touch(rules.touch == TouchRule::kAnyObject ? wire::TOUCH_ANY_OBJECT : wire::TOUCH_TARGET_ONLY);
+  out.set_bias_range(rules.ranges.bias.hi);
+  return out;
+}
+
+void ToWire(const EvaluationInput& input, std::uint64_t evaluation_id, std::uint64_t run_id, wire::EvaluationItem* item) {
+  item->set_evaluation_id(evaluation_id);
+  item->set_run_id(run_id);
+  item->set_morphology(input.morphology == Morphology::kQuadruped ? wire::QUADRUPED : wire::HEXAPOD);
+  item->mutable_genome()->Assign(input.genome.genes().begin(), input.genome.genes().end());
+  item->set_target_distance(input.target_distance);
+  item->set_steps(static_cast<std::uint32_t>(input.steps));
+  item->set_seed(input.seed);
+  *item->mutable_rules() = RulesToWire(input.rules);
+}
+
+void ToWire(const EvaluationResult& r, std::uint64_t evaluation_id, wire::EvaluationResult* out) {
+  out->set_evaluation_id(evaluation_id);
+  out->set_fitness(r.fitness);
+  out->set_success(r.success);
+  out->set_first_success_step(r.first_success_step);
+  out->set_steps_simulated(static_cast<std::uint32_t>(r.steps_simulated));
+  out->set_early_stopped(r.early_stopped);
+  out->set_exploded(r.exploded);
+  out->set_explosion(r.explosion);
+  out->set_displacement(r.displacement);
+  out->set_cpu_seconds(r.cpu_seconds);
+  out->set_ode_messages(r.ode_messages);
+}
+
+EvaluationResult FromWire(const wire::EvaluationResult& in) {
+  EvaluationResult r;
+  r.fitness = in.fitness();
+  r.success = in.success();
+  r.first_success_step = in.first_success_step();
+  r.steps_simulated = static_cast<int>(in.steps_simulated());
+  r.early_stopped = in.early_stopped();
+  r.exploded = in.exploded();
+  r.explosion = in.explosion();
+  r.displacement = in.displacement();
+  r.cpu_seconds = in.cpu_seconds();
+  r.ode_messages = in.ode_messages();
+  return r;
+}
+
+}  // namespace chainlab

@@ -1,0 +1,23 @@
+// Conversions between the wire protocol's evaluation messages (proto/chainlab.proto) and the
+// evaluation types master and worker share (common/evaluation.h), with the checks a worker applies
+// to what it receives.
+#pragma once
+
+#include "chainlab.pb.h"
+#include "common/evaluation.h"
+#include "common/status.h"
+
+namespace chainlab {
+
+// An evaluation item as the evaluation function's input. Errors name the problem (unknown
+// morphology, a genome of the wrong size); gene ranges are checked by Evaluate() itself.
+Result<EvaluationInput> FromWire(const wire::EvaluationItem& item);
+// The wire form of an input; the inverse of FromWire.
+void ToWire(const EvaluationInput& input, std::uint64_t evaluation_id, std::uint64_t run_id, wire::EvaluationItem* item);
+
+void ToWire(const EvaluationResult& result, std::uint64_t evaluation_id, wire::EvaluationResult* out);
+EvaluationResult FromWire(const wire::EvaluationResult& result);
+
+wire::EvaluationRules RulesToWire(const EvaluationRules& rules);
+
+}  // namespace chainlab

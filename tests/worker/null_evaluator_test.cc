@@ -1,0 +1,60 @@
+// Tests of worker/null_evaluator.h: the synthetic results of `chainlab worker --null`.
+#include "worker/null_evaluator.h"
+
+#include <gtest/gtest.h>
+
+#include "common/genome.h"
+#include "common/rng.h"
+
+namespace chainlab {
+namespace {
+
+GenomeShape Quadruped() { return GenomeShape::For(Morphology::kQuadruped, NeuronLayout::kStandard); }
+
+Genome RandomQuadruped(std::uint64_t seed) {
+  Rng rng(seed);
+  return RandomGenome(Quadruped(), PaperRanges(), rng);
+}
+
+wire::EvaluationItem QuadrupedItem(std::size_t genes) {
+  wire::EvaluationItem item;
+  item.set_evaluation_id(17);
+  item.set_run_id(3);
+  item.set_morphology(wire::QUADRUPED);
+  const Genome genome = RandomQuadruped(1);
+  for (std::size_t i = 0; i < genes; ++i) item.add_genome(genome.genes()[i % genome.size()]);
+  item.set_target_distance(0.5);
+  item.set_steps(100);
+  item.set_seed(99);
+  return item;
+}
+
+TEST(NullEvaluation, DeterministicWithFitnessInRange) {
+  int successes = 0;
+  for (std::uint64_t seed = 0; seed < 3000; ++seed) {
+    wire::EvaluationItem item = QuadrupedItem(0);
+    const Genome genome = RandomQuadruped(seed);
+    item.mutable_genome()->Assign(genome.genes().begin(), genome.genes().end());
+    item.set_steps(150);
+    const EvaluationResult a = NullEvaluation(item);
+    const EvaluationResult b = NullEvaluation(item);
+    ASSERT_EQ(a.fitness, b.fitness);
+    ASSERT_EQ(a.success, b.success);
+    ASSERT_GE(a.fitness, 0.0);
+    ASSERT_LE(a.fitness, 2.0);
+    ASSERT_EQ(a.success, a.fitness >= 1.0) << "eqn 3 scores in [1, 2] exactly when the tips touch";
+    ASSERT_EQ(a.steps_simulated, 150);
+    successes += a.success;
+  }
+  EXPECT_LT(successes, 30);  // about one in a thousand
+  wire::EvaluationItem x = QuadrupedItem(209);
+  wire::EvaluationItem y = x;
+  y.set_genome(0, y.genome(0) + 1e-9);
+  EXPECT_NE(NullEvaluation(x).fitness, NullEvaluation(y).fitness);
+  wire::EvaluationItem z = x;
+  z.set_target_distance(x.target_distance() + 0.01);
+  EXPECT_NE(NullEvaluation(x).fitness, NullEvaluation(z).fitness);
+}
+
+}  // namespace
+}  // namespace chainlab
