@@ -55,8 +55,12 @@ void BM_Evaluate(benchmark::State& state) {
 }
 BENCHMARK(BM_Evaluate)
     ->ArgNames({"hexapod", "steps"})
-    ->Args({0, 100})->Args({0, 1000})->Args({1, 100})->Args({1, 1000})
-    ->Unit(benchmark::kMillisecond)->MinTime(2.0);
+    ->Args({0, 100})
+    ->Args({0, 1000})
+    ->Args({1, 100})
+    ->Args({1, 1000})
+    ->Unit(benchmark::kMillisecond)
+    ->MinTime(2.0);
 
 void BM_ScriptedWalk(benchmark::State& state) {
   if (!InitOde().ok()) state.SkipWithError("ODE is not usable");
@@ -67,8 +71,8 @@ void BM_ScriptedWalk(benchmark::State& state) {
   long evaluations = 0;
   for (auto _ : state) {
     auto walk = MakeScriptedController(ScriptedBehaviour::kWalk, morphology, NeuronLayout::kStandard);
-    benchmark::DoNotOptimize(Simulate(morphology, NeuronLayout::kStandard, *walk, 3.0, 1000, 0,
-                                      TouchRule::kTargetOnly, options));
+    benchmark::DoNotOptimize(
+        Simulate(morphology, NeuronLayout::kStandard, *walk, 3.0, 1000, 0, TouchRule::kTargetOnly, options));
     ++evaluations;
   }
   SetProfileCounters(state, profile, evaluations);

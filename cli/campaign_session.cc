@@ -23,7 +23,8 @@ namespace {
 // Without CURVE keys, binding anything but loopback is refused unless the user says --insecure.
 bool IsLoopback(const std::string& endpoint) {
   return endpoint.rfind("tcp://127.", 0) == 0 || endpoint.rfind("tcp://localhost:", 0) == 0 ||
-         endpoint.rfind("tcp://[::1]:", 0) == 0 || endpoint.rfind("ipc://", 0) == 0 || endpoint.rfind("inproc://", 0) == 0;
+         endpoint.rfind("tcp://[::1]:", 0) == 0 || endpoint.rfind("ipc://", 0) == 0 ||
+         endpoint.rfind("inproc://", 0) == 0;
 }
 
 // Written to a temporary name and renamed, so that a reader never sees half an endpoint.
@@ -55,9 +56,11 @@ void AddCampaignOptions(CLI::App* cmd, CampaignOptions& o, bool need_db) {
   else db->capture_default_str();
   cmd->add_option("--config", o.config, "demo, paper, or a TOML file (docs/config.md); only to create");
   cmd->add_flag("-q,--quiet", o.quiet, "No progress line");
-  cmd->add_option("--prefetch", o.prefetch, "Items kept queued at each worker beyond its capacity")->capture_default_str();
+  cmd->add_option("--prefetch", o.prefetch, "Items kept queued at each worker beyond its capacity")
+      ->capture_default_str();
   cmd->add_option("--heartbeat-ms", o.heartbeat_ms, "Heartbeat interval")->capture_default_str();
-  cmd->add_option("--worker-timeout-ms", o.worker_timeout_ms, "A worker silent this long is gone")->capture_default_str();
+  cmd->add_option("--worker-timeout-ms", o.worker_timeout_ms, "A worker silent this long is gone")
+      ->capture_default_str();
 }
 
 int RunCampaignSession(const std::string& command, const CampaignOptions& o, bool local_workers) {
@@ -68,16 +71,17 @@ int RunCampaignSession(const std::string& command, const CampaignOptions& o, boo
     spdlog::warn("--insecure has no effect: with --curve-secret the master authenticates every worker (CurveZMQ)");
   }
   if (!curve.value() && !IsLoopback(o.bind) && !o.insecure) {
-    return Fail(command, "binding " + o.bind + " exposes the master to the network without authentication; "
-                         "give it keys (--curve-secret FILE.key --allow PATH, see docs/security.md) "
-                         "or add --insecure to do it anyway");
+    return Fail(command, "binding " + o.bind +
+                             " exposes the master to the network without authentication; "
+                             "give it keys (--curve-secret FILE.key --allow PATH, see docs/security.md) "
+                             "or add --insecure to do it anyway");
   }
   const std::string fingerprint = ModelFingerprint();
   auto opened = OpenOrCreateCampaign(o.db, o.config, fingerprint);
   if (!opened.ok()) return Fail(command, opened.status().message());
   OpenCampaign& campaign = opened.value();
-  spdlog::info("{} campaign '{}' in {} ({} runs)", campaign.resumed ? "resuming" : "created", campaign.config.name, o.db,
-               campaign.runs.size());
+  spdlog::info("{} campaign '{}' in {} ({} runs)", campaign.resumed ? "resuming" : "created", campaign.config.name,
+               o.db, campaign.runs.size());
 
   pid_t workers = -1;
   auto on_bound = [&](const std::string& endpoint) {

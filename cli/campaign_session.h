@@ -18,15 +18,15 @@ struct CampaignOptions {
   std::optional<std::string> config;
   std::string bind = "tcp://127.0.0.1:5555";
   bool insecure = false;
-  int processes = 0;            // local evaluator processes of `run`; 0: one per core
+  int processes = 0;  // local evaluator processes of `run`; 0: one per core
   bool quiet = false;
   bool allow_null = false;
   int prefetch = 2;
   int heartbeat_ms = 1000;
   int worker_timeout_ms = 10000;
   std::string endpoint_file;
-  std::string curve_secret;     // FILE.key of the master, or ""
-  std::string allow;            // allow-list file or folder, or ""
+  std::string curve_secret;  // FILE.key of the master, or ""
+  std::string allow;         // allow-list file or folder, or ""
 };
 
 // The flags both commands take (--db, --config, -q, --prefetch, --heartbeat-ms,

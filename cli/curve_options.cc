@@ -11,12 +11,13 @@ Result<CurveKeyPair> ReadOwnKeyPair(const std::string& key_flag, const std::stri
                                     const std::string& other_flag, const std::string& other_path,
                                     const std::string& why_together) {
   if (key_file.empty() || other_path.empty()) {
-    return Status::InvalidArgument((key_file.empty() ? other_flag + " needs " + key_flag : key_flag + " needs " + other_flag) +
-                                   " (" + why_together + ")");
+    return Status::InvalidArgument(
+        (key_file.empty() ? other_flag + " needs " + key_flag : key_flag + " needs " + other_flag) + " (" +
+        why_together + ")");
   }
   if (!CurveAvailable()) {
-    return Status::FailedPrecondition("this libzmq was built without CURVE support (zmq_has(\"curve\") is false): " +
-                                      key_flag + " cannot work");
+    return Status::FailedPrecondition(
+        "this libzmq was built without CURVE support (zmq_has(\"curve\") is false): " + key_flag + " cannot work");
   }
   auto pair = ReadKeyPairFile(key_file);
   if (!pair.ok()) return Status::InvalidArgument(key_flag + ": " + pair.status().message());
@@ -38,14 +39,16 @@ Result<std::optional<CurveServerKeys>> LoadCurveServerKeys(const std::string& cu
   return std::optional<CurveServerKeys>(CurveServerKeys{pair.value().secret_z85, std::move(allowed.value())});
 }
 
-Result<std::optional<CurveClientKeys>> LoadCurveClientKeys(const std::string& curve_key, const std::string& server_public) {
+Result<std::optional<CurveClientKeys>> LoadCurveClientKeys(const std::string& curve_key,
+                                                           const std::string& server_public) {
   if (curve_key.empty() && server_public.empty()) return std::optional<CurveClientKeys>();
   auto pair = ReadOwnKeyPair("--curve-key", curve_key, "--server-public", server_public,
                              "this worker's key pair and the master's public key go together");
   if (!pair.ok()) return pair.status();
   auto server = ReadPublicKeyFile(server_public);
   if (!server.ok()) return Status::InvalidArgument("--server-public: " + server.status().message());
-  return std::optional<CurveClientKeys>(CurveClientKeys{pair.value().public_z85, pair.value().secret_z85, server.value()});
+  return std::optional<CurveClientKeys>(
+      CurveClientKeys{pair.value().public_z85, pair.value().secret_z85, server.value()});
 }
 
 }  // namespace chainlab

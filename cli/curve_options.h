@@ -16,6 +16,7 @@ namespace chainlab {
 Result<std::optional<CurveServerKeys>> LoadCurveServerKeys(const std::string& curve_secret, const std::string& allow);
 
 // A worker's keys: nullopt if neither path is given.
-Result<std::optional<CurveClientKeys>> LoadCurveClientKeys(const std::string& curve_key, const std::string& server_public);
+Result<std::optional<CurveClientKeys>> LoadCurveClientKeys(const std::string& curve_key,
+                                                           const std::string& server_public);
 
 }  // namespace chainlab

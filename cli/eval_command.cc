@@ -41,8 +41,7 @@ int FailEval(const std::string& message) { return Fail("eval", message); }
 
 void PrintHuman(const std::string& what, const EvalOptions& o, int steps, std::size_t genome_size,
                 const EvaluationResult& r) {
-  std::printf("chainlab eval: %s, %s, d = %.2f m, %d steps\n", o.morphology.c_str(), what.c_str(),
-              o.distance, steps);
+  std::printf("chainlab eval: %s, %s, d = %.2f m, %d steps\n", o.morphology.c_str(), what.c_str(), o.distance, steps);
   std::printf("  fitness       %.6f\n", r.fitness);
   if (r.success) {
     std::printf("  success       yes (first at step %d, t = %.3f s)\n", r.first_success_step,
@@ -134,14 +133,21 @@ int Run(const EvalOptions& o) {
   }
   if (o.json) {
     nlohmann::json j = {
-        {"morphology", o.morphology},    {"controller", what},
-        {"target_distance", o.distance}, {"steps_requested", steps},
-        {"fitness", result.fitness},     {"success", result.success},
+        {"morphology", o.morphology},
+        {"controller", what},
+        {"target_distance", o.distance},
+        {"steps_requested", steps},
+        {"fitness", result.fitness},
+        {"success", result.success},
         {"first_success_step", result.first_success_step},
-        {"steps", result.steps_simulated}, {"early_stopped", result.early_stopped},
-        {"exploded", result.exploded},   {"explosion", result.explosion},
-        {"displacement", result.displacement}, {"genome_size", shape.size()},
-        {"cpu_seconds", result.cpu_seconds},   {"ode_messages", result.ode_messages},
+        {"steps", result.steps_simulated},
+        {"early_stopped", result.early_stopped},
+        {"exploded", result.exploded},
+        {"explosion", result.explosion},
+        {"displacement", result.displacement},
+        {"genome_size", shape.size()},
+        {"cpu_seconds", result.cpu_seconds},
+        {"ode_messages", result.ode_messages},
     };
     std::cout << j.dump() << "\n";
   } else {

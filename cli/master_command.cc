@@ -12,8 +12,10 @@ void AddMasterCommand(CLI::App& app, int* exit_code) {
   AddCampaignOptions(cmd, *o, true);
   cmd->add_option("--bind", o->bind, "Endpoint to listen on, e.g. tcp://*:5555")->capture_default_str();
   cmd->add_flag("--insecure", o->insecure, "Allow binding a non-loopback address without authentication");
-  cmd->add_option("--curve-secret", o->curve_secret, "The master's key pair (FILE.key from chainlab keygen); needs --allow");
-  cmd->add_option("--allow", o->allow, "Worker public keys let in: a folder of *.pub files or a file of keys, one a line");
+  cmd->add_option("--curve-secret", o->curve_secret,
+                  "The master's key pair (FILE.key from chainlab keygen); needs --allow");
+  cmd->add_option("--allow", o->allow,
+                  "Worker public keys let in: a folder of *.pub files or a file of keys, one a line");
   cmd->add_flag("--allow-null", o->allow_null, "Accept null evaluators (benchmarks)");
   cmd->add_option("--endpoint-file", o->endpoint_file, "Write the bound endpoint to this file (with --bind ...:*)");
   cmd->callback([o, exit_code] { *exit_code = RunCampaignSession("master", *o, false); });

@@ -43,17 +43,19 @@ struct ReplayOptions {
 Status RenderFrames(const std::string& trace, const std::string& dir, int steps, int every) {
   auto script = FindAnalysisScript("render_robot.py");
   if (!script.ok()) return script.status();
-  auto code = RunPythonScript(script.value(), {"--trace", trace, "--frames", dir, "--steps",
-                                               "0:" + std::to_string(steps) + ":" + std::to_string(every),
-                                               "--chainlab", SelfExecutable()});
+  auto code = RunPythonScript(
+      script.value(), {"--trace", trace, "--frames", dir, "--steps",
+                       "0:" + std::to_string(steps) + ":" + std::to_string(every), "--chainlab", SelfExecutable()});
   if (!code.ok()) return code.status();
-  if (code.value() != 0) return Status::Internal("render_robot.py failed (exit status " + std::to_string(code.value()) + ")");
+  if (code.value() != 0)
+    return Status::Internal("render_robot.py failed (exit status " + std::to_string(code.value()) + ")");
   return Status::Ok();
 }
 
 int Replay(const ReplayOptions& o) {
   if (Status ode = InitOde(); !ode.ok()) return Fail("replay", ode.message());
-  if (!o.frames.empty() && o.trace.empty()) return Fail("replay", "--frames needs --trace FILE.csv (the frames are drawn from it)");
+  if (!o.frames.empty() && o.trace.empty())
+    return Fail("replay", "--frames needs --trace FILE.csv (the frames are drawn from it)");
   if (o.frame_every < 0) return Fail("replay", "--frame-every must be >= 1 (or 0: about 100 frames)");
   auto campaign = OpenExistingCampaign(o.db);
   if (!campaign.ok()) return Fail("replay", campaign.status().message());
@@ -82,27 +84,37 @@ int Replay(const ReplayOptions& o) {
   const bool reproduced = r.fitness == t.recorded_fitness;
   if (o.json) {
     nlohmann::json j = {
-        {"run", o.run},                              {"controller", t.description},
+        {"run", o.run},
+        {"controller", t.description},
         {"morphology", std::string(MorphologyName(t.input.morphology))},
-        {"target_distance", t.input.target_distance}, {"steps_requested", t.input.steps},
-        {"ode_seed", t.input.seed},                   {"exact_seed", t.exact_seed},
-        {"fitness", r.fitness},                       {"recorded_fitness", t.recorded_fitness},
-        {"reproduced", reproduced},                   {"success", r.success},
-        {"first_success_step", r.first_success_step}, {"steps", r.steps_simulated},
-        {"early_stopped", r.early_stopped},           {"exploded", r.exploded},
-        {"displacement", r.displacement},             {"trace", o.trace},
+        {"target_distance", t.input.target_distance},
+        {"steps_requested", t.input.steps},
+        {"ode_seed", t.input.seed},
+        {"exact_seed", t.exact_seed},
+        {"fitness", r.fitness},
+        {"recorded_fitness", t.recorded_fitness},
+        {"reproduced", reproduced},
+        {"success", r.success},
+        {"first_success_step", r.first_success_step},
+        {"steps", r.steps_simulated},
+        {"early_stopped", r.early_stopped},
+        {"exploded", r.exploded},
+        {"displacement", r.displacement},
+        {"trace", o.trace},
     };
     std::cout << j.dump() << "\n";
   } else {
     std::printf("chainlab replay: %s\n", t.description.c_str());
-    std::printf("  %s, d = %.2f m, %d steps, ODE seed %llu%s\n", std::string(MorphologyName(t.input.morphology)).c_str(),
-                t.input.target_distance, t.input.steps, static_cast<unsigned long long>(t.input.seed),
+    std::printf("  %s, d = %.2f m, %d steps, ODE seed %llu%s\n",
+                std::string(MorphologyName(t.input.morphology)).c_str(), t.input.target_distance, t.input.steps,
+                static_cast<unsigned long long>(t.input.seed),
                 t.exact_seed ? "" : " (row from schema 1: evaluation 0's seed)");
     std::printf("  fitness       %.6f (recorded %.6f: %s)\n", r.fitness, t.recorded_fitness,
                 reproduced ? "reproduced exactly" : "DIFFERS");
     if (r.success) std::printf("  success       yes (first at step %d)\n", r.first_success_step);
     else std::printf("  success       no\n");
-    std::printf("  steps         %d of %d%s\n", r.steps_simulated, t.input.steps, r.early_stopped ? " (stopped early)" : "");
+    std::printf("  steps         %d of %d%s\n", r.steps_simulated, t.input.steps,
+                r.early_stopped ? " (stopped early)" : "");
     if (!o.trace.empty()) std::printf("  trace         %s\n", o.trace.c_str());
   }
   if (!reproduced) {
@@ -111,7 +123,8 @@ int Replay(const ReplayOptions& o) {
   }
   if (!o.frames.empty()) {
     const int every = o.frame_every > 0 ? o.frame_every : std::max(1, r.steps_simulated / 100);
-    if (Status s = RenderFrames(o.trace, o.frames, r.steps_simulated, every); !s.ok()) return Fail("replay", s.message());
+    if (Status s = RenderFrames(o.trace, o.frames, r.steps_simulated, every); !s.ok())
+      return Fail("replay", s.message());
     std::fprintf(o.json ? stderr : stdout, "  frames        %s (every %d steps)\n", o.frames.c_str(), every);
   }
   return 0;
@@ -124,9 +137,10 @@ void AddReplayCommand(CLI::App& app, int* exit_code) {
   CLI::App* cmd = app.add_subcommand("replay", "Re-evaluate one recorded controller of a campaign (and trace it)");
   cmd->add_option("--db", o->db, "The campaign database")->required();
   cmd->add_option("--run", o->run, "The run (run_id, 0-based)")->required();
-  auto* generation = cmd->add_option("--generation", o->generation,
-                                     "The parent the run had after this generation, in the environment it was adopted in "
-                                     "(default: its current parent)");
+  auto* generation =
+      cmd->add_option("--generation", o->generation,
+                      "The parent the run had after this generation, in the environment it was adopted in "
+                      "(default: its current parent)");
   cmd->add_option("--success", o->success, "Success number SEQ of the run instead (0-based; -1: the last)")
       ->excludes(generation);
   cmd->add_option("--trace", o->trace, "Write the per-step trace to this CSV file");

@@ -29,7 +29,8 @@ void AddWorkerCommand(CLI::App& app, int* exit_code) {
   cmd->add_option("--master-timeout-ms", o->supervisor.master_timeout_ms,
                   "Reconnect after the master is silent this long")
       ->capture_default_str();
-  cmd->add_option("--curve-key", o->curve_key, "This worker's key pair (FILE.key from chainlab keygen); needs --server-public");
+  cmd->add_option("--curve-key", o->curve_key,
+                  "This worker's key pair (FILE.key from chainlab keygen); needs --server-public");
   cmd->add_option("--server-public", o->server_public, "The master's public key file (MASTER.pub); needs --curve-key");
   cmd->callback([o, exit_code] {
     auto curve = LoadCurveClientKeys(o->curve_key, o->server_public);

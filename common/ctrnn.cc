@@ -5,9 +5,7 @@
 namespace chainlab {
 namespace {
 
-Eigen::VectorXd Sigmoid(const Eigen::VectorXd& x) {
-  return (1.0 + (-x.array()).exp()).inverse().matrix();
-}
+Eigen::VectorXd Sigmoid(const Eigen::VectorXd& x) { return (1.0 + (-x.array()).exp()).inverse().matrix(); }
 
 }  // namespace
 

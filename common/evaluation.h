@@ -36,16 +36,16 @@ struct EvaluationInput {
 };
 
 struct EvaluationResult {
-  double fitness = 0.0;          // max over steps of the step score; 0 if exploded
-  bool success = false;          // Success(): both tips touch and D_back > 0.825 at one step
-  int first_success_step = -1;   // 0-based step of the first success, -1 if none
-  int steps_simulated = 0;       // physics steps taken (fewer than asked if stopped early)
-  bool early_stopped = false;    // the robot stopped moving before succeeding
-  bool exploded = false;         // the simulation blew up; see explosion
-  std::string explosion;         // what blew up, empty if nothing did
-  double displacement = 0.0;     // forward (x) displacement of the main body's centre, m
-  double cpu_seconds = 0.0;      // this thread's CPU time spent on the evaluation
-  int ode_messages = 0;          // ODE's warnings during the evaluation (e.g. LCP internal error)
+  double fitness = 0.0;         // max over steps of the step score; 0 if exploded
+  bool success = false;         // Success(): both tips touch and D_back > 0.825 at one step
+  int first_success_step = -1;  // 0-based step of the first success, -1 if none
+  int steps_simulated = 0;      // physics steps taken (fewer than asked if stopped early)
+  bool early_stopped = false;   // the robot stopped moving before succeeding
+  bool exploded = false;        // the simulation blew up; see explosion
+  std::string explosion;        // what blew up, empty if nothing did
+  double displacement = 0.0;    // forward (x) displacement of the main body's centre, m
+  double cpu_seconds = 0.0;     // this thread's CPU time spent on the evaluation
+  int ode_messages = 0;         // ODE's warnings during the evaluation (e.g. LCP internal error)
 };
 
 // The fitness rules' bounds (worker/fitness.h computes them; the master checks results against

@@ -60,10 +60,9 @@ Genome RandomGenome(GenomeShape shape, const GeneRanges& ranges, Rng& rng) {
 
 Status ValidateGenome(const Genome& genome, GenomeShape expected, const GeneRanges& ranges) {
   if (genome.size() != expected.size()) {
-    return Status::InvalidArgument("genome has " + std::to_string(genome.size()) +
-                                   " genes, expected " + std::to_string(expected.size()) + " (" +
-                                   std::to_string(expected.neurons) + " neurons, " +
-                                   std::to_string(expected.sensors) + " sensors)");
+    return Status::InvalidArgument("genome has " + std::to_string(genome.size()) + " genes, expected " +
+                                   std::to_string(expected.size()) + " (" + std::to_string(expected.neurons) +
+                                   " neurons, " + std::to_string(expected.sensors) + " sensors)");
   }
   for (std::size_t i = 0; i < genome.size(); ++i) {
     const double v = genome.genes()[i];
@@ -73,8 +72,7 @@ Status ValidateGenome(const Genome& genome, GenomeShape expected, const GeneRang
       char buffer[200];
       std::snprintf(buffer, sizeof buffer, "gene %zu (%s) is %s, outside its range [%g, %g]", i,
                     std::string(GeneGroupName(group)).c_str(),
-                    std::isfinite(v) ? std::to_string(v).c_str() : (std::isnan(v) ? "NaN" : "infinite"),
-                    r.lo, r.hi);
+                    std::isfinite(v) ? std::to_string(v).c_str() : (std::isnan(v) ? "NaN" : "infinite"), r.lo, r.hi);
       return Status::InvalidArgument(buffer);
     }
   }
@@ -115,16 +113,14 @@ Result<Genome> ParseGenome(std::string_view text, GenomeShape shape) {
       errno = 0;
       const double value = std::strtod(token.c_str(), &end);
       if (end == token.c_str() || *end != '\0') {
-        return Status::InvalidArgument("line " + std::to_string(line_number) + ": '" + token +
-                                       "' is not a number");
+        return Status::InvalidArgument("line " + std::to_string(line_number) + ": '" + token + "' is not a number");
       }
       genes.push_back(value);
     }
   }
   if (genes.size() != shape.size()) {
-    return Status::InvalidArgument("genome has " + std::to_string(genes.size()) +
-                                   " genes, expected " + std::to_string(shape.size()) + " (" +
-                                   std::to_string(shape.neurons) + " neurons)");
+    return Status::InvalidArgument("genome has " + std::to_string(genes.size()) + " genes, expected " +
+                                   std::to_string(shape.size()) + " (" + std::to_string(shape.neurons) + " neurons)");
   }
   return Genome(shape, std::move(genes));
 }

@@ -18,9 +18,9 @@ enum class Morphology { kQuadruped, kHexapod };  // regime I, regime II
 // parameter counts 180 / 308). Configurable ruling; kStandard is the default.
 enum class NeuronLayout { kStandard, kCompact };
 
-inline constexpr int kSensorCount = 6;        // 2 touch, 3 distance, 1 rotation
-inline constexpr int kClawMotorCount = 5;     // claw base, 2 claw arms, 2 claw tips
-inline constexpr int kMotorsPerLeg = 2;       // hip (body-upper leg), knee (upper-lower leg)
+inline constexpr int kSensorCount = 6;     // 2 touch, 3 distance, 1 rotation
+inline constexpr int kClawMotorCount = 5;  // claw base, 2 claw arms, 2 claw tips
+inline constexpr int kMotorsPerLeg = 2;    // hip (body-upper leg), knee (upper-lower leg)
 
 // Number of legs: 4 for the quadruped, 6 for the hexapod.
 constexpr int LegCount(Morphology m) { return m == Morphology::kQuadruped ? 4 : 6; }

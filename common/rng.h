@@ -15,17 +15,16 @@ namespace chainlab {
 
 // What a derived seed is used for, so that independent streams of one generation never overlap.
 enum class SeedPurpose : std::uint64_t {
-  kRandomGenome = 1,   // the run's initial random parent
-  kMutation = 2,       // the child of a generation
-  kEvaluation = 3,     // ODE's own generator (dRandSetSeed) for an evaluation
+  kRandomGenome = 1,  // the run's initial random parent
+  kMutation = 2,      // the child of a generation
+  kEvaluation = 3,    // ODE's own generator (dRandSetSeed) for an evaluation
 };
 
 // One step of SplitMix64 (Steele, Lea, Flood 2014): a bijective 64-bit mix.
 std::uint64_t SplitMix64(std::uint64_t x);
 
 // The seed for (campaign seed, run, generation, purpose): SplitMix64 applied to each part in turn.
-std::uint64_t DeriveSeed(std::uint64_t campaign_seed, std::uint64_t run, std::uint64_t generation,
-                         SeedPurpose purpose);
+std::uint64_t DeriveSeed(std::uint64_t campaign_seed, std::uint64_t run, std::uint64_t generation, SeedPurpose purpose);
 
 class Rng {
  public:

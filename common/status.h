@@ -18,9 +18,7 @@ class Status {
   static Status InvalidArgument(std::string message) { return {Code::kInvalidArgument, std::move(message)}; }
   static Status NotFound(std::string message) { return {Code::kNotFound, std::move(message)}; }
   static Status IoError(std::string message) { return {Code::kIoError, std::move(message)}; }
-  static Status FailedPrecondition(std::string message) {
-    return {Code::kFailedPrecondition, std::move(message)};
-  }
+  static Status FailedPrecondition(std::string message) { return {Code::kFailedPrecondition, std::move(message)}; }
   static Status Internal(std::string message) { return {Code::kInternal, std::move(message)}; }
 
   bool ok() const { return code_ == Code::kOk; }
@@ -38,7 +36,7 @@ class Status {
 template <typename T>
 class Result {
  public:
-  Result(T value) : state_(std::move(value)) {}        // NOLINT: implicit by design
+  Result(T value) : state_(std::move(value)) {}         // NOLINT: implicit by design
   Result(Status status) : state_(std::move(status)) {}  // NOLINT: implicit by design
 
   bool ok() const { return std::holds_alternative<T>(state_); }

@@ -28,12 +28,21 @@ class Reader {
   void CheckKnownKeys(const std::set<std::string>& known) {
     for (const auto& [section, node] : root_) {
       const std::string s(section.str());
-      if (!known.count(s)) { Fail(s, "unknown section"); return; }
+      if (!known.count(s)) {
+        Fail(s, "unknown section");
+        return;
+      }
       const toml::table* table = node.as_table();
-      if (table == nullptr) { Fail(s, "must be a table ([" + s + "])"); return; }
+      if (table == nullptr) {
+        Fail(s, "must be a table ([" + s + "])");
+        return;
+      }
       for (const auto& [key, value] : *table) {
         const std::string k = s + "." + std::string(key.str());
-        if (!known.count(k)) { Fail(k, "unknown key"); return; }
+        if (!known.count(k)) {
+          Fail(k, "unknown key");
+          return;
+        }
       }
     }
   }
@@ -64,8 +73,14 @@ class Reader {
 
   const toml::array* GetArray(const std::string& name) {
     const toml::node* node = root_.at_path(name).node();
-    if (node == nullptr) { Fail(name, "missing"); return nullptr; }
-    if (!node->is_array()) { Fail(name, "must be an array"); return nullptr; }
+    if (node == nullptr) {
+      Fail(name, "missing");
+      return nullptr;
+    }
+    if (!node->is_array()) {
+      Fail(name, "must be an array");
+      return nullptr;
+    }
     return node->as_array();
   }
 
@@ -75,18 +90,33 @@ class Reader {
   Status status_;
 };
 
-const std::set<std::string> kKnownKeys = {
-    "campaign", "campaign.name", "campaign.seed", "campaign.regimes", "campaign.initial_distances",
-    "campaign.runs_per_trial", "budget", "budget.unit", "budget.per_run", "rules", "rules.layout",
-    "rules.integrator", "rules.touch", "rules.bias_range", "rules.expected_replacements", "scaffold",
-    "scaffold.initial_steps", "scaffold.harden_distance", "scaffold.ease_steps",
-    "scaffold.failure_generations", "store", "store.record_evaluations", "store.checkpoint_every"};
+const std::set<std::string> kKnownKeys = {"campaign",
+                                          "campaign.name",
+                                          "campaign.seed",
+                                          "campaign.regimes",
+                                          "campaign.initial_distances",
+                                          "campaign.runs_per_trial",
+                                          "budget",
+                                          "budget.unit",
+                                          "budget.per_run",
+                                          "rules",
+                                          "rules.layout",
+                                          "rules.integrator",
+                                          "rules.touch",
+                                          "rules.bias_range",
+                                          "rules.expected_replacements",
+                                          "scaffold",
+                                          "scaffold.initial_steps",
+                                          "scaffold.harden_distance",
+                                          "scaffold.ease_steps",
+                                          "scaffold.failure_generations",
+                                          "store",
+                                          "store.record_evaluations",
+                                          "store.checkpoint_every"};
 
 }  // namespace
 
-std::string_view BudgetUnitName(BudgetUnit unit) {
-  return unit == BudgetUnit::kSteps ? "steps" : "cpu_seconds";
-}
+std::string_view BudgetUnitName(BudgetUnit unit) { return unit == BudgetUnit::kSteps ? "steps" : "cpu_seconds"; }
 
 Result<CampaignConfig> ParseCampaignConfig(std::string_view toml_text, std::string_view source) {
   toml::table root;
@@ -112,9 +142,15 @@ Result<CampaignConfig> ParseCampaignConfig(std::string_view toml_text, std::stri
     if (regimes->empty()) r.Fail("campaign.regimes", "must list at least one morphology");
     for (const toml::node& n : *regimes) {
       auto name = n.value<std::string>();
-      if (!name) { r.Fail("campaign.regimes", "must be strings"); break; }
+      if (!name) {
+        r.Fail("campaign.regimes", "must be strings");
+        break;
+      }
       auto m = ParseMorphology(*name);
-      if (!m.ok()) { r.Fail("campaign.regimes", m.status().message()); break; }
+      if (!m.ok()) {
+        r.Fail("campaign.regimes", m.status().message());
+        break;
+      }
       c.regimes.push_back(m.value());
     }
   }

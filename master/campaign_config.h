@@ -8,9 +8,9 @@
 #include <string_view>
 #include <vector>
 
+#include "common/evaluation.h"
 #include "common/morphology.h"
 #include "common/status.h"
-#include "common/evaluation.h"
 
 namespace chainlab {
 
@@ -27,17 +27,17 @@ struct ScaffoldConstants {
 struct CampaignConfig {
   std::string name;
   std::uint64_t seed = 0;
-  std::vector<Morphology> regimes;         // regime I, II, ...
-  std::vector<double> initial_distances;   // trial 1, 2, ...: the target distance a run starts at
+  std::vector<Morphology> regimes;        // regime I, II, ...
+  std::vector<double> initial_distances;  // trial 1, 2, ...: the target distance a run starts at
   int runs_per_trial = 1;
   BudgetUnit budget_unit = BudgetUnit::kSteps;
-  double budget_per_run = 0;               // simulated steps, or CPU seconds
-  EvaluationRules rules;                   // layout, integrator, touch, gene ranges
-  double bias_range = 1.0;                 // theta in [-bias_range, bias_range]
+  double budget_per_run = 0;  // simulated steps, or CPU seconds
+  EvaluationRules rules;      // layout, integrator, touch, gene ranges
+  double bias_range = 1.0;    // theta in [-bias_range, bias_range]
   double expected_replacements = 10.0;
   ScaffoldConstants scaffold;
-  bool record_evaluations = false;         // one row per evaluation (large)
-  int checkpoint_every = 64;               // lineage rows between full-genome checkpoints
+  bool record_evaluations = false;  // one row per evaluation (large)
+  int checkpoint_every = 64;        // lineage rows between full-genome checkpoints
 
   int trials() const { return static_cast<int>(initial_distances.size()); }
   int total_runs() const { return static_cast<int>(regimes.size()) * trials() * runs_per_trial; }

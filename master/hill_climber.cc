@@ -8,12 +8,12 @@ namespace {
 // Harden: record the success at the current distance, move the target, reset the failure count,
 // and re-evaluate the parent there.
 void Harden(const CampaignConfig& config, RunState& s, const EvaluationResult& result, Transition& t) {
-  t.success = SuccessEntry{s.generation, s.target_distance, s.evaluation_steps, result.fitness,
-                           result.first_success_step, s.parent};
+  t.success = SuccessEntry{s.generation,   s.target_distance,         s.evaluation_steps,
+                           result.fitness, result.first_success_step, s.parent};
   const double before = s.target_distance;
   s.target_distance = before + config.scaffold.harden_distance;
-  t.scaffold.push_back({ScaffoldEvent::kHarden, s.generation, before, s.target_distance,
-                        s.evaluation_steps, s.evaluation_steps, s.parent_fitness});
+  t.scaffold.push_back({ScaffoldEvent::kHarden, s.generation, before, s.target_distance, s.evaluation_steps,
+                        s.evaluation_steps, s.parent_fitness});
   s.generations_since_event = 0;
   ++s.successes;
   s.phase = RunPhase::kReevaluate;
@@ -23,8 +23,8 @@ void Harden(const CampaignConfig& config, RunState& s, const EvaluationResult& r
 void Ease(const CampaignConfig& config, RunState& s, Transition& t) {
   const int before = s.evaluation_steps;
   s.evaluation_steps = before + config.scaffold.ease_steps;
-  t.scaffold.push_back({ScaffoldEvent::kEase, s.generation, s.target_distance, s.target_distance,
-                        before, s.evaluation_steps, s.parent_fitness});
+  t.scaffold.push_back({ScaffoldEvent::kEase, s.generation, s.target_distance, s.target_distance, before,
+                        s.evaluation_steps, s.parent_fitness});
   s.generations_since_event = 0;
   ++s.easings;
   s.phase = RunPhase::kReevaluate;
@@ -34,7 +34,7 @@ LineageEntry Adopt(RunState& s, const PendingEvaluation& pending, double fitness
   s.parent = pending.genome;
   s.parent_fitness = fitness;
   ++s.lineage_length;
-  return LineageEntry{s.generation,       fitness,     s.target_distance, s.evaluation_steps,
+  return LineageEntry{s.generation,         fitness,       s.target_distance,   s.evaluation_steps,
                       pending.replacements, s.steps_spent, s.cpu_seconds_spent, s.lineage_length - 1};
 }
 
@@ -74,9 +74,8 @@ RunState InitialRunState(const CampaignConfig& config, int run_id) {
 }
 
 bool BudgetSpent(const CampaignConfig& config, const RunState& s) {
-  return config.budget_unit == BudgetUnit::kSteps
-             ? static_cast<double>(s.steps_spent) >= config.budget_per_run
-             : s.cpu_seconds_spent >= config.budget_per_run;
+  return config.budget_unit == BudgetUnit::kSteps ? static_cast<double>(s.steps_spent) >= config.budget_per_run
+                                                  : s.cpu_seconds_spent >= config.budget_per_run;
 }
 
 std::optional<PendingEvaluation> NextEvaluation(const CampaignConfig& config, RunState& s) {
@@ -92,9 +91,7 @@ std::optional<PendingEvaluation> NextEvaluation(const CampaignConfig& config, Ru
   p.steps = s.evaluation_steps;
   p.seed = EvaluationSeed(config.seed, s.run_id, s.evaluations);
   switch (s.phase) {
-    case RunPhase::kInitial:
-      p.genome = InitialParent(config.seed, s.run_id, shape, config.rules.ranges);
-      break;
+    case RunPhase::kInitial: p.genome = InitialParent(config.seed, s.run_id, shape, config.rules.ranges); break;
     case RunPhase::kChild: {
       Mutation m = ChildOfGeneration(config.seed, s.run_id, s.generation + 1, s.parent, config.rules.ranges,
                                      config.expected_replacements);
@@ -102,11 +99,8 @@ std::optional<PendingEvaluation> NextEvaluation(const CampaignConfig& config, Ru
       p.replacements = m.replacements;
       break;
     }
-    case RunPhase::kReevaluate:
-      p.genome = s.parent;
-      break;
-    case RunPhase::kDone:
-      return std::nullopt;
+    case RunPhase::kReevaluate: p.genome = s.parent; break;
+    case RunPhase::kDone: return std::nullopt;
   }
   return p;
 }
@@ -154,8 +148,7 @@ Transition Apply(const CampaignConfig& config, RunState& s, const PendingEvaluat
       if (result.success) Harden(config, s, result, t);
       else s.phase = RunPhase::kChild;
       break;
-    case RunPhase::kDone:
-      break;
+    case RunPhase::kDone: break;
   }
   return t;
 }

@@ -10,8 +10,8 @@
 //   any phase: budget spent before the next evaluation --> kDone
 //
 // All randomness is derived from (campaign seed, run, generation) as common/run_seeds.h says: the
-// initial parent, the child of generation g, and ODE's seed of the run's n-th evaluation. So a run's lineage depends only on the
-// config and the seed: not on which worker evaluates what, nor when, nor how often the master was
+// initial parent, the child of generation g, and ODE's seed of the run's n-th evaluation. So a run's lineage depends
+// only on the config and the seed: not on which worker evaluates what, nor when, nor how often the master was
 // interrupted (its state is committed between transitions).
 #pragma once
 
@@ -21,10 +21,10 @@
 #include <string_view>
 #include <vector>
 
+#include "common/evaluation.h"
 #include "common/genome.h"
 #include "common/status.h"
 #include "master/campaign_config.h"
-#include "common/evaluation.h"
 
 namespace chainlab {
 
@@ -35,24 +35,24 @@ Result<RunPhase> ParseRunPhase(std::string_view name);
 
 // Everything a run is: what the store keeps in the runs table.
 struct RunState {
-  int run_id = 0;              // 0-based index over the campaign: regime, then trial, then run
+  int run_id = 0;  // 0-based index over the campaign: regime, then trial, then run
   Morphology morphology = Morphology::kQuadruped;
-  int regime = 0;              // index into config.regimes
-  int trial = 0;               // index into config.initial_distances
-  int index = 0;               // run within its trial
-  double initial_distance = 0; // the trial's initial target distance, m
+  int regime = 0;                   // index into config.regimes
+  int trial = 0;                    // index into config.initial_distances
+  int index = 0;                    // run within its trial
+  double initial_distance = 0;      // the trial's initial target distance, m
   std::uint64_t campaign_seed = 0;  // every draw of the run derives from (campaign_seed, run_id, ...)
   RunPhase phase = RunPhase::kInitial;
   Genome parent{GenomeShape{}};
   double parent_fitness = 0;
   double target_distance = 0;  // m
   int evaluation_steps = 0;
-  std::int64_t generation = 0;           // children evaluated so far
-  int generations_since_event = 0;       // since the last success or easing (Failure() at 100)
-  std::int64_t evaluations = 0;          // evaluations of any kind so far (initial, child, re-)
-  std::int64_t steps_spent = 0;          // simulated steps over all evaluations
-  double cpu_seconds_spent = 0;          // CPU seconds the workers reported
-  std::int64_t lineage_length = 0;       // parents adopted so far, initial included
+  std::int64_t generation = 0;      // children evaluated so far
+  int generations_since_event = 0;  // since the last success or easing (Failure() at 100)
+  std::int64_t evaluations = 0;     // evaluations of any kind so far (initial, child, re-)
+  std::int64_t steps_spent = 0;     // simulated steps over all evaluations
+  double cpu_seconds_spent = 0;     // CPU seconds the workers reported
+  std::int64_t lineage_length = 0;  // parents adopted so far, initial included
   int successes = 0;
   int easings = 0;
 };
@@ -63,11 +63,11 @@ RunState InitialRunState(const CampaignConfig& config, int run_id);
 
 // What a run needs evaluated next. `replacements` is set for a child.
 struct PendingEvaluation {
-  std::int64_t ordinal = 0;   // the run's evaluation number (RunState::evaluations at dispatch)
+  std::int64_t ordinal = 0;  // the run's evaluation number (RunState::evaluations at dispatch)
   Genome genome{GenomeShape{}};
   double target_distance = 0;
   int steps = 0;
-  std::uint64_t seed = 0;     // ODE's seed
+  std::uint64_t seed = 0;  // ODE's seed
   std::array<int, kGeneGroupCount> replacements{};
 };
 
@@ -79,7 +79,7 @@ std::optional<PendingEvaluation> NextEvaluation(const CampaignConfig& config, Ru
 EvaluationInput InputFor(const CampaignConfig& config, const RunState& state, const PendingEvaluation& pending);
 
 // What one result did to the run.
-struct LineageEntry {     // a parent adopted
+struct LineageEntry {  // a parent adopted
   std::int64_t generation;
   double fitness;
   double target_distance;
@@ -87,7 +87,7 @@ struct LineageEntry {     // a parent adopted
   std::array<int, kGeneGroupCount> replacements;
   std::int64_t steps_spent;
   double cpu_seconds_spent;
-  std::int64_t ordinal;   // lineage_length - 1 at adoption: 0 for the initial parent
+  std::int64_t ordinal;  // lineage_length - 1 at adoption: 0 for the initial parent
 };
 struct ScaffoldEvent {
   enum Kind { kHarden, kEase } kind;

@@ -17,9 +17,9 @@ struct HashedTable {
   };
   std::string_view table;
   std::string_view order_by;
-  int min_schema;                            // hashed only in databases of this schema or newer
-  std::vector<Column> columns;               // in the order their values are hashed
-  std::vector<std::string_view> excluded;    // every other column of the table, and why it is left out
+  int min_schema;                          // hashed only in databases of this schema or newer
+  std::vector<Column> columns;             // in the order their values are hashed
+  std::vector<std::string_view> excluded;  // every other column of the table, and why it is left out
 };
 
 // The hashed tables, in hashing order. Each row contributes its columns' values: integers and reals

@@ -30,7 +30,8 @@ Result<ReplayTarget> FindReplayTarget(Store& store, const CampaignConfig& config
   }
   if (sel.generation && sel.success) return Status::InvalidArgument("give a generation or a success, not both");
   if (sel.generation && *sel.generation < 0) return Status::InvalidArgument("the generation must be >= 0");
-  if (sel.success && *sel.success < -1) return Status::InvalidArgument("the success number must be >= 0, or -1 for the last");
+  if (sel.success && *sel.success < -1)
+    return Status::InvalidArgument("the success number must be >= 0, or -1 for the last");
   ReplayTarget target;
   target.input.morphology = InitialRunState(config, sel.run_id).morphology;
   target.input.rules = config.rules;
@@ -57,8 +58,8 @@ Result<ReplayTarget> FindReplayTarget(Store& store, const CampaignConfig& config
                             " (its first evaluation has not been recorded)");
   }
   const RecordedController& c = *found.value();
-  target.description = RunName(sel.run_id) + ", lineage entry " + std::to_string(c.number) + " (adopted at generation " +
-                       std::to_string(c.generation) + ")";
+  target.description = RunName(sel.run_id) + ", lineage entry " + std::to_string(c.number) +
+                       " (adopted at generation " + std::to_string(c.generation) + ")";
   SetRecorded(config, sel.run_id, std::move(*found.value()), target);
   return target;
 }

@@ -23,10 +23,10 @@ struct ReplaySelection {
 };
 
 struct ReplayTarget {
-  EvaluationInput input;          // genome, morphology, rules, target distance, steps, ODE seed
-  std::string description;        // e.g. "run 3, lineage entry 57 (adopted at generation 812)"
-  double recorded_fitness = 0;    // the fitness the campaign recorded for this evaluation
-  bool exact_seed = true;         // false: the row predates schema 2, the ODE seed is evaluation 0's
+  EvaluationInput input;        // genome, morphology, rules, target distance, steps, ODE seed
+  std::string description;      // e.g. "run 3, lineage entry 57 (adopted at generation 812)"
+  double recorded_fitness = 0;  // the fitness the campaign recorded for this evaluation
+  bool exact_seed = true;       // false: the row predates schema 2, the ODE seed is evaluation 0's
 };
 
 // Finds the selected controller in `store` (whose campaign is `config`). Errors name the run and

@@ -14,8 +14,8 @@
 #include <zmq.hpp>
 
 #include "master/zap_handler.h"
-#include "proto/handshake_monitor.h"
 #include "proto/evaluation_wire.h"
+#include "proto/handshake_monitor.h"
 #include "proto/repeat_limiter.h"
 #include "proto/wire.h"
 #include "proto/zmq_wait.h"
@@ -47,7 +47,7 @@ struct Worker {
   WorkerRecord record;
   Clock::time_point last_seen, last_sent;
   int in_flight = 0;
-  std::int64_t evaluations = 0;      // results accepted, since the last commit
+  std::int64_t evaluations = 0;  // results accepted, since the last commit
   int slots() const { return record.capacity; }
 };
 
@@ -62,7 +62,11 @@ class Scheduler {
  public:
   Scheduler(const CampaignConfig& config, std::string_view fingerprint, Store& store, std::vector<RunState> runs,
             const MasterOptions& options)
-      : config_(config), fingerprint_(fingerprint), store_(store), runs_(std::move(runs)), options_(options),
+      : config_(config),
+        fingerprint_(fingerprint),
+        store_(store),
+        runs_(std::move(runs)),
+        options_(options),
         socket_(context_, zmq::socket_type::router) {}
 
   Result<MasterSummary> Run(const std::atomic<bool>& stop, const std::function<void(const std::string&)>& on_bound) {
@@ -121,8 +125,8 @@ class Scheduler {
       SendTo(identity, bye);
     }
     if (options_.progress) PrintProgress(Clock::now());
-    spdlog::info("{}: {} evaluations in {:.1f} s; database committed", summary.complete ? "campaign complete" : "stopped",
-                 applied_, summary.wall_seconds);
+    spdlog::info("{}: {} evaluations in {:.1f} s; database committed",
+                 summary.complete ? "campaign complete" : "stopped", applied_, summary.wall_seconds);
     return summary;
   }
 
@@ -232,8 +236,7 @@ class Scheduler {
       case wire::Envelope::kResults:
         for (const wire::EvaluationResult& result : envelope.results().results()) HandleResult(worker, result);
         break;
-      case wire::Envelope::kHeartbeat:
-        break;
+      case wire::Envelope::kHeartbeat: break;
       case wire::Envelope::kDrain:
         spdlog::info("worker {} is leaving: {}", worker.record.worker_id, envelope.drain().reason());
         DropWorker(identity, "left");
@@ -248,8 +251,10 @@ class Scheduler {
     if (hello.model_fingerprint() != fingerprint_) {
       spdlog::warn("refused worker {} ({}:{}): model fingerprint {} differs from the master's {}", hello.worker_id(),
                    hello.host(), hello.pid(), hello.model_fingerprint(), fingerprint_);
-      Reject(identity, wire::REJECT_MODEL_FINGERPRINT, "model fingerprint " + hello.model_fingerprint() + " differs from the master's " + fingerprint_ +
-                           ": this worker simulates another robot model or rules", true);
+      Reject(identity, wire::REJECT_MODEL_FINGERPRINT,
+             "model fingerprint " + hello.model_fingerprint() + " differs from the master's " + fingerprint_ +
+                 ": this worker simulates another robot model or rules",
+             true);
       return;
     }
     if (hello.null_evaluator() && !options_.allow_null_evaluators) {
@@ -258,7 +263,8 @@ class Scheduler {
       return;
     }
     if (hello.capacity() < 1 || hello.capacity() > 4096 || hello.worker_id().empty()) {
-      Reject(identity, wire::REJECT_BAD_HELLO, "hello with capacity " + std::to_string(hello.capacity()) + " or an empty worker id", true);
+      Reject(identity, wire::REJECT_BAD_HELLO,
+             "hello with capacity " + std::to_string(hello.capacity()) + " or an empty worker id", true);
       return;
     }
     // A repeated hello on the same connection (the same routing id) is the same worker session: its
@@ -382,9 +388,9 @@ class Scheduler {
         const std::uint64_t id = EvaluationId(run_id, pending->ordinal);
         ToWire(InputFor(config_, run, *pending), id, static_cast<std::uint64_t>(run_id), request->add_items());
         const auto lease_seconds = options_.lease_base_seconds + options_.lease_per_step_seconds * pending->steps;
-        leases_[id] = Lease{run_id, std::move(*pending), identity,
-                            Clock::now() + std::chrono::duration_cast<Clock::duration>(
-                                               std::chrono::duration<double>(lease_seconds))};
+        leases_[id] = Lease{
+            run_id, std::move(*pending), identity,
+            Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(lease_seconds))};
         ++worker.in_flight;
       }
       if (request->items_size() > 0) SendTo(identity, envelope);
@@ -393,7 +399,8 @@ class Scheduler {
 
   void SendHeartbeats(Clock::time_point now) {
     for (auto& [identity, worker] : workers_) {
-      if (std::chrono::duration_cast<std::chrono::milliseconds>(now - worker.last_sent).count() >= options_.heartbeat_ms) {
+      if (std::chrono::duration_cast<std::chrono::milliseconds>(now - worker.last_sent).count() >=
+          options_.heartbeat_ms) {
         wire::Envelope heartbeat;
         heartbeat.mutable_heartbeat();
         SendTo(identity, heartbeat);
@@ -404,7 +411,8 @@ class Scheduler {
   void PurgeWorkers(Clock::time_point now) {
     std::vector<std::string> silent;
     for (const auto& [identity, worker] : workers_) {
-      if (std::chrono::duration_cast<std::chrono::milliseconds>(now - worker.last_seen).count() >= options_.worker_timeout_ms) {
+      if (std::chrono::duration_cast<std::chrono::milliseconds>(now - worker.last_seen).count() >=
+          options_.worker_timeout_ms) {
         silent.push_back(identity);
       }
     }
@@ -443,14 +451,16 @@ class Scheduler {
     double spent = 0, budget = 0;
     int active = 0, done = 0, slots = 0;
     for (const RunState& r : runs_) {
-      spent += std::min(config_.budget_unit == BudgetUnit::kSteps ? static_cast<double>(r.steps_spent) : r.cpu_seconds_spent,
-                        config_.budget_per_run);
+      spent +=
+          std::min(config_.budget_unit == BudgetUnit::kSteps ? static_cast<double>(r.steps_spent) : r.cpu_seconds_spent,
+                   config_.budget_per_run);
       budget += config_.budget_per_run;
       (r.phase == RunPhase::kDone ? done : active)++;
     }
     for (const auto& [identity, worker] : workers_) slots += worker.slots();
     const double share = budget > 0 ? spent / budget : 1;
-    const double spent_now = config_.budget_unit == BudgetUnit::kSteps ? static_cast<double>(TotalSteps() - start_steps_) : 0;
+    const double spent_now =
+        config_.budget_unit == BudgetUnit::kSteps ? static_cast<double>(TotalSteps() - start_steps_) : 0;
     std::string eta = "?";
     if (config_.budget_unit == BudgetUnit::kSteps && spent_now > 0 && elapsed > 1) {
       const double seconds = (budget - spent) / (spent_now / elapsed);
@@ -458,8 +468,11 @@ class Scheduler {
       std::snprintf(buffer, sizeof buffer, "%dm%02ds", static_cast<int>(seconds) / 60, static_cast<int>(seconds) % 60);
       eta = buffer;
     }
-    std::fprintf(stderr, "[master] runs: %d active, %d done | %lld evaluations (%.1f/s) | %zu workers, %d slots | budget %.1f%% | ETA %s\n",
-                 active, done, static_cast<long long>(applied_), rate, workers_.size(), slots, 100 * share, eta.c_str());
+    std::fprintf(stderr,
+                 "[master] runs: %d active, %d done | %lld evaluations (%.1f/s) | %zu workers, %d slots | budget "
+                 "%.1f%% | ETA %s\n",
+                 active, done, static_cast<long long>(applied_), rate, workers_.size(), slots, 100 * share,
+                 eta.c_str());
     last_progress_ = now;
   }
 

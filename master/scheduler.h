@@ -26,31 +26,30 @@ namespace chainlab {
 
 struct MasterOptions {
   std::string bind = "tcp://127.0.0.1:5555";
-  int heartbeat_ms = 1000;          // to each worker when nothing else was sent for this long
-  int worker_timeout_ms = 10000;    // a worker silent this long is gone: its leases are requeued
-  int prefetch = 2;                 // items kept queued at a worker beyond its capacity
-  double lease_base_seconds = 60;   // a lease expires after base + per_step * steps
+  int heartbeat_ms = 1000;         // to each worker when nothing else was sent for this long
+  int worker_timeout_ms = 10000;   // a worker silent this long is gone: its leases are requeued
+  int prefetch = 2;                // items kept queued at a worker beyond its capacity
+  double lease_base_seconds = 60;  // a lease expires after base + per_step * steps
   double lease_per_step_seconds = 0.01;
   double commit_interval_seconds = 0.5;
   double progress_interval_seconds = 2.0;
-  bool progress = true;             // print the progress line on stderr
-  bool allow_null_evaluators = false;  // accept `chainlab worker --null` (benchmarks)
-  int max_batch = 64;               // items per request message
+  bool progress = true;                  // print the progress line on stderr
+  bool allow_null_evaluators = false;    // accept `chainlab worker --null` (benchmarks)
+  int max_batch = 64;                    // items per request message
   std::optional<CurveServerKeys> curve;  // CurveZMQ (docs/security.md); unset: plaintext (the caller
                                          // restricts it to loopback)
 };
 
 struct MasterSummary {
-  bool complete = false;            // every run is done
-  std::int64_t evaluations = 0;     // results applied in this session
+  bool complete = false;         // every run is done
+  std::int64_t evaluations = 0;  // results applied in this session
   double wall_seconds = 0;
 };
 
 // Runs the campaign until every run is done or *stop becomes true. `on_bound` is called once with
 // the endpoint actually bound (useful with tcp://127.0.0.1:*). On return everything is committed.
 Result<MasterSummary> RunMaster(const CampaignConfig& config, std::string_view fingerprint, Store& store,
-                                std::vector<RunState> runs, const MasterOptions& options,
-                                const std::atomic<bool>& stop,
+                                std::vector<RunState> runs, const MasterOptions& options, const std::atomic<bool>& stop,
                                 const std::function<void(const std::string&)>& on_bound = {});
 
 }  // namespace chainlab

@@ -177,8 +177,8 @@ Result<SchemaInfo> InspectSchema(Database& db, const std::string& path) {
     // Reading the header tells a non-database file apart ("file is not a database").
     Statement app = db.Prepare("PRAGMA application_id");
     if (!app.ok() || !app.Step()) {
-      return Status::InvalidArgument("'" + path + "' is not an SQLite database (or is corrupt): " +
-                                     std::string(sqlite3_errmsg(db.handle())));
+      return Status::InvalidArgument(
+          "'" + path + "' is not an SQLite database (or is corrupt): " + std::string(sqlite3_errmsg(db.handle())));
     }
     application_id = app.Int(0);
     Statement count = db.Prepare("SELECT count(*) FROM sqlite_schema");
@@ -187,7 +187,8 @@ Result<SchemaInfo> InspectSchema(Database& db, const std::string& path) {
   }  // statements finalised: no read transaction stays open
   if (info.empty) return info;
   if (application_id != kApplicationId) {
-    return Status::InvalidArgument("'" + path + "' is an SQLite database of another application, not a chainlab campaign");
+    return Status::InvalidArgument("'" + path +
+                                   "' is an SQLite database of another application, not a chainlab campaign");
   }
   std::int64_t version = 0;
   {

@@ -104,7 +104,8 @@ std::string Statement::Text(int column) const {
 
 std::vector<std::uint8_t> Statement::Blob(int column) const {
   const auto* data = static_cast<const std::uint8_t*>(sqlite3_column_blob(stmt_, column));
-  return data ? std::vector<std::uint8_t>(data, data + sqlite3_column_bytes(stmt_, column)) : std::vector<std::uint8_t>{};
+  return data ? std::vector<std::uint8_t>(data, data + sqlite3_column_bytes(stmt_, column))
+              : std::vector<std::uint8_t>{};
 }
 
 Result<Database> Database::Open(const std::string& path, Mode mode) {
@@ -114,8 +115,8 @@ Result<Database> Database::Open(const std::string& path, Mode mode) {
                     : mode == Mode::kCreate ? SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE
                                             : SQLITE_OPEN_READWRITE;
   if (sqlite3_open_v2(path.c_str(), &db.db_, flags, nullptr) != SQLITE_OK) {
-    Status error = Status::IoError("cannot open database '" + path + "': " +
-                                   (db.db_ ? sqlite3_errmsg(db.db_) : "out of memory"));
+    Status error =
+        Status::IoError("cannot open database '" + path + "': " + (db.db_ ? sqlite3_errmsg(db.db_) : "out of memory"));
     return error;
   }
   sqlite3_busy_timeout(db.db_, 5000);

@@ -81,14 +81,20 @@ Status Store::CreateCampaign(const CampaignConfig& config, std::string_view fing
                              std::string_view chainlab_version, int protocol_version,
                              const std::vector<RunState>& runs) {
   if (Status s = db_.Exec("BEGIN"); !s.ok()) return s;
-  Statement insert = db_.Prepare(InsertSql("campaign", {"id", "name", "config_toml", "seed", "budget_unit",
-                                                        "budget_per_run", "total_runs", "model_fingerprint",
-                                                        "chainlab_version", "protocol_version", "created_at"}));
-  insert.Bind(":id", 1).Bind(":name", config.name).Bind(":config_toml", FormatCampaignConfig(config))
-      .Bind(":seed", static_cast<std::int64_t>(config.seed)).Bind(":budget_unit", BudgetUnitName(config.budget_unit))
-      .Bind(":budget_per_run", config.budget_per_run).Bind(":total_runs", static_cast<std::int64_t>(runs.size()))
-      .Bind(":model_fingerprint", fingerprint).Bind(":chainlab_version", chainlab_version)
-      .Bind(":protocol_version", protocol_version).Bind(":created_at", IsoNow());
+  Statement insert = db_.Prepare(
+      InsertSql("campaign", {"id", "name", "config_toml", "seed", "budget_unit", "budget_per_run", "total_runs",
+                             "model_fingerprint", "chainlab_version", "protocol_version", "created_at"}));
+  insert.Bind(":id", 1)
+      .Bind(":name", config.name)
+      .Bind(":config_toml", FormatCampaignConfig(config))
+      .Bind(":seed", static_cast<std::int64_t>(config.seed))
+      .Bind(":budget_unit", BudgetUnitName(config.budget_unit))
+      .Bind(":budget_per_run", config.budget_per_run)
+      .Bind(":total_runs", static_cast<std::int64_t>(runs.size()))
+      .Bind(":model_fingerprint", fingerprint)
+      .Bind(":chainlab_version", chainlab_version)
+      .Bind(":protocol_version", protocol_version)
+      .Bind(":created_at", IsoNow());
   Status s = insert.Run();
   for (const RunState& run : runs) RecordRunState(run);
   if (s.ok()) s = WriteBuffer();
@@ -173,16 +179,16 @@ void Store::RecordTransition(const CampaignConfig& config, const RunState& after
                              const EvaluationResult& result, const Transition& t, std::string_view worker_id) {
   if (t.adopted) {
     const bool checkpoint = t.adopted->ordinal % config.checkpoint_every == 0;
-    lineage_.push_back({after.run_id, *t.adopted, checkpoint, checkpoint ? pending.genome : Genome(GenomeShape{}),
-                        pending.ordinal});
+    lineage_.push_back(
+        {after.run_id, *t.adopted, checkpoint, checkpoint ? pending.genome : Genome(GenomeShape{}), pending.ordinal});
   }
   int seq = after.successes + after.easings - static_cast<int>(t.scaffold.size());
   for (const ScaffoldEvent& e : t.scaffold) {
     events_.push_back({after.run_id, seq++, e, after.steps_spent, after.cpu_seconds_spent});
   }
   if (t.success) {
-    successes_.push_back({after.run_id, after.successes - 1, *t.success, after.steps_spent, after.cpu_seconds_spent,
-                          pending.ordinal});
+    successes_.push_back(
+        {after.run_id, after.successes - 1, *t.success, after.steps_spent, after.cpu_seconds_spent, pending.ordinal});
   }
   if (t.reevaluated) {
     reevaluations_.push_back({after.run_id, pending.ordinal, after.generation, pending.target_distance, pending.steps,
@@ -229,20 +235,31 @@ void Store::ClearBuffer() {
 
 Status Store::WriteBuffer() {
   Status status;
-  auto check = [&status](Status s) { if (status.ok() && !s.ok()) status = s; };
+  auto check = [&status](Status s) {
+    if (status.ok() && !s.ok()) status = s;
+  };
 
-  Statement lineage = db_.Prepare(InsertSql(
-      "lineage", {"run_id", "ordinal", "generation", "fitness", "target_distance", "evaluation_steps", "replaced_tau",
-                  "replaced_w", "replaced_theta", "replaced_n", "steps_spent", "cpu_seconds_spent", "genome",
-                  "evaluation_ordinal"}, "REPLACE"));
+  Statement lineage =
+      db_.Prepare(InsertSql("lineage",
+                            {"run_id", "ordinal", "generation", "fitness", "target_distance", "evaluation_steps",
+                             "replaced_tau", "replaced_w", "replaced_theta", "replaced_n", "steps_spent",
+                             "cpu_seconds_spent", "genome", "evaluation_ordinal"},
+                            "REPLACE"));
   for (const LineageRow& row : lineage_) {
     const LineageEntry& e = row.entry;
-    lineage.Bind(":run_id", row.run_id).Bind(":ordinal", e.ordinal).Bind(":generation", e.generation)
-        .Bind(":fitness", e.fitness).Bind(":target_distance", e.target_distance)
-        .Bind(":evaluation_steps", e.evaluation_steps).Bind(":replaced_tau", e.replacements[0])
-        .Bind(":replaced_w", e.replacements[1]).Bind(":replaced_theta", e.replacements[2])
-        .Bind(":replaced_n", e.replacements[3]).Bind(":steps_spent", e.steps_spent)
-        .Bind(":cpu_seconds_spent", e.cpu_seconds_spent).Bind(":evaluation_ordinal", row.evaluation_ordinal);
+    lineage.Bind(":run_id", row.run_id)
+        .Bind(":ordinal", e.ordinal)
+        .Bind(":generation", e.generation)
+        .Bind(":fitness", e.fitness)
+        .Bind(":target_distance", e.target_distance)
+        .Bind(":evaluation_steps", e.evaluation_steps)
+        .Bind(":replaced_tau", e.replacements[0])
+        .Bind(":replaced_w", e.replacements[1])
+        .Bind(":replaced_theta", e.replacements[2])
+        .Bind(":replaced_n", e.replacements[3])
+        .Bind(":steps_spent", e.steps_spent)
+        .Bind(":cpu_seconds_spent", e.cpu_seconds_spent)
+        .Bind(":evaluation_ordinal", row.evaluation_ordinal);
     if (row.checkpoint) {
       const auto blob = GenomeToBlob(row.genome);
       lineage.BindBlob(":genome", blob.data(), static_cast<int>(blob.size()));
@@ -251,76 +268,136 @@ Status Store::WriteBuffer() {
     }
     check(lineage.Run());
   }
-  Statement events = db_.Prepare(InsertSql(
-      "scaffold_events", {"run_id", "seq", "kind", "generation", "distance_before", "distance_after", "steps_before",
-                          "steps_after", "parent_fitness", "steps_spent", "cpu_seconds_spent"}, "REPLACE"));
+  Statement events =
+      db_.Prepare(InsertSql("scaffold_events",
+                            {"run_id", "seq", "kind", "generation", "distance_before", "distance_after", "steps_before",
+                             "steps_after", "parent_fitness", "steps_spent", "cpu_seconds_spent"},
+                            "REPLACE"));
   for (const EventRow& row : events_) {
     const ScaffoldEvent& e = row.event;
-    events.Bind(":run_id", row.run_id).Bind(":seq", row.seq)
-        .Bind(":kind", e.kind == ScaffoldEvent::kHarden ? "harden" : "ease").Bind(":generation", e.generation)
-        .Bind(":distance_before", e.distance_before).Bind(":distance_after", e.distance_after)
-        .Bind(":steps_before", e.steps_before).Bind(":steps_after", e.steps_after)
-        .Bind(":parent_fitness", e.parent_fitness).Bind(":steps_spent", row.steps_spent)
+    events.Bind(":run_id", row.run_id)
+        .Bind(":seq", row.seq)
+        .Bind(":kind", e.kind == ScaffoldEvent::kHarden ? "harden" : "ease")
+        .Bind(":generation", e.generation)
+        .Bind(":distance_before", e.distance_before)
+        .Bind(":distance_after", e.distance_after)
+        .Bind(":steps_before", e.steps_before)
+        .Bind(":steps_after", e.steps_after)
+        .Bind(":parent_fitness", e.parent_fitness)
+        .Bind(":steps_spent", row.steps_spent)
         .Bind(":cpu_seconds_spent", row.cpu_spent);
     check(events.Run());
   }
-  Statement successes = db_.Prepare(InsertSql(
-      "successes", {"run_id", "seq", "target_distance", "generation", "evaluation_steps", "fitness",
-                    "first_success_step", "steps_spent", "cpu_seconds_spent", "genome", "evaluation_ordinal"},
-      "REPLACE"));
+  Statement successes =
+      db_.Prepare(InsertSql("successes",
+                            {"run_id", "seq", "target_distance", "generation", "evaluation_steps", "fitness",
+                             "first_success_step", "steps_spent", "cpu_seconds_spent", "genome", "evaluation_ordinal"},
+                            "REPLACE"));
   for (const SuccessRow& row : successes_) {
     const SuccessEntry& e = row.entry;
     const auto blob = GenomeToBlob(e.genome);
-    successes.Bind(":run_id", row.run_id).Bind(":seq", row.seq).Bind(":target_distance", e.target_distance)
-        .Bind(":generation", e.generation).Bind(":evaluation_steps", e.evaluation_steps).Bind(":fitness", e.fitness)
-        .Bind(":first_success_step", e.first_success_step).Bind(":steps_spent", row.steps_spent)
-        .Bind(":cpu_seconds_spent", row.cpu_spent).BindBlob(":genome", blob.data(), static_cast<int>(blob.size()))
+    successes.Bind(":run_id", row.run_id)
+        .Bind(":seq", row.seq)
+        .Bind(":target_distance", e.target_distance)
+        .Bind(":generation", e.generation)
+        .Bind(":evaluation_steps", e.evaluation_steps)
+        .Bind(":fitness", e.fitness)
+        .Bind(":first_success_step", e.first_success_step)
+        .Bind(":steps_spent", row.steps_spent)
+        .Bind(":cpu_seconds_spent", row.cpu_spent)
+        .BindBlob(":genome", blob.data(), static_cast<int>(blob.size()))
         .Bind(":evaluation_ordinal", row.evaluation_ordinal);
     check(successes.Run());
   }
-  Statement reevaluations = db_.Prepare(InsertSql(
-      "reevaluations", {"run_id", "ordinal", "generation", "target_distance", "evaluation_steps", "fitness", "success",
-                        "steps_spent", "cpu_seconds_spent"}, "REPLACE"));
+  Statement reevaluations =
+      db_.Prepare(InsertSql("reevaluations",
+                            {"run_id", "ordinal", "generation", "target_distance", "evaluation_steps", "fitness",
+                             "success", "steps_spent", "cpu_seconds_spent"},
+                            "REPLACE"));
   for (const ReevaluationRow& row : reevaluations_) {
-    reevaluations.Bind(":run_id", row.run_id).Bind(":ordinal", row.ordinal).Bind(":generation", row.generation)
-        .Bind(":target_distance", row.target_distance).Bind(":evaluation_steps", row.evaluation_steps)
-        .Bind(":fitness", row.fitness).Bind(":success", row.success ? 1 : 0).Bind(":steps_spent", row.steps_spent)
+    reevaluations.Bind(":run_id", row.run_id)
+        .Bind(":ordinal", row.ordinal)
+        .Bind(":generation", row.generation)
+        .Bind(":target_distance", row.target_distance)
+        .Bind(":evaluation_steps", row.evaluation_steps)
+        .Bind(":fitness", row.fitness)
+        .Bind(":success", row.success ? 1 : 0)
+        .Bind(":steps_spent", row.steps_spent)
         .Bind(":cpu_seconds_spent", row.cpu_spent);
     check(reevaluations.Run());
   }
-  Statement evaluations = db_.Prepare(InsertSql(
-      "evaluations", {"run_id", "ordinal", "fitness", "success", "steps_simulated", "early_stopped", "exploded",
-                      "displacement", "cpu_seconds", "worker_id"}, "REPLACE"));
+  Statement evaluations =
+      db_.Prepare(InsertSql("evaluations",
+                            {"run_id", "ordinal", "fitness", "success", "steps_simulated", "early_stopped", "exploded",
+                             "displacement", "cpu_seconds", "worker_id"},
+                            "REPLACE"));
   for (const EvaluationRow& row : evaluations_) {
     const EvaluationResult& r = row.result;
-    evaluations.Bind(":run_id", row.run_id).Bind(":ordinal", row.ordinal).Bind(":fitness", r.fitness)
-        .Bind(":success", r.success ? 1 : 0).Bind(":steps_simulated", r.steps_simulated)
-        .Bind(":early_stopped", r.early_stopped ? 1 : 0).Bind(":exploded", r.exploded ? 1 : 0)
-        .Bind(":displacement", r.displacement).Bind(":cpu_seconds", r.cpu_seconds).Bind(":worker_id", row.worker);
+    evaluations.Bind(":run_id", row.run_id)
+        .Bind(":ordinal", row.ordinal)
+        .Bind(":fitness", r.fitness)
+        .Bind(":success", r.success ? 1 : 0)
+        .Bind(":steps_simulated", r.steps_simulated)
+        .Bind(":early_stopped", r.early_stopped ? 1 : 0)
+        .Bind(":exploded", r.exploded ? 1 : 0)
+        .Bind(":displacement", r.displacement)
+        .Bind(":cpu_seconds", r.cpu_seconds)
+        .Bind(":worker_id", row.worker);
     check(evaluations.Run());
   }
-  Statement runs = db_.Prepare(InsertSql(
-      "runs", {"run_id", "regime", "morphology", "trial", "initial_distance", "run_index", "seed", "status",
-               "parent_genome", "parent_fitness", "target_distance", "evaluation_steps", "generation",
-               "generations_since_event", "evaluations", "steps_spent", "cpu_seconds_spent", "lineage_length",
-               "successes", "easings", "rng_state", "updated_at"}, "REPLACE"));
+  Statement runs = db_.Prepare(InsertSql("runs",
+                                         {"run_id",
+                                          "regime",
+                                          "morphology",
+                                          "trial",
+                                          "initial_distance",
+                                          "run_index",
+                                          "seed",
+                                          "status",
+                                          "parent_genome",
+                                          "parent_fitness",
+                                          "target_distance",
+                                          "evaluation_steps",
+                                          "generation",
+                                          "generations_since_event",
+                                          "evaluations",
+                                          "steps_spent",
+                                          "cpu_seconds_spent",
+                                          "lineage_length",
+                                          "successes",
+                                          "easings",
+                                          "rng_state",
+                                          "updated_at"},
+                                         "REPLACE"));
   const double now = Now();
   for (const auto& [run_id, s] : dirty_runs_) {
-    runs.Bind(":run_id", s.run_id).Bind(":regime", s.regime).Bind(":morphology", MorphologyName(s.morphology))
-        .Bind(":trial", s.trial).Bind(":initial_distance", s.initial_distance).Bind(":run_index", s.index)
-        .Bind(":seed", static_cast<std::int64_t>(s.campaign_seed)).Bind(":status", RunPhaseName(s.phase));
+    runs.Bind(":run_id", s.run_id)
+        .Bind(":regime", s.regime)
+        .Bind(":morphology", MorphologyName(s.morphology))
+        .Bind(":trial", s.trial)
+        .Bind(":initial_distance", s.initial_distance)
+        .Bind(":run_index", s.index)
+        .Bind(":seed", static_cast<std::int64_t>(s.campaign_seed))
+        .Bind(":status", RunPhaseName(s.phase));
     if (s.lineage_length > 0) {
       const auto blob = GenomeToBlob(s.parent);
       runs.BindBlob(":parent_genome", blob.data(), static_cast<int>(blob.size()));
     } else {
       runs.BindNull(":parent_genome");
     }
-    runs.Bind(":parent_fitness", s.parent_fitness).Bind(":target_distance", s.target_distance)
-        .Bind(":evaluation_steps", s.evaluation_steps).Bind(":generation", s.generation)
-        .Bind(":generations_since_event", s.generations_since_event).Bind(":evaluations", s.evaluations)
-        .Bind(":steps_spent", s.steps_spent).Bind(":cpu_seconds_spent", s.cpu_seconds_spent)
-        .Bind(":lineage_length", s.lineage_length).Bind(":successes", s.successes).Bind(":easings", s.easings)
-        .Bind(":rng_state", RngState(s)).Bind(":updated_at", now);
+    runs.Bind(":parent_fitness", s.parent_fitness)
+        .Bind(":target_distance", s.target_distance)
+        .Bind(":evaluation_steps", s.evaluation_steps)
+        .Bind(":generation", s.generation)
+        .Bind(":generations_since_event", s.generations_since_event)
+        .Bind(":evaluations", s.evaluations)
+        .Bind(":steps_spent", s.steps_spent)
+        .Bind(":cpu_seconds_spent", s.cpu_seconds_spent)
+        .Bind(":lineage_length", s.lineage_length)
+        .Bind(":successes", s.successes)
+        .Bind(":easings", s.easings)
+        .Bind(":rng_state", RngState(s))
+        .Bind(":updated_at", now);
     check(runs.Run());
   }
   Statement workers = db_.Prepare(
@@ -328,8 +405,13 @@ Status Store::WriteBuffer() {
       " ON CONFLICT(worker_id) DO UPDATE SET host = excluded.host, pid = excluded.pid, "
       "capacity = excluded.capacity, last_seen = excluded.last_seen");
   for (const WorkerRecord& w : workers_) {
-    workers.Bind(":worker_id", w.worker_id).Bind(":host", w.host).Bind(":pid", w.pid).Bind(":capacity", w.capacity)
-        .Bind(":null_evaluator", w.null_evaluator ? 1 : 0).Bind(":first_seen", now).Bind(":last_seen", now);
+    workers.Bind(":worker_id", w.worker_id)
+        .Bind(":host", w.host)
+        .Bind(":pid", w.pid)
+        .Bind(":capacity", w.capacity)
+        .Bind(":null_evaluator", w.null_evaluator ? 1 : 0)
+        .Bind(":first_seen", now)
+        .Bind(":last_seen", now);
     check(workers.Run());
   }
   Statement counts = db_.Prepare(

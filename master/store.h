@@ -46,8 +46,8 @@ struct WorkerRecord {
 struct TrialSummary {
   int regime = 0;
   std::string morphology;
-  int trial = 0;                  // 0-based
-  double initial_distance = 0;    // m
+  int trial = 0;                // 0-based
+  double initial_distance = 0;  // m
   std::int64_t runs = 0, done = 0;
   double best_distance = 0, mean_distance = 0;  // m: the runs' target distances
   std::int64_t successes = 0, evaluations = 0, steps = 0;
@@ -57,8 +57,8 @@ struct TrialSummary {
 // What the campaign recorded about one evaluated controller (a lineage entry or a success): the
 // evaluation's environment and result, and the controller itself.
 struct RecordedController {
-  std::int64_t number = 0;       // the lineage ordinal, or the success seq
-  std::int64_t generation = 0;   // when it was adopted, or when it succeeded
+  std::int64_t number = 0;      // the lineage ordinal, or the success seq
+  std::int64_t generation = 0;  // when it was adopted, or when it succeeded
   double fitness = 0;
   double target_distance = 0;
   int evaluation_steps = 0;
@@ -81,9 +81,8 @@ class Store {
 
   bool HasCampaign();
   // Creates the campaign and its runs in one transaction. REQUIRES: !HasCampaign().
-  Status CreateCampaign(const CampaignConfig& config, std::string_view fingerprint,
-                        std::string_view chainlab_version, int protocol_version,
-                        const std::vector<RunState>& runs);
+  Status CreateCampaign(const CampaignConfig& config, std::string_view fingerprint, std::string_view chainlab_version,
+                        int protocol_version, const std::vector<RunState>& runs);
   Result<CampaignRecord> ReadCampaign();
   // Every run's last committed state, in run order. Errors name the run and what does not fit (a
   // run the config does not have, an unknown status, a parent genome of the wrong size).
@@ -126,16 +125,45 @@ class Store {
   Status WriteBuffer();  // inside a transaction the caller opened
   void ClearBuffer();
 
-  struct LineageRow { int run_id; LineageEntry entry; bool checkpoint; Genome genome; std::int64_t evaluation_ordinal; };
-  struct EventRow { int run_id; int seq; ScaffoldEvent event; std::int64_t steps_spent; double cpu_spent; };
+  struct LineageRow {
+    int run_id;
+    LineageEntry entry;
+    bool checkpoint;
+    Genome genome;
+    std::int64_t evaluation_ordinal;
+  };
+  struct EventRow {
+    int run_id;
+    int seq;
+    ScaffoldEvent event;
+    std::int64_t steps_spent;
+    double cpu_spent;
+  };
   struct SuccessRow {
-    int run_id; int seq; SuccessEntry entry; std::int64_t steps_spent; double cpu_spent; std::int64_t evaluation_ordinal;
+    int run_id;
+    int seq;
+    SuccessEntry entry;
+    std::int64_t steps_spent;
+    double cpu_spent;
+    std::int64_t evaluation_ordinal;
   };
   struct ReevaluationRow {
-    int run_id; std::int64_t ordinal; std::int64_t generation; double target_distance; int evaluation_steps;
-    double fitness; bool success; std::int64_t steps_spent; double cpu_spent;
+    int run_id;
+    std::int64_t ordinal;
+    std::int64_t generation;
+    double target_distance;
+    int evaluation_steps;
+    double fitness;
+    bool success;
+    std::int64_t steps_spent;
+    double cpu_spent;
   };
-  struct EvaluationRow { int run_id; std::int64_t ordinal; EvaluationResult result; std::string worker; };
+  struct EvaluationRow {
+    int run_id;
+    std::int64_t ordinal;
+    EvaluationResult result;
+    std::string worker;
+  };
 
   Database db_;
   int schema_version_ = kSchemaVersion;

@@ -54,7 +54,7 @@ Result<std::vector<TrialSummary>> Store::TrialSummaries() {
 }
 
 Result<std::optional<RecordedController>> Store::ParentAfterGeneration(const CampaignConfig& config, int run_id,
-                                                                        std::optional<std::int64_t> generation) {
+                                                                       std::optional<std::int64_t> generation) {
   // The parent after generation G: the last entry adopted at or before G (ordinal 0 at generation 0).
   Statement q = db_.Prepare("SELECT ordinal, generation, fitness, target_distance, evaluation_steps, " +
                             OrdinalColumn(schema_version_) +
@@ -112,9 +112,9 @@ Result<Genome> Store::LineageGenome(const CampaignConfig& config, int run_id, st
   std::int64_t reached = checkpoint.Int(0);
   while (steps.Step()) {
     // Entry k was the child of generation g: the mutation of entry k-1 that generation drew.
-    current = ChildOfGeneration(config.seed, run_id, steps.Int(1), current, config.rules.ranges,
-                                config.expected_replacements)
-                  .child;
+    current =
+        ChildOfGeneration(config.seed, run_id, steps.Int(1), current, config.rules.ranges, config.expected_replacements)
+            .child;
     reached = steps.Int(0);
   }
   if (!steps.error().ok()) return steps.error();

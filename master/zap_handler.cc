@@ -77,10 +77,10 @@ std::vector<std::string> ZapHandler::Decide(const std::vector<std::string>& requ
     return Reply(request_id, "200", "OK", key);
   }
   ++refused_;
-  const std::string why = mechanism != "CURVE"    ? "mechanism " + mechanism + ", not CURVE"
-                          : key.empty()           ? "no CURVE key"
+  const std::string why = mechanism != "CURVE"             ? "mechanism " + mechanism + ", not CURVE"
+                          : key.empty()                    ? "no CURVE key"
                           : request[kDomain] != kZapDomain ? "ZAP domain '" + request[kDomain] + "'"
-                                                            : "key not on the allow-list";
+                                                           : "key not on the allow-list";
   if (const int count = refusal_log_.Occurred(address + " " + key + " " + why)) {
     spdlog::warn("refused a worker from {} with CURVE key {}: {}{}", address, key.empty() ? "(none)" : key, why,
                  count > 1 ? " (" + std::to_string(count) + " attempts since the last report)" : "");

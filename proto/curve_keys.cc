@@ -41,7 +41,8 @@ Result<std::string> ReadWholeFile(const std::string& path) {
     return Status::InvalidArgument(path + " is not a regular file");
   }
   if (const std::uintmax_t size = std::filesystem::file_size(path, error); !error && size > kMaxKeyFileBytes) {
-    return Status::InvalidArgument(path + " is " + std::to_string(size) + " bytes: too large for a key file or allow-list");
+    return Status::InvalidArgument(path + " is " + std::to_string(size) +
+                                   " bytes: too large for a key file or allow-list");
   }
   std::ifstream in(path, std::ios::binary);
   if (!in) return Status::IoError("cannot read " + path + ": " + std::strerror(errno));
@@ -135,8 +136,9 @@ std::string Z85KeyProblem(std::string_view text) {
       }
       value = value * 85 + digit;
     }
-    if (value > 0xffffffffu) return "is not valid Z85 (characters " + std::to_string(group + 1) + "-" +
-                                    std::to_string(group + 5) + " overflow 32 bits)";
+    if (value > 0xffffffffu)
+      return "is not valid Z85 (characters " + std::to_string(group + 1) + "-" + std::to_string(group + 5) +
+             " overflow 32 bits)";
   }
   return "";
 }
@@ -155,7 +157,8 @@ Status WriteKeyPairFiles(const std::string& out_base, const CurveKeyPair& keys, 
   if (!force) {
     for (const std::string& path : {pub, key}) {
       struct stat info;
-      if (lstat(path.c_str(), &info) == 0) return Status::FailedPrecondition(path + " exists; add --force to replace it");
+      if (lstat(path.c_str(), &info) == 0)
+        return Status::FailedPrecondition(path + " exists; add --force to replace it");
     }
   }
   const std::string key_text =
@@ -222,11 +225,12 @@ Result<CurveKeyPair> ReadKeyPairFile(const std::string& path) {
     const std::string name = equals == std::string::npos ? "" : Trimmed(std::string_view(content).substr(0, equals));
     if (name != "public" && name != "secret") {
       if (Z85KeyProblem(content).empty()) {
-        return Status::InvalidArgument(Where(path, number) +
-                                       ": a bare public key: this is a .pub file, the key pair is the .key file beside it");
+        return Status::InvalidArgument(
+            Where(path, number) + ": a bare public key: this is a .pub file, the key pair is the .key file beside it");
       }
-      return Status::InvalidArgument(Where(path, number) +
-                                     ": expected `public = <z85 key>` or `secret = <z85 key>` (a key file from chainlab keygen)");
+      return Status::InvalidArgument(
+          Where(path, number) +
+          ": expected `public = <z85 key>` or `secret = <z85 key>` (a key file from chainlab keygen)");
     }
     const std::string value = Trimmed(std::string_view(content).substr(equals + 1));
     if (std::string problem = Z85KeyProblem(value); !problem.empty()) {
@@ -277,7 +281,8 @@ Result<std::vector<std::string>> ReadAllowList(const std::string& path) {
     return keys;
   }
   if (Status s = ReadListFile(path, keys, seen); !s.ok()) return s;
-  if (keys.empty()) return Status::InvalidArgument("allow-list " + path + " holds no key (only blank lines or comments)");
+  if (keys.empty())
+    return Status::InvalidArgument("allow-list " + path + " holds no key (only blank lines or comments)");
   return keys;
 }
 

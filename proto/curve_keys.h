@@ -19,8 +19,8 @@
 
 namespace chainlab {
 
-inline constexpr std::size_t kZ85KeyLength = 40;     // characters of a Z85-encoded CURVE key
-inline constexpr std::size_t kCurveKeyBytes = 32;    // bytes of a binary CURVE key
+inline constexpr std::size_t kZ85KeyLength = 40;   // characters of a Z85-encoded CURVE key
+inline constexpr std::size_t kCurveKeyBytes = 32;  // bytes of a binary CURVE key
 
 struct CurveKeyPair {
   std::string public_z85;  // 40 characters
@@ -30,8 +30,8 @@ struct CurveKeyPair {
 // The master's side: traffic encrypted, and only workers whose public key is in `allowed` get past
 // the handshake (master/zap_handler.h).
 struct CurveServerKeys {
-  std::string secret_z85;             // the master's secret key
-  std::vector<std::string> allowed;   // worker public keys; not empty
+  std::string secret_z85;            // the master's secret key
+  std::vector<std::string> allowed;  // worker public keys; not empty
 };
 
 // An evaluator's side: its own key pair, and the master's public key, which it checks the master

@@ -10,12 +10,14 @@ Result<EvaluationInput> FromWire(const wire::EvaluationItem& item) {
   switch (item.morphology()) {
     case wire::QUADRUPED: input.morphology = Morphology::kQuadruped; break;
     case wire::HEXAPOD: input.morphology = Morphology::kHexapod; break;
-    default: return Status::InvalidArgument("evaluation " + std::to_string(item.evaluation_id()) + ": unknown morphology " +
-                                            std::to_string(item.morphology()));
+    default:
+      return Status::InvalidArgument("evaluation " + std::to_string(item.evaluation_id()) + ": unknown morphology " +
+                                     std::to_string(item.morphology()));
   }
   const wire::EvaluationRules& rules = item.rules();
   input.rules.layout = rules.layout() == wire::LAYOUT_COMPACT ? NeuronLayout::kCompact : NeuronLayout::kStandard;
-  input.rules.integrator = rules.integrator() == wire::INTEGRATOR_EULER ? Integrator::kForwardEuler : Integrator::kRungeKutta4;
+  input.rules.integrator =
+      rules.integrator() == wire::INTEGRATOR_EULER ? Integrator::kForwardEuler : Integrator::kRungeKutta4;
   input.rules.touch = rules.touch() == wire::TOUCH_ANY_OBJECT ? TouchRule::kAnyObject : TouchRule::kTargetOnly;
   input.rules.ranges = PaperRanges();
   if (rules.bias_range() != 0) {
@@ -28,7 +30,8 @@ Result<EvaluationInput> FromWire(const wire::EvaluationItem& item) {
   const GenomeShape shape = GenomeShape::For(input.morphology, input.rules.layout);
   if (static_cast<std::size_t>(item.genome_size()) != shape.size()) {
     return Status::InvalidArgument("evaluation " + std::to_string(item.evaluation_id()) + ": genome has " +
-                                   std::to_string(item.genome_size()) + " genes, expected " + std::to_string(shape.size()));
+                                   std::to_string(item.genome_size()) + " genes, expected " +
+                                   std::to_string(shape.size()));
   }
   input.genome = Genome(shape, std::vector<double>(item.genome().begin(), item.genome().end()));
   input.target_distance = item.target_distance();
@@ -46,7 +49,8 @@ wire::EvaluationRules RulesToWire(const EvaluationRules& rules) {
   return out;
 }
 
-void ToWire(const EvaluationInput& input, std::uint64_t evaluation_id, std::uint64_t run_id, wire::EvaluationItem* item) {
+void ToWire(const EvaluationInput& input, std::uint64_t evaluation_id, std::uint64_t run_id,
+            wire::EvaluationItem* item) {
   item->set_evaluation_id(evaluation_id);
   item->set_run_id(run_id);
   item->set_morphology(input.morphology == Morphology::kQuadruped ? wire::QUADRUPED : wire::HEXAPOD);

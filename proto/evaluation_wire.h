@@ -13,7 +13,8 @@ namespace chainlab {
 // morphology, a genome of the wrong size); gene ranges are checked by Evaluate() itself.
 Result<EvaluationInput> FromWire(const wire::EvaluationItem& item);
 // The wire form of an input; the inverse of FromWire.
-void ToWire(const EvaluationInput& input, std::uint64_t evaluation_id, std::uint64_t run_id, wire::EvaluationItem* item);
+void ToWire(const EvaluationInput& input, std::uint64_t evaluation_id, std::uint64_t run_id,
+            wire::EvaluationItem* item);
 
 void ToWire(const EvaluationResult& result, std::uint64_t evaluation_id, wire::EvaluationResult* out);
 EvaluationResult FromWire(const wire::EvaluationResult& result);

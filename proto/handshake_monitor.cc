@@ -7,8 +7,8 @@
 namespace chainlab {
 namespace {
 
-constexpr int kEvents = ZMQ_EVENT_HANDSHAKE_FAILED_NO_DETAIL | ZMQ_EVENT_HANDSHAKE_FAILED_PROTOCOL |
-                        ZMQ_EVENT_HANDSHAKE_FAILED_AUTH;
+constexpr int kEvents =
+    ZMQ_EVENT_HANDSHAKE_FAILED_NO_DETAIL | ZMQ_EVENT_HANDSHAKE_FAILED_PROTOCOL | ZMQ_EVENT_HANDSHAKE_FAILED_AUTH;
 
 // Tries of MonitorEndpoint's names: a bind can only collide with the endpoint of a monitored socket
 // at the same address that was just closed and is still being torn down by libzmq's reaper.
@@ -26,12 +26,14 @@ std::string MonitorEndpoint(const zmq::socket_t& monitored, int attempt) {
 std::string DescribeHandshakeFailure(const HandshakeFailure& failure) {
   switch (failure.kind) {
     case HandshakeFailure::Kind::kNoDetail:
-      return std::string("connection closed during the handshake (") + std::strerror(static_cast<int>(failure.value)) + ")";
+      return std::string("connection closed during the handshake (") + std::strerror(static_cast<int>(failure.value)) +
+             ")";
     case HandshakeFailure::Kind::kAuth:
       return "authentication refused (ZAP status " + std::to_string(failure.value) + ")";
     case HandshakeFailure::Kind::kProtocol:
       if (IsMechanismMismatch(failure)) return "security mechanism mismatch (one side uses CURVE, the other not)";
-      if (IsCryptographicError(failure)) return "cryptographic error (the client does not have the server's public key)";
+      if (IsCryptographicError(failure))
+        return "cryptographic error (the client does not have the server's public key)";
       char code[32];
       std::snprintf(code, sizeof code, "%#x", failure.value);
       return std::string("protocol error ") + code;
@@ -40,7 +42,8 @@ std::string DescribeHandshakeFailure(const HandshakeFailure& failure) {
 }
 
 bool IsMechanismMismatch(const HandshakeFailure& failure) {
-  return failure.kind == HandshakeFailure::Kind::kProtocol && failure.value == ZMQ_PROTOCOL_ERROR_ZMTP_MECHANISM_MISMATCH;
+  return failure.kind == HandshakeFailure::Kind::kProtocol &&
+         failure.value == ZMQ_PROTOCOL_ERROR_ZMTP_MECHANISM_MISMATCH;
 }
 
 bool IsCryptographicError(const HandshakeFailure& failure) {

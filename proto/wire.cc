@@ -14,8 +14,8 @@ wire::RejectCode DecodedEnvelope::reject_code() const {
 
 DecodedEnvelope DecodeEnvelope(const void* data, std::size_t size) {
   if (size > kMaxMessageBytes) {
-    return {DecodeError::kOversized, "message of " + std::to_string(size) + " bytes exceeds the limit of " +
-                                         std::to_string(kMaxMessageBytes)};
+    return {DecodeError::kOversized,
+            "message of " + std::to_string(size) + " bytes exceeds the limit of " + std::to_string(kMaxMessageBytes)};
   }
   wire::Envelope envelope;
   if (!envelope.ParseFromArray(data, static_cast<int>(size))) {

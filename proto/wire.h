@@ -24,11 +24,11 @@ std::string EncodeEnvelope(wire::Envelope& envelope);
 
 // Why a message could not be decoded.
 enum class DecodeError {
-  kOversized,         // larger than kMaxMessageBytes
-  kMalformed,         // not a valid Envelope
-  kEmpty,             // no protocol version and no body
-  kProtocolVersion,   // another protocol version
-  kNoBody,            // this version, but no body
+  kOversized,        // larger than kMaxMessageBytes
+  kMalformed,        // not a valid Envelope
+  kEmpty,            // no protocol version and no body
+  kProtocolVersion,  // another protocol version
+  kNoBody,           // this version, but no body
 };
 
 // The outcome of DecodeEnvelope: an Envelope, or the typed reason it was refused.

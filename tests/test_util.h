@@ -23,8 +23,8 @@ inline ::testing::AssertionResult Contains(std::string_view text, std::string_vi
 // compared here: shape and genes, bit for bit (operator== on doubles; no NaNs in these tests).
 inline ::testing::AssertionResult SameGenome(const Genome& a, const Genome& b) {
   if (a.shape().neurons != b.shape().neurons || a.shape().sensors != b.shape().sensors) {
-    return ::testing::AssertionFailure() << "shapes differ: " << a.shape().neurons << "/" << a.shape().sensors
-                                         << " vs " << b.shape().neurons << "/" << b.shape().sensors;
+    return ::testing::AssertionFailure() << "shapes differ: " << a.shape().neurons << "/" << a.shape().sensors << " vs "
+                                         << b.shape().neurons << "/" << b.shape().sensors;
   }
   if (a.genes().size() != b.genes().size()) return ::testing::AssertionFailure() << "sizes differ";
   for (std::size_t i = 0; i < a.genes().size(); ++i) {

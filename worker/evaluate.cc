@@ -1,9 +1,9 @@
 #include "worker/evaluate.h"
 
-#include <ctime>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <ctime>
 #include <fstream>
 
 #include "worker/fitness.h"
@@ -35,8 +35,8 @@ class Stopwatch {
   std::chrono::steady_clock::time_point last_;
 };
 
-void RecordRow(const RobotWorld& world, int step, const SensorValues& sensors,
-               const std::vector<double>& desired, Trace& trace) {
+void RecordRow(const RobotWorld& world, int step, const SensorValues& sensors, const std::vector<double>& desired,
+               Trace& trace) {
   Trace::Row row{step, sensors, desired, {}};
   row.poses.reserve(world.body_count());
   for (int b = 0; b < world.body_count(); ++b) row.poses.push_back(world.Pose(b));
@@ -45,9 +45,8 @@ void RecordRow(const RobotWorld& world, int step, const SensorValues& sensors,
 
 }  // namespace
 
-EvaluationResult Simulate(Morphology morphology, NeuronLayout layout, Controller& controller,
-                          double target_distance, int steps, std::uint64_t seed, TouchRule touch,
-                          const SimulationOptions& options) {
+EvaluationResult Simulate(Morphology morphology, NeuronLayout layout, Controller& controller, double target_distance,
+                          int steps, std::uint64_t seed, TouchRule touch, const SimulationOptions& options) {
   const double cpu_start = ThreadCpuSeconds();
   const RobotModel& model = RobotModelFor(morphology);
   const MotorMap motors(model, layout);
@@ -142,8 +141,7 @@ Result<EvaluationResult> Evaluate(const EvaluationInput& input, const Simulation
   const GenomeShape shape = GenomeShape::For(input.morphology, input.rules.layout);
   if (Status valid = ValidateGenome(input.genome, shape, input.rules.ranges); !valid.ok()) {
     return Status::InvalidArgument(std::string(MorphologyName(input.morphology)) + " (" +
-                                   std::string(NeuronLayoutName(input.rules.layout)) +
-                                   " layout): " + valid.message());
+                                   std::string(NeuronLayoutName(input.rules.layout)) + " layout): " + valid.message());
   }
   if (!std::isfinite(input.target_distance) || input.target_distance < 0) {
     return Status::InvalidArgument("target distance must be a finite number >= 0, got " +
@@ -153,8 +151,8 @@ Result<EvaluationResult> Evaluate(const EvaluationInput& input, const Simulation
     return Status::InvalidArgument("evaluation steps must be >= 1, got " + std::to_string(input.steps));
   }
   CtrnnController controller(input.genome, input.rules.integrator);
-  return Simulate(input.morphology, input.rules.layout, controller, input.target_distance, input.steps,
-                  input.seed, input.rules.touch, options);
+  return Simulate(input.morphology, input.rules.layout, controller, input.target_distance, input.steps, input.seed,
+                  input.rules.touch, options);
 }
 
 Status WriteTraceCsv(const Trace& trace, const std::string& path) {

@@ -37,10 +37,10 @@ Status WriteTraceCsv(const Trace& trace, const std::string& path);
 
 // Where an evaluation's time goes, summed over evaluations (bench/).
 struct EvaluationProfile {
-  double build_seconds = 0;     // world build and teardown
-  double collide_seconds = 0;   // ODE's collision detection, our near callback included
-  double step_seconds = 0;      // dWorldStep
-  double own_seconds = 0;       // sensors, controller, motors, fitness, integrity checks
+  double build_seconds = 0;    // world build and teardown
+  double collide_seconds = 0;  // ODE's collision detection, our near callback included
+  double step_seconds = 0;     // dWorldStep
+  double own_seconds = 0;      // sensors, controller, motors, fitness, integrity checks
   long steps = 0;
 };
 
@@ -54,9 +54,8 @@ struct SimulationOptions {
 
 // Runs `controller` on the robot of `morphology` for up to `steps` steps with the target at
 // target_distance. REQUIRES: InitOde() succeeded, steps >= 1, target_distance finite and >= 0.
-EvaluationResult Simulate(Morphology morphology, NeuronLayout layout, Controller& controller,
-                          double target_distance, int steps, std::uint64_t seed, TouchRule touch,
-                          const SimulationOptions& options = {});
+EvaluationResult Simulate(Morphology morphology, NeuronLayout layout, Controller& controller, double target_distance,
+                          int steps, std::uint64_t seed, TouchRule touch, const SimulationOptions& options = {});
 
 // Validates the input (genome size and genes, distance, steps; each error names the problem), then
 // simulates the genome's CTRNN. Also fails if ODE cannot be initialised in double precision.

@@ -96,9 +96,10 @@ class Session {
   bool HandshakeRefused() {
     for (const HandshakeFailure& failure : monitor_->Drain()) {
       if (failure.kind == HandshakeFailure::Kind::kAuth) {
-        spdlog::error("the master at {} refused this worker's CURVE key {}: {} (is the key on the master's --allow list?)",
-                      options_.endpoint, options_.curve ? options_.curve->public_z85 : "(none)",
-                      DescribeHandshakeFailure(failure));
+        spdlog::error(
+            "the master at {} refused this worker's CURVE key {}: {} (is the key on the master's --allow list?)",
+            options_.endpoint, options_.curve ? options_.curve->public_z85 : "(none)",
+            DescribeHandshakeFailure(failure));
         return true;
       }
       const std::string what = DescribeHandshakeFailure(failure);
@@ -135,11 +136,8 @@ class Session {
         case wire::Envelope::kRequest:
           for (const auto& item : envelope.request().items()) work_.push_back(item);
           break;
-        case wire::Envelope::kHeartbeat:
-          break;
-        case wire::Envelope::kDrain:
-          spdlog::info("master asks to drain: {}", envelope.drain().reason());
-          break;
+        case wire::Envelope::kHeartbeat: break;
+        case wire::Envelope::kDrain: spdlog::info("master asks to drain: {}", envelope.drain().reason()); break;
         case wire::Envelope::kShutdown:
           spdlog::info("master is shutting down ({}); will reconnect", envelope.shutdown().reason());
           work_.clear();
@@ -156,8 +154,7 @@ class Session {
             spdlog::warn("master rejected a message: {}", envelope.reject().reason());
           }
           break;
-        default:
-          spdlog::warn("unexpected {} from the master", BodyName(envelope));
+        default: spdlog::warn("unexpected {} from the master", BodyName(envelope));
       }
     }
     return std::nullopt;
@@ -201,7 +198,7 @@ class Session {
   const std::atomic<bool>& stop_;
   zmq::socket_t socket_;
   std::unique_ptr<HandshakeMonitor> monitor_;  // of socket_; destroyed before it
-  std::set<std::string> handshake_warned_;  // failures already logged in this session
+  std::set<std::string> handshake_warned_;     // failures already logged in this session
   std::deque<wire::EvaluationItem> work_;
   Clock::time_point last_sent_ = Clock::now();
   Clock::time_point last_received_ = Clock::now();

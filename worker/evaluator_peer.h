@@ -14,20 +14,20 @@
 namespace chainlab {
 
 struct EvaluatorOptions {
-  std::string endpoint;          // tcp://HOST:PORT of the master
-  std::string worker_id;         // stable name for the master's records, e.g. "host:pid"
-  bool null_evaluator = false;   // answer instantly with synthetic results (benchmarks)
-  int heartbeat_ms = 1000;       // send a heartbeat when idle this long
-  int master_timeout_ms = 10000; // master silent this long: reconnect
-  int backoff_initial_ms = 250;  // first reconnection delay, doubled up to backoff_max_ms
+  std::string endpoint;           // tcp://HOST:PORT of the master
+  std::string worker_id;          // stable name for the master's records, e.g. "host:pid"
+  bool null_evaluator = false;    // answer instantly with synthetic results (benchmarks)
+  int heartbeat_ms = 1000;        // send a heartbeat when idle this long
+  int master_timeout_ms = 10000;  // master silent this long: reconnect
+  int backoff_initial_ms = 250;   // first reconnection delay, doubled up to backoff_max_ms
   int backoff_max_ms = 8000;
   std::optional<CurveClientKeys> curve;  // CurveZMQ (docs/security.md); unset: plaintext
 };
 
 // Exit codes of RunEvaluator (and of the evaluator process).
-inline constexpr int kEvaluatorStopped = 0;   // asked to stop (SIGTERM) and did
-inline constexpr int kEvaluatorRefused = 3;   // the master refused this worker for good (fingerprint, version, key)
-inline constexpr int kEvaluatorFailed = 4;    // could not start (ODE not usable, bad endpoint)
+inline constexpr int kEvaluatorStopped = 0;  // asked to stop (SIGTERM) and did
+inline constexpr int kEvaluatorRefused = 3;  // the master refused this worker for good (fingerprint, version, key)
+inline constexpr int kEvaluatorFailed = 4;   // could not start (ODE not usable, bad endpoint)
 
 // Runs until *stop becomes true (checked between evaluations and at least every heartbeat) or the
 // master refuses the worker (a fatal Reject, or its ZAP handler refusing this worker's CURVE key).

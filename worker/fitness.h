@@ -18,9 +18,7 @@ inline bool BothTipsTouch(const SensorValues& s) { return s[kTouchLeft] > 0.5 &&
 inline double StepScore(const SensorValues& s) {
   return BothTipsTouch(s) ? 1.0 + s[kDistanceBack] : s[kDistanceLeft] * s[kDistanceRight];
 }
-inline bool StepSucceeds(const SensorValues& s) {
-  return BothTipsTouch(s) && s[kDistanceBack] > kSuccessBackDistance;
-}
+inline bool StepSucceeds(const SensorValues& s) { return BothTipsTouch(s) && s[kDistanceBack] > kSuccessBackDistance; }
 
 // Accumulates the rules over the steps of one evaluation.
 class FitnessTracker {

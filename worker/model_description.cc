@@ -28,8 +28,8 @@ nlohmann::json DescribeModel(const RobotModel& model) {
   nlohmann::json parts = nlohmann::json::array();
   double total_mass = 0;
   for (const PartSpec& p : model.parts) {
-    nlohmann::json part = {{"name", p.name}, {"shape", PartKindName(p.kind)}, {"centre", ToJson(p.centre)},
-                           {"mass", p.mass}};
+    nlohmann::json part = {
+        {"name", p.name}, {"shape", PartKindName(p.kind)}, {"centre", ToJson(p.centre)}, {"mass", p.mass}};
     if (p.kind == PartKind::kMainBody) part["size"] = ToJson(p.box_size);
     if (p.kind == PartKind::kClawBase) part["radius"] = p.radius;
     if (p.kind != PartKind::kMainBody && p.kind != PartKind::kClawBase) {
@@ -59,27 +59,41 @@ nlohmann::json DescribeModel(const RobotModel& model) {
           {"parts", parts},
           {"joints", joints},
           {"back_sensor", ToJson(back)},
-          {"target", {{"size", ToJson(model.target_size)}, {"mass", model.target_mass},
-                      {"centre_at_d0", {model.target_x_at_zero, 0.0, model.target_size.z / 2}}}},
-          {"genome_size", {{"standard", GenomeShape::For(model.morphology, NeuronLayout::kStandard).size()},
-                           {"compact", GenomeShape::For(model.morphology, NeuronLayout::kCompact).size()}}}};
+          {"target",
+           {{"size", ToJson(model.target_size)},
+            {"mass", model.target_mass},
+            {"centre_at_d0", {model.target_x_at_zero, 0.0, model.target_size.z / 2}}}},
+          {"genome_size",
+           {{"standard", GenomeShape::For(model.morphology, NeuronLayout::kStandard).size()},
+            {"compact", GenomeShape::For(model.morphology, NeuronLayout::kCompact).size()}}}};
 }
-
 
 nlohmann::json DescribeConstants() {
   using namespace world_constants;
   using namespace world_limits;
-  return {{"time_step", kTimeStep}, {"gravity", kGravity}, {"servo_gain", kServoGain},
-          {"target_margin", kTargetMargin}, {"strong_max_force", kStrongMaxForce},
-          {"claw_max_force", kClawMaxForce}, {"joint_fudge_factor", kJointFudgeFactor},
-          {"ground_friction", kGroundFriction}, {"claw_friction", kClawFriction},
-          {"claw_rolling_friction", kClawRollingFriction}, {"other_friction", kOtherFriction},
-          {"max_contacts_per_pair", kMaxContactsPerPair}, {"distance_sensor_range", kDistanceSensorRange},
-          {"max_linear_speed", kMaxLinearSpeed}, {"max_angular_speed", kMaxAngularSpeed},
-          {"max_part_spread", kMaxPartSpread}, {"max_travel", kMaxTravel}, {"max_joint_gap", kMaxJointGap},
-          {"still_linear_speed", kStillLinearSpeed}, {"still_angular_speed", kStillAngularSpeed},
+  return {{"time_step", kTimeStep},
+          {"gravity", kGravity},
+          {"servo_gain", kServoGain},
+          {"target_margin", kTargetMargin},
+          {"strong_max_force", kStrongMaxForce},
+          {"claw_max_force", kClawMaxForce},
+          {"joint_fudge_factor", kJointFudgeFactor},
+          {"ground_friction", kGroundFriction},
+          {"claw_friction", kClawFriction},
+          {"claw_rolling_friction", kClawRollingFriction},
+          {"other_friction", kOtherFriction},
+          {"max_contacts_per_pair", kMaxContactsPerPair},
+          {"distance_sensor_range", kDistanceSensorRange},
+          {"max_linear_speed", kMaxLinearSpeed},
+          {"max_angular_speed", kMaxAngularSpeed},
+          {"max_part_spread", kMaxPartSpread},
+          {"max_travel", kMaxTravel},
+          {"max_joint_gap", kMaxJointGap},
+          {"still_linear_speed", kStillLinearSpeed},
+          {"still_angular_speed", kStillAngularSpeed},
           {"still_target_change", kStillTargetChange},
-          {"still_window_steps", kStillWindowSteps}, {"success_back_distance", kSuccessBackDistance}};
+          {"still_window_steps", kStillWindowSteps},
+          {"success_back_distance", kSuccessBackDistance}};
 }
 
 std::string ModelFingerprint() {

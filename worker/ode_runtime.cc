@@ -18,9 +18,7 @@ std::string Format(int number, const char* message, va_list ap) {
   return "ODE " + std::to_string(number) + ": " + buffer;
 }
 
-void ThrowOnError(int number, const char* message, va_list ap) {
-  throw OdeFatalError(Format(number, message, ap));
-}
+void ThrowOnError(int number, const char* message, va_list ap) { throw OdeFatalError(Format(number, message, ap)); }
 
 void LogMessage(int number, const char* message, va_list ap) {
   if (current_log == nullptr) return;
@@ -42,8 +40,7 @@ Status InitOde() {
     }
     if (!dCheckConfiguration("ODE_double_precision")) {
       status = Status::FailedPrecondition(std::string("ODE is not built with double precision (") +
-                                          dGetConfiguration() +
-                                          "); chainlab needs Debian's double-precision libode");
+                                          dGetConfiguration() + "); chainlab needs Debian's double-precision libode");
     }
   });
   // ODE keeps collision data per thread: every thread that builds worlds needs its own.
@@ -55,9 +52,7 @@ Status InitOde() {
   return status;
 }
 
-ScopedOdeMessageLog::ScopedOdeMessageLog(OdeMessageLog* log) : previous_(current_log) {
-  current_log = log;
-}
+ScopedOdeMessageLog::ScopedOdeMessageLog(OdeMessageLog* log) : previous_(current_log) { current_log = log; }
 
 ScopedOdeMessageLog::~ScopedOdeMessageLog() { current_log = previous_; }
 

@@ -14,7 +14,7 @@ constexpr Vec3 kTargetSize{0.4, 0.4, 1.4};
 constexpr double kTargetMass = 1.0;
 constexpr Vec3 kMainBodySize{3.0, 1.0, 0.3};
 constexpr double kMainBodyMass = 1.0;
-constexpr double kLegLength = 0.7, kLegRadius = 0.1, kLegMass = 1.0;      // upper and lower leg
+constexpr double kLegLength = 0.7, kLegRadius = 0.1, kLegMass = 1.0;  // upper and lower leg
 constexpr double kClawBaseRadius = 0.1, kClawBaseMass = 0.25;
 constexpr double kClawPartLength = 0.8, kClawPartRadius = 0.1, kClawPartMass = 0.25;  // arm, tip
 constexpr double kHipLo = Degrees(-20), kHipHi = Degrees(20);
@@ -27,8 +27,8 @@ constexpr double kClawTipLo = Degrees(-75), kClawTipHi = Degrees(0);
 // ---- Our placement of the parts (the paper gives none; docs/model.md says why) -------------
 namespace layout {
 // Hips on the body's long sides at mid-height, the leg axis one leg radius outside the side.
-constexpr double kHipX = table1::kMainBodySize.x / 2 - table1::kLegRadius;   // 1.4: front/back
-constexpr double kHipY = table1::kMainBodySize.y / 2 + table1::kLegRadius;   // 0.6
+constexpr double kHipX = table1::kMainBodySize.x / 2 - table1::kLegRadius;  // 1.4: front/back
+constexpr double kHipY = table1::kMainBodySize.y / 2 + table1::kLegRadius;  // 0.6
 // Standing on straight legs: hip to foot 2 * 0.7, plus the foot capsule's end cap.
 constexpr double kBodyHeight = 2 * table1::kLegLength + table1::kLegRadius;  // 1.5
 // The claw base sits just ahead of and below the front edge of the main body.
@@ -53,13 +53,13 @@ struct Builder {
     model.parts.push_back(std::move(part));
     return static_cast<int>(model.parts.size()) - 1;
   }
-  int AddCapsule(std::string name, PartKind kind, Vec3 start, Vec3 direction, double length,
-                 double radius, double mass) {
-    return AddPart({std::move(name), kind, Add(start, Scale(direction, length / 2)), direction, {},
-                    radius, length, mass});
+  int AddCapsule(std::string name, PartKind kind, Vec3 start, Vec3 direction, double length, double radius,
+                 double mass) {
+    return AddPart(
+        {std::move(name), kind, Add(start, Scale(direction, length / 2)), direction, {}, radius, length, mass});
   }
-  void AddJoint(std::string name, JointKind kind, int parent, int child, Vec3 anchor, Vec3 axis,
-                double lo, double hi, double max_force) {
+  void AddJoint(std::string name, JointKind kind, int parent, int child, Vec3 anchor, Vec3 axis, double lo, double hi,
+                double max_force) {
     model.joints.push_back({std::move(name), kind, parent, child, anchor, axis, lo, hi, max_force});
   }
 };
@@ -73,8 +73,8 @@ RobotModel Build(Morphology morphology) {
   b.model.morphology = morphology;
 
   const Vec3 body_centre{0, 0, kBodyHeight};
-  b.model.main_body = b.AddPart({"main_body", PartKind::kMainBody, body_centre, {}, kMainBodySize,
-                                 0, 0, kMainBodyMass});
+  b.model.main_body =
+      b.AddPart({"main_body", PartKind::kMainBody, body_centre, {}, kMainBodySize, 0, 0, kMainBodyMass});
 
   // Legs, front to back, left before right. Sagittal hinges: axis -y, so that a positive angle
   // swings the foot forward.
@@ -88,14 +88,13 @@ RobotModel Build(Morphology morphology) {
       const std::string leg = row + "_" + side;
       const Vec3 hip{x, y, kBodyHeight};
       const Vec3 knee = Add(hip, Scale(down, kLegLength));
-      const int upper = b.AddCapsule("upper_leg_" + leg, PartKind::kUpperLeg, hip, down, kLegLength,
-                                     kLegRadius, kLegMass);
-      const int lower = b.AddCapsule("lower_leg_" + leg, PartKind::kLowerLeg, knee, down, kLegLength,
-                                     kLegRadius, kLegMass);
-      b.AddJoint("hip_" + leg, JointKind::kHip, b.model.main_body, upper, hip, sagittal_axis, kHipLo,
-                 kHipHi, kStrongMaxForce);
-      b.AddJoint("knee_" + leg, JointKind::kKnee, upper, lower, knee, sagittal_axis, kKneeLo, kKneeHi,
+      const int upper =
+          b.AddCapsule("upper_leg_" + leg, PartKind::kUpperLeg, hip, down, kLegLength, kLegRadius, kLegMass);
+      const int lower =
+          b.AddCapsule("lower_leg_" + leg, PartKind::kLowerLeg, knee, down, kLegLength, kLegRadius, kLegMass);
+      b.AddJoint("hip_" + leg, JointKind::kHip, b.model.main_body, upper, hip, sagittal_axis, kHipLo, kHipHi,
                  kStrongMaxForce);
+      b.AddJoint("knee_" + leg, JointKind::kKnee, upper, lower, knee, sagittal_axis, kKneeLo, kKneeHi, kStrongMaxForce);
     }
   }
 
@@ -103,11 +102,10 @@ RobotModel Build(Morphology morphology) {
   // the plane parallel to the ground; the left pincer's axis is +z and the right's -z, so that a
   // negative angle closes either pincer toward the centre line.
   const Vec3 base = Add(body_centre, kClawBaseLocal);
-  b.model.claw_base = b.AddPart({"claw_base", PartKind::kClawBase, base, {}, {}, kClawBaseRadius, 0,
-                                 kClawBaseMass});
+  b.model.claw_base = b.AddPart({"claw_base", PartKind::kClawBase, base, {}, {}, kClawBaseRadius, 0, kClawBaseMass});
   b.model.claw_base_joint = static_cast<int>(b.model.joints.size());
-  b.AddJoint("claw_base", JointKind::kClawBase, b.model.main_body, b.model.claw_base, base,
-             sagittal_axis, kClawBaseLo, kClawBaseHi, kStrongMaxForce);
+  b.AddJoint("claw_base", JointKind::kClawBase, b.model.main_body, b.model.claw_base, base, sagittal_axis, kClawBaseLo,
+             kClawBaseHi, kStrongMaxForce);
   int arms[2], tips[2];
   for (int side = 0; side < 2; ++side) {
     const double sign = side == 0 ? 1.0 : -1.0;  // left, right
@@ -115,22 +113,21 @@ RobotModel Build(Morphology morphology) {
     const Vec3 arm_direction{std::cos(kArmOpenAngle), sign * std::sin(kArmOpenAngle), 0};
     const Vec3 tip_direction{std::cos(kTipOpenAngle), sign * std::sin(kTipOpenAngle), 0};
     const Vec3 arm_end = Add(base, Scale(arm_direction, kClawPartLength));
-    arms[side] = b.AddCapsule("claw_arm_" + name, PartKind::kClawArm, base, arm_direction,
-                              kClawPartLength, kClawPartRadius, kClawPartMass);
-    tips[side] = b.AddCapsule("claw_tip_" + name, PartKind::kClawTip, arm_end, tip_direction,
-                              kClawPartLength, kClawPartRadius, kClawPartMass);
+    arms[side] = b.AddCapsule("claw_arm_" + name, PartKind::kClawArm, base, arm_direction, kClawPartLength,
+                              kClawPartRadius, kClawPartMass);
+    tips[side] = b.AddCapsule("claw_tip_" + name, PartKind::kClawTip, arm_end, tip_direction, kClawPartLength,
+                              kClawPartRadius, kClawPartMass);
   }
   const Vec3 up{0, 0, 1}, down_axis{0, 0, -1};
-  b.AddJoint("claw_arm_left", JointKind::kClawArm, b.model.claw_base, arms[0], base, up, kClawArmLo,
-             kClawArmHi, kClawMaxForce);
-  b.AddJoint("claw_arm_right", JointKind::kClawArm, b.model.claw_base, arms[1], base, down_axis,
-             kClawArmLo, kClawArmHi, kClawMaxForce);
+  b.AddJoint("claw_arm_left", JointKind::kClawArm, b.model.claw_base, arms[0], base, up, kClawArmLo, kClawArmHi,
+             kClawMaxForce);
+  b.AddJoint("claw_arm_right", JointKind::kClawArm, b.model.claw_base, arms[1], base, down_axis, kClawArmLo, kClawArmHi,
+             kClawMaxForce);
   for (int side = 0; side < 2; ++side) {
     const PartSpec& arm = b.model.parts[arms[side]];
     const Vec3 arm_end = Add(arm.centre, Scale(arm.axis, arm.length / 2));
-    b.AddJoint(side == 0 ? "claw_tip_left" : "claw_tip_right", JointKind::kClawTip, arms[side],
-               tips[side], arm_end, side == 0 ? up : down_axis, kClawTipLo, kClawTipHi,
-               kClawMaxForce);
+    b.AddJoint(side == 0 ? "claw_tip_left" : "claw_tip_right", JointKind::kClawTip, arms[side], tips[side], arm_end,
+               side == 0 ? up : down_axis, kClawTipLo, kClawTipHi, kClawMaxForce);
   }
   b.model.left_arm = arms[0];
   b.model.right_arm = arms[1];

@@ -27,14 +27,14 @@ enum class PartKind { kMainBody, kUpperLeg, kLowerLeg, kClawBase, kClawArm, kCla
 // paper's length, centred between the part's two joints; the main body is a box; the claw base a
 // sphere.
 struct PartSpec {
-  std::string name;         // e.g. "upper_leg_front_left"; used in traces and docs
+  std::string name;  // e.g. "upper_leg_front_left"; used in traces and docs
   PartKind kind;
-  Vec3 centre;              // world position at rest
-  Vec3 axis;                // capsule: unit direction of its long axis at rest; unused otherwise
-  Vec3 box_size;            // box: full lengths along x, y, z; unused otherwise
-  double radius = 0;        // capsule and sphere
-  double length = 0;        // capsule: length of the cylindrical part
-  double mass = 0;          // kg
+  Vec3 centre;        // world position at rest
+  Vec3 axis;          // capsule: unit direction of its long axis at rest; unused otherwise
+  Vec3 box_size;      // box: full lengths along x, y, z; unused otherwise
+  double radius = 0;  // capsule and sphere
+  double length = 0;  // capsule: length of the cylindrical part
+  double mass = 0;    // kg
 };
 
 // What drives a joint: which neuron, and which servo strength.
@@ -44,13 +44,13 @@ enum class JointKind { kHip, kKnee, kClawBase, kClawArm, kClawTip };
 struct JointSpec {
   std::string name;
   JointKind kind;
-  int parent;               // index into parts (ODE body 1)
-  int child;                // index into parts (ODE body 2)
-  Vec3 anchor;              // world position at rest
-  Vec3 axis;                // world direction at rest; a positive angle turns the child about it
-  double lo;                // joint stop, radians
-  double hi;                // joint stop, radians
-  double max_force;         // dParamFMax of the servo, N m
+  int parent;        // index into parts (ODE body 1)
+  int child;         // index into parts (ODE body 2)
+  Vec3 anchor;       // world position at rest
+  Vec3 axis;         // world direction at rest; a positive angle turns the child about it
+  double lo;         // joint stop, radians
+  double hi;         // joint stop, radians
+  double max_force;  // dParamFMax of the servo, N m
 };
 
 struct RobotModel {
@@ -61,7 +61,7 @@ struct RobotModel {
   // Special parts, by index into parts.
   int main_body = 0;
   int claw_base = -1;
-  int claw_base_joint = -1;       // index into joints
+  int claw_base_joint = -1;  // index into joints
   int left_tip = -1, right_tip = -1;
   int left_arm = -1, right_arm = -1;
 
@@ -77,19 +77,19 @@ struct RobotModel {
 
 // Constants of the world and of the motors that both morphologies share.
 namespace world_constants {
-inline constexpr double kTimeStep = 0.005;          // s, the paper's step size
-inline constexpr double kGravity = 9.81;            // m/s^2, down
-inline constexpr double kServoGain = 5.0;           // dParamVel = gain * (desired - current), 1/s
-inline constexpr double kTargetMargin = 0.95;       // desired angle = 0.95 (lo + o (hi - lo))
-inline constexpr double kStrongMaxForce = 200.0;    // N m: legs and claw base
-inline constexpr double kClawMaxForce = 50.0;       // N m: claw arms and tips
-inline constexpr double kJointFudgeFactor = 0.1;    // dParamFudgeFactor, see docs/model.md
-inline constexpr double kGroundFriction = 1.0;      // Coulomb mu, robot and target on the ground
-inline constexpr double kClawFriction = 1.0;        // mu, claw parts on the target
-inline constexpr double kClawRollingFriction = 1.0; // rho of dContactRolling, claw parts on target
-inline constexpr double kOtherFriction = 0.5;       // mu, any other pair (target on the robot)
+inline constexpr double kTimeStep = 0.005;           // s, the paper's step size
+inline constexpr double kGravity = 9.81;             // m/s^2, down
+inline constexpr double kServoGain = 5.0;            // dParamVel = gain * (desired - current), 1/s
+inline constexpr double kTargetMargin = 0.95;        // desired angle = 0.95 (lo + o (hi - lo))
+inline constexpr double kStrongMaxForce = 200.0;     // N m: legs and claw base
+inline constexpr double kClawMaxForce = 50.0;        // N m: claw arms and tips
+inline constexpr double kJointFudgeFactor = 0.1;     // dParamFudgeFactor, see docs/model.md
+inline constexpr double kGroundFriction = 1.0;       // Coulomb mu, robot and target on the ground
+inline constexpr double kClawFriction = 1.0;         // mu, claw parts on the target
+inline constexpr double kClawRollingFriction = 1.0;  // rho of dContactRolling, claw parts on target
+inline constexpr double kOtherFriction = 0.5;        // mu, any other pair (target on the robot)
 inline constexpr int kMaxContactsPerPair = 4;
-inline constexpr double kDistanceSensorRange = 5.0; // m: D = max(0, 1 - r / range)
+inline constexpr double kDistanceSensorRange = 5.0;  // m: D = max(0, 1 - r / range)
 }  // namespace world_constants
 
 // The model of a morphology. The returned reference lives for the whole process.

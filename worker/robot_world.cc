@@ -123,8 +123,7 @@ SensorValues RobotWorld::ReadSensors() const {
   const Vec3& local = model_.back_sensor_local;
   dBodyGetRelPointPos(bodies_[model_.main_body], local.x, local.y, local.z, back);
   const JointSpec& claw_base = model_.joints[model_.claw_base_joint];
-  const double rotation =
-      (JointAngle(model_.claw_base_joint) - claw_base.lo) / (claw_base.hi - claw_base.lo);
+  const double rotation = (JointAngle(model_.claw_base_joint) - claw_base.lo) / (claw_base.hi - claw_base.lo);
   SensorValues s;
   s[kTouchLeft] = touch_left_ ? 1.0 : 0.0;
   s[kTouchRight] = touch_right_ ? 1.0 : 0.0;

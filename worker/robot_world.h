@@ -40,8 +40,8 @@ class RobotWorld {
   void DriveMotors(std::span<const double> desired_angles);
   // Collides, steps the world by one time step with dWorldStep, and clears the contacts.
   void Step();
-  void Collide();   // the first half of Step(), exposed for profiling
-  void Advance();   // the second half: dWorldStep and contact clean-up
+  void Collide();  // the first half of Step(), exposed for profiling
+  void Advance();  // the second half: dWorldStep and contact clean-up
 
   // Why the simulation has blown up, if it has: a NaN or infinite state, a body faster or further
   // than the bounds of docs/model.md, or a joint whose two anchors have come apart.
@@ -84,15 +84,15 @@ class RobotWorld {
 
 // Bounds and thresholds of the integrity and stillness checks (docs/model.md).
 namespace world_limits {
-inline constexpr double kMaxLinearSpeed = 100.0;   // m/s: faster is an explosion
-inline constexpr double kMaxAngularSpeed = 1000.0; // rad/s
-inline constexpr double kMaxPartSpread = 10.0;     // m: a part this far from the main body has left
-inline constexpr double kMaxTravel = 1000.0;       // m from the origin, for any body
-inline constexpr double kMaxJointGap = 0.25;       // m between a hinge's two anchors
-inline constexpr double kStillLinearSpeed = 0.01;  // m/s
-inline constexpr double kStillAngularSpeed = 0.05; // rad/s
-inline constexpr double kStillTargetChange = 1e-4; // rad per step: the controller's commands are steady
-inline constexpr int kStillWindowSteps = 50;       // 0.25 s of stillness ends an evaluation early
+inline constexpr double kMaxLinearSpeed = 100.0;    // m/s: faster is an explosion
+inline constexpr double kMaxAngularSpeed = 1000.0;  // rad/s
+inline constexpr double kMaxPartSpread = 10.0;      // m: a part this far from the main body has left
+inline constexpr double kMaxTravel = 1000.0;        // m from the origin, for any body
+inline constexpr double kMaxJointGap = 0.25;        // m between a hinge's two anchors
+inline constexpr double kStillLinearSpeed = 0.01;   // m/s
+inline constexpr double kStillAngularSpeed = 0.05;  // rad/s
+inline constexpr double kStillTargetChange = 1e-4;  // rad per step: the controller's commands are steady
+inline constexpr int kStillWindowSteps = 50;        // 0.25 s of stillness ends an evaluation early
 }  // namespace world_limits
 
 }  // namespace chainlab

@@ -10,7 +10,7 @@ namespace {
 
 // Neuron indices of a layout (see motors.h).
 struct Neurons {
-  int legs;       // leg neurons 0 .. legs-1: hip, knee per leg, front to back, left before right
+  int legs;  // leg neurons 0 .. legs-1: hip, knee per leg, front to back, left before right
   int claw_base;
   int arms;
   int tips;
@@ -50,7 +50,7 @@ class ScriptedWalk : public Controller {
  public:
   ScriptedWalk(Morphology m, NeuronLayout layout) : n_(m, layout) {
     const bool quadruped = m == Morphology::kQuadruped;
-    frequency_ = 1.0;                                                       // Hz
+    frequency_ = 1.0;                                                     // Hz
     knee_lag_ = quadruped ? std::numbers::pi / 4 : std::numbers::pi / 2;  // radians
     for (int leg = 0; leg < LegCount(m); ++leg) {
       const int row = leg / 2, side = leg % 2;  // rows front to back; left, right
@@ -81,17 +81,14 @@ class ScriptedWalk : public Controller {
 Result<ScriptedBehaviour> ParseScriptedBehaviour(std::string_view name) {
   if (name == "lift") return ScriptedBehaviour::kLift;
   if (name == "walk") return ScriptedBehaviour::kWalk;
-  return Status::InvalidArgument("unknown scripted controller '" + std::string(name) +
-                                 "' (expected lift or walk)");
+  return Status::InvalidArgument("unknown scripted controller '" + std::string(name) + "' (expected lift or walk)");
 }
 
 std::string_view ScriptedBehaviourName(ScriptedBehaviour behaviour) {
   return behaviour == ScriptedBehaviour::kLift ? "lift" : "walk";
 }
 
-int DefaultScriptedSteps(ScriptedBehaviour behaviour) {
-  return behaviour == ScriptedBehaviour::kLift ? 400 : 4000;
-}
+int DefaultScriptedSteps(ScriptedBehaviour behaviour) { return behaviour == ScriptedBehaviour::kLift ? 400 : 4000; }
 
 std::unique_ptr<Controller> MakeScriptedController(ScriptedBehaviour behaviour, Morphology morphology,
                                                    NeuronLayout layout) {

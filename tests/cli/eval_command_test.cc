@@ -17,9 +17,9 @@
 namespace chainlab {
 namespace {
 
-using itest::RunResult;
 using itest::ReadFile;
 using itest::RunChainlab;
+using itest::RunResult;
 using itest::TempDir;
 using itest::WriteFile;
 
@@ -37,8 +37,8 @@ TEST(EvalCommand, ScriptedLiftPrintsOneJsonObjectWithSuccess) {
   EXPECT_EQ(std::count(r.out.begin(), r.out.end(), '\n'), 1) << r.out;
   const nlohmann::json j = nlohmann::json::parse(r.out);
   ASSERT_TRUE(j.is_object());
-  for (const char* key : {"fitness", "success", "steps", "early_stopped", "exploded", "displacement",
-                          "genome_size", "cpu_seconds"}) {
+  for (const char* key :
+       {"fitness", "success", "steps", "early_stopped", "exploded", "displacement", "genome_size", "cpu_seconds"}) {
     EXPECT_TRUE(j.contains(key)) << key;
   }
   EXPECT_EQ(j["success"], true);
@@ -122,9 +122,7 @@ TEST(EvalCommand, WrittenGenomeEvaluatesToTheSameResult) {
   EXPECT_NE(nlohmann::json::parse(other.out)["fitness"], nlohmann::json::parse(seeded.out)["fitness"]);
 }
 
-TEST(EvalCommand, NoSourceExits2) {
-  ExpectBadInput(RunChainlab({"eval", "--json"}), "exactly one");
-}
+TEST(EvalCommand, NoSourceExits2) { ExpectBadInput(RunChainlab({"eval", "--json"}), "exactly one"); }
 
 TEST(EvalCommand, TwoSourcesExit2) {
   ExpectBadInput(RunChainlab({"eval", "--seed", "1", "--scripted", "lift", "--json"}), "exactly one");
@@ -132,7 +130,8 @@ TEST(EvalCommand, TwoSourcesExit2) {
 }
 
 TEST(EvalCommand, UnwritableTraceExits1) {
-  const RunResult r = RunChainlab({"eval", "--seed", "1", "--steps", "5", "--json", "--trace", "/nonexistent-dir/t.csv"});
+  const RunResult r =
+      RunChainlab({"eval", "--seed", "1", "--steps", "5", "--json", "--trace", "/nonexistent-dir/t.csv"});
   EXPECT_EQ(r.code(), 1) << r.err;
   EXPECT_NE(r.err.find("/nonexistent-dir/t.csv"), std::string::npos) << r.err;
 }

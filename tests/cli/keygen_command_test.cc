@@ -13,7 +13,7 @@ namespace chainlab::itest {
 namespace {
 
 mode_t ModeOf(const std::string& path) {
-  struct stat info{};
+  struct stat info {};
   EXPECT_EQ(stat(path.c_str(), &info), 0) << path;
   return info.st_mode & 07777;
 }

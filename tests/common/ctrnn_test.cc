@@ -302,10 +302,10 @@ TEST(Ctrnn, RungeKutta4AndEulerConvergeAsStepShrinks) {
   const Genome genome = RandomGenome(shape, PaperRanges(), rng);
   Eigen::VectorXd s(shape.sensors);
   s << 1, 0, 0.3, 0.6, 0.9, 0.5;
-  const double gap_coarse = EulerRk4Gap(genome, s, 0.5, 50);     // h = 0.01
-  const double gap_fine = EulerRk4Gap(genome, s, 0.5, 500);      // h = 0.001
-  const double gap_finest = EulerRk4Gap(genome, s, 0.5, 5000);   // h = 0.0001
-  EXPECT_GT(gap_coarse, 0.0);  // they are different methods
+  const double gap_coarse = EulerRk4Gap(genome, s, 0.5, 50);    // h = 0.01
+  const double gap_fine = EulerRk4Gap(genome, s, 0.5, 500);     // h = 0.001
+  const double gap_finest = EulerRk4Gap(genome, s, 0.5, 5000);  // h = 0.0001
+  EXPECT_GT(gap_coarse, 0.0);                                   // they are different methods
   // Euler is first order: the gap shrinks about tenfold per tenfold smaller step.
   EXPECT_LT(gap_fine, gap_coarse / 5);
   EXPECT_LT(gap_finest, gap_fine / 5);

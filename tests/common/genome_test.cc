@@ -8,10 +8,10 @@
 #include <array>
 #include <bit>
 #include <cerrno>
-#include <cstring>
-#include <concepts>
 #include <cmath>
+#include <concepts>
 #include <cstdint>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <limits>
@@ -36,8 +36,8 @@ GenomeShape Quadruped() { return GenomeShape::For(Morphology::kQuadruped, Neuron
 // operator==), so genomes are compared here field by field.
 ::testing::AssertionResult SameGenome(const Genome& a, const Genome& b) {
   if (a.shape().neurons != b.shape().neurons || a.shape().sensors != b.shape().sensors) {
-    return ::testing::AssertionFailure() << "shapes differ: " << a.shape().neurons << "/" << a.shape().sensors
-                                         << " vs " << b.shape().neurons << "/" << b.shape().sensors;
+    return ::testing::AssertionFailure() << "shapes differ: " << a.shape().neurons << "/" << a.shape().sensors << " vs "
+                                         << b.shape().neurons << "/" << b.shape().sensors;
   }
   if (a.genes() != b.genes()) return ::testing::AssertionFailure() << "genes differ";
   return ::testing::AssertionSuccess();

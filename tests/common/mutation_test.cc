@@ -24,9 +24,7 @@ Genome RandomParent(GenomeShape shape, std::uint64_t seed) {
 }
 
 // A parent every gene of which lies outside every paper range, so that any replacement shows.
-Genome SentinelParent(GenomeShape shape) {
-  return Genome(shape, std::vector<double>(shape.size(), 1000.0));
-}
+Genome SentinelParent(GenomeShape shape) { return Genome(shape, std::vector<double>(shape.size(), 1000.0)); }
 
 // The mean number of replacements of one child: a pass replaces Binomial(P, p) genes, p = e / P,
 // and passes that replace none are repeated, so the mean is e / (1 - (1 - p)^P).
@@ -39,8 +37,8 @@ double ExpectedMean(double expected, std::size_t size) {
 // operator==), so genomes are compared here field by field.
 ::testing::AssertionResult SameGenome(const Genome& a, const Genome& b) {
   if (a.shape().neurons != b.shape().neurons || a.shape().sensors != b.shape().sensors) {
-    return ::testing::AssertionFailure() << "shapes differ: " << a.shape().neurons << "/" << a.shape().sensors
-                                         << " vs " << b.shape().neurons << "/" << b.shape().sensors;
+    return ::testing::AssertionFailure() << "shapes differ: " << a.shape().neurons << "/" << a.shape().sensors << " vs "
+                                         << b.shape().neurons << "/" << b.shape().sensors;
   }
   if (a.genes() != b.genes()) return ::testing::AssertionFailure() << "genes differ";
   return ::testing::AssertionSuccess();

@@ -101,8 +101,8 @@ TEST_F(CampaignDeterminismTest, MasterRestartedOnTheSamePortWhileTheWorkerKeepsR
   const std::string db = dir_.File("restarted.db");
   const std::string endpoint_file = dir_.File("endpoint.txt");
   auto start_master = [&](int index, const std::string& bind, bool create) {
-    std::vector<std::string> args = {"master", "--db", db, "--bind", bind, "--endpoint-file", endpoint_file,
-                                     "-q", "--heartbeat-ms", "200"};
+    std::vector<std::string> args = {"master",          "--db",        db,   "--bind",         bind,
+                                     "--endpoint-file", endpoint_file, "-q", "--heartbeat-ms", "200"};
     if (create) args.insert(args.end(), {"--config", config_});
     std::error_code ignored;
     std::filesystem::remove(endpoint_file, ignored);
@@ -116,9 +116,9 @@ TEST_F(CampaignDeterminismTest, MasterRestartedOnTheSamePortWhileTheWorkerKeepsR
   const std::string port = PortOf(*endpoint);
   ASSERT_FALSE(port.empty()) << *endpoint;
 
-  Process worker = SpawnChainlab({"worker", "--connect", *endpoint, "-j", "2", "--heartbeat-ms", "200",
-                                  "--master-timeout-ms", "2000"},
-                                 dir_.File("worker.out"), dir_.File("worker.err"));
+  Process worker = SpawnChainlab(
+      {"worker", "--connect", *endpoint, "-j", "2", "--heartbeat-ms", "200", "--master-timeout-ms", "2000"},
+      dir_.File("worker.out"), dir_.File("worker.err"));
 
   std::mt19937 rng(19);
   std::uniform_int_distribution<int> moment_ms(1500, 3000);

@@ -34,9 +34,9 @@ class CurveAuthTest : public ::testing::Test {
 
   // A master with keys, listening on 127.0.0.1; its endpoint in endpoint_.
   void StartCurveMaster() {
-    master_ = SpawnChainlab({"master", "--db", db_, "--config", config_, "--bind", "tcp://127.0.0.1:*", "--endpoint-file",
-                             endpoint_file_, "-q", "--heartbeat-ms", "200", "--worker-timeout-ms", "2000",
-                             "--curve-secret", dir_.File("master.key"), "--allow", allowed_},
+    master_ = SpawnChainlab({"master", "--db", db_, "--config", config_, "--bind", "tcp://127.0.0.1:*",
+                             "--endpoint-file", endpoint_file_, "-q", "--heartbeat-ms", "200", "--worker-timeout-ms",
+                             "2000", "--curve-secret", dir_.File("master.key"), "--allow", allowed_},
                             dir_.File("master.out"), dir_.File("master.err"));
     auto endpoint = WaitForEndpoint(master_, endpoint_file_);
     ASSERT_TRUE(endpoint.has_value()) << master_.Log();
@@ -57,9 +57,11 @@ class CurveAuthTest : public ::testing::Test {
   std::string Snapshot() {
     std::string text = "lineage hash " + LineageHash(db_) + "\n";
     for (const char* table : {"runs", "lineage", "scaffold_events", "successes", "workers", "evaluations"}) {
-      text += std::string(table) + " " + std::to_string(QueryInt(db_, std::string("SELECT count(*) FROM ") + table).value_or(-1)) + "\n";
+      text += std::string(table) + " " +
+              std::to_string(QueryInt(db_, std::string("SELECT count(*) FROM ") + table).value_or(-1)) + "\n";
     }
-    text += "evaluations in run_state " + std::to_string(QueryInt(db_, "SELECT total(evaluations) FROM run_state").value_or(-1)) + "\n";
+    text += "evaluations in run_state " +
+            std::to_string(QueryInt(db_, "SELECT total(evaluations) FROM run_state").value_or(-1)) + "\n";
     RunResult status = RunChainlab({"status", "--db", db_}, 30s);
     return text + status.out;
   }
@@ -70,7 +72,8 @@ class CurveAuthTest : public ::testing::Test {
     const std::string before = Snapshot();
     ASSERT_NE(before.find("0 evaluations"), std::string::npos) << before;
     EXPECT_TRUE(WaitUntil([&] { return !LinesWith(master_.Log(), refusal).empty(); }, 15s, 50ms))
-        << "the master did not log the refusal (" << refusal.front() << "):\n" << master_.Log();
+        << "the master did not log the refusal (" << refusal.front() << "):\n"
+        << master_.Log();
     std::this_thread::sleep_for(3s);  // long enough for several reconnections and heartbeats
     EXPECT_EQ(Snapshot(), before);
     EXPECT_EQ(master_.Log().find("joined"), std::string::npos) << master_.Log();
@@ -151,7 +154,8 @@ TEST_F(CurveAuthTest, APlaintextWorkerIsRefusedAndChangesNothing) {
 }
 
 TEST_F(CurveAuthTest, KeyFlagsGoInPairs) {
-  RunResult master = RunChainlab({"master", "--db", db_, "--config", config_, "--curve-secret", dir_.File("master.key")}, 30s);
+  RunResult master =
+      RunChainlab({"master", "--db", db_, "--config", config_, "--curve-secret", dir_.File("master.key")}, 30s);
   EXPECT_EQ(master.code(), 2) << master.Describe();
   EXPECT_NE(master.err.find("--curve-secret needs --allow"), std::string::npos) << master.Describe();
   master = RunChainlab({"master", "--db", db_, "--config", config_, "--allow", allowed_}, 30s);
@@ -159,7 +163,8 @@ TEST_F(CurveAuthTest, KeyFlagsGoInPairs) {
   EXPECT_NE(master.err.find("--allow needs --curve-secret"), std::string::npos) << master.Describe();
   EXPECT_FALSE(FileExists(db_)) << "a refused master left a database behind";
 
-  RunResult worker = RunChainlab({"worker", "--connect", "tcp://127.0.0.1:1", "--curve-key", dir_.File("listed.key")}, 30s);
+  RunResult worker =
+      RunChainlab({"worker", "--connect", "tcp://127.0.0.1:1", "--curve-key", dir_.File("listed.key")}, 30s);
   EXPECT_EQ(worker.code(), 2) << worker.Describe();
   EXPECT_NE(worker.err.find("--curve-key needs --server-public"), std::string::npos) << worker.Describe();
   worker = RunChainlab({"worker", "--connect", "tcp://127.0.0.1:1", "--server-public", dir_.File("master.pub")}, 30s);
@@ -169,25 +174,29 @@ TEST_F(CurveAuthTest, KeyFlagsGoInPairs) {
 
 TEST_F(CurveAuthTest, BadKeyFilesFailClearlyBeforeAnyDatabaseExists) {
   WriteFile(allowed_ + "/typo.pub", "# fine\nnot-a-key\n");
-  RunResult master = RunChainlab({"master", "--db", db_, "--config", config_, "--curve-secret", dir_.File("master.key"),
-                                  "--allow", allowed_}, 30s);
+  RunResult master = RunChainlab(
+      {"master", "--db", db_, "--config", config_, "--curve-secret", dir_.File("master.key"), "--allow", allowed_},
+      30s);
   EXPECT_EQ(master.code(), 2) << master.Describe();
   EXPECT_NE(master.err.find("typo.pub:2: not a public key"), std::string::npos) << master.Describe();
 
   const std::string empty = dir_.File("nobody.txt");
   WriteFile(empty, "# no workers yet\n");
-  master = RunChainlab({"master", "--db", db_, "--config", config_, "--curve-secret", dir_.File("master.key"), "--allow", empty}, 30s);
+  master = RunChainlab(
+      {"master", "--db", db_, "--config", config_, "--curve-secret", dir_.File("master.key"), "--allow", empty}, 30s);
   EXPECT_EQ(master.code(), 2) << master.Describe();
   EXPECT_NE(master.err.find("holds no key"), std::string::npos) << master.Describe();
 
-  master = RunChainlab({"master", "--db", db_, "--config", config_, "--curve-secret", dir_.File("master.pub"), "--allow",
-                        dir_.File("listed.pub")}, 30s);
+  master = RunChainlab({"master", "--db", db_, "--config", config_, "--curve-secret", dir_.File("master.pub"),
+                        "--allow", dir_.File("listed.pub")},
+                       30s);
   EXPECT_EQ(master.code(), 2) << master.Describe();
   EXPECT_NE(master.err.find("master.pub:1: a bare public key"), std::string::npos) << master.Describe();
   EXPECT_FALSE(FileExists(db_)) << "a refused master left a database behind";
 
   RunResult worker = RunChainlab({"worker", "--connect", "tcp://127.0.0.1:1", "--curve-key", dir_.File("listed.key"),
-                                  "--server-public", dir_.File("master.key")}, 30s);
+                                  "--server-public", dir_.File("master.key")},
+                                 30s);
   EXPECT_EQ(worker.code(), 2) << worker.Describe();
   EXPECT_NE(worker.err.find("--server-public: "), std::string::npos) << worker.Describe();
   EXPECT_NE(worker.err.find("master.key:3: not a public key"), std::string::npos) << worker.Describe();
@@ -211,9 +220,10 @@ TEST_F(CurveAuthTest, WithKeysAMasterMayBindANonLoopbackAddress) {
 
 // --insecure together with keys changes nothing (the master still authenticates), and says so.
 TEST_F(CurveAuthTest, InsecureWithKeysIsWarnedAboutAndIgnored) {
-  master_ = SpawnChainlab({"master", "--db", db_, "--config", config_, "--bind", "tcp://127.0.0.1:*", "--endpoint-file",
-                           endpoint_file_, "-q", "--insecure", "--curve-secret", dir_.File("master.key"), "--allow", allowed_},
-                          dir_.File("master.out"), dir_.File("master.err"));
+  master_ = SpawnChainlab(
+      {"master", "--db", db_, "--config", config_, "--bind", "tcp://127.0.0.1:*", "--endpoint-file", endpoint_file_,
+       "-q", "--insecure", "--curve-secret", dir_.File("master.key"), "--allow", allowed_},
+      dir_.File("master.out"), dir_.File("master.err"));
   auto endpoint = WaitForEndpoint(master_, endpoint_file_);
   ASSERT_TRUE(endpoint.has_value()) << master_.Log();
   EXPECT_NE(master_.Log().find("--insecure has no effect"), std::string::npos) << master_.Log();

@@ -25,6 +25,11 @@ class RawPeer {
   }
 
   void SendBytes(const std::string& bytes) { socket_.send(zmq::buffer(bytes), zmq::send_flags::none); }
+  void SendFrames(const std::vector<std::string>& frames) {
+    for (std::size_t i = 0; i < frames.size(); ++i) {
+      socket_.send(zmq::buffer(frames[i]), i + 1 < frames.size() ? zmq::send_flags::sndmore : zmq::send_flags::none);
+    }
+  }
   void Send(wire::Envelope envelope) { SendBytes(EncodeEnvelope(envelope)); }
 
   // The next message whose body is `body` (others, e.g. heartbeats and requests, are collected
@@ -78,10 +83,10 @@ class MasterProtocolTest : public ::testing::Test {
   void SetUp() override {
     ASSERT_TRUE(guard_.subreaper()) << "cannot become a child subreaper";
     WriteFile(config_, SmallConfig());
-    master_ = SpawnChainlab({"master", "--db", db_, "--config", config_, "--bind", "tcp://127.0.0.1:*",
-                             "--endpoint-file", endpoint_file_, "-q", "--heartbeat-ms", "200",
-                             "--worker-timeout-ms", "2000"},
-                            dir_.File("master.out"), dir_.File("master.err"));
+    master_ =
+        SpawnChainlab({"master", "--db", db_, "--config", config_, "--bind", "tcp://127.0.0.1:*", "--endpoint-file",
+                       endpoint_file_, "-q", "--heartbeat-ms", "200", "--worker-timeout-ms", "2000"},
+                      dir_.File("master.out"), dir_.File("master.err"));
     auto endpoint = WaitForEndpoint(master_, endpoint_file_);
     ASSERT_TRUE(endpoint.has_value()) << master_.Log();
     endpoint_ = *endpoint;
@@ -112,7 +117,23 @@ class MasterProtocolTest : public ::testing::Test {
     auto reject = peer.Next(wire::Envelope::kReject);
     ASSERT_TRUE(reject.has_value()) << "no reject for garbage";
     EXPECT_NE(reject->reject().reason().find("malformed"), std::string::npos) << reject->reject().reason();
+    EXPECT_EQ(reject->reject().code(), wire::REJECT_MALFORMED);
     EXPECT_FALSE(reject->reject().fatal());
+  }
+
+  // (a') A well-formed Envelope in a message of three frames: refused as malformed (a chainlab
+  // message is one frame), not decoded from its last frame.
+  void SendThreeFrames() {
+    wire::Envelope hello = Hello("itest-frames", ModelFingerprint());
+    const std::string bytes = EncodeEnvelope(hello);
+    RawPeer peer(context_, endpoint_);
+    peer.SendFrames({bytes, bytes, bytes});
+    auto reject = peer.Next(wire::Envelope::kReject);
+    ASSERT_TRUE(reject.has_value()) << "no reject for a three-frame message";
+    EXPECT_EQ(reject->reject().code(), wire::REJECT_MALFORMED);
+    EXPECT_NE(reject->reject().reason().find("3 frames"), std::string::npos) << reject->reject().reason();
+    EXPECT_FALSE(reject->reject().fatal());
+    EXPECT_FALSE(peer.Next(wire::Envelope::kWelcome, 300ms).has_value()) << "a hello in extra frames was welcomed";
   }
 
   // (b) protocol_version 99: a fatal Reject naming the version.
@@ -126,6 +147,7 @@ class MasterProtocolTest : public ::testing::Test {
     EXPECT_TRUE(reject->reject().fatal()) << reject->reject().reason();
     EXPECT_NE(reject->reject().reason().find("99"), std::string::npos) << reject->reject().reason();
     EXPECT_NE(reject->reject().reason().find("protocol version"), std::string::npos) << reject->reject().reason();
+    EXPECT_EQ(reject->reject().code(), wire::REJECT_PROTOCOL_VERSION);
     EXPECT_FALSE(peer.Next(wire::Envelope::kWelcome, 300ms).has_value()) << "a version-99 hello was welcomed";
   }
 
@@ -140,10 +162,12 @@ class MasterProtocolTest : public ::testing::Test {
     ASSERT_TRUE(reject.has_value()) << "no reject for a wrong fingerprint";
     EXPECT_TRUE(reject->reject().fatal());
     EXPECT_NE(reject->reject().reason().find("fingerprint"), std::string::npos) << reject->reject().reason();
+    EXPECT_EQ(reject->reject().code(), wire::REJECT_MODEL_FINGERPRINT);
     EXPECT_FALSE(peer.Next(wire::Envelope::kWelcome, 300ms).has_value()) << "a wrong model was welcomed";
     const std::vector<std::string> needles = {"itest-wrong-model", wrong, ModelFingerprint()};
     EXPECT_TRUE(WaitUntil([&] { return !LinesWith(master_.Log(), needles).empty(); }, 5s, 50ms))
-        << "no log line naming the worker and both fingerprints:\n" << master_.Log();
+        << "no log line naming the worker and both fingerprints:\n"
+        << master_.Log();
   }
 
   // (d) Results for evaluations the master never handed out, from a welcomed peer: ignored.
@@ -200,6 +224,7 @@ class MasterProtocolTest : public ::testing::Test {
     ASSERT_TRUE(reject.has_value()) << "no reject for a null evaluator";
     EXPECT_TRUE(reject->reject().fatal());
     EXPECT_NE(reject->reject().reason().find("null evaluator"), std::string::npos) << reject->reject().reason();
+    EXPECT_EQ(reject->reject().code(), wire::REJECT_NULL_EVALUATOR);
     EXPECT_FALSE(peer.Next(wire::Envelope::kWelcome, 300ms).has_value()) << "a null evaluator was welcomed";
   }
 
@@ -236,6 +261,57 @@ TEST_F(MasterProtocolTest, AnotherModelFingerprintGetsAFatalRejectAndALogLine) {
   ExpectServing("a wrong fingerprint");
 }
 
+TEST_F(MasterProtocolTest, AMessageOfSeveralFramesIsRefusedAsMalformed) {
+  SendThreeFrames();
+  ExpectServing("a three-frame message");
+}
+
+// A message before any Hello gets the typed "say hello" reject the evaluator acts on.
+TEST_F(MasterProtocolTest, AMessageBeforeHelloAsksForHello) {
+  RawPeer peer(context_, endpoint_);
+  wire::Envelope heartbeat;
+  heartbeat.mutable_heartbeat();
+  peer.Send(heartbeat);
+  auto reject = peer.Next(wire::Envelope::kReject);
+  ASSERT_TRUE(reject.has_value()) << "no reject for a heartbeat before hello";
+  EXPECT_EQ(reject->reject().code(), wire::REJECT_UNKNOWN_WORKER);
+  EXPECT_FALSE(reject->reject().fatal());
+  ExpectServing("a heartbeat before hello");
+}
+
+// A repeated Hello on the same connection is the same worker session: it is welcomed again and
+// keeps its leases (nothing requeued, nothing sent twice), and its answers to them are applied.
+TEST_F(MasterProtocolTest, ARepeatedHelloKeepsTheWorkersLeases) {
+  RawPeer peer(context_, endpoint_);
+  peer.Send(Hello("itest-twice", ModelFingerprint()));
+  ASSERT_TRUE(peer.Next(wire::Envelope::kWelcome).has_value());
+  auto request = peer.Next(wire::Envelope::kRequest);
+  ASSERT_TRUE(request.has_value()) << "no request for a welcomed worker";
+  const int leased = request->request().items_size();
+  ASSERT_GT(leased, 0);
+
+  peer.Send(Hello("itest-twice", ModelFingerprint()));
+  ASSERT_TRUE(peer.Next(wire::Envelope::kWelcome).has_value()) << "a repeated hello was not welcomed";
+  EXPECT_FALSE(peer.Next(wire::Envelope::kRequest, 1500ms).has_value())
+      << "the master sent more work after a repeated hello: it requeued the leases or forgot the worker's load";
+
+  wire::Envelope results;  // plausible answers to every leased item
+  for (const wire::EvaluationItem& item : request->request().items()) {
+    wire::EvaluationResult* r = results.mutable_results()->add_results();
+    r->set_evaluation_id(item.evaluation_id());
+    r->set_fitness(0.25);
+    r->set_first_success_step(-1);
+    r->set_steps_simulated(item.steps());
+    r->set_cpu_seconds(0.01);
+  }
+  peer.Send(results);
+  EXPECT_TRUE(peer.Next(wire::Envelope::kRequest, 5s).has_value()) << "no new work after the answers";
+  EXPECT_TRUE(WaitUntil([&] { return EvaluationsSum() == leased; }, 5s, 100ms))
+      << "the answers to the leases kept across the repeated hello were not applied: " << EvaluationsSum() << " of "
+      << leased;
+  peer.Send(Drain());
+}
+
 TEST_F(MasterProtocolTest, OversizedMessageIsRefused) {
   SendOversized();
   ExpectServing("a 17 MiB message");
@@ -266,7 +342,8 @@ TEST_F(MasterProtocolTest, ResultsForUnknownEvaluationsAreIgnored) {
               log.find("database committed") != std::string::npos)
       << "SIGTERM must stop the master cleanly (commit, log 'stopped: 0 evaluations ... database committed', "
          "exit 130); got "
-      << exit->Describe() << ", log:\n" << log;
+      << exit->Describe() << ", log:\n"
+      << log;
   EXPECT_TRUE(LinesWith(log, {"[error]"}).empty()) << log;
   EXPECT_EQ(QueryText(db_, "PRAGMA integrity_check"), "ok");
 
@@ -279,6 +356,7 @@ TEST_F(MasterProtocolTest, ResultsForUnknownEvaluationsAreIgnored) {
 
 TEST_F(MasterProtocolTest, AfterAllBadInputARealWorkerCompletesTheCampaign) {
   SendGarbage();
+  SendThreeFrames();
   SendOtherProtocolVersion();
   SendWrongFingerprint();
   SendOversized();

@@ -186,7 +186,7 @@ inline bool WaitNoChildren(pid_t parent, milliseconds timeout) {
 struct Exit {
   bool exited = false;  // exited normally with `code`
   int code = -1;
-  int signal = 0;       // killed by this signal
+  int signal = 0;  // killed by this signal
   std::string Describe() const {
     if (exited) return "exit " + std::to_string(code);
     if (signal) return "signal " + std::to_string(signal) + " (" + strsignal(signal) + ")";

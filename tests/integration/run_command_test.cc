@@ -31,8 +31,9 @@ TEST_F(RunCommandTest, RunsTheSmallCampaignToCompletionAndResumesAFinishedOneAtO
   EXPECT_NE(run.out.find("regime"), std::string::npos) << run.out;
   for (const char* line : {R"(I\s+quadruped\s+1\s+0\.00\s+2\s+2\s)", R"(I\s+quadruped\s+2\s+1\.00\s+2\s+2\s)",
                            R"(II\s+hexapod\s+1\s+0\.00\s+2\s+2\s)", R"(II\s+hexapod\s+2\s+1\.00\s+2\s+2\s)"}) {
-    EXPECT_TRUE(std::regex_search(run.out, std::regex(std::string("(^|\n)") + line))) << "no line /" << line
-                                                                                       << "/ in:\n" << run.out;
+    EXPECT_TRUE(std::regex_search(run.out, std::regex(std::string("(^|\n)") + line)))
+        << "no line /" << line << "/ in:\n"
+        << run.out;
   }
   EXPECT_NE(run.out.find("8 of 8 runs done"), std::string::npos) << run.out;
 

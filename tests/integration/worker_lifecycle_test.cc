@@ -27,10 +27,10 @@ class WorkerLifecycleTest : public ::testing::Test {
 
   // A standalone master on the small campaign, quick to notice a silent worker.
   void StartMaster() {
-    master_ = SpawnChainlab({"master", "--db", db_, "--config", config_, "--bind", "tcp://127.0.0.1:*",
-                             "--endpoint-file", dir_.File("endpoint.txt"), "-q", "--heartbeat-ms", "200",
-                             "--worker-timeout-ms", "2000"},
-                            dir_.File("master.out"), dir_.File("master.err"));
+    master_ =
+        SpawnChainlab({"master", "--db", db_, "--config", config_, "--bind", "tcp://127.0.0.1:*", "--endpoint-file",
+                       dir_.File("endpoint.txt"), "-q", "--heartbeat-ms", "200", "--worker-timeout-ms", "2000"},
+                      dir_.File("master.out"), dir_.File("master.err"));
     auto endpoint = WaitForEndpoint(master_, dir_.File("endpoint.txt"));
     ASSERT_TRUE(endpoint.has_value()) << master_.Log();
     endpoint_ = *endpoint;
@@ -49,7 +49,8 @@ class WorkerLifecycleTest : public ::testing::Test {
         << "supervisor " << supervisor << " does not have " << count << " evaluators";
     for (pid_t child : ChildrenOf(supervisor)) {
       ASSERT_TRUE(WaitForText(master_.err_path(), PidInWorkerId(child), 10s))
-          << "evaluator " << child << " did not join:\n" << master_.Log();
+          << "evaluator " << child << " did not join:\n"
+          << master_.Log();
     }
     ASSERT_TRUE(WaitUntil([&] { return QueryInt(db_, "SELECT total(evaluations) FROM run_state").value_or(0) > 0; },
                           15s, 100ms))
@@ -102,7 +103,8 @@ TEST_F(WorkerLifecycleTest, SigtermStopsASupervisorCleanlyAndAnotherWorkerFinish
   for (pid_t evaluator : evaluators) {
     const std::vector<std::string> needles = {PidInWorkerId(evaluator), "is leaving"};
     EXPECT_TRUE(WaitUntil([&] { return !LinesWith(master_.Log(), needles).empty(); }, 5s, 50ms))
-        << "the master did not log evaluator " << evaluator << " leaving:\n" << master_.Log();
+        << "the master did not log evaluator " << evaluator << " leaving:\n"
+        << master_.Log();
   }
   ASSERT_TRUE(master_.Running());
 
@@ -154,9 +156,10 @@ TEST_F(WorkerLifecycleTest, SigtermedMasterCommitsAndResumesToTheSameLineage) {
 
   master_ = SpawnChainlab({"run", "--db", db_, "--config", config_, "-j", "2", "-q"}, dir_.File("run.out"),
                           dir_.File("run.err"));
-  ASSERT_TRUE(WaitUntil([&] { return QueryInt(db_, "SELECT total(evaluations) FROM run_state").value_or(0) > 0; },
-                        20s, 100ms))
-      << "no evaluation committed:\n" << master_.Log();
+  ASSERT_TRUE(
+      WaitUntil([&] { return QueryInt(db_, "SELECT total(evaluations) FROM run_state").value_or(0) > 0; }, 20s, 100ms))
+      << "no evaluation committed:\n"
+      << master_.Log();
   std::this_thread::sleep_for(1s);
   ASSERT_TRUE(master_.Running()) << "the campaign ended before the SIGTERM";
 

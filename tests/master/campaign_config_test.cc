@@ -258,8 +258,10 @@ TEST(CampaignConfigErrors, WrongTypeIsNamed) {
   EXPECT_TRUE(Contains(message, "campaign.runs_per_trial"));
   EXPECT_TRUE(Contains(message, "integer"));
   EXPECT_TRUE(Contains(ErrorOf(DemoWith("runs_per_trial = 2", "runs_per_trial = 2.5")), "campaign.runs_per_trial"));
-  EXPECT_TRUE(Contains(ErrorOf(DemoWith("record_evaluations = false", "record_evaluations = 0")), "store.record_evaluations"));
-  EXPECT_TRUE(Contains(ErrorOf(DemoWith("per_run = 120000", "per_run = \"lots\"")), "budget.per_run: must be a number"));
+  EXPECT_TRUE(
+      Contains(ErrorOf(DemoWith("record_evaluations = false", "record_evaluations = 0")), "store.record_evaluations"));
+  EXPECT_TRUE(
+      Contains(ErrorOf(DemoWith("per_run = 120000", "per_run = \"lots\"")), "budget.per_run: must be a number"));
 }
 
 TEST(CampaignConfigErrors, SectionThatIsNotATableIsNamed) {
@@ -268,7 +270,8 @@ TEST(CampaignConfigErrors, SectionThatIsNotATableIsNamed) {
 }
 
 TEST(CampaignConfigErrors, OutOfRangeValuesAreNamed) {
-  EXPECT_TRUE(Contains(ErrorOf(DemoWith("per_run = 120000", "per_run = 0"), "demo.toml"), "demo.toml: budget.per_run: must be > 0"));
+  EXPECT_TRUE(Contains(ErrorOf(DemoWith("per_run = 120000", "per_run = 0"), "demo.toml"),
+                       "demo.toml: budget.per_run: must be > 0"));
   EXPECT_TRUE(Contains(ErrorOf(DemoWith("per_run = 120000", "per_run = -5")), "budget.per_run"));
   EXPECT_TRUE(Contains(ErrorOf(DemoWith("per_run = 120000", "per_run = nan")), "budget.per_run"));
   EXPECT_TRUE(Contains(ErrorOf(DemoWith("runs_per_trial = 2", "runs_per_trial = 0")), "campaign.runs_per_trial"));
@@ -277,12 +280,15 @@ TEST(CampaignConfigErrors, OutOfRangeValuesAreNamed) {
   const std::string negative = ErrorOf(DemoWith("[0.0, 0.5,", "[0.0, -0.5,"));
   EXPECT_TRUE(Contains(negative, "campaign.initial_distances"));
   EXPECT_TRUE(Contains(negative, ">= 0"));
-  EXPECT_TRUE(Contains(ErrorOf(DemoWith("initial_distances = [0.0, 0.5, 1.0, 1.5, 2.0, 2.5, 3.0]", "initial_distances = []")), "campaign.initial_distances"));
+  EXPECT_TRUE(
+      Contains(ErrorOf(DemoWith("initial_distances = [0.0, 0.5, 1.0, 1.5, 2.0, 2.5, 3.0]", "initial_distances = []")),
+               "campaign.initial_distances"));
 
   const std::string octopod = ErrorOf(DemoWith("\"hexapod\"]", "\"octopod\"]"));
   EXPECT_TRUE(Contains(octopod, "campaign.regimes"));
   EXPECT_TRUE(Contains(octopod, "octopod"));
-  EXPECT_TRUE(Contains(ErrorOf(DemoWith("regimes = [\"quadruped\", \"hexapod\"]", "regimes = []")), "campaign.regimes"));
+  EXPECT_TRUE(
+      Contains(ErrorOf(DemoWith("regimes = [\"quadruped\", \"hexapod\"]", "regimes = []")), "campaign.regimes"));
 
   const std::string hours = ErrorOf(DemoWith("unit = \"steps\"", "unit = \"hours\""));
   EXPECT_TRUE(Contains(hours, "budget.unit"));
@@ -295,7 +301,8 @@ TEST(CampaignConfigErrors, OutOfRangeValuesAreNamed) {
   EXPECT_TRUE(Contains(ErrorOf(DemoWith("initial_steps = 100", "initial_steps = 0")), "scaffold.initial_steps"));
   EXPECT_TRUE(Contains(ErrorOf(DemoWith("harden_distance = 0.01", "harden_distance = 0")), "scaffold.harden_distance"));
   EXPECT_TRUE(Contains(ErrorOf(DemoWith("ease_steps = 10", "ease_steps = -1")), "scaffold.ease_steps"));
-  EXPECT_TRUE(Contains(ErrorOf(DemoWith("failure_generations = 100", "failure_generations = 0")), "scaffold.failure_generations"));
+  EXPECT_TRUE(Contains(ErrorOf(DemoWith("failure_generations = 100", "failure_generations = 0")),
+                       "scaffold.failure_generations"));
   EXPECT_TRUE(Contains(ErrorOf(DemoWith("checkpoint_every = 64", "checkpoint_every = 0")), "store.checkpoint_every"));
 }
 

@@ -10,8 +10,8 @@
 #include <string>
 
 #include "master/campaign_config.h"
-#include "tests/test_util.h"
 #include "proto/wire.h"
+#include "tests/test_util.h"
 
 namespace chainlab {
 namespace {

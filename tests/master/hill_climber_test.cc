@@ -31,15 +31,19 @@ name = "hill"
 seed = 42
 regimes = ["quadruped"]
 initial_distances = [0.0]
-runs_per_trial = )" + std::to_string(runs_per_trial) + R"(
+runs_per_trial = )" +
+         std::to_string(runs_per_trial) + R"(
 [budget]
-unit = ")" + unit + R"("
-per_run = )" + std::to_string(budget) + R"(
+unit = ")" +
+         unit + R"("
+per_run = )" +
+         std::to_string(budget) + R"(
 [scaffold]
 initial_steps = 100
 harden_distance = 0.01
 ease_steps = 10
-failure_generations = )" + std::to_string(failure_generations) + "\n";
+failure_generations = )" +
+         std::to_string(failure_generations) + "\n";
 }
 
 CampaignConfig SmallConfig(int runs_per_trial = 1, double budget = 1e12, int failure_generations = 3,
@@ -136,8 +140,9 @@ TEST_F(HillClimber, InitialEvaluationIsARandomGenomeAtTheInitialDistanceFor100St
   EXPECT_EQ(p.target_distance, 0.0);
   EXPECT_EQ(p.steps, 100);
   ASSERT_EQ(p.genome.size(), 209u);
-  EXPECT_TRUE(ValidateGenome(p.genome, GenomeShape::For(Morphology::kQuadruped, NeuronLayout::kStandard),
-                             config_.rules.ranges).ok());
+  EXPECT_TRUE(
+      ValidateGenome(p.genome, GenomeShape::For(Morphology::kQuadruped, NeuronLayout::kStandard), config_.rules.ranges)
+          .ok());
   // Drawn from DeriveSeed(seed, run, 0, random-genome) (docs/config.md, "Seeding").
   Rng rng(DeriveSeed(config_.seed, 0, 0, SeedPurpose::kRandomGenome));
   EXPECT_TRUE(SameGenome(p.genome, RandomGenome(p.genome.shape(), config_.rules.ranges, rng)));
@@ -420,7 +425,7 @@ TEST_F(HillClimber, HardeningRestartsTheFailureCount) {
   Step(Outcome(0.1));
   Step(Outcome(1.5, true));  // generation 2: adopted success, harden
   ASSERT_EQ(state_.generations_since_event, 0);
-  Step(Outcome(0.5));        // the re-evaluation fails
+  Step(Outcome(0.5));  // the re-evaluation fails
   ASSERT_EQ(state_.phase, RunPhase::kChild);
   Step(Outcome(0.1));
   Step(Outcome(0.1));
@@ -544,6 +549,19 @@ TEST(HillClimberNames, PhaseNames) {
   EXPECT_EQ(RunPhaseName(RunPhase::kChild), "child");
   EXPECT_EQ(RunPhaseName(RunPhase::kReevaluate), "reevaluate");
   EXPECT_EQ(RunPhaseName(RunPhase::kDone), "done");
+}
+
+TEST(HillClimberNames, EveryPhaseNameParsesBackAndNothingElseDoes) {
+  for (RunPhase phase : {RunPhase::kInitial, RunPhase::kChild, RunPhase::kReevaluate, RunPhase::kDone}) {
+    auto parsed = ParseRunPhase(RunPhaseName(phase));
+    ASSERT_TRUE(parsed.ok());
+    EXPECT_EQ(parsed.value(), phase);
+  }
+  for (const char* bad : {"", "Done", "finished", "done "}) {
+    auto parsed = ParseRunPhase(bad);
+    ASSERT_FALSE(parsed.ok()) << bad;
+    EXPECT_NE(parsed.status().message().find(std::string("'") + bad + "'"), std::string::npos);
+  }
 }
 
 }  // namespace

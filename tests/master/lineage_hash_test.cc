@@ -44,12 +44,14 @@ class LineageHashColumns : public ::testing::Test {
     auto db = Database::Open(dir_.File("base.db"), Database::Mode::kCreate);
     ASSERT_TRUE(db.ok());
     ASSERT_TRUE(CreateSchema(db.value()).ok());
-    ASSERT_TRUE(db.value().Exec(R"sql(
+    ASSERT_TRUE(db.value()
+                    .Exec(R"sql(
       INSERT INTO lineage VALUES (0, 0, 0, 0.5, 0.0, 100, 1, 2, 3, 4, 100, 0.1, x'0011', 0);
       INSERT INTO scaffold_events VALUES (0, 0, 'harden', 3, 0.0, 0.01, 100, 100, 1.9, 400, 0.4);
       INSERT INTO successes VALUES (0, 0, 0.0, 3, 100, 1.9, 42, 400, 0.4, x'2233', 3);
       INSERT INTO reevaluations VALUES (0, 4, 3, 0.01, 100, 1.5, 0, 500, 0.5);
-    )sql").ok());
+    )sql")
+                    .ok());
   }
   std::string HashAfter(const std::string& sql) {
     const std::string path = dir_.File("copy" + std::to_string(++copies_) + ".db");

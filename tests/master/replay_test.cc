@@ -32,7 +32,8 @@ runs_per_trial = 1
 [budget]
 unit = "steps"
 per_run = 1e9
-)", "replay config");
+)",
+                                    "replay config");
   EXPECT_TRUE(config.ok()) << config.status().message();
   return config.value();
 }
@@ -40,9 +41,9 @@ per_run = 1e9
 struct Recorded {
   std::unique_ptr<Store> store;
   RunState state;
-  std::vector<Genome> adopted;            // by lineage ordinal
-  std::vector<std::int64_t> adopted_at;   // evaluation ordinal of each adoption
-  std::vector<Genome> succeeded;          // by success seq
+  std::vector<Genome> adopted;           // by lineage ordinal
+  std::vector<std::int64_t> adopted_at;  // evaluation ordinal of each adoption
+  std::vector<Genome> succeeded;         // by success seq
 };
 
 // Run 0 for 12 evaluations: fitness grows, so every child is adopted; evaluations 4 and 8 succeed.

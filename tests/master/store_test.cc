@@ -25,8 +25,8 @@
 #include "common/rng.h"
 #include "master/campaign_config.h"
 #include "master/hill_climber.h"
-#include "tests/test_util.h"
 #include "proto/wire.h"
+#include "tests/test_util.h"
 
 namespace chainlab {
 namespace {
@@ -49,12 +49,15 @@ initial_distances = [0.0, 1.0]
 runs_per_trial = 1
 [budget]
 unit = "steps"
-per_run = )" + std::to_string(budget) + R"(
+per_run = )" + std::to_string(budget) +
+                           R"(
 [scaffold]
-failure_generations = )" + std::to_string(failure_generations) + R"(
+failure_generations = )" + std::to_string(failure_generations) +
+                           R"(
 [store]
 checkpoint_every = 64
-record_evaluations = )" + (record_evaluations ? "true" : "false") + "\n";
+record_evaluations = )" + (record_evaluations ? "true" : "false") +
+                           "\n";
   auto config = ParseCampaignConfig(toml, "store config");
   EXPECT_TRUE(config.ok()) << config.status().message();
   return config.ok() ? config.value() : CampaignConfig{};
@@ -75,7 +78,8 @@ std::unique_ptr<Store> OpenStore(const std::string& path) {
 std::unique_ptr<Store> CreateStore(const std::string& path, const CampaignConfig& config) {
   std::unique_ptr<Store> store = OpenStore(path);
   if (!store) return nullptr;
-  Status s = store->CreateCampaign(config, kFingerprint, "9.9.9", static_cast<int>(kProtocolVersion), InitialRuns(config));
+  Status s =
+      store->CreateCampaign(config, kFingerprint, "9.9.9", static_cast<int>(kProtocolVersion), InitialRuns(config));
   EXPECT_TRUE(s.ok()) << s.message();
   return store;
 }
@@ -89,7 +93,8 @@ Database Raw(const Store& store) {
 }
 
 std::int64_t Count(Store& store, const std::string& sql) {
-  Database raw = Raw(store); Statement q = raw.Prepare(sql);
+  Database raw = Raw(store);
+  Statement q = raw.Prepare(sql);
   EXPECT_TRUE(q.ok()) << q.error().message();
   if (!q.ok() || !q.Step()) return -1;
   return q.Int(0);
@@ -167,7 +172,9 @@ Driven Drive(const CampaignConfig& config, Store* store, int run,
 
 // Fitness that grows with every evaluation, so that every child is adopted (re-evaluations too
 // return more than the parent had).
-EvaluationResult Growing(std::int64_t ordinal, const RunState&) { return Outcome(0.001 * static_cast<double>(ordinal + 1)); }
+EvaluationResult Growing(std::int64_t ordinal, const RunState&) {
+  return Outcome(0.001 * static_cast<double>(ordinal + 1));
+}
 
 bool AtGeneration150(const RunState& s) { return s.generation >= 150; }
 
@@ -195,7 +202,8 @@ TEST(StoreSchema, NewFileGetsEveryTableAndView) {
   std::unique_ptr<Store> store = OpenStore(path);
   ASSERT_TRUE(store);
   std::map<std::string, std::string> objects;  // name -> type
-  Database raw = Raw(*store); Statement q = raw.Prepare("SELECT name, type FROM sqlite_schema WHERE name NOT LIKE 'sqlite_%'");
+  Database raw = Raw(*store);
+  Statement q = raw.Prepare("SELECT name, type FROM sqlite_schema WHERE name NOT LIKE 'sqlite_%'");
   ASSERT_TRUE(q.ok());
   while (q.Step()) objects[q.Text(0)] = q.Text(1);
   for (const char* table : {"campaign", "runs", "lineage", "scaffold_events", "successes", "reevaluations", "workers",
@@ -298,7 +306,8 @@ TEST(StoreRuns, CommittedTransitionsGiveTheStateAfter) {
   EXPECT_EQ(Count(*reopened, "SELECT count(*) FROM successes WHERE run_id = 1"), 1);
   EXPECT_EQ(Count(*reopened, "SELECT count(*) FROM scaffold_events WHERE run_id = 1 AND kind = 'harden'"), 1);
   // The success row holds the genome that succeeded, at the distance it succeeded at.
-  Database raw = Raw(*reopened); Statement q = raw.Prepare("SELECT target_distance, genome, fitness FROM successes WHERE run_id = 1");
+  Database raw = Raw(*reopened);
+  Statement q = raw.Prepare("SELECT target_distance, genome, fitness FROM successes WHERE run_id = 1");
   ASSERT_TRUE(q.Step());
   EXPECT_EQ(q.Real(0), 1.0);
   EXPECT_EQ(q.Real(2), 1.5);
@@ -327,7 +336,8 @@ TEST(StoreRuns, ReevaluationsRecordTheParentsFitnessAfterEachHarden) {
   const Driven driven = Drive(config, store.get(), 1, SucceedsAtThree, UpToSevenEvaluations);
   ASSERT_EQ(driven.state.successes, 1);
   EXPECT_EQ(Count(*store, "SELECT count(*) FROM reevaluations"), 1);
-  Database raw = Raw(*store); Statement q = raw.Prepare(
+  Database raw = Raw(*store);
+  Statement q = raw.Prepare(
       "SELECT run_id, ordinal, target_distance, evaluation_steps, fitness, success, steps_spent FROM reevaluations");
   ASSERT_TRUE(q.Step());
   EXPECT_EQ(q.Int(0), 1);
@@ -367,6 +377,18 @@ TEST(StoreRuns, LoadRunsRefusesAConfigWithOtherRuns) {
   auto loaded = store->LoadRuns(more);
   ASSERT_FALSE(loaded.ok());
   EXPECT_TRUE(Contains(loaded.status().message(), "4 runs"));
+}
+
+TEST(StoreRuns, LoadRunsRefusesAnUnknownStatus) {
+  ScratchDir dir;
+  const CampaignConfig config = StoreConfig();
+  std::unique_ptr<Store> store = CreateStore(dir.File("u.db"), config);
+  ASSERT_TRUE(store);
+  ASSERT_TRUE(Raw(*store).Exec("UPDATE runs SET status = 'finished' WHERE run_id = 2").ok());
+  auto loaded = store->LoadRuns(config);
+  ASSERT_FALSE(loaded.ok()) << "an unknown status must not be read as any phase";
+  EXPECT_TRUE(Contains(loaded.status().message(), "run 2"));
+  EXPECT_TRUE(Contains(loaded.status().message(), "'finished'"));
 }
 
 TEST(StoreCommit, BufferedWritesAreInvisibleUntilCommit) {
@@ -516,9 +538,11 @@ TEST(StoreRefusal, DatabaseOfANewerSchema) {
 // Turns a schema-2 database into the schema-1 database the previous chainlab wrote (schema 2 only
 // added the reevaluations table and the two evaluation_ordinal columns).
 void DowngradeToSchema1(Store& store) {
-  ASSERT_TRUE(Raw(store).Exec("DROP TABLE reevaluations; ALTER TABLE lineage DROP COLUMN evaluation_ordinal; "
-                              "ALTER TABLE successes DROP COLUMN evaluation_ordinal; "
-                              "UPDATE schema_version SET version = 1").ok());
+  ASSERT_TRUE(Raw(store)
+                  .Exec("DROP TABLE reevaluations; ALTER TABLE lineage DROP COLUMN evaluation_ordinal; "
+                        "ALTER TABLE successes DROP COLUMN evaluation_ordinal; "
+                        "UPDATE schema_version SET version = 1")
+                  .ok());
 }
 
 TEST(StoreMigration, SchemaOneDatabaseIsMigratedAndKeepsItsRows) {
@@ -536,7 +560,8 @@ TEST(StoreMigration, SchemaOneDatabaseIsMigratedAndKeepsItsRows) {
   ASSERT_TRUE(store);
   EXPECT_EQ(Count(*store, "SELECT version FROM schema_version"), kSchemaVersion);
   EXPECT_EQ(Count(*store, "SELECT count(*) FROM reevaluations"), 0);  // the history before is not known
-  EXPECT_EQ(Count(*store, "SELECT count(*) FROM lineage WHERE evaluation_ordinal IS NULL"), driven.state.lineage_length);
+  EXPECT_EQ(Count(*store, "SELECT count(*) FROM lineage WHERE evaluation_ordinal IS NULL"),
+            driven.state.lineage_length);
   EXPECT_EQ(Count(*store, "SELECT count(*) FROM successes WHERE evaluation_ordinal IS NULL"), 1);
   auto runs = store->LoadRuns(config);
   ASSERT_TRUE(runs.ok()) << runs.status().message();
@@ -544,7 +569,8 @@ TEST(StoreMigration, SchemaOneDatabaseIsMigratedAndKeepsItsRows) {
   // The migrated file has the columns a new file has, in the same order.
   auto columns = [](Store& s, const std::string& table) {
     std::string names;
-    Database raw = Raw(s); Statement q = raw.Prepare("SELECT name FROM pragma_table_info('" + table + "') ORDER BY cid");
+    Database raw = Raw(s);
+    Statement q = raw.Prepare("SELECT name FROM pragma_table_info('" + table + "') ORDER BY cid");
     while (q.Step()) names += q.Text(0) + ",";
     return names;
   };
@@ -614,9 +640,12 @@ TEST(StoreMigration, FailedMigrationLeavesTheFileUnchanged) {
     sqlite3* db = nullptr;
     ASSERT_EQ(sqlite3_open(path.c_str(), &db), SQLITE_OK);
     sqlite3_stmt* q = nullptr;
-    ASSERT_EQ(sqlite3_prepare_v2(db, "SELECT (SELECT version FROM schema_version), "
-                                     "(SELECT count(*) FROM pragma_table_info('lineage') WHERE name = 'evaluation_ordinal')",
-                                 -1, &q, nullptr), SQLITE_OK);
+    ASSERT_EQ(
+        sqlite3_prepare_v2(db,
+                           "SELECT (SELECT version FROM schema_version), "
+                           "(SELECT count(*) FROM pragma_table_info('lineage') WHERE name = 'evaluation_ordinal')",
+                           -1, &q, nullptr),
+        SQLITE_OK);
     ASSERT_EQ(sqlite3_step(q), SQLITE_ROW);
     EXPECT_EQ(sqlite3_column_int(q, 0), 1);
     EXPECT_EQ(sqlite3_column_int(q, 1), 0);  // the ALTER TABLE before the failure was rolled back
@@ -740,7 +769,8 @@ std::string HashAfter(const std::string& path, double cpu, std::int64_t perturbe
     if (n == perturbed_ordinal) fitness += 1e-9;
     return Outcome(n % 37 == 5 ? 1.2 + fitness / 2 : fitness, n % 37 == 5, 100, cpu * static_cast<double>(n + 1));
   };
-  for (int run : {0, 3}) Drive(config, store.get(), run, outcome, [](const RunState& s) { return s.evaluations >= 300; });
+  for (int run : {0, 3})
+    Drive(config, store.get(), run, outcome, [](const RunState& s) { return s.evaluations >= 300; });
   auto hash = store->LineageHash();
   EXPECT_TRUE(hash.ok());
   EXPECT_GT(Count(*store, "SELECT count(*) FROM successes"), 0);
@@ -789,8 +819,9 @@ TEST(StoreViews, PerformanceByShareHasNineteenRowsPerRun) {
   // re-evaluation (200 steps), then the second fails.
   auto outcome = [](std::int64_t n, const RunState&) { return n < 2 ? Outcome(1.5, true) : Outcome(0.5); };
   Drive(config, store.get(), 1, outcome, [](const RunState& s) { return s.evaluations >= 3; });
-  Database raw = Raw(*store); Statement q = raw.Prepare(
-      "SELECT share, target_distance FROM run_performance_by_share WHERE run_id = 1 ORDER BY share");
+  Database raw = Raw(*store);
+  Statement q =
+      raw.Prepare("SELECT share, target_distance FROM run_performance_by_share WHERE run_id = 1 ORDER BY share");
   std::vector<double> distances;
   while (q.Step()) distances.push_back(q.Real(1));
   ASSERT_EQ(distances.size(), 19u);
@@ -798,7 +829,8 @@ TEST(StoreViews, PerformanceByShareHasNineteenRowsPerRun) {
   EXPECT_NEAR(distances[1], 1.01, 1e-12);
   EXPECT_NEAR(distances[2], 1.02, 1e-12);
   EXPECT_NEAR(distances[18], 1.02, 1e-12);
-  EXPECT_EQ(Count(*store, "SELECT count(*) FROM run_performance_by_share WHERE run_id = 0 AND target_distance = 0"), 19);
+  EXPECT_EQ(Count(*store, "SELECT count(*) FROM run_performance_by_share WHERE run_id = 0 AND target_distance = 0"),
+            19);
 }
 
 TEST(StoreViews, PerformanceHourlyHasOneRowPerCpuHourStarted) {
@@ -808,7 +840,7 @@ TEST(StoreViews, PerformanceHourlyHasOneRowPerCpuHourStarted) {
   ASSERT_TRUE(store);
   auto outcome = [](std::int64_t, const RunState&) { return Outcome(0.1, false, 100, 2000.0); };
   Drive(config, store.get(), 0, outcome, [](const RunState& s) { return s.evaluations >= 4; });  // 8000 s
-  EXPECT_EQ(Count(*store, "SELECT count(*) FROM run_performance_hourly WHERE run_id = 0"), 3);  // hours 0, 1, 2
+  EXPECT_EQ(Count(*store, "SELECT count(*) FROM run_performance_hourly WHERE run_id = 0"), 3);   // hours 0, 1, 2
   EXPECT_EQ(Count(*store, "SELECT count(*) FROM run_performance_hourly WHERE run_id = 1"), 1);
 }
 

@@ -29,7 +29,7 @@ std::string ReadAll(const std::string& path) {
 void Write(const std::string& path, const std::string& text) { std::ofstream(path) << text; }
 
 mode_t ModeOf(const std::string& path) {
-  struct stat info{};
+  struct stat info {};
   EXPECT_EQ(stat(path.c_str(), &info), 0) << path;
   return info.st_mode & 07777;
 }
@@ -142,7 +142,8 @@ TEST_F(CurveKeysTest, AKeyFileOthersCanReadGetsAPermissionWarning) {
 }
 
 TEST_F(CurveKeysTest, KeyFileAcceptsCommentsSpacesAndEitherOrder) {
-  Write(File("k.key"), "# header\n  # indented comment\n\nsecret=" + a_.secret_z85 + "\r\n\tpublic   =  " + a_.public_z85 + "  \n");
+  Write(File("k.key"),
+        "# header\n  # indented comment\n\nsecret=" + a_.secret_z85 + "\r\n\tpublic   =  " + a_.public_z85 + "  \n");
   auto read = ReadKeyPairFile(File("k.key"));
   ASSERT_TRUE(read.ok()) << read.status().message();
   EXPECT_EQ(read.value().public_z85, a_.public_z85);
@@ -153,11 +154,15 @@ TEST_F(CurveKeysTest, MalformedKeyFilesNameTheFileAndLine) {
     std::string text, expected;
   };
   const std::vector<Case> cases = {
-      {"# c\npublic = " + a_.public_z85 + "\nsecret: " + a_.secret_z85 + "\n", "k.key:3: expected `public = <z85 key>`"},
-      {"public = " + a_.public_z85.substr(1) + "\nsecret = " + a_.secret_z85 + "\n", "k.key:1: the public key is 39 characters"},
+      {"# c\npublic = " + a_.public_z85 + "\nsecret: " + a_.secret_z85 + "\n",
+       "k.key:3: expected `public = <z85 key>`"},
+      {"public = " + a_.public_z85.substr(1) + "\nsecret = " + a_.secret_z85 + "\n",
+       "k.key:1: the public key is 39 characters"},
       {"public = " + a_.public_z85 + "\nsecret = " + a_.secret_z85 + "x\n", "k.key:2: the secret key is 41 characters"},
-      {"public = " + a_.public_z85 + "\nsecret = " + std::string(39, 'a') + "~\n", "k.key:2: the secret key holds '~' (character 40)"},
-      {"public = " + std::string(40, '%') + "\nsecret = " + a_.secret_z85 + "\n", "k.key:1: the public key is not valid Z85"},
+      {"public = " + a_.public_z85 + "\nsecret = " + std::string(39, 'a') + "~\n",
+       "k.key:2: the secret key holds '~' (character 40)"},
+      {"public = " + std::string(40, '%') + "\nsecret = " + a_.secret_z85 + "\n",
+       "k.key:1: the public key is not valid Z85"},
       {"public = " + a_.public_z85 + "\npublic = " + a_.public_z85 + "\n", "k.key:2: a second public key"},
       {"public = " + a_.public_z85 + "\n", "k.key: no secret key"},
       {"", "k.key: no secret key"},

@@ -69,7 +69,8 @@ TEST_F(HandshakeMonitorTest, OneDrainReturnsAtMostTheCapAndLaterOnesTheRest) {
   const std::vector<HandshakeFailure> first = monitor.Drain();
   EXPECT_EQ(first.size(), kMaxHandshakeEventsPerDrain);
   std::size_t seen = first.size();
-  for (const Clock::time_point deadline = Clock::now() + 5s; seen < static_cast<std::size_t>(total) && Clock::now() < deadline;) {
+  for (const Clock::time_point deadline = Clock::now() + 5s;
+       seen < static_cast<std::size_t>(total) && Clock::now() < deadline;) {
     const std::vector<HandshakeFailure> more = monitor.Drain();
     EXPECT_LE(more.size(), kMaxHandshakeEventsPerDrain);
     seen += more.size();

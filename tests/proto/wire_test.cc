@@ -79,8 +79,10 @@ TEST(WireEnvelope, RequestWithGenomesRoundTripsBitForBit) {
 }
 
 TEST(WireEnvelope, GarbageIsMalformed) {
-  for (const std::string& garbage :
-       {std::string("\x0f\x01\x02\x03", 4), std::string(32, '\xff'), std::string("\x0a\x7f" "abc", 5)}) {
+  for (const std::string& garbage : {std::string("\x0f\x01\x02\x03", 4), std::string(32, '\xff'),
+                                     std::string("\x0a\x7f"
+                                                 "abc",
+                                                 5)}) {
     auto decoded = Decode(garbage);
     ASSERT_FALSE(decoded.ok());
     EXPECT_TRUE(Contains(decoded.message(), "malformed"));

@@ -39,8 +39,8 @@ void EvaluateOne(Morphology m, std::uint64_t seed, double d, int steps, Tally& t
   const auto evaluated = Evaluate(input);
   ASSERT_TRUE(evaluated.ok()) << evaluated.status().message();
   const EvaluationResult& r = evaluated.value();
-  const std::string where = std::string(MorphologyName(m)) + " seed " + std::to_string(seed) +
-                            " d " + std::to_string(d);
+  const std::string where =
+      std::string(MorphologyName(m)) + " seed " + std::to_string(seed) + " d " + std::to_string(d);
   ASSERT_TRUE(std::isfinite(r.fitness)) << where;
   ASSERT_GE(r.fitness, 0.0) << where;
   ASSERT_LE(r.fitness, 2.0) << where;
@@ -73,10 +73,9 @@ void EvaluateOne(Morphology m, std::uint64_t seed, double d, int steps, Tally& t
 }
 
 void Report(const std::string& what, const Tally& t) {
-  std::cout << what << ": " << t.evaluations << " evaluations, " << t.explosions << " explosions, "
-            << t.early_stops << " early stops, " << t.touching << " with both tips touching, "
-            << t.successes << " successes, " << t.with_ode_messages << " with ODE messages, best fitness "
-            << t.best << "\n";
+  std::cout << what << ": " << t.evaluations << " evaluations, " << t.explosions << " explosions, " << t.early_stops
+            << " early stops, " << t.touching << " with both tips touching, " << t.successes << " successes, "
+            << t.with_ode_messages << " with ODE messages, best fitness " << t.best << "\n";
   if (!t.first_explosion.empty()) std::cout << "  first explosion: " << t.first_explosion << "\n";
   ::testing::Test::RecordProperty(what + "_explosions", t.explosions);
 }

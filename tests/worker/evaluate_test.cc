@@ -28,9 +28,9 @@
 namespace chainlab {
 namespace {
 
-using itest::RunResult;
 using itest::ReadFile;
 using itest::RunChainlab;
+using itest::RunResult;
 using itest::TempDir;
 
 Genome RandomGenomeFor(Morphology m, std::uint64_t seed, NeuronLayout layout = NeuronLayout::kStandard) {
@@ -99,8 +99,7 @@ TEST_F(EvaluateTest, DeterministicWithinOneProcess) {
     ASSERT_EQ(ra.step, rb.step);
     ASSERT_TRUE(SameBits(ra.sensors.data(), rb.sensors.data(), ra.sensors.size())) << "step " << k;
     ASSERT_EQ(ra.desired_angles.size(), rb.desired_angles.size());
-    ASSERT_TRUE(SameBits(ra.desired_angles.data(), rb.desired_angles.data(), ra.desired_angles.size()))
-        << "step " << k;
+    ASSERT_TRUE(SameBits(ra.desired_angles.data(), rb.desired_angles.data(), ra.desired_angles.size())) << "step " << k;
     ASSERT_EQ(ra.poses.size(), rb.poses.size());
     for (std::size_t p = 0; p < ra.poses.size(); ++p) {
       ASSERT_TRUE(SameBits(ra.poses[p].position, rb.poses[p].position, 3)) << "step " << k << " body " << p;
@@ -126,8 +125,8 @@ nlohmann::json ParseWithoutCpu(const std::string& out) {
 void ExpectDeterministicAcrossProcesses(const std::string& morphology) {
   TempDir dir;
   const std::string a_csv = dir.File("a.csv"), b_csv = dir.File("b.csv");
-  const std::vector<std::string> args{"eval", "--seed", "11", "--json", "--steps", "300", "--morphology", morphology,
-                                      "--trace"};
+  const std::vector<std::string> args{"eval", "--seed",       "11",       "--json", "--steps",
+                                      "300",  "--morphology", morphology, "--trace"};
   auto with_trace = [&args](const std::string& csv) {
     std::vector<std::string> all = args;
     all.push_back(csv);
@@ -190,8 +189,7 @@ TEST_F(EvaluateTest, RejectsOutOfRangeTau) {
 }
 
 TEST_F(EvaluateTest, RejectsBadTargetDistance) {
-  for (double d : {-0.01, -1.0, std::numeric_limits<double>::quiet_NaN(),
-                   std::numeric_limits<double>::infinity()}) {
+  for (double d : {-0.01, -1.0, std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::infinity()}) {
     const auto r = Evaluate(InputFor(Morphology::kQuadruped, 1, d, 100));
     ASSERT_FALSE(r.ok()) << d;
     EXPECT_NE(r.status().message().find("distance"), std::string::npos) << r.status().message();
@@ -338,17 +336,16 @@ class HoldStill : public Controller {
 TEST_F(EvaluateTest, StillRobotStopsEarlyAndKeepsItsFitness) {
   for (Morphology m : {Morphology::kQuadruped, Morphology::kHexapod}) {
     HoldStill controller(m);
-    const EvaluationResult r =
-        Simulate(m, NeuronLayout::kStandard, controller, 0.0, 2000, 0, TouchRule::kTargetOnly);
+    const EvaluationResult r = Simulate(m, NeuronLayout::kStandard, controller, 0.0, 2000, 0, TouchRule::kTargetOnly);
     EXPECT_TRUE(r.early_stopped) << MorphologyName(m);
     EXPECT_LT(r.steps_simulated, 2000) << MorphologyName(m);
     EXPECT_GE(r.steps_simulated, 50) << MorphologyName(m);  // at least the stillness window
-    EXPECT_GT(r.fitness, 0.5) << MorphologyName(m);           // the tips start near the target
+    EXPECT_GT(r.fitness, 0.5) << MorphologyName(m);         // the tips start near the target
     EXPECT_LT(r.fitness, 1.0) << MorphologyName(m);
     EXPECT_FALSE(r.success);
     EXPECT_FALSE(r.exploded) << r.explosion;
-    std::cout << MorphologyName(m) << " held still: stopped after " << r.steps_simulated
-              << " steps, fitness " << r.fitness << "\n";
+    std::cout << MorphologyName(m) << " held still: stopped after " << r.steps_simulated << " steps, fitness "
+              << r.fitness << "\n";
   }
 }
 

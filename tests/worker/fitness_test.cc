@@ -72,8 +72,8 @@ TEST(FitnessTracker, NoTouchFitnessIsMaxProductOverSteps) {
 
 TEST(FitnessTracker, OneTipTouchingOnlyStaysOnProductBranch) {
   // D_back is high all along, but only one tip ever touches at a time.
-  const FitnessTracker t = Track({Sensors(1, 0, 0.4, 0.5, 0.95), Sensors(0, 1, 0.6, 0.5, 0.95),
-                                  Sensors(1, 0, 0.3, 0.3, 0.95)});
+  const FitnessTracker t =
+      Track({Sensors(1, 0, 0.4, 0.5, 0.95), Sensors(0, 1, 0.6, 0.5, 0.95), Sensors(1, 0, 0.3, 0.3, 0.95)});
   EXPECT_DOUBLE_EQ(t.fitness(), 0.6 * 0.5);
   EXPECT_LT(t.fitness(), 1.0);
   EXPECT_FALSE(t.success());
@@ -90,9 +90,9 @@ TEST(FitnessTracker, TouchAndHighBackDistanceAtDifferentStepsIsNoSuccess) {
 }
 
 TEST(FitnessTracker, FirstSuccessStepIsTheFirstSucceedingStep) {
-  const FitnessTracker t = Track({Sensors(0, 0, 0.5, 0.5, 0.5), Sensors(1, 1, 0.5, 0.5, 0.7),
-                                  Sensors(1, 1, 0.5, 0.5, 0.85), Sensors(1, 1, 0.5, 0.5, 0.95),
-                                  Sensors(1, 1, 0.5, 0.5, 0.9)});
+  const FitnessTracker t =
+      Track({Sensors(0, 0, 0.5, 0.5, 0.5), Sensors(1, 1, 0.5, 0.5, 0.7), Sensors(1, 1, 0.5, 0.5, 0.85),
+             Sensors(1, 1, 0.5, 0.5, 0.95), Sensors(1, 1, 0.5, 0.5, 0.9)});
   EXPECT_TRUE(t.success());
   EXPECT_EQ(t.first_success_step(), 2);
   EXPECT_DOUBLE_EQ(t.fitness(), 1.95);  // the max, not the score of the first success
@@ -108,12 +108,12 @@ TEST(FitnessTracker, UsesTheStepNumberItIsGiven) {
 
 TEST(FitnessTracker, MixedBranchesTakeTheMax) {
   // A high product first, a barely touching step later: 1 + 0.05 beats 0.9 * 0.95.
-  const FitnessTracker a = Track({Sensors(0, 0, 0.9, 0.95, 0.3), Sensors(1, 1, 0.1, 0.1, 0.05),
-                                  Sensors(0, 0, 0.6, 0.6, 0.3)});
+  const FitnessTracker a =
+      Track({Sensors(0, 0, 0.9, 0.95, 0.3), Sensors(1, 1, 0.1, 0.1, 0.05), Sensors(0, 0, 0.6, 0.6, 0.3)});
   EXPECT_DOUBLE_EQ(a.fitness(), 1.05);
   // Touching first and then losing the grip keeps the touching score.
-  const FitnessTracker b = Track({Sensors(1, 1, 0.9, 0.9, 0.4), Sensors(0, 0, 0.99, 0.99, 0.9),
-                                  Sensors(1, 1, 0.9, 0.9, 0.2)});
+  const FitnessTracker b =
+      Track({Sensors(1, 1, 0.9, 0.9, 0.4), Sensors(0, 0, 0.99, 0.99, 0.9), Sensors(1, 1, 0.9, 0.9, 0.2)});
   EXPECT_DOUBLE_EQ(b.fitness(), 1.4);
   EXPECT_FALSE(b.success());
 }

@@ -32,8 +32,7 @@ TEST(MotorMap, HexapodStandardArmsShareNeuron13TipsNeuron14) {
   const MotorMap map(RobotModelFor(Morphology::kHexapod), NeuronLayout::kStandard);
   EXPECT_EQ(map.neurons(), 15);
   EXPECT_EQ(map.joints(), 17);
-  EXPECT_EQ(NeuronsOfJoints(map),
-            (std::vector<int>{0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 13, 14, 14}));
+  EXPECT_EQ(NeuronsOfJoints(map), (std::vector<int>{0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 13, 14, 14}));
 }
 
 TEST(MotorMap, QuadrupedCompactArmsAndTipsShareNeuron9) {
@@ -45,8 +44,7 @@ TEST(MotorMap, QuadrupedCompactArmsAndTipsShareNeuron9) {
 TEST(MotorMap, HexapodCompactArmsAndTipsShareNeuron13) {
   const MotorMap map(RobotModelFor(Morphology::kHexapod), NeuronLayout::kCompact);
   EXPECT_EQ(map.neurons(), 14);
-  EXPECT_EQ(NeuronsOfJoints(map),
-            (std::vector<int>{0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 13, 13, 13}));
+  EXPECT_EQ(NeuronsOfJoints(map), (std::vector<int>{0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 13, 13, 13}));
 }
 
 TEST(MotorMap, NeuronsMatchTheJointKinds) {
@@ -96,11 +94,10 @@ TEST_P(DesiredAngles, AreNinetyFivePercentOfTheRangePoint) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(
-    Outputs, DesiredAngles,
-    ::testing::Combine(::testing::Values(Morphology::kQuadruped, Morphology::kHexapod),
-                       ::testing::Values(NeuronLayout::kStandard, NeuronLayout::kCompact),
-                       ::testing::Values(0.0, 0.5, 1.0)));
+INSTANTIATE_TEST_SUITE_P(Outputs, DesiredAngles,
+                         ::testing::Combine(::testing::Values(Morphology::kQuadruped, Morphology::kHexapod),
+                                            ::testing::Values(NeuronLayout::kStandard, NeuronLayout::kCompact),
+                                            ::testing::Values(0.0, 0.5, 1.0)));
 
 TEST(DesiredAngles, EachJointReadsItsOwnNeuron) {
   const RobotModel& model = RobotModelFor(Morphology::kQuadruped);

@@ -174,8 +174,8 @@ TEST_P(RobotWorldTest, JointsStayWithinStopsWhenDrivenHard) {
     EXPECT_GT(max_angle[j], spec.hi - 3 * kDegree) << spec.name;
     EXPECT_LT(min_angle[j], spec.lo + 3 * kDegree) << spec.name;
   }
-  std::cout << MorphologyName(GetParam()) << ": largest excursion beyond a stop " << worst / kDegree
-            << " degrees, " << worst_joint << "\n";
+  std::cout << MorphologyName(GetParam()) << ": largest excursion beyond a stop " << worst / kDegree << " degrees, "
+            << worst_joint << "\n";
 }
 
 TEST_P(RobotWorldTest, JointAndBodyCounts) {
@@ -295,8 +295,8 @@ TEST_P(RobotWorldTest, ExplosionNamesAPartFarFromTheBody) {
 std::string MorphologyParamName(const ::testing::TestParamInfo<Morphology>& info) {
   return std::string(MorphologyName(info.param));
 }
-INSTANTIATE_TEST_SUITE_P(BothMorphologies, JointSigns,
-                         ::testing::Values(Morphology::kQuadruped, Morphology::kHexapod), MorphologyParamName);
+INSTANTIATE_TEST_SUITE_P(BothMorphologies, JointSigns, ::testing::Values(Morphology::kQuadruped, Morphology::kHexapod),
+                         MorphologyParamName);
 INSTANTIATE_TEST_SUITE_P(BothMorphologies, RobotWorldTest,
                          ::testing::Values(Morphology::kQuadruped, Morphology::kHexapod),
                          [](const ::testing::TestParamInfo<Morphology>& info) {

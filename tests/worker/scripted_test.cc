@@ -39,7 +39,7 @@ void ReportMaxBack(const std::string& what, double value) {
 }
 
 EvaluationResult RunScripted(ScriptedBehaviour behaviour, Morphology m, NeuronLayout layout, double d, int steps,
-                     Trace* trace = nullptr) {
+                             Trace* trace = nullptr) {
   auto controller = MakeScriptedController(behaviour, m, layout);
   SimulationOptions options;
   options.trace = trace;
@@ -53,14 +53,15 @@ class ScriptedTest : public ::testing::TestWithParam<std::tuple<Morphology, Neur
 
 TEST_P(ScriptedTest, LiftSucceedsAtZeroDistance) {
   const auto [m, layout] = GetParam();
-  const EvaluationResult r = RunScripted(ScriptedBehaviour::kLift, m, layout, 0.0, DefaultScriptedSteps(ScriptedBehaviour::kLift));
+  const EvaluationResult r =
+      RunScripted(ScriptedBehaviour::kLift, m, layout, 0.0, DefaultScriptedSteps(ScriptedBehaviour::kLift));
   EXPECT_TRUE(r.success);
   EXPECT_GE(r.first_success_step, 0);
   EXPECT_GT(r.fitness, 1.825);
   EXPECT_FALSE(r.exploded) << r.explosion;
   EXPECT_FALSE(r.early_stopped);
-  std::cout << Name(m, layout) << " lift: fitness " << r.fitness << ", first success at step "
-            << r.first_success_step << "\n";
+  std::cout << Name(m, layout) << " lift: fitness " << r.fitness << ", first success at step " << r.first_success_step
+            << "\n";
 }
 
 TEST_P(ScriptedTest, LiftReachesBackSensorWhileBothTipsTouch) {
@@ -81,7 +82,8 @@ TEST_P(ScriptedTest, LiftReachesBackSensorWhileBothTipsTouch) {
 
 TEST_P(ScriptedTest, LiftFailsWhenTargetIsOutOfReach) {
   const auto [m, layout] = GetParam();
-  const EvaluationResult r = RunScripted(ScriptedBehaviour::kLift, m, layout, 1.5, DefaultScriptedSteps(ScriptedBehaviour::kLift));
+  const EvaluationResult r =
+      RunScripted(ScriptedBehaviour::kLift, m, layout, 1.5, DefaultScriptedSteps(ScriptedBehaviour::kLift));
   EXPECT_FALSE(r.success);
   EXPECT_LT(r.fitness, 1.0);  // the tips never close on the target
 }
@@ -89,9 +91,7 @@ TEST_P(ScriptedTest, LiftFailsWhenTargetIsOutOfReach) {
 INSTANTIATE_TEST_SUITE_P(Layouts, ScriptedTest,
                          ::testing::Combine(::testing::Values(Morphology::kQuadruped, Morphology::kHexapod),
                                             ::testing::Values(NeuronLayout::kStandard, NeuronLayout::kCompact)),
-                         [](const auto& info) {
-                           return Name(std::get<0>(info.param), std::get<1>(info.param));
-                         });
+                         [](const auto& info) { return Name(std::get<0>(info.param), std::get<1>(info.param)); });
 
 class ScriptedWalk : public ::testing::TestWithParam<std::tuple<Morphology, double>> {
  protected:
@@ -124,7 +124,11 @@ INSTANTIATE_TEST_SUITE_P(Distances, ScriptedWalk,
 class PoseController : public Controller {
  public:
   PoseController(Morphology m, double hip, double knee, double claw_base, double grip, int swing_after = -1)
-      : legs_(LegCount(m) * kMotorsPerLeg), hip_(hip), knee_(knee), claw_base_(claw_base), grip_(grip),
+      : legs_(LegCount(m) * kMotorsPerLeg),
+        hip_(hip),
+        knee_(knee),
+        claw_base_(claw_base),
+        grip_(grip),
         swing_after_(swing_after) {}
   void Act(int step, const SensorValues&, double, std::span<double> o) override {
     for (int i = 0; i < legs_; i += 2) {
@@ -158,13 +162,14 @@ class BackSensorPlacement : public ::testing::TestWithParam<Morphology> {
     Trace trace;
     SimulationOptions options;
     options.trace = &trace;
-    const EvaluationResult r = Simulate(GetParam(), NeuronLayout::kStandard, controller, 0.0, steps, 0,
-                                        TouchRule::kTargetOnly, options);
+    const EvaluationResult r =
+        Simulate(GetParam(), NeuronLayout::kStandard, controller, 0.0, steps, 0, TouchRule::kTargetOnly, options);
     EXPECT_FALSE(r.exploded) << r.explosion;
     EXPECT_FALSE(r.success);
     Observed seen;
     seen.max_back = MaxBack(trace, false);
-    for (const Trace::Row& row : trace.rows) seen.max_rotation = std::max(seen.max_rotation, row.sensors[kClawRotation]);
+    for (const Trace::Row& row : trace.rows)
+      seen.max_rotation = std::max(seen.max_rotation, row.sensors[kClawRotation]);
     const BodyPose& first = trace.rows.front().poses[0];
     const BodyPose& last = trace.rows.back().poses[0];
     ReportMaxBack(std::string(MorphologyName(GetParam())) + " " + what, seen.max_back);
@@ -178,11 +183,13 @@ class BackSensorPlacement : public ::testing::TestWithParam<Morphology> {
 
 TEST_P(BackSensorPlacement, WalkingIntoTheTargetNeverReachesIt) {
   Trace trace;
-  const EvaluationResult r = RunScripted(ScriptedBehaviour::kWalk, GetParam(), NeuronLayout::kStandard, 0.0, 4000, &trace);
+  const EvaluationResult r =
+      RunScripted(ScriptedBehaviour::kWalk, GetParam(), NeuronLayout::kStandard, 0.0, 4000, &trace);
   EXPECT_FALSE(r.exploded) << r.explosion;
   const double max_back = MaxBack(trace, false);
   ReportMaxBack(std::string(MorphologyName(GetParam())) + " walk at d=0", max_back);
-  std::cout << "    (target moved " << trace.rows.back().poses.back().position[0] - trace.rows.front().poses.back().position[0]
+  std::cout << "    (target moved "
+            << trace.rows.back().poses.back().position[0] - trace.rows.front().poses.back().position[0]
             << " m forward: pushed)\n";
   EXPECT_LE(max_back, kSuccessBackDistance);
   EXPECT_FALSE(r.success);
@@ -218,9 +225,9 @@ TEST_P(BackSensorPlacement, GrippingAndSwingingReachesIt) {
   Trace trace;
   SimulationOptions options;
   options.trace = &trace;
-  const EvaluationResult r = Simulate(GetParam(), NeuronLayout::kStandard, lift, 0.0,
-                                      DefaultScriptedSteps(ScriptedBehaviour::kLift), 0,
-                                      TouchRule::kTargetOnly, options);
+  const EvaluationResult r =
+      Simulate(GetParam(), NeuronLayout::kStandard, lift, 0.0, DefaultScriptedSteps(ScriptedBehaviour::kLift), 0,
+               TouchRule::kTargetOnly, options);
   EXPECT_TRUE(r.success);
   EXPECT_GT(MaxBack(trace, true), kSuccessBackDistance);
 }

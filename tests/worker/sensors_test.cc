@@ -61,8 +61,8 @@ TEST_P(FreshWorldSensors, DistancesMatchHandComputationFromRestPose) {
   // Every reading is in range, and the target is within 5 m of each sensor here.
   EXPECT_GT(s[kDistanceLeft], 0.0);
   EXPECT_GT(s[kDistanceBack], 0.0);
-  std::cout << MorphologyName(morphology) << " d=" << d << ": D_left " << s[kDistanceLeft]
-            << ", D_right " << s[kDistanceRight] << ", D_back " << s[kDistanceBack] << "\n";
+  std::cout << MorphologyName(morphology) << " d=" << d << ": D_left " << s[kDistanceLeft] << ", D_right "
+            << s[kDistanceRight] << ", D_back " << s[kDistanceBack] << "\n";
 }
 
 TEST_P(FreshWorldSensors, TouchIsZeroBeforeAnyStep) {
