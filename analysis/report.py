@@ -20,7 +20,6 @@ written, 1 if a re-evaluation or a rendering failed.
 """
 
 import argparse
-import csv
 import datetime
 import json
 import math
@@ -35,6 +34,7 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import campaign_db  # noqa: E402
 import campaign_stats  # noqa: E402
 import report_figures  # noqa: E402
+import trace_csv  # noqa: E402
 from render_robot import find_chainlab  # noqa: E402  (one lookup of the chainlab executable)
 
 PAPER_REGIMES = {"quadruped": "I", "hexapod": "II"}
@@ -354,7 +354,8 @@ class Report:
         for i, s in enumerate(marks):
             trace = os.path.join(scratch, f"success-{s['seq']}.csv")
             result = self.replay(run["run_id"], s["seq"], trace)
-            times, series = read_trace(trace, [c for c, _, _ in report_figures.SENSOR_SERIES])
+            _, trace_rows = trace_csv.read_trace(trace)
+            times, series = trace_csv.time_series(trace_rows, [c for c, _, _ in report_figures.SENSOR_SERIES])
             panels.append((f"{s['target_distance']:.1f} m", times, series))
             rows.append([chr(ord("c") + i) if i < 24 else str(i), fmt(s["target_distance"], 2), s["seq"],
                          fmt(s["fitness"], 6), fmt(result["fitness"], 6), "yes" if result["reproduced"] else "NO",
@@ -422,17 +423,6 @@ class Report:
             shutil.rmtree(scratch, ignore_errors=True)
         with open(os.path.join(self.out, "report.md"), "w") as f:
             f.write("\n".join(self.lines))
-
-
-def read_trace(path, columns):
-    """(times, {column: values}) of a `chainlab eval/replay --trace` CSV."""
-    times, series = [], {c: [] for c in columns}
-    with open(path, newline="") as f:
-        for row in csv.DictReader(f):
-            times.append(float(row["time"]))
-            for c in columns:
-                series[c].append(float(row[c]))
-    return times, series
 
 
 def main(argv=None):

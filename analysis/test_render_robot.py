@@ -1,16 +1,17 @@
 #!/usr/bin/python3
-"""Self-test of analysis/render_robot.py (standard library unittest).
+"""Self-test of analysis/render_robot.py and the modules it uses,
+robot_geometry.py and trace_csv.py (standard library unittest).
 
   CHAINLAB_BINARY=build/cli/chainlab python3 -m unittest discover -s analysis -p 'test_render_robot.py' -v
 
-The geometry tests run under any Python 3 (render_robot imports numpy and
-matplotlib lazily).  The rendering tests need CHAINLAB_BINARY (a built
-chainlab, to write a short trace) and an interpreter with Debian's numpy and
-matplotlib: this one if it has them, else /usr/bin/python3; they are skipped,
-with the reason, when either is missing.
+The geometry and parsing tests run under any Python 3 (robot_geometry
+imports numpy lazily, render_robot imports robot_drawing only to draw).  The
+rendering tests need CHAINLAB_BINARY (a built chainlab, to write a short
+trace) and an interpreter with Debian's numpy and matplotlib: this one if it
+has them, else /usr/bin/python3; they are skipped, with the reason, when
+either is missing.
 """
 
-import importlib.util
 import math
 import os
 import subprocess
@@ -23,14 +24,11 @@ SCRIPT = os.path.join(HERE, "render_robot.py")
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
 
 
-def load_module():
-    spec = importlib.util.spec_from_file_location("render_robot", SCRIPT)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+sys.path.insert(0, HERE)
 
-
-rr = load_module()
+import render_robot  # noqa: E402
+import robot_geometry  # noqa: E402
+import trace_csv  # noqa: E402
 
 
 def apply(r, v):
@@ -54,31 +52,31 @@ class QuaternionTest(unittest.TestCase):
             self.assertAlmostEqual(g, w, places=places)
 
     def test_identity(self):
-        r = rr.quat_to_rot([1, 0, 0, 0])
+        r = robot_geometry.quat_to_rot([1, 0, 0, 0])
         for i in range(3):
             for j in range(3):
                 self.assertAlmostEqual(r[i][j], 1.0 if i == j else 0.0)
 
     def test_90_degrees_about_z_maps_x_to_y(self):
         h = math.radians(90) / 2
-        r = rr.quat_to_rot([math.cos(h), 0, 0, math.sin(h)])
+        r = robot_geometry.quat_to_rot([math.cos(h), 0, 0, math.sin(h)])
         self.assertVec(apply(r, [1, 0, 0]), [0, 1, 0])
         self.assertVec(apply(r, [0, 1, 0]), [-1, 0, 0])
         self.assertVec(apply(r, [0, 0, 1]), [0, 0, 1])
 
     def test_180_degrees_about_x(self):
-        r = rr.quat_to_rot([0, 1, 0, 0])
+        r = robot_geometry.quat_to_rot([0, 1, 0, 0])
         self.assertVec(apply(r, [0, 1, 0]), [0, -1, 0])
         self.assertVec(apply(r, [0, 0, 1]), [0, 0, -1])
 
     def test_capsule_axis_at_rest(self):
         # claw_tip_left's quaternion at step 0 of a trace is (.5,.5,.5,.5):
         # its local z (the ODE capsule axis) must be the model's rest axis x
-        r = rr.quat_to_rot([0.5, 0.5, 0.5, 0.5])
+        r = robot_geometry.quat_to_rot([0.5, 0.5, 0.5, 0.5])
         self.assertVec(apply(r, [0, 0, 1]), [1, 0, 0])
 
     def test_unnormalised_and_orthonormal(self):
-        r = rr.quat_to_rot([2.0, 0.4, -1.0, 0.6])
+        r = robot_geometry.quat_to_rot([2.0, 0.4, -1.0, 0.6])
         for i in range(3):
             for j in range(3):
                 dot = sum(r[k][i] * r[k][j] for k in range(3))
@@ -91,15 +89,28 @@ class QuaternionTest(unittest.TestCase):
 
 class ParsingTest(unittest.TestCase):
     def test_steps(self):
-        self.assertEqual(rr.parse_steps("0,110,300"), [0, 110, 300])
-        self.assertEqual(rr.parse_steps("0:10:5,12"), [0, 5, 12])
-        self.assertRaises(ValueError, rr.parse_steps, "")
+        self.assertEqual(render_robot.parse_steps("0,110,300"), [0, 110, 300])
+        self.assertEqual(render_robot.parse_steps("0:10:5,12"), [0, 5, 12])
+        self.assertRaises(ValueError, render_robot.parse_steps, "")
 
     def test_morphology_from_header(self):
-        self.assertEqual(rr.infer_morphology(["step", "main_body_x"]),
+        self.assertEqual(trace_csv.infer_morphology(["step", "main_body_x"]),
                          "quadruped")
-        self.assertEqual(rr.infer_morphology(["upper_leg_middle_left_x"]),
-                         "hexapod")
+        self.assertEqual(
+            trace_csv.infer_morphology(["upper_leg_middle_left_x"]), "hexapod")
+
+    def test_trace_rows_and_series(self):
+        with tempfile.TemporaryDirectory() as tmp:
+            path = os.path.join(tmp, "t.csv")
+            with open(path, "w") as f:
+                f.write("step,time,claw_rotation\n0,0,0.5\n1,0.005,x\n")
+            header, rows = trace_csv.read_trace(path)
+        self.assertEqual(header, ["step", "time", "claw_rotation"])
+        self.assertEqual(sorted(trace_csv.rows_by_step(rows)), [0, 1])
+        times, series = trace_csv.time_series(rows, ["claw_rotation"])
+        self.assertEqual(times, [0.0, 0.005])
+        self.assertEqual(series["claw_rotation"][0], 0.5)
+        self.assertTrue(math.isnan(series["claw_rotation"][1]))
 
 
 class RenderTest(unittest.TestCase):
