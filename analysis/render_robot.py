@@ -77,14 +77,14 @@ def parse_steps(text):
 
 def find_chainlab(explicit):
     """The chainlab executable: `explicit` if given, else `chainlab` on PATH,
-    else ../build/master/chainlab next to this script (which may not exist)."""
+    else ../build/cli/chainlab next to this script (which may not exist)."""
     if explicit:
         return explicit
     on_path = shutil.which("chainlab")
     if on_path:
         return on_path
     here = os.path.dirname(os.path.abspath(__file__))
-    return os.path.normpath(os.path.join(here, "..", "build", "master",
+    return os.path.normpath(os.path.join(here, "..", "build", "cli",
                                          "chainlab"))
 
 

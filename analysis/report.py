@@ -257,7 +257,7 @@ class Report:
         best = campaign_stats.best_runs([r for r in self.runs if r["regime"] == g and r["trial"] == t])
         d0 = self.campaign["initial_distances"][t]
         paper = regimes[g] == "quadruped" and abs(d0) < 1e-9
-        where = (f"the best run of regime I, trial 1" if paper else
+        where = ("the best run of regime I, trial 1" if paper else
                  f"the best run of {self.regime_label(g)} ({regimes[g]}), trial {t + 1} (d = {d0:.1f} m), "
                  "this campaign having no quadruped trial at d = 0.0 m")
         return best[0], f"run {best[0]['run_id']}, {where} (final target distance {best[0]['target_distance']:.2f} m)"
