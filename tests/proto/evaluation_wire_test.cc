@@ -9,33 +9,17 @@
 
 #include "common/genome.h"
 #include "common/rng.h"
+#include "tests/proto/wire_items.h"
 #include "tests/test_util.h"
 
 namespace chainlab {
 namespace {
 
 using testing::Contains;
+using testing::QuadrupedItem;
+using testing::QuadrupedShape;
+using testing::RandomQuadruped;
 using testing::SameGenome;
-
-GenomeShape Quadruped() { return GenomeShape::For(Morphology::kQuadruped, NeuronLayout::kStandard); }
-
-Genome RandomQuadruped(std::uint64_t seed, const GeneRanges& ranges = PaperRanges()) {
-  Rng rng(seed);
-  return RandomGenome(Quadruped(), ranges, rng);
-}
-
-wire::EvaluationItem QuadrupedItem(std::size_t genes) {
-  wire::EvaluationItem item;
-  item.set_evaluation_id(17);
-  item.set_run_id(3);
-  item.set_morphology(wire::QUADRUPED);
-  const Genome genome = RandomQuadruped(1);
-  for (std::size_t i = 0; i < genes; ++i) item.add_genome(genome.genes()[i % genome.size()]);
-  item.set_target_distance(0.5);
-  item.set_steps(100);
-  item.set_seed(99);
-  return item;
-}
 
 TEST(WireEvaluationItem, GenomeOfTheWrongSizeIsNamed) {
   auto input = FromWire(QuadrupedItem(208));
@@ -120,7 +104,7 @@ TEST(WireEvaluationItem, BiasRangeOfTheCampaignSurvivesTheWire) {
     ASSERT_TRUE(back.ok());
     EXPECT_EQ(back.value().rules.ranges.bias.lo, -bias_range);
     EXPECT_EQ(back.value().rules.ranges.bias.hi, bias_range);
-    EXPECT_TRUE(ValidateGenome(back.value().genome, Quadruped(), back.value().rules.ranges).ok());
+    EXPECT_TRUE(ValidateGenome(back.value().genome, QuadrupedShape(), back.value().rules.ranges).ok());
   }
 }
 

@@ -8,30 +8,18 @@
 
 #include "common/genome.h"
 #include "common/rng.h"
+#include "tests/proto/wire_items.h"
 #include "tests/test_util.h"
 
 namespace chainlab {
 namespace {
 
 using testing::Contains;
+using testing::QuadrupedItem;
+using testing::QuadrupedShape;
+using testing::RandomQuadruped;
 
 DecodedEnvelope Decode(const std::string& bytes) { return DecodeEnvelope(bytes.data(), bytes.size()); }
-
-GenomeShape Quadruped() { return GenomeShape::For(Morphology::kQuadruped, NeuronLayout::kStandard); }
-
-Genome RandomQuadruped(std::uint64_t seed) {
-  Rng rng(seed);
-  return RandomGenome(Quadruped(), PaperRanges(), rng);
-}
-
-wire::EvaluationItem QuadrupedItem(std::size_t genes) {
-  wire::EvaluationItem item;
-  item.set_evaluation_id(17);
-  item.set_morphology(wire::QUADRUPED);
-  const Genome genome = RandomQuadruped(1);
-  for (std::size_t i = 0; i < genes; ++i) item.add_genome(genome.genes()[i % genome.size()]);
-  return item;
-}
 
 TEST(WireEnvelope, EncodeDecodeRoundTrip) {
   wire::Envelope envelope;

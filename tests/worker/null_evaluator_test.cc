@@ -5,29 +5,13 @@
 
 #include "common/genome.h"
 #include "common/rng.h"
+#include "tests/proto/wire_items.h"
 
 namespace chainlab {
 namespace {
 
-GenomeShape Quadruped() { return GenomeShape::For(Morphology::kQuadruped, NeuronLayout::kStandard); }
-
-Genome RandomQuadruped(std::uint64_t seed) {
-  Rng rng(seed);
-  return RandomGenome(Quadruped(), PaperRanges(), rng);
-}
-
-wire::EvaluationItem QuadrupedItem(std::size_t genes) {
-  wire::EvaluationItem item;
-  item.set_evaluation_id(17);
-  item.set_run_id(3);
-  item.set_morphology(wire::QUADRUPED);
-  const Genome genome = RandomQuadruped(1);
-  for (std::size_t i = 0; i < genes; ++i) item.add_genome(genome.genes()[i % genome.size()]);
-  item.set_target_distance(0.5);
-  item.set_steps(100);
-  item.set_seed(99);
-  return item;
-}
+using testing::QuadrupedItem;
+using testing::RandomQuadruped;
 
 TEST(NullEvaluation, DeterministicWithFitnessInRange) {
   int successes = 0;
