@@ -11,7 +11,7 @@ import tomllib
 import urllib.parse
 
 APPLICATION_ID = 0x43484C42  # "CHLB", master/store.h kApplicationId
-NEWEST_SCHEMA = 2            # master/store.h kSchemaVersion
+NEWEST_SCHEMA = 3            # master/schema.h kSchemaVersion
 SHARES = 18                  # run_performance_by_share: points 0..18 of the budget (the paper's 18 hours)
 
 

@@ -48,6 +48,20 @@ MasterOptions ToMasterOptions(const CampaignOptions& o) {
   return m;
 }
 
+// --speculation: unset, or a valid setting; an error names the flag.
+Result<std::optional<int>> ParseSpeculation(const std::string& text) {
+  if (text.empty()) return std::optional<int>();
+  if (text == "auto") return std::optional<int>(kSpeculationAuto);
+  try {
+    std::size_t used = 0;
+    const int k = std::stoi(text, &used);
+    if (used == text.size() && k >= 1 && k <= kMaxSpeculation) return std::optional<int>(k);
+  } catch (const std::exception&) {
+  }
+  return Status::InvalidArgument("--speculation " + text + ": must be auto or an integer from 1 to " +
+                                 std::to_string(kMaxSpeculation));
+}
+
 }  // namespace
 
 void AddCampaignOptions(CLI::App* cmd, CampaignOptions& o, bool need_db) {
@@ -61,10 +75,15 @@ void AddCampaignOptions(CLI::App* cmd, CampaignOptions& o, bool need_db) {
   cmd->add_option("--heartbeat-ms", o.heartbeat_ms, "Heartbeat interval")->capture_default_str();
   cmd->add_option("--worker-timeout-ms", o.worker_timeout_ms, "A worker silent this long is gone")
       ->capture_default_str();
+  cmd->add_option("--speculation", o.speculation,
+                  "Evaluations in flight per run: auto, or 1 (none) to 64 (default: the config's scheduler.speculation; "
+                  "docs/speculation.md)");
 }
 
 int RunCampaignSession(const std::string& command, const CampaignOptions& o, bool local_workers) {
   InstallStopSignalHandlers();
+  auto speculation = ParseSpeculation(o.speculation);
+  if (!speculation.ok()) return Fail(command, speculation.status().message());
   auto curve = LoadCurveServerKeys(o.curve_secret, o.allow);
   if (!curve.ok()) return Fail(command, curve.status().message());
   if (curve.value() && o.insecure) {
@@ -94,6 +113,7 @@ int RunCampaignSession(const std::string& command, const CampaignOptions& o, boo
   };
   MasterOptions options = ToMasterOptions(o);
   options.curve = std::move(curve.value());
+  options.speculation = speculation.value();
   auto summary = RunMaster(campaign.config, fingerprint, *campaign.store, std::move(campaign.runs), options,
                            StopRequested(), on_bound);
   if (workers > 0) {

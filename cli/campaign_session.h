@@ -27,10 +27,11 @@ struct CampaignOptions {
   std::string endpoint_file;
   std::string curve_secret;  // FILE.key of the master, or ""
   std::string allow;         // allow-list file or folder, or ""
+  std::string speculation;   // "" (the config's), "auto" or 1..64
 };
 
 // The flags both commands take (--db, --config, -q, --prefetch, --heartbeat-ms,
-// --worker-timeout-ms); --db is required when need_db.
+// --worker-timeout-ms, --speculation); --db is required when need_db.
 void AddCampaignOptions(CLI::App* cmd, CampaignOptions& options, bool need_db);
 
 // Runs one session of the campaign in options.db. With local_workers, starts `chainlab worker`

@@ -25,6 +25,10 @@ void AddWorkerCommand(CLI::App& app, int* exit_code) {
   cmd->add_option("--connect", o->supervisor.endpoint, "The master's endpoint, tcp://HOST:PORT")->required();
   cmd->add_option("-j,--processes", o->supervisor.processes, "Evaluator processes (default: one per core)");
   cmd->add_flag("--null", o->supervisor.null_evaluator, "Answer instantly with synthetic results (benchmarks only)");
+  cmd->add_option("--null-capacity", o->supervisor.null_capacity,
+                  "Slots each null evaluator announces, 1 to 4096 (benchmarks: one process stands in for many cores)")
+      ->check(CLI::Range(1, 4096))
+      ->capture_default_str();
   cmd->add_option("--heartbeat-ms", o->supervisor.heartbeat_ms, "Heartbeat interval")->capture_default_str();
   cmd->add_option("--master-timeout-ms", o->supervisor.master_timeout_ms,
                   "Reconnect after the master is silent this long")

@@ -13,7 +13,10 @@ add_library(chainlab_master STATIC
   campaign_config.cc
   hill_climber.cc
   lineage_hash.cc
+  progress.cc
   replay.cc
+  run_pipeline.cc
+  run_queue.cc
   scheduler.cc
   schema.cc
   sqlite_util.cc

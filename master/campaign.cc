@@ -59,7 +59,9 @@ Result<OpenCampaign> OpenOrCreateCampaign(const std::string& db_path, const std:
                                         record.value().model_fingerprint + "; this chainlab simulates " +
                                         std::string(fingerprint) + ": resuming would mix two models");
     }
-    if (requested && FormatCampaignConfig(*requested) != record.value().config_toml) {
+    auto stored = ParseCampaignConfig(record.value().config_toml, db_path + " (stored config)");
+    if (!stored.ok()) return stored.status();
+    if (requested && !SameCampaign(*requested, stored.value())) {
       return Status::FailedPrecondition("database '" + db_path + "' holds campaign '" + record.value().name +
                                         "' with another config than " + *config_arg +
                                         ": omit --config to resume it, or use another --db");

@@ -112,7 +112,9 @@ const std::set<std::string> kKnownKeys = {"campaign",
                                           "scaffold.failure_generations",
                                           "store",
                                           "store.record_evaluations",
-                                          "store.checkpoint_every"};
+                                          "store.checkpoint_every",
+                                          "scheduler",
+                                          "scheduler.speculation"};
 
 }  // namespace
 
@@ -222,6 +224,17 @@ Result<CampaignConfig> ParseCampaignConfig(std::string_view toml_text, std::stri
     if (*v < 1 || *v > 1000000) r.Fail("store.checkpoint_every", "must be between 1 and 1000000");
     c.checkpoint_every = static_cast<int>(*v);
   }
+  if (const toml::node* node = root.at_path("scheduler.speculation").node()) {
+    if (node->is_string() && node->value<std::string>() == "auto") {
+      c.scheduler.speculation = kSpeculationAuto;
+    } else if (node->is_integer() && *node->value<std::int64_t>() >= 1 &&
+               *node->value<std::int64_t>() <= kMaxSpeculation) {
+      c.scheduler.speculation = static_cast<int>(*node->value<std::int64_t>());
+    } else {
+      r.Fail("scheduler.speculation", "must be \"auto\" or an integer from 1 (none) to " +
+                                          std::to_string(kMaxSpeculation));
+    }
+  }
   if (!r.ok()) return r.status();
   // Checked last: it depends on the genome size of every regime.
   for (Morphology m : c.regimes) {
@@ -277,9 +290,23 @@ std::string FormatCampaignConfig(const CampaignConfig& c) {
                                {"failure_generations", c.scaffold.failure_generations}}},
       {"store", toml::table{{"record_evaluations", c.record_evaluations}, {"checkpoint_every", c.checkpoint_every}}},
   };
+  // The scheduler's settings do not change the lineage: written only when not the defaults, so that
+  // the canonical text of a campaign that never set them stays what earlier chainlabs stored.
+  if (c.scheduler.speculation != SchedulerSettings{}.speculation) {
+    toml::table scheduler;
+    if (c.scheduler.speculation == kSpeculationAuto) scheduler.insert("speculation", "auto");
+    else scheduler.insert("speculation", c.scheduler.speculation);
+    root.insert("scheduler", std::move(scheduler));
+  }
   std::ostringstream out;
   out << root << "\n";
   return out.str();
+}
+
+bool SameCampaign(const CampaignConfig& a, const CampaignConfig& b) {
+  CampaignConfig b_scheduled_as_a = b;
+  b_scheduled_as_a.scheduler = a.scheduler;
+  return FormatCampaignConfig(a) == FormatCampaignConfig(b_scheduled_as_a);
 }
 
 }  // namespace chainlab

@@ -24,6 +24,14 @@ struct ScaffoldConstants {
   int failure_generations = 100;  // generations without success or easing that make a failure
 };
 
+// How the master schedules a campaign's evaluations. None of it changes a lineage (docs/speculation.md),
+// so a campaign may be resumed with other settings (`--speculation`).
+inline constexpr int kSpeculationAuto = 0;  // spare slots shared among the runs not done
+inline constexpr int kMaxSpeculation = 64;  // evaluations in flight per run, at most
+struct SchedulerSettings {
+  int speculation = kSpeculationAuto;  // evaluations in flight per run: 1 (none), K, or kSpeculationAuto
+};
+
 struct CampaignConfig {
   std::string name;
   std::uint64_t seed = 0;
@@ -38,6 +46,7 @@ struct CampaignConfig {
   ScaffoldConstants scaffold;
   bool record_evaluations = false;  // one row per evaluation (large)
   int checkpoint_every = 64;        // lineage rows between full-genome checkpoints
+  SchedulerSettings scheduler;
 
   int trials() const { return static_cast<int>(initial_distances.size()); }
   int total_runs() const { return static_cast<int>(regimes.size()) * trials() * runs_per_trial; }
@@ -55,7 +64,10 @@ Result<CampaignConfig> LoadCampaignConfig(const std::string& preset_or_path);
 std::string_view PresetText(std::string_view name);
 
 // A canonical TOML rendering of the config, stored in the database; parsing it gives back an
-// equal config.
+// equal config. [scheduler] appears only when it differs from the defaults.
 std::string FormatCampaignConfig(const CampaignConfig& config);
+
+// True if the two configs describe the same campaign: equal but for their scheduler settings.
+bool SameCampaign(const CampaignConfig& a, const CampaignConfig& b);
 
 }  // namespace chainlab

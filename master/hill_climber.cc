@@ -30,6 +30,28 @@ void Ease(const CampaignConfig& config, RunState& s, Transition& t) {
   s.phase = RunPhase::kReevaluate;
 }
 
+// The environment and ODE seed of the run's evaluation `ahead` evaluations after its next one, in the
+// run's current environment (the genome is the caller's).
+PendingEvaluation EvaluationAhead(const CampaignConfig& config, const RunState& s, int ahead) {
+  PendingEvaluation p;
+  p.ordinal = s.evaluations + ahead;
+  p.target_distance = s.target_distance;
+  p.steps = s.evaluation_steps;
+  p.seed = EvaluationSeed(config.seed, s.run_id, p.ordinal);
+  return p;
+}
+
+// The evaluation `ahead` evaluations after the next one when it is child number `child` (1-based)
+// of the current parent from now on: the child of generation generation + child.
+PendingEvaluation ChildAhead(const CampaignConfig& config, const RunState& s, int ahead, int child) {
+  PendingEvaluation p = EvaluationAhead(config, s, ahead);
+  Mutation m = ChildOfGeneration(config.seed, s.run_id, s.generation + child, s.parent, config.rules.ranges,
+                                 config.expected_replacements);
+  p.genome = std::move(m.child);
+  p.replacements = m.replacements;
+  return p;
+}
+
 LineageEntry Adopt(RunState& s, const PendingEvaluation& pending, double fitness) {
   s.parent = pending.genome;
   s.parent_fitness = fitness;
@@ -84,26 +106,42 @@ std::optional<PendingEvaluation> NextEvaluation(const CampaignConfig& config, Ru
     s.phase = RunPhase::kDone;
     return std::nullopt;
   }
-  const GenomeShape shape = GenomeShape::For(s.morphology, config.rules.layout);
-  PendingEvaluation p;
-  p.ordinal = s.evaluations;
-  p.target_distance = s.target_distance;
-  p.steps = s.evaluation_steps;
-  p.seed = EvaluationSeed(config.seed, s.run_id, s.evaluations);
   switch (s.phase) {
-    case RunPhase::kInitial: p.genome = InitialParent(config.seed, s.run_id, shape, config.rules.ranges); break;
-    case RunPhase::kChild: {
-      Mutation m = ChildOfGeneration(config.seed, s.run_id, s.generation + 1, s.parent, config.rules.ranges,
-                                     config.expected_replacements);
-      p.genome = std::move(m.child);
-      p.replacements = m.replacements;
-      break;
+    case RunPhase::kInitial: {
+      PendingEvaluation p = EvaluationAhead(config, s, 0);
+      p.genome = InitialParent(config.seed, s.run_id, GenomeShape::For(s.morphology, config.rules.layout),
+                               config.rules.ranges);
+      return p;
     }
-    case RunPhase::kReevaluate: p.genome = s.parent; break;
-    case RunPhase::kDone: return std::nullopt;
+    case RunPhase::kChild: return ChildAhead(config, s, 0, 1);
+    case RunPhase::kReevaluate: {
+      PendingEvaluation p = EvaluationAhead(config, s, 0);
+      p.genome = s.parent;
+      return p;
+    }
+    case RunPhase::kDone: break;
   }
-  return p;
+  return std::nullopt;
 }
+
+std::optional<PendingEvaluation> PredictedEvaluation(const CampaignConfig& config, const RunState& s, int ahead) {
+  if (ahead < 1) return std::nullopt;
+  // The children of the current parent from now on: after the next evaluation if it is a child,
+  // after the re-evaluation if it is one (then the first child is `ahead` 1).
+  int child = 0;
+  if (s.phase == RunPhase::kChild) child = ahead + 1;
+  else if (s.phase == RunPhase::kReevaluate) child = ahead;
+  else return std::nullopt;  // the initial parent is not known yet
+  // The children before this one must all be rejected without the Failure() that comes with the
+  // failure_generations-th child since the last event (it eases: a scaffold event).
+  if (s.generations_since_event + child - 1 >= config.scaffold.failure_generations) return std::nullopt;
+  return ChildAhead(config, s, ahead, child);
+}
+
+bool ChangesTheRun(const Transition& t) {
+  return t.adopted.has_value() || !t.scaffold.empty() || t.success.has_value();
+}
+
 
 EvaluationInput InputFor(const CampaignConfig& config, const RunState& s, const PendingEvaluation& pending) {
   EvaluationInput input;

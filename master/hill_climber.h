@@ -33,6 +33,15 @@ std::string_view RunPhaseName(RunPhase phase);  // "initial", "child", "reevalua
 // The phase RunPhaseName names; an error for any other text.
 Result<RunPhase> ParseRunPhase(std::string_view name);
 
+// Speculative evaluation's accounting for one run (docs/speculation.md).
+struct SpeculationStats {
+  std::int64_t dispatched = 0;     // speculative evaluations sent to workers
+  std::int64_t applied = 0;        // of those, applied in order (the sequential climber made them)
+  std::int64_t wasted = 0;         // of those, discarded (an earlier result changed the run, or the budget ended)
+  std::int64_t wasted_steps = 0;   // simulated steps of the discarded ones whose results came back
+  double wasted_cpu_seconds = 0;   // their CPU seconds (not counted in cpu_seconds_spent)
+};
+
 // Everything a run is: what the store keeps in the runs table.
 struct RunState {
   int run_id = 0;  // 0-based index over the campaign: regime, then trial, then run
@@ -55,6 +64,7 @@ struct RunState {
   std::int64_t lineage_length = 0;  // parents adopted so far, initial included
   int successes = 0;
   int easings = 0;
+  SpeculationStats speculation;          // the scheduler's, not the climber's: no decision reads it
 };
 
 // The initial state of run `run_id` of `config` (before its first evaluation).
@@ -74,6 +84,16 @@ struct PendingEvaluation {
 // The evaluation the run needs next; nullopt if the run is done (or its budget is spent: then the
 // state moves to kDone). Deterministic in (config, state).
 std::optional<PendingEvaluation> NextEvaluation(const CampaignConfig& config, RunState& state);
+
+// The evaluation the run makes `ahead` (>= 1) evaluations after its next one if nothing before it
+// changes the run (ChangesTheRun): a child of the current parent, in the current environment, with
+// the ODE seed of evaluation evaluations + ahead, exactly what NextEvaluation will return then. From
+// kChild that is the child of generation generation + 1 + ahead (every child before rejected); from
+// kReevaluate, the child of generation generation + ahead (the re-evaluation did not succeed, every
+// child after it rejected). nullopt when that cannot be predicted: the initial parent is not known
+// yet, or a Failure() comes first (the failure_generations-th child since the last event eases:
+// never predicted across).
+std::optional<PendingEvaluation> PredictedEvaluation(const CampaignConfig& config, const RunState& state, int ahead);
 
 // The evaluation function's input for `pending`, a run's next evaluation.
 EvaluationInput InputFor(const CampaignConfig& config, const RunState& state, const PendingEvaluation& pending);
@@ -114,6 +134,14 @@ struct Transition {
 // Applies the result of `pending` (which NextEvaluation produced from this state) to the run.
 Transition Apply(const CampaignConfig& config, RunState& state, const PendingEvaluation& pending,
                  const EvaluationResult& result);
+
+// True if the transition changed what later evaluations are given (an adoption: another parent; a
+// scaffold event: another environment; a success, which hardens): every prediction made before it
+// is void. A rejected child changes only counters (evaluations, generation, steps, CPU), and a
+// re-evaluation that does not succeed only the parent's recorded fitness, which decides later
+// adoptions but is no part of any evaluation's input: predictions made before them still hold.
+
+bool ChangesTheRun(const Transition& transition);
 
 // True once the run's budget is spent (steps or CPU seconds, per the config).
 bool BudgetSpent(const CampaignConfig& config, const RunState& state);

@@ -4,7 +4,6 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <deque>
 #include <map>
 #include <memory>
 #include <optional>
@@ -13,6 +12,8 @@
 #include <spdlog/spdlog.h>
 #include <zmq.hpp>
 
+#include "master/progress.h"
+#include "master/run_queue.h"
 #include "master/zap_handler.h"
 #include "proto/evaluation_wire.h"
 #include "proto/handshake_monitor.h"
@@ -25,12 +26,12 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 double Seconds(Clock::duration d) { return std::chrono::duration<double>(d).count(); }
-
-// Evaluation ids are (run, the run's evaluation ordinal): the same evaluation always gets the same
-// id, so a result computed for an earlier master of the same campaign is still the right answer.
-std::uint64_t EvaluationId(int run_id, std::int64_t ordinal) {
-  return (static_cast<std::uint64_t>(run_id) << 40) | static_cast<std::uint64_t>(ordinal);
+Clock::duration FromSeconds(double s) {
+  return std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(s));
 }
+
+// A master_progress row (for `chainlab dashboard`) and the workers' last-seen times: this often.
+constexpr double kProgressRecordSeconds = 5.0;
 
 std::string Hex(const std::string& bytes) {
   static const char* digits = "0123456789abcdef";
@@ -53,9 +54,14 @@ struct Worker {
 
 struct Lease {
   int run_id;
-  PendingEvaluation pending;
   std::string worker;  // identity
   Clock::time_point deadline;
+};
+
+// A dispatched evaluation that an earlier result voided: its late result is wasted work of its run.
+struct Voided {
+  int run_id;
+  Clock::time_point forget_at;
 };
 
 class Scheduler {
@@ -65,8 +71,9 @@ class Scheduler {
       : config_(config),
         fingerprint_(fingerprint),
         store_(store),
-        runs_(std::move(runs)),
+        queue_(config, std::move(runs)),
         options_(options),
+        speculation_(options.speculation.value_or(config.scheduler.speculation)),
         socket_(context_, zmq::socket_type::router) {}
 
   Result<MasterSummary> Run(const std::atomic<bool>& stop, const std::function<void(const std::string&)>& on_bound) {
@@ -80,17 +87,14 @@ class Scheduler {
       return Status::IoError("cannot bind " + options_.bind + ": " + error.what());
     }
     const std::string endpoint = socket_.get(zmq::sockopt::last_endpoint);
-    spdlog::info("campaign '{}': {} runs, listening on {} ({})", config_.name, runs_.size(), endpoint,
+    spdlog::info("campaign '{}': {} runs, listening on {} ({}), speculation {}", config_.name, queue_.size(), endpoint,
                  zap_ ? "CURVE, " + std::to_string(options_.curve->allowed.size()) + " allowed worker key(s)"
-                      : std::string("plaintext, no authentication"));
+                      : std::string("plaintext, no authentication"),
+                 speculation_ == kSpeculationAuto ? std::string("auto") : std::to_string(speculation_));
     if (on_bound) on_bound(endpoint);
 
-    for (RunState& run : runs_) {
-      if (run.phase == RunPhase::kDone) ++done_;
-      else if (BudgetSpent(config_, run)) MarkDone(run);
-      else ready_.push_back(run.run_id);
-    }
-    start_ = last_commit_ = last_progress_ = Clock::now();
+    for (int run_id : queue_.FinishSpentRuns()) store_.RecordRunState(queue_.run(run_id).state());
+    start_ = last_commit_ = last_progress_ = last_record_ = Clock::now();
     start_steps_ = TotalSteps();
 
     while (!stop.load() && !AllDone()) {
@@ -106,6 +110,7 @@ class Scheduler {
       SendHeartbeats(now);
       PurgeWorkers(now);
       ExpireLeases(now);
+      if (Seconds(now - last_record_) >= kProgressRecordSeconds) RecordProgress(now);
       if (Seconds(now - last_commit_) >= options_.commit_interval_seconds) {
         if (Status s = Commit(); !s.ok()) return s;
       }
@@ -116,7 +121,10 @@ class Scheduler {
     MasterSummary summary;
     summary.complete = AllDone();
     summary.evaluations = applied_;
+    summary.speculative_applied = speculative_applied_;
+    summary.speculative_wasted = speculative_wasted_;
     summary.wall_seconds = Seconds(Clock::now() - start_);
+    RecordProgress(Clock::now());
     if (Status s = Commit(); !s.ok()) return s;
     // Tell every worker we are going away, so that it reconnects later rather than waiting.
     for (auto& [identity, worker] : workers_) {
@@ -125,8 +133,8 @@ class Scheduler {
       SendTo(identity, bye);
     }
     if (options_.progress) PrintProgress(Clock::now());
-    spdlog::info("{}: {} evaluations in {:.1f} s; database committed",
-                 summary.complete ? "campaign complete" : "stopped", applied_, summary.wall_seconds);
+    spdlog::info("{}: {} evaluations in {:.1f} s; database committed", summary.complete ? "campaign complete" : "stopped",
+                 applied_, summary.wall_seconds);
     return summary;
   }
 
@@ -166,18 +174,16 @@ class Scheduler {
     }
   }
 
-  bool AllDone() const { return done_ == static_cast<int>(runs_.size()); }
-  std::size_t CountDone() const { return static_cast<std::size_t>(done_); }
-  // A run whose budget is spent: done, recorded, counted.
-  void MarkDone(RunState& run) {
-    run.phase = RunPhase::kDone;
-    store_.RecordRunState(run);
-    ++done_;
-  }
+  bool AllDone() const { return queue_.done() == queue_.size(); }
   std::int64_t TotalSteps() const {
     std::int64_t n = 0;
-    for (const RunState& r : runs_) n += r.steps_spent;
+    for (const RunPipeline& r : queue_.runs()) n += r.state().steps_spent;
     return n;
+  }
+  int TotalSlots() const {
+    int slots = 0;
+    for (const auto& [identity, worker] : workers_) slots += worker.slots();
+    return slots;
   }
 
   void SendTo(const std::string& identity, wire::Envelope& envelope) {
@@ -286,6 +292,13 @@ class Scheduler {
     SendTo(identity, welcome);
   }
 
+  // Takes the lease of evaluation `id` away: its slot goes back to the run's queue.
+  void Unlease(std::unordered_map<std::uint64_t, Lease>::iterator lease) {
+    if (auto w = workers_.find(lease->second.worker); w != workers_.end()) --w->second.in_flight;
+    queue_.Release(lease->second.run_id, lease->first);
+    leases_.erase(lease);
+  }
+
   // Returns the worker's leases to the queue and forgets it.
   void DropWorker(const std::string& identity, const std::string& why) {
     auto it = workers_.find(identity);
@@ -293,7 +306,7 @@ class Scheduler {
     int requeued = 0;
     for (auto lease = leases_.begin(); lease != leases_.end();) {
       if (lease->second.worker == identity) {
-        ready_.push_front(lease->second.run_id);
+        queue_.Release(lease->second.run_id, lease->first);
         lease = leases_.erase(lease);
         ++requeued;
       } else {
@@ -305,12 +318,12 @@ class Scheduler {
     workers_.erase(it);
   }
 
-  static std::optional<std::string> InvalidResult(const wire::EvaluationResult& r, const PendingEvaluation& p) {
+  static std::optional<std::string> InvalidResult(const wire::EvaluationResult& r, int steps) {
     if (!std::isfinite(r.fitness()) || r.fitness() < kFitnessMin || r.fitness() > kFitnessMax) {
       return "fitness " + std::to_string(r.fitness()) + " outside [0, 2]";
     }
-    if (r.steps_simulated() < 1 || static_cast<int>(r.steps_simulated()) > p.steps) {
-      return "steps_simulated " + std::to_string(r.steps_simulated()) + " outside [1, " + std::to_string(p.steps) + "]";
+    if (r.steps_simulated() < 1 || static_cast<int>(r.steps_simulated()) > steps) {
+      return "steps_simulated " + std::to_string(r.steps_simulated()) + " outside [1, " + std::to_string(steps) + "]";
     }
     if (!std::isfinite(r.cpu_seconds()) || r.cpu_seconds() < 0) return "cpu_seconds is not a finite number >= 0";
     if (r.success() && r.fitness() < 1) return "success with fitness below 1";
@@ -321,86 +334,129 @@ class Scheduler {
     auto it = leases_.find(result.evaluation_id());
     if (it == leases_.end()) {
       ++ignored_;
+      if (auto voided = voided_.find(result.evaluation_id()); voided != voided_.end()) {
+        // Work an earlier result voided after it was dispatched: counted, never applied.
+        if (result.error().empty()) {
+          RunPipeline& run = queue_.run(voided->second.run_id);
+          run.RecordWaste(FromWire(result));
+          store_.RecordRunState(run.state());
+        }
+        voided_.erase(voided);
+        return;
+      }
       spdlog::info("ignored a result for an unknown or finished evaluation {:#x} from {} (a late duplicate?)",
                    result.evaluation_id(), worker.record.worker_id);
       return;
     }
-    Lease& lease = it->second;
-    if (lease.worker != worker.identity) {
+    if (it->second.worker != worker.identity) {
       // A result from a worker this evaluation was taken away from: still the same deterministic
       // answer, but the lease holder will answer too; keep the lease holder's.
       ++ignored_;
       return;
     }
-    if (!result.error().empty()) {
-      spdlog::error("worker {} refused evaluation {:#x} of run {}: {}", worker.record.worker_id, result.evaluation_id(),
-                    lease.run_id, result.error());
-      fatal_ = Status::Internal("worker " + worker.record.worker_id + " refused an evaluation: " + result.error());
-      return;
-    }
-    if (auto problem = InvalidResult(result, lease.pending)) {
-      spdlog::warn("worker {} sent an invalid result for evaluation {:#x}: {}; requeued", worker.record.worker_id,
-                   result.evaluation_id(), *problem);
-      Reject(worker.identity, wire::REJECT_INVALID_RESULT, "invalid result: " + *problem, false);
-      ready_.push_front(lease.run_id);
+    const int run_id = it->second.run_id;
+    const RunPipeline::Slot* slot = queue_.run(run_id).Find(result.evaluation_id());
+    if (slot == nullptr) {  // cannot happen: a voided slot's lease ends when it is voided
+      spdlog::error("evaluation {:#x} of run {} is leased but not in its run's window; dropped", result.evaluation_id(),
+                    run_id);
       --worker.in_flight;
       leases_.erase(it);
       return;
     }
-    const EvaluationResult r = FromWire(result);
-    RunState& run = runs_[lease.run_id];
-    const Transition t = Apply(config_, run, lease.pending, r);
-    store_.RecordTransition(config_, run, lease.pending, r, t, worker.record.worker_id);
-    ++applied_;
-    ++worker.evaluations;
-    --worker.in_flight;
-    if (BudgetSpent(config_, run)) {
-      MarkDone(run);
-    } else {
-      ready_.push_back(lease.run_id);
+    if (!result.error().empty()) {
+      spdlog::error("worker {} refused evaluation {:#x} of run {}: {}", worker.record.worker_id, result.evaluation_id(),
+                    run_id, result.error());
+      fatal_ = Status::Internal("worker " + worker.record.worker_id + " refused an evaluation: " + result.error());
+      return;
     }
+    if (auto problem = InvalidResult(result, slot->pending.steps)) {
+      spdlog::warn("worker {} sent an invalid result for evaluation {:#x}: {}; requeued", worker.record.worker_id,
+                   result.evaluation_id(), *problem);
+      Reject(worker.identity, wire::REJECT_INVALID_RESULT, "invalid result: " + *problem, false);
+      Unlease(it);
+      return;
+    }
+    --worker.in_flight;
     leases_.erase(it);
+    ++worker.evaluations;
+    const RunPipeline::Outcome outcome =
+        queue_.Offer(run_id, result.evaluation_id(), FromWire(result), worker.record.worker_id,
+                     [&](const RunPipeline::Applied& a, const RunState& after) {
+                       store_.RecordTransition(config_, after, a.pending, a.result, a.transition, a.source);
+                       ++applied_;
+                       if (a.speculative) ++speculative_applied_;
+                     });
+    if (outcome.stale) return;
+    for (const RunPipeline::Slot& voided : outcome.discarded) {
+      ++speculative_wasted_;
+      if (voided.dispatched) Cancel(run_id, voided.id);
+    }
+    if (!outcome.discarded.empty()) store_.RecordRunState(queue_.run(run_id).state());
+    SendCancels();
+  }
+
+  // Evaluation `id` (dispatched, voided) is no longer needed: its lease ends now and its worker is
+  // asked to drop it (sent by SendCancels); a result that comes anyway is counted as waste.
+  void Cancel(int run_id, std::uint64_t id) {
+    auto lease = leases_.find(id);
+    if (lease == leases_.end()) return;
+    cancels_[lease->second.worker].push_back(id);
+    voided_[id] = Voided{run_id, lease->second.deadline};
+    if (auto w = workers_.find(lease->second.worker); w != workers_.end()) --w->second.in_flight;
+    leases_.erase(lease);
+  }
+
+  void SendCancels() {
+    for (auto& [identity, ids] : cancels_) {
+      if (ids.empty() || !workers_.count(identity)) continue;
+      wire::Envelope cancel;
+      for (std::uint64_t id : ids) cancel.mutable_cancel()->add_evaluation_ids(id);
+      SendTo(identity, cancel);
+    }
+    cancels_.clear();
+  }
+
+  // How many evaluations each run may have in flight now: the setting, or with "auto" the slots
+  // (with their prefetch) shared among the runs not done.
+  int SpeculationLimit(int room) const {
+    if (speculation_ != kSpeculationAuto) return speculation_;
+    const int active = std::max(1, queue_.active());
+    return std::clamp((room + active - 1) / active, 1, kMaxSpeculation);
   }
 
   void Dispatch() {
     if (!fatal_.ok() || workers_.empty()) return;
     // Prefetch only while there are runs enough for every slot to hold that many: near the end of a
     // campaign, items queued at one worker would wait there while another worker idles.
-    int slots = 0;
-    for (const auto& [identity, worker] : workers_) slots += worker.slots();
-    const int active = static_cast<int>(runs_.size() - CountDone());
-    const int prefetch = std::clamp(active / std::max(1, slots) - 1, 0, options_.prefetch);
+    const int slots = TotalSlots();
+    const int prefetch = std::clamp(queue_.active() / std::max(1, slots) - 1, 0, options_.prefetch);
+    const int limit = SpeculationLimit(slots * (1 + prefetch));
+    limit_ = limit;
     for (auto& [identity, worker] : workers_) {
       const int room = worker.slots() * (1 + prefetch) - worker.in_flight;
-      if (room <= 0 || ready_.empty()) continue;
+      if (room <= 0) continue;
       wire::Envelope envelope;
       wire::EvaluationRequest* request = envelope.mutable_request();
-      while (request->items_size() < std::min(room, options_.max_batch) && !ready_.empty()) {
-        const int run_id = ready_.front();
-        ready_.pop_front();
-        RunState& run = runs_[run_id];
-        if (BudgetSpent(config_, run)) {  // cannot happen (checked on every result), but never dispatch past it
-          MarkDone(run);
-          continue;
-        }
-        std::optional<PendingEvaluation> pending = NextEvaluation(config_, run);
-        if (!pending) continue;
-        const std::uint64_t id = EvaluationId(run_id, pending->ordinal);
-        ToWire(InputFor(config_, run, *pending), id, static_cast<std::uint64_t>(run_id), request->add_items());
-        const auto lease_seconds = options_.lease_base_seconds + options_.lease_per_step_seconds * pending->steps;
-        leases_[id] = Lease{
-            run_id, std::move(*pending), identity,
-            Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(lease_seconds))};
+      while (request->items_size() < std::min(room, options_.max_batch)) {
+        std::optional<RunQueue::Item> item = queue_.Next(limit);
+        if (!item) break;
+        const RunPipeline& run = queue_.run(item->run_id);
+        wire::EvaluationItem* wire_item = request->add_items();
+        ToWire(InputFor(config_, run.state(), item->slot->pending), item->slot->id,
+               static_cast<std::uint64_t>(item->run_id), wire_item);
+        wire_item->set_speculative(item->slot->speculative);
+        const double lease_seconds = options_.lease_base_seconds + options_.lease_per_step_seconds * item->slot->pending.steps;
+        leases_[item->slot->id] = Lease{item->run_id, identity, Clock::now() + FromSeconds(lease_seconds)};
         ++worker.in_flight;
       }
       if (request->items_size() > 0) SendTo(identity, envelope);
+      if (request->items_size() < std::min(room, options_.max_batch)) break;  // nothing left to dispatch
     }
   }
 
   void SendHeartbeats(Clock::time_point now) {
     for (auto& [identity, worker] : workers_) {
-      if (std::chrono::duration_cast<std::chrono::milliseconds>(now - worker.last_sent).count() >=
-          options_.heartbeat_ms) {
+      if (std::chrono::duration_cast<std::chrono::milliseconds>(now - worker.last_sent).count() >= options_.heartbeat_ms) {
         wire::Envelope heartbeat;
         heartbeat.mutable_heartbeat();
         SendTo(identity, heartbeat);
@@ -423,13 +479,35 @@ class Scheduler {
     for (auto it = leases_.begin(); it != leases_.end();) {
       if (now >= it->second.deadline) {
         spdlog::warn("lease of evaluation {:#x} (run {}) expired; requeued", it->first, it->second.run_id);
-        if (auto w = workers_.find(it->second.worker); w != workers_.end()) --w->second.in_flight;
-        ready_.push_front(it->second.run_id);
-        it = leases_.erase(it);
+        auto expired = it++;
+        Unlease(expired);
       } else {
         ++it;
       }
     }
+    for (auto it = voided_.begin(); it != voided_.end();) {
+      if (now >= it->second.forget_at) it = voided_.erase(it);
+      else ++it;
+    }
+  }
+
+  // A master_progress row, and every connected worker's last-seen time.
+  void RecordProgress(Clock::time_point now) {
+    ProgressRecord p;
+    for (const RunPipeline& r : queue_.runs()) {
+      p.evaluations += r.state().evaluations;
+      p.steps_spent += r.state().steps_spent;
+      p.cpu_seconds_spent += r.state().cpu_seconds_spent;
+    }
+    p.runs_done = queue_.done();
+    p.workers = static_cast<int>(workers_.size());
+    p.slots = TotalSlots();
+    store_.RecordProgress(p);
+    for (auto& [identity, worker] : workers_) {
+      store_.RecordWorkerEvaluations(worker.record.worker_id, worker.evaluations);
+      worker.evaluations = 0;
+    }
+    last_record_ = now;
   }
 
   Status Commit() {
@@ -446,54 +524,52 @@ class Scheduler {
   }
 
   void PrintProgress(Clock::time_point now) {
-    const double elapsed = Seconds(now - start_);
-    const double rate = (elapsed > 0) ? applied_ / elapsed : 0;
+    ProgressSnapshot p;
     double spent = 0, budget = 0;
-    int active = 0, done = 0, slots = 0;
-    for (const RunState& r : runs_) {
-      spent +=
-          std::min(config_.budget_unit == BudgetUnit::kSteps ? static_cast<double>(r.steps_spent) : r.cpu_seconds_spent,
-                   config_.budget_per_run);
+    for (const RunPipeline& r : queue_.runs()) {
+      const RunState& s = r.state();
+      spent += std::min(config_.budget_unit == BudgetUnit::kSteps ? static_cast<double>(s.steps_spent) : s.cpu_seconds_spent,
+                        config_.budget_per_run);
       budget += config_.budget_per_run;
-      (r.phase == RunPhase::kDone ? done : active)++;
     }
-    for (const auto& [identity, worker] : workers_) slots += worker.slots();
-    const double share = budget > 0 ? spent / budget : 1;
-    const double spent_now =
-        config_.budget_unit == BudgetUnit::kSteps ? static_cast<double>(TotalSteps() - start_steps_) : 0;
-    std::string eta = "?";
-    if (config_.budget_unit == BudgetUnit::kSteps && spent_now > 0 && elapsed > 1) {
-      const double seconds = (budget - spent) / (spent_now / elapsed);
-      char buffer[32];
-      std::snprintf(buffer, sizeof buffer, "%dm%02ds", static_cast<int>(seconds) / 60, static_cast<int>(seconds) % 60);
-      eta = buffer;
+    p.active_runs = queue_.active();
+    p.done_runs = queue_.done();
+    p.applied = applied_;
+    p.elapsed_seconds = Seconds(now - start_);
+    p.workers = static_cast<int>(workers_.size());
+    p.slots = TotalSlots();
+    p.budget_share = budget > 0 ? spent / budget : 1;
+    const double spent_now = config_.budget_unit == BudgetUnit::kSteps ? static_cast<double>(TotalSteps() - start_steps_) : 0;
+    if (config_.budget_unit == BudgetUnit::kSteps && spent_now > 0 && p.elapsed_seconds > 1) {
+      p.eta_seconds = (budget - spent) / (spent_now / p.elapsed_seconds);
     }
-    std::fprintf(stderr,
-                 "[master] runs: %d active, %d done | %lld evaluations (%.1f/s) | %zu workers, %d slots | budget "
-                 "%.1f%% | ETA %s\n",
-                 active, done, static_cast<long long>(applied_), rate, workers_.size(), slots, 100 * share,
-                 eta.c_str());
+    p.speculation_limit = limit_;
+    p.speculative_applied = speculative_applied_;
+    p.speculative_wasted = speculative_wasted_;
+    std::fprintf(stderr, "%s\n", FormatProgressLine(p).c_str());
     last_progress_ = now;
   }
 
   const CampaignConfig& config_;
   std::string fingerprint_;
   Store& store_;
-  std::vector<RunState> runs_;
+  RunQueue queue_;
   MasterOptions options_;
+  int speculation_;  // the setting: 1, K, or kSpeculationAuto
+  int limit_ = 1;    // the limit of the last dispatch
   zmq::context_t context_{1};
   zmq::socket_t socket_;
   std::unique_ptr<ZapHandler> zap_;            // with CURVE keys only; destroyed before socket_
   std::unique_ptr<HandshakeMonitor> monitor_;  // with CURVE keys only
   RepeatLimiter handshake_log_{kHandshakeReportInterval};
-  std::deque<int> ready_;                            // runs waiting for a worker
-  std::unordered_map<std::uint64_t, Lease> leases_;  // evaluation id -> lease
-  std::map<std::string, Worker> workers_;            // routing id -> worker
-  int done_ = 0;                                     // runs in phase kDone
-  std::int64_t applied_ = 0, ignored_ = 0;
+  std::unordered_map<std::uint64_t, Lease> leases_;   // evaluation id -> lease
+  std::unordered_map<std::uint64_t, Voided> voided_;  // cancelled evaluation id -> its run
+  std::map<std::string, std::vector<std::uint64_t>> cancels_;  // worker identity -> ids to cancel
+  std::map<std::string, Worker> workers_;             // routing id -> worker
+  std::int64_t applied_ = 0, ignored_ = 0, speculative_applied_ = 0, speculative_wasted_ = 0;
   std::int64_t start_steps_ = 0;
   Status fatal_;
-  Clock::time_point start_, last_commit_, last_progress_;
+  Clock::time_point start_, last_commit_, last_progress_, last_record_;
 };
 
 }  // namespace

@@ -3,10 +3,13 @@
 //   poll -> ZAP requests (with CURVE keys: master/zap_handler.h) -> worker messages (hello,
 //   results, heartbeats, drain) -> dispatch work -> heartbeats -> purge silent workers and
 //   expired leases -> commit -> progress line.
-// Every run has at most one evaluation in flight. A dispatched evaluation is leased to a worker;
-// when the worker goes silent or the lease expires the evaluation goes back to the queue, and a
-// late result for it is ignored. Each worker is kept `prefetch` items ahead of its capacity so that
-// it never waits on the network between evaluations.
+// A run has its next evaluation in flight and, when slots would otherwise idle, children predicted
+// after it (speculation: master/run_queue.h, master/run_pipeline.h, docs/speculation.md); results
+// are applied in each run's order, so the lineage is the same for any speculation. A dispatched
+// evaluation is leased to a worker; when the worker goes silent or the lease expires the
+// evaluation goes back to the queue, and a late result for it is ignored. Each worker is kept
+// `prefetch` items ahead of its capacity so that it never waits on the network between
+// evaluations.
 #pragma once
 
 #include <atomic>
@@ -36,6 +39,7 @@ struct MasterOptions {
   bool progress = true;                  // print the progress line on stderr
   bool allow_null_evaluators = false;    // accept `chainlab worker --null` (benchmarks)
   int max_batch = 64;                    // items per request message
+  std::optional<int> speculation;   // overrides the config's scheduler.speculation (1, K, kSpeculationAuto)
   std::optional<CurveServerKeys> curve;  // CurveZMQ (docs/security.md); unset: plaintext (the caller
                                          // restricts it to loopback)
 };
@@ -43,6 +47,7 @@ struct MasterOptions {
 struct MasterSummary {
   bool complete = false;         // every run is done
   std::int64_t evaluations = 0;  // results applied in this session
+  std::int64_t speculative_applied = 0, speculative_wasted = 0;  // in this session
   double wall_seconds = 0;
 };
 

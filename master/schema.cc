@@ -165,6 +165,54 @@ CREATE TABLE reevaluations (  -- schema 2
   PRIMARY KEY (run_id, ordinal)
 ) WITHOUT ROWID;
 )sql",
+    // 2 -> 3: speculative evaluation's accounting per run; the master's checks and verification of
+    // worker results, and the workers it cut off; the progress of the master over time (for
+    // `chainlab dashboard`). Existing rows get zeros and NULLs.
+    R"sql(
+ALTER TABLE runs ADD COLUMN speculative_dispatched INTEGER NOT NULL DEFAULT 0;
+ALTER TABLE runs ADD COLUMN speculative_applied INTEGER NOT NULL DEFAULT 0;
+ALTER TABLE runs ADD COLUMN speculative_wasted INTEGER NOT NULL DEFAULT 0;
+ALTER TABLE runs ADD COLUMN wasted_steps INTEGER NOT NULL DEFAULT 0;
+ALTER TABLE runs ADD COLUMN wasted_cpu_seconds REAL NOT NULL DEFAULT 0;
+ALTER TABLE workers ADD COLUMN worker_group TEXT NOT NULL DEFAULT '';
+ALTER TABLE workers ADD COLUMN public_key TEXT;
+ALTER TABLE workers ADD COLUMN status TEXT NOT NULL DEFAULT 'ok';
+ALTER TABLE workers ADD COLUMN cut_off_reason TEXT;
+ALTER TABLE workers ADD COLUMN cut_off_at REAL;
+ALTER TABLE workers ADD COLUMN results_rejected INTEGER NOT NULL DEFAULT 0;
+ALTER TABLE workers ADD COLUMN results_verified INTEGER NOT NULL DEFAULT 0;
+ALTER TABLE workers ADD COLUMN disagreements INTEGER NOT NULL DEFAULT 0;
+CREATE TABLE worker_rejections (  -- schema 3
+  worker_id TEXT NOT NULL,
+  rule TEXT NOT NULL,
+  count INTEGER NOT NULL,
+  last_at REAL NOT NULL,
+  PRIMARY KEY (worker_id, rule)
+) WITHOUT ROWID;
+CREATE TABLE disagreements (  -- schema 3
+  id INTEGER PRIMARY KEY,
+  at REAL NOT NULL,
+  run_id INTEGER NOT NULL,
+  ordinal INTEGER NOT NULL,
+  worker_id TEXT NOT NULL,
+  fitness REAL NOT NULL,
+  success INTEGER NOT NULL,
+  first_success_step INTEGER NOT NULL,
+  steps_simulated INTEGER NOT NULL,
+  agreed_fitness REAL,
+  agreed_by TEXT,
+  outcome TEXT NOT NULL
+);
+CREATE TABLE master_progress (  -- schema 3
+  at REAL PRIMARY KEY,
+  evaluations INTEGER NOT NULL,
+  steps_spent INTEGER NOT NULL,
+  cpu_seconds_spent REAL NOT NULL,
+  runs_done INTEGER NOT NULL,
+  workers INTEGER NOT NULL,
+  slots INTEGER NOT NULL
+);
+)sql",
 };
 static_assert(std::size(kMigrations) == kSchemaVersion - 1, "one migration per schema version step");
 

@@ -1,12 +1,16 @@
 #include "master/store.h"
 
+#include <chrono>
 #include <cstring>
 #include <ctime>
 
 namespace chainlab {
 namespace {
 
-double Now() { return static_cast<double>(std::time(nullptr)); }
+// Unix time in seconds, with its fraction.
+double Now() {
+  return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
+}
 
 std::string IsoNow() {
   char buffer[32];
@@ -122,10 +126,14 @@ Result<CampaignRecord> Store::ReadCampaign() {
 }
 
 Result<std::vector<RunState>> Store::LoadRuns(const CampaignConfig& config) {
+  // A schema-2 file opened read-only has no speculation columns: zeros.
+  const std::string speculation = schema_version_ >= 3 ? "speculative_dispatched, speculative_applied, "
+                                                         "speculative_wasted, wasted_steps, wasted_cpu_seconds"
+                                                       : "0, 0, 0, 0, 0.0";
   Statement q = db_.Prepare(
       "SELECT run_id, status, parent_genome, parent_fitness, target_distance, evaluation_steps, generation, "
       "generations_since_event, evaluations, steps_spent, cpu_seconds_spent, lineage_length, successes, "
-      "easings FROM runs ORDER BY run_id");
+      "easings, " + speculation + " FROM runs ORDER BY run_id");
   if (!q.ok()) return q.error();
   std::vector<RunState> runs;
   while (q.Step()) {
@@ -154,6 +162,7 @@ Result<std::vector<RunState>> Store::LoadRuns(const CampaignConfig& config) {
     s.lineage_length = q.Int(11);
     s.successes = static_cast<int>(q.Int(12));
     s.easings = static_cast<int>(q.Int(13));
+    s.speculation = {q.Int(14), q.Int(15), q.Int(16), q.Int(17), q.Real(18)};
     runs.push_back(std::move(s));
   }
   if (!q.error().ok()) return q.error();
@@ -202,12 +211,16 @@ void Store::RecordTransition(const CampaignConfig& config, const RunState& after
 
 void Store::RecordWorker(const WorkerRecord& worker) { workers_.push_back(worker); }
 
+void Store::RecordProgress(const ProgressRecord& progress) { progress_.push_back({Now(), progress}); }
+
 void Store::RecordWorkerEvaluations(std::string_view worker_id, std::int64_t evaluations) {
   worker_counts_.push_back({std::string(worker_id), evaluations});
 }
 
 Status Store::Commit() {
-  if (buffered() == 0 && workers_.empty() && worker_counts_.empty() && evaluations_.empty()) return Status::Ok();
+  if (buffered() == 0 && workers_.empty() && worker_counts_.empty() && evaluations_.empty() && progress_.empty()) {
+    return Status::Ok();
+  }
   if (Status s = db_.Exec("BEGIN IMMEDIATE"); !s.ok()) return s;
   if (Status s = WriteBuffer(); !s.ok()) {
     db_.Exec("ROLLBACK");
@@ -229,6 +242,7 @@ void Store::ClearBuffer() {
   evaluations_.clear();
   workers_.clear();
   worker_counts_.clear();
+  progress_.clear();
   dirty_runs_.clear();
   dirty_index_.assign(dirty_index_.size(), -1);
 }
@@ -367,7 +381,12 @@ Status Store::WriteBuffer() {
                                           "successes",
                                           "easings",
                                           "rng_state",
-                                          "updated_at"},
+                                          "updated_at",
+                                          "speculative_dispatched",
+                                          "speculative_applied",
+                                          "speculative_wasted",
+                                          "wasted_steps",
+                                          "wasted_cpu_seconds"},
                                          "REPLACE"));
   const double now = Now();
   for (const auto& [run_id, s] : dirty_runs_) {
@@ -397,8 +416,14 @@ Status Store::WriteBuffer() {
         .Bind(":successes", s.successes)
         .Bind(":easings", s.easings)
         .Bind(":rng_state", RngState(s))
-        .Bind(":updated_at", now);
+        .Bind(":updated_at", now)
+        .Bind(":speculative_dispatched", s.speculation.dispatched)
+        .Bind(":speculative_applied", s.speculation.applied)
+        .Bind(":speculative_wasted", s.speculation.wasted)
+        .Bind(":wasted_steps", s.speculation.wasted_steps)
+        .Bind(":wasted_cpu_seconds", s.speculation.wasted_cpu_seconds);
     check(runs.Run());
+
   }
   Statement workers = db_.Prepare(
       InsertSql("workers", {"worker_id", "host", "pid", "capacity", "null_evaluator", "first_seen", "last_seen"}) +
@@ -419,6 +444,15 @@ Status Store::WriteBuffer() {
   for (const auto& [id, n] : worker_counts_) {
     counts.Bind(":evaluations", n).Bind(":now", now).Bind(":worker_id", id);
     check(counts.Run());
+  }
+  Statement progress = db_.Prepare(InsertSql(
+      "master_progress", {"at", "evaluations", "steps_spent", "cpu_seconds_spent", "runs_done", "workers", "slots"},
+      "REPLACE"));
+  for (const auto& [at, p] : progress_) {
+    progress.Bind(":at", at).Bind(":evaluations", p.evaluations).Bind(":steps_spent", p.steps_spent)
+        .Bind(":cpu_seconds_spent", p.cpu_seconds_spent).Bind(":runs_done", p.runs_done).Bind(":workers", p.workers)
+        .Bind(":slots", p.slots);
+    check(progress.Run());
   }
   return status;
 }

@@ -42,6 +42,15 @@ struct WorkerRecord {
   bool null_evaluator = false;
 };
 
+// The master's progress at one moment (a master_progress row; `chainlab dashboard` reads them).
+struct ProgressRecord {
+  std::int64_t evaluations = 0;     // over every run, applied
+  std::int64_t steps_spent = 0;
+  double cpu_seconds_spent = 0;
+  int runs_done = 0;
+  int workers = 0, slots = 0;       // connected now
+};
+
 // One regime x trial group of runs, as `chainlab status` summarises it (from the run_state view).
 struct TrialSummary {
   int regime = 0;
@@ -94,7 +103,10 @@ class Store {
   // Buffers a run's state change without a result (e.g. done: budget spent).
   void RecordRunState(const RunState& state);
   void RecordWorker(const WorkerRecord& worker);
+  // Adds to a worker's accepted results and sets its last-seen time (to now).
   void RecordWorkerEvaluations(std::string_view worker_id, std::int64_t evaluations);
+  // Buffers a master_progress row stamped now.
+  void RecordProgress(const ProgressRecord& progress);
   // Writes everything buffered in one transaction. On error nothing of the batch is written and
   // the buffer is kept, so that a later Commit can retry.
   Status Commit();
@@ -105,6 +117,9 @@ class Store {
   // Reads (store_queries.cc).
   // Per regime and trial, in that order.
   Result<std::vector<TrialSummary>> TrialSummaries();
+  // Speculative evaluation summed over the runs (zeros before schema 3).
+  Result<SpeculationStats> SpeculationTotals();
+
   // The parent run `run_id` had after generation `generation` (the last lineage entry adopted at
   // or before it; unset: its current parent); nullopt if it has none yet.
   Result<std::optional<RecordedController>> ParentAfterGeneration(const CampaignConfig& config, int run_id,
@@ -174,6 +189,7 @@ class Store {
   std::vector<EvaluationRow> evaluations_;
   std::vector<WorkerRecord> workers_;
   std::vector<std::pair<std::string, std::int64_t>> worker_counts_;
+  std::vector<std::pair<double, ProgressRecord>> progress_;  // (time, record)
   std::vector<std::pair<int, RunState>> dirty_runs_;  // latest state per run, in first-touch order
   std::vector<int> dirty_index_;                      // run_id -> index into dirty_runs_, or -1
 };

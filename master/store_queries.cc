@@ -53,7 +53,21 @@ Result<std::vector<TrialSummary>> Store::TrialSummaries() {
   return trials;
 }
 
-Result<std::optional<RecordedController>> Store::ParentAfterGeneration(const CampaignConfig& config, int run_id,
+Result<SpeculationStats> Store::SpeculationTotals() {
+  SpeculationStats total;
+  if (schema_version_ < 3) return total;
+  Statement q = db_.Prepare(
+      "SELECT total(speculative_dispatched), total(speculative_applied), total(speculative_wasted), "
+      "total(wasted_steps), total(wasted_cpu_seconds) FROM runs");
+  if (!q.ok()) return q.error();
+  if (!q.Step()) return q.error();
+  total = {static_cast<std::int64_t>(q.Real(0)), static_cast<std::int64_t>(q.Real(1)),
+           static_cast<std::int64_t>(q.Real(2)), static_cast<std::int64_t>(q.Real(3)), q.Real(4)};
+  return total;
+}
+
+Result<std::optional<RecordedController>> Store::ParentAfterGeneration(
+const CampaignConfig& config, int run_id,
                                                                        std::optional<std::int64_t> generation) {
   // The parent after generation G: the last entry adopted at or before G (ordinal 0 at generation 0).
   Statement q = db_.Prepare("SELECT ordinal, generation, fitness, target_distance, evaluation_steps, " +

@@ -30,7 +30,21 @@ Result<std::string> FormatSummary(Store& store) {
   std::snprintf(line, sizeof line, "%lld of %lld runs done, %lld evaluations\n", static_cast<long long>(done),
                 static_cast<long long>(runs), static_cast<long long>(evaluations));
   out += line;
+  auto speculation = store.SpeculationTotals();
+  if (!speculation.ok()) return speculation.status();
+  const SpeculationStats& s = speculation.value();
+  if (s.dispatched > 0) {
+    const std::int64_t settled = s.applied + s.wasted;
+    std::snprintf(line, sizeof line,
+                  "speculation: %lld evaluated ahead, %lld applied, %lld wasted (%.0f%% useful; %lld steps, %.1f CPU s "
+                  "wasted)\n",
+                  static_cast<long long>(s.dispatched), static_cast<long long>(s.applied),
+                  static_cast<long long>(s.wasted), settled > 0 ? 100.0 * s.applied / settled : 0.0,
+                  static_cast<long long>(s.wasted_steps), s.wasted_cpu_seconds);
+    out += line;
+  }
   return out;
+
 }
 
 }  // namespace chainlab

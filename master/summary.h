@@ -1,6 +1,7 @@
 // The campaign summary that `chainlab run` prints at the end and `chainlab status` prints for any
 // campaign database: per regime and trial, the runs, how many are done, the best and mean target
-// distance, and the successes. Read through the run_state view (docs/schema.md).
+// distance, and the successes; and what speculative evaluation cost. Read through the run_state view
+// (docs/schema.md).
 #pragma once
 
 #include <string>

@@ -52,6 +52,7 @@ std::string BodyName(const wire::Envelope& envelope) {
     case wire::Envelope::kDrain: return "drain";
     case wire::Envelope::kShutdown: return "shutdown";
     case wire::Envelope::kReject: return "reject";
+    case wire::Envelope::kCancel: return "cancel";
     case wire::Envelope::BODY_NOT_SET: break;
   }
   return "empty";

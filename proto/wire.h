@@ -13,7 +13,8 @@
 namespace chainlab {
 
 // Incremented whenever a change to proto/chainlab.proto would be misread by an older peer.
-// 2: Reject carries a RejectCode, and peers act on it instead of the reason's text.
+// 2: Reject carries a RejectCode, and peers act on it instead of the reason's text; Cancel;
+//    EvaluationItem.speculative; Hello.group.
 inline constexpr std::uint32_t kProtocolVersion = 2;
 
 // The largest message either side accepts (a batch of evaluations is a few hundred kB at most).

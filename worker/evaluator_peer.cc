@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <deque>
 #include <memory>
@@ -84,9 +85,10 @@ class Session {
     h->set_worker_id(options_.worker_id);
     h->set_host(HostName());
     h->set_pid(static_cast<std::uint32_t>(getpid()));
-    h->set_capacity(1);
+    h->set_capacity(static_cast<std::uint32_t>(options_.capacity));
     h->set_model_fingerprint(ModelFingerprint());
     h->set_null_evaluator(options_.null_evaluator);
+    h->set_group(options_.group);
     Send(socket_, hello);
     last_sent_ = last_hello_ = Clock::now();
   }
@@ -136,6 +138,12 @@ class Session {
         case wire::Envelope::kRequest:
           for (const auto& item : envelope.request().items()) work_.push_back(item);
           break;
+        case wire::Envelope::kCancel: {
+          const auto& ids = envelope.cancel().evaluation_ids();
+          const std::set<std::uint64_t> cancelled(ids.begin(), ids.end());
+          std::erase_if(work_, [&](const wire::EvaluationItem& item) { return cancelled.count(item.evaluation_id()) > 0; });
+          break;
+        }
         case wire::Envelope::kHeartbeat: break;
         case wire::Envelope::kDrain: spdlog::info("master asks to drain: {}", envelope.drain().reason()); break;
         case wire::Envelope::kShutdown:
@@ -165,8 +173,15 @@ class Session {
   void EvaluateOne() {
     wire::Envelope reply;
     do {
-      const wire::EvaluationItem item = std::move(work_.front());
-      work_.pop_front();
+      // The runs' own next evaluations before the ones evaluated ahead (docs/speculation.md); a null
+      // evaluator answers everything at once, in order.
+      auto next = work_.begin();
+      if (!options_.null_evaluator) {
+        next = std::find_if(work_.begin(), work_.end(), [](const wire::EvaluationItem& i) { return !i.speculative(); });
+        if (next == work_.end()) next = work_.begin();
+      }
+      const wire::EvaluationItem item = std::move(*next);
+      work_.erase(next);
       wire::EvaluationResult* out = reply.mutable_results()->add_results();
       if (options_.null_evaluator) {
         ToWire(NullEvaluation(item), item.evaluation_id(), out);

@@ -16,7 +16,9 @@ namespace chainlab {
 struct EvaluatorOptions {
   std::string endpoint;           // tcp://HOST:PORT of the master
   std::string worker_id;          // stable name for the master's records, e.g. "host:pid"
+  std::string group;              // the `chainlab worker` that started it ("host:pid"), or ""
   bool null_evaluator = false;    // answer instantly with synthetic results (benchmarks)
+  int capacity = 1;               // evaluations it holds at once: 1, more only for a null evaluator
   int heartbeat_ms = 1000;        // send a heartbeat when idle this long
   int master_timeout_ms = 10000;  // master silent this long: reconnect
   int backoff_initial_ms = 250;   // first reconnection delay, doubled up to backoff_max_ms

@@ -30,7 +30,9 @@ Result<pid_t> StartEvaluator(const SupervisorOptions& o, int index) {
     EvaluatorOptions e;
     e.endpoint = o.endpoint;
     e.worker_id = HostName() + ":" + std::to_string(getpid()) + "/" + std::to_string(index);
+    e.group = HostName() + ":" + std::to_string(getppid());
     e.null_evaluator = o.null_evaluator;
+    e.capacity = o.null_evaluator ? o.null_capacity : 1;
     e.heartbeat_ms = o.heartbeat_ms;
     e.master_timeout_ms = o.master_timeout_ms;
     e.curve = o.curve;

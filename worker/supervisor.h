@@ -16,6 +16,7 @@ struct SupervisorOptions {
   std::string endpoint;         // the master's tcp://HOST:PORT
   int processes = 1;            // evaluator processes; >= 1
   bool null_evaluator = false;  // synthetic results (benchmarks only)
+  int null_capacity = 1;        // slots each null evaluator announces (to stand in for many cores)
   int heartbeat_ms = 1000;
   int master_timeout_ms = 10000;
   std::optional<CurveClientKeys> curve;  // unset: plaintext

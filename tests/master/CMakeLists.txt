@@ -10,3 +10,5 @@ chainlab_test(summary_test SOURCES summary_test.cc LIBS chainlab_master LABELS u
 chainlab_test(zap_handler_test SOURCES zap_handler_test.cc LIBS chainlab_master LABELS integration)
 chainlab_test(replay_test SOURCES replay_test.cc LIBS chainlab_master LABELS unit)
 chainlab_test(lineage_hash_test SOURCES lineage_hash_test.cc LIBS chainlab_master LABELS unit)
+chainlab_test(run_pipeline_test SOURCES run_pipeline_test.cc LIBS chainlab_master LABELS unit)
+chainlab_test(run_queue_test SOURCES run_queue_test.cc LIBS chainlab_master LABELS unit)

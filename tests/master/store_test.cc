@@ -535,15 +535,67 @@ TEST(StoreRefusal, DatabaseOfANewerSchema) {
   EXPECT_TRUE(Contains(store.status().message(), std::to_string(kSchemaVersion + 1)));
 }
 
-// Turns a schema-2 database into the schema-1 database the previous chainlab wrote (schema 2 only
-// added the reevaluations table and the two evaluation_ordinal columns).
+// Turns a current database into the schema-2 database the previous chainlab wrote (schema 3 only
+// added the speculation columns of runs, the checks' columns of workers, and three tables).
+void DowngradeToSchema2(Store& store) {
+  std::string sql;
+  for (const char* column : {"speculative_dispatched", "speculative_applied", "speculative_wasted", "wasted_steps",
+                             "wasted_cpu_seconds"}) {
+    sql += std::string("ALTER TABLE runs DROP COLUMN ") + column + "; ";
+  }
+  for (const char* column : {"worker_group", "public_key", "status", "cut_off_reason", "cut_off_at", "results_rejected",
+                             "results_verified", "disagreements"}) {
+    sql += std::string("ALTER TABLE workers DROP COLUMN ") + column + "; ";
+  }
+  sql += "DROP TABLE worker_rejections; DROP TABLE disagreements; DROP TABLE master_progress; "
+         "UPDATE schema_version SET version = 2";
+  ASSERT_TRUE(Raw(store).Exec(sql).ok());
+}
+
+// And into the schema-1 database before that (schema 2 only added the reevaluations table and the
+// two evaluation_ordinal columns).
 void DowngradeToSchema1(Store& store) {
+  DowngradeToSchema2(store);
   ASSERT_TRUE(Raw(store)
                   .Exec("DROP TABLE reevaluations; ALTER TABLE lineage DROP COLUMN evaluation_ordinal; "
                         "ALTER TABLE successes DROP COLUMN evaluation_ordinal; "
                         "UPDATE schema_version SET version = 1")
                   .ok());
 }
+
+TEST(StoreMigration, SchemaTwoDatabaseIsMigratedAndKeepsItsRows) {
+  ScratchDir dir;
+  const std::string path = dir.File("v2.db");
+  const CampaignConfig config = StoreConfig();
+  Driven driven;
+  std::string hash_before;
+  {
+    std::unique_ptr<Store> store = CreateStore(path, config);
+    ASSERT_TRUE(store);
+    driven = Drive(config, store.get(), 1, SucceedsAtThree, UpToSevenEvaluations);
+    hash_before = store->LineageHash().value();
+    DowngradeToSchema2(*store);
+  }
+  std::unique_ptr<Store> store = OpenStore(path);
+  ASSERT_TRUE(store);
+  EXPECT_EQ(Count(*store, "SELECT version FROM schema_version"), kSchemaVersion);
+  EXPECT_EQ(Count(*store, "SELECT count(*) FROM master_progress"), 0);
+  EXPECT_EQ(Count(*store, "SELECT total(speculative_dispatched) FROM runs"), 0);
+  EXPECT_EQ(store->LineageHash().value(), hash_before);
+  auto runs = store->LoadRuns(config);
+  ASSERT_TRUE(runs.ok()) << runs.status().message();
+  ExpectSameRunState(runs.value()[1], driven.state);
+  std::unique_ptr<Store> fresh = OpenStore(dir.File("fresh.db"));
+  ASSERT_TRUE(fresh);
+  for (const char* table : {"runs", "workers", "worker_rejections", "disagreements", "master_progress"}) {
+    Database a = Raw(*store), b = Raw(*fresh);
+    Statement qa = a.Prepare(std::string("SELECT group_concat(name) FROM pragma_table_info('") + table + "')");
+    Statement qb = b.Prepare(std::string("SELECT group_concat(name) FROM pragma_table_info('") + table + "')");
+    ASSERT_TRUE(qa.Step() && qb.Step());
+    EXPECT_EQ(qa.Text(0), qb.Text(0)) << table;
+  }
+}
+
 
 TEST(StoreMigration, SchemaOneDatabaseIsMigratedAndKeepsItsRows) {
   ScratchDir dir;

@@ -1,0 +1,32 @@
+#include "master/progress.h"
+
+#include <cstdio>
+
+namespace chainlab {
+
+std::string FormatProgressLine(const ProgressSnapshot& p) {
+  const double rate = p.elapsed_seconds > 0 ? static_cast<double>(p.applied) / p.elapsed_seconds : 0;
+  std::string eta = "?";
+  if (p.eta_seconds >= 0) {
+    char buffer[32];
+    const long long s = static_cast<long long>(p.eta_seconds);
+    std::snprintf(buffer, sizeof buffer, "%lldm%02llds", s / 60, s % 60);
+    eta = buffer;
+  }
+  char line[320];
+  std::snprintf(line, sizeof line,
+                "[master] runs: %d active, %d done | %lld evaluations (%.1f/s) | %d workers, %d slots | budget %.1f%% | "
+                "ETA %s",
+                p.active_runs, p.done_runs, static_cast<long long>(p.applied), rate, p.workers, p.slots,
+                100 * p.budget_share, eta.c_str());
+  std::string out = line;
+  const std::int64_t settled = p.speculative_applied + p.speculative_wasted;
+  if (settled > 0) {
+    std::snprintf(line, sizeof line, " | speculation %d: %.0f%% useful", p.speculation_limit,
+                  100.0 * static_cast<double>(p.speculative_applied) / static_cast<double>(settled));
+    out += line;
+  }
+  return out;
+}
+
+}  // namespace chainlab

@@ -1,0 +1,27 @@
+// The master's progress line on stderr (every 2 s unless -q), as a pure function of what the
+// scheduler counted, e.g.
+//   [master] runs: 1 active, 0 done | 8124 evaluations (40.1/s) | 1 workers, 2 slots | budget 41.2% |
+//   ETA 4m51s | speculation 2: 93% useful
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+namespace chainlab {
+
+struct ProgressSnapshot {
+  int active_runs = 0, done_runs = 0;
+  std::int64_t applied = 0;          // results applied in this session
+  double elapsed_seconds = 0;        // since the session started
+  int workers = 0, slots = 0;
+  double budget_share = 0;           // of the whole campaign's budget, 0..1
+  double eta_seconds = -1;           // < 0: unknown
+  int speculation_limit = 1;         // evaluations in flight per run now (1: no speculation)
+  std::int64_t speculative_applied = 0, speculative_wasted = 0;  // in this session
+};
+
+// The line, without a trailing newline. The speculation part appears once anything was evaluated
+// ahead: "useful" is the share of speculative evaluations that were applied.
+std::string FormatProgressLine(const ProgressSnapshot& p);
+
+}  // namespace chainlab

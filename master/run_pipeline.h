@@ -1,0 +1,97 @@
+// One run's evaluations in flight, and the rule that makes speculation invisible in the lineage
+// (docs/speculation.md):
+//
+//   A run's results are applied strictly in the order of its evaluations, each to the state the
+//   sequential climber would have then; a result that changes the run voids every evaluation
+//   predicted after it, so the lineage is the same whatever was evaluated ahead.
+//
+// The window holds the run's next evaluation (slot 0, mandatory: the one the sequential climber
+// makes now) and up to K - 1 children predicted after it (PredictedEvaluation: the same parent and
+// environment, assuming each child before is rejected). Results may arrive in any order; Offer
+// stores one and applies every result at the head of the window; the first applied result that
+// changes the run (ChangesTheRun), or the end of the budget, discards the rest of the window.
+// No I/O and no clocks: the scheduler leases slots to workers and records what Offer returns.
+#pragma once
+
+#include <cstdint>
+#include <deque>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "common/evaluation.h"
+#include "master/campaign_config.h"
+#include "master/hill_climber.h"
+
+namespace chainlab {
+
+// The id of a run's evaluation on the wire: a hash of (run, evaluation ordinal, and the number of
+// decisions the run had made: adoptions + successes + easings). Two evaluations with the same id
+// have the same input, so a late or repeated result for an id is the right answer for it; one
+// predicted before a decision that voided it gets an id no later evaluation has. Never 0.
+std::uint64_t EvaluationId(int run_id, std::int64_t ordinal, const RunState& state_at_prediction);
+
+class RunPipeline {
+ public:
+  struct Slot {
+    PendingEvaluation pending;
+    std::uint64_t id = 0;
+    bool speculative = false;       // predicted: not the run's next evaluation when it was made
+    bool dispatched = false;        // held by a worker now
+    std::optional<EvaluationResult> result;
+    std::string source;             // who computed the result (a worker id), for the records
+  };
+
+  // A result that reached the run, in order.
+  struct Applied {
+    PendingEvaluation pending;
+    EvaluationResult result;
+    Transition transition;
+    bool speculative = false;  // it had been evaluated ahead
+    std::string source;
+  };
+  // Called for each applied result, in order, with the run's state right after it.
+  using OnApplied = std::function<void(const Applied&, const RunState& after)>;
+  struct Outcome {
+    bool stale = false;              // the id is not (or no longer) in the window: nothing happened
+    int applied = 0;                 // results applied, in evaluation order (each passed to OnApplied)
+    std::vector<Slot> discarded;     // voided slots (to cancel if dispatched; wasted if speculative)
+    bool finished = false;           // the run's budget is spent: it is done now
+  };
+
+  RunPipeline(const CampaignConfig& config, RunState state);
+
+  const RunState& state() const { return state_; }
+  int run_id() const { return state_.run_id; }
+  bool done() const { return state_.phase == RunPhase::kDone; }
+  int window() const { return static_cast<int>(slots_.size()); }
+
+  // The run's next evaluation, made if the window is empty; nullptr if it is already dispatched or
+  // the run is done (a spent budget moves it to kDone: finished() tells).
+  Slot* Mandatory();
+  // A new predicted slot at the end of the window, if the window holds fewer than `limit` slots
+  // and the next child can be predicted (PredictedEvaluation); nullptr otherwise. REQUIRES: the
+  // mandatory slot exists.
+  Slot* Speculate(int limit);
+  // The first slot that is neither dispatched nor answered (e.g. after a lost lease), or nullptr.
+  Slot* Undispatched();
+  // The slot with this id, or nullptr.
+  Slot* Find(std::uint64_t id);
+
+  // The slot `id` is no longer held by a worker (its lease expired, its worker left).
+  void Release(std::uint64_t id);
+  // Records `result` (computed by `source`) for slot `id` and applies what can be applied (above).
+  Outcome Offer(std::uint64_t id, const EvaluationResult& result, const std::string& source, const OnApplied& on_applied);
+  // Counts a late result of a voided slot as wasted work.
+  void RecordWaste(const EvaluationResult& result);
+  // Moves the run to kDone if its budget is spent; true if it did now.
+  bool FinishIfSpent();
+
+ private:
+  const CampaignConfig& config_;
+  RunState state_;
+  std::deque<Slot> slots_;  // ordinals state_.evaluations, +1, ...
+};
+
+}  // namespace chainlab

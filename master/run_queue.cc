@@ -1,0 +1,78 @@
+#include "master/run_queue.h"
+
+namespace chainlab {
+
+RunQueue::RunQueue(const CampaignConfig& config, std::vector<RunState> runs) : queued_(runs.size(), false) {
+  runs_.reserve(runs.size());
+  for (RunState& state : runs) runs_.emplace_back(config, std::move(state));
+  for (const RunPipeline& run : runs_) {
+    if (run.done()) ++done_;
+    else Ready(run.run_id());
+  }
+}
+
+std::vector<int> RunQueue::FinishSpentRuns() {
+  std::vector<int> finished;
+  for (RunPipeline& run : runs_) {
+    if (run.FinishIfSpent()) {
+      ++done_;
+      finished.push_back(run.run_id());
+    }
+  }
+  return finished;
+}
+
+void RunQueue::Ready(int run_id, bool front) {
+  if (queued_[static_cast<std::size_t>(run_id)]) return;
+  queued_[static_cast<std::size_t>(run_id)] = true;
+  if (front) mandatory_.push_front(run_id);
+  else mandatory_.push_back(run_id);
+}
+
+std::optional<RunQueue::Item> RunQueue::Next(int limit) {
+  while (!mandatory_.empty()) {
+    const int run_id = mandatory_.front();
+    mandatory_.pop_front();
+    queued_[static_cast<std::size_t>(run_id)] = false;
+    RunPipeline& run = runs_[static_cast<std::size_t>(run_id)];
+    if (run.done()) continue;
+    RunPipeline::Slot* slot = run.Mandatory();
+    if (run.done()) {  // its budget was spent exactly at the last result
+      ++done_;
+      continue;
+    }
+    if (slot == nullptr) continue;  // already held by a worker
+    slot->dispatched = true;
+    return Item{run_id, slot};
+  }
+  if (limit <= 1 || runs_.empty()) return std::nullopt;
+  // Speculation: one pass round-robin from the cursor; the first run that can take one more.
+  for (std::size_t visited = 0; visited < runs_.size(); ++visited) {
+    RunPipeline& run = runs_[cursor_];
+    cursor_ = (cursor_ + 1) % runs_.size();
+    if (run.done() || run.window() == 0) continue;  // a run with no window has mandatory work queued
+    RunPipeline::Slot* slot = run.Undispatched();
+    if (slot == nullptr) slot = run.Speculate(limit);
+    if (slot == nullptr) continue;
+    slot->dispatched = true;
+    return Item{run.run_id(), slot};
+  }
+  return std::nullopt;
+}
+
+RunPipeline::Outcome RunQueue::Offer(int run_id, std::uint64_t id, const EvaluationResult& result,
+                                     const std::string& source, const RunPipeline::OnApplied& on_applied) {
+  RunPipeline& run = runs_[static_cast<std::size_t>(run_id)];
+  RunPipeline::Outcome outcome = run.Offer(id, result, source, on_applied);
+  if (outcome.finished) ++done_;
+  else if (outcome.applied > 0) Ready(run_id);
+  return outcome;
+}
+
+void RunQueue::Release(int run_id, std::uint64_t id) {
+  RunPipeline& run = runs_[static_cast<std::size_t>(run_id)];
+  run.Release(id);
+  if (!run.done()) Ready(run_id, /*front=*/true);
+}
+
+}  // namespace chainlab

@@ -1,0 +1,328 @@
+// Tests of master/run_pipeline.h and the predictions it is built on (PredictedEvaluation,
+// ChangesTheRun in master/hill_climber.h): the invalidation rule on synthetic result sequences
+// (adoption, success and harden, Failure() and ease, re-evaluation, results out of order, a late
+// result of a voided evaluation, a duplicate), and the invariant itself: a run driven through the
+// pipeline, with any window and results in any order, makes exactly the transitions of the
+// sequential climber.
+#include "master/run_pipeline.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cstring>
+#include <random>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "common/fnv_hash.h"
+#include "master/campaign_config.h"
+#include "master/hill_climber.h"
+#include "tests/test_util.h"
+
+namespace chainlab {
+namespace {
+
+using testing::SameGenome;
+
+CampaignConfig PipelineConfig(int failure_generations = 5, double budget = 1e12) {
+  auto config = ParseCampaignConfig(R"(
+[campaign]
+name = "pipeline"
+seed = 11
+regimes = ["quadruped"]
+initial_distances = [0.0]
+runs_per_trial = 1
+[budget]
+unit = "steps"
+per_run = )" + std::to_string(budget) + R"(
+[scaffold]
+failure_generations = )" + std::to_string(failure_generations) + "\n",
+                                    "pipeline");
+  EXPECT_TRUE(config.ok()) << config.status().message();
+  return config.value();
+}
+
+EvaluationResult Outcome(double fitness, bool success = false, int steps = 100) {
+  EvaluationResult r;
+  r.fitness = fitness;
+  r.success = success;
+  r.first_success_step = success ? steps / 2 : -1;
+  r.steps_simulated = steps;
+  r.cpu_seconds = 0.01;
+  return r;
+}
+
+// A run in kChild with parent fitness 0.5 (its initial parent, rejected nothing yet).
+RunPipeline ChildPhase(const CampaignConfig& config) {
+  RunPipeline run(config, InitialRunState(config, 0));
+  RunPipeline::Slot* initial = run.Mandatory();
+  EXPECT_NE(initial, nullptr);
+  initial->dispatched = true;
+  run.Offer(initial->id, Outcome(0.5), "w", {});
+  EXPECT_EQ(run.state().phase, RunPhase::kChild);
+  return run;
+}
+
+// Fills the window to `k` slots (mandatory first) and marks them dispatched; their ids.
+std::vector<std::uint64_t> Fill(RunPipeline& run, int k) {
+  std::vector<std::uint64_t> ids;
+  if (RunPipeline::Slot* head = run.Mandatory()) {
+    head->dispatched = true;
+    ids.push_back(head->id);
+  }
+  while (RunPipeline::Slot* slot = run.Speculate(k)) {
+    slot->dispatched = true;
+    ids.push_back(slot->id);
+  }
+  return ids;
+}
+
+TEST(PredictedEvaluation, IsWhatNextEvaluationGivesAfterRejectedChildren) {
+  const CampaignConfig config = PipelineConfig(/*failure_generations=*/50);
+  RunPipeline run = ChildPhase(config);
+  RunState sequential = run.state();
+  std::vector<PendingEvaluation> predicted;
+  for (int ahead = 1; ahead <= 6; ++ahead) predicted.push_back(*PredictedEvaluation(config, run.state(), ahead));
+  ASSERT_TRUE(NextEvaluation(config, sequential));
+  Apply(config, sequential, *NextEvaluation(config, sequential), Outcome(0.1));  // rejected
+  for (const PendingEvaluation& p : predicted) {
+    auto next = NextEvaluation(config, sequential);
+    ASSERT_TRUE(next);
+    EXPECT_EQ(p.ordinal, next->ordinal);
+    EXPECT_EQ(p.seed, next->seed);
+    EXPECT_EQ(p.steps, next->steps);
+    EXPECT_EQ(p.target_distance, next->target_distance);
+    EXPECT_EQ(p.replacements, next->replacements);
+    EXPECT_TRUE(SameGenome(p.genome, next->genome));
+    Apply(config, sequential, *next, Outcome(0.1));
+  }
+}
+
+TEST(PredictedEvaluation, NeverCrossesTheFailure) {
+  const CampaignConfig config = PipelineConfig(/*failure_generations=*/5);
+  RunPipeline run = ChildPhase(config);
+  // Five children to the Failure(): the next one and four predicted, no more.
+  EXPECT_TRUE(PredictedEvaluation(config, run.state(), 4));
+  EXPECT_FALSE(PredictedEvaluation(config, run.state(), 5));
+  EXPECT_EQ(Fill(run, 64).size(), 5u);
+}
+
+TEST(PredictedEvaluation, NothingBeforeTheInitialParentIsKnown) {
+  const CampaignConfig config = PipelineConfig();
+  RunPipeline run(config, InitialRunState(config, 0));
+  ASSERT_NE(run.Mandatory(), nullptr);
+  EXPECT_EQ(run.Speculate(8), nullptr);
+}
+
+TEST(RunPipeline, ResultsOutOfOrderAreAppliedInOrder) {
+  const CampaignConfig config = PipelineConfig(50);
+  RunPipeline run = ChildPhase(config);
+  const std::vector<std::uint64_t> ids = Fill(run, 4);
+  ASSERT_EQ(ids.size(), 4u);
+  std::vector<std::int64_t> order;
+  auto record = [&](const RunPipeline::Applied& a, const RunState&) { order.push_back(a.pending.ordinal); };
+  EXPECT_EQ(run.Offer(ids[2], Outcome(0.1), "w", record).applied, 0);
+  EXPECT_EQ(run.Offer(ids[1], Outcome(0.1), "w", record).applied, 0);
+  EXPECT_EQ(run.Offer(ids[0], Outcome(0.1), "w", record).applied, 3);
+  EXPECT_EQ(run.Offer(ids[3], Outcome(0.1), "w", record).applied, 1);
+  EXPECT_EQ(order, (std::vector<std::int64_t>{1, 2, 3, 4}));
+  EXPECT_EQ(run.state().generation, 4);
+  EXPECT_EQ(run.state().speculation.applied, 3);
+  EXPECT_EQ(run.state().speculation.wasted, 0);
+}
+
+TEST(RunPipeline, AnAdoptionVoidsEveryLaterEvaluation) {
+  const CampaignConfig config = PipelineConfig(50);
+  RunPipeline run = ChildPhase(config);
+  const std::vector<std::uint64_t> ids = Fill(run, 4);
+  EXPECT_EQ(run.Offer(ids[2], Outcome(0.9), "w", {}).applied, 0);  // answered early, then voided
+  const RunPipeline::Outcome outcome = run.Offer(ids[0], Outcome(0.7), "w", {});  // adopted
+  EXPECT_EQ(outcome.applied, 1);
+  ASSERT_EQ(outcome.discarded.size(), 3u);
+  EXPECT_TRUE(outcome.discarded[0].dispatched);   // to cancel
+  EXPECT_FALSE(outcome.discarded[1].dispatched);  // its result came: wasted work
+  EXPECT_EQ(run.state().parent_fitness, 0.7);
+  EXPECT_EQ(run.state().lineage_length, 2);
+  EXPECT_EQ(run.state().speculation.wasted, 3);
+  EXPECT_EQ(run.state().speculation.wasted_steps, 100);
+  // Late results of voided evaluations change nothing.
+  EXPECT_TRUE(run.Offer(ids[1], Outcome(1.0), "w", {}).stale);
+  EXPECT_TRUE(run.Offer(ids[3], Outcome(1.0), "w", {}).stale);
+  EXPECT_EQ(run.state().generation, 1);
+  // The next evaluation is the child of the new parent, with an id no voided evaluation had.
+  RunPipeline::Slot* next = run.Mandatory();
+  ASSERT_NE(next, nullptr);
+  EXPECT_EQ(next->pending.ordinal, 2);
+  EXPECT_EQ(std::count(ids.begin(), ids.end(), next->id), 0);
+}
+
+TEST(RunPipeline, ASuccessAndItsHardenVoidLaterEvaluations) {
+  const CampaignConfig config = PipelineConfig(50);
+  RunPipeline run = ChildPhase(config);
+  const std::vector<std::uint64_t> ids = Fill(run, 3);
+  const RunPipeline::Outcome outcome = run.Offer(ids[0], Outcome(1.9, true), "w", {});
+  EXPECT_EQ(outcome.discarded.size(), 2u);
+  EXPECT_EQ(run.state().phase, RunPhase::kReevaluate);
+  EXPECT_EQ(run.state().successes, 1);
+  EXPECT_DOUBLE_EQ(run.state().target_distance, 0.01);
+}
+
+TEST(RunPipeline, FailureAndItsEaseEndTheWindowExactlyThere) {
+  const CampaignConfig config = PipelineConfig(/*failure_generations=*/3);
+  RunPipeline run = ChildPhase(config);
+  const std::vector<std::uint64_t> ids = Fill(run, 8);
+  ASSERT_EQ(ids.size(), 3u) << "the window stops at the child that fails";
+  for (std::uint64_t id : ids) run.Offer(id, Outcome(0.1), "w", {});
+  EXPECT_EQ(run.state().easings, 1);
+  EXPECT_EQ(run.state().phase, RunPhase::kReevaluate);
+  EXPECT_EQ(run.state().evaluation_steps, 110);
+  EXPECT_EQ(run.state().speculation.wasted, 0);
+}
+
+TEST(RunPipeline, AReevaluationThatDoesNotSucceedKeepsThePredictionsAfterIt) {
+  const CampaignConfig config = PipelineConfig(/*failure_generations=*/2);
+  RunPipeline run = ChildPhase(config);
+  for (std::uint64_t id : Fill(run, 2)) run.Offer(id, Outcome(0.1), "w", {});  // Failure(): ease
+  ASSERT_EQ(run.state().phase, RunPhase::kReevaluate);
+  const std::vector<std::uint64_t> ids = Fill(run, 3);  // re-evaluation, then two children
+  ASSERT_EQ(ids.size(), 3u);
+  run.Offer(ids[1], Outcome(0.2), "w", {});
+  const RunPipeline::Outcome outcome = run.Offer(ids[0], Outcome(0.3), "w", {});  // not a success
+  EXPECT_EQ(outcome.applied, 2);
+  EXPECT_TRUE(outcome.discarded.empty());
+  EXPECT_EQ(run.state().parent_fitness, 0.3);
+  EXPECT_EQ(run.state().generation, 3);
+}
+
+TEST(RunPipeline, AReevaluationThatSucceedsVoidsThePredictionsAfterIt) {
+  const CampaignConfig config = PipelineConfig(/*failure_generations=*/2);
+  RunPipeline run = ChildPhase(config);
+  for (std::uint64_t id : Fill(run, 2)) run.Offer(id, Outcome(0.1), "w", {});
+  const std::vector<std::uint64_t> ids = Fill(run, 3);
+  const RunPipeline::Outcome outcome = run.Offer(ids[0], Outcome(1.9, true), "w", {});
+  EXPECT_EQ(outcome.discarded.size(), 2u);
+  EXPECT_EQ(run.state().phase, RunPhase::kReevaluate);  // re-evaluated again at the new distance
+}
+
+TEST(RunPipeline, ADuplicateResultIsStale) {
+  const CampaignConfig config = PipelineConfig(50);
+  RunPipeline run = ChildPhase(config);
+  const std::vector<std::uint64_t> ids = Fill(run, 2);
+  EXPECT_FALSE(run.Offer(ids[1], Outcome(0.1), "w", {}).stale);
+  EXPECT_TRUE(run.Offer(ids[1], Outcome(0.4), "w", {}).stale) << "a second answer for an answered slot";
+  EXPECT_EQ(run.Offer(ids[0], Outcome(0.1), "w", {}).applied, 2);
+  EXPECT_TRUE(run.Offer(ids[0], Outcome(0.1), "w", {}).stale) << "an answer for an applied slot";
+  EXPECT_EQ(run.state().evaluations, 3);
+}
+
+TEST(RunPipeline, TheBudgetEndsTheRunAndVoidsWhatIsAhead) {
+  const CampaignConfig config = PipelineConfig(50, /*budget=*/250);
+  RunPipeline run = ChildPhase(config);  // 100 steps spent
+  const std::vector<std::uint64_t> ids = Fill(run, 4);
+  run.Offer(ids[0], Outcome(0.1), "w", {});  // 200
+  const RunPipeline::Outcome outcome = run.Offer(ids[1], Outcome(0.1), "w", {});  // 300: spent
+  EXPECT_TRUE(outcome.finished);
+  EXPECT_EQ(outcome.discarded.size(), 2u);
+  EXPECT_TRUE(run.done());
+  EXPECT_EQ(run.state().steps_spent, 300);
+  EXPECT_EQ(run.Mandatory(), nullptr);
+}
+
+TEST(RunPipeline, AReleasedSlotIsDispatchedAgainWithTheSameId) {
+  const CampaignConfig config = PipelineConfig(50);
+  RunPipeline run = ChildPhase(config);
+  const std::vector<std::uint64_t> ids = Fill(run, 2);
+  run.Release(ids[0]);
+  RunPipeline::Slot* again = run.Mandatory();
+  ASSERT_NE(again, nullptr);
+  EXPECT_EQ(again->id, ids[0]);
+}
+
+// A deterministic stand-in for the simulator: fitness from a hash of the input, a success (fitness
+// above 1.825) now and then, fewer steps than asked now and then.
+EvaluationResult Synthetic(const PendingEvaluation& p) {
+  Fnv1a64 hash;
+  hash.Add(p.genome.genes().data(), p.genome.size() * sizeof(double));
+  hash.Add(&p.target_distance, sizeof p.target_distance);
+  hash.Add(&p.steps, sizeof p.steps);
+  const std::uint64_t h = hash.value();
+  const double u = static_cast<double>(h >> 11) * 0x1.0p-53;
+  EvaluationResult r = Outcome(u < 0.9 ? u : 1.0 + u, u >= 0.95, p.steps - static_cast<int>(h % 7));
+  if (!r.success) r.fitness = std::min(r.fitness, 1.8);
+  return r;
+}
+
+struct Record {
+  std::int64_t ordinal;
+  double fitness;
+  bool adopted, success;
+  std::size_t events;
+  bool operator==(const Record&) const = default;
+};
+
+std::vector<Record> Sequential(const CampaignConfig& config) {
+  RunState s = InitialRunState(config, 0);
+  std::vector<Record> records;
+  while (auto next = NextEvaluation(config, s)) {
+    const EvaluationResult r = Synthetic(*next);
+    const Transition t = Apply(config, s, *next, r);
+    records.push_back({next->ordinal, r.fitness, t.adopted.has_value(), t.success.has_value(), t.scaffold.size()});
+  }
+  return records;
+}
+
+// The pipeline with window K, answering a random subset of the dispatched slots in random order,
+// now and then losing a lease: the same records as the sequential climber.
+TEST(RunPipeline, AnyWindowAndAnyOrderGiveTheSequentialTransitions) {
+  const CampaignConfig config = PipelineConfig(/*failure_generations=*/7, /*budget=*/100000);
+  const std::vector<Record> expected = Sequential(config);
+  ASSERT_GT(expected.size(), 300u);
+  int adoptions = 0, successes = 0, events = 0;
+  for (const Record& r : expected) {
+    adoptions += r.adopted;
+    successes += r.success;
+    events += static_cast<int>(r.events);
+  }
+  ASSERT_GT(adoptions, 5);
+  ASSERT_GT(successes, 1);
+  ASSERT_GT(events, 10);
+  for (int k : {1, 2, 3, 8, 64}) {
+    for (std::uint64_t seed : {1u, 2u, 3u}) {
+      std::mt19937_64 random(seed * 100 + static_cast<std::uint64_t>(k));
+      RunPipeline run(config, InitialRunState(config, 0));
+      std::vector<Record> records;
+      std::vector<std::pair<std::uint64_t, PendingEvaluation>> in_flight;
+      auto record = [&](const RunPipeline::Applied& a, const RunState&) {
+        records.push_back({a.pending.ordinal, a.result.fitness, a.transition.adopted.has_value(),
+                           a.transition.success.has_value(), a.transition.scaffold.size()});
+      };
+      for (int turn = 0; turn < 100000 && !run.done(); ++turn) {
+        RunPipeline::Slot* slot = run.Mandatory();
+        if (slot == nullptr) slot = run.Undispatched();
+        if (slot == nullptr) slot = run.Speculate(k);
+        if (slot != nullptr) {
+          slot->dispatched = true;
+          in_flight.push_back({slot->id, slot->pending});
+        }
+        if (in_flight.empty() || (slot != nullptr && random() % 2 == 0)) continue;
+        const std::size_t pick = random() % in_flight.size();
+        auto [id, pending] = in_flight[pick];
+        in_flight.erase(in_flight.begin() + static_cast<std::ptrdiff_t>(pick));
+        if (random() % 20 == 0) {
+          run.Release(id);  // the lease was lost: dispatched again later
+        } else {
+          run.Offer(id, Synthetic(pending), "w", record);
+          if (random() % 10 == 0) run.Offer(id, Synthetic(pending), "w", record);  // a duplicate
+        }
+      }
+      ASSERT_TRUE(run.done()) << "K " << k << " seed " << seed;
+      EXPECT_EQ(records, expected) << "K " << k << " seed " << seed;
+      if (k > 1) EXPECT_GT(run.state().speculation.applied, 0) << "K " << k;
+      if (k == 1) EXPECT_EQ(run.state().speculation.dispatched, 0);
+    }
+  }
+}
+
+}  // namespace
+}  // namespace chainlab
