@@ -75,9 +75,10 @@ void AddCampaignOptions(CLI::App* cmd, CampaignOptions& o, bool need_db) {
   cmd->add_option("--heartbeat-ms", o.heartbeat_ms, "Heartbeat interval")->capture_default_str();
   cmd->add_option("--worker-timeout-ms", o.worker_timeout_ms, "A worker silent this long is gone")
       ->capture_default_str();
-  cmd->add_option("--speculation", o.speculation,
-                  "Evaluations in flight per run: auto, or 1 (none) to 64 (default: the config's scheduler.speculation; "
-                  "docs/speculation.md)");
+  cmd->add_option(
+      "--speculation", o.speculation,
+      "Evaluations in flight per run: auto, or 1 (none) to 64 (default: the config's scheduler.speculation; "
+      "docs/speculation.md)");
 }
 
 int RunCampaignSession(const std::string& command, const CampaignOptions& o, bool local_workers) {

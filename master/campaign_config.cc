@@ -231,8 +231,8 @@ Result<CampaignConfig> ParseCampaignConfig(std::string_view toml_text, std::stri
                *node->value<std::int64_t>() <= kMaxSpeculation) {
       c.scheduler.speculation = static_cast<int>(*node->value<std::int64_t>());
     } else {
-      r.Fail("scheduler.speculation", "must be \"auto\" or an integer from 1 (none) to " +
-                                          std::to_string(kMaxSpeculation));
+      r.Fail("scheduler.speculation",
+             "must be \"auto\" or an integer from 1 (none) to " + std::to_string(kMaxSpeculation));
     }
   }
   if (!r.ok()) return r.status();

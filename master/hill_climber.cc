@@ -142,7 +142,6 @@ bool ChangesTheRun(const Transition& t) {
   return t.adopted.has_value() || !t.scaffold.empty() || t.success.has_value();
 }
 
-
 EvaluationInput InputFor(const CampaignConfig& config, const RunState& s, const PendingEvaluation& pending) {
   EvaluationInput input;
   input.morphology = s.morphology;

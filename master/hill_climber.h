@@ -35,11 +35,11 @@ Result<RunPhase> ParseRunPhase(std::string_view name);
 
 // Speculative evaluation's accounting for one run (docs/speculation.md).
 struct SpeculationStats {
-  std::int64_t dispatched = 0;     // speculative evaluations sent to workers
-  std::int64_t applied = 0;        // of those, applied in order (the sequential climber made them)
-  std::int64_t wasted = 0;         // of those, discarded (an earlier result changed the run, or the budget ended)
-  std::int64_t wasted_steps = 0;   // simulated steps of the discarded ones whose results came back
-  double wasted_cpu_seconds = 0;   // their CPU seconds (not counted in cpu_seconds_spent)
+  std::int64_t dispatched = 0;    // speculative evaluations sent to workers
+  std::int64_t applied = 0;       // of those, applied in order (the sequential climber made them)
+  std::int64_t wasted = 0;        // of those, discarded (an earlier result changed the run, or the budget ended)
+  std::int64_t wasted_steps = 0;  // simulated steps of the discarded ones whose results came back
+  double wasted_cpu_seconds = 0;  // their CPU seconds (not counted in cpu_seconds_spent)
 };
 
 // Everything a run is: what the store keeps in the runs table.
@@ -64,7 +64,7 @@ struct RunState {
   std::int64_t lineage_length = 0;  // parents adopted so far, initial included
   int successes = 0;
   int easings = 0;
-  SpeculationStats speculation;          // the scheduler's, not the climber's: no decision reads it
+  SpeculationStats speculation;  // the scheduler's, not the climber's: no decision reads it
 };
 
 // The initial state of run `run_id` of `config` (before its first evaluation).

@@ -14,11 +14,12 @@ std::string FormatProgressLine(const ProgressSnapshot& p) {
     eta = buffer;
   }
   char line[320];
-  std::snprintf(line, sizeof line,
-                "[master] runs: %d active, %d done | %lld evaluations (%.1f/s) | %d workers, %d slots | budget %.1f%% | "
-                "ETA %s",
-                p.active_runs, p.done_runs, static_cast<long long>(p.applied), rate, p.workers, p.slots,
-                100 * p.budget_share, eta.c_str());
+  std::snprintf(
+      line, sizeof line,
+      "[master] runs: %d active, %d done | %lld evaluations (%.1f/s) | %d workers, %d slots | budget %.1f%% | "
+      "ETA %s",
+      p.active_runs, p.done_runs, static_cast<long long>(p.applied), rate, p.workers, p.slots, 100 * p.budget_share,
+      eta.c_str());
   std::string out = line;
   const std::int64_t settled = p.speculative_applied + p.speculative_wasted;
   if (settled > 0) {

@@ -11,12 +11,12 @@ namespace chainlab {
 
 struct ProgressSnapshot {
   int active_runs = 0, done_runs = 0;
-  std::int64_t applied = 0;          // results applied in this session
-  double elapsed_seconds = 0;        // since the session started
+  std::int64_t applied = 0;    // results applied in this session
+  double elapsed_seconds = 0;  // since the session started
   int workers = 0, slots = 0;
-  double budget_share = 0;           // of the whole campaign's budget, 0..1
-  double eta_seconds = -1;           // < 0: unknown
-  int speculation_limit = 1;         // evaluations in flight per run now (1: no speculation)
+  double budget_share = 0;    // of the whole campaign's budget, 0..1
+  double eta_seconds = -1;    // < 0: unknown
+  int speculation_limit = 1;  // evaluations in flight per run now (1: no speculation)
   std::int64_t speculative_applied = 0, speculative_wasted = 0;  // in this session
 };
 

@@ -89,7 +89,8 @@ RunPipeline::Outcome RunPipeline::Offer(std::uint64_t id, const EvaluationResult
     } else {
       voided = ChangesTheRun(t);
     }
-    if (on_applied) on_applied(Applied{std::move(head.pending), *head.result, t, head.speculative, head.source}, state_);
+    if (on_applied)
+      on_applied(Applied{std::move(head.pending), *head.result, t, head.speculative, head.source}, state_);
   }
   if (voided) {
     for (Slot& rest : slots_) {

@@ -37,10 +37,10 @@ class RunPipeline {
   struct Slot {
     PendingEvaluation pending;
     std::uint64_t id = 0;
-    bool speculative = false;       // predicted: not the run's next evaluation when it was made
-    bool dispatched = false;        // held by a worker now
+    bool speculative = false;  // predicted: not the run's next evaluation when it was made
+    bool dispatched = false;   // held by a worker now
     std::optional<EvaluationResult> result;
-    std::string source;             // who computed the result (a worker id), for the records
+    std::string source;  // who computed the result (a worker id), for the records
   };
 
   // A result that reached the run, in order.
@@ -54,10 +54,10 @@ class RunPipeline {
   // Called for each applied result, in order, with the run's state right after it.
   using OnApplied = std::function<void(const Applied&, const RunState& after)>;
   struct Outcome {
-    bool stale = false;              // the id is not (or no longer) in the window: nothing happened
-    int applied = 0;                 // results applied, in evaluation order (each passed to OnApplied)
-    std::vector<Slot> discarded;     // voided slots (to cancel if dispatched; wasted if speculative)
-    bool finished = false;           // the run's budget is spent: it is done now
+    bool stale = false;           // the id is not (or no longer) in the window: nothing happened
+    int applied = 0;              // results applied, in evaluation order (each passed to OnApplied)
+    std::vector<Slot> discarded;  // voided slots (to cancel if dispatched; wasted if speculative)
+    bool finished = false;        // the run's budget is spent: it is done now
   };
 
   RunPipeline(const CampaignConfig& config, RunState state);
@@ -82,7 +82,8 @@ class RunPipeline {
   // The slot `id` is no longer held by a worker (its lease expired, its worker left).
   void Release(std::uint64_t id);
   // Records `result` (computed by `source`) for slot `id` and applies what can be applied (above).
-  Outcome Offer(std::uint64_t id, const EvaluationResult& result, const std::string& source, const OnApplied& on_applied);
+  Outcome Offer(std::uint64_t id, const EvaluationResult& result, const std::string& source,
+                const OnApplied& on_applied);
   // Counts a late result of a voided slot as wasted work.
   void RecordWaste(const EvaluationResult& result);
   // Moves the run to kDone if its budget is spent; true if it did now.

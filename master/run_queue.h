@@ -53,9 +53,9 @@ class RunQueue {
   void Ready(int run_id, bool front = false);
 
   std::vector<RunPipeline> runs_;
-  std::deque<int> mandatory_;     // runs whose next evaluation may need a worker (checked when popped)
-  std::vector<bool> queued_;      // run_id -> in mandatory_
-  std::size_t cursor_ = 0;        // round-robin position of the speculation phase
+  std::deque<int> mandatory_;  // runs whose next evaluation may need a worker (checked when popped)
+  std::vector<bool> queued_;   // run_id -> in mandatory_
+  std::size_t cursor_ = 0;     // round-robin position of the speculation phase
   int done_ = 0;
 };
 

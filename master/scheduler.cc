@@ -133,8 +133,8 @@ class Scheduler {
       SendTo(identity, bye);
     }
     if (options_.progress) PrintProgress(Clock::now());
-    spdlog::info("{}: {} evaluations in {:.1f} s; database committed", summary.complete ? "campaign complete" : "stopped",
-                 applied_, summary.wall_seconds);
+    spdlog::info("{}: {} evaluations in {:.1f} s; database committed",
+                 summary.complete ? "campaign complete" : "stopped", applied_, summary.wall_seconds);
     return summary;
   }
 
@@ -442,10 +442,12 @@ class Scheduler {
         if (!item) break;
         const RunPipeline& run = queue_.run(item->run_id);
         wire::EvaluationItem* wire_item = request->add_items();
-        ToWire(InputFor(config_, run.state(), item->slot->pending), item->slot->id,
+        const PendingEvaluation& p = item->slot->pending;
+        ToWire(run.state().morphology, p.genome, p.target_distance, p.steps, p.seed, wire_rules_, item->slot->id,
                static_cast<std::uint64_t>(item->run_id), wire_item);
         wire_item->set_speculative(item->slot->speculative);
-        const double lease_seconds = options_.lease_base_seconds + options_.lease_per_step_seconds * item->slot->pending.steps;
+        const double lease_seconds =
+            options_.lease_base_seconds + options_.lease_per_step_seconds * item->slot->pending.steps;
         leases_[item->slot->id] = Lease{item->run_id, identity, Clock::now() + FromSeconds(lease_seconds)};
         ++worker.in_flight;
       }
@@ -456,7 +458,8 @@ class Scheduler {
 
   void SendHeartbeats(Clock::time_point now) {
     for (auto& [identity, worker] : workers_) {
-      if (std::chrono::duration_cast<std::chrono::milliseconds>(now - worker.last_sent).count() >= options_.heartbeat_ms) {
+      if (std::chrono::duration_cast<std::chrono::milliseconds>(now - worker.last_sent).count() >=
+          options_.heartbeat_ms) {
         wire::Envelope heartbeat;
         heartbeat.mutable_heartbeat();
         SendTo(identity, heartbeat);
@@ -528,8 +531,9 @@ class Scheduler {
     double spent = 0, budget = 0;
     for (const RunPipeline& r : queue_.runs()) {
       const RunState& s = r.state();
-      spent += std::min(config_.budget_unit == BudgetUnit::kSteps ? static_cast<double>(s.steps_spent) : s.cpu_seconds_spent,
-                        config_.budget_per_run);
+      spent +=
+          std::min(config_.budget_unit == BudgetUnit::kSteps ? static_cast<double>(s.steps_spent) : s.cpu_seconds_spent,
+                   config_.budget_per_run);
       budget += config_.budget_per_run;
     }
     p.active_runs = queue_.active();
@@ -539,7 +543,8 @@ class Scheduler {
     p.workers = static_cast<int>(workers_.size());
     p.slots = TotalSlots();
     p.budget_share = budget > 0 ? spent / budget : 1;
-    const double spent_now = config_.budget_unit == BudgetUnit::kSteps ? static_cast<double>(TotalSteps() - start_steps_) : 0;
+    const double spent_now =
+        config_.budget_unit == BudgetUnit::kSteps ? static_cast<double>(TotalSteps() - start_steps_) : 0;
     if (config_.budget_unit == BudgetUnit::kSteps && spent_now > 0 && p.elapsed_seconds > 1) {
       p.eta_seconds = (budget - spent) / (spent_now / p.elapsed_seconds);
     }
@@ -555,17 +560,19 @@ class Scheduler {
   Store& store_;
   RunQueue queue_;
   MasterOptions options_;
-  int speculation_;  // the setting: 1, K, or kSpeculationAuto
-  int limit_ = 1;    // the limit of the last dispatch
+  const wire::EvaluationRules wire_rules_ = RulesToWire(config_.rules);  // every item's rules
+  int speculation_;                                                      // the setting: 1, K, or kSpeculationAuto
+
+  int limit_ = 1;  // the limit of the last dispatch
   zmq::context_t context_{1};
   zmq::socket_t socket_;
   std::unique_ptr<ZapHandler> zap_;            // with CURVE keys only; destroyed before socket_
   std::unique_ptr<HandshakeMonitor> monitor_;  // with CURVE keys only
   RepeatLimiter handshake_log_{kHandshakeReportInterval};
-  std::unordered_map<std::uint64_t, Lease> leases_;   // evaluation id -> lease
-  std::unordered_map<std::uint64_t, Voided> voided_;  // cancelled evaluation id -> its run
+  std::unordered_map<std::uint64_t, Lease> leases_;            // evaluation id -> lease
+  std::unordered_map<std::uint64_t, Voided> voided_;           // cancelled evaluation id -> its run
   std::map<std::string, std::vector<std::uint64_t>> cancels_;  // worker identity -> ids to cancel
-  std::map<std::string, Worker> workers_;             // routing id -> worker
+  std::map<std::string, Worker> workers_;                      // routing id -> worker
   std::int64_t applied_ = 0, ignored_ = 0, speculative_applied_ = 0, speculative_wasted_ = 0;
   std::int64_t start_steps_ = 0;
   Status fatal_;

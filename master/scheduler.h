@@ -39,14 +39,14 @@ struct MasterOptions {
   bool progress = true;                  // print the progress line on stderr
   bool allow_null_evaluators = false;    // accept `chainlab worker --null` (benchmarks)
   int max_batch = 64;                    // items per request message
-  std::optional<int> speculation;   // overrides the config's scheduler.speculation (1, K, kSpeculationAuto)
+  std::optional<int> speculation;        // overrides the config's scheduler.speculation (1, K, kSpeculationAuto)
   std::optional<CurveServerKeys> curve;  // CurveZMQ (docs/security.md); unset: plaintext (the caller
                                          // restricts it to loopback)
 };
 
 struct MasterSummary {
-  bool complete = false;         // every run is done
-  std::int64_t evaluations = 0;  // results applied in this session
+  bool complete = false;                                         // every run is done
+  std::int64_t evaluations = 0;                                  // results applied in this session
   std::int64_t speculative_applied = 0, speculative_wasted = 0;  // in this session
   double wall_seconds = 0;
 };

@@ -8,9 +8,7 @@ namespace chainlab {
 namespace {
 
 // Unix time in seconds, with its fraction.
-double Now() {
-  return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
-}
+double Now() { return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count(); }
 
 std::string IsoNow() {
   char buffer[32];
@@ -133,7 +131,8 @@ Result<std::vector<RunState>> Store::LoadRuns(const CampaignConfig& config) {
   Statement q = db_.Prepare(
       "SELECT run_id, status, parent_genome, parent_fitness, target_distance, evaluation_steps, generation, "
       "generations_since_event, evaluations, steps_spent, cpu_seconds_spent, lineage_length, successes, "
-      "easings, " + speculation + " FROM runs ORDER BY run_id");
+      "easings, " +
+      speculation + " FROM runs ORDER BY run_id");
   if (!q.ok()) return q.error();
   std::vector<RunState> runs;
   while (q.Step()) {
@@ -423,7 +422,6 @@ Status Store::WriteBuffer() {
         .Bind(":wasted_steps", s.speculation.wasted_steps)
         .Bind(":wasted_cpu_seconds", s.speculation.wasted_cpu_seconds);
     check(runs.Run());
-
   }
   Statement workers = db_.Prepare(
       InsertSql("workers", {"worker_id", "host", "pid", "capacity", "null_evaluator", "first_seen", "last_seen"}) +
@@ -445,12 +443,16 @@ Status Store::WriteBuffer() {
     counts.Bind(":evaluations", n).Bind(":now", now).Bind(":worker_id", id);
     check(counts.Run());
   }
-  Statement progress = db_.Prepare(InsertSql(
-      "master_progress", {"at", "evaluations", "steps_spent", "cpu_seconds_spent", "runs_done", "workers", "slots"},
-      "REPLACE"));
+  Statement progress = db_.Prepare(
+      InsertSql("master_progress",
+                {"at", "evaluations", "steps_spent", "cpu_seconds_spent", "runs_done", "workers", "slots"}, "REPLACE"));
   for (const auto& [at, p] : progress_) {
-    progress.Bind(":at", at).Bind(":evaluations", p.evaluations).Bind(":steps_spent", p.steps_spent)
-        .Bind(":cpu_seconds_spent", p.cpu_seconds_spent).Bind(":runs_done", p.runs_done).Bind(":workers", p.workers)
+    progress.Bind(":at", at)
+        .Bind(":evaluations", p.evaluations)
+        .Bind(":steps_spent", p.steps_spent)
+        .Bind(":cpu_seconds_spent", p.cpu_seconds_spent)
+        .Bind(":runs_done", p.runs_done)
+        .Bind(":workers", p.workers)
         .Bind(":slots", p.slots);
     check(progress.Run());
   }

@@ -44,11 +44,11 @@ struct WorkerRecord {
 
 // The master's progress at one moment (a master_progress row; `chainlab dashboard` reads them).
 struct ProgressRecord {
-  std::int64_t evaluations = 0;     // over every run, applied
+  std::int64_t evaluations = 0;  // over every run, applied
   std::int64_t steps_spent = 0;
   double cpu_seconds_spent = 0;
   int runs_done = 0;
-  int workers = 0, slots = 0;       // connected now
+  int workers = 0, slots = 0;  // connected now
 };
 
 // One regime x trial group of runs, as `chainlab status` summarises it (from the run_state view).
@@ -190,8 +190,8 @@ class Store {
   std::vector<WorkerRecord> workers_;
   std::vector<std::pair<std::string, std::int64_t>> worker_counts_;
   std::vector<std::pair<double, ProgressRecord>> progress_;  // (time, record)
-  std::vector<std::pair<int, RunState>> dirty_runs_;  // latest state per run, in first-touch order
-  std::vector<int> dirty_index_;                      // run_id -> index into dirty_runs_, or -1
+  std::vector<std::pair<int, RunState>> dirty_runs_;         // latest state per run, in first-touch order
+  std::vector<int> dirty_index_;                             // run_id -> index into dirty_runs_, or -1
 };
 
 // Genome <-> blob: the genes as little-endian IEEE doubles.

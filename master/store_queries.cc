@@ -66,8 +66,7 @@ Result<SpeculationStats> Store::SpeculationTotals() {
   return total;
 }
 
-Result<std::optional<RecordedController>> Store::ParentAfterGeneration(
-const CampaignConfig& config, int run_id,
+Result<std::optional<RecordedController>> Store::ParentAfterGeneration(const CampaignConfig& config, int run_id,
                                                                        std::optional<std::int64_t> generation) {
   // The parent after generation G: the last entry adopted at or before G (ordinal 0 at generation 0).
   Statement q = db_.Prepare("SELECT ordinal, generation, fitness, target_distance, evaluation_steps, " +

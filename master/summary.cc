@@ -44,7 +44,6 @@ Result<std::string> FormatSummary(Store& store) {
     out += line;
   }
   return out;
-
 }
 
 }  // namespace chainlab

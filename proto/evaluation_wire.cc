@@ -51,14 +51,21 @@ wire::EvaluationRules RulesToWire(const EvaluationRules& rules) {
 
 void ToWire(const EvaluationInput& input, std::uint64_t evaluation_id, std::uint64_t run_id,
             wire::EvaluationItem* item) {
+  ToWire(input.morphology, input.genome, input.target_distance, input.steps, input.seed, RulesToWire(input.rules),
+         evaluation_id, run_id, item);
+}
+
+void ToWire(Morphology morphology, const Genome& genome, double target_distance, int steps, std::uint64_t seed,
+            const wire::EvaluationRules& rules, std::uint64_t evaluation_id, std::uint64_t run_id,
+            wire::EvaluationItem* item) {
   item->set_evaluation_id(evaluation_id);
   item->set_run_id(run_id);
-  item->set_morphology(input.morphology == Morphology::kQuadruped ? wire::QUADRUPED : wire::HEXAPOD);
-  item->mutable_genome()->Assign(input.genome.genes().begin(), input.genome.genes().end());
-  item->set_target_distance(input.target_distance);
-  item->set_steps(static_cast<std::uint32_t>(input.steps));
-  item->set_seed(input.seed);
-  *item->mutable_rules() = RulesToWire(input.rules);
+  item->set_morphology(morphology == Morphology::kQuadruped ? wire::QUADRUPED : wire::HEXAPOD);
+  item->mutable_genome()->Assign(genome.genes().begin(), genome.genes().end());
+  item->set_target_distance(target_distance);
+  item->set_steps(static_cast<std::uint32_t>(steps));
+  item->set_seed(seed);
+  *item->mutable_rules() = rules;
 }
 
 void ToWire(const EvaluationResult& r, std::uint64_t evaluation_id, wire::EvaluationResult* out) {

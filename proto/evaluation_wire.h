@@ -15,6 +15,11 @@ Result<EvaluationInput> FromWire(const wire::EvaluationItem& item);
 // The wire form of an input; the inverse of FromWire.
 void ToWire(const EvaluationInput& input, std::uint64_t evaluation_id, std::uint64_t run_id,
             wire::EvaluationItem* item);
+// The same from its parts, with the rules already in wire form (the master's hot path: the genome is
+// copied only into the message).
+void ToWire(Morphology morphology, const Genome& genome, double target_distance, int steps, std::uint64_t seed,
+            const wire::EvaluationRules& rules, std::uint64_t evaluation_id, std::uint64_t run_id,
+            wire::EvaluationItem* item);
 
 void ToWire(const EvaluationResult& result, std::uint64_t evaluation_id, wire::EvaluationResult* out);
 EvaluationResult FromWire(const wire::EvaluationResult& result);

@@ -141,7 +141,8 @@ class Session {
         case wire::Envelope::kCancel: {
           const auto& ids = envelope.cancel().evaluation_ids();
           const std::set<std::uint64_t> cancelled(ids.begin(), ids.end());
-          std::erase_if(work_, [&](const wire::EvaluationItem& item) { return cancelled.count(item.evaluation_id()) > 0; });
+          std::erase_if(work_,
+                        [&](const wire::EvaluationItem& item) { return cancelled.count(item.evaluation_id()) > 0; });
           break;
         }
         case wire::Envelope::kHeartbeat: break;

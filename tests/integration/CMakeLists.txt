@@ -13,3 +13,6 @@ add_subdirectory(netns)
 add_subdirectory(slurm)
 add_subdirectory(ssh)
 add_subdirectory(systemd)
+# Speculation leaves no trace in the lineage: eight full runs of a two-run campaign (K 1..8, 1 or 3
+# evaluators) and one with three SIGKILLed masters and a killed evaluator: ~40 s.
+chainlab_test(speculation_test SOURCES speculation_test.cc LIBS chainlab_master chainlab_worker LABELS integration slow)

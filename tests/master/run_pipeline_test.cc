@@ -37,7 +37,8 @@ runs_per_trial = 1
 unit = "steps"
 per_run = )" + std::to_string(budget) + R"(
 [scaffold]
-failure_generations = )" + std::to_string(failure_generations) + "\n",
+failure_generations = )" + std::to_string(failure_generations) +
+                                        "\n",
                                     "pipeline");
   EXPECT_TRUE(config.ok()) << config.status().message();
   return config.value();
@@ -136,7 +137,7 @@ TEST(RunPipeline, AnAdoptionVoidsEveryLaterEvaluation) {
   const CampaignConfig config = PipelineConfig(50);
   RunPipeline run = ChildPhase(config);
   const std::vector<std::uint64_t> ids = Fill(run, 4);
-  EXPECT_EQ(run.Offer(ids[2], Outcome(0.9), "w", {}).applied, 0);  // answered early, then voided
+  EXPECT_EQ(run.Offer(ids[2], Outcome(0.9), "w", {}).applied, 0);                 // answered early, then voided
   const RunPipeline::Outcome outcome = run.Offer(ids[0], Outcome(0.7), "w", {});  // adopted
   EXPECT_EQ(outcome.applied, 1);
   ASSERT_EQ(outcome.discarded.size(), 3u);
@@ -220,7 +221,7 @@ TEST(RunPipeline, TheBudgetEndsTheRunAndVoidsWhatIsAhead) {
   const CampaignConfig config = PipelineConfig(50, /*budget=*/250);
   RunPipeline run = ChildPhase(config);  // 100 steps spent
   const std::vector<std::uint64_t> ids = Fill(run, 4);
-  run.Offer(ids[0], Outcome(0.1), "w", {});  // 200
+  run.Offer(ids[0], Outcome(0.1), "w", {});                                       // 200
   const RunPipeline::Outcome outcome = run.Offer(ids[1], Outcome(0.1), "w", {});  // 300: spent
   EXPECT_TRUE(outcome.finished);
   EXPECT_EQ(outcome.discarded.size(), 2u);

@@ -19,7 +19,8 @@ name = "queue"
 seed = 5
 regimes = ["quadruped"]
 initial_distances = [0.0]
-runs_per_trial = )" + std::to_string(runs) + R"(
+runs_per_trial = )" + std::to_string(runs) +
+                                        R"(
 [budget]
 unit = "steps"
 per_run = 1e9

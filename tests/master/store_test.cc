@@ -539,16 +539,17 @@ TEST(StoreRefusal, DatabaseOfANewerSchema) {
 // added the speculation columns of runs, the checks' columns of workers, and three tables).
 void DowngradeToSchema2(Store& store) {
   std::string sql;
-  for (const char* column : {"speculative_dispatched", "speculative_applied", "speculative_wasted", "wasted_steps",
-                             "wasted_cpu_seconds"}) {
+  for (const char* column :
+       {"speculative_dispatched", "speculative_applied", "speculative_wasted", "wasted_steps", "wasted_cpu_seconds"}) {
     sql += std::string("ALTER TABLE runs DROP COLUMN ") + column + "; ";
   }
   for (const char* column : {"worker_group", "public_key", "status", "cut_off_reason", "cut_off_at", "results_rejected",
                              "results_verified", "disagreements"}) {
     sql += std::string("ALTER TABLE workers DROP COLUMN ") + column + "; ";
   }
-  sql += "DROP TABLE worker_rejections; DROP TABLE disagreements; DROP TABLE master_progress; "
-         "UPDATE schema_version SET version = 2";
+  sql +=
+      "DROP TABLE worker_rejections; DROP TABLE disagreements; DROP TABLE master_progress; "
+      "UPDATE schema_version SET version = 2";
   ASSERT_TRUE(Raw(store).Exec(sql).ok());
 }
 
@@ -595,7 +596,6 @@ TEST(StoreMigration, SchemaTwoDatabaseIsMigratedAndKeepsItsRows) {
     EXPECT_EQ(qa.Text(0), qb.Text(0)) << table;
   }
 }
-
 
 TEST(StoreMigration, SchemaOneDatabaseIsMigratedAndKeepsItsRows) {
   ScratchDir dir;
