@@ -79,12 +79,21 @@ void AddCampaignOptions(CLI::App* cmd, CampaignOptions& o, bool need_db) {
       "--speculation", o.speculation,
       "Evaluations in flight per run: auto, or 1 (none) to 64 (default: the config's scheduler.speculation; "
       "docs/speculation.md)");
+  cmd->add_option("--verify", o.verify,
+                  "Results confirmed by a second worker: none, adopted or all (default: the config's scheduler.verify; "
+                  "docs/verification.md)");
 }
 
 int RunCampaignSession(const std::string& command, const CampaignOptions& o, bool local_workers) {
   InstallStopSignalHandlers();
   auto speculation = ParseSpeculation(o.speculation);
   if (!speculation.ok()) return Fail(command, speculation.status().message());
+  std::optional<VerifyPolicy> verify;
+  if (!o.verify.empty()) {
+    auto policy = ParseVerifyPolicy(o.verify);
+    if (!policy.ok()) return Fail(command, "--verify: " + policy.status().message());
+    verify = policy.value();
+  }
   auto curve = LoadCurveServerKeys(o.curve_secret, o.allow);
   if (!curve.ok()) return Fail(command, curve.status().message());
   if (curve.value() && o.insecure) {
@@ -115,6 +124,7 @@ int RunCampaignSession(const std::string& command, const CampaignOptions& o, boo
   MasterOptions options = ToMasterOptions(o);
   options.curve = std::move(curve.value());
   options.speculation = speculation.value();
+  options.verify = verify;
   auto summary = RunMaster(campaign.config, fingerprint, *campaign.store, std::move(campaign.runs), options,
                            StopRequested(), on_bound);
   if (workers > 0) {

@@ -36,7 +36,7 @@ Result<std::optional<CurveServerKeys>> LoadCurveServerKeys(const std::string& cu
   if (!allowed.ok()) return Status::InvalidArgument("--allow: " + allowed.status().message());
   spdlog::info("CURVE: master public key {}; {} worker key(s) allowed from {}", pair.value().public_z85,
                allowed.value().size(), allow);
-  return std::optional<CurveServerKeys>(CurveServerKeys{pair.value().secret_z85, std::move(allowed.value())});
+  return std::optional<CurveServerKeys>(CurveServerKeys{pair.value().secret_z85, std::move(allowed.value()), allow});
 }
 
 Result<std::optional<CurveClientKeys>> LoadCurveClientKeys(const std::string& curve_key,

@@ -59,7 +59,13 @@ inline constexpr double kSuccessBackDistance = 0.825;
 // success implies (docs/model.md derives it; common/result_rules.h checks it).
 inline constexpr double kSuccessFitness = 1.0 + kSuccessBackDistance;
 
+// An evaluation stops early once the robot has been still (every body at rest, the controller's
+// commands steady) for this many consecutive steps before succeeding: 0.25 s. So an early-stopped
+// evaluation simulated more steps than that.
+inline constexpr int kEarlyStopWindowSteps = 50;
+
 // "target" / "any", and its parser (errors name the bad input).
+
 std::string_view TouchRuleName(TouchRule rule);
 Result<TouchRule> ParseTouchRule(std::string_view name);
 

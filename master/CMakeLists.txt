@@ -22,7 +22,11 @@ add_library(chainlab_master STATIC
   sqlite_util.cc
   store.cc
   store_queries.cc
+  store_workers.cc
   summary.cc
+  verification.cc
+  worker_conduct.cc
+  worker_pool.cc
   zap_handler.cc
 )
 target_include_directories(chainlab_master PUBLIC ${CMAKE_CURRENT_BINARY_DIR}/generated)

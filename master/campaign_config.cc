@@ -114,7 +114,8 @@ const std::set<std::string> kKnownKeys = {"campaign",
                                           "store.record_evaluations",
                                           "store.checkpoint_every",
                                           "scheduler",
-                                          "scheduler.speculation"};
+                                          "scheduler.speculation",
+                                          "scheduler.verify"};
 
 }  // namespace
 
@@ -235,6 +236,10 @@ Result<CampaignConfig> ParseCampaignConfig(std::string_view toml_text, std::stri
              "must be \"auto\" or an integer from 1 (none) to " + std::to_string(kMaxSpeculation));
     }
   }
+  if (auto verify = r.Get<std::string>("scheduler", "verify", false); verify) {
+    if (auto policy = ParseVerifyPolicy(*verify); policy.ok()) c.scheduler.verify = policy.value();
+    else r.Fail("scheduler.verify", "must be \"none\", \"adopted\" or \"all\", not \"" + *verify + "\"");
+  }
   if (!r.ok()) return r.status();
   // Checked last: it depends on the genome size of every regime.
   for (Morphology m : c.regimes) {
@@ -292,10 +297,11 @@ std::string FormatCampaignConfig(const CampaignConfig& c) {
   };
   // The scheduler's settings do not change the lineage: written only when not the defaults, so that
   // the canonical text of a campaign that never set them stays what earlier chainlabs stored.
-  if (c.scheduler.speculation != SchedulerSettings{}.speculation) {
+  if (c.scheduler != SchedulerSettings{}) {
     toml::table scheduler;
     if (c.scheduler.speculation == kSpeculationAuto) scheduler.insert("speculation", "auto");
     else scheduler.insert("speculation", c.scheduler.speculation);
+    scheduler.insert("verify", std::string(VerifyPolicyName(c.scheduler.verify)));
     root.insert("scheduler", std::move(scheduler));
   }
   std::ostringstream out;

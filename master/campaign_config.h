@@ -11,6 +11,7 @@
 #include "common/evaluation.h"
 #include "common/morphology.h"
 #include "common/status.h"
+#include "master/verify_policy.h"
 
 namespace chainlab {
 
@@ -24,12 +25,15 @@ struct ScaffoldConstants {
   int failure_generations = 100;  // generations without success or easing that make a failure
 };
 
-// How the master schedules a campaign's evaluations. None of it changes a lineage (docs/speculation.md),
-// so a campaign may be resumed with other settings (`--speculation`).
+// How the master schedules a campaign's evaluations. None of it changes a lineage with honest
+// workers (docs/speculation.md, docs/verification.md), so a campaign may be resumed with other
+// settings (`--speculation`, `--verify`).
 inline constexpr int kSpeculationAuto = 0;  // spare slots shared among the runs not done
 inline constexpr int kMaxSpeculation = 64;  // evaluations in flight per run, at most
 struct SchedulerSettings {
-  int speculation = kSpeculationAuto;  // evaluations in flight per run: 1 (none), K, or kSpeculationAuto
+  int speculation = kSpeculationAuto;            // evaluations in flight per run: 1 (none), K, or kSpeculationAuto
+  VerifyPolicy verify = VerifyPolicy::kAdopted;  // docs/verification.md
+  bool operator==(const SchedulerSettings&) const = default;
 };
 
 struct CampaignConfig {

@@ -27,6 +27,12 @@ std::string FormatProgressLine(const ProgressSnapshot& p) {
                   100.0 * static_cast<double>(p.speculative_applied) / static_cast<double>(settled));
     out += line;
   }
+  if (p.cut_off > 0) {
+    std::snprintf(line, sizeof line, " | %lld worker%s cut off (%lld disagreement%s)",
+                  static_cast<long long>(p.cut_off), p.cut_off == 1 ? "" : "s", static_cast<long long>(p.disagreements),
+                  p.disagreements == 1 ? "" : "s");
+    out += line;
+  }
   return out;
 }
 

@@ -18,10 +18,12 @@ struct ProgressSnapshot {
   double eta_seconds = -1;    // < 0: unknown
   int speculation_limit = 1;  // evaluations in flight per run now (1: no speculation)
   std::int64_t speculative_applied = 0, speculative_wasted = 0;  // in this session
+  std::int64_t cut_off = 0, disagreements = 0;                   // workers cut off, in this session
 };
 
 // The line, without a trailing newline. The speculation part appears once anything was evaluated
-// ahead: "useful" is the share of speculative evaluations that were applied.
+// ahead: "useful" is the share of speculative evaluations that were applied; the workers part once a
+// worker was cut off.
 std::string FormatProgressLine(const ProgressSnapshot& p);
 
 }  // namespace chainlab

@@ -1,5 +1,7 @@
 #include "master/run_pipeline.h"
 
+#include <algorithm>
+
 #include "common/rng.h"
 
 namespace chainlab {
@@ -17,7 +19,8 @@ std::uint64_t EvaluationId(int run_id, std::int64_t ordinal, const RunState& sta
   return h == 0 ? 1 : h;
 }
 
-RunPipeline::RunPipeline(const CampaignConfig& config, RunState state) : config_(config), state_(std::move(state)) {}
+RunPipeline::RunPipeline(const CampaignConfig& config, VerifyPolicy policy, RunState state)
+    : config_(config), policy_(policy), state_(std::move(state)) {}
 
 RunPipeline::Slot* RunPipeline::Mandatory() {
   if (slots_.empty()) {
@@ -29,7 +32,7 @@ RunPipeline::Slot* RunPipeline::Mandatory() {
     slots_.push_back(std::move(slot));
   }
   Slot& head = slots_.front();
-  return head.dispatched || head.result ? nullptr : &head;
+  return head.NeedsWorker() ? &head : nullptr;
 }
 
 RunPipeline::Slot* RunPipeline::Speculate(int limit) {
@@ -47,7 +50,7 @@ RunPipeline::Slot* RunPipeline::Speculate(int limit) {
 
 RunPipeline::Slot* RunPipeline::Undispatched() {
   for (Slot& slot : slots_) {
-    if (!slot.dispatched && !slot.result) return &slot;
+    if (slot.NeedsWorker()) return &slot;
   }
   return nullptr;
 }
@@ -63,21 +66,54 @@ void RunPipeline::Release(std::uint64_t id) {
   if (Slot* slot = Find(id)) slot->dispatched = false;
 }
 
-RunPipeline::Outcome RunPipeline::Offer(std::uint64_t id, const EvaluationResult& result, const std::string& source,
-                                        const OnApplied& on_applied) {
+void RunPipeline::DecideSlot(Slot& slot, Outcome& outcome) {
+  if (slot.result || slot.answers.empty()) return;
+  if (slot.answers.size() == 1) {
+    if (NeedsVerification(policy_, state_, slot.answers.front().result)) {
+      if (!slot.wants_answer) outcome.wants_answer.push_back(slot.id);
+      slot.wants_answer = true;
+    } else {
+      slot.result = slot.answers.front().result;
+    }
+    return;
+  }
+  const Verdict verdict = Decide(slot.answers);
+  if (verdict.agreed) {
+    slot.result = slot.answers[*verdict.agreed].result;
+    slot.verified = true;
+    slot.wants_answer = false;
+    outcome.verified.push_back({slot.id, slot.pending.ordinal, slot.answers, verdict});
+  } else if (slot.answers.size() >= kMaxAnswers) {
+    outcome.irreproducible = slot.id;
+  } else {
+    if (!slot.wants_answer) outcome.wants_answer.push_back(slot.id);
+    slot.wants_answer = true;
+  }
+}
+
+RunPipeline::Outcome RunPipeline::Offer(std::uint64_t id, const Answer& answer, const OnApplied& on_applied) {
   Outcome outcome;
   Slot* slot = Find(id);
-  if (slot == nullptr || slot->result) {  // voided, unknown, or a duplicate of an answered slot
+  if (slot == nullptr || slot->result) {  // voided, unknown, or already decided
     outcome.stale = true;
     return outcome;
   }
-  slot->result = result;
-  slot->source = source;
-  slot->dispatched = false;
-  // Apply the head while it is answered; stop at the first result that changes the run.
+  if (slot->answers.empty()) slot->dispatched = false;
+  slot->answers.push_back(answer);
+  slot->wants_answer = false;
+  DecideSlot(*slot, outcome);  // ahead of time if it is not the head: decided again there
+  // Apply the head while it is decided; stop at the first result that changes the run.
   bool voided = false;
   while (!slots_.empty() && slots_.front().result && !voided) {
-    Slot head = std::move(slots_.front());
+    Slot& front = slots_.front();
+    if (!front.verified && NeedsVerification(policy_, state_, *front.result)) {
+      // Decided ahead of time against another state: this one asks for a confirmation.
+      front.result.reset();
+      if (!front.wants_answer) outcome.wants_answer.push_back(front.id);
+      front.wants_answer = true;
+      break;
+    }
+    Slot head = std::move(front);
     slots_.pop_front();
     const Transition t = Apply(config_, state_, head.pending, *head.result);
     if (head.speculative) ++state_.speculation.applied;
@@ -89,18 +125,41 @@ RunPipeline::Outcome RunPipeline::Offer(std::uint64_t id, const EvaluationResult
     } else {
       voided = ChangesTheRun(t);
     }
-    if (on_applied)
-      on_applied(Applied{std::move(head.pending), *head.result, t, head.speculative, head.source}, state_);
+    std::string worker = head.answers.empty() ? std::string() : head.answers.front().worker;
+    for (const Answer& a : head.answers) {
+      if (SameAnswer(a.result, *head.result)) {
+        worker = a.worker;
+        break;
+      }
+    }
+    if (on_applied) on_applied(Applied{std::move(head.pending), *head.result, t, head.speculative, worker}, state_);
   }
   if (voided) {
     for (Slot& rest : slots_) {
       ++state_.speculation.wasted;  // every slot after the head is a predicted one
-      if (rest.result) RecordWaste(*rest.result);
+      for (const Answer& a : rest.answers) RecordWaste(a.result);
       outcome.discarded.push_back(std::move(rest));
     }
     slots_.clear();
   }
   return outcome;
+}
+
+std::vector<std::uint64_t> RunPipeline::ForgetAnswersOf(const std::string& worker) {
+  std::vector<std::uint64_t> wanting;
+  for (Slot& slot : slots_) {
+    if (slot.verified) continue;
+    const std::size_t before = slot.answers.size();
+    std::erase_if(slot.answers, [&](const Answer& a) { return a.worker == worker; });
+    if (slot.answers.size() == before) continue;
+    slot.result.reset();
+    slot.wants_answer = false;
+    if (!slot.answers.empty()) {
+      slot.wants_answer = true;
+      wanting.push_back(slot.id);
+    }
+  }
+  return wanting;
 }
 
 void RunPipeline::RecordWaste(const EvaluationResult& result) {

@@ -10,6 +10,11 @@
 // environment, assuming each child before is rejected). Results may arrive in any order; Offer
 // stores one and applies every result at the head of the window; the first applied result that
 // changes the run (ChangesTheRun), or the end of the budget, discards the rest of the window.
+//
+// Verification (master/verification.h): a slot's first answer is applied only if the policy does
+// not ask for a confirmation; otherwise the slot wants another answer, from another worker, and is
+// applied once two agree (the slot is then `verified`). Verification is decided again when a slot
+// reaches the head, against the state it is applied to.
 // No I/O and no clocks: the scheduler leases slots to workers and records what Offer returns.
 #pragma once
 
@@ -23,6 +28,7 @@
 #include "common/evaluation.h"
 #include "master/campaign_config.h"
 #include "master/hill_climber.h"
+#include "master/verification.h"
 
 namespace chainlab {
 
@@ -38,9 +44,13 @@ class RunPipeline {
     PendingEvaluation pending;
     std::uint64_t id = 0;
     bool speculative = false;  // predicted: not the run's next evaluation when it was made
-    bool dispatched = false;   // held by a worker now
-    std::optional<EvaluationResult> result;
-    std::string source;  // who computed the result (a worker id), for the records
+    bool dispatched = false;   // its first answer is being computed by a worker
+    std::vector<Answer> answers;
+    std::optional<EvaluationResult> result;  // the answer to apply, once decided
+    bool verified = false;                   // decided by two agreeing answers
+    bool wants_answer = false;               // verification asks for one more answer, from another worker
+    // Needs its first answer dispatched (again, after a lost lease or a forgotten answer).
+    bool NeedsWorker() const { return !dispatched && answers.empty() && !result; }
   };
 
   // A result that reached the run, in order.
@@ -49,48 +59,65 @@ class RunPipeline {
     EvaluationResult result;
     Transition transition;
     bool speculative = false;  // it had been evaluated ahead
-    std::string source;
+    std::string worker;        // who computed it (the first agreeing worker when verified)
   };
   // Called for each applied result, in order, with the run's state right after it.
   using OnApplied = std::function<void(const Applied&, const RunState& after)>;
+
+  // A verification decided (Decide found agreement).
+  struct Verified {
+    std::uint64_t id;
+    std::int64_t ordinal;
+    std::vector<Answer> answers;
+    Verdict verdict;
+  };
   struct Outcome {
-    bool stale = false;           // the id is not (or no longer) in the window: nothing happened
-    int applied = 0;              // results applied, in evaluation order (each passed to OnApplied)
-    std::vector<Slot> discarded;  // voided slots (to cancel if dispatched; wasted if speculative)
-    bool finished = false;        // the run's budget is spent: it is done now
+    bool stale = false;                           // the id is not (or no longer) open: nothing happened
+    int applied = 0;                              // results applied, in order (each passed to OnApplied)
+    std::vector<Slot> discarded;                  // voided slots (cancel their leases; wasted if answered)
+    bool finished = false;                        // the run's budget is spent: it is done now
+    std::vector<std::uint64_t> wants_answer;      // slots that now want one more answer
+    std::vector<Verified> verified;               // verifications decided by this answer
+    std::optional<std::uint64_t> irreproducible;  // kMaxAnswers answers and no two agree
   };
 
-  RunPipeline(const CampaignConfig& config, RunState state);
+  RunPipeline(const CampaignConfig& config, VerifyPolicy policy, RunState state);
 
   const RunState& state() const { return state_; }
   int run_id() const { return state_.run_id; }
   bool done() const { return state_.phase == RunPhase::kDone; }
   int window() const { return static_cast<int>(slots_.size()); }
 
-  // The run's next evaluation, made if the window is empty; nullptr if it is already dispatched or
-  // the run is done (a spent budget moves it to kDone: finished() tells).
+  // The run's next evaluation, made if the window is empty; nullptr if it is already answered or
+  // being computed, or the run is done (a spent budget moves it to kDone).
   Slot* Mandatory();
   // A new predicted slot at the end of the window, if the window holds fewer than `limit` slots
-  // and the next child can be predicted (PredictedEvaluation); nullptr otherwise. REQUIRES: the
-  // mandatory slot exists.
+  // and the next child can be predicted (PredictedEvaluation); nullptr otherwise.
   Slot* Speculate(int limit);
-  // The first slot that is neither dispatched nor answered (e.g. after a lost lease), or nullptr.
+  // The first slot that NeedsWorker(), or nullptr.
   Slot* Undispatched();
   // The slot with this id, or nullptr.
   Slot* Find(std::uint64_t id);
 
-  // The slot `id` is no longer held by a worker (its lease expired, its worker left).
+  // The first answer of slot `id` is no longer being computed (its lease expired, its worker left).
   void Release(std::uint64_t id);
-  // Records `result` (computed by `source`) for slot `id` and applies what can be applied (above).
-  Outcome Offer(std::uint64_t id, const EvaluationResult& result, const std::string& source,
-                const OnApplied& on_applied);
+  // Records `answer` for slot `id`, decides what it can, and applies what can be applied (above).
+  Outcome Offer(std::uint64_t id, const Answer& answer, const OnApplied& on_applied);
+  // Drops the answers `worker` gave that are not applied yet (it was cut off). Returns the slots
+  // that want one more answer now; slots left with no answer need a worker again (NeedsWorker).
+  std::vector<std::uint64_t> ForgetAnswersOf(const std::string& worker);
   // Counts a late result of a voided slot as wasted work.
   void RecordWaste(const EvaluationResult& result);
   // Moves the run to kDone if its budget is spent; true if it did now.
   bool FinishIfSpent();
 
  private:
+  // Decides slot `slot` from its answers against `before` (its state when it is applied, or the
+  // current one ahead of time); records what happened in `outcome`.
+  void DecideSlot(Slot& slot, Outcome& outcome);
+
   const CampaignConfig& config_;
+  VerifyPolicy policy_;
   RunState state_;
   std::deque<Slot> slots_;  // ordinals state_.evaluations, +1, ...
 };

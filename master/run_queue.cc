@@ -2,9 +2,10 @@
 
 namespace chainlab {
 
-RunQueue::RunQueue(const CampaignConfig& config, std::vector<RunState> runs) : queued_(runs.size(), false) {
+RunQueue::RunQueue(const CampaignConfig& config, VerifyPolicy policy, std::vector<RunState> runs)
+    : queued_(runs.size(), false) {
   runs_.reserve(runs.size());
-  for (RunState& state : runs) runs_.emplace_back(config, std::move(state));
+  for (RunState& state : runs) runs_.emplace_back(config, policy, std::move(state));
   for (const RunPipeline& run : runs_) {
     if (run.done()) ++done_;
     else Ready(run.run_id());
@@ -60,13 +61,24 @@ std::optional<RunQueue::Item> RunQueue::Next(int limit) {
   return std::nullopt;
 }
 
-RunPipeline::Outcome RunQueue::Offer(int run_id, std::uint64_t id, const EvaluationResult& result,
-                                     const std::string& source, const RunPipeline::OnApplied& on_applied) {
+RunPipeline::Outcome RunQueue::Offer(int run_id, std::uint64_t id, const Answer& answer,
+                                     const RunPipeline::OnApplied& on_applied) {
   RunPipeline& run = runs_[static_cast<std::size_t>(run_id)];
-  RunPipeline::Outcome outcome = run.Offer(id, result, source, on_applied);
+  RunPipeline::Outcome outcome = run.Offer(id, answer, on_applied);
   if (outcome.finished) ++done_;
   else if (outcome.applied > 0) Ready(run_id);
+
   return outcome;
+}
+
+std::vector<std::pair<int, std::uint64_t>> RunQueue::ForgetAnswersOf(const std::string& worker) {
+  std::vector<std::pair<int, std::uint64_t>> wanting;
+  for (RunPipeline& run : runs_) {
+    if (run.done()) continue;
+    for (std::uint64_t id : run.ForgetAnswersOf(worker)) wanting.push_back({run.run_id(), id});
+    if (run.Undispatched() != nullptr) Ready(run.run_id(), /*front=*/true);
+  }
+  return wanting;
 }
 
 void RunQueue::Release(int run_id, std::uint64_t id) {

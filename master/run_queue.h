@@ -21,7 +21,7 @@ namespace chainlab {
 class RunQueue {
  public:
   // REQUIRES: runs[i].run_id == i; `config` outlives the queue.
-  RunQueue(const CampaignConfig& config, std::vector<RunState> runs);
+  RunQueue(const CampaignConfig& config, VerifyPolicy policy, std::vector<RunState> runs);
 
   // Moves every run whose budget is already spent to kDone; returns their ids (to record).
   std::vector<int> FinishSpentRuns();
@@ -36,8 +36,11 @@ class RunQueue {
 
   // A result for evaluation `id` of run `run_id` (see RunPipeline::Offer); the run's next
   // evaluation becomes mandatory work if it needs a worker.
-  RunPipeline::Outcome Offer(int run_id, std::uint64_t id, const EvaluationResult& result, const std::string& source,
+  RunPipeline::Outcome Offer(int run_id, std::uint64_t id, const Answer& answer,
                              const RunPipeline::OnApplied& on_applied);
+  // Drops the unapplied answers of a cut-off worker in every run (RunPipeline::ForgetAnswersOf);
+  // returns (run, slot) pairs that want one more answer. Runs left needing a worker are queued.
+  std::vector<std::pair<int, std::uint64_t>> ForgetAnswersOf(const std::string& worker);
   // Evaluation `id` of run `run_id` is no longer held by a worker: it is dispatched again (first,
   // if it is the run's next one).
   void Release(int run_id, std::uint64_t id);

@@ -9,7 +9,11 @@
 // evaluation is leased to a worker; when the worker goes silent or the lease expires the
 // evaluation goes back to the queue, and a late result for it is ignored. Each worker is kept
 // `prefetch` items ahead of its capacity so that it never waits on the network between
-// evaluations.
+// evaluations. Every result is checked against the result rules (common/result_rules.h) and, as
+// scheduler.verify says, confirmed by a second worker before it is applied (master/verification.h);
+// a worker that keeps breaking the rules or disagrees with an agreed answer is cut off
+// (master/worker_conduct.h, master/worker_pool.h, docs/verification.md).
+
 #pragma once
 
 #include <atomic>
@@ -36,10 +40,12 @@ struct MasterOptions {
   double lease_per_step_seconds = 0.01;
   double commit_interval_seconds = 0.5;
   double progress_interval_seconds = 2.0;
-  bool progress = true;                  // print the progress line on stderr
-  bool allow_null_evaluators = false;    // accept `chainlab worker --null` (benchmarks)
-  int max_batch = 64;                    // items per request message
-  std::optional<int> speculation;        // overrides the config's scheduler.speculation (1, K, kSpeculationAuto)
+  bool progress = true;                // print the progress line on stderr
+  bool allow_null_evaluators = false;  // accept `chainlab worker --null` (benchmarks)
+  int max_batch = 64;                  // items per request message
+  std::optional<int> speculation;      // overrides the config's scheduler.speculation (1, K, kSpeculationAuto)
+  std::optional<VerifyPolicy> verify;  // overrides the config's scheduler.verify
+
   std::optional<CurveServerKeys> curve;  // CurveZMQ (docs/security.md); unset: plaintext (the caller
                                          // restricts it to loopback)
 };

@@ -208,16 +208,11 @@ void Store::RecordTransition(const CampaignConfig& config, const RunState& after
   RecordRunState(after);
 }
 
-void Store::RecordWorker(const WorkerRecord& worker) { workers_.push_back(worker); }
-
 void Store::RecordProgress(const ProgressRecord& progress) { progress_.push_back({Now(), progress}); }
 
-void Store::RecordWorkerEvaluations(std::string_view worker_id, std::int64_t evaluations) {
-  worker_counts_.push_back({std::string(worker_id), evaluations});
-}
-
 Status Store::Commit() {
-  if (buffered() == 0 && workers_.empty() && worker_counts_.empty() && evaluations_.empty() && progress_.empty()) {
+  if (buffered() == 0 && workers_.empty() && conduct_.empty() && cut_offs_.empty() && disagreements_.empty() &&
+      evaluations_.empty() && progress_.empty()) {
     return Status::Ok();
   }
   if (Status s = db_.Exec("BEGIN IMMEDIATE"); !s.ok()) return s;
@@ -240,7 +235,9 @@ void Store::ClearBuffer() {
   reevaluations_.clear();
   evaluations_.clear();
   workers_.clear();
-  worker_counts_.clear();
+  conduct_.clear();
+  cut_offs_.clear();
+  disagreements_.clear();
   progress_.clear();
   dirty_runs_.clear();
   dirty_index_.assign(dirty_index_.size(), -1);
@@ -423,26 +420,7 @@ Status Store::WriteBuffer() {
         .Bind(":wasted_cpu_seconds", s.speculation.wasted_cpu_seconds);
     check(runs.Run());
   }
-  Statement workers = db_.Prepare(
-      InsertSql("workers", {"worker_id", "host", "pid", "capacity", "null_evaluator", "first_seen", "last_seen"}) +
-      " ON CONFLICT(worker_id) DO UPDATE SET host = excluded.host, pid = excluded.pid, "
-      "capacity = excluded.capacity, last_seen = excluded.last_seen");
-  for (const WorkerRecord& w : workers_) {
-    workers.Bind(":worker_id", w.worker_id)
-        .Bind(":host", w.host)
-        .Bind(":pid", w.pid)
-        .Bind(":capacity", w.capacity)
-        .Bind(":null_evaluator", w.null_evaluator ? 1 : 0)
-        .Bind(":first_seen", now)
-        .Bind(":last_seen", now);
-    check(workers.Run());
-  }
-  Statement counts = db_.Prepare(
-      "UPDATE workers SET evaluations = evaluations + :evaluations, last_seen = :now WHERE worker_id = :worker_id");
-  for (const auto& [id, n] : worker_counts_) {
-    counts.Bind(":evaluations", n).Bind(":now", now).Bind(":worker_id", id);
-    check(counts.Run());
-  }
+  check(WriteWorkerRows(now));
   Statement progress = db_.Prepare(
       InsertSql("master_progress",
                 {"at", "evaluations", "steps_spent", "cpu_seconds_spent", "runs_done", "workers", "slots"}, "REPLACE"));

@@ -9,14 +9,17 @@
 // results, which it recomputes, deterministically, on resume.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <memory>
 #include <optional>
 #include <string>
 #include <vector>
 
+#include "common/result_rules.h"
 #include "common/status.h"
 #include "master/campaign_config.h"
+
 #include "master/hill_climber.h"
 #include "master/schema.h"
 #include "master/sqlite_util.h"
@@ -40,6 +43,39 @@ struct WorkerRecord {
   int pid = 0;
   int capacity = 0;
   bool null_evaluator = false;
+  std::string group;       // the `chainlab worker` that started it ("host:pid"), or ""
+  std::string public_key;  // its CURVE key (Z85), or "" (plaintext)
+};
+
+// How a worker's results fared since its counts were last recorded (docs/verification.md).
+struct WorkerCounts {
+  std::int64_t accepted = 0;                              // results that kept the result rules
+  std::array<std::int64_t, kResultRuleCount> rejected{};  // by the rule they broke
+  std::int64_t verified = 0;                              // results another worker confirmed
+  std::int64_t disagreements = 0;                         // results that differed from the agreed answer
+};
+
+// One answer that differed from the agreed answer of a verified evaluation.
+struct DisagreementRecord {
+  int run_id = 0;
+  std::int64_t ordinal = 0;  // the run's evaluation
+  std::string worker_id;     // who gave the differing answer
+  EvaluationResult answer;
+  std::optional<EvaluationResult> agreed;  // unset: no two answers agreed (the campaign stopped)
+  std::string agreed_by;                   // the agreeing workers, comma-separated
+};
+
+// A worker the master cut off, as the workers table holds it.
+struct CutOffWorker {
+  std::string worker_id;
+  std::string public_key;  // "" for plaintext
+  std::string reason;
+};
+
+// The workers table, summed (for `chainlab status`).
+struct WorkerSummary {
+  std::int64_t seen = 0, accepted = 0, rejected = 0, verified = 0, disagreements = 0;
+  std::vector<CutOffWorker> cut_off;
 };
 
 // The master's progress at one moment (a master_progress row; `chainlab dashboard` reads them).
@@ -103,8 +139,11 @@ class Store {
   // Buffers a run's state change without a result (e.g. done: budget spent).
   void RecordRunState(const RunState& state);
   void RecordWorker(const WorkerRecord& worker);
-  // Adds to a worker's accepted results and sets its last-seen time (to now).
-  void RecordWorkerEvaluations(std::string_view worker_id, std::int64_t evaluations);
+  // Adds to a worker's counts (and sets its last-seen time); the rejections also by rule.
+  void RecordWorkerCounts(std::string_view worker_id, const WorkerCounts& counts);
+  // Marks a worker cut off, with the reason (its key, recorded at hello, is refused from then on).
+  void RecordCutOff(std::string_view worker_id, std::string_view reason);
+  void RecordDisagreement(const DisagreementRecord& disagreement);
   // Buffers a master_progress row stamped now.
   void RecordProgress(const ProgressRecord& progress);
   // Writes everything buffered in one transaction. On error nothing of the batch is written and
@@ -119,6 +158,8 @@ class Store {
   Result<std::vector<TrialSummary>> TrialSummaries();
   // Speculative evaluation summed over the runs (zeros before schema 3).
   Result<SpeculationStats> SpeculationTotals();
+  // The workers table summed, and the workers cut off (none before schema 3).
+  Result<WorkerSummary> Workers();
 
   // The parent run `run_id` had after generation `generation` (the last lineage entry adopted at
   // or before it; unset: its current parent); nullopt if it has none yet.
@@ -137,7 +178,8 @@ class Store {
 
  private:
   explicit Store(Database db) : db_(std::move(db)) {}
-  Status WriteBuffer();  // inside a transaction the caller opened
+  Status WriteBuffer();                // inside a transaction the caller opened
+  Status WriteWorkerRows(double now);  // the workers' part of it (store_workers.cc)
   void ClearBuffer();
 
   struct LineageRow {
@@ -188,7 +230,10 @@ class Store {
   std::vector<ReevaluationRow> reevaluations_;
   std::vector<EvaluationRow> evaluations_;
   std::vector<WorkerRecord> workers_;
-  std::vector<std::pair<std::string, std::int64_t>> worker_counts_;
+  std::vector<std::pair<std::string, WorkerCounts>> conduct_;
+  std::vector<std::pair<std::string, std::string>> cut_offs_;  // (worker id, reason)
+  std::vector<DisagreementRecord> disagreements_;
+
   std::vector<std::pair<double, ProgressRecord>> progress_;  // (time, record)
   std::vector<std::pair<int, RunState>> dirty_runs_;         // latest state per run, in first-touch order
   std::vector<int> dirty_index_;                             // run_id -> index into dirty_runs_, or -1

@@ -43,6 +43,23 @@ Result<std::string> FormatSummary(Store& store) {
                   static_cast<long long>(s.wasted_steps), s.wasted_cpu_seconds);
     out += line;
   }
+  auto workers = store.Workers();
+  if (!workers.ok()) return workers.status();
+  const WorkerSummary& w = workers.value();
+  if (w.verified > 0 || w.rejected > 0 || w.disagreements > 0 || !w.cut_off.empty()) {
+    std::snprintf(
+        line, sizeof line,
+        "workers: %lld seen, %lld results accepted, %lld rejected, %lld verified, %lld disagreement%s, %zu cut "
+        "off\n",
+        static_cast<long long>(w.seen), static_cast<long long>(w.accepted), static_cast<long long>(w.rejected),
+        static_cast<long long>(w.verified), static_cast<long long>(w.disagreements), w.disagreements == 1 ? "" : "s",
+        w.cut_off.size());
+    out += line;
+    for (const CutOffWorker& c : w.cut_off) {
+      out += "  cut off: " + c.worker_id + (c.public_key.empty() ? "" : " (key " + c.public_key + ")") + ": " +
+             c.reason + "\n";
+    }
+  }
   return out;
 }
 

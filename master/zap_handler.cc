@@ -24,6 +24,10 @@ ZapHandler::ZapHandler(zmq::context_t& context, const std::vector<std::string>& 
   socket_.set(zmq::sockopt::linger, 0);
 }
 
+void ZapHandler::SetAllowed(const std::vector<std::string>& allowed) {
+  allowed_ = std::set<std::string>(allowed.begin(), allowed.end());
+}
+
 Status ZapHandler::Bind() {
   try {
     socket_.bind(kZapEndpoint);
@@ -70,7 +74,7 @@ std::vector<std::string> ZapHandler::Decide(const std::vector<std::string>& requ
   if (mechanism == "CURVE" && request.size() > kCredentials && request[kCredentials].size() == kCurveKeyBytes) {
     key = Z85EncodeKey(request[kCredentials]);
   }
-  if (request[kDomain] == kZapDomain && !key.empty() && allowed_.count(key)) {
+  if (request[kDomain] == kZapDomain && !key.empty() && Allowed(key)) {
     ++accepted_;
     if (announced_.insert(key).second) spdlog::info("accepted CURVE key {} (first seen from {})", key, address);
     else spdlog::debug("accepted CURVE key {} from {}", key, address);
@@ -80,6 +84,7 @@ std::vector<std::string> ZapHandler::Decide(const std::vector<std::string>& requ
   const std::string why = mechanism != "CURVE"             ? "mechanism " + mechanism + ", not CURVE"
                           : key.empty()                    ? "no CURVE key"
                           : request[kDomain] != kZapDomain ? "ZAP domain '" + request[kDomain] + "'"
+                          : denied_.count(key)             ? "key cut off by the master"
                                                            : "key not on the allow-list";
   if (const int count = refusal_log_.Occurred(address + " " + key + " " + why)) {
     spdlog::warn("refused a worker from {} with CURVE key {}: {}{}", address, key.empty() ? "(none)" : key, why,

@@ -51,6 +51,12 @@ class ZapHandler {
   // blocks. Returns how many it answered (0: none was waiting, or the socket failed: logged).
   int ServeWaiting();
 
+  // Replaces the allow-list (a re-read of --allow): later handshakes are decided against it.
+  void SetAllowed(const std::vector<std::string>& allowed);
+  // Refuses `key` from now on, whatever the allow-list says (a worker the master cut off).
+  void Deny(const std::string& key) { denied_.insert(key); }
+  bool Allowed(const std::string& key) const { return allowed_.count(key) > 0 && !denied_.count(key); }
+
   // How many requests were answered 200 (accepted) and otherwise (refused) so far.
   std::int64_t accepted() const { return accepted_; }
   std::int64_t refused() const { return refused_; }
@@ -61,6 +67,8 @@ class ZapHandler {
 
   zmq::socket_t socket_;
   std::set<std::string> allowed_;
+  std::set<std::string> denied_;  // cut off by the master
+
   std::set<std::string> announced_;  // keys whose acceptance was logged
   RepeatLimiter refusal_log_;
   std::int64_t accepted_ = 0, refused_ = 0;

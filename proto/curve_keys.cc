@@ -286,6 +286,26 @@ Result<std::vector<std::string>> ReadAllowList(const std::string& path) {
   return keys;
 }
 
+std::string AllowListSignature(const std::string& path) {
+  auto describe = [](const std::string& file) {
+    struct stat info;
+    if (stat(file.c_str(), &info) != 0) return std::string();
+    return file + ":" + std::to_string(info.st_size) + ":" + std::to_string(info.st_mtim.tv_sec) + "." +
+           std::to_string(info.st_mtim.tv_nsec) + ";";
+  };
+  std::string signature = describe(path);
+  std::error_code error;
+  if (std::filesystem::is_directory(path, error)) {
+    std::vector<std::string> files;
+    for (const auto& entry : std::filesystem::directory_iterator(path, error)) {
+      if (entry.path().extension() == ".pub") files.push_back(entry.path().string());
+    }
+    std::sort(files.begin(), files.end());
+    for (const std::string& file : files) signature += describe(file);
+  }
+  return signature;
+}
+
 Result<std::string> ReadPublicKeyFile(const std::string& path) {
   std::vector<std::string> keys;
   std::set<std::string> seen;

@@ -32,6 +32,7 @@ struct CurveKeyPair {
 struct CurveServerKeys {
   std::string secret_z85;            // the master's secret key
   std::vector<std::string> allowed;  // worker public keys; not empty
+  std::string allow_path;            // where `allowed` was read from (re-read when it changes), or ""
 };
 
 // An evaluator's side: its own key pair, and the master's public key, which it checks the master
@@ -76,7 +77,12 @@ std::string KeyFilePermissionProblem(const std::string& path);
 // that is not a valid key; and fails if the list holds no key at all.
 Result<std::vector<std::string>> ReadAllowList(const std::string& path);
 
+// What an allow-list looks like on disk now (names, sizes and modification times of the file, or of
+// the folder and its *.pub files): equal strings mean nothing changed. "" if it cannot be read.
+std::string AllowListSignature(const std::string& path);
+
 // Reads a file holding exactly one public key in the allow-list format (e.g. MASTER.pub).
+
 Result<std::string> ReadPublicKeyFile(const std::string& path);
 
 }  // namespace chainlab

@@ -157,8 +157,12 @@ class Session {
             return SessionEnd::kRefused;
           }
           if (envelope.reject().code() == wire::REJECT_UNKNOWN_WORKER) {
-            // The master does not know us (it restarted): say hello once, not once per reject.
+            // The master does not know us (it restarted, or dropped us as silent): the items we
+            // hold were leased by a master session that is gone, and are leased again by this one;
+            // drop them, and say hello once, not once per reject.
+            work_.clear();
             if (MillisSince(last_hello_) >= options_.heartbeat_ms) SendHello();
+
           } else {
             spdlog::warn("master rejected a message: {}", envelope.reject().reason());
           }

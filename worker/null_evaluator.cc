@@ -11,10 +11,12 @@ EvaluationResult NullEvaluation(const wire::EvaluationItem& item) {
   hash.Add(&d, sizeof d);
   const std::uint64_t h = hash.value();
   EvaluationResult r;
-  r.fitness = static_cast<double>(h >> 11) * 0x1.0p-53;
+  const double u = static_cast<double>(h >> 11) * 0x1.0p-53;  // in [0, 1)
   r.success = (h & 1023) == 0;
   r.first_success_step = r.success ? 0 : -1;
-  if (r.success) r.fitness += 1.0;
+  // The result rules hold (common/result_rules.h): a success scores above 1.825, nothing else does.
+  r.fitness = r.success ? kSuccessFitness + (kFitnessMax - kSuccessFitness) * (0.5 + 0.5 * u) : u;
+
   r.steps_simulated = static_cast<int>(item.steps());
   return r;
 }

@@ -8,8 +8,9 @@
 
 namespace chainlab {
 
-// Fitness is a hash of the genome and distance in [0, 1), plus 1 for a success (one item in a
-// thousand), steps as requested, no CPU time.
+// Fitness is a hash of the genome and distance in [0, 1), or above 1.825 for a success (one item in
+// a thousand), steps as requested, no CPU time: a result that keeps the result rules.
+
 EvaluationResult NullEvaluation(const wire::EvaluationItem& item);
 
 }  // namespace chainlab

@@ -84,15 +84,16 @@ class RobotWorld {
 
 // Bounds and thresholds of the integrity and stillness checks (docs/model.md).
 namespace world_limits {
-inline constexpr double kMaxLinearSpeed = 100.0;    // m/s: faster is an explosion
-inline constexpr double kMaxAngularSpeed = 1000.0;  // rad/s
-inline constexpr double kMaxPartSpread = 10.0;      // m: a part this far from the main body has left
-inline constexpr double kMaxTravel = 1000.0;        // m from the origin, for any body
-inline constexpr double kMaxJointGap = 0.25;        // m between a hinge's two anchors
-inline constexpr double kStillLinearSpeed = 0.01;   // m/s
-inline constexpr double kStillAngularSpeed = 0.05;  // rad/s
-inline constexpr double kStillTargetChange = 1e-4;  // rad per step: the controller's commands are steady
-inline constexpr int kStillWindowSteps = 50;        // 0.25 s of stillness ends an evaluation early
+inline constexpr double kMaxLinearSpeed = 100.0;                 // m/s: faster is an explosion
+inline constexpr double kMaxAngularSpeed = 1000.0;               // rad/s
+inline constexpr double kMaxPartSpread = 10.0;                   // m: a part this far from the main body has left
+inline constexpr double kMaxTravel = 1000.0;                     // m from the origin, for any body
+inline constexpr double kMaxJointGap = 0.25;                     // m between a hinge's two anchors
+inline constexpr double kStillLinearSpeed = 0.01;                // m/s
+inline constexpr double kStillAngularSpeed = 0.05;               // rad/s
+inline constexpr double kStillTargetChange = 1e-4;               // rad per step: the controller's commands are steady
+inline constexpr int kStillWindowSteps = kEarlyStopWindowSteps;  // common/evaluation.h: part of the contract
+
 }  // namespace world_limits
 
 }  // namespace chainlab

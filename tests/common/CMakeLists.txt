@@ -5,3 +5,4 @@ chainlab_test(mutation_test SOURCES mutation_test.cc LIBS chainlab_common LABELS
 chainlab_test(rng_test SOURCES rng_test.cc LIBS chainlab_common LABELS unit)
 chainlab_test(morphology_test SOURCES morphology_test.cc LIBS chainlab_common LABELS unit)
 chainlab_test(subprocess_test SOURCES subprocess_test.cc LIBS chainlab_common LABELS unit)
+chainlab_test(result_rules_test SOURCES result_rules_test.cc LIBS chainlab_common LABELS unit)

@@ -56,11 +56,11 @@ EvaluationResult Outcome(double fitness, bool success = false, int steps = 100) 
 
 // A run in kChild with parent fitness 0.5 (its initial parent, rejected nothing yet).
 RunPipeline ChildPhase(const CampaignConfig& config) {
-  RunPipeline run(config, InitialRunState(config, 0));
+  RunPipeline run(config, VerifyPolicy::kNone, InitialRunState(config, 0));
   RunPipeline::Slot* initial = run.Mandatory();
   EXPECT_NE(initial, nullptr);
   initial->dispatched = true;
-  run.Offer(initial->id, Outcome(0.5), "w", {});
+  run.Offer(initial->id, Answer{"w", Outcome(0.5)}, {});
   EXPECT_EQ(run.state().phase, RunPhase::kChild);
   return run;
 }
@@ -111,7 +111,7 @@ TEST(PredictedEvaluation, NeverCrossesTheFailure) {
 
 TEST(PredictedEvaluation, NothingBeforeTheInitialParentIsKnown) {
   const CampaignConfig config = PipelineConfig();
-  RunPipeline run(config, InitialRunState(config, 0));
+  RunPipeline run(config, VerifyPolicy::kNone, InitialRunState(config, 0));
   ASSERT_NE(run.Mandatory(), nullptr);
   EXPECT_EQ(run.Speculate(8), nullptr);
 }
@@ -123,10 +123,10 @@ TEST(RunPipeline, ResultsOutOfOrderAreAppliedInOrder) {
   ASSERT_EQ(ids.size(), 4u);
   std::vector<std::int64_t> order;
   auto record = [&](const RunPipeline::Applied& a, const RunState&) { order.push_back(a.pending.ordinal); };
-  EXPECT_EQ(run.Offer(ids[2], Outcome(0.1), "w", record).applied, 0);
-  EXPECT_EQ(run.Offer(ids[1], Outcome(0.1), "w", record).applied, 0);
-  EXPECT_EQ(run.Offer(ids[0], Outcome(0.1), "w", record).applied, 3);
-  EXPECT_EQ(run.Offer(ids[3], Outcome(0.1), "w", record).applied, 1);
+  EXPECT_EQ(run.Offer(ids[2], Answer{"w", Outcome(0.1)}, record).applied, 0);
+  EXPECT_EQ(run.Offer(ids[1], Answer{"w", Outcome(0.1)}, record).applied, 0);
+  EXPECT_EQ(run.Offer(ids[0], Answer{"w", Outcome(0.1)}, record).applied, 3);
+  EXPECT_EQ(run.Offer(ids[3], Answer{"w", Outcome(0.1)}, record).applied, 1);
   EXPECT_EQ(order, (std::vector<std::int64_t>{1, 2, 3, 4}));
   EXPECT_EQ(run.state().generation, 4);
   EXPECT_EQ(run.state().speculation.applied, 3);
@@ -137,8 +137,8 @@ TEST(RunPipeline, AnAdoptionVoidsEveryLaterEvaluation) {
   const CampaignConfig config = PipelineConfig(50);
   RunPipeline run = ChildPhase(config);
   const std::vector<std::uint64_t> ids = Fill(run, 4);
-  EXPECT_EQ(run.Offer(ids[2], Outcome(0.9), "w", {}).applied, 0);                 // answered early, then voided
-  const RunPipeline::Outcome outcome = run.Offer(ids[0], Outcome(0.7), "w", {});  // adopted
+  EXPECT_EQ(run.Offer(ids[2], Answer{"w", Outcome(0.9)}, {}).applied, 0);                 // answered early, then voided
+  const RunPipeline::Outcome outcome = run.Offer(ids[0], Answer{"w", Outcome(0.7)}, {});  // adopted
   EXPECT_EQ(outcome.applied, 1);
   ASSERT_EQ(outcome.discarded.size(), 3u);
   EXPECT_TRUE(outcome.discarded[0].dispatched);   // to cancel
@@ -148,8 +148,8 @@ TEST(RunPipeline, AnAdoptionVoidsEveryLaterEvaluation) {
   EXPECT_EQ(run.state().speculation.wasted, 3);
   EXPECT_EQ(run.state().speculation.wasted_steps, 100);
   // Late results of voided evaluations change nothing.
-  EXPECT_TRUE(run.Offer(ids[1], Outcome(1.0), "w", {}).stale);
-  EXPECT_TRUE(run.Offer(ids[3], Outcome(1.0), "w", {}).stale);
+  EXPECT_TRUE(run.Offer(ids[1], Answer{"w", Outcome(1.0)}, {}).stale);
+  EXPECT_TRUE(run.Offer(ids[3], Answer{"w", Outcome(1.0)}, {}).stale);
   EXPECT_EQ(run.state().generation, 1);
   // The next evaluation is the child of the new parent, with an id no voided evaluation had.
   RunPipeline::Slot* next = run.Mandatory();
@@ -162,7 +162,7 @@ TEST(RunPipeline, ASuccessAndItsHardenVoidLaterEvaluations) {
   const CampaignConfig config = PipelineConfig(50);
   RunPipeline run = ChildPhase(config);
   const std::vector<std::uint64_t> ids = Fill(run, 3);
-  const RunPipeline::Outcome outcome = run.Offer(ids[0], Outcome(1.9, true), "w", {});
+  const RunPipeline::Outcome outcome = run.Offer(ids[0], Answer{"w", Outcome(1.9, true)}, {});
   EXPECT_EQ(outcome.discarded.size(), 2u);
   EXPECT_EQ(run.state().phase, RunPhase::kReevaluate);
   EXPECT_EQ(run.state().successes, 1);
@@ -174,7 +174,7 @@ TEST(RunPipeline, FailureAndItsEaseEndTheWindowExactlyThere) {
   RunPipeline run = ChildPhase(config);
   const std::vector<std::uint64_t> ids = Fill(run, 8);
   ASSERT_EQ(ids.size(), 3u) << "the window stops at the child that fails";
-  for (std::uint64_t id : ids) run.Offer(id, Outcome(0.1), "w", {});
+  for (std::uint64_t id : ids) run.Offer(id, Answer{"w", Outcome(0.1)}, {});
   EXPECT_EQ(run.state().easings, 1);
   EXPECT_EQ(run.state().phase, RunPhase::kReevaluate);
   EXPECT_EQ(run.state().evaluation_steps, 110);
@@ -184,12 +184,12 @@ TEST(RunPipeline, FailureAndItsEaseEndTheWindowExactlyThere) {
 TEST(RunPipeline, AReevaluationThatDoesNotSucceedKeepsThePredictionsAfterIt) {
   const CampaignConfig config = PipelineConfig(/*failure_generations=*/2);
   RunPipeline run = ChildPhase(config);
-  for (std::uint64_t id : Fill(run, 2)) run.Offer(id, Outcome(0.1), "w", {});  // Failure(): ease
+  for (std::uint64_t id : Fill(run, 2)) run.Offer(id, Answer{"w", Outcome(0.1)}, {});  // Failure(): ease
   ASSERT_EQ(run.state().phase, RunPhase::kReevaluate);
   const std::vector<std::uint64_t> ids = Fill(run, 3);  // re-evaluation, then two children
   ASSERT_EQ(ids.size(), 3u);
-  run.Offer(ids[1], Outcome(0.2), "w", {});
-  const RunPipeline::Outcome outcome = run.Offer(ids[0], Outcome(0.3), "w", {});  // not a success
+  run.Offer(ids[1], Answer{"w", Outcome(0.2)}, {});
+  const RunPipeline::Outcome outcome = run.Offer(ids[0], Answer{"w", Outcome(0.3)}, {});  // not a success
   EXPECT_EQ(outcome.applied, 2);
   EXPECT_TRUE(outcome.discarded.empty());
   EXPECT_EQ(run.state().parent_fitness, 0.3);
@@ -199,9 +199,9 @@ TEST(RunPipeline, AReevaluationThatDoesNotSucceedKeepsThePredictionsAfterIt) {
 TEST(RunPipeline, AReevaluationThatSucceedsVoidsThePredictionsAfterIt) {
   const CampaignConfig config = PipelineConfig(/*failure_generations=*/2);
   RunPipeline run = ChildPhase(config);
-  for (std::uint64_t id : Fill(run, 2)) run.Offer(id, Outcome(0.1), "w", {});
+  for (std::uint64_t id : Fill(run, 2)) run.Offer(id, Answer{"w", Outcome(0.1)}, {});
   const std::vector<std::uint64_t> ids = Fill(run, 3);
-  const RunPipeline::Outcome outcome = run.Offer(ids[0], Outcome(1.9, true), "w", {});
+  const RunPipeline::Outcome outcome = run.Offer(ids[0], Answer{"w", Outcome(1.9, true)}, {});
   EXPECT_EQ(outcome.discarded.size(), 2u);
   EXPECT_EQ(run.state().phase, RunPhase::kReevaluate);  // re-evaluated again at the new distance
 }
@@ -210,10 +210,10 @@ TEST(RunPipeline, ADuplicateResultIsStale) {
   const CampaignConfig config = PipelineConfig(50);
   RunPipeline run = ChildPhase(config);
   const std::vector<std::uint64_t> ids = Fill(run, 2);
-  EXPECT_FALSE(run.Offer(ids[1], Outcome(0.1), "w", {}).stale);
-  EXPECT_TRUE(run.Offer(ids[1], Outcome(0.4), "w", {}).stale) << "a second answer for an answered slot";
-  EXPECT_EQ(run.Offer(ids[0], Outcome(0.1), "w", {}).applied, 2);
-  EXPECT_TRUE(run.Offer(ids[0], Outcome(0.1), "w", {}).stale) << "an answer for an applied slot";
+  EXPECT_FALSE(run.Offer(ids[1], Answer{"w", Outcome(0.1)}, {}).stale);
+  EXPECT_TRUE(run.Offer(ids[1], Answer{"w", Outcome(0.4)}, {}).stale) << "a second answer for an answered slot";
+  EXPECT_EQ(run.Offer(ids[0], Answer{"w", Outcome(0.1)}, {}).applied, 2);
+  EXPECT_TRUE(run.Offer(ids[0], Answer{"w", Outcome(0.1)}, {}).stale) << "an answer for an applied slot";
   EXPECT_EQ(run.state().evaluations, 3);
 }
 
@@ -221,8 +221,8 @@ TEST(RunPipeline, TheBudgetEndsTheRunAndVoidsWhatIsAhead) {
   const CampaignConfig config = PipelineConfig(50, /*budget=*/250);
   RunPipeline run = ChildPhase(config);  // 100 steps spent
   const std::vector<std::uint64_t> ids = Fill(run, 4);
-  run.Offer(ids[0], Outcome(0.1), "w", {});                                       // 200
-  const RunPipeline::Outcome outcome = run.Offer(ids[1], Outcome(0.1), "w", {});  // 300: spent
+  run.Offer(ids[0], Answer{"w", Outcome(0.1)}, {});                                       // 200
+  const RunPipeline::Outcome outcome = run.Offer(ids[1], Answer{"w", Outcome(0.1)}, {});  // 300: spent
   EXPECT_TRUE(outcome.finished);
   EXPECT_EQ(outcome.discarded.size(), 2u);
   EXPECT_TRUE(run.done());
@@ -291,7 +291,7 @@ TEST(RunPipeline, AnyWindowAndAnyOrderGiveTheSequentialTransitions) {
   for (int k : {1, 2, 3, 8, 64}) {
     for (std::uint64_t seed : {1u, 2u, 3u}) {
       std::mt19937_64 random(seed * 100 + static_cast<std::uint64_t>(k));
-      RunPipeline run(config, InitialRunState(config, 0));
+      RunPipeline run(config, VerifyPolicy::kNone, InitialRunState(config, 0));
       std::vector<Record> records;
       std::vector<std::pair<std::uint64_t, PendingEvaluation>> in_flight;
       auto record = [&](const RunPipeline::Applied& a, const RunState&) {
@@ -313,8 +313,8 @@ TEST(RunPipeline, AnyWindowAndAnyOrderGiveTheSequentialTransitions) {
         if (random() % 20 == 0) {
           run.Release(id);  // the lease was lost: dispatched again later
         } else {
-          run.Offer(id, Synthetic(pending), "w", record);
-          if (random() % 10 == 0) run.Offer(id, Synthetic(pending), "w", record);  // a duplicate
+          run.Offer(id, Answer{"w", Synthetic(pending)}, record);
+          if (random() % 10 == 0) run.Offer(id, Answer{"w", Synthetic(pending)}, record);  // a duplicate
         }
       }
       ASSERT_TRUE(run.done()) << "K " << k << " seed " << seed;

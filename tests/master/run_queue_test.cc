@@ -50,12 +50,12 @@ void PastTheInitialParents(RunQueue& queue) {
   std::vector<RunQueue::Item> initial;
   while (auto item = queue.Next(1)) initial.push_back(*item);
   ASSERT_EQ(static_cast<int>(initial.size()), queue.size());
-  for (const RunQueue::Item& item : initial) queue.Offer(item.run_id, item.slot->id, WithFitness(0.5), "w", {});
+  for (const RunQueue::Item& item : initial) queue.Offer(item.run_id, item.slot->id, Answer{"w", WithFitness(0.5)}, {});
 }
 
 TEST(RunQueue, MandatoryWorkOfEveryRunComesBeforeAnySpeculation) {
   const CampaignConfig config = QueueConfig(3);
-  RunQueue queue(config, Runs(config));
+  RunQueue queue(config, VerifyPolicy::kNone, Runs(config));
   PastTheInitialParents(queue);
   std::vector<RunQueue::Item> items;
   for (int i = 0; i < 6; ++i) items.push_back(*queue.Next(8));
@@ -66,7 +66,7 @@ TEST(RunQueue, MandatoryWorkOfEveryRunComesBeforeAnySpeculation) {
   EXPECT_EQ(runs.size(), 3u);
   // A result makes that run's next evaluation mandatory work again: it comes before more speculation.
   const RunQueue::Item first = items[0];
-  queue.Offer(first.run_id, first.slot->id, Low(), "w", {});
+  queue.Offer(first.run_id, first.slot->id, Answer{"w", Low()}, {});
   // Its next evaluation (the predicted one) is already dispatched; the next item is speculative.
   auto next = queue.Next(8);
   ASSERT_TRUE(next);
@@ -75,7 +75,7 @@ TEST(RunQueue, MandatoryWorkOfEveryRunComesBeforeAnySpeculation) {
 
 TEST(RunQueue, WithLimitOneThereIsNoSpeculation) {
   const CampaignConfig config = QueueConfig(2);
-  RunQueue queue(config, Runs(config));
+  RunQueue queue(config, VerifyPolicy::kNone, Runs(config));
   PastTheInitialParents(queue);
   EXPECT_TRUE(queue.Next(1));
   EXPECT_TRUE(queue.Next(1));
@@ -84,7 +84,7 @@ TEST(RunQueue, WithLimitOneThereIsNoSpeculation) {
 
 TEST(RunQueue, EachWindowStaysWithinTheLimit) {
   const CampaignConfig config = QueueConfig(2);
-  RunQueue queue(config, Runs(config));
+  RunQueue queue(config, VerifyPolicy::kNone, Runs(config));
   PastTheInitialParents(queue);
   std::map<int, int> in_flight;
   while (auto item = queue.Next(4)) ++in_flight[item->run_id];
@@ -94,7 +94,7 @@ TEST(RunQueue, EachWindowStaysWithinTheLimit) {
 
 TEST(RunQueue, ALostLeaseIsDispatchedFirst) {
   const CampaignConfig config = QueueConfig(3);
-  RunQueue queue(config, Runs(config));
+  RunQueue queue(config, VerifyPolicy::kNone, Runs(config));
   PastTheInitialParents(queue);
   auto a = *queue.Next(1);
   auto b = *queue.Next(1);

@@ -455,15 +455,35 @@ TEST(StoreCommit, WorkersAndTheirEvaluationCountsAreRecorded) {
   const CampaignConfig config = StoreConfig();
   std::unique_ptr<Store> store = CreateStore(dir.File("w.db"), config);
   ASSERT_TRUE(store);
-  store->RecordWorker({"host:1", "host", 1, 2, false});
-  store->RecordWorkerEvaluations("host:1", 5);
+  store->RecordWorker({"host:1", "host", 1, 2, false, "host:9", "KEY1"});
+  WorkerCounts first;
+  first.accepted = 5;
+  first.rejected[static_cast<std::size_t>(ResultRule::kFirstSuccessStep)] = 2;
+  store->RecordWorkerCounts("host:1", first);
   ASSERT_TRUE(store->Commit().ok());
-  store->RecordWorker({"host:1", "host", 1, 4, true});  // a repeated hello replaces the record
-  store->RecordWorkerEvaluations("host:1", 3);
+  store->RecordWorker({"host:1", "host", 1, 4, true, "host:9", "KEY1"});  // a repeated hello replaces the record
+  WorkerCounts second;
+  second.accepted = 3;
+  second.rejected[static_cast<std::size_t>(ResultRule::kFirstSuccessStep)] = 1;
+  second.rejected[static_cast<std::size_t>(ResultRule::kFitnessRange)] = 4;
+  second.verified = 6;
+  second.disagreements = 1;
+  store->RecordWorkerCounts("host:1", second);
+  store->RecordCutOff("host:1", "3 invalid results in a row");
   ASSERT_TRUE(store->Commit().ok());
   EXPECT_EQ(Count(*store, "SELECT count(*) FROM workers"), 1);
   EXPECT_EQ(Count(*store, "SELECT evaluations FROM workers WHERE worker_id = 'host:1'"), 8);
   EXPECT_EQ(Count(*store, "SELECT capacity FROM workers WHERE worker_id = 'host:1'"), 4);
+  EXPECT_EQ(Count(*store, "SELECT results_rejected FROM workers WHERE worker_id = 'host:1'"), 7);
+  EXPECT_EQ(Count(*store, "SELECT results_verified FROM workers WHERE worker_id = 'host:1'"), 6);
+  EXPECT_EQ(Count(*store, "SELECT count FROM worker_rejections WHERE rule = 'first_success_step'"), 3);
+  EXPECT_EQ(Count(*store, "SELECT count FROM worker_rejections WHERE rule = 'fitness_range'"), 4);
+  auto workers = store->Workers();
+  ASSERT_TRUE(workers.ok());
+  ASSERT_EQ(workers.value().cut_off.size(), 1u);
+  EXPECT_EQ(workers.value().cut_off[0].public_key, "KEY1");
+  EXPECT_EQ(workers.value().cut_off[0].reason, "3 invalid results in a row");
+  EXPECT_EQ(workers.value().disagreements, 1);
 }
 
 TEST(StoreCommit, EvaluationsAreRecordedOnlyWhenConfigured) {

@@ -1,6 +1,7 @@
 // Evaluate() (worker/evaluate.h) over many random genomes: every evaluation ends with a finite
 // fitness in [0, 2], a finite displacement and a step count in range; explosions are allowed but
-// score 0 without success. Apart from evaluate_test because it takes a while (label "slow").
+// score 0 without success; each result keeps the master's result rules (common/result_rules.h).
+// Apart from evaluate_test because it takes a while (label "slow").
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -10,7 +11,9 @@
 #include <string>
 
 #include "common/genome.h"
+#include "common/result_rules.h"
 #include "common/rng.h"
+
 #include "worker/evaluate.h"
 #include "worker/ode_runtime.h"
 
@@ -63,6 +66,10 @@ void EvaluateOne(Morphology m, std::uint64_t seed, double d, int steps, Tally& t
   }
   if (r.steps_simulated < steps) {
     ASSERT_TRUE(r.exploded || r.early_stopped) << where;
+  }
+  // Every honest result keeps the rules the master checks (common/result_rules.h).
+  if (auto broken = CheckResult(r, steps)) {
+    FAIL() << where << ": breaks " << ResultRuleName(broken->rule) << ": " << broken->detail;
   }
   tally.early_stops += r.early_stopped;
   tally.successes += r.success;

@@ -3,6 +3,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <random>
 #include <vector>
 
 namespace chainlab {
@@ -116,6 +118,42 @@ TEST(FitnessTracker, MixedBranchesTakeTheMax) {
       Track({Sensors(1, 1, 0.9, 0.9, 0.4), Sensors(0, 0, 0.99, 0.99, 0.9), Sensors(1, 1, 0.9, 0.9, 0.2)});
   EXPECT_DOUBLE_EQ(b.fitness(), 1.4);
   EXPECT_FALSE(b.success());
+}
+
+// The derivation in common/result_rules.h, on many random traces and on the boundary: a tracker
+// succeeds exactly when its fitness is above kSuccessFitness (allowing equality both ways), and its
+// fitness stays in [kFitnessMin, kFitnessMax].
+TEST(FitnessTracker, SucceedsExactlyWhenTheFitnessIsAboveTheSuccessFitness) {
+  std::mt19937_64 random(7);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  int successes = 0, failures_above_one = 0;
+  for (int trial = 0; trial < 20000; ++trial) {
+    FitnessTracker t;
+    const int steps = 1 + static_cast<int>(random() % 20);
+    for (int k = 0; k < steps; ++k) {
+      const bool touch = random() % 3 == 0;
+      // Back distances near the threshold half of the time.
+      const double back = random() % 2 ? kSuccessBackDistance + (unit(random) - 0.5) * 1e-6 : unit(random);
+      t.Observe(Sensors(touch, touch || random() % 2, unit(random), unit(random), back), k);
+    }
+    ASSERT_GE(t.fitness(), kFitnessMin);
+    ASSERT_LE(t.fitness(), kFitnessMax);
+    if (t.success()) ASSERT_GE(t.fitness(), kSuccessFitness) << "trial " << trial;
+    else ASSERT_LE(t.fitness(), kSuccessFitness) << "trial " << trial;
+    successes += t.success();
+    failures_above_one += !t.success() && t.fitness() > 1.0;
+  }
+  EXPECT_GT(successes, 1000);
+  EXPECT_GT(failures_above_one, 1000) << "touching without success must be common in the sample";
+  // The closest doubles on either side of the back-distance threshold.
+  const double just_above = std::nextafter(kSuccessBackDistance, 1.0);
+  const double just_at = kSuccessBackDistance;
+  EXPECT_TRUE(Track({Sensors(1, 1, 0.5, 0.5, just_above)}).success());
+  EXPECT_GE(Track({Sensors(1, 1, 0.5, 0.5, just_above)}).fitness(), kSuccessFitness);
+  EXPECT_FALSE(Track({Sensors(1, 1, 0.5, 0.5, just_at)}).success());
+  EXPECT_LE(Track({Sensors(1, 1, 0.5, 0.5, just_at)}).fitness(), kSuccessFitness);
+  // A step without both tips touching scores at most 1, far below.
+  EXPECT_LE(Track({Sensors(1, 0, 1.0, 1.0, 1.0)}).fitness(), 1.0);
 }
 
 }  // namespace

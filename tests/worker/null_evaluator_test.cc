@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include "common/genome.h"
+#include "common/result_rules.h"
 #include "common/rng.h"
 #include "tests/proto/wire_items.h"
 
@@ -26,8 +27,10 @@ TEST(NullEvaluation, DeterministicWithFitnessInRange) {
     ASSERT_EQ(a.success, b.success);
     ASSERT_GE(a.fitness, 0.0);
     ASSERT_LE(a.fitness, 2.0);
-    ASSERT_EQ(a.success, a.fitness >= 1.0) << "eqn 3 scores in [1, 2] exactly when the tips touch";
+    ASSERT_EQ(a.success, a.fitness > kSuccessFitness) << "a success scores above 1.825, nothing else does";
     ASSERT_EQ(a.steps_simulated, 150);
+    ASSERT_FALSE(CheckResult(a, 150).has_value()) << "a null result keeps the result rules";
+
     successes += a.success;
   }
   EXPECT_LT(successes, 30);  // about one in a thousand

@@ -1,0 +1,123 @@
+// The store's part for workers (store.h): their records, counts, rejections by rule, cut-offs and
+// disagreements, written in the commit's transaction; and the reads of `chainlab status` and of a
+// restarted master (who was cut off).
+#include <algorithm>
+
+#include "master/store.h"
+
+namespace chainlab {
+
+void Store::RecordWorker(const WorkerRecord& worker) { workers_.push_back(worker); }
+
+void Store::RecordWorkerCounts(std::string_view worker_id, const WorkerCounts& counts) {
+  conduct_.push_back({std::string(worker_id), counts});
+}
+
+void Store::RecordCutOff(std::string_view worker_id, std::string_view reason) {
+  cut_offs_.push_back({std::string(worker_id), std::string(reason)});
+}
+
+void Store::RecordDisagreement(const DisagreementRecord& disagreement) { disagreements_.push_back(disagreement); }
+
+Status Store::WriteWorkerRows(double now) {
+  Status status;
+  auto check = [&status](Status s) {
+    if (status.ok() && !s.ok()) status = s;
+  };
+  Statement workers =
+      db_.Prepare(InsertSql("workers", {"worker_id", "host", "pid", "capacity", "null_evaluator", "first_seen",
+                                        "last_seen", "worker_group", "public_key"}) +
+                  " ON CONFLICT(worker_id) DO UPDATE SET host = excluded.host, pid = excluded.pid, "
+                  "capacity = excluded.capacity, last_seen = excluded.last_seen, worker_group = excluded.worker_group, "
+                  "public_key = excluded.public_key");
+  for (const WorkerRecord& w : workers_) {
+    workers.Bind(":worker_id", w.worker_id)
+        .Bind(":host", w.host)
+        .Bind(":pid", w.pid)
+        .Bind(":capacity", w.capacity)
+        .Bind(":null_evaluator", w.null_evaluator ? 1 : 0)
+        .Bind(":first_seen", now)
+        .Bind(":last_seen", now)
+        .Bind(":worker_group", w.group);
+    if (w.public_key.empty()) workers.BindNull(":public_key");
+    else workers.Bind(":public_key", w.public_key);
+    check(workers.Run());
+  }
+  Statement counts = db_.Prepare(
+      "UPDATE workers SET evaluations = evaluations + :accepted, results_rejected = results_rejected + :rejected, "
+      "results_verified = results_verified + :verified, disagreements = disagreements + :disagreements, "
+      "last_seen = :now WHERE worker_id = :worker_id");
+  Statement by_rule = db_.Prepare(
+      InsertSql("worker_rejections", {"worker_id", "rule", "count", "last_at"}) +
+      " ON CONFLICT(worker_id, rule) DO UPDATE SET count = count + excluded.count, last_at = excluded.last_at");
+  for (const auto& [id, c] : conduct_) {
+    std::int64_t rejected = 0;
+    for (int rule = 0; rule < kResultRuleCount; ++rule) {
+      const std::int64_t n = c.rejected[static_cast<std::size_t>(rule)];
+      if (n == 0) continue;
+      rejected += n;
+      by_rule.Bind(":worker_id", id)
+          .Bind(":rule", ResultRuleName(static_cast<ResultRule>(rule)))
+          .Bind(":count", n)
+          .Bind(":last_at", now);
+      check(by_rule.Run());
+    }
+    counts.Bind(":accepted", c.accepted)
+        .Bind(":rejected", rejected)
+        .Bind(":verified", c.verified)
+        .Bind(":disagreements", c.disagreements)
+        .Bind(":now", now)
+        .Bind(":worker_id", id);
+    check(counts.Run());
+  }
+  Statement cut = db_.Prepare(
+      "UPDATE workers SET status = 'cut_off', cut_off_reason = :reason, cut_off_at = :now WHERE worker_id = "
+      ":worker_id");
+  for (const auto& [id, reason] : cut_offs_) {
+    cut.Bind(":reason", reason).Bind(":now", now).Bind(":worker_id", id);
+    check(cut.Run());
+  }
+  Statement disagreements = db_.Prepare(
+      InsertSql("disagreements", {"at", "run_id", "ordinal", "worker_id", "fitness", "success", "first_success_step",
+                                  "steps_simulated", "agreed_fitness", "agreed_by", "outcome"}));
+  for (const DisagreementRecord& d : disagreements_) {
+    disagreements.Bind(":at", now)
+        .Bind(":run_id", d.run_id)
+        .Bind(":ordinal", d.ordinal)
+        .Bind(":worker_id", d.worker_id)
+        .Bind(":fitness", d.answer.fitness)
+        .Bind(":success", d.answer.success ? 1 : 0)
+        .Bind(":first_success_step", d.answer.first_success_step)
+        .Bind(":steps_simulated", d.answer.steps_simulated)
+        .Bind(":agreed_by", d.agreed_by)
+        .Bind(":outcome", d.agreed ? "outvoted" : "no agreement");
+    if (d.agreed) disagreements.Bind(":agreed_fitness", d.agreed->fitness);
+    else disagreements.BindNull(":agreed_fitness");
+    check(disagreements.Run());
+  }
+  return status;
+}
+
+Result<WorkerSummary> Store::Workers() {
+  WorkerSummary summary;
+  if (schema_version_ < 3) return summary;
+  Statement totals = db_.Prepare(
+      "SELECT count(*), total(evaluations), total(results_rejected), total(results_verified), total(disagreements) "
+      "FROM workers");
+  if (!totals.ok()) return totals.error();
+  if (!totals.Step()) return totals.error();
+  summary.seen = totals.Int(0);
+  summary.accepted = static_cast<std::int64_t>(totals.Real(1));
+  summary.rejected = static_cast<std::int64_t>(totals.Real(2));
+  summary.verified = static_cast<std::int64_t>(totals.Real(3));
+  summary.disagreements = static_cast<std::int64_t>(totals.Real(4));
+  Statement cut = db_.Prepare(
+      "SELECT worker_id, coalesce(public_key, ''), coalesce(cut_off_reason, '') FROM workers "
+      "WHERE status = 'cut_off' ORDER BY cut_off_at, worker_id");
+  if (!cut.ok()) return cut.error();
+  while (cut.Step()) summary.cut_off.push_back({cut.Text(0), cut.Text(1), cut.Text(2)});
+  if (!cut.error().ok()) return cut.error();
+  return summary;
+}
+
+}  // namespace chainlab

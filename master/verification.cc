@@ -1,0 +1,84 @@
+#include "master/verification.h"
+
+#include <algorithm>
+#include <cstring>
+
+namespace chainlab {
+namespace {
+
+void AddOnce(std::vector<std::string>& list, const std::string& worker) {
+  if (std::find(list.begin(), list.end(), worker) == list.end()) list.push_back(worker);
+}
+
+}  // namespace
+
+// verify_policy.h
+std::string_view VerifyPolicyName(VerifyPolicy policy) {
+  switch (policy) {
+    case VerifyPolicy::kNone: return "none";
+    case VerifyPolicy::kAdopted: return "adopted";
+    case VerifyPolicy::kAll: return "all";
+  }
+  return "?";
+}
+
+Result<VerifyPolicy> ParseVerifyPolicy(std::string_view name) {
+  for (VerifyPolicy p : {VerifyPolicy::kNone, VerifyPolicy::kAdopted, VerifyPolicy::kAll}) {
+    if (name == VerifyPolicyName(p)) return p;
+  }
+  return Status::InvalidArgument("unknown verify policy '" + std::string(name) + "' (expected none, adopted or all)");
+}
+
+bool NeedsVerification(VerifyPolicy policy, const RunState& before, const EvaluationResult& first) {
+  switch (policy) {
+    case VerifyPolicy::kNone: return false;
+    case VerifyPolicy::kAll: return true;
+    case VerifyPolicy::kAdopted: break;
+  }
+  switch (before.phase) {
+    case RunPhase::kInitial: return true;     // always adopted
+    case RunPhase::kReevaluate: return true;  // the parent's fitness from now on, and perhaps a harden
+    case RunPhase::kChild: return first.success || first.fitness >= before.parent_fitness;
+    case RunPhase::kDone: return false;
+  }
+  return true;
+}
+
+bool SameAnswer(const EvaluationResult& a, const EvaluationResult& b) {
+  return std::memcmp(&a.fitness, &b.fitness, sizeof a.fitness) == 0 && a.success == b.success &&
+         a.first_success_step == b.first_success_step && a.steps_simulated == b.steps_simulated;
+}
+
+Verdict Decide(const std::vector<Answer>& answers) {
+  Verdict verdict;
+  // A worker that contradicts itself is not deterministic, whatever the others say.
+  for (std::size_t i = 0; i < answers.size(); ++i) {
+    for (std::size_t j = i + 1; j < answers.size(); ++j) {
+      if (answers[i].worker == answers[j].worker && !SameAnswer(answers[i].result, answers[j].result)) {
+        AddOnce(verdict.disagreeing, answers[i].worker);
+      }
+    }
+  }
+  for (std::size_t i = 0; i < answers.size() && !verdict.agreed; ++i) {
+    for (std::size_t j = i + 1; j < answers.size(); ++j) {
+      const bool distinct = answers[i].worker != answers[j].worker || answers[i].alone || answers[j].alone;
+      if (distinct && SameAnswer(answers[i].result, answers[j].result)) {
+        verdict.agreed = i;
+        break;
+      }
+    }
+  }
+  if (!verdict.agreed) return verdict;
+  const EvaluationResult& agreed = answers[*verdict.agreed].result;
+  for (const Answer& a : answers) {
+    if (SameAnswer(a.result, agreed)) AddOnce(verdict.agreeing, a.worker);
+    else AddOnce(verdict.disagreeing, a.worker);
+  }
+  // A worker both agreeing and contradicting itself counts as disagreeing only.
+  std::erase_if(verdict.agreeing, [&](const std::string& w) {
+    return std::find(verdict.disagreeing.begin(), verdict.disagreeing.end(), w) != verdict.disagreeing.end();
+  });
+  return verdict;
+}
+
+}  // namespace chainlab
