@@ -16,3 +16,10 @@ add_subdirectory(systemd)
 # Speculation leaves no trace in the lineage: eight full runs of a two-run campaign (K 1..8, 1 or 3
 # evaluators) and one with three SIGKILLed masters and a killed evaluator: ~40 s.
 chainlab_test(speculation_test SOURCES speculation_test.cc LIBS chainlab_master chainlab_worker LABELS integration slow)
+# The hostile worker of hostile_worker_test: the wire protocol through the generated classes only.
+add_executable(hostile_worker hostile_worker.cc)
+target_link_libraries(hostile_worker PRIVATE chainlab_proto cppzmq)
+# Hostile workers against a real master and an honest worker: four small campaigns, ~60 s.
+chainlab_test(hostile_worker_test SOURCES hostile_worker_test.cc LIBS chainlab_master chainlab_worker LABELS integration slow)
+target_compile_definitions(hostile_worker_test PRIVATE CHAINLAB_HOSTILE_WORKER="$<TARGET_FILE:hostile_worker>")
+add_dependencies(hostile_worker_test hostile_worker)

@@ -233,5 +233,33 @@ TEST_F(CurveAuthTest, InsecureWithKeysIsWarnedAboutAndIgnored) {
   ASSERT_TRUE(exit.has_value()) << "the master did not stop on SIGTERM";
 }
 
+// A listed key is banned without restarting the master: its .pub file leaves the --allow folder, the
+// master notices within seconds, cuts the connected worker off (its supervisor exits 3: refused) and
+// refuses the key from then on; putting an unlisted key's file in lets that worker in.
+TEST_F(CurveAuthTest, AKeyRemovedFromTheAllowListIsCutOffWithoutARestart) {
+  StartCurveMaster();
+  ASSERT_FALSE(HasFailure());
+  Process listed = StartWorker("listed", Keys("listed"), "2");
+  ASSERT_TRUE(WaitUntil([&] { return CountOccurrences(master_.Log(), " joined (1 slot)") >= 2; }, 15s, 50ms))
+      << master_.Log();
+  std::filesystem::remove(allowed_ + "/listed.pub");
+  std::filesystem::copy_file(dir_.File("unlisted.pub"), allowed_ + "/unlisted.pub");
+  auto exit = listed.Wait(20s);
+  ASSERT_TRUE(exit.has_value()) << "the banned worker was not cut off:\n" << master_.Log();
+  EXPECT_TRUE(exit->exited && exit->code == 3) << exit->Describe() << "\n" << listed.Log();
+  EXPECT_FALSE(LinesWith(master_.Log(), {"cut off worker", "removed from the allow-list"}).empty()) << master_.Log();
+  EXPECT_TRUE(master_.Running());
+  // The other key, added while the master runs, gets in and finishes the campaign.
+  Process unlisted = StartWorker("unlisted", Keys("unlisted"), "2");
+  auto done = master_.Wait(120s);
+  ASSERT_TRUE(done.has_value()) << "the campaign did not complete with the newly listed key:\n" << master_.Log();
+  EXPECT_TRUE(done->exited && done->code == 0) << done->Describe();
+  EXPECT_EQ(QueryInt(db_, "SELECT count(*) FROM workers WHERE status = 'cut_off'").value_or(-1), 2)
+      << "both evaluator processes of the banned worker are recorded as cut off";
+  EXPECT_EQ(QueryInt(db_, "SELECT count(DISTINCT public_key) FROM workers WHERE status = 'cut_off'").value_or(-1), 1);
+  unlisted.Signal(SIGTERM);
+  EXPECT_TRUE(unlisted.Wait(15s).has_value());
+}
+
 }  // namespace
 }  // namespace chainlab::itest

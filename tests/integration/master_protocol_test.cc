@@ -78,15 +78,18 @@ wire::Envelope Drain() {
   return envelope;
 }
 
+// The master runs without verification (--verify none): the raw peer's answers are applied as they
+// come, which is what the protocol tests read (tests/integration/hostile_worker_test.cc tests
+// verification).
 class MasterProtocolTest : public ::testing::Test {
  protected:
   void SetUp() override {
     ASSERT_TRUE(guard_.subreaper()) << "cannot become a child subreaper";
     WriteFile(config_, SmallConfig());
-    master_ =
-        SpawnChainlab({"master", "--db", db_, "--config", config_, "--bind", "tcp://127.0.0.1:*", "--endpoint-file",
-                       endpoint_file_, "-q", "--heartbeat-ms", "200", "--worker-timeout-ms", "2000"},
-                      dir_.File("master.out"), dir_.File("master.err"));
+    master_ = SpawnChainlab(
+        {"master", "--db", db_, "--config", config_, "--bind", "tcp://127.0.0.1:*", "--endpoint-file", endpoint_file_,
+         "-q", "--heartbeat-ms", "200", "--worker-timeout-ms", "2000", "--verify", "none"},
+        dir_.File("master.out"), dir_.File("master.err"));
     auto endpoint = WaitForEndpoint(master_, endpoint_file_);
     ASSERT_TRUE(endpoint.has_value()) << master_.Log();
     endpoint_ = *endpoint;
@@ -170,7 +173,7 @@ class MasterProtocolTest : public ::testing::Test {
         << master_.Log();
   }
 
-  // (d) Results for evaluations the master never handed out, from a welcomed peer: ignored.
+  // (d) Results for evaluations the master never handed out, from a welcomed peer: refused.
   void SendUnknownResults() {
     RawPeer peer(context_, endpoint_);
     peer.Send(Hello("itest-liar", ModelFingerprint()));
@@ -193,8 +196,15 @@ class MasterProtocolTest : public ::testing::Test {
       r->set_cpu_seconds(0.01);
     }
     peer.Send(results);
-    // No reply is due; the master keeps talking to the peer (heartbeats), it did not drop it.
-    EXPECT_FALSE(peer.Next(wire::Envelope::kReject, 500ms).has_value()) << "unknown results were rejected";
+    // Each is refused as a result for an item it was not given (rule not_leased), not applied; two
+    // are not enough to cut the peer off: the master keeps talking to it (heartbeats).
+    for (int i = 0; i < 2; ++i) {
+      auto reject = peer.Next(wire::Envelope::kReject, 5s);
+      ASSERT_TRUE(reject.has_value()) << "an unknown result was not refused";
+      EXPECT_EQ(reject->reject().code(), wire::REJECT_INVALID_RESULT);
+      EXPECT_NE(reject->reject().reason().find("not_leased"), std::string::npos) << reject->reject().reason();
+      EXPECT_FALSE(reject->reject().fatal());
+    }
     EXPECT_TRUE(peer.Next(wire::Envelope::kHeartbeat, 2s).has_value());
     peer.Send(Drain());
     EXPECT_TRUE(WaitForText(master_.err_path(), "itest-liar is leaving", 5s)) << master_.Log();
@@ -322,7 +332,7 @@ TEST_F(MasterProtocolTest, NullEvaluatorIsRefusedWithoutAllowNull) {
   ExpectServing("a null evaluator");
 }
 
-TEST_F(MasterProtocolTest, ResultsForUnknownEvaluationsAreIgnored) {
+TEST_F(MasterProtocolTest, ResultsForUnknownEvaluationsAreRefusedAndChangeNothing) {
   std::string error;
   const std::string hash_before = LineageHash(db_, &error);
   ASSERT_FALSE(hash_before.empty()) << error;

@@ -322,8 +322,14 @@ total=$(sql "$DB" "select sum(evaluations) from runs")
 log "evaluations: $total in all; worker 1 $w1_before before the cut + $w1_after after it; worker 2 $w2_total"
 [ "$w1_before" -gt 0 ] || fail "worker 1 did no evaluation before the cut"
 [ "$w2_total" -gt 0 ] || fail "worker 2 did no evaluation"
-# Every accepted result is counted for exactly one worker, the requeued ones included.
-[ $((w1_total + w2_total)) -eq "$total" ] || fail "the workers' counts ($w1_total + $w2_total) differ from $total evaluations"
+# Every accepted result is counted for exactly one worker, the requeued ones included: at least every
+# applied evaluation, at most those plus the confirmations (docs/verification.md) and the evaluations
+# made ahead (docs/speculation.md).
+confirmations=$(sql "$DB" "select coalesce(sum(results_verified), 0) from workers")
+ahead=$(sql "$DB" "select coalesce(sum(speculative_dispatched), 0) from runs")
+[ $((w1_total + w2_total)) -ge "$total" ] || fail "the workers' counts ($w1_total + $w2_total) are below $total evaluations"
+[ $((w1_total + w2_total)) -le $((total + confirmations + ahead)) ] ||
+  fail "the workers' counts ($w1_total + $w2_total) exceed $total evaluations + $confirmations confirmations + $ahead ahead"
 
 w1_joins=$(grep -Fc "worker $W1_ID joined" "$TMP/master.log" || true)
 rejoin_line=$(grep -F "worker $W1_ID joined" "$TMP/master.log" | sed -n 2p || true)

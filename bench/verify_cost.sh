@@ -1,0 +1,30 @@
+#!/usr/bin/env bash
+# The cost of verification (docs/verification.md): the same campaign with --verify none, adopted and
+# all, one after the other on this machine (`chainlab run -j 2`): results computed per applied
+# evaluation, extra evaluations against none, wall time against none, and the lineage hash (equal
+# for all three: honest workers).
+# Usage: bench/verify_cost.sh [BUILD_DIR] [CONFIG]    (CONFIG: a file or a preset; default the
+#        one-run campaign bench/one_run.toml)
+set -euo pipefail
+cd "$(dirname "$0")/.."
+BUILD=${1:-build}
+CONFIG=${2:-bench/one_run.toml}
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+declare -A wall results
+for v in none adopted all; do
+  start=$(date +%s.%N)
+  "$BUILD/cli/chainlab" run --db "$tmp/$v.db" --config "$CONFIG" -j 2 -q --verify "$v" > /dev/null 2>&1
+  end=$(date +%s.%N)
+  wall[$v]=$(echo "$end - $start" | bc -l)
+  applied=$(sqlite3 "$tmp/$v.db" "SELECT sum(evaluations) FROM runs")
+  results[$v]=$(sqlite3 "$tmp/$v.db" "SELECT sum(evaluations) FROM workers")
+  verified=$(sqlite3 "$tmp/$v.db" "SELECT sum(results_verified) FROM workers")
+  hash=$("$BUILD/cli/chainlab" status --db "$tmp/$v.db" --lineage-hash)
+  printf 'verify %-7s %8.1f s  %7d applied  %7d results computed (%.3f per applied)  %6d confirmed  lineage %s\n' \
+    "$v" "${wall[$v]}" "$applied" "${results[$v]}" "$(echo "${results[$v]} / $applied" | bc -l)" "$verified" "$hash"
+done
+for v in adopted all; do
+  printf 'verify %s against none: %+.1f%% evaluations, wall time x%.2f\n' "$v" \
+    "$(echo "100 * (${results[$v]} / ${results[none]} - 1)" | bc -l)" "$(echo "${wall[$v]} / ${wall[none]}" | bc -l)"
+done
