@@ -10,3 +10,8 @@ add_test(NAME analysis.report
          COMMAND ${DEBIAN_PYTHON} -m unittest discover -s ${PROJECT_SOURCE_DIR}/analysis -p test_report.py -v)
 set_tests_properties(analysis.report PROPERTIES LABELS "integration;slow" TIMEOUT 900
                      ENVIRONMENT "CHAINLAB_BINARY=$<TARGET_FILE:chainlab>")
+# analysis/speculation_speedup.py: the window rule on hand-made events, and one small real run.
+add_test(NAME analysis.speculation_speedup
+         COMMAND ${DEBIAN_PYTHON} -m unittest discover -s ${PROJECT_SOURCE_DIR}/analysis -p test_speculation_speedup.py -v)
+set_tests_properties(analysis.speculation_speedup PROPERTIES LABELS "integration"
+                     ENVIRONMENT "CHAINLAB_BINARY=$<TARGET_FILE:chainlab>")

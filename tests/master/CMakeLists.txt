@@ -13,3 +13,4 @@ chainlab_test(lineage_hash_test SOURCES lineage_hash_test.cc LIBS chainlab_maste
 chainlab_test(run_pipeline_test SOURCES run_pipeline_test.cc LIBS chainlab_master LABELS unit)
 chainlab_test(run_queue_test SOURCES run_queue_test.cc LIBS chainlab_master LABELS unit)
 chainlab_test(verification_test SOURCES verification_test.cc LIBS chainlab_master LABELS unit)
+chainlab_test(progress_test SOURCES progress_test.cc LIBS chainlab_master LABELS unit)

@@ -1,0 +1,50 @@
+// Tests of master/progress.h: the progress line's parts, with and without speculation and cut-offs.
+#include "master/progress.h"
+
+#include <gtest/gtest.h>
+
+namespace chainlab {
+namespace {
+
+ProgressSnapshot Running() {
+  ProgressSnapshot p;
+  p.active_runs = 3;
+  p.done_runs = 1;
+  p.applied = 400;
+  p.elapsed_seconds = 10;
+  p.workers = 2;
+  p.slots = 2;
+  p.budget_share = 0.412;
+  p.eta_seconds = 291;
+  return p;
+}
+
+TEST(FormatProgressLine, SaysRunsRateWorkersBudgetAndEta) {
+  EXPECT_EQ(FormatProgressLine(Running()),
+            "[master] runs: 3 active, 1 done | 400 evaluations (40.0/s) | 2 workers, 2 slots | budget 41.2% | ETA 4m51s");
+}
+
+TEST(FormatProgressLine, AnUnknownEtaIsAQuestionMark) {
+  ProgressSnapshot p = Running();
+  p.eta_seconds = -1;
+  EXPECT_NE(FormatProgressLine(p).find("ETA ?"), std::string::npos);
+}
+
+TEST(FormatProgressLine, SpeculationSaysHowMuchWasUseful) {
+  ProgressSnapshot p = Running();
+  p.speculation_limit = 4;
+  p.speculative_applied = 71;
+  p.speculative_wasted = 29;
+  EXPECT_NE(FormatProgressLine(p).find(" | speculation 4: 71% useful"), std::string::npos) << FormatProgressLine(p);
+}
+
+TEST(FormatProgressLine, CutOffWorkersAreCounted) {
+  ProgressSnapshot p = Running();
+  p.cut_off = 1;
+  p.disagreements = 1;
+  EXPECT_NE(FormatProgressLine(p).find(" | 1 worker cut off (1 disagreement)"), std::string::npos)
+      << FormatProgressLine(p);
+}
+
+}  // namespace
+}  // namespace chainlab
