@@ -17,8 +17,4 @@ std::uint64_t DeriveSeed(std::uint64_t campaign_seed, std::uint64_t run, std::ui
   return SplitMix64(h ^ static_cast<std::uint64_t>(purpose));
 }
 
-double Rng::Uniform01() { return static_cast<double>(engine_() >> 11) * 0x1.0p-53; }
-
-double Rng::Uniform(double lo, double hi) { return lo + (hi - lo) * Uniform01(); }
-
 }  // namespace chainlab

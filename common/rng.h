@@ -31,9 +31,11 @@ class Rng {
   explicit Rng(std::uint64_t seed) : engine_(seed) {}
 
   // Uniform in [0, 1): the top 53 bits of one 64-bit draw, times 2^-53.
-  double Uniform01();
+  // (Inline: the hill climber draws one per gene of every child, and a call each was a fifth of
+  // the master's time.)
+  double Uniform01() { return static_cast<double>(engine_() >> 11) * 0x1.0p-53; }
   // Uniform in [lo, hi). REQUIRES: lo <= hi. Returns lo + (hi - lo) * Uniform01().
-  double Uniform(double lo, double hi);
+  double Uniform(double lo, double hi) { return lo + (hi - lo) * Uniform01(); }
   // A raw 64-bit draw.
   std::uint64_t Next() { return engine_(); }
 

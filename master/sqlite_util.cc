@@ -14,7 +14,12 @@ Statement::~Statement() {
 }
 
 Statement::Statement(Statement&& other) noexcept
-    : db_(other.db_), stmt_(other.stmt_), error_(std::move(other.error_)), bind_error_(std::move(other.bind_error_)) {
+    : db_(other.db_),
+      stmt_(other.stmt_),
+      error_(std::move(other.error_)),
+      bind_error_(std::move(other.bind_error_)),
+      names_(std::move(other.names_)),
+      next_name_(other.next_name_) {
   other.stmt_ = nullptr;
 }
 
@@ -25,6 +30,8 @@ Statement& Statement::operator=(Statement&& other) noexcept {
     stmt_ = other.stmt_;
     error_ = std::move(other.error_);
     bind_error_ = std::move(other.bind_error_);
+    names_ = std::move(other.names_);
+    next_name_ = other.next_name_;
     other.stmt_ = nullptr;
   }
   return *this;
@@ -53,7 +60,22 @@ Statement& Statement::BindNull(int index) {
 
 int Statement::Index(std::string_view name) {
   if (stmt_ == nullptr) return 0;  // error_ already says why it was not prepared
-  const int index = sqlite3_bind_parameter_index(stmt_, std::string(name).c_str());
+  if (names_.empty()) {
+    const int count = sqlite3_bind_parameter_count(stmt_);
+    for (int i = 1; i <= count; ++i) {
+      const char* n = sqlite3_bind_parameter_name(stmt_, i);
+      names_.push_back(n != nullptr ? n : "");
+    }
+  }
+  int index = 0;
+  for (std::size_t tried = 0; tried < names_.size(); ++tried) {
+    const std::size_t i = (next_name_ + tried) % names_.size();
+    if (names_[i] == name) {
+      index = static_cast<int>(i) + 1;
+      next_name_ = i + 1;
+      break;
+    }
+  }
   if (index == 0 && bind_error_.ok()) {
     bind_error_ = Status::Internal("SQL error: no parameter " + std::string(name) + " in: " + sqlite3_sql(stmt_));
   }
@@ -84,6 +106,7 @@ void Statement::Reset() {
   sqlite3_reset(stmt_);
   sqlite3_clear_bindings(stmt_);
   bind_error_ = Status::Ok();
+  next_name_ = 0;
 }
 
 std::string InsertSql(std::string_view table, std::initializer_list<std::string_view> columns,

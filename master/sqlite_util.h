@@ -58,6 +58,10 @@ class Statement {
   sqlite3_stmt* stmt_ = nullptr;
   Status error_;
   Status bind_error_;  // the first unknown parameter name since the last Reset()
+  // The statement's parameter names by index - 1, read once; binds usually come in this order, so a
+  // lookup starts where the last one ended (sqlite3_bind_parameter_index compares every name).
+  std::vector<std::string> names_;
+  std::size_t next_name_ = 0;
 };
 
 // "INSERT [OR conflict] INTO table (a, b, ...) VALUES (:a, :b, ...)": every column named, bound by
