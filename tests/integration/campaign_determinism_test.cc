@@ -101,13 +101,10 @@ TEST_F(CampaignDeterminismTest, MasterRestartedOnTheSamePortWhileTheWorkerKeepsR
   const std::string db = dir_.File("restarted.db");
   const std::string endpoint_file = dir_.File("endpoint.txt");
   auto start_master = [&](int index, const std::string& bind, bool create) {
-    std::vector<std::string> args = {"master",          "--db",        db,   "--bind",         bind,
-                                     "--endpoint-file", endpoint_file, "-q", "--heartbeat-ms", "200"};
-    if (create) args.insert(args.end(), {"--config", config_});
-    std::error_code ignored;
-    std::filesystem::remove(endpoint_file, ignored);
-    return SpawnChainlab(args, dir_.File("master" + std::to_string(index) + ".out"),
-                         dir_.File("master" + std::to_string(index) + ".err"));
+    std::vector<std::string> extra;
+    if (create) extra = {"--config", config_};
+    return SpawnMaster(db, bind, endpoint_file, extra, dir_.File("master" + std::to_string(index) + ".out"),
+                       dir_.File("master" + std::to_string(index) + ".err"));
   };
 
   Process master = start_master(0, "tcp://127.0.0.1:*", true);

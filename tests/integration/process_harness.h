@@ -414,6 +414,19 @@ inline RunResult RunChainlab(const std::vector<std::string>& args, milliseconds 
   return result;
 }
 
+// Starts `chainlab master --db DB --bind BIND --endpoint-file FILE -q --heartbeat-ms 200 EXTRA...`,
+// removing a stale endpoint file first (WaitForEndpoint then sees this master's).
+inline Process SpawnMaster(const std::string& db, const std::string& bind, const std::string& endpoint_file,
+                           const std::vector<std::string>& extra, const std::string& out_path,
+                           const std::string& err_path) {
+  std::vector<std::string> args = {"master",          "--db",        db,   "--bind",         bind,
+                                   "--endpoint-file", endpoint_file, "-q", "--heartbeat-ms", "200"};
+  args.insert(args.end(), extra.begin(), extra.end());
+  std::error_code ignored;
+  std::filesystem::remove(endpoint_file, ignored);
+  return SpawnChainlab(args, out_path, err_path);
+}
+
 // Waits for a master's --endpoint-file (written whole, by rename) while the master runs.
 inline std::optional<std::string> WaitForEndpoint(Process& master, const std::string& path,
                                                   milliseconds timeout = 15s) {
