@@ -4,6 +4,7 @@ add_executable(chainlab
   analysis_scripts.cc
   campaign_session.cc
   curve_options.cc
+  dashboard_command.cc
   eval_command.cc
   fail.cc
   keygen_command.cc
@@ -16,10 +17,11 @@ add_executable(chainlab
   status_command.cc
   worker_command.cc
 )
-target_link_libraries(chainlab PRIVATE chainlab_master chainlab_worker CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_link_libraries(chainlab PRIVATE chainlab_master chainlab_dashboard chainlab_worker CLI11::CLI11 nlohmann_json::nlohmann_json)
 # Where `chainlab report` finds analysis/*.py when it runs from the build tree (installed, it uses
 # PREFIX/share/chainlab/analysis, below).
-target_compile_definitions(chainlab PRIVATE CHAINLAB_SOURCE_ANALYSIS_DIR="${PROJECT_SOURCE_DIR}/analysis")
+target_compile_definitions(chainlab PRIVATE CHAINLAB_SOURCE_ANALYSIS_DIR="${PROJECT_SOURCE_DIR}/analysis"
+                           CHAINLAB_SOURCE_DASHBOARD_DIR="${PROJECT_SOURCE_DIR}/master/dashboard/web")
 install(TARGETS chainlab RUNTIME DESTINATION bin)
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/analysis/ DESTINATION share/chainlab/analysis
         USE_SOURCE_PERMISSIONS FILES_MATCHING PATTERN "*.py" PATTERN "test_*" EXCLUDE PATTERN "__pycache__" EXCLUDE)

@@ -23,21 +23,39 @@ std::string SelfExecutable() {
   return ec ? "chainlab" : path.string();
 }
 
-Result<std::string> FindAnalysisScript(const std::string& name) {
+namespace {
+
+// The first of $`env`, <exe>/../share/chainlab/`share`, `source_dir` that holds file `name`: the
+// file's path. NotFound names `what`, every place tried and `env`.
+Result<std::string> FindInstalledFile(const char* env, const char* share, const char* source_dir,
+                                      const std::string& name, const std::string& what) {
   namespace fs = std::filesystem;
   std::vector<fs::path> places;
-  if (const char* dir = std::getenv("CHAINLAB_ANALYSIS_DIR"); dir != nullptr && *dir != '\0') places.emplace_back(dir);
-  places.push_back(fs::path(SelfExecutable()).parent_path() / ".." / "share" / "chainlab" / "analysis");
-  places.emplace_back(CHAINLAB_SOURCE_ANALYSIS_DIR);
+  if (const char* dir = std::getenv(env); dir != nullptr && *dir != '\0') places.emplace_back(dir);
+  places.push_back(fs::path(SelfExecutable()).parent_path() / ".." / "share" / "chainlab" / share);
+  places.emplace_back(source_dir);
   std::string tried;
   for (const fs::path& dir : places) {
-    const fs::path script = dir / name;
+    const fs::path file = dir / name;
     std::error_code ec;
-    if (fs::is_regular_file(script, ec)) return fs::weakly_canonical(script, ec).string();
-    tried += (tried.empty() ? "" : ", ") + script.string();
+    if (fs::is_regular_file(file, ec)) return fs::weakly_canonical(file, ec).string();
+    tried += (tried.empty() ? "" : ", ") + file.string();
   }
-  return Status::NotFound("analysis script " + name + " not found (looked at " + tried +
-                          "); set CHAINLAB_ANALYSIS_DIR to the folder that holds it");
+  return Status::NotFound(what + " not found (looked at " + tried + "); set " + env + " to the folder that holds it");
+}
+
+}  // namespace
+
+Result<std::string> FindAnalysisScript(const std::string& name) {
+  return FindInstalledFile("CHAINLAB_ANALYSIS_DIR", "analysis", CHAINLAB_SOURCE_ANALYSIS_DIR, name,
+                           "analysis script " + name);
+}
+
+Result<std::string> FindDashboardWebDir() {
+  auto index = FindInstalledFile("CHAINLAB_DASHBOARD_DIR", "dashboard", CHAINLAB_SOURCE_DASHBOARD_DIR, "index.html",
+                                 "the dashboard's page (index.html)");
+  if (!index.ok()) return index.status();
+  return std::filesystem::path(index.value()).parent_path().string();
 }
 
 Result<int> RunPythonScript(const std::string& script, const std::vector<std::string>& args) {

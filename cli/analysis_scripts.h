@@ -1,6 +1,7 @@
 // Finding and running the Python analysis scripts (analysis/*.py) from `chainlab report` and
-// `chainlab replay --frames`: they are installed with chainlab under share/chainlab/analysis, and run
-// with Debian's /usr/bin/python3 (which has numpy, scipy and matplotlib; a pyenv python3 may not).
+// `chainlab replay --frames`, and finding the dashboard's page: they are installed with chainlab under
+// share/chainlab/analysis, and run with Debian's /usr/bin/python3 (which has numpy, scipy and matplotlib; a pyenv
+// python3 may not).
 #pragma once
 
 #include <string>
@@ -14,6 +15,11 @@ namespace chainlab {
 // <this executable's directory>/../share/chainlab/analysis (an installed chainlab); the source tree's
 // analysis/ this chainlab was built from. NotFound, naming every place tried, if none has it.
 Result<std::string> FindAnalysisScript(const std::string& name);
+
+// The folder of the dashboard's page (index.html, app.js, style.css), looked for in order:
+// $CHAINLAB_DASHBOARD_DIR; <this executable's directory>/../share/chainlab/dashboard; the source
+// tree's master/dashboard/web. NotFound, naming every place tried, if none has index.html.
+Result<std::string> FindDashboardWebDir();
 
 // The path of the running chainlab executable (/proc/self/exe), for scripts that call it back.
 std::string SelfExecutable();

@@ -18,6 +18,7 @@ int main(int argc, char** argv) {
   chainlab::AddReplayCommand(app, &exit_code);
   chainlab::AddReportCommand(app, &exit_code);
   chainlab::AddKeygenCommand(app, &exit_code);
+  chainlab::AddDashboardCommand(app, &exit_code);
   CLI11_PARSE(app, argc, argv);
   return exit_code;
 }

@@ -21,9 +21,24 @@ bool DieWithParent(pid_t parent) {
   return getppid() == parent;
 }
 
+// In the child: points `fd` at the file `path` (created or truncated); an empty path leaves it.
+bool RedirectTo(const std::string& path, int fd) {
+  if (path.empty()) return true;
+  const int file = open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0600);
+  if (file < 0) return false;
+  const bool ok = dup2(file, fd) == fd;  // the duplicate is not close-on-exec
+  close(file);
+  return ok;
+}
+
 }  // namespace
 
 Result<pid_t> SpawnProgram(const std::string& path, const std::vector<std::string>& argv) {
+  return SpawnProgramWithOutput(path, argv, "", "");
+}
+
+Result<pid_t> SpawnProgramWithOutput(const std::string& path, const std::vector<std::string>& argv,
+                                     const std::string& stdout_path, const std::string& stderr_path) {
   std::vector<std::string> strings = argv;
   std::vector<char*> args;
   for (std::string& a : strings) args.push_back(a.data());
@@ -41,6 +56,11 @@ Result<pid_t> SpawnProgram(const std::string& path, const std::vector<std::strin
   if (pid == 0) {
     close(pipe_fds[0]);
     if (!DieWithParent(parent)) _exit(0);
+    if (!RedirectTo(stdout_path, STDOUT_FILENO) || !RedirectTo(stderr_path, STDERR_FILENO)) {
+      const int error = errno;
+      (void)!write(pipe_fds[1], &error, sizeof error);
+      _exit(127);
+    }
     execv(path.c_str(), args.data());
     const int error = errno;
     (void)!write(pipe_fds[1], &error, sizeof error);
@@ -54,7 +74,10 @@ Result<pid_t> SpawnProgram(const std::string& path, const std::vector<std::strin
   close(pipe_fds[0]);
   if (got == static_cast<ssize_t>(sizeof exec_error)) {
     (void)WaitChild(pid);
-    return Status::NotFound("cannot run " + path + ": " + std::strerror(exec_error));
+    std::string what = "cannot run " + path;
+    if (!stdout_path.empty() || !stderr_path.empty())
+      what += " (with output to " + stdout_path + " " + stderr_path + ")";
+    return Status::NotFound(what + ": " + std::strerror(exec_error));
   }
   return pid;
 }
@@ -81,6 +104,19 @@ Result<int> WaitChild(pid_t pid) {
     if (errno != EINTR) return Status::IoError("waitpid " + std::to_string(pid) + ": " + std::strerror(errno));
   }
   return ExitCodeOf(status);
+}
+
+Result<std::optional<int>> WaitChildFor(pid_t pid, std::chrono::milliseconds timeout) {
+  const Clock::time_point deadline = Clock::now() + timeout;
+  while (true) {
+    int status = 0;
+    const pid_t got = waitpid(pid, &status, WNOHANG);
+    if (got == pid) return std::optional<int>(ExitCodeOf(status));
+    if (got < 0 && errno != EINTR)
+      return Status::IoError("waitpid " + std::to_string(pid) + ": " + std::strerror(errno));
+    if (Clock::now() >= deadline) return std::optional<int>();
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
 }
 
 std::optional<ChildEnd> StopChild(pid_t pid, std::chrono::milliseconds grace) {

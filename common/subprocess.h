@@ -26,6 +26,12 @@ namespace chainlab {
 // or exec failed (naming the program and errno's text). REQUIRES: !argv.empty().
 Result<pid_t> SpawnProgram(const std::string& path, const std::vector<std::string>& argv);
 
+// As SpawnProgram, with the child's stdout and stderr written to the files `stdout_path` and
+// `stderr_path` (created or truncated; an empty path inherits that stream). Errors also name a file
+// the child could not open.
+Result<pid_t> SpawnProgramWithOutput(const std::string& path, const std::vector<std::string>& argv,
+                                     const std::string& stdout_path, const std::string& stderr_path);
+
 // Forks a child that dies with this process and runs `body`, then exits with its return value
 // (without exec: it inherits this process's memory, e.g. keys already read). Error if fork fails.
 Result<pid_t> SpawnFunction(const std::function<int()>& body);
@@ -35,6 +41,10 @@ int ExitCodeOf(int wait_status);
 
 // Waits for `pid` to end (retrying on EINTR) and returns ExitCodeOf its status.
 Result<int> WaitChild(pid_t pid);
+
+// Waits at most `timeout` for `pid` to end: its ExitCodeOf status, or nullopt if it is still
+// running then (it is left running: StopChild it). Error if it is not a child of this process.
+Result<std::optional<int>> WaitChildFor(pid_t pid, std::chrono::milliseconds timeout);
 
 // Stops `pid`: SIGTERM at once and each second after, SIGKILL once `grace` has passed, then reaps
 // it. Returns how it ended (killed: it needed the SIGKILL), or nullopt if it was not a child of

@@ -51,3 +51,5 @@ foreach(forbidden PkgConfig::ODE chainlab_sim chainlab_worker)
     message(FATAL_ERROR "chainlab_master links ${forbidden}: the master must not depend on the simulator")
   endif()
 endforeach()
+
+add_subdirectory(dashboard)

@@ -11,6 +11,7 @@
 #include <chrono>
 #include <cstdio>
 #include <fstream>
+#include <iterator>
 #include <string>
 #include <thread>
 
@@ -44,6 +45,49 @@ TEST(SpawnProgram, TheChildSeesItsArgv) {
   std::getline(in, text);
   EXPECT_EQ(text, "name0|one");
   std::remove(out.c_str());
+}
+
+std::string Slurp(const std::string& path) {
+  std::ifstream in(path);
+  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+}
+
+TEST(SpawnProgramWithOutput, StdoutAndStderrGoToTheirFiles) {
+  const std::string out = ::testing::TempDir() + "/subprocess_out.txt";
+  const std::string err = ::testing::TempDir() + "/subprocess_err.txt";
+  auto pid = SpawnProgramWithOutput("/bin/sh", {"sh", "-c", "echo to-out; echo to-err >&2"}, out, err);
+  ASSERT_TRUE(pid.ok()) << pid.status().message();
+  ASSERT_EQ(WaitChild(pid.value()).value(), 0);
+  EXPECT_EQ(Slurp(out), "to-out\n");
+  EXPECT_EQ(Slurp(err), "to-err\n");
+  std::remove(out.c_str());
+  std::remove(err.c_str());
+}
+
+TEST(SpawnProgramWithOutput, AnOutputFileThatCannotBeMadeIsAnErrorOfTheSpawn) {
+  auto pid = SpawnProgramWithOutput("/bin/true", {"true"}, "/nonexistent-dir/out.txt", "");
+  ASSERT_FALSE(pid.ok());
+  EXPECT_NE(pid.status().message().find("/nonexistent-dir/out.txt"), std::string::npos) << pid.status().message();
+}
+
+TEST(WaitChildFor, ReturnsTheExitCodeOfAChildThatEndsInTime) {
+  auto pid = SpawnProgram("/bin/sh", {"sh", "-c", "exit 3"});
+  ASSERT_TRUE(pid.ok());
+  auto code = WaitChildFor(pid.value(), 5s);
+  ASSERT_TRUE(code.ok()) << code.status().message();
+  ASSERT_TRUE(code.value().has_value());
+  EXPECT_EQ(*code.value(), 3);
+}
+
+TEST(WaitChildFor, LeavesAChildThatIsStillRunningAfterTheTimeout) {
+  auto pid = SpawnProgram("/bin/sleep", {"sleep", "30"});
+  ASSERT_TRUE(pid.ok());
+  const auto start = std::chrono::steady_clock::now();
+  auto code = WaitChildFor(pid.value(), 200ms);
+  ASSERT_TRUE(code.ok());
+  EXPECT_FALSE(code.value().has_value());
+  EXPECT_GE(std::chrono::steady_clock::now() - start, 200ms);
+  ASSERT_TRUE(StopChild(pid.value(), 5s).has_value());
 }
 
 TEST(SpawnFunction, RunsTheBodyAndExitsWithItsValue) {

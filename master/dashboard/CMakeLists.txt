@@ -1,0 +1,26 @@
+# master/dashboard/: `chainlab dashboard`'s server: a read-only view of a campaign database over
+# HTTP (cpp-httplib, Debian's libcpp-httplib-dev), the JSON API of docs/dashboard.md and the page in
+# web/. Like the rest of master/ it never simulates: replays run `chainlab replay` as a child.
+pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+
+add_library(chainlab_dashboard STATIC
+  access.cc
+  api.cc
+  campaign_reader.cc
+  fig4.cc
+  replay_service.cc
+  server.cc
+  trace_json.cc
+)
+target_link_libraries(chainlab_dashboard PUBLIC chainlab_master nlohmann_json::nlohmann_json PkgConfig::HTTPLIB)
+
+set(dashboard_links "")
+chainlab_collect_links(chainlab_dashboard dashboard_links)
+foreach(forbidden PkgConfig::ODE chainlab_sim chainlab_worker)
+  if(forbidden IN_LIST dashboard_links)
+    message(FATAL_ERROR "chainlab_dashboard links ${forbidden}: the dashboard must not depend on the simulator")
+  endif()
+endforeach()
+
+# The page: installed beside the analysis scripts; from the build tree, the source's web/ is used.
+install(DIRECTORY web/ DESTINATION share/chainlab/dashboard)

@@ -1,0 +1,46 @@
+// The dashboard server's state, shared by server.cc (the checks every request passes, static
+// files, serving) and api.cc (the JSON endpoints). Internal to master/dashboard/.
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "master/dashboard/access.h"
+#include "master/dashboard/campaign_reader.h"
+#include "master/dashboard/http.h"
+#include "master/dashboard/replay_service.h"
+#include "master/dashboard/server.h"
+
+namespace chainlab {
+
+struct DashboardServer::Impl {
+  DashboardOptions options;
+  std::unique_ptr<CampaignReader> reader;
+  std::unique_ptr<ReplayService> replays;
+  std::map<std::string, StaticFile> files;
+  httplib::Server http;
+  int port = 0;
+
+  // Answers computed from the database, kept while its data_version is unchanged.
+  struct Cached {
+    std::int64_t version = -1;
+    std::string body;
+  };
+  std::mutex cache_mutex;
+  std::map<std::string, Cached> cache;
+};
+
+// The JSON error answer: {"error": message, "status": status}.
+void SendError(httplib::Response& res, int status, const std::string& message);
+// A JSON answer with status 200 (or `status`).
+void SendJson(httplib::Response& res, const std::string& body, int status = 200);
+
+// Registers the /api/ endpoints (api.cc).
+void AddApiRoutes(DashboardServer::Impl& impl);
+
+}  // namespace chainlab

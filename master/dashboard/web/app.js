@@ -1,0 +1,339 @@
+// The dashboard page: one view per part of the API (docs/dashboard.md), chosen by the URL's hash
+// (#campaign, #fig4, #runs, #run/ID, #replay/RUN/success/SEQ or #replay/RUN/lineage/ORDINAL), kept
+// up to date by polling while the campaign runs; no reload.
+"use strict";
+
+const POLL_MS = 1500;          // the campaign's numbers
+const VIEW_POLL_MS = 3000;     // the current view's data
+const REPLAY_POLL_MS = 700;    // a replay that is queued or running
+const SENSORS = [["claw_rotation", "#1f5fbf", "claw base rotation"], ["distance_back", "#111", "back distance"],
+                 ["distance_left", "#c0392b", "left tip distance"], ["distance_right", "#27ae60", "right tip distance"]];
+
+const page = { campaign: null, runs: [], sort: { key: "run_id", asc: true }, run: null, replayKey: null, models: {},
+               updates: 0, replay: null };
+window.dashboard = page;  // for the browser tests
+
+const $ = (id) => document.getElementById(id);
+const fmt = (v, digits = 4) => (v === null || v === undefined || Number.isNaN(v)) ? "n/a" : Number(v).toFixed(digits);
+const int = (v) => Number(v).toLocaleString("en-US");
+
+function duration(seconds) {
+  if (seconds === null || seconds === undefined) return "unknown";
+  const s = Math.round(seconds);
+  if (s < 60) return s + " s";
+  if (s < 3600) return Math.floor(s / 60) + " min " + (s % 60) + " s";
+  if (s < 86400) return Math.floor(s / 3600) + " h " + Math.floor((s % 3600) / 60) + " min";
+  return Math.floor(s / 86400) + " d " + Math.floor((s % 86400) / 3600) + " h";
+}
+
+async function api(path) {
+  const res = await fetch(path, { credentials: "same-origin", cache: "no-store" });
+  const body = await res.json().catch(() => ({ error: "not JSON (" + res.status + ")" }));
+  if (!res.ok && res.status !== 202) throw new Error(body.error || ("HTTP " + res.status));
+  return { status: res.status, body };
+}
+
+function showError(message) {
+  $("error").hidden = !message;
+  $("error").textContent = message || "";
+}
+
+function cell(row, text, cls) {
+  const td = document.createElement("td");
+  td.textContent = text;
+  if (cls) td.className = cls;
+  row.appendChild(td);
+  return td;
+}
+
+function card(parent, id, label, value) {
+  const div = document.createElement("div");
+  div.className = "card";
+  div.innerHTML = '<div class="label"></div><div class="value"></div>';
+  div.firstChild.textContent = label;
+  div.lastChild.textContent = value;
+  div.lastChild.id = id;
+  parent.appendChild(div);
+}
+
+// ----- the campaign --------------------------------------------------------------------------------
+function renderCampaign(c) {
+  $("campaign-title").textContent = c.name;
+  document.title = "chainlab: " + c.name;
+  const live = $("live");
+  const running = c.rate && c.rate.master_running;
+  live.textContent = running ? "live" : (c.runs_active === 0 ? "finished" : "master not running");
+  live.className = "pill " + (running ? "live" : "idle");
+  const cards = $("campaign-cards");
+  cards.replaceChildren();
+  const budget = c.budget_unit === "steps" ? int(c.budget_per_run) + " steps per run"
+                                           : int(c.budget_per_run) + " CPU s per run";
+  card(cards, "campaign-name", "campaign", c.name);
+  card(cards, "campaign-seed", "seed", String(c.seed));
+  card(cards, "campaign-budget", "budget", budget);
+  card(cards, "campaign-runs-active", "runs active", String(c.runs_active));
+  card(cards, "campaign-runs-done", "runs done", String(c.runs_done));
+  card(cards, "campaign-evaluations", "evaluations", String(c.evaluations));
+  card(cards, "campaign-rate", "evaluations/s (last minute)", c.rate ? c.rate.evaluations_per_second.toFixed(1) : "n/a");
+  card(cards, "campaign-budget-spent", "budget spent", (100 * c.budget_spent).toFixed(1) + " %");
+  card(cards, "campaign-eta", "ETA", c.runs_active === 0 ? "done" : duration(c.eta_seconds));
+  card(cards, "campaign-successes", "successes", String(c.successes));
+  card(cards, "campaign-best", "furthest progress (m)", fmt(c.best_progress, 2));
+  card(cards, "campaign-cpu", "CPU hours", (c.cpu_seconds_spent / 3600).toFixed(3));
+  card(cards, "campaign-workers", "workers seen recently", c.workers_recent + " (" + c.slots_recent + " slots)");
+  $("campaign-config").textContent = c.config_toml;
+  const body = $("workers").tBodies[0];
+  body.replaceChildren();
+  for (const w of c.workers) {
+    const tr = body.insertRow();
+    cell(tr, w.worker_id); cell(tr, w.host); cell(tr, String(w.slots));
+    cell(tr, duration(w.seen_seconds_ago) + " ago"); cell(tr, String(w.evaluations)); cell(tr, w.status);
+  }
+  // The filter choices follow the campaign.
+  const regime = $("filter-regime"), trial = $("filter-trial");
+  if (regime.options.length === 1) {
+    c.regimes.forEach((m, g) => regime.add(new Option(regimeName(m, g, c.regimes), String(g))));
+    c.initial_distances.forEach((d, t) => trial.add(new Option((t + 1) + " (d = " + d.toFixed(1) + " m)", String(t))));
+  }
+}
+
+function regimeName(morphology, g, regimes) {
+  const paper = { quadruped: "I", hexapod: "II" };
+  return (regimes.filter((m) => m === morphology).length === 1 && paper[morphology]
+    ? "regime " + paper[morphology] : "regime " + (g + 1)) + " (" + morphology + ")";
+}
+
+// ----- Fig. 4 ---------------------------------------------------------------------------------------
+const TRIAL_COLOURS = ["#1f5fbf", "#c0392b", "#27ae60", "#8e44ad", "#e08a1e", "#16a085", "#7f8c8d", "#2c3e50"];
+
+function renderFig4(f) {
+  $("fig4-note").textContent = "Mean ± standard error of the best " + Math.round(100 * f.best_fraction) +
+    " % of the runs per regime and trial (target distance, m), at each point of the budget (" + f.x_label +
+    "), as in chainlab report's Fig. 4 table; (n=k) where fewer of those runs have reached the point.";
+  const root = $("fig4-regimes");
+  root.replaceChildren();
+  const regimes = page.campaign ? page.campaign.regimes : f.regimes.map((r) => r.morphology);
+  for (const r of f.regimes) {
+    const h = document.createElement("h2");
+    h.textContent = regimeName(r.morphology, r.regime, regimes);
+    root.appendChild(h);
+    const box = document.createElement("div");
+    box.className = "fig4";
+    const canvas = document.createElement("canvas");
+    canvas.width = 560; canvas.height = 300; canvas.id = "fig4-chart-" + r.regime;
+    box.appendChild(canvas);
+    const table = document.createElement("table");
+    table.id = "fig4-table-" + r.regime;
+    const head = table.createTHead().insertRow();
+    for (const h of ["trial", "d (m)", "best runs", "run ids"].concat(f.labels)) {
+      const th = document.createElement("th"); th.textContent = h; head.appendChild(th);
+    }
+    const body = table.createTBody();
+    const series = [];
+    r.trials.forEach((t) => {
+      const tr = body.insertRow();
+      cell(tr, String(t.trial + 1)); cell(tr, t.initial_distance.toFixed(2));
+      cell(tr, t.best_runs.length + " of " + t.runs); cell(tr, t.best_runs.join(" "));
+      t.cells.forEach((c, k) => {
+        let text = fmt(c.mean) + " ± " + fmt(c.se);
+        if (c.n !== t.best_runs.length) text += " (n=" + c.n + ")";
+        if (k === t.cells.length - 1 && c.not_done) text += " (" + c.not_done + " not done)";
+        const td = cell(tr, text);
+        td.dataset.regime = r.regime; td.dataset.trial = t.trial; td.dataset.point = k;
+      });
+      const colour = TRIAL_COLOURS[t.trial % TRIAL_COLOURS.length];
+      series.push({ x: t.cells.map((_, k) => k), y: t.cells.map((c) => c.mean), color: colour, dots: true,
+                    lo: t.cells.map((c) => c.mean === null ? null : c.mean - (c.se || 0)),
+                    hi: t.cells.map((c) => c.mean === null ? null : c.mean + (c.se || 0)) });
+    });
+    box.appendChild(table);
+    root.appendChild(box);
+    Charts.draw(canvas, { series, xTickLabels: f.labels, yLabel: "target distance (m)", xLabel: f.x_label,
+                          legend: r.trials.map((t) => ["trial " + (t.trial + 1) + " (d = " + t.initial_distance.toFixed(1) + " m)",
+                                                       TRIAL_COLOURS[t.trial % TRIAL_COLOURS.length]]) });
+  }
+}
+
+// ----- the runs ---------------------------------------------------------------------------------------
+function renderRuns() {
+  const regime = $("filter-regime").value, trial = $("filter-trial").value, status = $("filter-status").value;
+  const distance = parseFloat($("filter-distance").value);
+  const { key, asc } = page.sort;
+  const rows = page.runs.filter((r) => (regime === "" || r.regime === +regime) && (trial === "" || r.trial === +trial) &&
+                                       (status === "" || r.status === status) &&
+                                       (Number.isNaN(distance) || r.target_distance >= distance));
+  rows.sort((a, b) => (a[key] < b[key] ? -1 : a[key] > b[key] ? 1 : a.run_id - b.run_id) * (asc ? 1 : -1));
+  const body = $("runs").tBodies[0];
+  body.replaceChildren();
+  for (const r of rows) {
+    const tr = body.insertRow();
+    tr.className = "clickable";
+    tr.dataset.run = r.run_id;
+    tr.onclick = () => { location.hash = "#run/" + r.run_id; };
+    cell(tr, String(r.run_id)); cell(tr, r.morphology); cell(tr, String(r.trial + 1));
+    cell(tr, r.initial_distance.toFixed(2)); cell(tr, r.status); cell(tr, r.target_distance.toFixed(2));
+    cell(tr, String(r.successes)); cell(tr, String(r.easings)); cell(tr, String(r.evaluations));
+    cell(tr, String(r.generation)); cell(tr, r.cpu_seconds_spent.toFixed(1));
+  }
+  $("runs-count").textContent = rows.length + " of " + page.runs.length + " runs";
+  for (const th of $("runs").tHead.rows[0].cells) {
+    th.className = th.dataset.key === key ? (asc ? "sorted-asc" : "sorted-desc") : "";
+  }
+}
+
+// ----- one run ----------------------------------------------------------------------------------------
+function renderRun(data) {
+  const r = data.run;
+  $("run-title").textContent = "Run " + r.run_id + ": " + r.morphology + ", trial " + (r.trial + 1) +
+    " (d₀ = " + r.initial_distance.toFixed(1) + " m)";
+  const cards = $("run-cards");
+  cards.replaceChildren();
+  card(cards, "run-card-status", "status", r.status);
+  card(cards, "run-card-target", "target distance (m)", r.target_distance.toFixed(2));
+  card(cards, "run-card-successes", "successes", String(r.successes));
+  card(cards, "run-card-easings", "easings", String(r.easings));
+  card(cards, "run-card-evaluations", "evaluations", String(r.evaluations));
+  card(cards, "run-card-generation", "generation", String(r.generation));
+  card(cards, "run-card-cpu", "CPU s", r.cpu_seconds_spent.toFixed(1));
+  card(cards, "run-card-steps", "evaluation time (steps)", String(r.evaluation_steps));
+  const cpu = data.curve.map((p) => p.cpu_seconds_spent);
+  Charts.draw($("fig3a"), {
+    series: [{ x: cpu, y: data.curve.map((p) => p.fitness), color: "#111", width: 1.2, steps: true }],
+    marks: data.successes.map((s) => ({ x: s.cpu_seconds_spent, color: "#c0392b" })),
+    xLabel: "CPU seconds", yLabel: "parent fitness", empty: "the run has not been evaluated yet" });
+  const successes = $("run-successes").tBodies[0];
+  successes.replaceChildren();
+  for (const s of data.successes.slice().reverse()) {
+    const tr = successes.insertRow();
+    cell(tr, String(s.seq)); cell(tr, s.target_distance.toFixed(2)); cell(tr, String(s.generation));
+    cell(tr, String(s.evaluation_steps)); cell(tr, fmt(s.fitness)); cell(tr, s.cpu_seconds_spent.toFixed(1));
+    const button = document.createElement("button");
+    button.textContent = "replay";
+    button.className = "replay-success";
+    button.onclick = () => { location.hash = "#replay/" + r.run_id + "/success/" + s.seq; };
+    tr.insertCell().appendChild(button);
+  }
+  $("lineage-ordinal").max = Math.max(0, r.lineage_length - 1);
+  $("lineage-replay").onclick = () => { location.hash = "#replay/" + r.run_id + "/lineage/" + ($("lineage-ordinal").value || 0); };
+  const events = $("run-events").tBodies[0];
+  events.replaceChildren();
+  for (const e of data.events.slice().reverse()) {
+    const tr = events.insertRow();
+    cell(tr, String(e.seq)); cell(tr, e.kind); cell(tr, String(e.generation));
+    cell(tr, e.distance_before.toFixed(2) + " → " + e.distance_after.toFixed(2));
+    cell(tr, e.steps_before + " → " + e.steps_after); cell(tr, e.cpu_seconds_spent.toFixed(1));
+  }
+}
+
+// ----- the replay ---------------------------------------------------------------------------------------
+async function model(morphology) {
+  if (!page.models[morphology]) page.models[morphology] = (await api("/api/model/" + morphology)).body;
+  return page.models[morphology];
+}
+
+function drawSensors(rowIndex) {
+  const r = page.replay;
+  if (!r) return;
+  const t = r.trace;
+  const bars = [];
+  let start = null;
+  t.time.forEach((time, i) => {
+    const both = t.sensors.touch_left[i] > 0.5 && t.sensors.touch_right[i] > 0.5;
+    if (both && start === null) start = time;
+    if ((!both || i === t.time.length - 1) && start !== null) { bars.push([start, time]); start = null; }
+  });
+  Charts.draw($("replay-sensors"), {
+    series: SENSORS.map(([name, colour]) => ({ x: t.time, y: t.sensors[name], color: colour })),
+    bars, cursor: t.time[rowIndex], yMin: 0, yMax: 1, xLabel: "time (s)", yLabel: "sensor value",
+    legend: SENSORS.map(([, colour, label]) => [label, colour]) });
+  $("replay-scrub").value = rowIndex;
+  $("replay-time").textContent = "step " + t.step[rowIndex] + " (" + t.time[rowIndex].toFixed(2) + " s)";
+  $("replay-play").textContent = Replay3D.playing() ? "pause" : "play";
+}
+
+async function showReplay(key) {
+  page.replayKey = key;
+  const [run, kind, number] = key;
+  $("replay-title").textContent = "Replay: run " + run + ", " + (kind === "success" ? "success " : "lineage entry ") + number;
+  $("replay-status").textContent = "re-evaluating…";
+  for (const id of ["replay-fitness", "replay-recorded-fitness", "replay-reproduced", "replay-success", "replay-distance"]) $(id).textContent = "";
+  const path = "/api/replay?run=" + run + "&" + kind + "=" + number;
+  for (;;) {
+    if (page.replayKey !== key) return;  // another replay was asked for meanwhile
+    let answer;
+    try { answer = await api(path); } catch (e) { $("replay-status").textContent = "replay failed: " + e.message; return; }
+    if (answer.status === 200) {
+      page.replay = answer.body;
+      break;
+    }
+    $("replay-status").textContent = answer.body.state === "queued" ? "queued (" + answer.body.position + " ahead)" : "re-evaluating…";
+    await new Promise((resolve) => setTimeout(resolve, REPLAY_POLL_MS));
+  }
+  const r = page.replay;
+  if (!Replay3D.init($("replay-3d"))) return;
+  Replay3D.load(await model(r.morphology), r.trace);
+  $("replay-scrub").max = r.trace.rows - 1;
+  $("replay-fitness").textContent = r.fitness.toFixed(6);
+  $("replay-recorded-fitness").textContent = r.recorded_fitness.toFixed(6);
+  $("replay-reproduced").textContent = r.reproduced ? "yes, exactly" : "NO";
+  $("replay-success").textContent = r.success ? "yes, first at step " + r.first_success_step : "no";
+  $("replay-distance").textContent = r.target_distance.toFixed(2);
+  $("replay-status").textContent = r.controller + ": " + r.steps + " steps" + (r.trace.stride > 1 ? " (every " + r.trace.stride + "th drawn)" : "");
+  drawSensors(0);
+  Replay3D.play();
+}
+
+// ----- routing and polling -------------------------------------------------------------------------------
+function route() {
+  const parts = (location.hash || "#campaign").slice(1).split("/");
+  let view = ["campaign", "fig4", "runs", "run", "replay"].includes(parts[0]) ? parts[0] : "campaign";
+  for (const v of document.querySelectorAll(".view")) v.hidden = v.id !== "view-" + view;
+  for (const a of document.querySelectorAll("nav a")) a.classList.toggle("active", a.dataset.view === view);
+  if (view === "run") { page.run = parseInt(parts[1] || "0", 10); $("nav-run").href = "#run/" + page.run; }
+  if (view === "replay" && parts.length === 4) {
+    const key = [parseInt(parts[1], 10), parts[2] === "lineage" ? "lineage" : "success", parseInt(parts[3], 10)];
+    $("nav-replay").href = location.hash;
+    if (!page.replayKey || key.join("/") !== page.replayKey.join("/")) showReplay(key);
+  }
+  page.view = view;
+  refreshView();
+}
+
+async function refreshCampaign() {
+  try {
+    page.campaign = (await api("/api/campaign")).body;
+    renderCampaign(page.campaign);
+    page.updates += 1;
+    showError(null);
+  } catch (e) {
+    $("live").textContent = "no answer"; $("live").className = "pill down";
+    showError("The dashboard does not answer: " + e.message);
+  }
+}
+
+async function refreshView() {
+  try {
+    if (page.view === "fig4") renderFig4((await api("/api/fig4")).body);
+    if (page.view === "runs") { page.runs = (await api("/api/runs")).body; renderRuns(); }
+    if (page.view === "run" && !Number.isNaN(page.run)) renderRun((await api("/api/runs/" + page.run)).body);
+    if (page.view !== "campaign") showError(null);
+  } catch (e) { showError(e.message); }
+}
+
+window.addEventListener("DOMContentLoaded", () => {
+  for (const th of $("runs").tHead.rows[0].cells) {
+    th.onclick = () => {
+      page.sort = { key: th.dataset.key, asc: page.sort.key === th.dataset.key ? !page.sort.asc : true };
+      renderRuns();
+    };
+  }
+  for (const id of ["filter-regime", "filter-trial", "filter-status", "filter-distance"]) $(id).oninput = renderRuns;
+  $("replay-play").onclick = () => { if (Replay3D.playing()) Replay3D.pause(); else Replay3D.play(); };
+  $("replay-scrub").oninput = () => { Replay3D.pause(); Replay3D.seek(parseInt($("replay-scrub").value, 10)); };
+  $("replay-speed").onchange = () => Replay3D.setSpeed(parseFloat($("replay-speed").value));
+  Replay3D.onFrame(drawSensors);
+  window.addEventListener("hashchange", route);
+  refreshCampaign().then(route);
+  setInterval(refreshCampaign, POLL_MS);
+  setInterval(refreshView, VIEW_POLL_MS);
+});
