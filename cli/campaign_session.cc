@@ -68,7 +68,7 @@ void AddCampaignOptions(CLI::App* cmd, CampaignOptions& o, bool need_db) {
   auto* db = cmd->add_option("--db", o.db, "The campaign database (SQLite)");
   if (need_db) db->required();
   else db->capture_default_str();
-  cmd->add_option("--config", o.config, "demo, paper, or a TOML file (docs/config.md); only to create");
+  cmd->add_option("--config", o.config, "demo, trials, paper, or a TOML file (docs/config.md); only to create");
   cmd->add_flag("-q,--quiet", o.quiet, "No progress line");
   cmd->add_option("--prefetch", o.prefetch, "Items kept queued at each worker beyond its capacity")
       ->capture_default_str();

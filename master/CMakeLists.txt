@@ -4,9 +4,11 @@
 # tests/architecture_test.sh).
 file(READ presets/demo.toml DEMO_PRESET)
 file(READ presets/paper.toml PAPER_PRESET)
+file(READ presets/trials.toml TRIALS_PRESET)
 configure_file(presets.h.in ${CMAKE_CURRENT_BINARY_DIR}/generated/master/presets.h @ONLY)
 # Editing a preset re-runs the configuration that embeds it.
-set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS presets/demo.toml presets/paper.toml)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS presets/demo.toml presets/paper.toml
+             presets/trials.toml)
 
 add_library(chainlab_master STATIC
   campaign.cc

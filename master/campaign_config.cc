@@ -251,6 +251,7 @@ Result<CampaignConfig> ParseCampaignConfig(std::string_view toml_text, std::stri
 std::string_view PresetText(std::string_view name) {
   if (name == "demo") return kDemoPreset;
   if (name == "paper") return kPaperPreset;
+  if (name == "trials") return kTrialsPreset;
   return {};
 }
 
@@ -261,7 +262,7 @@ Result<CampaignConfig> LoadCampaignConfig(const std::string& preset_or_path) {
   std::ifstream in(preset_or_path);
   if (!in) {
     return Status::IoError("cannot read campaign config '" + preset_or_path +
-                           "' (not a preset: demo, paper; and not a readable file)");
+                           "' (not a preset: demo, trials, paper; and not a readable file)");
   }
   std::stringstream text;
   text << in.rdbuf();

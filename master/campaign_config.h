@@ -1,6 +1,6 @@
 // A campaign's configuration: which runs exist (regimes x initial distances x runs per trial), their
 // budget, the seed, every configurable ruling and the scaffold constants. Read from TOML
-// (docs/config.md lists every key); the presets `demo` and `paper` ship in master/presets/.
+// (docs/config.md lists every key); the presets `demo`, `trials` and `paper` ship in master/presets/.
 #pragma once
 
 #include <cstdint>

@@ -12,3 +12,4 @@ chainlab_test(replay_test SOURCES replay_test.cc LIBS chainlab_master LABELS uni
 chainlab_test(lineage_hash_test SOURCES lineage_hash_test.cc LIBS chainlab_master LABELS unit)
 chainlab_test(run_pipeline_test SOURCES run_pipeline_test.cc LIBS chainlab_master LABELS unit)
 chainlab_test(run_queue_test SOURCES run_queue_test.cc LIBS chainlab_master LABELS unit)
+add_subdirectory(dashboard)

@@ -10,6 +10,7 @@
 #include <regex>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "common/genome.h"
 #include "common/morphology.h"
@@ -29,9 +30,9 @@ std::string With(std::string text, std::string_view from, std::string_view to) {
   return text;
 }
 
-// The demo preset's text with the first occurrence of `from` replaced by `to`.
-std::string DemoWith(std::string_view from, std::string_view to) {
-  return With(std::string(PresetText("demo")), from, to);
+// The trials preset's text (the many-trial campaign) with the first occurrence of `from` replaced by `to`.
+std::string TrialsWith(std::string_view from, std::string_view to) {
+  return With(std::string(PresetText("trials")), from, to);
 }
 
 // The error message of parsing `text`, or a failure if it parses.
@@ -67,11 +68,25 @@ TEST(CampaignConfigPresets, PaperIsTwoRegimesSevenTrialsHundredRunsOfEighteenCpu
   EXPECT_EQ(c.rules.ranges.bias.hi, 1.0);
 }
 
-TEST(CampaignConfigPresets, DemoHasBothRegimesAndSevenTrialsWithAStepsBudget) {
+TEST(CampaignConfigPresets, DemoIsOneQuadrupedRunAtDistanceZeroWithAStepsBudget) {
   auto demo = LoadCampaignConfig("demo");
   ASSERT_TRUE(demo.ok()) << demo.status().message();
   const CampaignConfig& c = demo.value();
   EXPECT_EQ(c.name, "demo");
+  EXPECT_EQ(c.seed, 1729u);  // the run the issue measured: 1.0 m after 0.56 M steps
+  ASSERT_EQ(c.regimes.size(), 1u);
+  EXPECT_EQ(c.regimes[0], Morphology::kQuadruped);
+  EXPECT_EQ(c.initial_distances, std::vector<double>{0.0});
+  EXPECT_EQ(c.total_runs(), 1);
+  EXPECT_EQ(c.budget_unit, BudgetUnit::kSteps);
+  EXPECT_EQ(c.budget_per_run, 1200000.0);
+}
+
+TEST(CampaignConfigPresets, TrialsHasBothRegimesAndSevenTrialsWithAStepsBudget) {
+  auto trials = LoadCampaignConfig("trials");
+  ASSERT_TRUE(trials.ok()) << trials.status().message();
+  const CampaignConfig& c = trials.value();
+  EXPECT_EQ(c.name, "trials");
   ASSERT_EQ(c.regimes.size(), 2u);
   EXPECT_EQ(c.regimes[0], Morphology::kQuadruped);
   EXPECT_EQ(c.regimes[1], Morphology::kHexapod);
@@ -84,6 +99,7 @@ TEST(CampaignConfigPresets, DemoHasBothRegimesAndSevenTrialsWithAStepsBudget) {
 TEST(CampaignConfigPresets, UnknownPresetNameHasNoText) {
   EXPECT_FALSE(PresetText("demo").empty());
   EXPECT_FALSE(PresetText("paper").empty());
+  EXPECT_FALSE(PresetText("trials").empty());
   EXPECT_TRUE(PresetText("octopus").empty());
 }
 
@@ -111,7 +127,7 @@ void ExpectSameConfig(const CampaignConfig& a, const CampaignConfig& b) {
 }
 
 TEST(CampaignConfigFormat, PresetsRoundTripThroughTheCanonicalForm) {
-  for (const char* preset : {"demo", "paper"}) {
+  for (const char* preset : {"demo", "trials", "paper"}) {
     SCOPED_TRACE(preset);
     auto config = LoadCampaignConfig(preset);
     ASSERT_TRUE(config.ok()) << config.status().message();
@@ -161,14 +177,14 @@ checkpoint_every = 3
 }
 
 TEST(CampaignConfigFormat, DifferentConfigsFormatDifferently) {
-  auto a = ParseCampaignConfig(PresetText("demo"), "a");
-  auto b = ParseCampaignConfig(DemoWith("runs_per_trial = 2", "runs_per_trial = 3"), "b");
+  auto a = ParseCampaignConfig(PresetText("trials"), "a");
+  auto b = ParseCampaignConfig(TrialsWith("runs_per_trial = 2", "runs_per_trial = 3"), "b");
   ASSERT_TRUE(a.ok() && b.ok());
   EXPECT_NE(FormatCampaignConfig(a.value()), FormatCampaignConfig(b.value()));
 }
 
 TEST(CampaignConfigRules, BiasRangeFourWidensThetaOnly) {
-  auto config = ParseCampaignConfig(DemoWith("bias_range = 1.0", "bias_range = 4"), "wide");
+  auto config = ParseCampaignConfig(TrialsWith("bias_range = 1.0", "bias_range = 4"), "wide");
   ASSERT_TRUE(config.ok()) << config.status().message();
   const GeneRanges& r = config.value().rules.ranges;
   EXPECT_EQ(config.value().bias_range, 4.0);
@@ -214,7 +230,7 @@ TEST(CampaignConfigRules, ExpectedReplacementsUpToTheSmallestGenomeSize) {
   const std::string both = "regimes = [\"quadruped\", \"hexapod\"]";
   const std::string expected = "expected_replacements = 10.0";
   // Quadruped, standard layout: 209 genes; 209 is allowed, 210 is not.
-  const std::string quadruped = DemoWith(both, "regimes = [\"quadruped\"]");
+  const std::string quadruped = TrialsWith(both, "regimes = [\"quadruped\"]");
   auto at_size = ParseCampaignConfig(With(quadruped, expected, "expected_replacements = 209"), "q");
   EXPECT_TRUE(at_size.ok()) << at_size.status().message();
   const std::string message = ErrorOf(With(quadruped, expected, "expected_replacements = 210"));
@@ -222,88 +238,89 @@ TEST(CampaignConfigRules, ExpectedReplacementsUpToTheSmallestGenomeSize) {
   EXPECT_TRUE(Contains(message, "209"));
 
   // A hexapod-only campaign (345 genes) accepts 300; a campaign with the quadruped too does not.
-  const std::string hexapod = DemoWith(both, "regimes = [\"hexapod\"]");
+  const std::string hexapod = TrialsWith(both, "regimes = [\"hexapod\"]");
   auto hexapod300 = ParseCampaignConfig(With(hexapod, expected, "expected_replacements = 300"), "h");
   EXPECT_TRUE(hexapod300.ok()) << hexapod300.status().message();
-  EXPECT_TRUE(Contains(ErrorOf(DemoWith(expected, "expected_replacements = 300")), "209"));
+  EXPECT_TRUE(Contains(ErrorOf(TrialsWith(expected, "expected_replacements = 300")), "209"));
   // The compact layout's quadruped has 180 genes.
   const std::string compact = With(quadruped, "layout = \"standard\"", "layout = \"compact\"");
   EXPECT_TRUE(Contains(ErrorOf(With(compact, expected, "expected_replacements = 181")), "180"));
-  EXPECT_TRUE(Contains(ErrorOf(DemoWith(expected, "expected_replacements = 0")), "rules.expected_replacements"));
-  EXPECT_TRUE(Contains(ErrorOf(DemoWith(expected, "expected_replacements = -1")), "rules.expected_replacements"));
+  EXPECT_TRUE(Contains(ErrorOf(TrialsWith(expected, "expected_replacements = 0")), "rules.expected_replacements"));
+  EXPECT_TRUE(Contains(ErrorOf(TrialsWith(expected, "expected_replacements = -1")), "rules.expected_replacements"));
 }
 
 TEST(CampaignConfigErrors, UnknownKeyIsNamed) {
-  const std::string message = ErrorOf(DemoWith("seed = 2008\n", "seed = 2008\nsed = 2008\n"), "demo.toml");
+  const std::string message = ErrorOf(TrialsWith("seed = 2008\n", "seed = 2008\nsed = 2008\n"), "demo.toml");
   EXPECT_TRUE(Contains(message, "demo.toml"));
   EXPECT_TRUE(Contains(message, "campaign.sed"));
   EXPECT_TRUE(Contains(message, "unknown"));
 }
 
 TEST(CampaignConfigErrors, UnknownSectionIsNamed) {
-  const std::string message = ErrorOf(DemoWith("[store]", "[storage]"));
+  const std::string message = ErrorOf(TrialsWith("[store]", "[storage]"));
   EXPECT_TRUE(Contains(message, "storage"));
   EXPECT_TRUE(Contains(message, "unknown section"));
 }
 
 TEST(CampaignConfigErrors, MissingRequiredKeyIsNamed) {
-  const std::string message = ErrorOf(DemoWith("seed = 2008\n", ""));
+  const std::string message = ErrorOf(TrialsWith("seed = 2008\n", ""));
   EXPECT_TRUE(Contains(message, "campaign.seed"));
   EXPECT_TRUE(Contains(message, "missing"));
-  EXPECT_TRUE(Contains(ErrorOf(DemoWith("per_run = 120000", "")), "budget.per_run: missing"));
+  EXPECT_TRUE(Contains(ErrorOf(TrialsWith("per_run = 120000", "")), "budget.per_run: missing"));
 }
 
 TEST(CampaignConfigErrors, WrongTypeIsNamed) {
-  const std::string message = ErrorOf(DemoWith("runs_per_trial = 2", "runs_per_trial = \"two\""));
+  const std::string message = ErrorOf(TrialsWith("runs_per_trial = 2", "runs_per_trial = \"two\""));
   EXPECT_TRUE(Contains(message, "campaign.runs_per_trial"));
   EXPECT_TRUE(Contains(message, "integer"));
-  EXPECT_TRUE(Contains(ErrorOf(DemoWith("runs_per_trial = 2", "runs_per_trial = 2.5")), "campaign.runs_per_trial"));
+  EXPECT_TRUE(Contains(ErrorOf(TrialsWith("runs_per_trial = 2", "runs_per_trial = 2.5")), "campaign.runs_per_trial"));
+  EXPECT_TRUE(Contains(ErrorOf(TrialsWith("record_evaluations = false", "record_evaluations = 0")),
+                       "store.record_evaluations"));
   EXPECT_TRUE(
-      Contains(ErrorOf(DemoWith("record_evaluations = false", "record_evaluations = 0")), "store.record_evaluations"));
-  EXPECT_TRUE(
-      Contains(ErrorOf(DemoWith("per_run = 120000", "per_run = \"lots\"")), "budget.per_run: must be a number"));
+      Contains(ErrorOf(TrialsWith("per_run = 120000", "per_run = \"lots\"")), "budget.per_run: must be a number"));
 }
 
 TEST(CampaignConfigErrors, SectionThatIsNotATableIsNamed) {
-  const std::string text = "campaign = 3\n" + DemoWith("[campaign]", "[other]");
+  const std::string text = "campaign = 3\n" + TrialsWith("[campaign]", "[other]");
   EXPECT_TRUE(Contains(ErrorOf(text), "campaign: must be a table"));
 }
 
 TEST(CampaignConfigErrors, OutOfRangeValuesAreNamed) {
-  EXPECT_TRUE(Contains(ErrorOf(DemoWith("per_run = 120000", "per_run = 0"), "demo.toml"),
+  EXPECT_TRUE(Contains(ErrorOf(TrialsWith("per_run = 120000", "per_run = 0"), "demo.toml"),
                        "demo.toml: budget.per_run: must be > 0"));
-  EXPECT_TRUE(Contains(ErrorOf(DemoWith("per_run = 120000", "per_run = -5")), "budget.per_run"));
-  EXPECT_TRUE(Contains(ErrorOf(DemoWith("per_run = 120000", "per_run = nan")), "budget.per_run"));
-  EXPECT_TRUE(Contains(ErrorOf(DemoWith("runs_per_trial = 2", "runs_per_trial = 0")), "campaign.runs_per_trial"));
-  EXPECT_TRUE(Contains(ErrorOf(DemoWith("seed = 2008", "seed = -1")), "campaign.seed"));
+  EXPECT_TRUE(Contains(ErrorOf(TrialsWith("per_run = 120000", "per_run = -5")), "budget.per_run"));
+  EXPECT_TRUE(Contains(ErrorOf(TrialsWith("per_run = 120000", "per_run = nan")), "budget.per_run"));
+  EXPECT_TRUE(Contains(ErrorOf(TrialsWith("runs_per_trial = 2", "runs_per_trial = 0")), "campaign.runs_per_trial"));
+  EXPECT_TRUE(Contains(ErrorOf(TrialsWith("seed = 2008", "seed = -1")), "campaign.seed"));
 
-  const std::string negative = ErrorOf(DemoWith("[0.0, 0.5,", "[0.0, -0.5,"));
+  const std::string negative = ErrorOf(TrialsWith("[0.0, 0.5,", "[0.0, -0.5,"));
   EXPECT_TRUE(Contains(negative, "campaign.initial_distances"));
   EXPECT_TRUE(Contains(negative, ">= 0"));
   EXPECT_TRUE(
-      Contains(ErrorOf(DemoWith("initial_distances = [0.0, 0.5, 1.0, 1.5, 2.0, 2.5, 3.0]", "initial_distances = []")),
+      Contains(ErrorOf(TrialsWith("initial_distances = [0.0, 0.5, 1.0, 1.5, 2.0, 2.5, 3.0]", "initial_distances = []")),
                "campaign.initial_distances"));
 
-  const std::string octopod = ErrorOf(DemoWith("\"hexapod\"]", "\"octopod\"]"));
+  const std::string octopod = ErrorOf(TrialsWith("\"hexapod\"]", "\"octopod\"]"));
   EXPECT_TRUE(Contains(octopod, "campaign.regimes"));
   EXPECT_TRUE(Contains(octopod, "octopod"));
   EXPECT_TRUE(
-      Contains(ErrorOf(DemoWith("regimes = [\"quadruped\", \"hexapod\"]", "regimes = []")), "campaign.regimes"));
+      Contains(ErrorOf(TrialsWith("regimes = [\"quadruped\", \"hexapod\"]", "regimes = []")), "campaign.regimes"));
 
-  const std::string hours = ErrorOf(DemoWith("unit = \"steps\"", "unit = \"hours\""));
+  const std::string hours = ErrorOf(TrialsWith("unit = \"steps\"", "unit = \"hours\""));
   EXPECT_TRUE(Contains(hours, "budget.unit"));
   EXPECT_TRUE(Contains(hours, "hours"));
 
-  EXPECT_TRUE(Contains(ErrorOf(DemoWith("bias_range = 1.0", "bias_range = 0")), "rules.bias_range"));
-  EXPECT_TRUE(Contains(ErrorOf(DemoWith("layout = \"standard\"", "layout = \"tiny\"")), "rules.layout"));
-  EXPECT_TRUE(Contains(ErrorOf(DemoWith("integrator = \"rk4\"", "integrator = \"leapfrog\"")), "rules.integrator"));
-  EXPECT_TRUE(Contains(ErrorOf(DemoWith("touch = \"target\"", "touch = \"some\"")), "rules.touch"));
-  EXPECT_TRUE(Contains(ErrorOf(DemoWith("initial_steps = 100", "initial_steps = 0")), "scaffold.initial_steps"));
-  EXPECT_TRUE(Contains(ErrorOf(DemoWith("harden_distance = 0.01", "harden_distance = 0")), "scaffold.harden_distance"));
-  EXPECT_TRUE(Contains(ErrorOf(DemoWith("ease_steps = 10", "ease_steps = -1")), "scaffold.ease_steps"));
-  EXPECT_TRUE(Contains(ErrorOf(DemoWith("failure_generations = 100", "failure_generations = 0")),
+  EXPECT_TRUE(Contains(ErrorOf(TrialsWith("bias_range = 1.0", "bias_range = 0")), "rules.bias_range"));
+  EXPECT_TRUE(Contains(ErrorOf(TrialsWith("layout = \"standard\"", "layout = \"tiny\"")), "rules.layout"));
+  EXPECT_TRUE(Contains(ErrorOf(TrialsWith("integrator = \"rk4\"", "integrator = \"leapfrog\"")), "rules.integrator"));
+  EXPECT_TRUE(Contains(ErrorOf(TrialsWith("touch = \"target\"", "touch = \"some\"")), "rules.touch"));
+  EXPECT_TRUE(Contains(ErrorOf(TrialsWith("initial_steps = 100", "initial_steps = 0")), "scaffold.initial_steps"));
+  EXPECT_TRUE(
+      Contains(ErrorOf(TrialsWith("harden_distance = 0.01", "harden_distance = 0")), "scaffold.harden_distance"));
+  EXPECT_TRUE(Contains(ErrorOf(TrialsWith("ease_steps = 10", "ease_steps = -1")), "scaffold.ease_steps"));
+  EXPECT_TRUE(Contains(ErrorOf(TrialsWith("failure_generations = 100", "failure_generations = 0")),
                        "scaffold.failure_generations"));
-  EXPECT_TRUE(Contains(ErrorOf(DemoWith("checkpoint_every = 64", "checkpoint_every = 0")), "store.checkpoint_every"));
+  EXPECT_TRUE(Contains(ErrorOf(TrialsWith("checkpoint_every = 64", "checkpoint_every = 0")), "store.checkpoint_every"));
 }
 
 TEST(CampaignConfigErrors, TomlSyntaxErrorGivesSourceLineAndColumn) {
@@ -326,8 +343,8 @@ TEST(CampaignConfigFiles, AFileIsReadAndItsPathNamesItsErrors) {
   std::filesystem::create_directories(dir);
   const std::string good = (dir / "good.toml").string();
   const std::string bad = (dir / "bad.toml").string();
-  std::ofstream(good) << DemoWith("runs_per_trial = 2", "runs_per_trial = 5");
-  std::ofstream(bad) << DemoWith("per_run = 120000", "per_run = 0");
+  std::ofstream(good) << TrialsWith("runs_per_trial = 2", "runs_per_trial = 5");
+  std::ofstream(bad) << TrialsWith("per_run = 120000", "per_run = 0");
   auto loaded = LoadCampaignConfig(good);
   ASSERT_TRUE(loaded.ok()) << loaded.status().message();
   EXPECT_EQ(loaded.value().runs_per_trial, 5);

@@ -37,14 +37,14 @@ TEST(OpenOrCreateCampaign, NewDatabaseWithoutConfigAsksForOne) {
   EXPECT_TRUE(Contains(open.status().message(), db));
 }
 
-TEST(OpenOrCreateCampaign, CreatesTheDemoCampaign) {
+TEST(OpenOrCreateCampaign, CreatesAPresetCampaign) {
   ScratchDir dir;
   const std::string db = dir.File("c.db");
-  auto open = OpenOrCreateCampaign(db, std::string("demo"), kModel);
+  auto open = OpenOrCreateCampaign(db, std::string("trials"), kModel);
   ASSERT_TRUE(open.ok()) << open.status().message();
   const OpenCampaign& c = open.value();
   EXPECT_FALSE(c.resumed);
-  EXPECT_EQ(c.config.name, "demo");
+  EXPECT_EQ(c.config.name, "trials");
   ASSERT_EQ(c.runs.size(), 28u);
   for (int id = 0; id < 28; ++id) {
     EXPECT_EQ(c.runs[id].run_id, id);
@@ -65,7 +65,7 @@ TEST(OpenOrCreateCampaign, ReopeningWithoutConfigResumesTheSameRuns) {
   std::vector<RunState> created;
   std::string config_text;
   {
-    auto open = OpenOrCreateCampaign(db, std::string("demo"), kModel);
+    auto open = OpenOrCreateCampaign(db, std::string("trials"), kModel);
     ASSERT_TRUE(open.ok()) << open.status().message();
     OpenCampaign& c = open.value();
     // Move run 5 on a little, so that "the same runs" means the committed state, not the initial one.
@@ -81,7 +81,8 @@ TEST(OpenOrCreateCampaign, ReopeningWithoutConfigResumesTheSameRuns) {
     created = c.runs;
     config_text = FormatCampaignConfig(c.config);
   }
-  for (const std::optional<std::string>& config : {std::optional<std::string>(), std::optional<std::string>("demo")}) {
+  for (const std::optional<std::string>& config :
+       {std::optional<std::string>(), std::optional<std::string>("trials")}) {
     SCOPED_TRACE(config.value_or("(no config)"));
     auto resumed = OpenOrCreateCampaign(db, config, kModel);
     ASSERT_TRUE(resumed.ok()) << resumed.status().message();
@@ -103,8 +104,8 @@ TEST(OpenOrCreateCampaign, ReopeningWithoutConfigResumesTheSameRuns) {
 TEST(OpenOrCreateCampaign, ConfigFileWithTheSameCampaignResumes) {
   ScratchDir dir;
   const std::string db = dir.File("c.db");
-  ASSERT_TRUE(OpenOrCreateCampaign(db, std::string("demo"), kModel).ok());
-  const std::string same = WriteFile(dir, "same.toml", PresetText("demo"));
+  ASSERT_TRUE(OpenOrCreateCampaign(db, std::string("trials"), kModel).ok());
+  const std::string same = WriteFile(dir, "same.toml", PresetText("trials"));
   auto resumed = OpenOrCreateCampaign(db, same, kModel);
   ASSERT_TRUE(resumed.ok()) << resumed.status().message();
   EXPECT_TRUE(resumed.value().resumed);
@@ -113,8 +114,8 @@ TEST(OpenOrCreateCampaign, ConfigFileWithTheSameCampaignResumes) {
 TEST(OpenOrCreateCampaign, ConfigOfAnotherCampaignIsRefused) {
   ScratchDir dir;
   const std::string db = dir.File("c.db");
-  ASSERT_TRUE(OpenOrCreateCampaign(db, std::string("demo"), kModel).ok());
-  std::string text(PresetText("demo"));
+  ASSERT_TRUE(OpenOrCreateCampaign(db, std::string("trials"), kModel).ok());
+  std::string text(PresetText("trials"));
   text.replace(text.find("runs_per_trial = 2"), 18, "runs_per_trial = 3");
   const std::string other = WriteFile(dir, "other.toml", text);
   auto refused = OpenOrCreateCampaign(db, other, kModel);
@@ -125,7 +126,7 @@ TEST(OpenOrCreateCampaign, ConfigOfAnotherCampaignIsRefused) {
   auto paper = OpenOrCreateCampaign(db, std::string("paper"), kModel);
   ASSERT_FALSE(paper.ok());
   EXPECT_TRUE(Contains(paper.status().message(), "another config"));
-  // The database is unchanged: it still resumes as the demo.
+  // The database is unchanged: it still resumes as the trials campaign.
   auto resumed = OpenOrCreateCampaign(db, std::nullopt, kModel);
   ASSERT_TRUE(resumed.ok());
   EXPECT_EQ(resumed.value().runs.size(), 28u);
@@ -134,8 +135,9 @@ TEST(OpenOrCreateCampaign, ConfigOfAnotherCampaignIsRefused) {
 TEST(OpenOrCreateCampaign, AnotherRobotModelIsRefused) {
   ScratchDir dir;
   const std::string db = dir.File("c.db");
-  ASSERT_TRUE(OpenOrCreateCampaign(db, std::string("demo"), kModel).ok());
-  for (const std::optional<std::string>& config : {std::optional<std::string>(), std::optional<std::string>("demo")}) {
+  ASSERT_TRUE(OpenOrCreateCampaign(db, std::string("trials"), kModel).ok());
+  for (const std::optional<std::string>& config :
+       {std::optional<std::string>(), std::optional<std::string>("trials")}) {
     auto refused = OpenOrCreateCampaign(db, config, "model-bbbb");
     ASSERT_FALSE(refused.ok());
     EXPECT_TRUE(Contains(refused.status().message(), "robot model"));

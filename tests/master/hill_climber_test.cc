@@ -113,7 +113,7 @@ TEST_F(HillClimber, InitialStateIsAtTheTrialsDistanceWithInitialSteps) {
 }
 
 TEST(HillClimberRunIds, RunIdsMapToRegimeTrialAndIndexInThatOrder) {
-  auto config = ParseCampaignConfig(PresetText("demo"), "demo");
+  auto config = ParseCampaignConfig(PresetText("trials"), "trials");
   ASSERT_TRUE(config.ok());
   const CampaignConfig& c = config.value();  // 2 regimes x 7 trials x 2 runs
   const RunState last_quadruped = InitialRunState(c, 13);

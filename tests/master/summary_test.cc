@@ -25,14 +25,14 @@ std::vector<std::string> Lines(const std::string& text) {
   return lines;
 }
 
-TEST(Summary, FreshDemoCampaignHasOneLinePerRegimeAndTrial) {
+TEST(Summary, FreshTrialsCampaignHasOneLinePerRegimeAndTrial) {
   ScratchDir dir;
-  auto open = OpenOrCreateCampaign(dir.File("s.db"), std::string("demo"), "model");
+  auto open = OpenOrCreateCampaign(dir.File("s.db"), std::string("trials"), "model");
   ASSERT_TRUE(open.ok()) << open.status().message();
   auto summary = FormatSummary(*open.value().store);
   ASSERT_TRUE(summary.ok()) << summary.status().message();
   const std::string& text = summary.value();
-  EXPECT_TRUE(Contains(text, "campaign 'demo' (seed 2008"));
+  EXPECT_TRUE(Contains(text, "campaign 'trials' (seed 2008"));
   EXPECT_TRUE(Contains(text, "0 of 28 runs done"));
   const std::vector<std::string> lines = Lines(text);
   // Title, column header, 14 rows, total.
@@ -52,7 +52,7 @@ TEST(Summary, FreshDemoCampaignHasOneLinePerRegimeAndTrial) {
 
 TEST(Summary, CountsDoneRunsAndEvaluations) {
   ScratchDir dir;
-  auto open = OpenOrCreateCampaign(dir.File("s.db"), std::string("demo"), "model");
+  auto open = OpenOrCreateCampaign(dir.File("s.db"), std::string("trials"), "model");
   ASSERT_TRUE(open.ok()) << open.status().message();
   OpenCampaign& c = open.value();
   for (int id : {0, 15}) {

@@ -1,0 +1,19 @@
+# tests/master/dashboard: `chainlab dashboard`. Unit tests of its pure parts (C++, the dashboard's
+# library alone: no simulator), then the API against a real `chainlab dashboard` process over HTTP on
+# 127.0.0.1, and the page in headless Chromium while `chainlab run` writes the database (Python,
+# Debian's python3 with python3-websocket for the DevTools protocol and python3-pil for screenshots).
+chainlab_test(dashboard_fig4_test SOURCES fig4_test.cc LIBS chainlab_dashboard LABELS unit)
+chainlab_test(dashboard_trace_json_test SOURCES trace_json_test.cc LIBS chainlab_dashboard LABELS unit)
+chainlab_test(dashboard_access_test SOURCES access_test.cc LIBS chainlab_dashboard LABELS unit)
+
+find_program(DASHBOARD_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
+# One small real campaign, every endpoint and bad request, the token, the report's Fig. 4: ~1 min.
+add_test(NAME dashboard.api
+         COMMAND ${DASHBOARD_PYTHON} -m unittest discover -s ${CMAKE_CURRENT_SOURCE_DIR} -p test_dashboard_api.py -v)
+set_tests_properties(dashboard.api PROPERTIES LABELS "integration;slow" TIMEOUT 600
+                     ENVIRONMENT "CHAINLAB_BINARY=$<TARGET_FILE:chainlab>")
+# Chromium against a dashboard while `chainlab run` writes the database: ~1-2 min.
+add_test(NAME dashboard.browser
+         COMMAND ${DASHBOARD_PYTHON} -m unittest discover -s ${CMAKE_CURRENT_SOURCE_DIR} -p test_dashboard_browser.py -v)
+set_tests_properties(dashboard.browser PROPERTIES LABELS "integration;slow" TIMEOUT 900
+                     ENVIRONMENT "CHAINLAB_BINARY=$<TARGET_FILE:chainlab>")
