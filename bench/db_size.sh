@@ -3,11 +3,11 @@
 # (1400 runs x 18 CPU hours). Prints two rates: over the whole campaign, and over the second half of
 # each run's CPU time (rows written then, at the measured bytes per row of each table), which is the
 # rate that continues; a short campaign's whole-campaign rate is dominated by its first minutes.
-# Usage: bench/db_size.sh [BUILD_DIR] [CONFIG]        (default CONFIG: demo)
+# Usage: bench/db_size.sh [BUILD_DIR] [CONFIG]        (default CONFIG: trials, the many-trial campaign)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 BUILD=${1:-build}
-CONFIG=${2:-demo}
+CONFIG=${2:-trials}
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 "$BUILD/cli/chainlab" run --db "$tmp/c.db" --config "$CONFIG" -q > /dev/null 2>&1

@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # Installs what is missing (deploy/install-deps.sh), configures and builds chainlab in ./build, and
 # installs the `chainlab` executable under PREFIX (default /usr/local, whose bin/ is on the PATH).
-# Usage: deploy/build.sh            (environment: PREFIX, BUILD_DIR, JOBS)
+# BUILD_WHAT=main builds only the chainlab executable (no tests, no benchmarks: deploy/run-main.sh);
+# the default, all, builds everything.
+# Usage: deploy/build.sh            (environment: PREFIX, BUILD_DIR, JOBS, BUILD_WHAT)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -9,8 +11,18 @@ PREFIX=${PREFIX:-/usr/local}
 BUILD_DIR=${BUILD_DIR:-build}
 JOBS=${JOBS:-$(nproc)}
 
-deploy/install-deps.sh
-cmake -S . -B "$BUILD_DIR" -DCMAKE_BUILD_TYPE=Release
-cmake --build "$BUILD_DIR" -j "$JOBS"
+case "${BUILD_WHAT:-all}" in
+  main)
+    deploy/install-deps.sh --main
+    cmake -S . -B "$BUILD_DIR" -DCMAKE_BUILD_TYPE=Release -DCHAINLAB_BUILD_TESTS=OFF -DCHAINLAB_BUILD_BENCH=OFF
+    cmake --build "$BUILD_DIR" -j "$JOBS" --target chainlab
+    ;;
+  all)
+    deploy/install-deps.sh
+    cmake -S . -B "$BUILD_DIR" -DCMAKE_BUILD_TYPE=Release -DCHAINLAB_BUILD_TESTS=ON -DCHAINLAB_BUILD_BENCH=ON
+    cmake --build "$BUILD_DIR" -j "$JOBS"
+    ;;
+  *) echo "build: BUILD_WHAT must be main or all" >&2; exit 2 ;;
+esac
 cmake --install "$BUILD_DIR" --prefix "$PREFIX"
 echo "build: chainlab installed as $PREFIX/bin/chainlab"

@@ -1,10 +1,12 @@
 #!/usr/bin/env bash
-# Installs every Debian package that chainlab's build, tests, benchmarks and analysis need.
+# Installs every Debian package that chainlab's build, tests, benchmarks and analysis need (with
+# --main: only what the main job needs, deploy/run-main.sh: building chainlab, running a campaign,
+# its report and its dashboard).
 # Idempotent: packages already present are left alone; apt is only called when one is missing.
-# Run as root on Debian 12 (bookworm). Usage: deploy/install-deps.sh
+# Run as root on Debian 12 (bookworm). Usage: deploy/install-deps.sh [--main]
 set -euo pipefail
 
-PACKAGES=(
+MAIN_PACKAGES=(
   # build
   build-essential cmake pkg-config git
   # benchmarks, the network-namespace test and process inspection
@@ -13,17 +15,30 @@ PACKAGES=(
   libode-dev libeigen3-dev
   # messaging and storage
   libzmq3-dev cppzmq-dev libprotobuf-dev protobuf-compiler libsqlite3-dev sqlite3
-  # well-kept helpers: argument parsing, JSON, logging, config files
-  libcli11-dev nlohmann-json3-dev libspdlog-dev libtomlplusplus-dev
-  # tests and benchmarks
-  googletest libgtest-dev libgmock-dev libbenchmark-dev
+  # well-kept helpers: argument parsing, JSON, logging, config files, HTTP (chainlab dashboard)
+  libcli11-dev nlohmann-json3-dev libspdlog-dev libtomlplusplus-dev libcpp-httplib-dev
+  # the dashboard's 3D replay: three.js, served by the dashboard itself
+  libjs-three
   # analysis and figures
   python3 python3-numpy python3-scipy python3-matplotlib
+)
+TEST_PACKAGES=(
+  # tests and benchmarks
+  googletest libgtest-dev libgmock-dev libbenchmark-dev
+  # the dashboard's browser tests: headless Chromium over its DevTools protocol, screenshots read
+  chromium python3-websocket python3-pil
   # cluster launchers and their tests (deploy/slurm, deploy/ssh, deploy/systemd): a Slurm cluster
   # brought up by hand (slurmctld, slurmd, munged), sshd instances on loopback, systemd-analyze;
   # util-linux for flock, nsenter and unshare
   slurm-wlm munge openssh-server openssh-client systemd util-linux
 )
+
+PACKAGES=("${MAIN_PACKAGES[@]}")
+case "${1:-}" in
+  --main) ;;
+  "") PACKAGES+=("${TEST_PACKAGES[@]}") ;;
+  *) echo "usage: deploy/install-deps.sh [--main]" >&2; exit 2 ;;
+esac
 
 missing=()
 for p in "${PACKAGES[@]}"; do
