@@ -62,8 +62,8 @@ function renderCampaign(c) {
   document.title = "chainlab: " + c.name;
   const live = $("live");
   const running = c.rate && c.rate.master_running;
-  live.textContent = running ? "live" : (c.runs_active === 0 ? "finished" : "master not running");
-  live.className = "pill " + (running ? "live" : "idle");
+  live.textContent = c.runs_active === 0 ? "finished" : (running ? "live" : "master not running");
+  live.className = "pill " + (c.runs_active > 0 && running ? "live" : "idle");
   const cards = $("campaign-cards");
   cards.replaceChildren();
   const budget = c.budget_unit === "steps" ? int(c.budget_per_run) + " steps per run"

@@ -95,8 +95,11 @@ const Charts = (() => {
       ctx.moveTo(px(opts.cursor), PAD.top); ctx.lineTo(px(opts.cursor), H - PAD.bottom); ctx.stroke(); ctx.setLineDash([]);
     }
     if (opts.legend) {
+      // Top left, where rising curves leave room; over a white box so that no line crosses the text.
       ctx.textAlign = "left"; let y = PAD.top + 10;
-      for (const [label, color] of opts.legend) { ctx.fillStyle = color; ctx.fillRect(W - PAD.right - 150, y - 8, 10, 10); ctx.fillStyle = "#333"; ctx.fillText(label, W - PAD.right - 136, y + 1); y += 14; }
+      const x = PAD.left + 10, width = 150;
+      ctx.fillStyle = "rgba(255,255,255,0.85)"; ctx.fillRect(x - 4, PAD.top, width, 14 * opts.legend.length + 6);
+      for (const [label, color] of opts.legend) { ctx.fillStyle = color; ctx.fillRect(x, y - 8, 10, 10); ctx.fillStyle = "#333"; ctx.fillText(label, x + 14, y + 1); y += 14; }
     }
   }
 

@@ -123,7 +123,7 @@ class DashboardInBrowser(unittest.TestCase):
         first = int(self.text("campaign-evaluations"))
         b.wait_for(f"parseInt(document.getElementById('campaign-evaluations').textContent) > {first}", timeout=30)
         self.assertTrue(b.evaluate("window.notReloaded === true"))
-        self.show("#campaign", "document.getElementById('live').textContent === 'live'", "campaign")
+        self.show("#campaign", "['live', 'finished'].includes(document.getElementById('live').textContent)", "campaign")
 
     def test_2_runs_table_sorts_and_filters(self):
         b = self.browser
@@ -135,10 +135,11 @@ class DashboardInBrowser(unittest.TestCase):
         column = b.evaluate("Array.from(document.querySelectorAll('#runs tbody tr')).map(r => parseFloat(r.cells[5].textContent))")
         self.assertEqual(column, sorted(column, reverse=True))
         self.assertEqual(len(column), total)
-        b.evaluate("{ const s = document.getElementById('filter-trial'); s.value = '1'; s.oninput(); }")
+        last = self.sql("SELECT max(trial) FROM runs")[0][0]  # the last trial (0-based)
+        b.evaluate(f"{{ const s = document.getElementById('filter-trial'); s.value = '{last}'; s.oninput(); }}")
         trials = b.evaluate("Array.from(document.querySelectorAll('#runs tbody tr')).map(r => r.cells[2].textContent)")
-        self.assertEqual(set(trials), {"2"})
-        self.assertEqual(len(trials), self.sql("SELECT count(*) FROM runs WHERE trial = 1")[0][0])
+        self.assertEqual(set(trials), {str(last + 1)})
+        self.assertEqual(len(trials), self.sql("SELECT count(*) FROM runs WHERE trial = ?", (last,))[0][0])
         b.evaluate("{ const s = document.getElementById('filter-trial'); s.value = ''; s.oninput(); }")
 
     def test_3_fig4_on_the_page_equals_the_report(self):
