@@ -14,13 +14,7 @@ add_library(chainlab_dashboard STATIC
 )
 target_link_libraries(chainlab_dashboard PUBLIC chainlab_master nlohmann_json::nlohmann_json PkgConfig::HTTPLIB)
 
-set(dashboard_links "")
-chainlab_collect_links(chainlab_dashboard dashboard_links)
-foreach(forbidden PkgConfig::ODE chainlab_sim chainlab_worker)
-  if(forbidden IN_LIST dashboard_links)
-    message(FATAL_ERROR "chainlab_dashboard links ${forbidden}: the dashboard must not depend on the simulator")
-  endif()
-endforeach()
+chainlab_forbid_simulator(chainlab_dashboard)
 
 # The page: installed beside the analysis scripts; from the build tree, the source's web/ is used.
 install(DIRECTORY web/ DESTINATION share/chainlab/dashboard)
