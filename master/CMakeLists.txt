@@ -4,9 +4,11 @@
 # tests/architecture_test.sh).
 file(READ presets/demo.toml DEMO_PRESET)
 file(READ presets/paper.toml PAPER_PRESET)
+file(READ presets/trials.toml TRIALS_PRESET)
 configure_file(presets.h.in ${CMAKE_CURRENT_BINARY_DIR}/generated/master/presets.h @ONLY)
 # Editing a preset re-runs the configuration that embeds it.
-set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS presets/demo.toml presets/paper.toml)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS presets/demo.toml presets/paper.toml
+             presets/trials.toml)
 
 add_library(chainlab_master STATIC
   campaign.cc
@@ -48,10 +50,16 @@ function(chainlab_collect_links target out)
   endforeach()
   set(${out} ${seen} PARENT_SCOPE)
 endfunction()
-set(master_links "")
-chainlab_collect_links(chainlab_master master_links)
-foreach(forbidden PkgConfig::ODE chainlab_sim chainlab_worker)
-  if(forbidden IN_LIST master_links)
-    message(FATAL_ERROR "chainlab_master links ${forbidden}: the master must not depend on the simulator")
-  endif()
-endforeach()
+# chainlab_forbid_simulator(TARGET): a configure error if TARGET links ODE or the simulator's libraries.
+function(chainlab_forbid_simulator target)
+  set(links "")
+  chainlab_collect_links(${target} links)
+  foreach(forbidden PkgConfig::ODE chainlab_sim chainlab_worker)
+    if(forbidden IN_LIST links)
+      message(FATAL_ERROR "${target} links ${forbidden}: the master's side must not depend on the simulator")
+    endif()
+  endforeach()
+endfunction()
+chainlab_forbid_simulator(chainlab_master)
+
+add_subdirectory(dashboard)
