@@ -16,6 +16,7 @@ using namespace std::chrono_literals;
 constexpr std::chrono::milliseconds kWaitSlice = 100ms;  // how often a running replay checks for shutdown
 constexpr std::chrono::milliseconds kStopGrace = 3s;     // SIGTERM to SIGKILL for a child being stopped
 constexpr std::size_t kMaxErrorText = 600;               // of a failed child's stderr, in the error
+constexpr int kMaxFailedKept = 64;                       // failures not asked for again yet
 
 std::string ReadText(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
@@ -106,8 +107,12 @@ void ReplayService::WorkerLoop() {
     std::shared_ptr<const nlohmann::json> result = RunReplay(key, &error);
     std::lock_guard<std::mutex> lock(mutex_);
     running_.erase(std::find(running_.begin(), running_.end(), key));
-    if (result) Cache(key, std::move(result));
-    else failed_[key] = error;
+    if (result) {
+      Cache(key, std::move(result));
+    } else {
+      failed_[key] = error;
+      while (static_cast<int>(failed_.size()) > kMaxFailedKept) failed_.erase(failed_.begin());
+    }
   }
 }
 

@@ -65,7 +65,8 @@ class ReplayService {
   ReplayService& operator=(const ReplayService&) = delete;
 
   // The state of replay `key`, queueing it if it is neither cached, queued nor running (kBusy if the
-  // queue is full). A failed replay is reported once, then forgotten (asking again retries it).
+  // queue is full). A failed replay is reported once, then forgotten (asking again retries it; the
+  // last 64 failures not asked for again are kept).
   ReplayState Request(const ReplayKey& key);
 
  private:
