@@ -2,6 +2,8 @@
 // directory per test that is removed afterwards.
 #pragma once
 
+#include <unistd.h>
+
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -41,7 +43,7 @@ inline int DifferingGenes(const Genome& a, const Genome& b) {
   return count;
 }
 
-// A fresh directory named after the running test, under gtest's temporary directory; removed
+// A fresh directory named after the running test and process, under gtest's temporary directory; removed
 // (with everything in it) when the object goes out of scope.
 class ScratchDir {
  public:
@@ -51,7 +53,8 @@ class ScratchDir {
     for (char& c : name) {
       if (c == '/') c = '_';
     }
-    path_ = std::filesystem::path(::testing::TempDir()) / name;
+    // The process id too: two test runs on one machine (two checkouts) must not share a folder.
+    path_ = std::filesystem::path(::testing::TempDir()) / (name + "_" + std::to_string(getpid()));
     std::error_code ignored;
     std::filesystem::remove_all(path_, ignored);
     std::filesystem::create_directories(path_);
