@@ -36,7 +36,7 @@ RunPipeline::Slot* RunPipeline::Mandatory() {
 }
 
 RunPipeline::Slot* RunPipeline::Speculate(int limit) {
-  if (slots_.empty() || window() >= limit || done()) return nullptr;
+  if (slots_.empty() || Computing() >= limit || window() >= kMaxSpeculation || done()) return nullptr;
   std::optional<PendingEvaluation> predicted = PredictedEvaluation(config_, state_, window());
   if (!predicted) return nullptr;
   Slot slot;
@@ -46,6 +46,12 @@ RunPipeline::Slot* RunPipeline::Speculate(int limit) {
   slots_.push_back(std::move(slot));
   ++state_.speculation.dispatched;
   return &slots_.back();
+}
+
+int RunPipeline::Computing() const {
+  int n = 0;
+  for (const Slot& slot : slots_) n += slot.answers.empty() && !slot.result;
+  return n;
 }
 
 RunPipeline::Slot* RunPipeline::Undispatched() {

@@ -87,12 +87,16 @@ class RunPipeline {
   int run_id() const { return state_.run_id; }
   bool done() const { return state_.phase == RunPhase::kDone; }
   int window() const { return static_cast<int>(slots_.size()); }
+  // The slots not answered yet: the evaluations of the run being computed (or waiting for a worker).
+  // Answered slots waiting for an earlier one, or for a confirmation, use no worker.
+  int Computing() const;
 
   // The run's next evaluation, made if the window is empty; nullptr if it is already answered or
   // being computed, or the run is done (a spent budget moves it to kDone).
   Slot* Mandatory();
-  // A new predicted slot at the end of the window, if the window holds fewer than `limit` slots
-  // and the next child can be predicted (PredictedEvaluation); nullptr otherwise.
+  // A new predicted slot at the end of the window, if fewer than `limit` slots are being computed
+  // (Computing), the window holds fewer than kMaxSpeculation, and the next child can be predicted
+  // (PredictedEvaluation); nullptr otherwise.
   Slot* Speculate(int limit);
   // The first slot that NeedsWorker(), or nullptr.
   Slot* Undispatched();

@@ -652,7 +652,10 @@ class Scheduler {
             "verification with one evaluator connected: results are confirmed by the same evaluator "
             "(this catches a flaky machine, not a broken build; connect more workers for more)");
       }
-      AddItem(requests[verifier->identity].mutable_request(), run_id, *slot);
+      wire::EvaluationRequest* request = requests[verifier->identity].mutable_request();
+      AddItem(request, run_id, *slot);
+      // A confirmation holds its run up: the worker evaluates it before the items it holds ahead.
+      request->mutable_items(request->items_size() - 1)->set_speculative(false);
       leases_.emplace(id, Lease{run_id, verifier->identity, LeaseDeadline(*slot), /*replica=*/true, alone});
       ++verifier->in_flight;
     }

@@ -42,7 +42,7 @@ Worker* WorkerPool::ChooseVerifier(const std::vector<std::string>& answered, int
   Worker* best = nullptr;
   int best_score = -1;
   for (auto& [identity, w] : connected_) {
-    if (answered_by(w) || w.in_flight >= w.slots() * (1 + prefetch)) continue;
+    if (answered_by(w) || w.in_flight > w.slots() * (1 + prefetch)) continue;
     // 3: another host; 2: another `chainlab worker` on a host that answered; 1: another process.
     const int score = !hosts.count(w.record.host)                                 ? 3
                       : (w.record.group.empty() || !groups.count(w.record.group)) ? 2
@@ -55,7 +55,7 @@ Worker* WorkerPool::ChooseVerifier(const std::vector<std::string>& answered, int
   if (best != nullptr) return best;
   if (connected_.size() == 1) {  // alone: the one evaluator there is answers again
     Worker& only = connected_.begin()->second;
-    if (answered_by(only) && only.in_flight < only.slots() * (1 + prefetch)) {
+    if (answered_by(only) && only.in_flight <= only.slots() * (1 + prefetch)) {
       *alone = true;
       return &only;
     }

@@ -42,10 +42,12 @@ class WorkerPool {
   int size() const { return static_cast<int>(connected_.size()); }
   int TotalSlots() const;
 
-  // The connected worker, with room for one more item (in_flight < slots * (1 + prefetch)), most
-  // different from every worker in `answered` (worker ids): another host first, then another
-  // `chainlab worker` (group), then any other evaluator; nullptr if none has room. With `alone`
-  // set, the only connected worker is one of `answered` (it is asked again).
+  // The connected worker, with room for one more item, most different from every worker in
+  // `answered` (worker ids): another host first, then another `chainlab worker` (group), then any
+  // other evaluator; nullptr if none has room. A confirmation may be queued one item beyond a
+  // worker's room (in_flight <= slots * (1 + prefetch)): the worker evaluates it before the
+  // speculative items it holds, so the run waits one evaluation at most. With `alone` set, the only
+  // connected worker is one of `answered` (it is asked again).
   Worker* ChooseVerifier(const std::vector<std::string>& answered, int prefetch, bool* alone);
 
   // Cut-off workers: their worker ids, CURVE keys and routing ids are refused from then on.
