@@ -37,6 +37,11 @@ RunPipeline::Slot* RunPipeline::Mandatory() {
 
 RunPipeline::Slot* RunPipeline::Speculate(int limit) {
   if (slots_.empty() || Computing() >= limit || window() >= kMaxSpeculation || done()) return nullptr;
+  // A slot whose answer (waiting for an earlier one, or for its confirmation) will change the run
+  // voids whatever would be predicted after it: predict nothing more until it is applied.
+  for (const Slot& slot : slots_) {
+    if (!slot.answers.empty() && LooksLikeAChange(slot.answers.front().result)) return nullptr;
+  }
   std::optional<PendingEvaluation> predicted = PredictedEvaluation(config_, state_, window());
   if (!predicted) return nullptr;
   Slot slot;
@@ -46,6 +51,16 @@ RunPipeline::Slot* RunPipeline::Speculate(int limit) {
   slots_.push_back(std::move(slot));
   ++state_.speculation.dispatched;
   return &slots_.back();
+}
+
+bool RunPipeline::LooksLikeAChange(const EvaluationResult& answer) const {
+  switch (state_.phase) {
+    case RunPhase::kChild: return answer.success || answer.fitness >= state_.parent_fitness;
+    case RunPhase::kReevaluate: return answer.success;
+    case RunPhase::kInitial: return true;
+    case RunPhase::kDone: return false;
+  }
+  return true;
 }
 
 int RunPipeline::Computing() const {

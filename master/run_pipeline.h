@@ -116,6 +116,9 @@ class RunPipeline {
   bool FinishIfSpent();
 
  private:
+  // Whether an answer would (as far as the run's current state tells) change the run when applied:
+  // an adoption or a success.
+  bool LooksLikeAChange(const EvaluationResult& answer) const;
   // Decides slot `slot` from its answers against `before` (its state when it is applied, or the
   // current one ahead of time); records what happened in `outcome`.
   void DecideSlot(Slot& slot, Outcome& outcome);
