@@ -25,5 +25,5 @@ report() {  # report LABEL ARGS...
   echo "  = $(echo "$rate / $core" | bc -l | xargs printf '%.0f') cores fed"
 }
 report "1400 runs, 2 null processes" 2 bench/null_capacity.toml auto 1
-report "1 run, 64 null slots" 1 bench/one_run.toml 64 64
+report "1 run, 64 null slots" 1 bench/one_run_null.toml 64 64
 report "1400 runs, 5600 null slots, K = 4" 2 bench/null_capacity.toml 4 2800

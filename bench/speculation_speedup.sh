@@ -3,7 +3,8 @@
 # (bench/one_run.toml, steps budget) with --speculation 1 and 2, one after the other, REPEATS times
 # each (alternating, so that the machine's noise falls on both alike); prints each wall time, the
 # median ratio K=1 / K=2 (target >= 1.8) and the lineage hashes (they must be equal).
-# Usage: bench/speculation_speedup.sh [BUILD_DIR] [REPEATS] [CONFIG]
+# Usage: bench/speculation_speedup.sh [BUILD_DIR] [REPEATS] [CONFIG]   (environment: VERIFY, the
+#        --verify of both runs; default the config's, adopted)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 BUILD=${1:-build}
@@ -16,7 +17,8 @@ for r in $(seq "$REPEATS"); do
   for k in 1 2; do
     rm -f "$tmp/k$k.db"*
     start=$(date +%s.%N)
-    "$BUILD/cli/chainlab" run --db "$tmp/k$k.db" --config "$CONFIG" -j 2 -q --speculation "$k" > /dev/null 2>&1
+    "$BUILD/cli/chainlab" run --db "$tmp/k$k.db" --config "$CONFIG" -j 2 -q --speculation "$k" \
+      ${VERIFY:+--verify "$VERIFY"} > /dev/null 2>&1
     end=$(date +%s.%N)
     t=$(echo "$end - $start" | bc -l)
     times[$k]="${times[$k]:-} $t"
