@@ -20,6 +20,9 @@ add_library(chainlab_master STATIC
   run_pipeline.cc
   run_queue.cc
   scheduler.cc
+  scheduler_dispatch.cc
+  scheduler_messages.cc
+  scheduler_results.cc
   schema.cc
   sqlite_util.cc
   store.cc

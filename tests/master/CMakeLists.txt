@@ -15,3 +15,4 @@ chainlab_test(run_queue_test SOURCES run_queue_test.cc LIBS chainlab_master LABE
 chainlab_test(verification_test SOURCES verification_test.cc LIBS chainlab_master LABELS unit)
 chainlab_test(progress_test SOURCES progress_test.cc LIBS chainlab_master LABELS unit)
 add_subdirectory(dashboard)
+chainlab_test(schema_test SOURCES schema_test.cc LIBS chainlab_master LABELS unit)

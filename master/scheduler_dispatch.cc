@@ -1,0 +1,92 @@
+// The scheduler (scheduler_impl.h): what goes to which worker: confirmations first, then the run queue (mandatory, then
+// speculative).
+#include "master/scheduler_impl.h"
+
+namespace chainlab::scheduling {
+
+int Scheduler::SpeculationLimit(int room) const {
+  if (speculation_ != kSpeculationAuto) return speculation_;
+  const int active = std::max(1, queue_.active());
+  return std::clamp((room + active - 1) / active, 1, kMaxSpeculation);
+}
+
+void Scheduler::AddItem(wire::EvaluationRequest* request, int run_id, const RunPipeline::Slot& slot) {
+  wire::EvaluationItem* item = request->add_items();
+  const PendingEvaluation& p = slot.pending;
+  ToWire(queue_.run(run_id).state().morphology, p.genome, p.target_distance, p.steps, p.seed, wire_rules_, slot.id,
+         static_cast<std::uint64_t>(run_id), item);
+  item->set_speculative(slot.speculative);
+}
+
+Clock::time_point Scheduler::LeaseDeadline(const RunPipeline::Slot& slot) const {
+  return Clock::now() + FromSeconds(options_.lease_base_seconds + options_.lease_per_step_seconds * slot.pending.steps);
+}
+
+void Scheduler::DispatchReplicas(int prefetch, std::map<std::string, wire::Envelope>& requests) {
+  std::deque<std::pair<int, std::uint64_t>> waiting;
+  while (!wanted_.empty()) {
+    const auto [run_id, id] = wanted_.front();
+    wanted_.pop_front();
+    const RunPipeline::Slot* slot = queue_.run(run_id).Find(id);
+    if (slot == nullptr || slot->result || !slot->wants_answer) continue;  // voided or decided since
+    std::vector<std::string> answered;
+    for (const Answer& a : slot->answers) answered.push_back(a.worker);
+    bool outstanding = false;
+    auto [begin, end] = leases_.equal_range(id);
+    for (auto it = begin; it != end; ++it) {
+      outstanding = outstanding || it->second.replica;
+      if (Worker* w = pool_.Find(it->second.worker)) answered.push_back(w->record.worker_id);
+    }
+    if (outstanding) continue;  // one more answer is on its way already
+    bool alone = false;
+    Worker* verifier = pool_.ChooseVerifier(answered, prefetch, &alone);
+    if (verifier == nullptr) {
+      waiting.push_back({run_id, id});
+      continue;
+    }
+    if (alone && alone_warned_++ == 0) {
+      spdlog::warn(
+          "verification with one evaluator connected: results are confirmed by the same evaluator "
+          "(this catches a flaky machine, not a broken build; connect more workers for more)");
+    }
+    wire::EvaluationRequest* request = requests[verifier->identity].mutable_request();
+    AddItem(request, run_id, *slot);
+    // A confirmation holds its run up: the worker evaluates it before the items it holds ahead.
+    request->mutable_items(request->items_size() - 1)->set_speculative(false);
+    leases_.emplace(id, Lease{run_id, verifier->identity, LeaseDeadline(*slot), /*replica=*/true, alone});
+    ++verifier->in_flight;
+  }
+  wanted_ = std::move(waiting);
+}
+
+void Scheduler::Dispatch() {
+  if (!fatal_.ok() || pool_.size() == 0) return;
+  // Prefetch only while there are runs enough for every slot to hold that many: near the end of a
+  // campaign, items queued at one worker would wait there while another worker idles.
+  const int slots = pool_.TotalSlots();
+  const int prefetch = std::clamp(queue_.active() / std::max(1, slots) - 1, 0, options_.prefetch);
+  const int limit = SpeculationLimit(slots * (1 + prefetch));
+  limit_ = limit;
+  std::map<std::string, wire::Envelope> requests;
+  if (!wanted_.empty()) DispatchReplicas(prefetch, requests);
+  bool exhausted = false;
+  for (auto& [identity, worker] : pool_.connected()) {
+    wire::EvaluationRequest* request = requests[identity].mutable_request();
+    const int room = std::min(worker.slots() * (1 + prefetch) - worker.in_flight, options_.max_batch);
+    for (int added = 0; added < room && !exhausted; ++added) {
+      std::optional<RunQueue::Item> item = queue_.Next(limit);
+      if (!item) {
+        exhausted = true;  // nothing left to dispatch for anyone
+        break;
+      }
+      AddItem(request, item->run_id, *item->slot);
+      leases_.emplace(item->slot->id, Lease{item->run_id, identity, LeaseDeadline(*item->slot)});
+      ++worker.in_flight;
+    }
+  }
+  for (auto& [identity, envelope] : requests) {
+    if (envelope.request().items_size() > 0) SendTo(identity, envelope);
+  }
+}
+
+}  // namespace chainlab::scheduling

@@ -1,0 +1,247 @@
+// The scheduler's parts, for the files that define them (not a public interface: master/scheduler.h
+// is). One class, one poll loop (scheduler.cc: the loop, its timers and records), and its work split
+// by concern: scheduler_messages.cc (set-up, the socket, hello), scheduler_results.cc (leases,
+// results, verification, cutting workers off), scheduler_dispatch.cc (what goes to which worker).
+#pragma once
+
+#include <zmq.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <deque>
+#include <map>
+#include <memory>
+#include <optional>
+#include <string>
+#include <unordered_map>
+#include <vector>
+
+#include <spdlog/spdlog.h>
+#include <zmq.hpp>
+
+#include "common/result_rules.h"
+#include "master/progress.h"
+#include "master/run_queue.h"
+#include "master/scheduler.h"
+#include "master/worker_pool.h"
+#include "master/zap_handler.h"
+#include "proto/evaluation_wire.h"
+#include "proto/handshake_monitor.h"
+#include "proto/repeat_limiter.h"
+#include "proto/wire.h"
+#include "proto/zmq_wait.h"
+
+namespace chainlab::scheduling {
+
+using Clock = std::chrono::steady_clock;
+inline double Seconds(Clock::duration d) { return std::chrono::duration<double>(d).count(); }
+inline Clock::duration FromSeconds(double s) {
+  return std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(s));
+}
+
+// A master_progress row (for `chainlab dashboard`), the workers' counts and last-seen times: this
+// often. The allow-list file is looked at this often too.
+inline constexpr double kRecordSeconds = 5.0;
+inline constexpr double kAllowListPollSeconds = 2.0;
+// How long a lost lease's former holder may still answer it without being taken for a liar.
+inline constexpr double kFormerHolderSeconds = 600.0;
+
+inline std::string Hex(const std::string& bytes) {
+  static const char* digits = "0123456789abcdef";
+  std::string out;
+  for (unsigned char c : bytes) {
+    out += digits[c >> 4];
+    out += digits[c & 15];
+  }
+  return out;
+}
+
+// An evaluation handed to a worker: its first answer, or one more for verification (`replica`).
+struct Lease {
+  int run_id;
+  std::string worker;  // identity
+  Clock::time_point deadline;
+  bool replica = false;
+  bool alone = false;  // a replica asked of the worker that answered already (no other connected)
+};
+
+// A dispatched evaluation that an earlier result voided: its late result is wasted work of its run.
+struct Voided {
+  int run_id;
+  Clock::time_point forget_at;
+};
+
+// Workers that held a lease of an evaluation before (it expired, they left): their late answer is
+// not a lie.
+struct Former {
+  std::vector<std::string> workers;  // worker ids
+  Clock::time_point forget_at;
+};
+
+class Scheduler {
+ public:
+  Scheduler(const CampaignConfig& config, std::string_view fingerprint, Store& store, std::vector<RunState> runs,
+            const MasterOptions& options)
+      : config_(config),
+        fingerprint_(fingerprint),
+        store_(store),
+        options_(options),
+        verify_(options.verify.value_or(config.scheduler.verify)),
+        speculation_(options.speculation.value_or(config.scheduler.speculation)),
+        queue_(config, verify_, std::move(runs)),
+        socket_(context_, zmq::socket_type::router) {}
+
+  Result<MasterSummary> Run(const std::atomic<bool>& stop, const std::function<void(const std::string&)>& on_bound);
+
+ private:
+  // ---------------------------------------------------------------------------------------------
+  // Set-up
+
+  // Workers cut off in an earlier session stay cut off (by worker id and by CURVE key).
+  Status LoadCutOffWorkers();
+
+  // With keys: the ZAP handler bound (before the ROUTER binds: libzmq lets every CURVE client in
+  // while no handler is bound), the ROUTER a CURVE server in the ZAP domain, its handshake
+  // failures monitored.
+  Status SetUpCurve();
+
+  // Handshakes that failed before ZAP: the ZAP handler logs its own refusals (kAuth).
+  void LogHandshakeFailures();
+
+  // The allow-list, re-read when it changes on disk: added keys get in, and connected workers whose
+  // key left it are cut off (a listed key banned without restarting the master).
+  void WatchAllowList(Clock::time_point now);
+
+  // ---------------------------------------------------------------------------------------------
+  // Messages
+
+  bool AllDone() const { return queue_.done() == queue_.size(); }
+  std::int64_t TotalSteps() const;
+
+  void SendTo(const std::string& identity, wire::Envelope& envelope);
+
+  void Reject(const std::string& identity, wire::RejectCode code, const std::string& reason, bool fatal);
+
+  void ReceiveAll();
+
+  void Handle(const std::string& identity, const wire::Envelope& envelope, const std::string& key);
+
+  void HandleHello(const std::string& identity, const wire::Hello& hello, const std::string& key);
+
+  // ---------------------------------------------------------------------------------------------
+  // Leases
+
+  using LeaseMap = std::unordered_multimap<std::uint64_t, Lease>;
+
+  LeaseMap::iterator FindLease(std::uint64_t id, const std::string& identity);
+
+  // Ends a lease that will not be answered: the evaluation is dispatched again (its first answer
+  // through the run queue, a replica through the wanted list), and the holder may still answer late.
+  void Unlease(LeaseMap::iterator lease);
+
+  // Returns the worker's leases to the queue and forgets it.
+  void DropWorker(const std::string& identity, const std::string& why);
+
+  // Stops a worker for good (docs/verification.md): told so, its leases requeued, its answers not
+  // yet applied forgotten, its id and key refused from then on, the reason recorded. Logged once.
+  void CutOff(const std::string& identity, const std::string& reason);
+
+  // ---------------------------------------------------------------------------------------------
+  // Results
+
+  // A result that broke a rule: refused, its evaluation dispatched again, and counted against the
+  // worker (perhaps cutting it off).
+  void Refuse(const std::string& identity, LeaseMap::iterator lease, const ResultViolation& violation,
+              std::uint64_t id);
+
+  void HandleResult(const std::string& identity, const wire::EvaluationResult& wire_result);
+
+  // A result for an evaluation not leased to this worker: voided work (counted as waste), a late
+  // answer of a former holder (ignored), or one it was never given (refused: not_leased).
+  void HandleUnleased(const std::string& identity, const wire::EvaluationResult& wire_result);
+
+  // A verification decided: the agreeing workers are confirmed; each disagreeing one is recorded
+  // and cut off.
+  void Verified(int run_id, const RunPipeline::Verified& v);
+
+  void Irreproducible(int run_id, std::uint64_t id);
+
+  // The counts of a worker by id: the connected one's, or a record of their own (it left).
+  WorkerCounts& CountFor(const std::string& worker_id);
+  std::string IdentityOf(const std::string& worker_id);
+
+  // Evaluation `id` (voided) is no longer needed: every lease of it ends now and its holders are
+  // asked to drop it (SendCancels); a result that comes anyway is counted as waste.
+  void CancelAll(int run_id, std::uint64_t id);
+
+  void SendCancels();
+
+  // ---------------------------------------------------------------------------------------------
+  // Dispatch
+
+  // How many evaluations each run may have in flight now: the setting, or with "auto" the slots
+  // (with their prefetch) shared among the runs not done.
+  int SpeculationLimit(int room) const;
+
+  void AddItem(wire::EvaluationRequest* request, int run_id, const RunPipeline::Slot& slot);
+
+  Clock::time_point LeaseDeadline(const RunPipeline::Slot& slot) const;
+
+  // The answers verification asks for, each from a worker other than those that answered (the most
+  // different one with room); one that no connected worker can give waits for one that can.
+  void DispatchReplicas(int prefetch, std::map<std::string, wire::Envelope>& requests);
+
+  void Dispatch();
+
+  // ---------------------------------------------------------------------------------------------
+  // Time
+
+  void SendHeartbeats(Clock::time_point now);
+
+  void PurgeWorkers(Clock::time_point now);
+
+  void ExpireLeases(Clock::time_point now);
+
+  void FlushCounts(Worker& worker);
+
+  // A master_progress row, and every worker's counts and last-seen time.
+  void RecordProgress(Clock::time_point now);
+
+  Status Commit();
+
+  void PrintProgress(Clock::time_point now);
+
+  const CampaignConfig& config_;
+  std::string fingerprint_;
+  Store& store_;
+  MasterOptions options_;
+  const VerifyPolicy verify_;
+  const int speculation_;  // the setting: 1, K, or kSpeculationAuto
+  RunQueue queue_;
+  const wire::EvaluationRules wire_rules_ = RulesToWire(config_.rules);  // every item's rules
+  int limit_ = 1;                                                        // the speculation limit of the last dispatch
+  zmq::context_t context_{1};
+  zmq::socket_t socket_;
+  std::unique_ptr<ZapHandler> zap_;            // with CURVE keys only; destroyed before socket_
+  std::unique_ptr<HandshakeMonitor> monitor_;  // with CURVE keys only
+  std::string allow_signature_;                // of --allow as last read
+  RepeatLimiter handshake_log_{kHandshakeReportInterval};
+  RepeatLimiter invalid_log_{kHandshakeReportInterval};
+  RepeatLimiter cut_off_log_{kHandshakeReportInterval};
+  WorkerPool pool_;
+  LeaseMap leases_;                                            // evaluation id -> its leases
+  std::deque<std::pair<int, std::uint64_t>> wanted_;           // (run, evaluation) wanting one more answer
+  std::unordered_map<std::uint64_t, Voided> voided_;           // cancelled evaluation id -> its run
+  std::unordered_map<std::uint64_t, Former> former_;           // evaluation id -> workers that held it
+  std::map<std::string, std::vector<std::uint64_t>> cancels_;  // worker identity -> ids to cancel
+  std::map<std::string, WorkerCounts> departed_counts_;        // worker id -> counts, for workers gone
+  std::int64_t applied_ = 0, ignored_ = 0, speculative_applied_ = 0, speculative_wasted_ = 0;
+  std::int64_t cut_off_ = 0, disagreements_ = 0;
+  int alone_warned_ = 0;
+  std::int64_t start_steps_ = 0;
+  Status fatal_;
+  Clock::time_point start_, last_commit_, last_progress_, last_record_, last_allow_poll_;
+};
+
+}  // namespace chainlab::scheduling

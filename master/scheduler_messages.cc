@@ -1,0 +1,201 @@
+// The scheduler (scheduler_impl.h): its set-up (cut-off workers, CURVE, the allow-list) and the socket: receiving,
+// decoding, refusing, hello.
+#include "master/scheduler_impl.h"
+
+namespace chainlab::scheduling {
+
+Status Scheduler::LoadCutOffWorkers() {
+  auto workers = store_.Workers();
+  if (!workers.ok()) return workers.status();
+  for (const CutOffWorker& w : workers.value().cut_off) pool_.MarkCutOff(w.worker_id, w.public_key);
+  if (!workers.value().cut_off.empty()) {
+    spdlog::info("{} worker(s) cut off in earlier sessions stay cut off", workers.value().cut_off.size());
+  }
+  return Status::Ok();
+}
+
+Status Scheduler::SetUpCurve() {
+  if (!options_.curve) return Status::Ok();
+  zap_ = std::make_unique<ZapHandler>(context_, options_.curve->allowed);
+  for (const std::string& key : pool_.cut_off_keys()) zap_->Deny(key);
+  if (!options_.curve->allow_path.empty()) allow_signature_ = AllowListSignature(options_.curve->allow_path);
+  if (Status s = zap_->Bind(); !s.ok()) return s;
+  try {
+    socket_.set(zmq::sockopt::zap_domain, kZapDomain);
+    socket_.set(zmq::sockopt::curve_server, 1);
+    socket_.set(zmq::sockopt::curve_secretkey, options_.curve->secret_z85);
+  } catch (const zmq::error_t& error) {
+    return Status::FailedPrecondition(std::string("cannot make the master a CURVE server: ") + error.what());
+  }
+  monitor_ = std::make_unique<HandshakeMonitor>(context_, socket_);
+  if (!monitor_->ok()) spdlog::warn("cannot monitor handshakes: failed ones (plaintext clients) will not be logged");
+  return Status::Ok();
+}
+
+void Scheduler::LogHandshakeFailures() {
+  if (!monitor_) return;
+  for (const HandshakeFailure& failure : monitor_->Drain()) {
+    if (failure.kind == HandshakeFailure::Kind::kAuth) continue;
+    const std::string hint = IsMechanismMismatch(failure)    ? ": a client without CURVE keys (plaintext)?"
+                             : IsCryptographicError(failure) ? ": a worker with the wrong --server-public key?"
+                                                             : "";
+    const std::string what = DescribeHandshakeFailure(failure);
+    if (const int count = handshake_log_.Occurred(what)) {
+      spdlog::warn("refused a connection on {}: {}{}{}", failure.endpoint, what, hint,
+                   count > 1 ? " (" + std::to_string(count) + " since the last report)" : "");
+    }
+  }
+}
+
+void Scheduler::WatchAllowList(Clock::time_point now) {
+  last_allow_poll_ = now;
+  if (!zap_ || options_.curve->allow_path.empty()) return;
+  const std::string signature = AllowListSignature(options_.curve->allow_path);
+  if (signature == allow_signature_) return;
+  allow_signature_ = signature;
+  auto allowed = ReadAllowList(options_.curve->allow_path);
+  if (!allowed.ok()) {
+    spdlog::error("--allow {} changed but cannot be read ({}): keeping the list as it was", options_.curve->allow_path,
+                  allowed.status().message());
+    return;
+  }
+  zap_->SetAllowed(allowed.value());
+  spdlog::info("--allow {} changed: {} worker key(s) allowed now", options_.curve->allow_path, allowed.value().size());
+  std::vector<std::string> removed;
+  for (const auto& [identity, worker] : pool_.connected()) {
+    if (!worker.record.public_key.empty() && !zap_->Allowed(worker.record.public_key)) removed.push_back(identity);
+  }
+  for (const std::string& identity : removed) CutOff(identity, "its CURVE key was removed from the allow-list");
+}
+
+std::int64_t Scheduler::TotalSteps() const {
+  std::int64_t n = 0;
+  for (const RunPipeline& r : queue_.runs()) n += r.state().steps_spent;
+  return n;
+}
+
+void Scheduler::SendTo(const std::string& identity, wire::Envelope& envelope) {
+  const std::string bytes = EncodeEnvelope(envelope);
+  socket_.send(zmq::buffer(identity), zmq::send_flags::sndmore | zmq::send_flags::dontwait);
+  socket_.send(zmq::buffer(bytes), zmq::send_flags::dontwait);
+  if (Worker* w = pool_.Find(identity)) w->last_sent = Clock::now();
+}
+
+void Scheduler::Reject(const std::string& identity, wire::RejectCode code, const std::string& reason, bool fatal) {
+  wire::Envelope reject = MakeReject(code, reason, fatal);
+  SendTo(identity, reject);
+}
+
+void Scheduler::ReceiveAll() {
+  while (true) {
+    zmq::message_t identity_frame, body;
+    if (!socket_.recv(identity_frame, zmq::recv_flags::dontwait)) return;
+    if (!identity_frame.more()) continue;  // not from a DEALER: ignore
+    // The frames of one message arrive together: reading them never blocks.
+    (void)socket_.recv(body, zmq::recv_flags::dontwait);
+    const std::string identity = identity_frame.to_string();
+    if (pool_.IsCutOffIdentity(identity)) {  // ignored from then on, whatever it sends
+      while (body.more()) (void)socket_.recv(body, zmq::recv_flags::dontwait);
+      continue;
+    }
+    if (body.more()) {  // a chainlab message is one frame: drain the rest and refuse the message
+      int frames = 1;
+      for (zmq::message_t extra; body.more(); body = std::move(extra), ++frames) {
+        (void)socket_.recv(extra, zmq::recv_flags::dontwait);
+      }
+      const std::string why = "message of " + std::to_string(frames) + " frames (a chainlab message is one frame)";
+      spdlog::warn("peer {}: {}; message refused", Hex(identity), why);
+      Reject(identity, wire::REJECT_MALFORMED, why, false);
+      continue;
+    }
+    auto decoded = DecodeEnvelope(body.data(), body.size());
+    if (!decoded.ok()) {
+      spdlog::warn("peer {}: {}; message refused", Hex(identity), decoded.message());
+      Reject(identity, decoded.reject_code(), decoded.message(), decoded.fatal());
+      if (decoded.error() == DecodeError::kProtocolVersion) DropWorker(identity, "speaks another protocol version");
+      continue;
+    }
+    // The CURVE key the ZAP handler let in (its user id), or "" in plaintext.
+    const char* key = zap_ ? zmq_msg_gets(body.handle(), "User-Id") : nullptr;
+    Handle(identity, decoded.value(), key != nullptr ? key : "");
+  }
+}
+
+void Scheduler::Handle(const std::string& identity, const wire::Envelope& envelope, const std::string& key) {
+  if (envelope.body_case() == wire::Envelope::kHello) return HandleHello(identity, envelope.hello(), key);
+  Worker* worker = pool_.Find(identity);
+  if (worker == nullptr) {
+    if (envelope.body_case() != wire::Envelope::kDrain) {
+      Reject(identity, wire::REJECT_UNKNOWN_WORKER, "unknown worker: send hello first", false);
+    }
+    return;
+  }
+  worker->last_seen = Clock::now();
+  switch (envelope.body_case()) {
+    case wire::Envelope::kResults:
+      for (const wire::EvaluationResult& result : envelope.results().results()) {
+        HandleResult(identity, result);
+        if (pool_.Find(identity) == nullptr) break;  // cut off by this result
+      }
+      break;
+    case wire::Envelope::kHeartbeat: break;
+    case wire::Envelope::kDrain:
+      spdlog::info("worker {} is leaving: {}", worker->record.worker_id, envelope.drain().reason());
+      DropWorker(identity, "left");
+      break;
+    default:
+      spdlog::warn("worker {}: unexpected {}", worker->record.worker_id, BodyName(envelope));
+      Reject(identity, wire::REJECT_UNEXPECTED_MESSAGE, "unexpected " + BodyName(envelope), false);
+  }
+}
+
+void Scheduler::HandleHello(const std::string& identity, const wire::Hello& hello, const std::string& key) {
+  if (hello.model_fingerprint() != fingerprint_) {
+    spdlog::warn("refused worker {} ({}:{}): model fingerprint {} differs from the master's {}", hello.worker_id(),
+                 hello.host(), hello.pid(), hello.model_fingerprint(), fingerprint_);
+    Reject(identity, wire::REJECT_MODEL_FINGERPRINT,
+           "model fingerprint " + hello.model_fingerprint() + " differs from the master's " + fingerprint_ +
+               ": this worker simulates another robot model or rules",
+           true);
+    return;
+  }
+  if (hello.null_evaluator() && !options_.allow_null_evaluators) {
+    spdlog::warn("refused worker {}: a null evaluator, and this master does not allow them", hello.worker_id());
+    Reject(identity, wire::REJECT_NULL_EVALUATOR, "null evaluators are not allowed by this master", true);
+    return;
+  }
+  if (hello.capacity() < 1 || hello.capacity() > 4096 || hello.worker_id().empty()) {
+    Reject(identity, wire::REJECT_BAD_HELLO,
+           "hello with capacity " + std::to_string(hello.capacity()) + " or an empty worker id", true);
+    return;
+  }
+  if (pool_.IsCutOffWorker(hello.worker_id()) || pool_.IsCutOffKey(key)) {
+    if (const int count = cut_off_log_.Occurred(hello.worker_id())) {
+      spdlog::warn("refused worker {} ({}): it was cut off{}", hello.worker_id(), hello.host(),
+                   count > 1 ? " (" + std::to_string(count) + " attempts since the last report)" : "");
+    }
+    Reject(identity, wire::REJECT_CUT_OFF, "this worker was cut off by the master (chainlab status says why)", true);
+    return;
+  }
+  // A repeated hello on the same connection (the same routing id) is the same worker session: its
+  // leases stay; the record is refreshed and the worker welcomed again.
+  WorkerRecord record{hello.worker_id(),
+                      hello.host(),
+                      static_cast<int>(hello.pid()),
+                      static_cast<int>(hello.capacity()),
+                      hello.null_evaluator(),
+                      hello.group(),
+                      key};
+  const bool joined = pool_.Join(identity, record, Clock::now());
+  store_.RecordWorker(record);
+  if (joined) {
+    spdlog::info("worker {} joined ({} slot{}), {} connected", hello.worker_id(), hello.capacity(),
+                 hello.capacity() == 1 ? "" : "s", pool_.size());
+  }
+  wire::Envelope welcome;
+  welcome.mutable_welcome()->set_campaign(config_.name);
+  welcome.mutable_welcome()->set_heartbeat_ms(static_cast<std::uint32_t>(options_.heartbeat_ms));
+  SendTo(identity, welcome);
+}
+
+}  // namespace chainlab::scheduling

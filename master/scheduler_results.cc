@@ -1,0 +1,222 @@
+// The scheduler (scheduler_impl.h): leases, results (the rules, verification, the run pipelines), cutting workers off,
+// cancelling voided work.
+#include "master/scheduler_impl.h"
+
+namespace chainlab::scheduling {
+
+Scheduler::LeaseMap::iterator Scheduler::FindLease(std::uint64_t id, const std::string& identity) {
+  auto [begin, end] = leases_.equal_range(id);
+  for (auto it = begin; it != end; ++it) {
+    if (it->second.worker == identity) return it;
+  }
+  return leases_.end();
+}
+
+void Scheduler::Unlease(LeaseMap::iterator lease) {
+  const std::uint64_t id = lease->first;
+  Worker* w = pool_.Find(lease->second.worker);
+  if (w != nullptr) {
+    --w->in_flight;
+    Former& former = former_[id];
+    former.workers.push_back(w->record.worker_id);
+    former.forget_at = Clock::now() + FromSeconds(kFormerHolderSeconds);
+  }
+  if (lease->second.replica) wanted_.push_front({lease->second.run_id, id});
+  else queue_.Release(lease->second.run_id, id);
+  leases_.erase(lease);
+}
+
+void Scheduler::DropWorker(const std::string& identity, const std::string& why) {
+  Worker* worker = pool_.Find(identity);
+  if (worker == nullptr) return;
+  int requeued = 0;
+  for (auto lease = leases_.begin(); lease != leases_.end();) {
+    if (lease->second.worker == identity) {
+      auto gone = lease++;
+      Unlease(gone);
+      ++requeued;
+    } else {
+      ++lease;
+    }
+  }
+  FlushCounts(*worker);
+  spdlog::info("worker {} {}: {} evaluation(s) back in the queue", worker->record.worker_id, why, requeued);
+  pool_.Remove(identity);
+}
+
+void Scheduler::CutOff(const std::string& identity, const std::string& reason) {
+  Worker* worker = pool_.Find(identity);
+  if (worker == nullptr) return;
+  const std::string worker_id = worker->record.worker_id;
+  spdlog::warn("cut off worker {} (host {}{}): {}", worker_id, worker->record.host,
+               worker->record.public_key.empty() ? "" : ", CURVE key " + worker->record.public_key, reason);
+  Reject(identity, wire::REJECT_CUT_OFF, "cut off: " + reason, true);
+  store_.RecordCutOff(worker_id, reason);
+  pool_.MarkCutOff(*worker);
+  if (zap_ && !worker->record.public_key.empty()) zap_->Deny(worker->record.public_key);
+  for (const auto& wanting : queue_.ForgetAnswersOf(worker_id)) wanted_.push_back(wanting);
+  DropWorker(identity, "cut off");
+  ++cut_off_;
+}
+
+void Scheduler::Refuse(const std::string& identity, LeaseMap::iterator lease, const ResultViolation& violation,
+                       std::uint64_t id) {
+  Worker* worker = pool_.Find(identity);
+  spdlog::debug("worker {} sent an invalid result for evaluation {:#x}: {}: {}", worker->record.worker_id, id,
+                ResultRuleName(violation.rule), violation.detail);
+  if (const int count = invalid_log_.Occurred(worker->record.worker_id)) {
+    spdlog::warn("worker {} sent an invalid result for evaluation {:#x}: {}{}", worker->record.worker_id, id,
+                 violation.detail, count > 1 ? " (" + std::to_string(count) + " since the last report)" : "");
+  }
+  Reject(identity, wire::REJECT_INVALID_RESULT,
+         "invalid result: " + std::string(ResultRuleName(violation.rule)) + ": " + violation.detail, false);
+  if (lease != leases_.end()) Unlease(lease);
+  ++worker->counts.rejected[static_cast<std::size_t>(violation.rule)];
+  if (auto reason = worker->conduct.Invalid(violation, Seconds(Clock::now() - start_))) CutOff(identity, *reason);
+}
+
+void Scheduler::HandleResult(const std::string& identity, const wire::EvaluationResult& wire_result) {
+  Worker* worker = pool_.Find(identity);
+  const std::uint64_t id = wire_result.evaluation_id();
+  auto lease = FindLease(id, identity);
+  if (lease == leases_.end()) return HandleUnleased(identity, wire_result);
+  const int run_id = lease->second.run_id;
+  const RunPipeline::Slot* slot = queue_.run(run_id).Find(id);
+  if (slot == nullptr) {  // cannot happen: a voided slot's leases end when it is voided
+    spdlog::error("evaluation {:#x} of run {} is leased but not in its run's window; dropped", id, run_id);
+    --worker->in_flight;
+    leases_.erase(lease);
+    return;
+  }
+  if (!wire_result.error().empty()) {
+    return Refuse(identity, lease, {ResultRule::kRefused, "refused the item: " + wire_result.error()}, id);
+  }
+  const EvaluationResult result = FromWire(wire_result);
+  if (auto violation = CheckResult(result, slot->pending.steps)) return Refuse(identity, lease, *violation, id);
+  worker->conduct.Valid();
+  ++worker->counts.accepted;
+  --worker->in_flight;
+  const bool alone = lease->second.alone;
+  leases_.erase(lease);
+  const RunPipeline::Outcome outcome =
+      queue_.Offer(run_id, id, Answer{worker->record.worker_id, result, alone},
+                   [&](const RunPipeline::Applied& a, const RunState& after) {
+                     store_.RecordTransition(config_, after, a.pending, a.result, a.transition, a.worker);
+                     ++applied_;
+                     if (a.speculative) ++speculative_applied_;
+                   });
+  if (outcome.stale) return;
+  for (const RunPipeline::Slot& voided : outcome.discarded) {
+    ++speculative_wasted_;
+    CancelAll(run_id, voided.id);
+  }
+  if (!outcome.discarded.empty()) store_.RecordRunState(queue_.run(run_id).state());
+  for (std::uint64_t wanting : outcome.wants_answer) wanted_.push_back({run_id, wanting});
+  for (const RunPipeline::Verified& v : outcome.verified) Verified(run_id, v);
+  if (outcome.irreproducible) Irreproducible(run_id, *outcome.irreproducible);
+  SendCancels();
+}
+
+void Scheduler::HandleUnleased(const std::string& identity, const wire::EvaluationResult& wire_result) {
+  Worker* worker = pool_.Find(identity);
+  const std::uint64_t id = wire_result.evaluation_id();
+  ++ignored_;
+  if (auto voided = voided_.find(id); voided != voided_.end()) {
+    if (wire_result.error().empty()) {
+      RunPipeline& run = queue_.run(voided->second.run_id);
+      run.RecordWaste(FromWire(wire_result));
+      store_.RecordRunState(run.state());
+    }
+    return;
+  }
+  if (auto former = former_.find(id); former != former_.end()) {
+    const auto& ids = former->second.workers;
+    if (std::find(ids.begin(), ids.end(), worker->record.worker_id) != ids.end()) return;  // a late answer
+  }
+  char what[96];
+  std::snprintf(what, sizeof what, "a result for evaluation %#llx, which it was not given",
+                static_cast<unsigned long long>(id));
+  Refuse(identity, leases_.end(), {ResultRule::kNotLeased, what}, id);
+}
+
+void Scheduler::Verified(int run_id, const RunPipeline::Verified& v) {
+  std::string agreed_by;
+  for (const std::string& w : v.verdict.agreeing) agreed_by += (agreed_by.empty() ? "" : ",") + w;
+  for (const std::string& w : v.verdict.agreeing) CountFor(w).verified += 1;
+  const EvaluationResult& agreed = v.answers[*v.verdict.agreed].result;
+  for (const std::string& loser : v.verdict.disagreeing) {
+    for (const Answer& a : v.answers) {
+      if (a.worker != loser || SameAnswer(a.result, agreed)) continue;
+      store_.RecordDisagreement({run_id, v.ordinal, loser, a.result, agreed, agreed_by});
+      spdlog::warn(
+          "run {}, evaluation {}: worker {} answered fitness {:.17g} (success {}, step {}, {} steps); {} "
+          "agreed on {:.17g} (success {}, step {}, {} steps)",
+          run_id, v.ordinal, loser, a.result.fitness, a.result.success, a.result.first_success_step,
+          a.result.steps_simulated, agreed_by, agreed.fitness, agreed.success, agreed.first_success_step,
+          agreed.steps_simulated);
+      break;
+    }
+    CountFor(loser).disagreements += 1;
+    ++disagreements_;
+    if (const std::string identity = IdentityOf(loser); !identity.empty()) {
+      CutOff(identity, "its answer to run " + std::to_string(run_id) + ", evaluation " + std::to_string(v.ordinal) +
+                           " differed from the one " + agreed_by + " agreed on");
+    } else {  // gone already: recorded, and refused if it comes back
+      store_.RecordCutOff(loser, "disagreed with " + agreed_by + " (run " + std::to_string(run_id) + ")");
+      pool_.MarkCutOff(loser, "");
+    }
+  }
+}
+
+void Scheduler::Irreproducible(int run_id, std::uint64_t id) {
+  const RunPipeline::Slot* slot = queue_.run(run_id).Find(id);
+  std::string answers;
+  for (const Answer& a : slot->answers) {
+    char line[160];
+    std::snprintf(line, sizeof line, "%s%s: fitness %.17g, %d steps", answers.empty() ? "" : "; ", a.worker.c_str(),
+                  a.result.fitness, a.result.steps_simulated);
+    answers += line;
+    store_.RecordDisagreement({run_id, slot->pending.ordinal, a.worker, a.result, std::nullopt, ""});
+  }
+  fatal_ = Status::Internal("run " + std::to_string(run_id) + ", evaluation " + std::to_string(slot->pending.ordinal) +
+                            ": " + std::to_string(slot->answers.size()) +
+                            " answers from different workers and no two agree (" + answers +
+                            "): the evaluation does not reproduce on these machines (another ODE build or libm?)");
+  spdlog::error("{}", fatal_.message());
+}
+
+WorkerCounts& Scheduler::CountFor(const std::string& worker_id) {
+  for (auto& [identity, w] : pool_.connected()) {
+    if (w.record.worker_id == worker_id) return w.counts;
+  }
+  return departed_counts_[worker_id];
+}
+
+std::string Scheduler::IdentityOf(const std::string& worker_id) {
+  for (const auto& [identity, w] : pool_.connected()) {
+    if (w.record.worker_id == worker_id) return identity;
+  }
+  return "";
+}
+
+void Scheduler::CancelAll(int run_id, std::uint64_t id) {
+  auto [begin, end] = leases_.equal_range(id);
+  for (auto it = begin; it != end; ++it) {
+    cancels_[it->second.worker].push_back(id);
+    if (Worker* w = pool_.Find(it->second.worker)) --w->in_flight;
+  }
+  if (begin != end) voided_[id] = Voided{run_id, Clock::now() + FromSeconds(options_.lease_base_seconds)};
+  leases_.erase(id);
+}
+
+void Scheduler::SendCancels() {
+  for (auto& [identity, ids] : cancels_) {
+    if (ids.empty() || pool_.Find(identity) == nullptr) continue;
+    wire::Envelope cancel;
+    for (std::uint64_t id : ids) cancel.mutable_cancel()->add_evaluation_ids(id);
+    SendTo(identity, cancel);
+  }
+  cancels_.clear();
+}
+
+}  // namespace chainlab::scheduling
