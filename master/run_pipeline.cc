@@ -1,6 +1,7 @@
 #include "master/run_pipeline.h"
 
 #include <algorithm>
+#include <cstring>
 
 #include "common/rng.h"
 
@@ -10,12 +11,45 @@ namespace {
 // Adoptions, successes and easings so far: it grows with every result that changes the run.
 std::int64_t Decisions(const RunState& s) { return s.lineage_length + s.successes + s.easings; }
 
+std::uint64_t Bits(double x) {
+  std::uint64_t bits;
+  std::memcpy(&bits, &x, sizeof bits);
+  return bits;
+}
+
+// Whether an answer, applied to `s` (with every unanswered slot before it rejected), changes the
+// run: an adoption or a success.
+bool LooksLikeAChange(const RunState& s, const EvaluationResult& answer) {
+  switch (s.phase) {
+    case RunPhase::kChild: return answer.success || answer.fitness >= s.parent_fitness;
+    case RunPhase::kReevaluate: return answer.success;
+    case RunPhase::kInitial: return true;
+    case RunPhase::kDone: return false;
+  }
+  return true;
+}
+
+// The answer a prediction assumes of an answered slot: the decided one, else the first.
+const EvaluationResult& Assumed(const RunPipeline::Slot& slot) {
+  return slot.result ? *slot.result : slot.answers.front().result;
+}
+
+// The same input for the evaluation function (and the same replacements, recorded in the lineage).
+bool SameInput(const PendingEvaluation& a, const PendingEvaluation& b) {
+  return a.ordinal == b.ordinal && a.seed == b.seed && a.steps == b.steps &&
+         Bits(a.target_distance) == Bits(b.target_distance) && a.replacements == b.replacements &&
+         a.genome.size() == b.genome.size() &&
+         std::memcmp(a.genome.genes().data(), b.genome.genes().data(), a.genome.size() * sizeof(double)) == 0;
+}
+
 }  // namespace
 
-std::uint64_t EvaluationId(int run_id, std::int64_t ordinal, const RunState& state_at_prediction) {
+std::uint64_t EvaluationId(int run_id, std::int64_t ordinal, const RunState& state_at_prediction,
+                           std::uint64_t hypothesis) {
   std::uint64_t h = SplitMix64(static_cast<std::uint64_t>(run_id));
   h = SplitMix64(h ^ static_cast<std::uint64_t>(ordinal));
   h = SplitMix64(h ^ static_cast<std::uint64_t>(Decisions(state_at_prediction)));
+  if (hypothesis != 0) h = SplitMix64(h ^ hypothesis);
   return h == 0 ? 1 : h;
 }
 
@@ -36,31 +70,88 @@ RunPipeline::Slot* RunPipeline::Mandatory() {
 }
 
 RunPipeline::Slot* RunPipeline::Speculate(int limit) {
-  if (slots_.empty() || Computing() >= limit || window() >= kMaxSpeculation || done()) return nullptr;
-  // A slot whose answer (waiting for an earlier one, or for its confirmation) will change the run
-  // voids whatever would be predicted after it: predict nothing more until it is applied.
-  for (const Slot& slot : slots_) {
-    if (!slot.answers.empty() && LooksLikeAChange(slot.answers.front().result)) return nullptr;
+  if (limit <= 1 || slots_.empty() || Computing() >= limit || window() >= kMaxSpeculation || done()) return nullptr;
+  Basis basis = AnsweredBasis();
+  if (basis.ends) return nullptr;
+  const RunState& from = basis.state ? *basis.state : state_;
+  // An answer beyond the basis (waiting for an earlier slot) that will change the run voids
+  // whatever would be predicted after it: predict nothing more until the slots before it are in.
+  for (std::size_t i = static_cast<std::size_t>(basis.answered); i < slots_.size(); ++i) {
+    if (!slots_[i].answers.empty() && LooksLikeAChange(from, slots_[i].answers.front().result)) return nullptr;
   }
-  std::optional<PendingEvaluation> predicted = PredictedEvaluation(config_, state_, window());
+  const int ahead = window() - basis.answered;
+  std::optional<PendingEvaluation> predicted =
+      ahead == 0 ? NextEvaluation(config_, *basis.state) : PredictedEvaluation(config_, from, ahead);
   if (!predicted) return nullptr;
   Slot slot;
-  slot.id = EvaluationId(state_.run_id, predicted->ordinal, state_);
+  slot.id = EvaluationId(state_.run_id, predicted->ordinal, state_, basis.hypothesis);
   slot.pending = std::move(*predicted);
   slot.speculative = true;
+  slot.assumes = basis.answered;
   slots_.push_back(std::move(slot));
   ++state_.speculation.dispatched;
   return &slots_.back();
 }
 
-bool RunPipeline::LooksLikeAChange(const EvaluationResult& answer) const {
-  switch (state_.phase) {
-    case RunPhase::kChild: return answer.success || answer.fitness >= state_.parent_fitness;
-    case RunPhase::kReevaluate: return answer.success;
-    case RunPhase::kInitial: return true;
-    case RunPhase::kDone: return false;
+RunPipeline::Basis RunPipeline::AnsweredBasis() const {
+  Basis basis;
+  for (const Slot& slot : slots_) {
+    if (slot.answers.empty()) break;
+    if (!basis.state) {
+      basis.state = state_;
+      basis.hypothesis = SplitMix64(static_cast<std::uint64_t>(state_.evaluations) + 1);
+    }
+    const EvaluationResult& answer = Assumed(slot);
+    Apply(config_, *basis.state, slot.pending, answer);
+    ++basis.answered;
+    // What a prediction's input can depend on: adoption (fitness), success (harden), length.
+    for (std::uint64_t part : {Bits(answer.fitness), static_cast<std::uint64_t>(answer.success),
+                               static_cast<std::uint64_t>(answer.steps_simulated)}) {
+      basis.hypothesis = SplitMix64(basis.hypothesis ^ part);
+    }
+    if (basis.hypothesis == 0) basis.hypothesis = 1;
+    if (BudgetSpent(config_, *basis.state)) {
+      basis.ends = true;
+      break;
+    }
   }
-  return true;
+  return basis;
+}
+
+std::size_t RunPipeline::ValidPrefix() {
+  RunState s = state_;
+  std::size_t base = 0;  // the slot that is s's next evaluation
+  for (std::size_t j = 0; j < slots_.size(); ++j) {
+    const std::optional<PendingEvaluation> expected =
+        j == base ? NextEvaluation(config_, s) : PredictedEvaluation(config_, s, static_cast<int>(j - base));
+    if (!expected || !SameInput(*expected, slots_[j].pending)) return j;
+    if (j == base && !slots_[j].answers.empty()) {  // answered in turn: later ones are predicted after it
+      Apply(config_, s, slots_[j].pending, Assumed(slots_[j]));
+      if (BudgetSpent(config_, s)) return j + 1;
+      base = j + 1;
+    }
+  }
+  return slots_.size();
+}
+
+bool RunPipeline::AnswerChangesTheRun(std::size_t index) const {
+  RunState s = state_;
+  const EvaluationResult& answer = slots_[index].answers.front().result;
+  for (std::size_t i = 0; i < index; ++i) {
+    if (slots_[i].answers.empty()) return LooksLikeAChange(s, answer);
+    Apply(config_, s, slots_[i].pending, Assumed(slots_[i]));
+  }
+  const Transition t = Apply(config_, s, slots_[index].pending, answer);
+  return ChangesTheRun(t) || BudgetSpent(config_, s);
+}
+
+void RunPipeline::DiscardFrom(std::size_t from, Outcome& outcome) {
+  for (std::size_t i = from; i < slots_.size(); ++i) {
+    ++state_.speculation.wasted;  // every slot after the head is a predicted one
+    for (const Answer& a : slots_[i].answers) RecordWaste(a.result);
+    outcome.discarded.push_back(std::move(slots_[i]));
+  }
+  slots_.erase(slots_.begin() + static_cast<std::ptrdiff_t>(from), slots_.end());
 }
 
 int RunPipeline::Computing() const {
@@ -122,10 +213,11 @@ RunPipeline::Outcome RunPipeline::Offer(std::uint64_t id, const Answer& answer, 
   if (slot->answers.empty()) slot->dispatched = false;
   slot->answers.push_back(answer);
   slot->wants_answer = false;
+  const bool first_answer = slot->answers.size() == 1;
   DecideSlot(*slot, outcome);  // ahead of time if it is not the head: decided again there
-  // Apply the head while it is decided; stop at the first result that changes the run.
-  bool voided = false;
-  while (!slots_.empty() && slots_.front().result && !voided) {
+  // Apply the head while it is decided; after a result that changes the run, or one a prediction
+  // assumed, keep only the slots whose input is still the sequential climber's.
+  while (!slots_.empty() && slots_.front().result) {
     Slot& front = slots_.front();
     if (!front.verified && NeedsVerification(policy_, state_, *front.result)) {
       // Decided ahead of time against another state: this one asks for a confirmation.
@@ -139,12 +231,20 @@ RunPipeline::Outcome RunPipeline::Offer(std::uint64_t id, const Answer& answer, 
     const Transition t = Apply(config_, state_, head.pending, *head.result);
     if (head.speculative) ++state_.speculation.applied;
     ++outcome.applied;
+    bool recheck = ChangesTheRun(t);
+    for (Slot& rest : slots_) {
+      if (rest.assumes > 0) {
+        --rest.assumes;
+        recheck = true;
+      }
+    }
+    std::size_t keep = slots_.size();
     if (BudgetSpent(config_, state_)) {
       state_.phase = RunPhase::kDone;
       outcome.finished = true;
-      voided = true;
-    } else {
-      voided = ChangesTheRun(t);
+      keep = 0;
+    } else if (recheck) {
+      keep = ValidPrefix();
     }
     std::string worker = head.answers.empty() ? std::string() : head.answers.front().worker;
     for (const Answer& a : head.answers) {
@@ -154,14 +254,16 @@ RunPipeline::Outcome RunPipeline::Offer(std::uint64_t id, const Answer& answer, 
       }
     }
     if (on_applied) on_applied(Applied{std::move(head.pending), *head.result, t, head.speculative, worker}, state_);
+    if (keep < slots_.size()) DiscardFrom(keep, outcome);
   }
-  if (voided) {
-    for (Slot& rest : slots_) {
-      ++state_.speculation.wasted;  // every slot after the head is a predicted one
-      for (const Answer& a : rest.answers) RecordWaste(a.result);
-      outcome.discarded.push_back(std::move(rest));
+  // An answer that will change the run, in ahead of its turn (or waiting for its confirmation):
+  // the slots after it were predicted assuming it would not.
+  if (first_answer) {
+    for (std::size_t i = 0; i < slots_.size(); ++i) {
+      if (slots_[i].id != id) continue;
+      if (i + 1 < slots_.size() && AnswerChangesTheRun(i)) DiscardFrom(i + 1, outcome);
+      break;
     }
-    slots_.clear();
   }
   return outcome;
 }

@@ -6,10 +6,15 @@
 //   predicted after it, so the lineage is the same whatever was evaluated ahead.
 //
 // The window holds the run's next evaluation (slot 0, mandatory: the one the sequential climber
-// makes now) and up to K - 1 children predicted after it (PredictedEvaluation: the same parent and
-// environment, assuming each child before is rejected). Results may arrive in any order; Offer
-// stores one and applies every result at the head of the window; the first applied result that
-// changes the run (ChangesTheRun), or the end of the budget, discards the rest of the window.
+// makes now) and evaluations predicted after it, at most K of them being computed. A prediction is
+// made from the *basis*: the run's state with the answers of the window's leading answered slots
+// applied (an adoption waiting for its confirmation, say), as NextEvaluation or PredictedEvaluation
+// give it from there (every later child rejected). Results may arrive in any order; Offer stores
+// one and applies every result at the head of the window. After a result that changes the run
+// (ChangesTheRun), or one a prediction assumed, the rest of the window is checked again against the
+// sequential climber's inputs (ValidPrefix) and discarded from the first slot that differs; the end
+// of the budget discards it all. An answer that will change the run, arriving ahead of its turn,
+// discards at once the slots after it, which were predicted assuming it would not.
 //
 // Verification (master/verification.h): a slot's first answer is applied only if the policy does
 // not ask for a confirmation; otherwise the slot wants another answer, from another worker, and is
@@ -32,11 +37,14 @@
 
 namespace chainlab {
 
-// The id of a run's evaluation on the wire: a hash of (run, evaluation ordinal, and the number of
-// decisions the run had made: adoptions + successes + easings). Two evaluations with the same id
-// have the same input, so a late or repeated result for an id is the right answer for it; one
-// predicted before a decision that voided it gets an id no later evaluation has. Never 0.
-std::uint64_t EvaluationId(int run_id, std::int64_t ordinal, const RunState& state_at_prediction);
+// The id of a run's evaluation on the wire: a hash of (run, evaluation ordinal, the number of
+// decisions the run had made: adoptions + successes + easings, and `hypothesis`: 0 for a
+// prediction from the run's state, else a hash of the answers the prediction assumed and where they
+// start, HypothesisOf). Two evaluations with the same id have the same input, so a late or repeated
+// result for an id is the right answer for it; one predicted before a decision that voided it gets
+// an id no later evaluation has. Never 0.
+std::uint64_t EvaluationId(int run_id, std::int64_t ordinal, const RunState& state_at_prediction,
+                           std::uint64_t hypothesis = 0);
 
 class RunPipeline {
  public:
@@ -49,6 +57,9 @@ class RunPipeline {
     std::optional<EvaluationResult> result;  // the answer to apply, once decided
     bool verified = false;                   // decided by two agreeing answers
     bool wants_answer = false;               // verification asks for one more answer, from another worker
+    // The slots before it whose answers its prediction assumed (the basis) and that are not applied
+    // yet: it is checked again (ValidPrefix) as each of them is applied.
+    int assumes = 0;
     // Needs its first answer dispatched (again, after a lost lease or a forgotten answer).
     bool NeedsWorker() const { return !dispatched && answers.empty() && !result; }
   };
@@ -95,8 +106,8 @@ class RunPipeline {
   // being computed, or the run is done (a spent budget moves it to kDone).
   Slot* Mandatory();
   // A new predicted slot at the end of the window, if fewer than `limit` slots are being computed
-  // (Computing), the window holds fewer than kMaxSpeculation, and the next child can be predicted
-  // (PredictedEvaluation); nullptr otherwise.
+  // (Computing), the window holds fewer than kMaxSpeculation, no answered slot beyond the basis
+  // will change the run, and the next evaluation can be predicted from the basis; nullptr otherwise.
   Slot* Speculate(int limit);
   // The first slot that NeedsWorker(), or nullptr.
   Slot* Undispatched();
@@ -116,9 +127,23 @@ class RunPipeline {
   bool FinishIfSpent();
 
  private:
-  // Whether an answer would (as far as the run's current state tells) change the run when applied:
-  // an adoption or a success.
-  bool LooksLikeAChange(const EvaluationResult& answer) const;
+  // The window's leading answered slots applied to a copy of the state (each with the answer a
+  // prediction assumes of it: Assumed): what the next prediction is made from.
+  struct Basis {
+    std::optional<RunState> state;  // nullopt: the first slot is not answered (the basis is state_)
+    int answered = 0;               // the leading answered slots
+    std::uint64_t hypothesis = 0;   // HypothesisOf their answers (0: none)
+    bool ends = false;              // the budget ends within them: nothing follows
+  };
+  Basis AnsweredBasis() const;
+  // How many of the window's slots, from the first, have exactly the input the sequential climber
+  // gives that evaluation if the answered slots among them keep their answers (the basis rule above).
+  std::size_t ValidPrefix();
+  // Whether slot `index`'s first answer changes the run (or ends its budget) when applied after the
+  // slots before it; for a slot behind an unanswered one, as far as the basis tells.
+  bool AnswerChangesTheRun(std::size_t index) const;
+  // Discards slots [from, end) into `outcome`, counting them as wasted.
+  void DiscardFrom(std::size_t from, Outcome& outcome);
   // Decides slot `slot` from its answers against `before` (its state when it is applied, or the
   // current one ahead of time); records what happened in `outcome`.
   void DecideSlot(Slot& slot, Outcome& outcome);

@@ -10,8 +10,10 @@
 
 #include <algorithm>
 #include <cstring>
+#include <map>
 #include <random>
 #include <set>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -54,15 +56,30 @@ EvaluationResult Outcome(double fitness, bool success = false, int steps = 100) 
   return r;
 }
 
-// A run in kChild with parent fitness 0.5 (its initial parent, rejected nothing yet).
-RunPipeline ChildPhase(const CampaignConfig& config) {
-  RunPipeline run(config, VerifyPolicy::kNone, InitialRunState(config, 0));
+// A run in kChild with parent fitness 0.5 (its initial parent, rejected nothing yet); confirmed by
+// a second worker if the policy asks.
+RunPipeline ChildPhase(const CampaignConfig& config, VerifyPolicy policy = VerifyPolicy::kNone) {
+  RunPipeline run(config, policy, InitialRunState(config, 0));
   RunPipeline::Slot* initial = run.Mandatory();
   EXPECT_NE(initial, nullptr);
   initial->dispatched = true;
-  run.Offer(initial->id, Answer{"w", Outcome(0.5)}, {});
+  const std::uint64_t id = initial->id;
+  if (!run.Offer(id, Answer{"w", Outcome(0.5)}, {}).wants_answer.empty()) run.Offer(id, Answer{"v", Outcome(0.5)}, {});
   EXPECT_EQ(run.state().phase, RunPhase::kChild);
   return run;
+}
+
+// The evaluation the sequential climber makes after `results` are applied from `s`.
+PendingEvaluation SequentialAfter(const CampaignConfig& config, RunState s,
+                                  const std::vector<EvaluationResult>& results) {
+  for (const EvaluationResult& r : results) {
+    std::optional<PendingEvaluation> next = NextEvaluation(config, s);
+    EXPECT_TRUE(next.has_value());
+    Apply(config, s, *next, r);
+  }
+  std::optional<PendingEvaluation> next = NextEvaluation(config, s);
+  EXPECT_TRUE(next.has_value());
+  return *next;
 }
 
 // Fills the window to `k` slots (mandatory first) and marks them dispatched; their ids.
@@ -137,12 +154,17 @@ TEST(RunPipeline, AnAdoptionVoidsEveryLaterEvaluation) {
   const CampaignConfig config = PipelineConfig(50);
   RunPipeline run = ChildPhase(config);
   const std::vector<std::uint64_t> ids = Fill(run, 4);
-  EXPECT_EQ(run.Offer(ids[2], Answer{"w", Outcome(0.9)}, {}).applied, 0);                 // answered early, then voided
+  // Slot 2 answers an adoption ahead of its turn: slot 3, predicted assuming it would not, goes at once.
+  const RunPipeline::Outcome early = run.Offer(ids[2], Answer{"w", Outcome(0.9)}, {});
+  EXPECT_EQ(early.applied, 0);
+  ASSERT_EQ(early.discarded.size(), 1u);
+  EXPECT_EQ(early.discarded[0].id, ids[3]);
+  EXPECT_EQ(run.Speculate(4), nullptr) << "nothing is predicted behind it while slot 0 and 1 are out";
   const RunPipeline::Outcome outcome = run.Offer(ids[0], Answer{"w", Outcome(0.7)}, {});  // adopted
   EXPECT_EQ(outcome.applied, 1);
-  ASSERT_EQ(outcome.discarded.size(), 3u);
-  EXPECT_TRUE(outcome.discarded[0].dispatched);   // to cancel
-  EXPECT_FALSE(outcome.discarded[1].dispatched);  // its result came: wasted work
+  ASSERT_EQ(outcome.discarded.size(), 2u);
+  EXPECT_TRUE(outcome.discarded[0].dispatched);   // slot 1: to cancel
+  EXPECT_FALSE(outcome.discarded[1].dispatched);  // slot 2: its result came, wasted work
   EXPECT_EQ(run.state().parent_fitness, 0.7);
   EXPECT_EQ(run.state().lineage_length, 2);
   EXPECT_EQ(run.state().speculation.wasted, 3);
@@ -230,6 +252,66 @@ TEST(RunPipeline, TheBudgetEndsTheRunAndVoidsWhatIsAhead) {
   EXPECT_EQ(run.Mandatory(), nullptr);
 }
 
+TEST(RunPipeline, PredictionsGoOnFromAnAdoptionWaitingForItsConfirmation) {
+  const CampaignConfig config = PipelineConfig(50);
+  RunPipeline run = ChildPhase(config, VerifyPolicy::kAdopted);
+  RunPipeline::Slot* head = run.Mandatory();
+  ASSERT_NE(head, nullptr);
+  head->dispatched = true;
+  const std::uint64_t adopted = head->id;
+  EXPECT_EQ(run.Offer(adopted, Answer{"a", Outcome(0.7)}, {}).wants_answer, std::vector<std::uint64_t>{adopted});
+  // While a second worker confirms it, the window goes on from the adoption it claims.
+  RunPipeline::Slot* ahead = run.Speculate(2);
+  ASSERT_NE(ahead, nullptr);
+  ahead->dispatched = true;
+  const std::uint64_t ahead_id = ahead->id;
+  const PendingEvaluation expected = SequentialAfter(config, InitialRunState(config, 0), {Outcome(0.5), Outcome(0.7)});
+  EXPECT_EQ(ahead->pending.ordinal, expected.ordinal);
+  EXPECT_TRUE(SameGenome(ahead->pending.genome, expected.genome)) << "the child of the adopted child";
+  RunPipeline::Slot* second = run.Speculate(2);
+  ASSERT_NE(second, nullptr) << "a slot waiting for its confirmation is not being computed";
+  second->dispatched = true;
+  EXPECT_EQ(run.Speculate(2), nullptr) << "two are being computed: the limit";
+  // Confirmed: applied, and the prediction stands and is applied next.
+  const RunPipeline::Outcome confirmed = run.Offer(adopted, Answer{"b", Outcome(0.7)}, {});
+  EXPECT_EQ(confirmed.applied, 1);
+  EXPECT_TRUE(confirmed.discarded.empty());
+  EXPECT_EQ(run.Offer(ahead_id, Answer{"a", Outcome(0.2)}, {}).applied, 1);
+  EXPECT_EQ(run.state().lineage_length, 2);
+  EXPECT_EQ(run.state().generation, 2);
+  EXPECT_EQ(run.state().speculation.applied, 1);
+  EXPECT_EQ(run.state().speculation.wasted, 0);
+}
+
+TEST(RunPipeline, AConfirmationThatDisagreesDiscardsWhatWasPredictedFromTheFirstAnswer) {
+  const CampaignConfig config = PipelineConfig(50);
+  RunPipeline run = ChildPhase(config, VerifyPolicy::kAdopted);
+  RunPipeline::Slot* head = run.Mandatory();
+  ASSERT_NE(head, nullptr);
+  head->dispatched = true;
+  const std::uint64_t claimed = head->id;
+  run.Offer(claimed, Answer{"liar", Outcome(0.9)}, {});  // claims an adoption
+  RunPipeline::Slot* ahead = run.Speculate(2);
+  ASSERT_NE(ahead, nullptr);
+  ahead->dispatched = true;
+  const std::uint64_t ahead_id = ahead->id;
+  EXPECT_FALSE(run.Offer(claimed, Answer{"b", Outcome(0.3)}, {}).wants_answer.empty()) << "no two agree yet";
+  const RunPipeline::Outcome decided = run.Offer(claimed, Answer{"c", Outcome(0.3)}, {});  // rejected
+  EXPECT_EQ(decided.applied, 1);
+  ASSERT_EQ(decided.discarded.size(), 1u);
+  EXPECT_EQ(decided.discarded[0].id, ahead_id);
+  EXPECT_EQ(run.state().lineage_length, 1);
+  EXPECT_EQ(run.state().parent_fitness, 0.5);
+  // The run goes on with the initial parent's next child, under an id the voided one did not have.
+  RunPipeline::Slot* next = run.Mandatory();
+  ASSERT_NE(next, nullptr);
+  const PendingEvaluation expected = SequentialAfter(config, InitialRunState(config, 0), {Outcome(0.5), Outcome(0.3)});
+  EXPECT_TRUE(SameGenome(next->pending.genome, expected.genome));
+  EXPECT_EQ(next->pending.ordinal, expected.ordinal);
+  EXPECT_NE(next->id, ahead_id);
+  EXPECT_TRUE(run.Offer(ahead_id, Answer{"a", Outcome(0.2)}, {}).stale);
+}
+
 TEST(RunPipeline, AReleasedSlotIsDispatchedAgainWithTheSameId) {
   const CampaignConfig config = PipelineConfig(50);
   RunPipeline run = ChildPhase(config);
@@ -262,6 +344,27 @@ struct Record {
   bool operator==(const Record&) const = default;
 };
 
+void PrintTo(const Record& r, std::ostream* os) {
+  *os << "{evaluation " << r.ordinal << ", fitness " << r.fitness << (r.adopted ? ", adopted" : "")
+      << (r.success ? ", success" : "") << ", " << r.events << " events}";
+}
+
+// The first record where `got` and `want` differ, for a readable failure.
+std::string FirstDifference(const std::vector<Record>& got, const std::vector<Record>& want) {
+  for (std::size_t i = 0; i < std::max(got.size(), want.size()); ++i) {
+    if (i < got.size() && i < want.size() && got[i] == want[i]) continue;
+    std::ostringstream out;
+    out << "record " << i << ": got ";
+    if (i < got.size()) PrintTo(got[i], &out);
+    else out << "nothing";
+    out << ", want ";
+    if (i < want.size()) PrintTo(want[i], &out);
+    else out << "nothing";
+    return out.str();
+  }
+  return "none";
+}
+
 std::vector<Record> Sequential(const CampaignConfig& config) {
   RunState s = InitialRunState(config, 0);
   std::vector<Record> records;
@@ -273,8 +376,18 @@ std::vector<Record> Sequential(const CampaignConfig& config) {
   return records;
 }
 
+// A wrong answer that claims an adoption (without a success): verification must catch it.
+EvaluationResult Lie(const PendingEvaluation& p) {
+  EvaluationResult r = Synthetic(p);
+  r.fitness = 3.0 - r.fitness * 1e-3;  // above any parent's
+  r.success = false;
+  r.first_success_step = -1;
+  return r;
+}
+
 // The pipeline with window K, answering a random subset of the dispatched slots in random order,
-// now and then losing a lease: the same records as the sequential climber.
+// now and then losing a lease, and (when results are verified) now and then first answered by a
+// worker that lies: the same records as the sequential climber.
 TEST(RunPipeline, AnyWindowAndAnyOrderGiveTheSequentialTransitions) {
   const CampaignConfig config = PipelineConfig(/*failure_generations=*/7, /*budget=*/100000);
   const std::vector<Record> expected = Sequential(config);
@@ -288,39 +401,69 @@ TEST(RunPipeline, AnyWindowAndAnyOrderGiveTheSequentialTransitions) {
   ASSERT_GT(adoptions, 5);
   ASSERT_GT(successes, 1);
   ASSERT_GT(events, 10);
-  for (int k : {1, 2, 3, 8, 64}) {
-    for (std::uint64_t seed : {1u, 2u, 3u}) {
-      std::mt19937_64 random(seed * 100 + static_cast<std::uint64_t>(k));
-      RunPipeline run(config, VerifyPolicy::kNone, InitialRunState(config, 0));
-      std::vector<Record> records;
-      std::vector<std::pair<std::uint64_t, PendingEvaluation>> in_flight;
-      auto record = [&](const RunPipeline::Applied& a, const RunState&) {
-        records.push_back({a.pending.ordinal, a.result.fitness, a.transition.adopted.has_value(),
-                           a.transition.success.has_value(), a.transition.scaffold.size()});
-      };
-      for (int turn = 0; turn < 100000 && !run.done(); ++turn) {
-        RunPipeline::Slot* slot = run.Mandatory();
-        if (slot == nullptr) slot = run.Undispatched();
-        if (slot == nullptr) slot = run.Speculate(k);
-        if (slot != nullptr) {
-          slot->dispatched = true;
-          in_flight.push_back({slot->id, slot->pending});
+  struct Item {
+    std::uint64_t id;
+    PendingEvaluation pending;
+    bool confirmation;
+  };
+  for (VerifyPolicy policy : {VerifyPolicy::kNone, VerifyPolicy::kAdopted}) {
+    for (int k : {1, 2, 3, 8, 64}) {
+      for (std::uint64_t seed : {1u, 2u, 3u}) {
+        const std::string what =
+            std::string(VerifyPolicyName(policy)) + " K " + std::to_string(k) + " seed " + std::to_string(seed);
+        std::mt19937_64 random(seed * 100 + static_cast<std::uint64_t>(k));
+        RunPipeline run(config, policy, InitialRunState(config, 0));
+        std::vector<Record> records;
+        std::vector<Item> in_flight;
+        std::map<std::uint64_t, int> confirmations;  // per id: confirming workers w1, w2, ... so far
+        int lies = 0;
+        auto record = [&](const RunPipeline::Applied& a, const RunState&) {
+          records.push_back({a.pending.ordinal, a.result.fitness, a.transition.adopted.has_value(),
+                             a.transition.success.has_value(), a.transition.scaffold.size()});
+        };
+        auto offer = [&](std::uint64_t id, const Answer& answer) {
+          const RunPipeline::Outcome outcome = run.Offer(id, answer, record);
+          for (std::uint64_t wanting : outcome.wants_answer) {
+            if (const RunPipeline::Slot* slot = run.Find(wanting)) in_flight.push_back({wanting, slot->pending, true});
+          }
+        };
+        for (int turn = 0; turn < 200000 && !run.done(); ++turn) {
+          RunPipeline::Slot* slot = run.Mandatory();
+          if (slot == nullptr) slot = run.Undispatched();
+          if (slot == nullptr) slot = run.Speculate(k);
+          if (slot != nullptr) {
+            slot->dispatched = true;
+            in_flight.push_back({slot->id, slot->pending, false});
+          }
+          if (in_flight.empty() || (slot != nullptr && random() % 2 == 0)) continue;
+          const std::size_t pick = random() % in_flight.size();
+          const Item item = in_flight[pick];
+          in_flight.erase(in_flight.begin() + static_cast<std::ptrdiff_t>(pick));
+          if (item.confirmation) {
+            offer(item.id, Answer{"w" + std::to_string(++confirmations[item.id]), Synthetic(item.pending)});
+          } else if (random() % 20 == 0) {
+            run.Release(item.id);  // the lease was lost: dispatched again later
+          } else if (policy != VerifyPolicy::kNone && random() % 8 == 0) {
+            ++lies;
+            offer(item.id, Answer{"liar", Lie(item.pending)});
+          } else {
+            offer(item.id, Answer{"w0", Synthetic(item.pending)});
+            if (policy == VerifyPolicy::kNone && random() % 10 == 0) {
+              offer(item.id, Answer{"w0", Synthetic(item.pending)});  // a duplicate
+            }
+          }
         }
-        if (in_flight.empty() || (slot != nullptr && random() % 2 == 0)) continue;
-        const std::size_t pick = random() % in_flight.size();
-        auto [id, pending] = in_flight[pick];
-        in_flight.erase(in_flight.begin() + static_cast<std::ptrdiff_t>(pick));
-        if (random() % 20 == 0) {
-          run.Release(id);  // the lease was lost: dispatched again later
+        ASSERT_TRUE(run.done()) << what;
+        EXPECT_TRUE(records == expected) << what << ": " << FirstDifference(records, expected);
+        if (k > 1) {
+          EXPECT_GT(run.state().speculation.applied, 0) << what;
         } else {
-          run.Offer(id, Answer{"w", Synthetic(pending)}, record);
-          if (random() % 10 == 0) run.Offer(id, Answer{"w", Synthetic(pending)}, record);  // a duplicate
+          EXPECT_EQ(run.state().speculation.dispatched, 0) << what;
+        }
+        if (policy != VerifyPolicy::kNone) {
+          EXPECT_GT(lies, 10) << what;
         }
       }
-      ASSERT_TRUE(run.done()) << "K " << k << " seed " << seed;
-      EXPECT_EQ(records, expected) << "K " << k << " seed " << seed;
-      if (k > 1) EXPECT_GT(run.state().speculation.applied, 0) << "K " << k;
-      if (k == 1) EXPECT_EQ(run.state().speculation.dispatched, 0);
     }
   }
 }
