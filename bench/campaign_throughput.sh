@@ -6,24 +6,47 @@
 # target >= 0.97) and on (the default, auto: it fills the slots that idle at the end of the
 # campaign; target >= 1.0). Verification is off in both (--verify none): the in-process run verifies
 # nothing either.
-# Usage: bench/campaign_throughput.sh [BUILD_DIR]
+# The three are run one after the other, REPEATS times (alternating, so that the machine's noise,
+# which here moves one run's CPU time by a quarter, falls on all alike); the ratios are of the
+# medians. Each line also gives the CPU seconds the run used (user + system, all its processes).
+# Usage: bench/campaign_throughput.sh [BUILD_DIR] [REPEATS]
 set -euo pipefail
 cd "$(dirname "$0")/.."
 BUILD=${1:-build}
+REPEATS=${2:-3}
 CONFIG=bench/throughput.toml
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 
-read -r evals steps inproc < <("$BUILD/bench/inprocess_campaign" "$CONFIG" 2)
-echo "in-process: $evals evaluations, $steps steps in ${inproc} s ($(echo "$evals / $inproc" | bc -l | xargs printf '%.1f') evaluations/s)"
+# Runs a command; prints "WALL CPU" (seconds) of it and its children.
+timed() {
+  /usr/bin/time -f '%e %U %S' -o "$tmp/time" "$@" > "$tmp/out" 2> "$tmp/log" || {
+    cat "$tmp/log" >&2
+    return 1
+  }
+  awk '{printf "%.3f %.2f\n", $1, $2 + $3}' "$tmp/time"
+}
+median() { tr ' ' '\n' | grep -v '^$' | sort -g | awk '{a[NR]=$1} END {print a[int((NR+1)/2)]}'; }
+
+declare -A walls
+for r in $(seq "$REPEATS"); do
+  read -r wall cpu < <(timed "$BUILD/bench/inprocess_campaign" "$CONFIG" 2)
+  read -r evals steps _ < "$tmp/out"
+  walls[inprocess]="${walls[inprocess]:-} $wall"
+  printf 'repeat %d, in-process: %d evaluations, %d steps in %s s (%s CPU s)\n' "$r" "$evals" "$steps" "$wall" "$cpu"
+  for speculation in 1 auto; do
+    rm -f "$tmp/c.db"*
+    read -r wall cpu < <(timed "$BUILD/cli/chainlab" run --db "$tmp/c.db" --config "$CONFIG" -j 2 -q --verify none \
+      --speculation "$speculation")
+    run_evals=$(sqlite3 "$tmp/c.db" "SELECT sum(evaluations) FROM runs")
+    walls[$speculation]="${walls[$speculation]:-} $wall"
+    printf 'repeat %d, chainlab run -j 2, speculation %s: %d evaluations in %s s (%s CPU s)\n' "$r" "$speculation" \
+      "$run_evals" "$wall" "$cpu"
+  done
+done
+inproc=$(echo "${walls[inprocess]}" | median)
 for speculation in 1 auto; do
-  start=$(date +%s.%N)
-  "$BUILD/cli/chainlab" run --db "$tmp/c-$speculation.db" --config "$CONFIG" -j 2 -q --verify none \
-    --speculation "$speculation" > /dev/null 2> "$tmp/log"
-  end=$(date +%s.%N)
-  distributed=$(echo "$end - $start" | bc -l)
-  run_evals=$(sqlite3 "$tmp/c-$speculation.db" "SELECT sum(evaluations) FROM runs")
-  echo "chainlab run -j 2, speculation $speculation: $run_evals evaluations in $(printf '%.3f' "$distributed") s" \
-    "($(echo "$run_evals / $distributed" | bc -l | xargs printf '%.1f') evaluations/s);" \
+  distributed=$(echo "${walls[$speculation]}" | median)
+  echo "median: in-process ${inproc} s, chainlab run -j 2 with speculation $speculation ${distributed} s;" \
     "throughput ratio (distributed / in-process): $(echo "$inproc / $distributed" | bc -l | xargs printf '%.3f')"
 done
