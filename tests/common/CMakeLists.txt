@@ -1,5 +1,6 @@
 # tests/common: one test file per module of common/.
 chainlab_test(genome_test SOURCES genome_test.cc LIBS chainlab_common LABELS unit)
+chainlab_test(genome_format_test SOURCES genome_format_test.cc LIBS chainlab_common LABELS unit)
 chainlab_test(ctrnn_test SOURCES ctrnn_test.cc LIBS chainlab_common LABELS unit)
 chainlab_test(mutation_test SOURCES mutation_test.cc LIBS chainlab_common LABELS unit)
 chainlab_test(rng_test SOURCES rng_test.cc LIBS chainlab_common LABELS unit)

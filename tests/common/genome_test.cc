@@ -1,5 +1,5 @@
-// Tests of common/genome.h: sizes, flat layout, gene groups, random genomes, validation and the
-// text format.
+// Tests of common/genome.h: sizes, flat layout, gene groups, random genomes and validation (the
+// text format: genome_format_test.cc).
 #include "common/genome.h"
 
 #include <gtest/gtest.h>
@@ -7,41 +7,24 @@
 #include <algorithm>
 #include <array>
 #include <bit>
-#include <cerrno>
 #include <cmath>
 #include <concepts>
 #include <cstdint>
-#include <cstring>
-#include <filesystem>
-#include <fstream>
 #include <limits>
 #include <string>
 #include <vector>
 
 #include "common/morphology.h"
 #include "common/rng.h"
+#include "tests/test_util.h"
 
 namespace chainlab {
 namespace {
 
-// Passes when `text` contains `part`; the failure message shows both.
-::testing::AssertionResult HasSubstr(const std::string& text, const std::string& part) {
-  if (text.find(part) != std::string::npos) return ::testing::AssertionSuccess();
-  return ::testing::AssertionFailure() << "'" << text << "' does not contain '" << part << "'";
-}
+using testing::Contains;
+using testing::SameGenome;
 
 GenomeShape Quadruped() { return GenomeShape::For(Morphology::kQuadruped, NeuronLayout::kStandard); }
-
-// Genome::operator== is declared defaulted in genome.h but is implicitly deleted (GenomeShape has no
-// operator==), so genomes are compared here field by field.
-::testing::AssertionResult SameGenome(const Genome& a, const Genome& b) {
-  if (a.shape().neurons != b.shape().neurons || a.shape().sensors != b.shape().sensors) {
-    return ::testing::AssertionFailure() << "shapes differ: " << a.shape().neurons << "/" << a.shape().sensors << " vs "
-                                         << b.shape().neurons << "/" << b.shape().sensors;
-  }
-  if (a.genes() != b.genes()) return ::testing::AssertionFailure() << "genes differ";
-  return ::testing::AssertionSuccess();
-}
 
 // A genome of `shape` whose gene i holds the value i, so that an accessor's flat index can be read
 // back from the value it returns.
@@ -49,14 +32,6 @@ Genome IndexGenome(GenomeShape shape) {
   Genome genome(shape);
   for (std::size_t i = 0; i < genome.size(); ++i) genome.genes()[i] = static_cast<double>(i);
   return genome;
-}
-
-// A fresh, empty directory for one test.
-std::filesystem::path MakeTempDir(const std::string& name) {
-  const std::filesystem::path dir = std::filesystem::path(::testing::TempDir()) / ("chainlab_genome_test_" + name);
-  std::filesystem::remove_all(dir);
-  std::filesystem::create_directories(dir);
-  return dir;
 }
 
 // ---- sizes -------------------------------------------------------------------------------------
@@ -336,7 +311,7 @@ TEST(Genome, ValidateRefusesTheAllZeroGenomeOnTau) {
   const Status status = ValidateGenome(Genome(Quadruped()), Quadruped(), PaperRanges());
   ASSERT_FALSE(status.ok());
   EXPECT_EQ(status.code(), Status::Code::kInvalidArgument);
-  EXPECT_TRUE(HasSubstr(status.message(), "gene 0 (tau)"));
+  EXPECT_TRUE(Contains(status.message(), "gene 0 (tau)"));
 }
 
 TEST(Genome, ValidateRefusesWrongSizeNamingBothCounts) {
@@ -344,8 +319,8 @@ TEST(Genome, ValidateRefusesWrongSizeNamingBothCounts) {
   const Status status = ValidateGenome(ValidQuadruped(), hexapod, PaperRanges());
   ASSERT_FALSE(status.ok());
   EXPECT_EQ(status.code(), Status::Code::kInvalidArgument);
-  EXPECT_TRUE(HasSubstr(status.message(), "209"));
-  EXPECT_TRUE(HasSubstr(status.message(), "345"));
+  EXPECT_TRUE(Contains(status.message(), "209"));
+  EXPECT_TRUE(Contains(status.message(), "345"));
 }
 
 TEST(Genome, ValidateRefusesOneGeneTooFew) {
@@ -353,8 +328,8 @@ TEST(Genome, ValidateRefusesOneGeneTooFew) {
   genome.genes().pop_back();
   const Status status = ValidateGenome(genome, Quadruped(), PaperRanges());
   ASSERT_FALSE(status.ok());
-  EXPECT_TRUE(HasSubstr(status.message(), "208"));
-  EXPECT_TRUE(HasSubstr(status.message(), "209"));
+  EXPECT_TRUE(Contains(status.message(), "208"));
+  EXPECT_TRUE(Contains(status.message(), "209"));
 }
 
 TEST(Genome, ValidateRefusesNaNGeneNamingIndexAndGroup) {
@@ -363,8 +338,8 @@ TEST(Genome, ValidateRefusesNaNGeneNamingIndexAndGroup) {
   const Status status = ValidateGenome(genome, Quadruped(), PaperRanges());
   ASSERT_FALSE(status.ok());
   EXPECT_EQ(status.code(), Status::Code::kInvalidArgument);
-  EXPECT_TRUE(HasSubstr(status.message(), "gene 20 (w)"));
-  EXPECT_TRUE(HasSubstr(status.message(), "NaN"));
+  EXPECT_TRUE(Contains(status.message(), "gene 20 (w)"));
+  EXPECT_TRUE(Contains(status.message(), "NaN"));
 }
 
 TEST(Genome, ValidateRefusesInfiniteGeneNamingIndexAndGroup) {
@@ -373,8 +348,8 @@ TEST(Genome, ValidateRefusesInfiniteGeneNamingIndexAndGroup) {
     genome.theta(0) = bad;  // gene 132
     const Status status = ValidateGenome(genome, Quadruped(), WideBiasRanges());
     ASSERT_FALSE(status.ok()) << bad;
-    EXPECT_TRUE(HasSubstr(status.message(), "gene 132 (theta)"));
-    EXPECT_TRUE(HasSubstr(status.message(), "infinite"));
+    EXPECT_TRUE(Contains(status.message(), "gene 132 (theta)"));
+    EXPECT_TRUE(Contains(status.message(), "infinite"));
   }
 }
 
@@ -384,21 +359,21 @@ TEST(Genome, ValidateRefusesOutOfRangeGeneNamingIndexAndGroup) {
     genome.tau(0) = 0.05;
     const Status status = ValidateGenome(genome, Quadruped(), PaperRanges());
     ASSERT_FALSE(status.ok());
-    EXPECT_TRUE(HasSubstr(status.message(), "gene 0 (tau)"));
+    EXPECT_TRUE(Contains(status.message(), "gene 0 (tau)"));
   }
   {
     Genome genome = ValidQuadruped();
     genome.n(5, 10) = 16.5;  // the last gene, 208
     const Status status = ValidateGenome(genome, Quadruped(), PaperRanges());
     ASSERT_FALSE(status.ok());
-    EXPECT_TRUE(HasSubstr(status.message(), "gene 208 (n)"));
+    EXPECT_TRUE(Contains(status.message(), "gene 208 (n)"));
   }
   {
     Genome genome = ValidQuadruped();
     genome.w(10, 10) = -17;  // the last weight, 131
     const Status status = ValidateGenome(genome, Quadruped(), PaperRanges());
     ASSERT_FALSE(status.ok());
-    EXPECT_TRUE(HasSubstr(status.message(), "gene 131 (w)"));
+    EXPECT_TRUE(Contains(status.message(), "gene 131 (w)"));
   }
 }
 
@@ -408,7 +383,7 @@ TEST(Genome, ValidateNamesTheFirstBadGene) {
   genome.genes()[40] = 100;
   const Status status = ValidateGenome(genome, Quadruped(), PaperRanges());
   ASSERT_FALSE(status.ok());
-  EXPECT_TRUE(HasSubstr(status.message(), "gene 40 (w)"));
+  EXPECT_TRUE(Contains(status.message(), "gene 40 (w)"));
 }
 
 TEST(Genome, ValidateAcceptsBothEndsOfARange) {
@@ -430,13 +405,13 @@ TEST(Genome, ValidateAcceptsBothEndsOfARange) {
   below.tau(0) = std::nextafter(0.1, 0.0);
   const Status low = ValidateGenome(below, Quadruped(), PaperRanges());
   ASSERT_FALSE(low.ok());
-  EXPECT_TRUE(HasSubstr(low.message(), "gene 0 (tau)"));
+  EXPECT_TRUE(Contains(low.message(), "gene 0 (tau)"));
 
   Genome above = genome;
   above.theta(1) = std::nextafter(1.0, 2.0);  // gene 133
   const Status high = ValidateGenome(above, Quadruped(), PaperRanges());
   ASSERT_FALSE(high.ok());
-  EXPECT_TRUE(HasSubstr(high.message(), "gene 133 (theta)"));
+  EXPECT_TRUE(Contains(high.message(), "gene 133 (theta)"));
 }
 
 TEST(Genome, WideBiasRangesAcceptThetaThreeWherePaperRangesRefuseIt) {
@@ -446,181 +421,10 @@ TEST(Genome, WideBiasRangesAcceptThetaThreeWherePaperRangesRefuseIt) {
   EXPECT_TRUE(wide.ok()) << wide.message();
   const Status paper = ValidateGenome(genome, Quadruped(), PaperRanges());
   ASSERT_FALSE(paper.ok());
-  EXPECT_TRUE(HasSubstr(paper.message(), "gene 136 (theta)"));
+  EXPECT_TRUE(Contains(paper.message(), "gene 136 (theta)"));
   // Wide bias ranges still refuse theta beyond 4.
   genome.theta(4) = 4.5;
   EXPECT_FALSE(ValidateGenome(genome, Quadruped(), WideBiasRanges()).ok());
-}
-
-// ---- text format -------------------------------------------------------------------------------
-
-TEST(Genome, FormatParseRoundTripIsBitIdentical) {
-  for (std::uint64_t seed = 0; seed < 5; ++seed) {
-    Rng rng(seed);
-    const GenomeShape shape = GenomeShape::For(Morphology::kHexapod, NeuronLayout::kStandard);
-    const Genome genome = RandomGenome(shape, WideBiasRanges(), rng);
-    const Result<Genome> parsed = ParseGenome(FormatGenome(genome, "seed " + std::to_string(seed)), shape);
-    ASSERT_TRUE(parsed.ok()) << parsed.status().message();
-    ASSERT_EQ(parsed.value().size(), genome.size());
-    for (std::size_t i = 0; i < genome.size(); ++i) {
-      EXPECT_EQ(parsed.value().genes()[i], genome.genes()[i]) << "gene " << i;
-    }
-    EXPECT_TRUE(SameGenome(parsed.value(), genome));
-  }
-}
-
-TEST(Genome, FormatParseRoundTripKeepsAwkwardValuesBitForBit) {
-  // Ranges are not checked by the text format, so any finite double must survive.
-  const GenomeShape shape{1, 1};  // 1 + 1 + 1 + 1 = 4 genes
-  ASSERT_EQ(shape.size(), 4u);
-  const std::vector<std::vector<double>> cases = {
-      {1.0 / 3.0, -2.0 / 3.0, 0.1, 1e-300},
-      {std::numeric_limits<double>::denorm_min(), std::numeric_limits<double>::max(),
-       std::numeric_limits<double>::lowest(), std::numeric_limits<double>::min()},
-      {-0.0, std::nextafter(1.0, 2.0), std::nextafter(0.1, 0.0), 123456789.12345678},
-  };
-  for (const std::vector<double>& genes : cases) {
-    const Genome genome(shape, genes);
-    const Result<Genome> parsed = ParseGenome(FormatGenome(genome, ""), shape);
-    ASSERT_TRUE(parsed.ok()) << parsed.status().message();
-    for (std::size_t i = 0; i < genes.size(); ++i) {
-      EXPECT_EQ(parsed.value().genes()[i], genes[i]) << "gene " << i;
-      EXPECT_EQ(std::bit_cast<std::uint64_t>(parsed.value().genes()[i]), std::bit_cast<std::uint64_t>(genes[i]))
-          << "gene " << i;
-    }
-  }
-}
-
-TEST(Genome, FormatWritesTheCommentAsACommentLine) {
-  const Genome genome = ValidQuadruped();
-  const std::string text = FormatGenome(genome, "parent of run 7");
-  EXPECT_TRUE(HasSubstr(text, "# parent of run 7\n"));
-  EXPECT_EQ(text[0], '#');
-}
-
-TEST(Genome, ParseIgnoresCommentsBlankLinesAndLayout) {
-  const GenomeShape shape{1, 2};  // 1 + 1 + 1 + 2 = 5 genes
-  const std::string text =
-      "# a header comment\n"
-      "\n"
-      "0.25   # tau, with a trailing comment\n"
-      "  -3.5\t1e1 # w and theta on one line; 99 here is commented out\n"
-      "#  7 8 9   (a commented-out line of numbers)\n"
-      "\t+2 -0.125";  // no final newline
-  const Result<Genome> parsed = ParseGenome(text, shape);
-  ASSERT_TRUE(parsed.ok()) << parsed.status().message();
-  EXPECT_EQ(parsed.value().genes(), (std::vector<double>{0.25, -3.5, 10.0, 2.0, -0.125}));
-  EXPECT_EQ(parsed.value().shape().neurons, 1);
-  EXPECT_EQ(parsed.value().shape().sensors, 2);
-}
-
-TEST(Genome, ParseAcceptsCommentRightAfterANumber) {
-  const GenomeShape shape{1, 1};
-  const Result<Genome> parsed = ParseGenome("1#one\n2# two\n3\n4#", shape);
-  ASSERT_TRUE(parsed.ok()) << parsed.status().message();
-  EXPECT_EQ(parsed.value().genes(), (std::vector<double>{1, 2, 3, 4}));
-}
-
-TEST(Genome, ParseRefusesANonNumberTokenNamingLineAndToken) {
-  const GenomeShape shape{1, 1};
-  // Lines count from 1 and include comment and blank lines: the bad token is on line 5.
-  const Result<Genome> parsed = ParseGenome("# header\n\n1 2\n   # comment\n3 abc\n4\n", shape);
-  ASSERT_FALSE(parsed.ok());
-  EXPECT_EQ(parsed.status().code(), Status::Code::kInvalidArgument);
-  EXPECT_TRUE(HasSubstr(parsed.status().message(), "line 5"));
-  EXPECT_TRUE(HasSubstr(parsed.status().message(), "abc"));
-}
-
-TEST(Genome, ParseRefusesATokenWithTrailingGarbage) {
-  const GenomeShape shape{1, 1};
-  const Result<Genome> parsed = ParseGenome("1\n2\n3\n4.0x\n", shape);
-  ASSERT_FALSE(parsed.ok());
-  EXPECT_TRUE(HasSubstr(parsed.status().message(), "line 4"));
-  EXPECT_TRUE(HasSubstr(parsed.status().message(), "4.0x"));
-}
-
-TEST(Genome, ParseRefusesWrongCountNamingBothCounts) {
-  const GenomeShape shape = Quadruped();
-  Genome genome = ValidQuadruped();
-  genome.genes().pop_back();
-  const Genome short_genome(GenomeShape{11, 6}, genome.genes());
-  const Result<Genome> too_few = ParseGenome(FormatGenome(short_genome, ""), shape);
-  ASSERT_FALSE(too_few.ok());
-  EXPECT_EQ(too_few.status().code(), Status::Code::kInvalidArgument);
-  EXPECT_TRUE(HasSubstr(too_few.status().message(), "208"));
-  EXPECT_TRUE(HasSubstr(too_few.status().message(), "209"));
-
-  const Result<Genome> too_many = ParseGenome(FormatGenome(ValidQuadruped(), "") + "0.5\n", shape);
-  ASSERT_FALSE(too_many.ok());
-  EXPECT_TRUE(HasSubstr(too_many.status().message(), "210"));
-  EXPECT_TRUE(HasSubstr(too_many.status().message(), "209"));
-
-  const Result<Genome> empty = ParseGenome("# nothing but a comment\n", shape);
-  ASSERT_FALSE(empty.ok());
-  EXPECT_TRUE(HasSubstr(empty.status().message(), "209"));
-}
-
-TEST(Genome, ParseDoesNotCheckRanges) {
-  const GenomeShape shape{1, 1};
-  const Result<Genome> parsed = ParseGenome("0\n1000\n-1000\n17\n", shape);
-  ASSERT_TRUE(parsed.ok()) << parsed.status().message();
-  EXPECT_FALSE(ValidateGenome(parsed.value(), shape, PaperRanges()).ok());
-}
-
-TEST(Genome, ReadGenomeFileReadsWhatFormatWrote) {
-  const std::filesystem::path dir = MakeTempDir("read");
-  const std::string path = (dir / "parent.genome").string();
-  const Genome genome = ValidQuadruped(11);
-  {
-    std::ofstream out(path);
-    out << FormatGenome(genome, "written by genome_test");
-  }
-  const Result<Genome> read = ReadGenomeFile(path, Quadruped());
-  ASSERT_TRUE(read.ok()) << read.status().message();
-  EXPECT_TRUE(SameGenome(read.value(), genome));
-  std::filesystem::remove_all(dir);
-}
-
-TEST(Genome, ReadGenomeFileOnMissingPathNamesThePath) {
-  const std::filesystem::path dir = MakeTempDir("missing");
-  const std::string path = (dir / "no-such.genome").string();
-  const Result<Genome> read = ReadGenomeFile(path, Quadruped());
-  ASSERT_FALSE(read.ok());
-  EXPECT_TRUE(HasSubstr(read.status().message(), path));
-  EXPECT_TRUE(HasSubstr(read.status().message(), std::strerror(ENOENT)));  // the reason
-  std::filesystem::remove_all(dir);
-}
-
-TEST(Genome, ReadGenomeFileOnADirectoryIsAnErrorNamingThePath) {
-  const std::filesystem::path dir = MakeTempDir("directory");
-  const Result<Genome> read = ReadGenomeFile(dir.string(), Quadruped());
-  ASSERT_FALSE(read.ok());
-  EXPECT_TRUE(HasSubstr(read.status().message(), dir.string()));
-  std::filesystem::remove_all(dir);
-}
-
-TEST(Genome, ReadGenomeFileOnADirectoryGivesTheReason) {
-  const std::filesystem::path dir = MakeTempDir("directory_reason");
-  const Result<Genome> read = ReadGenomeFile(dir.string(), Quadruped());
-  ASSERT_FALSE(read.ok());
-  EXPECT_EQ(read.status().code(), Status::Code::kIoError);
-  EXPECT_TRUE(HasSubstr(read.status().message(), std::strerror(EISDIR)));
-  std::filesystem::remove_all(dir);
-}
-
-TEST(Genome, ReadGenomeFileWithABadTokenNamesPathAndLine) {
-  const std::filesystem::path dir = MakeTempDir("badtoken");
-  const std::string path = (dir / "bad.genome").string();
-  {
-    std::ofstream out(path);
-    out << "# header\n0.2\nseven\n";
-  }
-  const Result<Genome> read = ReadGenomeFile(path, GenomeShape{1, 1});
-  ASSERT_FALSE(read.ok());
-  EXPECT_TRUE(HasSubstr(read.status().message(), path));
-  EXPECT_TRUE(HasSubstr(read.status().message(), "line 3"));
-  EXPECT_TRUE(HasSubstr(read.status().message(), "seven"));
-  std::filesystem::remove_all(dir);
 }
 
 }  // namespace

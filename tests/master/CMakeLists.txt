@@ -2,6 +2,7 @@
 # simulator (a test that needed one would not link).
 chainlab_test(campaign_config_test SOURCES campaign_config_test.cc LIBS chainlab_master LABELS unit)
 chainlab_test(hill_climber_test SOURCES hill_climber_test.cc LIBS chainlab_master LABELS unit)
+chainlab_test(hill_climber_budget_test SOURCES hill_climber_budget_test.cc LIBS chainlab_master LABELS unit)
 chainlab_test(store_test SOURCES store_test.cc LIBS chainlab_master LABELS unit)
 chainlab_test(campaign_open_test SOURCES campaign_open_test.cc LIBS chainlab_master LABELS unit)
 chainlab_test(summary_test SOURCES summary_test.cc LIBS chainlab_master LABELS unit)

@@ -1,6 +1,6 @@
 // Tests of master/hill_climber.h: the hill climber and scaffold of the paper's Fig. 2 as the rulings
 // read it (shared/paper/rulings.md, "The hill climber and behaviour chaining"), driven with
-// synthetic evaluation results: no simulation.
+// synthetic evaluation results: no simulation. (Budgets and phase names: hill_climber_budget_test.cc.)
 #include "master/hill_climber.h"
 
 #include <gtest/gtest.h>
@@ -13,6 +13,7 @@
 #include "common/mutation.h"
 #include "common/rng.h"
 #include "master/campaign_config.h"
+#include "tests/master/hill_climber_test_util.h"
 #include "tests/test_util.h"
 
 namespace chainlab {
@@ -20,48 +21,7 @@ namespace {
 
 using testing::DifferingGenes;
 using testing::SameGenome;
-
-// A small campaign: one regime (quadruped), one trial at d = 0, a large steps budget, and a scaffold
-// that fails after 3 generations.
-std::string SmallToml(int runs_per_trial = 1, double budget = 1e12, int failure_generations = 3,
-                      const char* unit = "steps") {
-  return R"(
-[campaign]
-name = "hill"
-seed = 42
-regimes = ["quadruped"]
-initial_distances = [0.0]
-runs_per_trial = )" +
-         std::to_string(runs_per_trial) + R"(
-[budget]
-unit = ")" +
-         unit + R"("
-per_run = )" +
-         std::to_string(budget) + R"(
-[scaffold]
-initial_steps = 100
-harden_distance = 0.01
-ease_steps = 10
-failure_generations = )" +
-         std::to_string(failure_generations) + "\n";
-}
-
-CampaignConfig SmallConfig(int runs_per_trial = 1, double budget = 1e12, int failure_generations = 3,
-                           const char* unit = "steps") {
-  auto config = ParseCampaignConfig(SmallToml(runs_per_trial, budget, failure_generations, unit), "small");
-  EXPECT_TRUE(config.ok()) << config.status().message();
-  return config.ok() ? config.value() : CampaignConfig{};
-}
-
-EvaluationResult Outcome(double fitness, bool success = false, int steps = 100, double cpu = 0.0) {
-  EvaluationResult r;
-  r.fitness = fitness;
-  r.success = success;
-  r.first_success_step = success ? steps / 2 : -1;
-  r.steps_simulated = steps;
-  r.cpu_seconds = cpu;
-  return r;
-}
+using namespace hill_climber_testing;
 
 // Fixture: one run of the small campaign, with helpers that evaluate-and-apply in one call.
 class HillClimber : public ::testing::Test {
@@ -482,86 +442,6 @@ TEST(HillClimberDeterminism, SameResultsGiveTheSameLineage) {
   EXPECT_TRUE(SameGenome(a.parent, b.parent));
   EXPECT_EQ(a.target_distance, b.target_distance);
   EXPECT_EQ(a.lineage_length, b.lineage_length);
-}
-
-TEST(HillClimberBudget, StepsBudgetEndsTheRunOnceSpent) {
-  // Budget 250, evaluations of 100 steps: the check is made before each evaluation ("a run is done
-  // when it has spent this much", docs/config.md), so the third evaluation still starts (200 < 250)
-  // and overshoots; the fourth request finds 300 >= 250 and ends the run.
-  const CampaignConfig config = SmallConfig(1, 250);
-  RunState s = InitialRunState(config, 0);
-  for (int i = 0; i < 3; ++i) {
-    SCOPED_TRACE(i);
-    const auto p = NextEvaluation(config, s);
-    ASSERT_TRUE(p.has_value());
-    EXPECT_NE(s.phase, RunPhase::kDone);
-    Apply(config, s, *p, Outcome(0.1));
-  }
-  EXPECT_EQ(s.steps_spent, 300);
-  EXPECT_TRUE(BudgetSpent(config, s));
-  EXPECT_FALSE(NextEvaluation(config, s).has_value());
-  EXPECT_EQ(s.phase, RunPhase::kDone);
-  EXPECT_FALSE(NextEvaluation(config, s).has_value());  // and stays done
-  EXPECT_EQ(s.phase, RunPhase::kDone);
-}
-
-TEST(HillClimberBudget, ExactlySpentBudgetEndsTheRunAtTheThirdRequest) {
-  const CampaignConfig config = SmallConfig(1, 200);
-  RunState s = InitialRunState(config, 0);
-  for (int i = 0; i < 2; ++i) {
-    const auto p = NextEvaluation(config, s);
-    ASSERT_TRUE(p.has_value());
-    Apply(config, s, *p, Outcome(0.1));
-  }
-  EXPECT_FALSE(NextEvaluation(config, s).has_value());
-  EXPECT_EQ(s.phase, RunPhase::kDone);
-}
-
-TEST(HillClimberBudget, BudgetCountsStepsSimulatedNotStepsAsked) {
-  // An early-stopped evaluation spends only the steps it simulated.
-  const CampaignConfig config = SmallConfig(1, 250);
-  RunState s = InitialRunState(config, 0);
-  for (int i = 0; i < 4; ++i) {
-    const auto p = NextEvaluation(config, s);
-    ASSERT_TRUE(p.has_value()) << i;
-    EXPECT_EQ(p->steps, 100);
-    Apply(config, s, *p, Outcome(0.1, false, 60));
-  }
-  EXPECT_EQ(s.steps_spent, 240);
-  EXPECT_TRUE(NextEvaluation(config, s).has_value());
-}
-
-TEST(HillClimberBudget, CpuSecondsBudgetCountsTheWorkersCpuTime) {
-  const CampaignConfig config = SmallConfig(1, 1.0, 3, "cpu_seconds");
-  RunState s = InitialRunState(config, 0);
-  int evaluations = 0;
-  while (auto p = NextEvaluation(config, s)) {
-    Apply(config, s, *p, Outcome(0.1, false, 100, 0.3));
-    ASSERT_LT(++evaluations, 100);
-  }
-  EXPECT_EQ(evaluations, 4);  // 0.9 < 1.0 before the fourth
-  EXPECT_EQ(s.phase, RunPhase::kDone);
-  EXPECT_EQ(s.steps_spent, 400);
-}
-
-TEST(HillClimberNames, PhaseNames) {
-  EXPECT_EQ(RunPhaseName(RunPhase::kInitial), "initial");
-  EXPECT_EQ(RunPhaseName(RunPhase::kChild), "child");
-  EXPECT_EQ(RunPhaseName(RunPhase::kReevaluate), "reevaluate");
-  EXPECT_EQ(RunPhaseName(RunPhase::kDone), "done");
-}
-
-TEST(HillClimberNames, EveryPhaseNameParsesBackAndNothingElseDoes) {
-  for (RunPhase phase : {RunPhase::kInitial, RunPhase::kChild, RunPhase::kReevaluate, RunPhase::kDone}) {
-    auto parsed = ParseRunPhase(RunPhaseName(phase));
-    ASSERT_TRUE(parsed.ok());
-    EXPECT_EQ(parsed.value(), phase);
-  }
-  for (const char* bad : {"", "Done", "finished", "done "}) {
-    auto parsed = ParseRunPhase(bad);
-    ASSERT_FALSE(parsed.ok()) << bad;
-    EXPECT_NE(parsed.status().message().find(std::string("'") + bad + "'"), std::string::npos);
-  }
 }
 
 }  // namespace
