@@ -20,8 +20,9 @@ ProgressSnapshot Running() {
 }
 
 TEST(FormatProgressLine, SaysRunsRateWorkersBudgetAndEta) {
-  EXPECT_EQ(FormatProgressLine(Running()),
-            "[master] runs: 3 active, 1 done | 400 evaluations (40.0/s) | 2 workers, 2 slots | budget 41.2% | ETA 4m51s");
+  EXPECT_EQ(
+      FormatProgressLine(Running()),
+      "[master] runs: 3 active, 1 done | 400 evaluations (40.0/s) | 2 workers, 2 slots | budget 41.2% | ETA 4m51s");
 }
 
 TEST(FormatProgressLine, AnUnknownEtaIsAQuestionMark) {

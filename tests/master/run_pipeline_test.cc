@@ -20,40 +20,21 @@
 #include "common/fnv_hash.h"
 #include "master/campaign_config.h"
 #include "master/hill_climber.h"
+#include "tests/master/test_campaign.h"
 #include "tests/test_util.h"
 
 namespace chainlab {
 namespace {
 
+using testing::OneTrialCampaign;
+using testing::Outcome;
 using testing::SameGenome;
 
 CampaignConfig PipelineConfig(int failure_generations = 5, double budget = 1e12) {
-  auto config = ParseCampaignConfig(R"(
-[campaign]
-name = "pipeline"
-seed = 11
-regimes = ["quadruped"]
-initial_distances = [0.0]
-runs_per_trial = 1
-[budget]
-unit = "steps"
-per_run = )" + std::to_string(budget) + R"(
-[scaffold]
-failure_generations = )" + std::to_string(failure_generations) +
-                                        "\n",
-                                    "pipeline");
-  EXPECT_TRUE(config.ok()) << config.status().message();
-  return config.value();
-}
-
-EvaluationResult Outcome(double fitness, bool success = false, int steps = 100) {
-  EvaluationResult r;
-  r.fitness = fitness;
-  r.success = success;
-  r.first_success_step = success ? steps / 2 : -1;
-  r.steps_simulated = steps;
-  r.cpu_seconds = 0.01;
-  return r;
+  return OneTrialCampaign({.name = "pipeline",
+                           .seed = 11,
+                           .budget = budget,
+                           .scaffold = "failure_generations = " + std::to_string(failure_generations)});
 }
 
 // A run in kChild with parent fitness 0.5 (its initial parent, rejected nothing yet); confirmed by
@@ -440,7 +421,9 @@ TEST(RunPipeline, AnyWindowAndAnyOrderGiveTheSequentialTransitions) {
           const Item item = in_flight[pick];
           in_flight.erase(in_flight.begin() + static_cast<std::ptrdiff_t>(pick));
           if (item.confirmation) {
-            offer(item.id, Answer{"w" + std::to_string(++confirmations[item.id]), Synthetic(item.pending)});
+            std::string worker = "w";  // (not "w" + ...: GCC 12 warns falsely on it, -Wrestrict)
+            worker += std::to_string(++confirmations[item.id]);
+            offer(item.id, Answer{worker, Synthetic(item.pending)});
           } else if (random() % 20 == 0) {
             run.Release(item.id);  // the lease was lost: dispatched again later
           } else if (policy != VerifyPolicy::kNone && random() % 8 == 0) {

@@ -8,26 +8,16 @@
 #include <set>
 
 #include "master/campaign_config.h"
+#include "tests/master/test_campaign.h"
 
 namespace chainlab {
 namespace {
 
+using testing::OneTrialCampaign;
+using testing::Outcome;
+
 CampaignConfig QueueConfig(int runs) {
-  auto config = ParseCampaignConfig(R"(
-[campaign]
-name = "queue"
-seed = 5
-regimes = ["quadruped"]
-initial_distances = [0.0]
-runs_per_trial = )" + std::to_string(runs) +
-                                        R"(
-[budget]
-unit = "steps"
-per_run = 1e9
-)",
-                                    "queue");
-  EXPECT_TRUE(config.ok()) << config.status().message();
-  return config.value();
+  return OneTrialCampaign({.name = "queue", .seed = 5, .runs = runs, .budget = 1e9, .scaffold = ""});
 }
 
 std::vector<RunState> Runs(const CampaignConfig& config) {
@@ -36,21 +26,15 @@ std::vector<RunState> Runs(const CampaignConfig& config) {
   return runs;
 }
 
-EvaluationResult WithFitness(double fitness) {
-  EvaluationResult r;
-  r.fitness = fitness;
-  r.steps_simulated = 100;
-  return r;
-}
 // A child below its parent's 0.5: rejected.
-EvaluationResult Low() { return WithFitness(0.1); }
+EvaluationResult Low() { return Outcome(0.1); }
 
 // Every run past its initial evaluation (in kChild, parent fitness 0.5), nothing in flight.
 void PastTheInitialParents(RunQueue& queue) {
   std::vector<RunQueue::Item> initial;
   while (auto item = queue.Next(1)) initial.push_back(*item);
   ASSERT_EQ(static_cast<int>(initial.size()), queue.size());
-  for (const RunQueue::Item& item : initial) queue.Offer(item.run_id, item.slot->id, Answer{"w", WithFitness(0.5)}, {});
+  for (const RunQueue::Item& item : initial) queue.Offer(item.run_id, item.slot->id, Answer{"w", Outcome(0.5)}, {});
 }
 
 TEST(RunQueue, MandatoryWorkOfEveryRunComesBeforeAnySpeculation) {

@@ -27,6 +27,7 @@
 #include "master/campaign_config.h"
 #include "master/hill_climber.h"
 #include "proto/wire.h"
+#include "tests/master/test_campaign.h"
 #include "tests/test_util.h"
 
 namespace chainlab::store_testing {
@@ -123,15 +124,7 @@ inline void ExpectSameRunState(const RunState& a, const RunState& b) {
   EXPECT_EQ(a.easings, b.easings);
 }
 
-inline EvaluationResult Outcome(double fitness, bool success = false, int steps = 100, double cpu = 0.0) {
-  EvaluationResult r;
-  r.fitness = fitness;
-  r.success = success;
-  r.first_success_step = success ? 10 : -1;
-  r.steps_simulated = steps;
-  r.cpu_seconds = cpu;
-  return r;
-}
+using testing::Outcome;
 
 // Drives run `run` of `config` with the results `outcome` gives (by evaluation ordinal), recording
 // every transition in `store` (if given) and committing every `commit_every` transitions and at

@@ -14,55 +14,35 @@
 #include "common/fnv_hash.h"
 #include "master/campaign_config.h"
 #include "master/run_pipeline.h"
+#include "tests/master/test_campaign.h"
 
 namespace chainlab {
 namespace {
 
-EvaluationResult Result(double fitness, bool success = false, int steps = 100) {
-  EvaluationResult r;
-  r.fitness = fitness;
-  r.success = success;
-  r.first_success_step = success ? 10 : -1;
-  r.steps_simulated = steps;
-  return r;
-}
+using testing::OneTrialCampaign;
+using testing::Outcome;
 
 CampaignConfig Config(double budget = 1e12) {
-  auto config = ParseCampaignConfig(R"(
-[campaign]
-name = "verify"
-seed = 3
-regimes = ["quadruped"]
-initial_distances = [0.0]
-runs_per_trial = 1
-[budget]
-unit = "steps"
-per_run = )" + std::to_string(budget) + R"(
-[scaffold]
-failure_generations = 9
-)",
-                                    "verify");
-  EXPECT_TRUE(config.ok()) << config.status().message();
-  return config.value();
+  return OneTrialCampaign({.name = "verify", .seed = 3, .budget = budget, .scaffold = "failure_generations = 9"});
 }
 
 TEST(NeedsVerification, AdoptedConfirmsWhatReachesTheLineageAndNothingElse) {
   RunState s;
   s.phase = RunPhase::kInitial;
-  EXPECT_TRUE(NeedsVerification(VerifyPolicy::kAdopted, s, Result(0.1)));
+  EXPECT_TRUE(NeedsVerification(VerifyPolicy::kAdopted, s, Outcome(0.1)));
   s.phase = RunPhase::kReevaluate;
-  EXPECT_TRUE(NeedsVerification(VerifyPolicy::kAdopted, s, Result(0.1)));
+  EXPECT_TRUE(NeedsVerification(VerifyPolicy::kAdopted, s, Outcome(0.1)));
   s.phase = RunPhase::kChild;
   s.parent_fitness = 0.5;
-  EXPECT_FALSE(NeedsVerification(VerifyPolicy::kAdopted, s, Result(0.4))) << "rejected on its own word";
-  EXPECT_TRUE(NeedsVerification(VerifyPolicy::kAdopted, s, Result(0.5))) << "adopted (>=)";
-  EXPECT_TRUE(NeedsVerification(VerifyPolicy::kAdopted, s, Result(1.9, true)));
-  EXPECT_FALSE(NeedsVerification(VerifyPolicy::kNone, s, Result(1.9, true)));
-  EXPECT_TRUE(NeedsVerification(VerifyPolicy::kAll, s, Result(0.01)));
+  EXPECT_FALSE(NeedsVerification(VerifyPolicy::kAdopted, s, Outcome(0.4))) << "rejected on its own word";
+  EXPECT_TRUE(NeedsVerification(VerifyPolicy::kAdopted, s, Outcome(0.5))) << "adopted (>=)";
+  EXPECT_TRUE(NeedsVerification(VerifyPolicy::kAdopted, s, Outcome(1.9, true)));
+  EXPECT_FALSE(NeedsVerification(VerifyPolicy::kNone, s, Outcome(1.9, true)));
+  EXPECT_TRUE(NeedsVerification(VerifyPolicy::kAll, s, Outcome(0.01)));
 }
 
 TEST(SameAnswer, IsBitIdenticalInWhatTheRunReads) {
-  EvaluationResult a = Result(0.3), b = Result(0.3);
+  EvaluationResult a = Outcome(0.3), b = Outcome(0.3);
   b.cpu_seconds = 9;  // not read by any decision
   b.displacement = 1;
   EXPECT_TRUE(SameAnswer(a, b));
@@ -71,15 +51,15 @@ TEST(SameAnswer, IsBitIdenticalInWhatTheRunReads) {
   b = a;
   b.steps_simulated = 99;
   EXPECT_FALSE(SameAnswer(a, b));
-  EXPECT_FALSE(SameAnswer(Result(1.9, true), Result(1.9, false)));
+  EXPECT_FALSE(SameAnswer(Outcome(1.9, true), Outcome(1.9, false)));
 }
 
 TEST(Decide, TwoWorkersAgreeingDecideAndTheOtherDisagreed) {
-  const Verdict one = Decide({{"a", Result(0.3)}});
+  const Verdict one = Decide({{"a", Outcome(0.3)}});
   EXPECT_FALSE(one.agreed);
-  const Verdict mismatch = Decide({{"a", Result(0.3)}, {"b", Result(0.9)}});
+  const Verdict mismatch = Decide({{"a", Outcome(0.3)}, {"b", Outcome(0.9)}});
   EXPECT_FALSE(mismatch.agreed) << "one against one decides nothing";
-  const Verdict third = Decide({{"a", Result(0.3)}, {"b", Result(0.9)}, {"c", Result(0.3)}});
+  const Verdict third = Decide({{"a", Outcome(0.3)}, {"b", Outcome(0.9)}, {"c", Outcome(0.3)}});
   ASSERT_TRUE(third.agreed);
   EXPECT_EQ(*third.agreed, 0u);
   EXPECT_EQ(third.agreeing, (std::vector<std::string>{"a", "c"}));
@@ -87,11 +67,11 @@ TEST(Decide, TwoWorkersAgreeingDecideAndTheOtherDisagreed) {
 }
 
 TEST(Decide, OneWorkerTwiceDecidesOnlyWhenItIsAlone) {
-  EXPECT_FALSE(Decide({{"a", Result(0.3)}, {"a", Result(0.3)}}).agreed);
-  const Verdict alone = Decide({{"a", Result(0.3)}, {"a", Result(0.3), true}});
+  EXPECT_FALSE(Decide({{"a", Outcome(0.3)}, {"a", Outcome(0.3)}}).agreed);
+  const Verdict alone = Decide({{"a", Outcome(0.3)}, {"a", Outcome(0.3), true}});
   ASSERT_TRUE(alone.agreed);
   EXPECT_TRUE(alone.disagreeing.empty());
-  const Verdict flaky = Decide({{"a", Result(0.3)}, {"a", Result(0.4), true}});
+  const Verdict flaky = Decide({{"a", Outcome(0.3)}, {"a", Outcome(0.4), true}});
   EXPECT_FALSE(flaky.agreed);
   EXPECT_EQ(flaky.disagreeing, (std::vector<std::string>{"a"})) << "a worker contradicting itself";
 }
@@ -104,13 +84,13 @@ TEST(RunPipelineVerification, TheInitialParentWaitsForASecondAnswer) {
   ASSERT_NE(initial, nullptr);
   const std::uint64_t id = initial->id;
   initial->dispatched = true;
-  RunPipeline::Outcome first = run.Offer(id, {"a", Result(0.5)}, {});
+  RunPipeline::Outcome first = run.Offer(id, {"a", Outcome(0.5)}, {});
   EXPECT_EQ(first.applied, 0);
   EXPECT_EQ(first.wants_answer, (std::vector<std::uint64_t>{id}));
-  RunPipeline::Outcome liar = run.Offer(id, {"b", Result(0.9)}, {});
+  RunPipeline::Outcome liar = run.Offer(id, {"b", Outcome(0.9)}, {});
   EXPECT_EQ(liar.applied, 0);
   EXPECT_EQ(liar.wants_answer, (std::vector<std::uint64_t>{id})) << "a mismatch asks a third worker";
-  RunPipeline::Outcome third = run.Offer(id, {"c", Result(0.5)}, {});
+  RunPipeline::Outcome third = run.Offer(id, {"c", Outcome(0.5)}, {});
   EXPECT_EQ(third.applied, 1);
   ASSERT_EQ(third.verified.size(), 1u);
   EXPECT_EQ(third.verified[0].verdict.disagreeing, (std::vector<std::string>{"b"}));
@@ -121,18 +101,18 @@ TEST(RunPipelineVerification, ARejectedChildIsAppliedOnItsOwnWord) {
   const CampaignConfig config = Config();
   RunPipeline run(config, VerifyPolicy::kAdopted, InitialRunState(config, 0));
   const std::uint64_t initial = run.Mandatory()->id;
-  run.Offer(initial, {"a", Result(0.5)}, {});
-  run.Offer(initial, {"b", Result(0.5)}, {});
+  run.Offer(initial, {"a", Outcome(0.5)}, {});
+  run.Offer(initial, {"b", Outcome(0.5)}, {});
   ASSERT_EQ(run.state().phase, RunPhase::kChild);
   const std::uint64_t child = run.Mandatory()->id;
-  EXPECT_EQ(run.Offer(child, {"a", Result(0.2)}, {}).applied, 1);
+  EXPECT_EQ(run.Offer(child, {"a", Outcome(0.2)}, {}).applied, 1);
 }
 
 TEST(RunPipelineVerification, AForgottenAnswerIsAskedForAgain) {
   const CampaignConfig config = Config();
   RunPipeline run(config, VerifyPolicy::kAdopted, InitialRunState(config, 0));
   const std::uint64_t initial = run.Mandatory()->id;
-  run.Offer(initial, {"liar", Result(0.9)}, {});
+  run.Offer(initial, {"liar", Outcome(0.9)}, {});
   EXPECT_TRUE(run.ForgetAnswersOf("liar").empty());
   ASSERT_NE(run.Mandatory(), nullptr) << "with its only answer forgotten, the slot needs a worker again";
   EXPECT_EQ(run.Mandatory()->id, initial);
@@ -145,7 +125,7 @@ EvaluationResult Honest(const PendingEvaluation& p) {
   hash.Add(&p.target_distance, sizeof p.target_distance);
   const std::uint64_t h = hash.value();
   const double u = static_cast<double>(h >> 11) * 0x1.0p-53;
-  return u > 0.96 ? Result(1.9, true, p.steps) : Result(std::min(u, 0.95), false, p.steps);
+  return u > 0.96 ? Outcome(1.9, true, p.steps) : Outcome(std::min(u, 0.95), false, p.steps);
 }
 
 struct Step {
@@ -174,7 +154,7 @@ TEST(RunPipelineVerification, ALiarAmongHonestWorkersChangesNothing) {
   ASSERT_GT(expected.size(), 100u);
   const std::vector<std::string> workers = {"honest-1", "liar", "honest-2"};
   auto answer_of = [](const std::string& worker, const PendingEvaluation& p) {
-    return worker == "liar" ? Result(1.9, true, p.steps) : Honest(p);
+    return worker == "liar" ? Outcome(1.9, true, p.steps) : Honest(p);
   };
   for (VerifyPolicy policy : {VerifyPolicy::kAdopted, VerifyPolicy::kAll}) {
     RunPipeline run(config, policy, InitialRunState(config, 0));
@@ -223,7 +203,7 @@ TEST(RunPipelineVerification, WithoutVerificationTheLiarGetsIn) {
   for (int guard = 0; guard < 1000 && !run.done() && run.state().successes == 0; ++guard) {
     RunPipeline::Slot* slot = run.Mandatory();
     ASSERT_NE(slot, nullptr);
-    run.Offer(slot->id, {"liar", Result(1.9, true, slot->pending.steps)}, {});
+    run.Offer(slot->id, {"liar", Outcome(1.9, true, slot->pending.steps)}, {});
   }
   EXPECT_GT(run.state().successes, 0);
   EXPECT_NE(Sequential(config).front().fitness, 1.9);
