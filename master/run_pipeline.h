@@ -2,8 +2,8 @@
 // (docs/speculation.md):
 //
 //   A run's results are applied strictly in the order of its evaluations, each to the state the
-//   sequential climber would have then; a result that changes the run voids every evaluation
-//   predicted after it, so the lineage is the same whatever was evaluated ahead.
+//   sequential climber would have then, and an evaluation is applied only if its input is exactly
+//   the one the sequential climber gives it; so the lineage is the same whatever was evaluated ahead.
 //
 // The window holds the run's next evaluation (slot 0, mandatory: the one the sequential climber
 // makes now) and evaluations predicted after it, at most K of them being computed. A prediction is
