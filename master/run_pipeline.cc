@@ -134,13 +134,24 @@ std::size_t RunPipeline::ValidPrefix() {
   return slots_.size();
 }
 
-bool RunPipeline::AnswerChangesTheRun(std::size_t index) const {
+RunState RunPipeline::StateBefore(std::size_t index, bool* complete) const {
   RunState s = state_;
-  const EvaluationResult& answer = slots_[index].answers.front().result;
+  *complete = true;
   for (std::size_t i = 0; i < index; ++i) {
-    if (slots_[i].answers.empty()) return LooksLikeAChange(s, answer);
+    if (slots_[i].answers.empty()) {
+      *complete = false;
+      break;
+    }
     Apply(config_, s, slots_[i].pending, Assumed(slots_[i]));
   }
+  return s;
+}
+
+bool RunPipeline::AnswerChangesTheRun(std::size_t index) const {
+  bool complete = false;
+  RunState s = StateBefore(index, &complete);
+  const EvaluationResult& answer = slots_[index].answers.front().result;
+  if (!complete) return LooksLikeAChange(s, answer);
   const Transition t = Apply(config_, s, slots_[index].pending, answer);
   return ChangesTheRun(t) || BudgetSpent(config_, s);
 }
@@ -178,10 +189,10 @@ void RunPipeline::Release(std::uint64_t id) {
   if (Slot* slot = Find(id)) slot->dispatched = false;
 }
 
-void RunPipeline::DecideSlot(Slot& slot, Outcome& outcome) {
+void RunPipeline::DecideSlot(Slot& slot, const RunState& before, Outcome& outcome) {
   if (slot.result || slot.answers.empty()) return;
   if (slot.answers.size() == 1) {
-    if (NeedsVerification(policy_, state_, slot.answers.front().result)) {
+    if (NeedsVerification(policy_, before, slot.answers.front().result)) {
       if (!slot.wants_answer) outcome.wants_answer.push_back(slot.id);
       slot.wants_answer = true;
     } else {
@@ -214,7 +225,16 @@ RunPipeline::Outcome RunPipeline::Offer(std::uint64_t id, const Answer& answer, 
   slot->answers.push_back(answer);
   slot->wants_answer = false;
   const bool first_answer = slot->answers.size() == 1;
-  DecideSlot(*slot, outcome);  // ahead of time if it is not the head: decided again there
+  // Decided ahead of time if it is not the head (against the state it will be applied to, as far as
+  // the window tells), and again when it is.
+  if (slot == &slots_.front()) {
+    DecideSlot(*slot, state_, outcome);
+  } else {
+    const auto index = static_cast<std::size_t>(
+        std::find_if(slots_.begin(), slots_.end(), [&](const Slot& s) { return &s == slot; }) - slots_.begin());
+    bool complete = false;
+    DecideSlot(*slot, StateBefore(index, &complete), outcome);
+  }
   // Apply the head while it is decided; after a result that changes the run, or one a prediction
   // assumed, keep only the slots whose input is still the sequential climber's.
   while (!slots_.empty() && slots_.front().result) {

@@ -139,14 +139,18 @@ class RunPipeline {
   // How many of the window's slots, from the first, have exactly the input the sequential climber
   // gives that evaluation if the answered slots among them keep their answers (the basis rule above).
   std::size_t ValidPrefix();
+  // The state slot `index` will be applied to, as far as the window tells: state_ with the slots
+  // before it applied (each with the answer Assumed of it) up to the first unanswered one, those
+  // from there on assumed rejected; *complete says whether every slot before it is answered.
+  RunState StateBefore(std::size_t index, bool* complete) const;
   // Whether slot `index`'s first answer changes the run (or ends its budget) when applied after the
-  // slots before it; for a slot behind an unanswered one, as far as the basis tells.
+  // slots before it; for a slot behind an unanswered one, as far as StateBefore tells.
   bool AnswerChangesTheRun(std::size_t index) const;
   // Discards slots [from, end) into `outcome`, counting them as wasted.
   void DiscardFrom(std::size_t from, Outcome& outcome);
-  // Decides slot `slot` from its answers against `before` (its state when it is applied, or the
-  // current one ahead of time); records what happened in `outcome`.
-  void DecideSlot(Slot& slot, Outcome& outcome);
+  // Decides slot `slot` from its answers against `before` (the state it will be applied to, as far
+  // as known: StateBefore ahead of time); records what happened in `outcome`.
+  void DecideSlot(Slot& slot, const RunState& before, Outcome& outcome);
 
   const CampaignConfig& config_;
   VerifyPolicy policy_;

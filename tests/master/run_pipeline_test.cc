@@ -264,6 +264,26 @@ TEST(RunPipeline, PredictionsGoOnFromAnAdoptionWaitingForItsConfirmation) {
   EXPECT_EQ(run.state().speculation.wasted, 0);
 }
 
+TEST(RunPipeline, AnAnswerAheadIsDecidedAgainstTheStateItWillBeAppliedTo) {
+  const CampaignConfig config = PipelineConfig(50);
+  RunPipeline run = ChildPhase(config, VerifyPolicy::kAdopted);  // parent fitness 0.5
+  RunPipeline::Slot* head = run.Mandatory();
+  ASSERT_NE(head, nullptr);
+  head->dispatched = true;
+  const std::uint64_t adopted = head->id;
+  run.Offer(adopted, Answer{"a", Outcome(0.9)}, {});  // an adoption, to be confirmed
+  RunPipeline::Slot* ahead = run.Speculate(2);
+  ASSERT_NE(ahead, nullptr);
+  ahead->dispatched = true;
+  // 0.7 would be adopted against the current parent (0.5), but it is applied after the adoption of
+  // 0.9: a rejection, which needs no confirmation.
+  EXPECT_TRUE(run.Offer(ahead->id, Answer{"a", Outcome(0.7)}, {}).wants_answer.empty());
+  const RunPipeline::Outcome confirmed = run.Offer(adopted, Answer{"b", Outcome(0.9)}, {});
+  EXPECT_EQ(confirmed.applied, 2);
+  EXPECT_EQ(run.state().parent_fitness, 0.9);
+  EXPECT_EQ(run.state().lineage_length, 2);
+}
+
 TEST(RunPipeline, AConfirmationThatDisagreesDiscardsWhatWasPredictedFromTheFirstAnswer) {
   const CampaignConfig config = PipelineConfig(50);
   RunPipeline run = ChildPhase(config, VerifyPolicy::kAdopted);
