@@ -12,6 +12,7 @@
 # Usage: bench/campaign_throughput.sh [BUILD_DIR] [REPEATS]
 set -euo pipefail
 cd "$(dirname "$0")/.."
+. bench/lib.sh
 BUILD=${1:-build}
 REPEATS=${2:-3}
 CONFIG=bench/throughput.toml
@@ -26,7 +27,6 @@ timed() {
   }
   awk '{printf "%.3f %.2f\n", $1, $2 + $3}' "$tmp/time"
 }
-median() { tr ' ' '\n' | grep -v '^$' | sort -g | awk '{a[NR]=$1} END {print a[int((NR+1)/2)]}'; }
 
 declare -A walls
 for r in $(seq "$REPEATS"); do

@@ -7,6 +7,7 @@
 #        --verify of both runs; default the config's, adopted)
 set -euo pipefail
 cd "$(dirname "$0")/.."
+. bench/lib.sh
 BUILD=${1:-build}
 REPEATS=${2:-3}
 CONFIG=${3:-bench/one_run.toml}
@@ -16,18 +17,14 @@ declare -A times hashes
 for r in $(seq "$REPEATS"); do
   for k in 1 2; do
     rm -f "$tmp/k$k.db"*
-    start=$(date +%s.%N)
-    "$BUILD/cli/chainlab" run --db "$tmp/k$k.db" --config "$CONFIG" -j 2 -q --speculation "$k" \
-      ${VERIFY:+--verify "$VERIFY"} > /dev/null 2>&1
-    end=$(date +%s.%N)
-    t=$(echo "$end - $start" | bc -l)
+    t=$(wall_seconds "$BUILD/cli/chainlab" run --db "$tmp/k$k.db" --config "$CONFIG" -j 2 -q --speculation "$k" \
+      ${VERIFY:+--verify "$VERIFY"})
     times[$k]="${times[$k]:-} $t"
-    hashes[$k]=$("$BUILD/cli/chainlab" status --db "$tmp/k$k.db" --lineage-hash)
+    hashes[$k]=$(lineage_hash "$BUILD" "$tmp/k$k.db")
     useful=$(sqlite3 "$tmp/k$k.db" "SELECT CASE WHEN total(speculative_dispatched) > 0 THEN printf('%.0f%% of the speculative evaluations applied', 100.0 * total(speculative_applied) / total(speculative_dispatched)) ELSE 'no speculation' END FROM runs")
     printf 'repeat %d, speculation %d: %.2f s, lineage %s, %s\n' "$r" "$k" "$t" "${hashes[$k]}" "$useful"
   done
 done
-median() { tr ' ' '\n' | grep -v '^$' | sort -g | awk '{a[NR]=$1} END {print a[int((NR+1)/2)]}'; }
 m1=$(echo "${times[1]}" | median)
 m2=$(echo "${times[2]}" | median)
 echo "median wall time: speculation 1 $(printf '%.2f' "$m1") s, speculation 2 $(printf '%.2f' "$m2") s; ratio $(echo "$m1 / $m2" | bc -l | xargs printf '%.2f')"

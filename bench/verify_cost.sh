@@ -7,20 +7,18 @@
 #        one-run campaign bench/one_run.toml)
 set -euo pipefail
 cd "$(dirname "$0")/.."
+. bench/lib.sh
 BUILD=${1:-build}
 CONFIG=${2:-bench/one_run.toml}
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 declare -A wall results
 for v in none adopted all; do
-  start=$(date +%s.%N)
-  "$BUILD/cli/chainlab" run --db "$tmp/$v.db" --config "$CONFIG" -j 2 -q --verify "$v" > /dev/null 2>&1
-  end=$(date +%s.%N)
-  wall[$v]=$(echo "$end - $start" | bc -l)
+  wall[$v]=$(wall_seconds "$BUILD/cli/chainlab" run --db "$tmp/$v.db" --config "$CONFIG" -j 2 -q --verify "$v")
   applied=$(sqlite3 "$tmp/$v.db" "SELECT sum(evaluations) FROM runs")
   results[$v]=$(sqlite3 "$tmp/$v.db" "SELECT sum(evaluations) FROM workers")
   verified=$(sqlite3 "$tmp/$v.db" "SELECT sum(results_verified) FROM workers")
-  hash=$("$BUILD/cli/chainlab" status --db "$tmp/$v.db" --lineage-hash)
+  hash=$(lineage_hash "$BUILD" "$tmp/$v.db")
   printf 'verify %-7s %8.1f s  %7d applied  %7d results computed (%.3f per applied)  %6d confirmed  lineage %s\n' \
     "$v" "${wall[$v]}" "$applied" "${results[$v]}" "$(echo "${results[$v]} / $applied" | bc -l)" "$verified" "$hash"
 done

@@ -1,7 +1,7 @@
 // Finding and running the Python analysis scripts (analysis/*.py) from `chainlab report` and
 // `chainlab replay --frames`, and finding the dashboard's page: they are installed with chainlab under
-// share/chainlab/analysis, and run with Debian's /usr/bin/python3 (which has numpy, scipy and matplotlib; a pyenv
-// python3 may not).
+// share/chainlab/analysis (the page under share/chainlab/dashboard), and the scripts run with Debian's /usr/bin/python3
+// (which has numpy, scipy and matplotlib; a pyenv python3 may not).
 #pragma once
 
 #include <string>

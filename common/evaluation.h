@@ -65,7 +65,6 @@ inline constexpr double kSuccessFitness = 1.0 + kSuccessBackDistance;
 inline constexpr int kEarlyStopWindowSteps = 50;
 
 // "target" / "any", and its parser (errors name the bad input).
-
 std::string_view TouchRuleName(TouchRule rule);
 Result<TouchRule> ParseTouchRule(std::string_view name);
 

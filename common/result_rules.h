@@ -47,9 +47,9 @@ enum class ResultRule {
   kExplosion,
   kMeasurements,
   kRefused,    // checked by the master: an honest worker refuses no item the master makes
-  kNotLeased,  // checked by the master: a result only from a worker the item is leased to
+  kNotLeased,  // checked by the master: a result only from a worker the item is leased to (the last)
 };
-inline constexpr int kResultRuleCount = 9;
+inline constexpr int kResultRuleCount = static_cast<int>(ResultRule::kNotLeased) + 1;
 
 // "fitness_range", "success_threshold", "first_success_step", "steps_simulated", "early_stop",
 // "explosion", "measurements", "refused", "not_leased": the names the database records

@@ -1,5 +1,6 @@
 // Child processes, started and stopped one way everywhere: `chainlab run`'s local workers, the
-// worker supervisor's evaluator processes and the analysis scripts of `chainlab report`/`replay`.
+// worker supervisor's evaluator processes, the analysis scripts of `chainlab report`/`replay` and
+// the dashboard's replays (`chainlab replay` children).
 //   - A child dies with its parent (PR_SET_PDEATHSIG, SIGTERM), even one killed with SIGKILL; if
 //     the parent is gone before that took effect the child exits at once.
 //   - A program that cannot be executed is an error of the spawn (its errno comes back through a

@@ -10,7 +10,7 @@ MAIN_PACKAGES=(
   # build
   build-essential cmake pkg-config git
   # benchmarks, the network-namespace test and process inspection
-  bc iproute2 iptables procps
+  bc time iproute2 iptables procps
   # simulation and maths
   libode-dev libeigen3-dev
   # messaging and storage

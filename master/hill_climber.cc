@@ -142,6 +142,16 @@ bool ChangesTheRun(const Transition& t) {
   return t.adopted.has_value() || !t.scaffold.empty() || t.success.has_value();
 }
 
+bool MayChangeTheRun(const RunState& s, const EvaluationResult& result) {
+  switch (s.phase) {
+    case RunPhase::kInitial: return true;
+    case RunPhase::kChild: return result.success || result.fitness >= s.parent_fitness;
+    case RunPhase::kReevaluate: return result.success;
+    case RunPhase::kDone: return false;
+  }
+  return true;
+}
+
 EvaluationInput InputFor(const CampaignConfig& config, const RunState& s, const PendingEvaluation& pending) {
   EvaluationInput input;
   input.morphology = s.morphology;

@@ -140,8 +140,12 @@ Transition Apply(const CampaignConfig& config, RunState& state, const PendingEva
 // is void. A rejected child changes only counters (evaluations, generation, steps, CPU), and a
 // re-evaluation that does not succeed only the parent's recorded fitness, which decides later
 // adoptions but is no part of any evaluation's input: predictions made before them still hold.
-
 bool ChangesTheRun(const Transition& transition);
+
+// True if `result`, applied to `state` next, would change the run (ChangesTheRun): the initial
+// parent; a child as fit as the parent (adopted) or claiming a success; a re-evaluation that
+// succeeds. (A Failure() is known in advance and not judged here.)
+bool MayChangeTheRun(const RunState& state, const EvaluationResult& result);
 
 // True once the run's budget is spent (steps or CPU seconds, per the config).
 bool BudgetSpent(const CampaignConfig& config, const RunState& state);

@@ -17,18 +17,6 @@ std::uint64_t Bits(double x) {
   return bits;
 }
 
-// Whether an answer, applied to `s` (with every unanswered slot before it rejected), changes the
-// run: an adoption or a success.
-bool LooksLikeAChange(const RunState& s, const EvaluationResult& answer) {
-  switch (s.phase) {
-    case RunPhase::kChild: return answer.success || answer.fitness >= s.parent_fitness;
-    case RunPhase::kReevaluate: return answer.success;
-    case RunPhase::kInitial: return true;
-    case RunPhase::kDone: return false;
-  }
-  return true;
-}
-
 // The answer a prediction assumes of an answered slot: the decided one, else the first.
 const EvaluationResult& Assumed(const RunPipeline::Slot& slot) {
   return slot.result ? *slot.result : slot.answers.front().result;
@@ -71,13 +59,13 @@ RunPipeline::Slot* RunPipeline::Mandatory() {
 
 RunPipeline::Slot* RunPipeline::Speculate(int limit) {
   if (limit <= 1 || slots_.empty() || Computing() >= limit || window() >= kMaxSpeculation || done()) return nullptr;
-  Basis basis = AnsweredBasis();
+  Basis basis = BasisBefore(slots_.size());
   if (basis.ends) return nullptr;
   const RunState& from = basis.state ? *basis.state : state_;
   // An answer beyond the basis (waiting for an earlier slot) that will change the run voids
   // whatever would be predicted after it: predict nothing more until the slots before it are in.
   for (std::size_t i = static_cast<std::size_t>(basis.answered); i < slots_.size(); ++i) {
-    if (!slots_[i].answers.empty() && LooksLikeAChange(from, slots_[i].answers.front().result)) return nullptr;
+    if (!slots_[i].answers.empty() && MayChangeTheRun(from, slots_[i].answers.front().result)) return nullptr;
   }
   const int ahead = window() - basis.answered;
   std::optional<PendingEvaluation> predicted =
@@ -93,9 +81,10 @@ RunPipeline::Slot* RunPipeline::Speculate(int limit) {
   return &slots_.back();
 }
 
-RunPipeline::Basis RunPipeline::AnsweredBasis() const {
+RunPipeline::Basis RunPipeline::BasisBefore(std::size_t until) const {
   Basis basis;
-  for (const Slot& slot : slots_) {
+  for (std::size_t i = 0; i < until; ++i) {
+    const Slot& slot = slots_[i];
     if (slot.answers.empty()) break;
     if (!basis.state) {
       basis.state = state_;
@@ -110,10 +99,7 @@ RunPipeline::Basis RunPipeline::AnsweredBasis() const {
       basis.hypothesis = SplitMix64(basis.hypothesis ^ part);
     }
     if (basis.hypothesis == 0) basis.hypothesis = 1;
-    if (BudgetSpent(config_, *basis.state)) {
-      basis.ends = true;
-      break;
-    }
+    if (BudgetSpent(config_, *basis.state)) basis.ends = true;
   }
   return basis;
 }
@@ -134,26 +120,19 @@ std::size_t RunPipeline::ValidPrefix() {
   return slots_.size();
 }
 
-RunState RunPipeline::StateBefore(std::size_t index, bool* complete) const {
-  RunState s = state_;
-  *complete = true;
-  for (std::size_t i = 0; i < index; ++i) {
-    if (slots_[i].answers.empty()) {
-      *complete = false;
-      break;
-    }
-    Apply(config_, s, slots_[i].pending, Assumed(slots_[i]));
-  }
-  return s;
-}
-
-bool RunPipeline::AnswerChangesTheRun(std::size_t index) const {
-  bool complete = false;
-  RunState s = StateBefore(index, &complete);
+bool RunPipeline::AnswerChangesTheRun(std::size_t index, Basis before) const {
   const EvaluationResult& answer = slots_[index].answers.front().result;
-  if (!complete) return LooksLikeAChange(s, answer);
+  RunState s = before.state ? std::move(*before.state) : state_;
+  if (static_cast<std::size_t>(before.answered) < index) return MayChangeTheRun(s, answer);
   const Transition t = Apply(config_, s, slots_[index].pending, answer);
   return ChangesTheRun(t) || BudgetSpent(config_, s);
+}
+
+std::optional<std::size_t> RunPipeline::IndexOf(std::uint64_t id) const {
+  for (std::size_t i = 0; i < slots_.size(); ++i) {
+    if (slots_[i].id == id) return i;
+  }
+  return std::nullopt;
 }
 
 void RunPipeline::DiscardFrom(std::size_t from, Outcome& outcome) {
@@ -179,10 +158,8 @@ RunPipeline::Slot* RunPipeline::Undispatched() {
 }
 
 RunPipeline::Slot* RunPipeline::Find(std::uint64_t id) {
-  for (Slot& slot : slots_) {
-    if (slot.id == id) return &slot;
-  }
-  return nullptr;
+  const std::optional<std::size_t> index = IndexOf(id);
+  return index ? &slots_[*index] : nullptr;
 }
 
 void RunPipeline::Release(std::uint64_t id) {
@@ -216,35 +193,28 @@ void RunPipeline::DecideSlot(Slot& slot, const RunState& before, Outcome& outcom
 
 RunPipeline::Outcome RunPipeline::Offer(std::uint64_t id, const Answer& answer, const OnApplied& on_applied) {
   Outcome outcome;
-  Slot* slot = Find(id);
-  if (slot == nullptr || slot->result) {  // voided, unknown, or already decided
+  const std::optional<std::size_t> index = IndexOf(id);
+  if (!index || slots_[*index].result) {  // voided, unknown, or already decided
     outcome.stale = true;
     return outcome;
   }
+  Slot* slot = &slots_[*index];
   if (slot->answers.empty()) slot->dispatched = false;
   slot->answers.push_back(answer);
   slot->wants_answer = false;
   const bool first_answer = slot->answers.size() == 1;
   // Decided ahead of time if it is not the head (against the state it will be applied to, as far as
   // the window tells), and again when it is.
-  if (slot == &slots_.front()) {
-    DecideSlot(*slot, state_, outcome);
-  } else {
-    const auto index = static_cast<std::size_t>(
-        std::find_if(slots_.begin(), slots_.end(), [&](const Slot& s) { return &s == slot; }) - slots_.begin());
-    bool complete = false;
-    DecideSlot(*slot, StateBefore(index, &complete), outcome);
-  }
+  Basis before = BasisBefore(*index);  // (for the head: no copy, the run's state)
+  DecideSlot(*slot, before.state ? *before.state : state_, outcome);
   // Apply the head while it is decided; after a result that changes the run, or one a prediction
   // assumed, keep only the slots whose input is still the sequential climber's.
   while (!slots_.empty() && slots_.front().result) {
     Slot& front = slots_.front();
-    if (!front.verified && NeedsVerification(policy_, state_, *front.result)) {
-      // Decided ahead of time against another state: this one asks for a confirmation.
+    if (!front.verified) {  // decided ahead of time (one answer): decided again against this state
       front.result.reset();
-      if (!front.wants_answer) outcome.wants_answer.push_back(front.id);
-      front.wants_answer = true;
-      break;
+      DecideSlot(front, state_, outcome);
+      if (!front.result) break;  // this state asks for a confirmation
     }
     Slot head = std::move(front);
     slots_.pop_front();
@@ -278,12 +248,10 @@ RunPipeline::Outcome RunPipeline::Offer(std::uint64_t id, const Answer& answer, 
   }
   // An answer that will change the run, in ahead of its turn (or waiting for its confirmation):
   // the slots after it were predicted assuming it would not.
-  if (first_answer) {
-    for (std::size_t i = 0; i < slots_.size(); ++i) {
-      if (slots_[i].id != id) continue;
-      if (i + 1 < slots_.size() && AnswerChangesTheRun(i)) DiscardFrom(i + 1, outcome);
-      break;
-    }
+  // (Nothing applied means nothing moved: the slot is still at *index, and `before` still its state.)
+  if (first_answer && outcome.applied == 0 && *index + 1 < slots_.size() &&
+      AnswerChangesTheRun(*index, std::move(before))) {
+    DiscardFrom(*index + 1, outcome);
   }
   return outcome;
 }

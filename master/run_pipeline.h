@@ -40,7 +40,7 @@ namespace chainlab {
 // The id of a run's evaluation on the wire: a hash of (run, evaluation ordinal, the number of
 // decisions the run had made: adoptions + successes + easings, and `hypothesis`: 0 for a
 // prediction from the run's state, else a hash of the answers the prediction assumed and where they
-// start, HypothesisOf). Two evaluations with the same id have the same input, so a late or repeated
+// start: the basis's). Two evaluations with the same id have the same input, so a late or repeated
 // result for an id is the right answer for it; one predicted before a decision that voided it gets
 // an id no later evaluation has. Never 0.
 std::uint64_t EvaluationId(int run_id, std::int64_t ordinal, const RunState& state_at_prediction,
@@ -127,29 +127,31 @@ class RunPipeline {
   bool FinishIfSpent();
 
  private:
-  // The window's leading answered slots applied to a copy of the state (each with the answer a
-  // prediction assumes of it: Assumed): what the next prediction is made from.
+  // The window's leading answered slots before `until` applied to a copy of the state (each with
+  // the answer a prediction assumes of it: Assumed), up to the first unanswered one or the end of
+  // the budget: what the next prediction is made from (until = window()), and the state a slot will
+  // be applied to as far as the window tells (until = its index; the slots after the first
+  // unanswered one assumed rejected).
   struct Basis {
     std::optional<RunState> state;  // nullopt: the first slot is not answered (the basis is state_)
-    int answered = 0;               // the leading answered slots
-    std::uint64_t hypothesis = 0;   // HypothesisOf their answers (0: none)
+    int answered = 0;               // the leading answered slots applied
+    std::uint64_t hypothesis = 0;   // a hash of their answers and where they start (0: none)
     bool ends = false;              // the budget ends within them: nothing follows
   };
-  Basis AnsweredBasis() const;
+  Basis BasisBefore(std::size_t until) const;
   // How many of the window's slots, from the first, have exactly the input the sequential climber
   // gives that evaluation if the answered slots among them keep their answers (the basis rule above).
   std::size_t ValidPrefix();
-  // The state slot `index` will be applied to, as far as the window tells: state_ with the slots
-  // before it applied (each with the answer Assumed of it) up to the first unanswered one, those
-  // from there on assumed rejected; *complete says whether every slot before it is answered.
-  RunState StateBefore(std::size_t index, bool* complete) const;
   // Whether slot `index`'s first answer changes the run (or ends its budget) when applied after the
-  // slots before it; for a slot behind an unanswered one, as far as StateBefore tells.
-  bool AnswerChangesTheRun(std::size_t index) const;
+  // slots before it (`before`: BasisBefore(index)); for a slot behind an unanswered one, as far as
+  // that basis tells (MayChangeTheRun).
+  bool AnswerChangesTheRun(std::size_t index, Basis before) const;
+  // The index of slot `id` in the window, or nullopt.
+  std::optional<std::size_t> IndexOf(std::uint64_t id) const;
   // Discards slots [from, end) into `outcome`, counting them as wasted.
   void DiscardFrom(std::size_t from, Outcome& outcome);
   // Decides slot `slot` from its answers against `before` (the state it will be applied to, as far
-  // as known: StateBefore ahead of time); records what happened in `outcome`.
+  // as known: BasisBefore ahead of time); records what happened in `outcome`.
   void DecideSlot(Slot& slot, const RunState& before, Outcome& outcome);
 
   const CampaignConfig& config_;

@@ -10,12 +10,12 @@ int Scheduler::SpeculationLimit(int room) const {
   return std::clamp((room + active - 1) / active, 1, kMaxSpeculation);
 }
 
-void Scheduler::AddItem(wire::EvaluationRequest* request, int run_id, const RunPipeline::Slot& slot) {
+void Scheduler::AddItem(wire::EvaluationRequest* request, int run_id, const RunPipeline::Slot& slot, bool speculative) {
   wire::EvaluationItem* item = request->add_items();
   const PendingEvaluation& p = slot.pending;
   ToWire(queue_.run(run_id).state().morphology, p.genome, p.target_distance, p.steps, p.seed, wire_rules_, slot.id,
          static_cast<std::uint64_t>(run_id), item);
-  item->set_speculative(slot.speculative);
+  item->set_speculative(speculative);
 }
 
 Clock::time_point Scheduler::LeaseDeadline(const RunPipeline::Slot& slot) const {
@@ -50,9 +50,8 @@ void Scheduler::DispatchReplicas(int prefetch, std::map<std::string, wire::Envel
           "(this catches a flaky machine, not a broken build; connect more workers for more)");
     }
     wire::EvaluationRequest* request = requests[verifier->identity].mutable_request();
-    AddItem(request, run_id, *slot);
     // A confirmation holds its run up: the worker evaluates it before the items it holds ahead.
-    request->mutable_items(request->items_size() - 1)->set_speculative(false);
+    AddItem(request, run_id, *slot, /*speculative=*/false);
     leases_.emplace(id, Lease{run_id, verifier->identity, LeaseDeadline(*slot), /*replica=*/true, alone});
     ++verifier->in_flight;
   }
@@ -79,7 +78,7 @@ void Scheduler::Dispatch() {
         exhausted = true;  // nothing left to dispatch for anyone
         break;
       }
-      AddItem(request, item->run_id, *item->slot);
+      AddItem(request, item->run_id, *item->slot, item->slot->speculative);
       leases_.emplace(item->slot->id, Lease{item->run_id, identity, LeaseDeadline(*item->slot)});
       ++worker.in_flight;
     }

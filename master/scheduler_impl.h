@@ -170,6 +170,8 @@ class Scheduler {
   // The counts of a worker by id: the connected one's, or a record of their own (it left).
   WorkerCounts& CountFor(const std::string& worker_id);
   std::string IdentityOf(const std::string& worker_id);
+  // The connected worker with this worker id, or nullptr.
+  Worker* ConnectedById(const std::string& worker_id);
 
   // Evaluation `id` (voided) is no longer needed: every lease of it ends now and its holders are
   // asked to drop it (SendCancels); a result that comes anyway is counted as waste.
@@ -184,7 +186,8 @@ class Scheduler {
   // (with their prefetch) shared among the runs not done.
   int SpeculationLimit(int room) const;
 
-  void AddItem(wire::EvaluationRequest* request, int run_id, const RunPipeline::Slot& slot);
+  // `speculative`: what the worker is told (a confirmation is not, whatever its slot: it holds its run up).
+  void AddItem(wire::EvaluationRequest* request, int run_id, const RunPipeline::Slot& slot, bool speculative);
 
   Clock::time_point LeaseDeadline(const RunPipeline::Slot& slot) const;
 
@@ -236,7 +239,7 @@ class Scheduler {
   std::unordered_map<std::uint64_t, Former> former_;           // evaluation id -> workers that held it
   std::map<std::string, std::vector<std::uint64_t>> cancels_;  // worker identity -> ids to cancel
   std::map<std::string, WorkerCounts> departed_counts_;        // worker id -> counts, for workers gone
-  std::int64_t applied_ = 0, ignored_ = 0, speculative_applied_ = 0, speculative_wasted_ = 0;
+  std::int64_t applied_ = 0, speculative_applied_ = 0, speculative_wasted_ = 0;
   std::int64_t cut_off_ = 0, disagreements_ = 0;
   int alone_warned_ = 0;
   std::int64_t start_steps_ = 0;

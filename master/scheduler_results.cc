@@ -120,7 +120,6 @@ void Scheduler::HandleResult(const std::string& identity, const wire::Evaluation
 void Scheduler::HandleUnleased(const std::string& identity, const wire::EvaluationResult& wire_result) {
   Worker* worker = pool_.Find(identity);
   const std::uint64_t id = wire_result.evaluation_id();
-  ++ignored_;
   if (auto voided = voided_.find(id); voided != voided_.end()) {
     if (wire_result.error().empty()) {
       RunPipeline& run = queue_.run(voided->second.run_id);
@@ -185,18 +184,21 @@ void Scheduler::Irreproducible(int run_id, std::uint64_t id) {
   spdlog::error("{}", fatal_.message());
 }
 
-WorkerCounts& Scheduler::CountFor(const std::string& worker_id) {
+Worker* Scheduler::ConnectedById(const std::string& worker_id) {
   for (auto& [identity, w] : pool_.connected()) {
-    if (w.record.worker_id == worker_id) return w.counts;
+    if (w.record.worker_id == worker_id) return &w;
   }
-  return departed_counts_[worker_id];
+  return nullptr;
+}
+
+WorkerCounts& Scheduler::CountFor(const std::string& worker_id) {
+  Worker* w = ConnectedById(worker_id);
+  return w ? w->counts : departed_counts_[worker_id];
 }
 
 std::string Scheduler::IdentityOf(const std::string& worker_id) {
-  for (const auto& [identity, w] : pool_.connected()) {
-    if (w.record.worker_id == worker_id) return identity;
-  }
-  return "";
+  Worker* w = ConnectedById(worker_id);
+  return w ? w->identity : "";
 }
 
 void Scheduler::CancelAll(int run_id, std::uint64_t id) {

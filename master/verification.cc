@@ -35,13 +35,9 @@ bool NeedsVerification(VerifyPolicy policy, const RunState& before, const Evalua
     case VerifyPolicy::kAll: return true;
     case VerifyPolicy::kAdopted: break;
   }
-  switch (before.phase) {
-    case RunPhase::kInitial: return true;     // always adopted
-    case RunPhase::kReevaluate: return true;  // the parent's fitness from now on, and perhaps a harden
-    case RunPhase::kChild: return first.success || first.fitness >= before.parent_fitness;
-    case RunPhase::kDone: return false;
-  }
-  return true;
+  // What reaches the lineage: whatever changes the run, and every re-evaluation (the parent's
+  // fitness from now on, which decides every later adoption).
+  return before.phase == RunPhase::kReevaluate || MayChangeTheRun(before, first);
 }
 
 bool SameAnswer(const EvaluationResult& a, const EvaluationResult& b) {

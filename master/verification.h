@@ -36,8 +36,8 @@ inline constexpr std::size_t kMaxAnswers = 4;
 
 // Whether `first`, the first answer for the next evaluation of a run in state `before`, must be
 // confirmed before it is applied under `policy` (above). Also used ahead of time (for evaluations
-// predicted after the next one) with the run's current state: then it may be wrong either way, and
-// is decided again when the result reaches the head of the run.
+// predicted after the next one) with the state the window says they will be applied to: then it may
+// be wrong either way, and is decided again when the result reaches the head of the run.
 bool NeedsVerification(VerifyPolicy policy, const RunState& before, const EvaluationResult& first);
 
 // Bit-identical in what the run's decisions read: fitness, success, first success step, steps.

@@ -3,7 +3,6 @@
 namespace chainlab {
 
 std::optional<std::string> WorkerConduct::Invalid(const ResultViolation& violation, double now) {
-  ++rejected_;
   ++by_rule_[static_cast<std::size_t>(violation.rule)];
   ++in_a_row_;
   recent_.push_back(now);

@@ -29,15 +29,11 @@ class WorkerConduct {
   // (first_success_step: 3), the last: first_success_step 150 with 100 steps simulated".
   std::optional<std::string> Invalid(const ResultViolation& violation, double now);
 
-  std::int64_t rejected() const { return rejected_; }
-  const std::array<std::int64_t, kResultRuleCount>& by_rule() const { return by_rule_; }
-
  private:
   std::string Summary() const;  // the rules broken so far, with counts
 
   int in_a_row_ = 0;
   std::deque<double> recent_;  // times of the invalid results within the window
-  std::int64_t rejected_ = 0;
   std::array<std::int64_t, kResultRuleCount> by_rule_{};
 };
 

@@ -16,6 +16,8 @@
 
 #include <zmq.h>
 
+#include "common/read_file.h"
+
 namespace chainlab {
 namespace {
 
@@ -44,11 +46,7 @@ Result<std::string> ReadWholeFile(const std::string& path) {
     return Status::InvalidArgument(path + " is " + std::to_string(size) +
                                    " bytes: too large for a key file or allow-list");
   }
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return Status::IoError("cannot read " + path + ": " + std::strerror(errno));
-  std::ostringstream text;
-  text << in.rdbuf();
-  return text.str();
+  return ReadFileText(path);
 }
 
 // Writes `text` to a new temporary file beside `path` with `mode` (whatever the umask), synced.

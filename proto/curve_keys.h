@@ -82,7 +82,6 @@ Result<std::vector<std::string>> ReadAllowList(const std::string& path);
 std::string AllowListSignature(const std::string& path);
 
 // Reads a file holding exactly one public key in the allow-list format (e.g. MASTER.pub).
-
 Result<std::string> ReadPublicKeyFile(const std::string& path);
 
 }  // namespace chainlab

@@ -93,8 +93,9 @@ class Session {
     last_sent_ = last_hello_ = Clock::now();
   }
 
-  // Reads the handshake failures: true if the master's ZAP handler refused our key (for good: the
-  // allow-list is read when the master starts). Other failures are logged, each kind once per session.
+  // Reads the handshake failures: true if the master's ZAP handler refused our key (for good: this
+  // evaluator exits; a key listed later is taken by a new worker, e.g. systemd's restart). Other
+  // failures are logged, each kind once per session.
   bool HandshakeRefused() {
     for (const HandshakeFailure& failure : monitor_->Drain()) {
       if (failure.kind == HandshakeFailure::Kind::kAuth) {

@@ -10,7 +10,6 @@ namespace chainlab {
 
 // Fitness is a hash of the genome and distance in [0, 1), or above 1.825 for a success (one item in
 // a thousand), steps as requested, no CPU time: a result that keeps the result rules.
-
 EvaluationResult NullEvaluation(const wire::EvaluationItem& item);
 
 }  // namespace chainlab

@@ -6,6 +6,8 @@
 #include <filesystem>
 #include <fstream>
 
+#include "common/read_file.h"
+
 namespace chainlab {
 namespace {
 
@@ -118,14 +120,14 @@ std::string RequestToken(std::string_view authorization, std::string_view cookie
 Result<std::map<std::string, StaticFile>> StaticFiles(const std::string& web_dir, const std::string& three_dir) {
   namespace fs = std::filesystem;
   std::map<std::string, StaticFile> files{
-      {"/", {web_dir + "/index.html", "text/html; charset=utf-8"}},
-      {"/index.html", {web_dir + "/index.html", "text/html; charset=utf-8"}},
-      {"/app.js", {web_dir + "/app.js", "text/javascript; charset=utf-8"}},
-      {"/style.css", {web_dir + "/style.css", "text/css; charset=utf-8"}},
-      {"/charts.js", {web_dir + "/charts.js", "text/javascript; charset=utf-8"}},
-      {"/replay.js", {web_dir + "/replay.js", "text/javascript; charset=utf-8"}},
-      {"/three.min.js", {three_dir + "/three.min.js", "text/javascript; charset=utf-8"}},
-      {"/OrbitControls.js", {three_dir + "/examples/js/controls/OrbitControls.js", "text/javascript; charset=utf-8"}},
+      {"/", {web_dir + "/index.html", "text/html; charset=utf-8", {}}},
+      {"/index.html", {web_dir + "/index.html", "text/html; charset=utf-8", {}}},
+      {"/app.js", {web_dir + "/app.js", "text/javascript; charset=utf-8", {}}},
+      {"/style.css", {web_dir + "/style.css", "text/css; charset=utf-8", {}}},
+      {"/charts.js", {web_dir + "/charts.js", "text/javascript; charset=utf-8", {}}},
+      {"/replay.js", {web_dir + "/replay.js", "text/javascript; charset=utf-8", {}}},
+      {"/three.min.js", {three_dir + "/three.min.js", "text/javascript; charset=utf-8", {}}},
+      {"/OrbitControls.js", {three_dir + "/examples/js/controls/OrbitControls.js", "text/javascript; charset=utf-8", {}}},
   };
   std::string missing;
   for (const auto& [url, file] : files) {
@@ -133,6 +135,11 @@ Result<std::map<std::string, StaticFile>> StaticFiles(const std::string& web_dir
     if (!fs::is_regular_file(file.path, ec)) missing += (missing.empty() ? "" : ", ") + file.path;
   }
   if (!missing.empty()) return Status::NotFound("the dashboard's files are missing: " + missing);
+  for (auto& [url, file] : files) {
+    Result<std::string> content = ReadFileText(file.path);
+    if (!content.ok()) return content.status();
+    file.content = std::move(content).value();
+  }
   return files;
 }
 

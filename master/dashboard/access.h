@@ -40,14 +40,17 @@ bool ConstantTimeEquals(std::string_view a, std::string_view b);
 // query parameter "token" (the first visit's link); empty if none.
 std::string RequestToken(std::string_view authorization, std::string_view cookie_header, std::string_view query_token);
 
-// A static file the dashboard serves: where it is and its Content-Type.
+// A static file the dashboard serves: where it is, its Content-Type and its bytes (read once, at
+// start-up).
 struct StaticFile {
   std::string path;
   std::string content_type;
+  std::string content;
 };
 
 // The URL paths of the page (/, /index.html, /app.js, /charts.js, /replay.js, /style.css) in `web_dir` and of three.js
-// (/three.min.js, /OrbitControls.js) in `three_dir`. Errors name every file that is missing.
+// (/three.min.js, /OrbitControls.js) in `three_dir`, each with its contents. Errors name every file that
+// is missing, or the first that cannot be read.
 Result<std::map<std::string, StaticFile>> StaticFiles(const std::string& web_dir, const std::string& three_dir);
 
 }  // namespace chainlab

@@ -105,14 +105,14 @@ void ReplayEndpoint(DashboardServer::Impl& impl, const httplib::Request& req, ht
                      "no run " + std::to_string(*run) + " (the campaign has runs 0 to " +
                          std::to_string(impl.reader->config().total_runs() - 1) + ")");
   }
-  auto pick = impl.reader->FindController(static_cast<int>(*run), success, *number);
-  if (!pick.ok()) return SendError(res, 500, pick.status().message());
-  if (!pick.value()) {
+  auto generation = impl.reader->GenerationOf(static_cast<int>(*run), success, *number);
+  if (!generation.ok()) return SendError(res, 500, generation.status().message());
+  if (!generation.value()) {
     return SendError(res, 404,
                      "run " + std::to_string(*run) + " has no " + (success ? "success " : "lineage entry ") +
                          std::to_string(*number) + " (yet)");
   }
-  ReplayKey key{static_cast<int>(*run), success, *number, pick.value()->generation};
+  ReplayKey key{static_cast<int>(*run), success, *number, *generation.value()};
   ReplayState state = impl.replays->Request(key);
   switch (state.phase) {
     case ReplayState::Phase::kDone: return SendJson(res, state.result->dump());

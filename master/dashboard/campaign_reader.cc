@@ -35,12 +35,6 @@ json RunRow(const Statement& q) {
           {"evaluation_steps", q.Int(16)}};
 }
 
-bool TableExists(Database& db, const char* name) {
-  Statement q = db.Prepare("SELECT 1 FROM sqlite_schema WHERE type = 'table' AND name = :name");
-  q.Bind(":name", name);
-  return q.ok() && q.Step();
-}
-
 }  // namespace
 
 Result<std::unique_ptr<CampaignReader>> CampaignReader::Open(const std::string& path) {
@@ -121,7 +115,7 @@ Result<json> CampaignReader::Campaign(double now) {
     c["rate"] = nullptr;
     c["eta_seconds"] = c["runs_active"].get<std::int64_t>() == 0 ? json(0.0) : json(nullptr);
     c["master_seen_seconds_ago"] = nullptr;
-    if (schema_version_ >= 3 && TableExists(db_, "master_progress")) {
+    if (schema_version_ >= 3) {  // (the migration to 3 made master_progress)
       Statement last = db_.Prepare(
           "SELECT at, evaluations, steps_spent, cpu_seconds_spent FROM master_progress ORDER BY at DESC LIMIT 1");
       if (last.ok() && last.Step()) {
@@ -321,19 +315,16 @@ Result<Fig4Input> CampaignReader::Fig4Data() {
   });
 }
 
-Result<std::optional<ControllerPick>> CampaignReader::FindController(int run_id, bool success, std::int64_t number) {
-  return InRead<std::optional<ControllerPick>>([&]() -> Result<std::optional<ControllerPick>> {
-    Statement q = db_.Prepare(success ? "SELECT generation, fitness, target_distance FROM successes "
-                                        "WHERE run_id = :run AND seq = :number"
-                                      : "SELECT generation, fitness, target_distance FROM lineage "
-                                        "WHERE run_id = :run AND ordinal = :number");
+Result<std::optional<std::int64_t>> CampaignReader::GenerationOf(int run_id, bool success, std::int64_t number) {
+  return InRead<std::optional<std::int64_t>>([&]() -> Result<std::optional<std::int64_t>> {
+    Statement q = db_.Prepare(success ? "SELECT generation FROM successes WHERE run_id = :run AND seq = :number"
+                                      : "SELECT generation FROM lineage WHERE run_id = :run AND ordinal = :number");
     q.Bind(":run", run_id).Bind(":number", number);
     if (!q.Step()) {
       if (!q.error().ok()) return q.error();
-      return std::optional<ControllerPick>();
+      return std::optional<std::int64_t>();
     }
-    ControllerPick pick{run_id, success, number, q.Int(0), q.Real(1), q.Real(2)};
-    return std::optional<ControllerPick>(pick);
+    return std::optional<std::int64_t>(q.Int(0));
   });
 }
 

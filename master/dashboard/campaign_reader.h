@@ -28,16 +28,6 @@ inline constexpr double kRateWindowSeconds = 60.0;
 // A master that wrote no progress row for this long is taken as not running.
 inline constexpr double kMasterIdleSeconds = 20.0;
 
-// What a replay re-evaluates, as found in the database.
-struct ControllerPick {
-  int run_id = 0;
-  bool success = false;         // a success (by seq), else a lineage entry (by ordinal)
-  std::int64_t number = 0;      // the success seq or the lineage ordinal
-  std::int64_t generation = 0;  // when it succeeded, or was adopted
-  double recorded_fitness = 0;
-  double target_distance = 0;
-};
-
 class CampaignReader {
  public:
   // Opens `path` read-only after the checks `chainlab status` and `chainlab report` make: a missing
@@ -46,7 +36,6 @@ class CampaignReader {
   static Result<std::unique_ptr<CampaignReader>> Open(const std::string& path);
 
   const CampaignConfig& config() const { return config_; }
-  int schema_version() const { return schema_version_; }
 
   // PRAGMA data_version: changes whenever another connection (the master) has committed.
   Result<std::int64_t> DataVersion();
@@ -61,8 +50,9 @@ class CampaignReader {
   Result<std::optional<nlohmann::json>> Run(int run_id);
   // What Fig. 4 is computed from (master/dashboard/fig4.h).
   Result<Fig4Input> Fig4Data();
-  // Success `seq` (success) or lineage entry `ordinal` of a run; nullopt if there is none.
-  Result<std::optional<ControllerPick>> FindController(int run_id, bool success, std::int64_t number);
+  // The generation of a run's success `seq` (success) or lineage entry `ordinal` (when it succeeded,
+  // or was adopted): what a replay re-evaluates; nullopt if there is none.
+  Result<std::optional<std::int64_t>> GenerationOf(int run_id, bool success, std::int64_t number);
 
  private:
   CampaignReader(Database db, CampaignConfig config, int schema_version)

@@ -5,6 +5,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "common/read_file.h"
 #include "common/subprocess.h"
 #include "master/dashboard/trace_json.h"
 
@@ -18,11 +19,10 @@ constexpr std::chrono::milliseconds kStopGrace = 3s;     // SIGTERM to SIGKILL f
 constexpr std::size_t kMaxErrorText = 600;               // of a failed child's stderr, in the error
 constexpr int kMaxFailedKept = 64;                       // failures not asked for again yet
 
+// The child's output file `path`, or "" if there is none.
 std::string ReadText(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream out;
-  out << in.rdbuf();
-  return out.str();
+  Result<std::string> text = ReadFileText(path);
+  return text.ok() ? std::move(text).value() : std::string();
 }
 
 std::string Describe(const ReplayKey& k) {

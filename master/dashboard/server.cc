@@ -2,8 +2,6 @@
 
 #include <spdlog/spdlog.h>
 
-#include <fstream>
-#include <sstream>
 #include <thread>
 
 #include "master/dashboard/server_impl.h"
@@ -16,13 +14,6 @@ using namespace std::chrono_literals;
 constexpr std::size_t kMaxPayload = 1024;               // bytes of a request body (only GETs are served)
 constexpr std::chrono::milliseconds kStopPoll = 100ms;  // how often Serve() looks at the stop flag
 constexpr int kSocketTimeoutSeconds = 10;
-
-std::string ReadText(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream out;
-  out << in.rdbuf();
-  return out.str();
-}
 
 // The host part of a Host header: "127.0.0.1:8080" -> "127.0.0.1", "[::1]:8080" -> "::1".
 std::string HostOf(const std::string& header) {
@@ -86,10 +77,8 @@ void AddStaticRoutes(DashboardServer::Impl& impl) {
   impl.http.Get(R"(.*)", [&impl](const httplib::Request& req, httplib::Response& res) {
     auto it = impl.files.find(req.path);
     if (it == impl.files.end()) return SendError(res, 404, "no file " + req.path);
-    std::string body = ReadText(it->second.path);
-    if (body.empty()) return SendError(res, 500, "cannot read " + it->second.path);
     res.set_header("Cache-Control", "no-cache");
-    res.set_content(std::move(body), it->second.content_type.c_str());
+    res.set_content(it->second.content, it->second.content_type.c_str());
   });
 }
 

@@ -87,7 +87,9 @@ TEST(WireEnvelope, AnotherProtocolVersionIsNamed) {
   auto decoded = Decode(envelope.SerializeAsString());
   ASSERT_FALSE(decoded.ok());
   EXPECT_TRUE(Contains(decoded.message(), "99"));
-  EXPECT_TRUE(Contains(decoded.message(), "(" + std::to_string(kProtocolVersion) + ")"));
+  std::string ours = "(";  // (not "(" + ...: GCC 12 warns falsely on it, -Wrestrict)
+  ours += std::to_string(kProtocolVersion) + ")";
+  EXPECT_TRUE(Contains(decoded.message(), ours));
   EXPECT_EQ(decoded.error(), DecodeError::kProtocolVersion);
   EXPECT_EQ(decoded.reject_code(), wire::REJECT_PROTOCOL_VERSION);
   EXPECT_TRUE(decoded.fatal()) << "another version cannot be fixed by retrying";
