@@ -12,8 +12,19 @@
 #include <system_error>
 
 #include "common/genome.h"
+#include "common/morphology.h"
+#include "common/rng.h"
 
 namespace chainlab::testing {
+
+// The standard quadruped's genome shape (209 genes).
+inline GenomeShape Quadruped() { return GenomeShape::For(Morphology::kQuadruped, NeuronLayout::kStandard); }
+
+// A random quadruped genome inside the paper's ranges, drawn with `seed`.
+inline Genome ValidQuadruped(std::uint64_t seed = 3) {
+  Rng rng(seed);
+  return RandomGenome(Quadruped(), PaperRanges(), rng);
+}
 
 // Passes if `text` contains `part`; the failure shows both.
 inline ::testing::AssertionResult Contains(std::string_view text, std::string_view part) {

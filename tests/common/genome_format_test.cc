@@ -21,22 +21,10 @@ namespace chainlab {
 namespace {
 
 using testing::Contains;
+using testing::Quadruped;
 using testing::SameGenome;
-
-GenomeShape Quadruped() { return GenomeShape::For(Morphology::kQuadruped, NeuronLayout::kStandard); }
-
-Genome ValidQuadruped(std::uint64_t seed = 3) {
-  Rng rng(seed);
-  return RandomGenome(Quadruped(), PaperRanges(), rng);
-}
-
-// A fresh, empty directory for one test.
-std::filesystem::path MakeTempDir(const std::string& name) {
-  const std::filesystem::path dir = std::filesystem::path(::testing::TempDir()) / ("chainlab_genome_test_" + name);
-  std::filesystem::remove_all(dir);
-  std::filesystem::create_directories(dir);
-  return dir;
-}
+using testing::ScratchDir;
+using testing::ValidQuadruped;
 
 TEST(Genome, FormatParseRoundTripIsBitIdentical) {
   for (std::uint64_t seed = 0; seed < 5; ++seed) {
@@ -152,7 +140,8 @@ TEST(Genome, ParseDoesNotCheckRanges) {
 }
 
 TEST(Genome, ReadGenomeFileReadsWhatFormatWrote) {
-  const std::filesystem::path dir = MakeTempDir("read");
+  const ScratchDir scratch;
+  const std::filesystem::path& dir = scratch.path();
   const std::string path = (dir / "parent.genome").string();
   const Genome genome = ValidQuadruped(11);
   {
@@ -162,38 +151,38 @@ TEST(Genome, ReadGenomeFileReadsWhatFormatWrote) {
   const Result<Genome> read = ReadGenomeFile(path, Quadruped());
   ASSERT_TRUE(read.ok()) << read.status().message();
   EXPECT_TRUE(SameGenome(read.value(), genome));
-  std::filesystem::remove_all(dir);
 }
 
 TEST(Genome, ReadGenomeFileOnMissingPathNamesThePath) {
-  const std::filesystem::path dir = MakeTempDir("missing");
+  const ScratchDir scratch;
+  const std::filesystem::path& dir = scratch.path();
   const std::string path = (dir / "no-such.genome").string();
   const Result<Genome> read = ReadGenomeFile(path, Quadruped());
   ASSERT_FALSE(read.ok());
   EXPECT_TRUE(Contains(read.status().message(), path));
   EXPECT_TRUE(Contains(read.status().message(), std::strerror(ENOENT)));  // the reason
-  std::filesystem::remove_all(dir);
 }
 
 TEST(Genome, ReadGenomeFileOnADirectoryIsAnErrorNamingThePath) {
-  const std::filesystem::path dir = MakeTempDir("directory");
+  const ScratchDir scratch;
+  const std::filesystem::path& dir = scratch.path();
   const Result<Genome> read = ReadGenomeFile(dir.string(), Quadruped());
   ASSERT_FALSE(read.ok());
   EXPECT_TRUE(Contains(read.status().message(), dir.string()));
-  std::filesystem::remove_all(dir);
 }
 
 TEST(Genome, ReadGenomeFileOnADirectoryGivesTheReason) {
-  const std::filesystem::path dir = MakeTempDir("directory_reason");
+  const ScratchDir scratch;
+  const std::filesystem::path& dir = scratch.path();
   const Result<Genome> read = ReadGenomeFile(dir.string(), Quadruped());
   ASSERT_FALSE(read.ok());
   EXPECT_EQ(read.status().code(), Status::Code::kIoError);
   EXPECT_TRUE(Contains(read.status().message(), std::strerror(EISDIR)));
-  std::filesystem::remove_all(dir);
 }
 
 TEST(Genome, ReadGenomeFileWithABadTokenNamesPathAndLine) {
-  const std::filesystem::path dir = MakeTempDir("badtoken");
+  const ScratchDir scratch;
+  const std::filesystem::path& dir = scratch.path();
   const std::string path = (dir / "bad.genome").string();
   {
     std::ofstream out(path);
@@ -204,7 +193,6 @@ TEST(Genome, ReadGenomeFileWithABadTokenNamesPathAndLine) {
   EXPECT_TRUE(Contains(read.status().message(), path));
   EXPECT_TRUE(Contains(read.status().message(), "line 3"));
   EXPECT_TRUE(Contains(read.status().message(), "seven"));
-  std::filesystem::remove_all(dir);
 }
 
 }  // namespace

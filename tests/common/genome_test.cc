@@ -22,9 +22,9 @@ namespace chainlab {
 namespace {
 
 using testing::Contains;
+using testing::Quadruped;
 using testing::SameGenome;
-
-GenomeShape Quadruped() { return GenomeShape::For(Morphology::kQuadruped, NeuronLayout::kStandard); }
+using testing::ValidQuadruped;
 
 // A genome of `shape` whose gene i holds the value i, so that an accessor's flat index can be read
 // back from the value it returns.
@@ -295,11 +295,6 @@ TEST(Genome, RandomGenomeDrawsInFlatIndexOrderOneDrawPerGene) {
 }
 
 // ---- validation --------------------------------------------------------------------------------
-
-Genome ValidQuadruped(std::uint64_t seed = 3) {
-  Rng rng(seed);
-  return RandomGenome(Quadruped(), PaperRanges(), rng);
-}
 
 TEST(Genome, ValidateAcceptsAValidGenome) {
   const Status status = ValidateGenome(ValidQuadruped(), Quadruped(), PaperRanges());

@@ -12,11 +12,12 @@
 #include "common/genome.h"
 #include "common/morphology.h"
 #include "common/rng.h"
+#include "tests/test_util.h"
 
 namespace chainlab {
 namespace {
 
-GenomeShape Quadruped() { return GenomeShape::For(Morphology::kQuadruped, NeuronLayout::kStandard); }
+using testing::Quadruped;
 
 Genome RandomParent(GenomeShape shape, std::uint64_t seed) {
   Rng rng(seed);

@@ -20,13 +20,7 @@ class CampaignDeterminismTest : public ::testing::Test {
 
   // Runs the small campaign uninterrupted into `db` and returns its lineage hash.
   std::string ReferenceHash(const std::string& db, const std::string& processes) {
-    RunResult run = RunChainlab({"run", "--db", db, "--config", config_, "-j", processes, "-q"}, 120s);
-    EXPECT_EQ(run.code(), 0) << run.Describe();
-    EXPECT_NE(run.out.find("8 of 8 runs done"), std::string::npos) << run.out;
-    std::string error;
-    const std::string hash = LineageHash(db, &error);
-    EXPECT_FALSE(hash.empty()) << error;
-    return hash;
+    return RunForLineageHash(db, {"--config", config_, "-j", processes, "-q"}, "8 of 8 runs done", 120s);
   }
 
   void ExpectComplete(const std::string& db) {

@@ -5,6 +5,7 @@
 // run, every hostile worker is cut off, and the database says why.
 #include <gtest/gtest.h>
 
+#include "chainlab.pb.h"
 #include "tests/integration/process_harness.h"
 #include "worker/model_description.h"
 
@@ -15,8 +16,6 @@
 namespace chainlab::itest {
 namespace {
 
-constexpr int kRejectCutOff = 9;  // wire::REJECT_CUT_OFF
-
 class HostileWorkerTest : public ::testing::Test {
  protected:
   void SetUp() override {
@@ -26,18 +25,14 @@ class HostileWorkerTest : public ::testing::Test {
 
   // The small campaign run undisturbed (no speculation needed to compare: the lineage is the same).
   std::string Reference(const std::string& verify) {
-    const std::string db = dir_.File("reference-" + verify + ".db");
-    RunResult run = RunChainlab({"run", "--db", db, "--config", config_, "-j", "2", "-q", "--verify", verify}, 180s);
-    EXPECT_EQ(run.code(), 0) << run.Describe();
-    return LineageHash(db);
+    return RunForLineageHash(dir_.File("reference-" + verify + ".db"),
+                             {"--config", config_, "-j", "2", "-q", "--verify", verify}, "", 180s);
   }
 
   // A master on an ephemeral port, with --verify `verify`.
   Process StartMaster(const std::string& db, const std::string& verify) {
-    Process master =
-        SpawnChainlab({"master", "--db", db, "--config", config_, "--bind", "tcp://127.0.0.1:*", "--endpoint-file",
-                       endpoint_file_, "-q", "--heartbeat-ms", "200", "--verify", verify},
-                      dir_.File("master.out"), dir_.File("master.err"));
+    Process master = SpawnMaster(db, "tcp://127.0.0.1:*", endpoint_file_, {"--config", config_, "--verify", verify},
+                                 dir_.File("master.out"), dir_.File("master.err"));
     auto endpoint = WaitForEndpoint(master, endpoint_file_);
     EXPECT_TRUE(endpoint.has_value()) << master.Log();
     endpoint_ = endpoint.value_or("");
@@ -62,7 +57,7 @@ class HostileWorkerTest : public ::testing::Test {
     auto exit = hostile.Wait(60s);
     ASSERT_TRUE(exit.has_value()) << mode << " never ended";
     EXPECT_TRUE(exit->exited && exit->code == 0) << mode << ": " << exit->Describe() << "\n" << hostile.Log();
-    EXPECT_NE(ReadFile(dir_.File("hostile-" + mode + ".out")).find("code " + std::to_string(kRejectCutOff)),
+    EXPECT_NE(ReadFile(dir_.File("hostile-" + mode + ".out")).find("code " + std::to_string(wire::REJECT_CUT_OFF)),
               std::string::npos)
         << mode << ": " << ReadFile(dir_.File("hostile-" + mode + ".out"));
   }

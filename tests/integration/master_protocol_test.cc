@@ -86,10 +86,9 @@ class MasterProtocolTest : public ::testing::Test {
   void SetUp() override {
     ASSERT_TRUE(guard_.subreaper()) << "cannot become a child subreaper";
     WriteFile(config_, SmallConfig());
-    master_ = SpawnChainlab(
-        {"master", "--db", db_, "--config", config_, "--bind", "tcp://127.0.0.1:*", "--endpoint-file", endpoint_file_,
-         "-q", "--heartbeat-ms", "200", "--worker-timeout-ms", "2000", "--verify", "none"},
-        dir_.File("master.out"), dir_.File("master.err"));
+    master_ = SpawnMaster(db_, "tcp://127.0.0.1:*", endpoint_file_,
+                          {"--config", config_, "--worker-timeout-ms", "2000", "--verify", "none"},
+                          dir_.File("master.out"), dir_.File("master.err"));
     auto endpoint = WaitForEndpoint(master_, endpoint_file_);
     ASSERT_TRUE(endpoint.has_value()) << master_.Log();
     endpoint_ = *endpoint;

@@ -127,6 +127,24 @@ inline std::string LineageHash(const std::string& db, std::string* error = nullp
   return Trim(r.out);
 }
 
+// Runs `chainlab run --db DB ARGS...` to its end (SIGKILLed after `timeout`) and returns DB's lineage
+// hash; a test failure if it does not exit 0, does not print `done_line` (unless empty, e.g. "8 of 8
+// runs done"), or gives no hash.
+inline std::string RunForLineageHash(const std::string& db, const std::vector<std::string>& args,
+                                     const std::string& done_line, milliseconds timeout) {
+  std::vector<std::string> all = {"run", "--db", db};
+  all.insert(all.end(), args.begin(), args.end());
+  RunResult run = RunChainlab(all, timeout);
+  EXPECT_EQ(run.code(), 0) << run.Describe();
+  if (!done_line.empty()) {
+    EXPECT_NE(run.out.find(done_line), std::string::npos) << run.out;
+  }
+  std::string error;
+  const std::string hash = LineageHash(db, &error);
+  EXPECT_FALSE(hash.empty()) << error;
+  return hash;
+}
+
 // ---------------------------------------------------------------------------------------------
 // SQLite, read-only
 

@@ -43,15 +43,9 @@ class SpeculationTest : public ::testing::Test {
   // Runs the campaign uninterrupted into a new database and returns its lineage hash.
   std::string HashOf(const std::string& name, const std::string& speculation, const std::string& processes,
                      const std::string& config) {
-    const std::string db = dir_.File(name + ".db");
-    RunResult run =
-        RunChainlab({"run", "--db", db, "--config", config, "-j", processes, "-q", "--speculation", speculation}, 180s);
-    EXPECT_EQ(run.code(), 0) << run.Describe();
-    EXPECT_NE(run.out.find("2 of 2 runs done"), std::string::npos) << run.out;
-    std::string error;
-    const std::string hash = LineageHash(db, &error);
-    EXPECT_FALSE(hash.empty()) << error;
-    return hash;
+    return RunForLineageHash(dir_.File(name + ".db"),
+                             {"--config", config, "-j", processes, "-q", "--speculation", speculation},
+                             "2 of 2 runs done", 180s);
   }
 
   long long Total(const std::string& name, const std::string& column) {
