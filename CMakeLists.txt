@@ -27,11 +27,17 @@ find_package(Threads REQUIRED)
 option(CHAINLAB_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(CHAINLAB_BUILD_BENCH "Build the Google Benchmark programs" ON)
 
-# The architecture, as targets (README "Where things are"): common <- proto <- {worker, master} <- cli.
+# The architecture, as targets (README "Where things are"):
+#   common <- proto <- worker;  common <- campaign <- store <- dashboard;
+#   {proto, campaign, store} <- master;  everything <- cli.
+include(cmake/architecture.cmake)
 add_subdirectory(common)
 add_subdirectory(proto)
 add_subdirectory(worker)
+add_subdirectory(campaign)
+add_subdirectory(store)
 add_subdirectory(master)
+add_subdirectory(dashboard)
 add_subdirectory(cli)
 
 if(CHAINLAB_BUILD_TESTS)

@@ -11,8 +11,8 @@
 #include <thread>
 #include <vector>
 
-#include "master/campaign_config.h"
-#include "master/hill_climber.h"
+#include "campaign/campaign_config.h"
+#include "campaign/hill_climber.h"
 #include "worker/evaluate.h"
 #include "worker/ode_runtime.h"
 

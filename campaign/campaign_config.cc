@@ -1,4 +1,4 @@
-#include "master/campaign_config.h"
+#include "campaign/campaign_config.h"
 
 #include <cmath>
 #include <fstream>
@@ -7,7 +7,7 @@
 
 #include <toml++/toml.h>
 
-#include "master/presets.h"
+#include "campaign/presets.h"
 
 namespace chainlab {
 namespace {

@@ -1,6 +1,6 @@
 // A campaign's configuration: which runs exist (regimes x initial distances x runs per trial), their
 // budget, the seed, every configurable ruling and the scaffold constants. Read from TOML
-// (docs/config.md lists every key); the presets `demo`, `trials` and `paper` ship in master/presets/.
+// (docs/config.md lists every key); the presets `demo`, `trials` and `paper` ship in campaign/presets/.
 #pragma once
 
 #include <cstdint>
@@ -8,10 +8,10 @@
 #include <string_view>
 #include <vector>
 
+#include "campaign/verify_policy.h"
 #include "common/evaluation.h"
 #include "common/morphology.h"
 #include "common/status.h"
-#include "master/verify_policy.h"
 
 namespace chainlab {
 

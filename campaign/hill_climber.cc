@@ -1,4 +1,4 @@
-#include "master/hill_climber.h"
+#include "campaign/hill_climber.h"
 
 #include "common/run_seeds.h"
 

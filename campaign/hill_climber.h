@@ -21,10 +21,10 @@
 #include <string_view>
 #include <vector>
 
+#include "campaign/campaign_config.h"
 #include "common/evaluation.h"
 #include "common/genome.h"
 #include "common/status.h"
-#include "master/campaign_config.h"
 
 namespace chainlab {
 

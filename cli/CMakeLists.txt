@@ -1,5 +1,9 @@
-# cli/: the `chainlab` executable: main and one small file per subcommand, on top of the libraries.
+# cli/: the `chainlab` executable: main and one small file per subcommand, on top of the libraries,
+# and the commands' text output (the summary table, in its own library so that its test links it).
 # The only target that links both the master's library and the simulator (replay needs both).
+add_library(chainlab_cli_text STATIC summary.cc)
+target_link_libraries(chainlab_cli_text PUBLIC chainlab_store)
+
 add_executable(chainlab
   analysis_scripts.cc
   campaign_session.cc
@@ -17,11 +21,11 @@ add_executable(chainlab
   status_command.cc
   worker_command.cc
 )
-target_link_libraries(chainlab PRIVATE chainlab_master chainlab_dashboard chainlab_worker CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_link_libraries(chainlab PRIVATE chainlab_cli_text chainlab_master chainlab_dashboard chainlab_worker CLI11::CLI11 nlohmann_json::nlohmann_json)
 # Where `chainlab report` finds analysis/*.py when it runs from the build tree (installed, it uses
 # PREFIX/share/chainlab/analysis, below).
 target_compile_definitions(chainlab PRIVATE CHAINLAB_SOURCE_ANALYSIS_DIR="${PROJECT_SOURCE_DIR}/analysis"
-                           CHAINLAB_SOURCE_DASHBOARD_DIR="${PROJECT_SOURCE_DIR}/master/dashboard/web")
+                           CHAINLAB_SOURCE_DASHBOARD_DIR="${PROJECT_SOURCE_DIR}/dashboard/web")
 install(TARGETS chainlab RUNTIME DESTINATION bin)
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/analysis/ DESTINATION share/chainlab/analysis
         USE_SOURCE_PERMISSIONS FILES_MATCHING PATTERN "*.py" PATTERN "test_*" EXCLUDE PATTERN "__pycache__" EXCLUDE)

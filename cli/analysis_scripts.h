@@ -18,7 +18,7 @@ Result<std::string> FindAnalysisScript(const std::string& name);
 
 // The folder of the dashboard's page (index.html, app.js, style.css), looked for in order:
 // $CHAINLAB_DASHBOARD_DIR; <this executable's directory>/../share/chainlab/dashboard; the source
-// tree's master/dashboard/web. NotFound, naming every place tried, if none has index.html.
+// tree's dashboard/web. NotFound, naming every place tried, if none has index.html.
 Result<std::string> FindDashboardWebDir();
 
 // The path of the running chainlab executable (/proc/self/exe), for scripts that call it back.

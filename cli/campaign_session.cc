@@ -9,12 +9,12 @@
 
 #include "cli/curve_options.h"
 #include "cli/fail.h"
+#include "cli/summary.h"
 #include "common/host.h"
 #include "common/stop_signal.h"
 #include "common/subprocess.h"
-#include "master/campaign.h"
 #include "master/scheduler.h"
-#include "master/summary.h"
+#include "store/campaign.h"
 #include "worker/model_description.h"
 
 namespace chainlab {

@@ -1,7 +1,7 @@
 // The subcommands of the `chainlab` executable, one file each in cli/ on top of the libraries:
 //   run, master, status (campaigns: master/), worker (worker/supervisor.h), eval, model (the
 //   simulation: worker/), replay, report (analysis), keygen (proto/curve_keys.h), dashboard
-//   (master/dashboard/).
+//   (dashboard/).
 // Each Add*Command registers its subcommand on `app`; when it runs, it sets *exit_code: 0 on
 // success, kExitUsage (2) for bad input (flags, files, databases), other codes as each says.
 #pragma once

@@ -1,5 +1,5 @@
 // `chainlab dashboard --db FILE [--bind 127.0.0.1:8080] [--token-file F] [--replay-seconds N]`: a
-// web view of a campaign, finished or being written right now (master/dashboard/server.h). It opens
+// web view of a campaign, finished or being written right now (dashboard/server.h). It opens
 // the database read-only and never writes to it. A bind that other machines can reach needs a token
 // file. The robot models of the 3D replay come from the simulator here (worker/model_description.h),
 // the replays from `chainlab replay` child processes: the dashboard's library never simulates.
@@ -14,7 +14,7 @@
 #include "cli/commands.h"
 #include "cli/fail.h"
 #include "common/stop_signal.h"
-#include "master/dashboard/server.h"
+#include "dashboard/server.h"
 #include "worker/model_description.h"
 #include "worker/robot_model.h"
 

@@ -3,7 +3,7 @@
 // and with the ODE seed it was recorded with, says whether the fitness is reproduced exactly, and
 // writes its trace (and frames, through analysis/render_robot.py).
 //
-// This is where the two sides meet, and the only place they do: master/replay.h finds what to
+// This is where the two sides meet, and the only place they do: store/replay.h finds what to
 // replay in the database (no simulator there), worker/evaluate.h simulates it (no database there).
 // The master's library stays free of ODE; the executable links both.
 
@@ -19,8 +19,8 @@
 #include "cli/analysis_scripts.h"
 #include "cli/commands.h"
 #include "cli/fail.h"
-#include "master/campaign.h"
-#include "master/replay.h"
+#include "store/campaign.h"
+#include "store/replay.h"
 #include "worker/evaluate.h"
 #include "worker/model_description.h"
 #include "worker/ode_runtime.h"

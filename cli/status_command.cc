@@ -1,12 +1,12 @@
 // `chainlab status --db FILE [--lineage-hash]`: the summary of any campaign database, running or
-// not, opened read-only; --lineage-hash prints only the determinism hash (master/lineage_hash.h).
+// not, opened read-only; --lineage-hash prints only the determinism hash (store/lineage_hash.h).
 #include <iostream>
 #include <memory>
 
 #include "cli/commands.h"
 #include "cli/fail.h"
-#include "master/campaign.h"
-#include "master/summary.h"
+#include "cli/summary.h"
+#include "store/campaign.h"
 
 namespace chainlab {
 

@@ -1,4 +1,4 @@
-#include "master/summary.h"
+#include "cli/summary.h"
 
 #include <cstdio>
 

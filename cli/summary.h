@@ -7,7 +7,7 @@
 #include <string>
 
 #include "common/status.h"
-#include "master/store.h"
+#include "store/store.h"
 
 namespace chainlab {
 

@@ -16,5 +16,7 @@ add_library(chainlab_common STATIC
   stop_signal.cc
   subprocess.cc
 )
-target_include_directories(chainlab_common PUBLIC ${PROJECT_SOURCE_DIR})
+# The versions (chainlab's, from project(VERSION), and the protocol's), generated once.
+configure_file(version.h.in ${CMAKE_CURRENT_BINARY_DIR}/generated/common/version.h @ONLY)
+target_include_directories(chainlab_common PUBLIC ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(chainlab_common PUBLIC Eigen3::Eigen spdlog::spdlog)

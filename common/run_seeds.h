@@ -1,6 +1,6 @@
 // Where a run's randomness comes from: one place for the seed derivation that the hill climber
-// (master/hill_climber.cc), the store's lineage rebuild (master/store_queries.cc) and replay
-// (master/replay.cc) must agree on bit for bit. Run r of a campaign with seed S draws
+// (campaign/hill_climber.cc), the store's lineage rebuild (store/store_queries.cc) and replay
+// (store/replay.cc) must agree on bit for bit. Run r of a campaign with seed S draws
 //   its initial parent from  DeriveSeed(S, r, 0, kRandomGenome),
 //   the child of generation g (1-based: the g-th child) from DeriveSeed(S, r, g, kMutation),
 //   ODE's seed of its n-th evaluation (0-based, any kind) from DeriveSeed(S, r, n, kEvaluation).

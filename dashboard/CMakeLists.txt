@@ -1,6 +1,8 @@
-# master/dashboard/: `chainlab dashboard`'s server: a read-only view of a campaign database over
-# HTTP (cpp-httplib, Debian's libcpp-httplib-dev), the JSON API of docs/dashboard.md and the page in
-# web/. Like the rest of master/ it never simulates: replays run `chainlab replay` as a child.
+# dashboard/: `chainlab dashboard`'s server: a read-only view of a campaign database over HTTP
+# (cpp-httplib, Debian's libcpp-httplib-dev), the JSON API of docs/dashboard.md and the page in web/.
+# It reads the campaign through store/ (typed rows; it holds no SQL) and never runs one: it links
+# neither the master (ZeroMQ) nor the simulator (replays run `chainlab replay` as a child); both
+# are checked below.
 pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 
 add_library(chainlab_dashboard STATIC
@@ -12,9 +14,10 @@ add_library(chainlab_dashboard STATIC
   server.cc
   trace_json.cc
 )
-target_link_libraries(chainlab_dashboard PUBLIC chainlab_master nlohmann_json::nlohmann_json PkgConfig::HTTPLIB)
+target_link_libraries(chainlab_dashboard PUBLIC chainlab_store nlohmann_json::nlohmann_json PkgConfig::HTTPLIB)
 
 chainlab_forbid_simulator(chainlab_dashboard)
+chainlab_forbid_network(chainlab_dashboard)
 
 # The page: installed beside the analysis scripts; from the build tree, the source's web/ is used.
 install(DIRECTORY web/ DESTINATION share/chainlab/dashboard)

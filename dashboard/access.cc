@@ -1,4 +1,4 @@
-#include "master/dashboard/access.h"
+#include "dashboard/access.h"
 
 #include <arpa/inet.h>
 
@@ -127,7 +127,8 @@ Result<std::map<std::string, StaticFile>> StaticFiles(const std::string& web_dir
       {"/charts.js", {web_dir + "/charts.js", "text/javascript; charset=utf-8", {}}},
       {"/replay.js", {web_dir + "/replay.js", "text/javascript; charset=utf-8", {}}},
       {"/three.min.js", {three_dir + "/three.min.js", "text/javascript; charset=utf-8", {}}},
-      {"/OrbitControls.js", {three_dir + "/examples/js/controls/OrbitControls.js", "text/javascript; charset=utf-8", {}}},
+      {"/OrbitControls.js",
+       {three_dir + "/examples/js/controls/OrbitControls.js", "text/javascript; charset=utf-8", {}}},
   };
   std::string missing;
   for (const auto& [url, file] : files) {

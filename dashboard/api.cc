@@ -3,8 +3,8 @@
 #include <chrono>
 #include <cmath>
 
-#include "master/dashboard/fig4.h"
-#include "master/dashboard/server_impl.h"
+#include "dashboard/fig4.h"
+#include "dashboard/server_impl.h"
 
 namespace chainlab {
 namespace {

@@ -1,9 +1,9 @@
-#include "master/dashboard/campaign_reader.h"
+#include "dashboard/campaign_reader.h"
 
 #include <algorithm>
 #include <cmath>
 
-#include "master/campaign.h"
+#include "store/campaign.h"
 
 namespace chainlab {
 namespace {

@@ -14,10 +14,10 @@
 
 #include <nlohmann/json.hpp>
 
+#include "campaign/campaign_config.h"
 #include "common/status.h"
-#include "master/campaign_config.h"
-#include "master/dashboard/fig4.h"
-#include "master/sqlite_util.h"
+#include "dashboard/fig4.h"
+#include "store/sqlite_util.h"
 
 namespace chainlab {
 
@@ -48,7 +48,7 @@ class CampaignReader {
   // One run: its state, the parent's fitness after every adoption and re-evaluation (Fig. 3a), its
   // scaffold events and successes. nullopt for a run the campaign does not have.
   Result<std::optional<nlohmann::json>> Run(int run_id);
-  // What Fig. 4 is computed from (master/dashboard/fig4.h).
+  // What Fig. 4 is computed from (dashboard/fig4.h).
   Result<Fig4Input> Fig4Data();
   // The generation of a run's success `seq` (success) or lineage entry `ordinal` (when it succeeded,
   // or was adopted): what a replay re-evaluates; nullopt if there is none.

@@ -1,4 +1,4 @@
-#include "master/dashboard/fig4.h"
+#include "dashboard/fig4.h"
 
 #include <algorithm>
 #include <cmath>

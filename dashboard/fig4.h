@@ -1,7 +1,7 @@
 // The paper's Fig. 4 as `chainlab report` tabulates it (analysis/report.py fig4_section, with
 // analysis/campaign_stats.py and the run_performance_* views of docs/schema.md), computed here from
 // plain values so that the dashboard can show it while a campaign runs. The same numbers as the
-// report's `fig4-regime-G` tables for the same database: tests/master/dashboard/test_dashboard_api.py
+// report's `fig4-regime-G` tables for the same database: tests/dashboard/test_dashboard_api.py
 // compares the two.
 //
 // Per regime and trial: the best 30 % of the runs by their current target distance (rounded half

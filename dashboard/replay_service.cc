@@ -1,4 +1,4 @@
-#include "master/dashboard/replay_service.h"
+#include "dashboard/replay_service.h"
 
 #include <algorithm>
 #include <cstdio>
@@ -7,7 +7,7 @@
 
 #include "common/read_file.h"
 #include "common/subprocess.h"
-#include "master/dashboard/trace_json.h"
+#include "dashboard/trace_json.h"
 
 namespace chainlab {
 namespace {

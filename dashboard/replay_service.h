@@ -2,7 +2,7 @@
 // a child process (`chainlab replay --db F --run R --success S|--generation G --trace T.csv --json`,
 // common/subprocess.h), so that a slow or stuck simulation never holds the server: at most
 // `parallel` children at a time, the rest queued (at most `max_queued`), each stopped after
-// `timeout`. Finished replays (the replay's JSON with the trace as JSON, master/dashboard/
+// `timeout`. Finished replays (the replay's JSON with the trace as JSON, dashboard/
 // trace_json.h) are kept in a bounded cache, the least recently asked for dropped first.
 //
 // Request() never blocks on a simulation: it answers at once with the replay's state.

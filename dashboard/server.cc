@@ -1,10 +1,10 @@
-#include "master/dashboard/server.h"
+#include "dashboard/server.h"
 
 #include <spdlog/spdlog.h>
 
 #include <thread>
 
-#include "master/dashboard/server_impl.h"
+#include "dashboard/server_impl.h"
 
 namespace chainlab {
 namespace {

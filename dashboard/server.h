@@ -1,6 +1,6 @@
 // `chainlab dashboard`'s HTTP server (cpp-httplib): the JSON API of docs/dashboard.md over a
-// campaign database opened read-only (master/dashboard/campaign_reader.h), the page's static files,
-// and replays (master/dashboard/replay_service.h). No endpoint writes anything.
+// campaign database opened read-only (dashboard/campaign_reader.h), the page's static files,
+// and replays (dashboard/replay_service.h). No endpoint writes anything.
 //
 // Every request is checked before it is routed: GET or HEAD only; a target (path and query) of at
 // most kMaxTargetLength bytes; with a token, the token (constant-time); on a loopback bind, a Host
@@ -17,7 +17,7 @@
 #include <nlohmann/json.hpp>
 
 #include "common/status.h"
-#include "master/dashboard/access.h"
+#include "dashboard/access.h"
 
 namespace chainlab {
 

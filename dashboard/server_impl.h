@@ -1,5 +1,5 @@
 // The dashboard server's state, shared by server.cc (the checks every request passes, static
-// files, serving) and api.cc (the JSON endpoints). Internal to master/dashboard/.
+// files, serving) and api.cc (the JSON endpoints). Internal to dashboard/.
 #pragma once
 
 #include <cstdint>
@@ -10,11 +10,11 @@
 
 #include <nlohmann/json.hpp>
 
-#include "master/dashboard/access.h"
-#include "master/dashboard/campaign_reader.h"
-#include "master/dashboard/http.h"
-#include "master/dashboard/replay_service.h"
-#include "master/dashboard/server.h"
+#include "dashboard/access.h"
+#include "dashboard/campaign_reader.h"
+#include "dashboard/http.h"
+#include "dashboard/replay_service.h"
+#include "dashboard/server.h"
 
 namespace chainlab {
 

@@ -1,4 +1,4 @@
-#include "master/dashboard/trace_json.h"
+#include "dashboard/trace_json.h"
 
 #include <charconv>
 #include <cmath>

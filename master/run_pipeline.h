@@ -30,9 +30,9 @@
 #include <string>
 #include <vector>
 
+#include "campaign/campaign_config.h"
+#include "campaign/hill_climber.h"
 #include "common/evaluation.h"
-#include "master/campaign_config.h"
-#include "master/hill_climber.h"
 #include "master/verification.h"
 
 namespace chainlab {

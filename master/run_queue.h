@@ -13,7 +13,7 @@
 #include <optional>
 #include <vector>
 
-#include "master/campaign_config.h"
+#include "campaign/campaign_config.h"
 #include "master/run_pipeline.h"
 
 namespace chainlab {

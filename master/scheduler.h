@@ -23,11 +23,11 @@
 #include <string>
 #include <vector>
 
+#include "campaign/campaign_config.h"
+#include "campaign/hill_climber.h"
 #include "common/status.h"
-#include "master/campaign_config.h"
-#include "master/hill_climber.h"
-#include "master/store.h"
 #include "proto/curve_keys.h"
+#include "store/store.h"
 
 namespace chainlab {
 

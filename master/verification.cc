@@ -12,23 +12,6 @@ void AddOnce(std::vector<std::string>& list, const std::string& worker) {
 
 }  // namespace
 
-// verify_policy.h
-std::string_view VerifyPolicyName(VerifyPolicy policy) {
-  switch (policy) {
-    case VerifyPolicy::kNone: return "none";
-    case VerifyPolicy::kAdopted: return "adopted";
-    case VerifyPolicy::kAll: return "all";
-  }
-  return "?";
-}
-
-Result<VerifyPolicy> ParseVerifyPolicy(std::string_view name) {
-  for (VerifyPolicy p : {VerifyPolicy::kNone, VerifyPolicy::kAdopted, VerifyPolicy::kAll}) {
-    if (name == VerifyPolicyName(p)) return p;
-  }
-  return Status::InvalidArgument("unknown verify policy '" + std::string(name) + "' (expected none, adopted or all)");
-}
-
 bool NeedsVerification(VerifyPolicy policy, const RunState& before, const EvaluationResult& first) {
   switch (policy) {
     case VerifyPolicy::kNone: return false;

@@ -23,10 +23,10 @@
 #include <string_view>
 #include <vector>
 
+#include "campaign/hill_climber.h"
+#include "campaign/verify_policy.h"
 #include "common/evaluation.h"
 #include "common/status.h"
-#include "master/hill_climber.h"
-#include "master/verify_policy.h"
 
 namespace chainlab {
 

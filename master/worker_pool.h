@@ -12,8 +12,8 @@
 #include <vector>
 
 #include "common/result_rules.h"
-#include "master/store.h"
 #include "master/worker_conduct.h"
+#include "store/store.h"
 
 namespace chainlab {
 

@@ -1,6 +1,6 @@
 // Framing of the wire protocol: one serialized Envelope per ZeroMQ message, checked for size,
-// well-formedness and protocol version before anything reads it. The protocol version is here,
-// once; docs/protocol.md says when to change it.
+// well-formedness and protocol version before anything reads it. The protocol version is in
+// common/version.h.in, once (a campaign records it too); docs/protocol.md says when to change it.
 #pragma once
 
 #include <cstddef>
@@ -9,13 +9,9 @@
 
 #include "chainlab.pb.h"
 #include "common/status.h"
+#include "common/version.h"
 
 namespace chainlab {
-
-// Incremented whenever a change to proto/chainlab.proto would be misread by an older peer.
-// 2: Reject carries a RejectCode, and peers act on it instead of the reason's text; Cancel;
-//    EvaluationItem.speculative; Hello.group.
-inline constexpr std::uint32_t kProtocolVersion = 2;
 
 // The largest message either side accepts (a batch of evaluations is a few hundred kB at most).
 inline constexpr std::size_t kMaxMessageBytes = 16u << 20;

@@ -1,13 +1,11 @@
-#include "master/campaign.h"
+#include "store/campaign.h"
 
 #include <sys/stat.h>
 
-#include "proto/wire.h"
+#include "common/version.h"
 
 namespace chainlab {
 namespace {
-
-constexpr const char* kChainlabVersion = "0.1.0";
 
 Result<OpenCampaign> Resume(std::unique_ptr<Store> store, const std::string& db_path) {
   auto record = store->ReadCampaign();

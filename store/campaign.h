@@ -8,10 +8,10 @@
 #include <string>
 #include <vector>
 
+#include "campaign/campaign_config.h"
+#include "campaign/hill_climber.h"
 #include "common/status.h"
-#include "master/campaign_config.h"
-#include "master/hill_climber.h"
-#include "master/store.h"
+#include "store/store.h"
 
 namespace chainlab {
 

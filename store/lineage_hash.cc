@@ -1,7 +1,7 @@
-#include "master/lineage_hash.h"
+#include "store/lineage_hash.h"
 
 #include "common/fnv_hash.h"
-#include "master/store.h"
+#include "store/store.h"
 
 namespace chainlab {
 namespace {

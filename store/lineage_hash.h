@@ -24,7 +24,7 @@ struct HashedTable {
 
 // The hashed tables, in hashing order. Each row contributes its columns' values: integers and reals
 // as their 8 bytes, text and blobs as their bytes followed by their length. Every column of a table
-// is either hashed or excluded (tests/master/lineage_hash_test.cc checks it against the schema).
+// is either hashed or excluded (tests/store/lineage_hash_test.cc checks it against the schema).
 const std::vector<HashedTable>& LineageHashTables();
 
 }  // namespace chainlab

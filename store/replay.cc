@@ -1,10 +1,10 @@
-#include "master/replay.h"
+#include "store/replay.h"
 
 #include <cstdint>
 #include <cstdio>
 
+#include "campaign/hill_climber.h"
 #include "common/run_seeds.h"
-#include "master/hill_climber.h"
 
 namespace chainlab {
 namespace {

@@ -7,10 +7,10 @@
 #include <optional>
 #include <string>
 
+#include "campaign/campaign_config.h"
 #include "common/evaluation.h"
 #include "common/status.h"
-#include "master/campaign_config.h"
-#include "master/store.h"
+#include "store/store.h"
 
 namespace chainlab {
 

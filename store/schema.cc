@@ -1,4 +1,4 @@
-#include "master/schema.h"
+#include "store/schema.h"
 
 #include <iterator>
 

@@ -8,7 +8,7 @@
 #include <string>
 
 #include "common/status.h"
-#include "master/sqlite_util.h"
+#include "store/sqlite_util.h"
 
 namespace chainlab {
 

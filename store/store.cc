@@ -1,4 +1,4 @@
-#include "master/store.h"
+#include "store/store.h"
 
 #include <chrono>
 #include <cstring>

@@ -1,6 +1,6 @@
 // The campaign database: one SQLite file (WAL) holding the campaign, its runs' state, every parent
 // each run adopted (the lineage), scaffold events, successes and the workers seen. Every SQL
-// statement of the master is behind this interface: the DDL and migrations in master/schema.h, the
+// statement of the master is behind this interface: the DDL and migrations in store/schema.h, the
 // writes in store.cc, the reads in store_queries.cc, the determinism hash in lineage_hash.cc.
 // docs/schema.md documents every table and column.
 //
@@ -16,13 +16,13 @@
 #include <string>
 #include <vector>
 
+#include "campaign/campaign_config.h"
 #include "common/result_rules.h"
 #include "common/status.h"
-#include "master/campaign_config.h"
 
-#include "master/hill_climber.h"
-#include "master/schema.h"
-#include "master/sqlite_util.h"
+#include "campaign/hill_climber.h"
+#include "store/schema.h"
+#include "store/sqlite_util.h"
 
 namespace chainlab {
 

@@ -3,7 +3,7 @@
 #include <limits>
 
 #include "common/run_seeds.h"
-#include "master/store.h"
+#include "store/store.h"
 
 namespace chainlab {
 namespace {

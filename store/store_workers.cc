@@ -3,7 +3,7 @@
 // restarted master (who was cut off).
 #include <algorithm>
 
-#include "master/store.h"
+#include "store/store.h"
 
 namespace chainlab {
 

@@ -1,29 +1,64 @@
 #!/usr/bin/env bash
 # The architecture the folders promise (README "Where things are"), checked on the sources:
-#   common/  includes only common/           (the shared contract and plumbing)
-#   proto/   includes common/ and proto/     (the wire)
-#   worker/  never includes master/ or cli/  (the simulation and the evaluator processes)
-#   master/  never includes worker/ or cli/  (the campaign side: no simulator)
-#   cli/     may include everything          (the executable joins them)
+#   common/    includes only common/                     (the shared contract and plumbing)
+#   proto/     includes common/ and proto/               (the wire)
+#   worker/    includes common/, proto/, worker/         (the simulation and the evaluator processes)
+#   campaign/  includes common/, campaign/               (the campaign model: no database, no network)
+#   store/     includes common/, campaign/, store/       (the campaign database: every SQL statement)
+#   master/    includes common/, proto/, campaign/, store/, master/   (the process that runs a campaign)
+#   dashboard/ includes common/, campaign/, store/, dashboard/       (a reader of a database: no master)
+#   cli/       may include everything                    (the executable joins them)
+# And: SQL statements only in store/ (no sqlite3 calls, no SELECT/INSERT/UPDATE/DELETE/CREATE text
+# elsewhere in the product's C++), and no ZeroMQ in campaign/, store/ or dashboard/.
 # Usage: tests/architecture_test.sh SOURCE_DIR. Prints every offending line; exit 1 if any.
 set -u
 cd "$1" || exit 2
 status=0
-check() {  # check FOLDER FORBIDDEN_PREFIX...
+folders="common proto worker campaign store master dashboard cli"
+allow() {  # allow FOLDER ALLOWED...: FOLDER's quoted includes name only ALLOWED folders (or generated headers)
   local folder=$1
   shift
-  for prefix in "$@"; do
-    hits=$(grep -rn --include='*.h' --include='*.cc' "#include \"$prefix/" "$folder" || true)
+  local allowed=" $* "
+  for other in $folders; do
+    case "$allowed" in *" $other "*) continue ;; esac
+    hits=$(grep -rn --include='*.h' --include='*.cc' --include='*.in' "#include \"$other/" "$folder" || true)
     if [ -n "$hits" ]; then
-      echo "$folder/ must not include $prefix/:"
+      echo "$folder/ must not include $other/:"
       echo "$hits"
       status=1
     fi
   done
 }
-check common proto worker master cli
-check proto worker master cli
-check worker master cli
-check master worker cli
-[ $status -eq 0 ] && echo "architecture: common <- proto <- {worker, master} <- cli holds"
+allow common common
+allow proto common proto
+allow worker common proto worker
+allow campaign common campaign
+allow store common campaign store
+allow master common proto campaign store master
+allow dashboard common campaign store dashboard
+allow cli $folders
+
+# SQL only in store/: the SQLite API, and SQL keywords opening a string literal, anywhere else.
+for folder in common proto worker campaign master dashboard cli; do
+  hits=$(grep -rnE --include='*.h' --include='*.cc' \
+    -e 'sqlite3_|<sqlite3\.h>' \
+    -e '"[[:space:]]*(SELECT|INSERT|UPDATE|DELETE|CREATE|ALTER|DROP|PRAGMA|BEGIN|COMMIT|WITH)[[:space:]]' "$folder" || true)
+  if [ -n "$hits" ]; then
+    echo "$folder/ holds SQL (every statement belongs in store/):"
+    echo "$hits"
+    status=1
+  fi
+done
+
+# No ZeroMQ where no network belongs.
+for folder in common campaign store dashboard; do
+  hits=$(grep -rnE --include='*.h' --include='*.cc' -e '<zmq|zmq::|zmq_' "$folder" || true)
+  if [ -n "$hits" ]; then
+    echo "$folder/ uses ZeroMQ (only proto/, worker/, master/ and cli/ may):"
+    echo "$hits"
+    status=1
+  fi
+done
+
+[ $status -eq 0 ] && echo "architecture: include rules, SQL only in store/, no ZeroMQ in campaign/store/dashboard: hold"
 exit $status

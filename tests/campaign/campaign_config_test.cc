@@ -1,7 +1,7 @@
-// Tests of master/campaign_config.h: the shipped presets parse to the campaigns docs/config.md
+// Tests of campaign/campaign_config.h: the shipped presets parse to the campaigns docs/config.md
 // describes, the canonical rendering round-trips, and every malformed config is refused with an
 // error naming the key (or the line) and the problem.
-#include "master/campaign_config.h"
+#include "campaign/campaign_config.h"
 
 #include <gtest/gtest.h>
 

@@ -1,13 +1,13 @@
-// Tests of master/hill_climber.h: when a run's budget (steps or CPU seconds) ends it, and the
+// Tests of campaign/hill_climber.h: when a run's budget (steps or CPU seconds) ends it, and the
 // phase names the store writes and reads back.
 #include <gtest/gtest.h>
 
 #include <optional>
 #include <string>
 
-#include "master/campaign_config.h"
-#include "master/hill_climber.h"
-#include "tests/master/hill_climber_test_util.h"
+#include "campaign/campaign_config.h"
+#include "campaign/hill_climber.h"
+#include "tests/campaign/hill_climber_test_util.h"
 
 namespace chainlab {
 namespace {

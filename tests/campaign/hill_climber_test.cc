@@ -1,7 +1,7 @@
-// Tests of master/hill_climber.h: the hill climber and scaffold of the paper's Fig. 2 as the rulings
+// Tests of campaign/hill_climber.h: the hill climber and scaffold of the paper's Fig. 2 as the rulings
 // read it (shared/paper/rulings.md, "The hill climber and behaviour chaining"), driven with
 // synthetic evaluation results: no simulation. (Budgets and phase names: hill_climber_budget_test.cc.)
-#include "master/hill_climber.h"
+#include "campaign/hill_climber.h"
 
 #include <gtest/gtest.h>
 
@@ -9,11 +9,11 @@
 #include <set>
 #include <string>
 
+#include "campaign/campaign_config.h"
 #include "common/genome.h"
 #include "common/mutation.h"
 #include "common/rng.h"
-#include "master/campaign_config.h"
-#include "tests/master/hill_climber_test_util.h"
+#include "tests/campaign/hill_climber_test_util.h"
 #include "tests/test_util.h"
 
 namespace chainlab {

@@ -6,9 +6,9 @@
 
 #include <string>
 
+#include "campaign/campaign_config.h"
 #include "common/evaluation.h"
-#include "master/campaign_config.h"
-#include "tests/master/test_campaign.h"
+#include "tests/campaign/test_campaign.h"
 
 namespace chainlab::hill_climber_testing {
 

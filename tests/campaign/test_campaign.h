@@ -6,8 +6,8 @@
 
 #include <string>
 
+#include "campaign/campaign_config.h"
 #include "common/evaluation.h"
-#include "master/campaign_config.h"
 
 namespace chainlab::testing {
 

@@ -1,5 +1,5 @@
-// Tests of master/summary.h: the per-regime, per-trial campaign summary.
-#include "master/summary.h"
+// Tests of cli/summary.h: the per-regime, per-trial campaign summary.
+#include "cli/summary.h"
 
 #include <gtest/gtest.h>
 
@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "master/campaign.h"
+#include "store/campaign.h"
 #include "tests/test_util.h"
 
 namespace chainlab {

@@ -1,4 +1,4 @@
-# tests/master/dashboard: `chainlab dashboard`. Unit tests of its pure parts (C++, the dashboard's
+# tests/dashboard: `chainlab dashboard`. Unit tests of its pure parts (C++, the dashboard's
 # library alone: no simulator), then the API against a real `chainlab dashboard` process over HTTP on
 # 127.0.0.1, and the page in headless Chromium while `chainlab run` writes the database (Python,
 # Debian's python3 with python3-websocket for the DevTools protocol and python3-pil for screenshots).

@@ -1,6 +1,6 @@
-// Tests of master/dashboard/access.h: bind addresses, what counts as loopback, token files, the
+// Tests of dashboard/access.h: bind addresses, what counts as loopback, token files, the
 // constant-time comparison, where a request's token is found, and the fixed list of static files.
-#include "master/dashboard/access.h"
+#include "dashboard/access.h"
 
 #include <gtest/gtest.h>
 

@@ -1,7 +1,7 @@
-// Tests of master/dashboard/fig4.h: the best 30 % per group, the points a run has reached, mean and
+// Tests of dashboard/fig4.h: the best 30 % per group, the points a run has reached, mean and
 // standard error, hourly points for long CPU budgets. The comparison with `chainlab report`'s table
 // on a real campaign is in test_dashboard_api.py.
-#include "master/dashboard/fig4.h"
+#include "dashboard/fig4.h"
 
 #include <gtest/gtest.h>
 

@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """The dashboard's JSON API against a real `chainlab dashboard` process (standard library unittest).
 
-  CHAINLAB_BINARY=build/cli/chainlab /usr/bin/python3 -m unittest discover -s tests/master/dashboard \
+  CHAINLAB_BINARY=build/cli/chainlab /usr/bin/python3 -m unittest discover -s tests/dashboard \
       -p test_dashboard_api.py -v
 
 Runs one small real campaign with `chainlab run`, serves it, and checks every endpoint against the

@@ -3,7 +3,7 @@
 DevTools protocol: browser.py) against `chainlab dashboard` serving a campaign that `chainlab run` is
 writing at the same time.
 
-  CHAINLAB_BINARY=build/cli/chainlab /usr/bin/python3 -m unittest discover -s tests/master/dashboard \
+  CHAINLAB_BINARY=build/cli/chainlab /usr/bin/python3 -m unittest discover -s tests/dashboard \
       -p test_dashboard_browser.py -v
 
 Checks, in order: the campaign numbers on the page equal the same quantities from SQL while the
@@ -11,7 +11,7 @@ campaign runs; the evaluation count grows without a reload; the runs table sorts
 the campaign is done, the Fig. 4 table on the page equals `chainlab report`'s; the replay of a real
 success draws the robot (its colours are in a screenshot of the 3D view, not a blank canvas) and
 shows the recorded fitness. It saves a screenshot of each view as dashboard-VIEW.png into
-$CHAINLAB_SCREENSHOT_DIR (tests/master/dashboard/make_screenshots.sh: docs/), else into a temporary
+$CHAINLAB_SCREENSHOT_DIR (tests/dashboard/make_screenshots.sh: docs/), else into a temporary
 folder. $CHAINLAB_BROWSER_CONFIG names another campaign (e.g. the demo preset) for those pictures.
 """
 

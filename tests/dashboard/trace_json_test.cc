@@ -1,6 +1,6 @@
-// Tests of master/dashboard/trace_json.h: the trace CSV of `chainlab replay --trace` as JSON, and
+// Tests of dashboard/trace_json.h: the trace CSV of `chainlab replay --trace` as JSON, and
 // the errors for traces it cannot read.
-#include "master/dashboard/trace_json.h"
+#include "dashboard/trace_json.h"
 
 #include <gtest/gtest.h>
 

@@ -1,5 +1,5 @@
 // Tests of master/run_pipeline.h and the predictions it is built on (PredictedEvaluation,
-// ChangesTheRun in master/hill_climber.h): the invalidation rule on synthetic result sequences
+// ChangesTheRun in campaign/hill_climber.h): the invalidation rule on synthetic result sequences
 // (adoption, success and harden, Failure() and ease, re-evaluation, results out of order, a late
 // result of a voided evaluation, a duplicate), and the invariant itself: a run driven through the
 // pipeline, with any window and results in any order, makes exactly the transitions of the
@@ -17,10 +17,10 @@
 #include <string>
 #include <vector>
 
+#include "campaign/campaign_config.h"
+#include "campaign/hill_climber.h"
 #include "common/fnv_hash.h"
-#include "master/campaign_config.h"
-#include "master/hill_climber.h"
-#include "tests/master/test_campaign.h"
+#include "tests/campaign/test_campaign.h"
 #include "tests/test_util.h"
 
 namespace chainlab {

@@ -7,8 +7,8 @@
 #include <map>
 #include <set>
 
-#include "master/campaign_config.h"
-#include "tests/master/test_campaign.h"
+#include "campaign/campaign_config.h"
+#include "tests/campaign/test_campaign.h"
 
 namespace chainlab {
 namespace {

@@ -11,10 +11,10 @@
 #include <string>
 #include <vector>
 
+#include "campaign/campaign_config.h"
 #include "common/fnv_hash.h"
-#include "master/campaign_config.h"
 #include "master/run_pipeline.h"
-#include "tests/master/test_campaign.h"
+#include "tests/campaign/test_campaign.h"
 
 namespace chainlab {
 namespace {

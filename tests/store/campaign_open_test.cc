@@ -1,7 +1,7 @@
-// Tests of master/campaign.h: creating a campaign database from a config, resuming it, and the
+// Tests of store/campaign.h: creating a campaign database from a config, resuming it, and the
 // checks that keep a database from being resumed with another campaign's config or another robot
 // model.
-#include "master/campaign.h"
+#include "store/campaign.h"
 
 #include <gtest/gtest.h>
 
@@ -9,8 +9,8 @@
 #include <fstream>
 #include <string>
 
-#include "master/campaign_config.h"
-#include "proto/wire.h"
+#include "campaign/campaign_config.h"
+#include "common/version.h"
 #include "tests/test_util.h"
 
 namespace chainlab {

@@ -1,15 +1,15 @@
-// Tests of master/lineage_hash.h: the hashed tables cover every column of the schema (hashed or
+// Tests of store/lineage_hash.h: the hashed tables cover every column of the schema (hashed or
 // excluded, never forgotten), and the hash moves with every hashed column and with no excluded one.
-#include "master/lineage_hash.h"
+#include "store/lineage_hash.h"
 
 #include <gtest/gtest.h>
 
 #include <set>
 #include <string>
 
-#include "master/schema.h"
-#include "master/sqlite_util.h"
-#include "master/store.h"
+#include "store/schema.h"
+#include "store/sqlite_util.h"
+#include "store/store.h"
 #include "tests/test_util.h"
 
 namespace chainlab {

@@ -1,17 +1,17 @@
 // FindReplayTarget: which recorded controller `chainlab replay` re-evaluates, with which
 // environment and ODE seed (the end-to-end replay against real evaluations is in
 // analysis/test_report.py).
-#include "master/replay.h"
+#include "store/replay.h"
 
 #include <gtest/gtest.h>
 
 #include <vector>
 
+#include "campaign/campaign_config.h"
+#include "campaign/hill_climber.h"
 #include "common/rng.h"
-#include "master/campaign_config.h"
-#include "master/hill_climber.h"
-#include "master/store.h"
-#include "proto/wire.h"
+#include "common/version.h"
+#include "store/store.h"
 #include "tests/test_util.h"
 
 namespace chainlab {

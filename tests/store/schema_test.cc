@@ -1,9 +1,9 @@
-// Tests of master/schema.h as Store::Open applies it: a new file's tables and views, the refusal of
+// Tests of store/schema.h as Store::Open applies it: a new file's tables and views, the refusal of
 // files that are not this chainlab's database, and migrations from older schemas. Every database
 // lives in a scratch directory of the test, removed afterwards.
-#include "master/schema.h"
+#include "store/schema.h"
 
-#include "tests/master/store_test_util.h"
+#include "tests/store/store_test_util.h"
 
 namespace chainlab {
 namespace {

@@ -1,10 +1,10 @@
-// Tests of master/store.h: the campaign and run-state round trips, buffered writes and Commit, the
+// Tests of store/store.h: the campaign and run-state round trips, buffered writes and Commit, the
 // workers' records, genome blobs, lineage reconstruction from checkpoints, the lineage hash and the
 // performance views. (The schema, refusals and migrations: schema_test.cc.) Every database lives in
 // a scratch directory of the test, removed afterwards.
-#include "master/store.h"
+#include "store/store.h"
 
-#include "tests/master/store_test_util.h"
+#include "tests/store/store_test_util.h"
 
 namespace chainlab {
 namespace {

@@ -1,9 +1,9 @@
-// What the tests of master/store.h share (store_test.cc, schema_test.cc): a small campaign, a store
+// What the tests of store/store.h share (store_test.cc, schema_test.cc): a small campaign, a store
 // created on it, raw SQL beside the store, and runs driven through the hill climber with synthetic
 // results.
 #pragma once
 
-#include "master/store.h"
+#include "store/store.h"
 
 #include <sqlite3.h>
 
@@ -22,12 +22,12 @@
 #include <string>
 #include <vector>
 
+#include "campaign/campaign_config.h"
+#include "campaign/hill_climber.h"
 #include "common/genome.h"
 #include "common/rng.h"
-#include "master/campaign_config.h"
-#include "master/hill_climber.h"
-#include "proto/wire.h"
-#include "tests/master/test_campaign.h"
+#include "common/version.h"
+#include "tests/campaign/test_campaign.h"
 #include "tests/test_util.h"
 
 namespace chainlab::store_testing {

@@ -1,0 +1,5 @@
+# tests/campaign: one test file per module of campaign/ (config, presets, the hill climber). They
+# link the campaign library alone: no database, no network, no simulator.
+chainlab_test(campaign_config_test SOURCES campaign_config_test.cc LIBS chainlab_campaign LABELS unit)
+chainlab_test(hill_climber_test SOURCES hill_climber_test.cc LIBS chainlab_campaign LABELS unit)
+chainlab_test(hill_climber_budget_test SOURCES hill_climber_budget_test.cc LIBS chainlab_campaign LABELS unit)

@@ -1,0 +1,7 @@
+# tests/store: one test file per module of store/ (the campaign database), on real SQLite files in a
+# scratch folder. They link the store's library alone (protocol and chainlab versions come from common/version.h).
+chainlab_test(store_test SOURCES store_test.cc LIBS chainlab_store LABELS unit)
+chainlab_test(schema_test SOURCES schema_test.cc LIBS chainlab_store LABELS unit)
+chainlab_test(campaign_open_test SOURCES campaign_open_test.cc LIBS chainlab_store LABELS unit)
+chainlab_test(replay_test SOURCES replay_test.cc LIBS chainlab_store LABELS unit)
+chainlab_test(lineage_hash_test SOURCES lineage_hash_test.cc LIBS chainlab_store LABELS unit)
