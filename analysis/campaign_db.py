@@ -3,16 +3,23 @@
 Opens the SQLite file read-only and returns plain Python values; no numpy here. Every function
 raises CampaignDbError, with a message naming the file and the problem, for a file that is not a
 chainlab campaign database (or is one of a newer schema than this script knows).
+
+Fig. 4's numbers are not computed here: store/fig4.sql defines them once, as TEMP views (the
+dashboard reads the same file), and the fig4_* functions read those views, creating them on the
+connection first (create_fig4_views).
 """
 
+import math
 import os
 import sqlite3
 import tomllib
 import urllib.parse
 
-APPLICATION_ID = 0x43484C42  # "CHLB", master/store.h kApplicationId
-NEWEST_SCHEMA = 3            # master/schema.h kSchemaVersion
-SHARES = 18                  # run_performance_by_share: points 0..18 of the budget (the paper's 18 hours)
+APPLICATION_ID = 0x43484C42  # "CHLB", store/store.h kApplicationId
+NEWEST_SCHEMA = 3            # store/schema.h kSchemaVersion
+# Fig. 4's views: store/fig4.sql, next to analysis/ in the source tree and when installed
+# (PREFIX/share/chainlab/analysis and PREFIX/share/chainlab/store/fig4.sql).
+FIG4_SQL = os.path.normpath(os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "store", "fig4.sql"))
 
 
 class CampaignDbError(Exception):
@@ -66,18 +73,78 @@ def runs(conn):
     return [dict(r) for r in conn.execute("SELECT * FROM run_state ORDER BY run_id")]
 
 
-def performance(conn, points):
-    """Each run's performance (target distance, m) at each point of the budget: {run_id: [d0, d1, ...]}.
-    points "cpu_seconds": the start and each CPU hour the run has spent (run_performance_hourly);
-    "shares": the 19 shares k/18 of the budget, in the budget's unit (run_performance_by_share)."""
-    if points == "cpu_seconds":
-        query = "SELECT run_id, hour AS point, target_distance FROM run_performance_hourly ORDER BY run_id, hour"
-    else:
-        query = "SELECT run_id, share AS point, target_distance FROM run_performance_by_share ORDER BY run_id, share"
-    result = {}
-    for r in conn.execute(query):
-        result.setdefault(r["run_id"], []).append(r["target_distance"])
-    return result
+def create_fig4_views(conn, path=FIG4_SQL):
+    """Creates Fig. 4's TEMP views (fig4_layout, fig4_points, fig4_best_runs, fig4_values,
+    fig4_cells) on `conn` by executing the SQL file at `path` (store/fig4.sql), replacing them if
+    they exist. Works on a read-only connection (TEMP views are not written to the database). Raises
+    CampaignDbError naming `path` if the file is missing or unreadable, or if SQLite refuses it."""
+    try:
+        with open(path, encoding="utf-8") as f:
+            sql = f.read()
+    except OSError as e:
+        raise CampaignDbError(f"{path}: cannot read Fig. 4's SQL ({e.strerror or e}); it belongs in store/ next to "
+                              "analysis/ (installed: PREFIX/share/chainlab/store/fig4.sql)") from e
+    try:
+        conn.executescript(sql)
+    except sqlite3.DatabaseError as e:
+        raise CampaignDbError(f"{path}: SQLite refused Fig. 4's views ({e})") from e
+
+
+def _fig4_views(conn):
+    """Creates Fig. 4's views on `conn` unless they are there already."""
+    if conn.execute("SELECT count(*) FROM sqlite_temp_master WHERE type = 'view' AND name = 'fig4_cells'"
+                    ).fetchone()[0] == 0:
+        create_fig4_views(conn)
+
+
+def _nan(value):
+    return math.nan if value is None else value
+
+
+def fig4_layout(conn):
+    """Fig. 4's points (the fig4_layout and fig4_points views) as a dict: best_fraction (the share
+    of each group's runs kept, 0.3), hourly (True: the start and each CPU hour before the budget's
+    end; False: the start and each 18th of the budget before its end), points (how many points lie
+    before the end; the end is point `points`), labels (points + 1 of them, point order: "start",
+    "1 h", ... or "0/18", ... "17/18", then "end"), budget_unit and budget_per_run."""
+    _fig4_views(conn)
+    fraction, hourly, points, unit, budget = conn.execute(
+        "SELECT best_fraction, hourly, points, budget_unit, budget_per_run FROM fig4_layout").fetchone()
+    return {"best_fraction": fraction, "hourly": bool(hourly), "points": points, "budget_unit": unit,
+            "budget_per_run": budget,
+            "labels": [r[0] for r in conn.execute("SELECT label FROM fig4_points ORDER BY point")]}
+
+
+def fig4_cells(conn):
+    """Fig. 4's table (the fig4_cells view): {(regime, trial): [cell, ...]}, one cell per point in
+    point order (fig4_layout's labels), each a dict with label, n (how many of the group's best runs
+    have reached the point), mean and se (their mean and the standard error of the mean; mean nan
+    for n = 0, se nan for n < 2), runs (the group's runs), best_runs (how many of them are kept) and
+    not_done (at the end, how many of the best runs are not done; 0 elsewhere). Only groups with
+    runs appear."""
+    _fig4_views(conn)
+    cells = {}
+    for regime, trial, label, runs, best_runs, n, mean, se, not_done in conn.execute(
+            "SELECT regime, trial, label, runs, best_runs, n, mean, se, not_done FROM fig4_cells "
+            "ORDER BY regime, trial, point"):
+        cells.setdefault((regime, trial), []).append(
+            {"label": label, "n": n, "mean": _nan(mean), "se": _nan(se), "runs": runs, "best_runs": best_runs,
+             "not_done": not_done})
+    return cells
+
+
+def fig4_best_runs(conn):
+    """The best runs of each group (the fig4_best_runs view: 30 % of the group's runs, rounded half
+    up, at least one, by current target distance, ties by run id): {(regime, trial): [run, ...]},
+    best first, each a dict with run_id, target_distance (its final performance, what the Welch
+    t-tests compare) and status. Only groups with runs appear."""
+    _fig4_views(conn)
+    best = {}
+    for regime, trial, run_id, target_distance, status in conn.execute(
+            "SELECT regime, trial, run_id, target_distance, status FROM fig4_best_runs ORDER BY regime, trial, rank"):
+        best.setdefault((regime, trial), []).append(
+            {"run_id": run_id, "target_distance": target_distance, "status": status})
+    return best
 
 
 def lineage(conn, run_id):

@@ -1,46 +1,16 @@
 """The statistics of the paper's Fig. 4 and Fig. 3, as pure functions of plain values.
 
-- best_count / best_runs: the paper keeps, per regime and trial, the 30 of 100 runs with the best
-  final performance; for another number of runs the same 30 %, rounded half up, at least one.
-  Ties are broken by run id (the lower first), so the choice is deterministic.
-- mean_se: the mean and the standard error of the mean (sample standard deviation / sqrt(n)).
-- welch: Welch's unequal-variance t-test (scipy.stats.ttest_ind, equal_var=False), two-sided.
+Fig. 4's best 30 % of runs and their means ± standard errors are not here: store/fig4.sql defines
+them once, as views (campaign_db.fig4_best_runs and fig4_cells read them).
+
+- welch: Welch's unequal-variance t-test (scipy.stats.ttest_ind, equal_var=False), two-sided, of the
+  best runs' final performance.
 - marked_successes: Fig. 3's successful controllers at each 0.2 m step of target distance.
 - cumulative_mutations: Fig. 3b's x axis, the genes replaced along the lineage.
 """
 
-import math
-
-BEST_FRACTION = 0.3  # the paper's 30 of 100
 MARK_STEP = 0.2      # m: Fig. 3 marks the first success at 0.0, 0.2, ... m beyond the initial distance
 EPSILON = 1e-6       # m: distances are sums of 0.01 m steps, compared with this tolerance
-
-
-def best_count(n):
-    """How many of n runs the Fig. 4 groups keep: 30 % rounded half up, at least 1 (0 for none)."""
-    if n <= 0:
-        return 0
-    return max(1, math.floor(BEST_FRACTION * n + 0.5))
-
-
-def best_runs(runs):
-    """The best best_count(len(runs)) of `runs` (dicts with run_id and target_distance) by final
-    performance, best first; ties by run_id."""
-    ranked = sorted(runs, key=lambda r: (-r["target_distance"], r["run_id"]))
-    return ranked[:best_count(len(runs))]
-
-
-def mean_se(values):
-    """(mean, standard error) of `values`; the standard error is nan for fewer than two values,
-    both are nan for none."""
-    n = len(values)
-    if n == 0:
-        return math.nan, math.nan
-    mean = sum(values) / n
-    if n < 2:
-        return mean, math.nan
-    variance = sum((v - mean) ** 2 for v in values) / (n - 1)
-    return mean, math.sqrt(variance / n)
 
 
 def welch(a, b):

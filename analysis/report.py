@@ -39,7 +39,6 @@ from render_robot import find_chainlab  # noqa: E402  (one lookup of the chainla
 
 PAPER_REGIMES = {"quadruped": "I", "hexapod": "II"}
 FILMSTRIP_FRAMES = 7  # the paper's Fig. 1a-g
-MIN_HOURLY_BUDGET = 7200.0  # CPU s: a shorter CPU budget is shown in 18ths, like a step budget
 REPLAY_TIMEOUT_S = 900      # one re-evaluation: seconds even for thousands of steps; a hang is an error
 OUTPUTS = ("report.md", "fig4.png", "fig3ab.png", "fig3-sensors.png", "fig1.png")
 
@@ -71,6 +70,11 @@ class Report:
         self.conn = campaign_db.open_campaign(db_path)
         self.campaign = campaign_db.campaign(self.conn)
         self.runs = campaign_db.runs(self.conn)
+        # Fig. 4, as store/fig4.sql defines it: its points, its cells and the best runs of each group
+        # (also the default run of Figs. 1 and 3).
+        self.fig4_layout = campaign_db.fig4_layout(self.conn)
+        self.fig4_cells = campaign_db.fig4_cells(self.conn)
+        self.fig4_best = campaign_db.fig4_best_runs(self.conn)
         self.lines = []
         self.figures = []  # PNG files written
 
@@ -121,28 +125,15 @@ class Report:
 
     # ----- Fig. 4 -----------------------------------------------------------------------------------
     def budget_points(self):
-        """(labels, x label, point values {run_id: [...]}, description) of Fig. 4's points before the
-        end: the start and each CPU hour before the budget (CPU budgets of 2 h or more), or each 18th
-        of the budget before the last. A run's value at a point it has not reached is absent."""
-        c = self.campaign
-        hourly = c["budget_unit"] == "cpu_seconds" and c["budget_per_run"] >= MIN_HOURLY_BUDGET
-        if hourly:
-            perf = campaign_db.performance(self.conn, "cpu_seconds")  # rows only for hours a run reached
-            n = math.ceil(c["budget_per_run"] / 3600)                  # hours 0 .. n-1 lie before the budget's end
-            labels = ["start"] + [f"{h} h" for h in range(1, n)]
-            return (labels, "CPU hours", {r: v[:n] for r, v in perf.items()},
+        """(x label, description) of Fig. 4's points (fig4_layout): the start and each CPU hour before
+        the budget's end (CPU budgets of 2 h or more), or each 18th of the budget before its end."""
+        layout = self.fig4_layout
+        if layout["hourly"]:
+            return ("CPU hours",
                     "The points are the start and each CPU hour of the run before its budget ends (the paper's "
                     "Fig. 4 shows the start to hour 17 of 18), then the end: each run's final performance.")
-        perf = campaign_db.performance(self.conn, "shares")
-        spent = {r["run_id"]: (r["steps_spent"] if c["budget_unit"] == "steps" else r["cpu_seconds_spent"])
-                 for r in self.runs}
-        n = campaign_db.SHARES
-        reached = {r: [v[k] for k in range(n) if k * c["budget_per_run"] / n <= spent[r] + 1e-9]
-                   for r, v in perf.items()}
-        unit = "simulated steps" if c["budget_unit"] == "steps" else "CPU seconds, under 2 hours"
-        return ([f"{k}/{n}" for k in range(n)],
-                f"share of the run's budget ({unit}), the equivalent of the paper's CPU hours",
-                reached,
+        unit = "simulated steps" if layout["budget_unit"] == "steps" else "CPU seconds, under 2 hours"
+        return (f"share of the run's budget ({unit}), the equivalent of the paper's CPU hours",
                 f"The budget is in {unit}, so the points are the start and each 18th of the budget before its "
                 "end, labelled k/18 (the equivalent of the paper's hours 0 to 17 of 18), then the end: each "
                 "run's final performance.")
@@ -158,54 +149,54 @@ class Report:
         L = self.lines
         L.append("## Fig. 4: performance of the best runs per trial")
         L.append("")
-        labels, x_label, perf, description = self.budget_points()
-        labels = labels + ["end"]
+        x_label, description = self.budget_points()
+        labels = self.fig4_layout["labels"]
         L.append(description)
         L.append(f"Performance is the target distance (m). Per regime and trial, the best "
-                 f"{campaign_stats.BEST_FRACTION:.0%} of the runs by final performance (the paper's 30 of 100; "
+                 f"{self.fig4_layout['best_fraction']:.0%} of the runs by final performance (the paper's 30 of 100; "
                  "rounded half up, at least one; ties by run id); mean ± standard error of the mean; (n=k) where "
                  "fewer of those runs have reached the point. Trials are numbered in the campaign's order, with "
                  "their initial distance d.")
         L.append("")
+        # A group without runs has no cells in the view: no best runs, nothing at any point.
+        no_cells = [{"n": 0, "mean": math.nan, "se": math.nan, "runs": 0, "best_runs": 0, "not_done": 0}
+                    for _ in labels]
         panels = []
         for g, morphology in enumerate(c["regimes"]):
-            trials_plot, rows, finals = [], [], {}
+            trials_plot, rows, finals, final_means = [], [], {}, {}
             for t, d0 in enumerate(c["initial_distances"]):
-                group = [r for r in self.runs if r["regime"] == g and r["trial"] == t]
-                best = campaign_stats.best_runs(group)
+                group_cells = self.fig4_cells.get((g, t), no_cells)
+                best = self.fig4_best.get((g, t), [])
                 means, ses, cells = [], [], []
-                for k in range(len(labels)):
-                    if k < len(labels) - 1:
-                        values = [perf[r["run_id"]][k] for r in best if k < len(perf.get(r["run_id"], []))]
-                    else:
-                        values = [r["target_distance"] for r in best]
-                    m, se = campaign_stats.mean_se(values)
-                    means.append(m)
-                    ses.append(0.0 if math.isnan(se) else se)
-                    cell = f"{fmt(m)} ± {fmt(se)}"
-                    if len(values) != len(best):
-                        cell += f" (n={len(values)})"
-                    unfinished = sum(1 for r in best if r["status"] != "done")
-                    if k == len(labels) - 1 and unfinished:
-                        cell += f" ({unfinished} not done)"
-                    cells.append(cell)
+                for cell in group_cells:
+                    means.append(cell["mean"])
+                    ses.append(0.0 if math.isnan(cell["se"]) else cell["se"])
+                    text = f"{fmt(cell['mean'])} ± {fmt(cell['se'])}"
+                    if cell["n"] != cell["best_runs"]:
+                        text += f" (n={cell['n']})"
+                    if cell["not_done"]:
+                        text += f" ({cell['not_done']} not done)"
+                    cells.append(text)
                 finals[t] = [r["target_distance"] for r in best]
+                final_means[t] = group_cells[-1]["mean"]
                 trials_plot.append((f"trial {t + 1} (d = {d0:.1f} m)", means, ses))
-                rows.append([t + 1, fmt(d0, 2), f"{len(best)} of {len(group)}",
+                rows.append([t + 1, fmt(d0, 2), f"{len(best)} of {group_cells[0]['runs']}",
                              " ".join(str(r["run_id"]) for r in best)] + cells)
             name = self.regime_label(g)
             panels.append((f"{name}: {morphology}", trials_plot))
             L.append(f"### {name[0].upper() + name[1:]} ({morphology})")
             L.append("")
             table(L, f"fig4-regime-{g}", ["trial", "d (m)", "best runs", "run ids"] + labels, rows)
-            self.welch_table(g, finals)
+            self.welch_table(g, finals, final_means)
         path = os.path.join(self.out, "fig4.png")
         report_figures.fig4(path, panels, labels, x_label)
         self.figures.append(path)
         L.append("![Fig. 4](fig4.png)")
         L.append("")
 
-    def welch_table(self, g, finals):
+    def welch_table(self, g, finals, final_means):
+        """Welch's t-tests of regime g's reference trial against each other: finals {trial: the best
+        runs' final performance}, final_means {trial: their mean, Fig. 4's end cell}."""
         L = self.lines
         d = self.campaign["initial_distances"]
         if len(d) < 2:
@@ -218,8 +209,7 @@ class Report:
             if t == ref:
                 continue
             stat, p, note = campaign_stats.welch(finals[ref], finals[t])
-            m1, _ = campaign_stats.mean_se(finals[ref])
-            mt, _ = campaign_stats.mean_se(finals[t])
+            m1, mt = final_means[ref], final_means[t]
             verdict = note if stat is None else (f"trial {ref + 1} higher" if stat > 0 else
                                                  f"trial {ref + 1} not higher") + (
                 ", significant (p < 0.05)" if p < 0.05 else ", not significant")
@@ -254,13 +244,14 @@ class Report:
         regimes = self.campaign["regimes"]
         g = regimes.index("quadruped") if "quadruped" in regimes else 0
         t = self.reference_trial()
-        best = campaign_stats.best_runs([r for r in self.runs if r["regime"] == g and r["trial"] == t])
+        best_id = self.fig4_best[(g, t)][0]["run_id"]  # the group's best run in Fig. 4 (fig4_best_runs)
+        best = next(r for r in self.runs if r["run_id"] == best_id)
         d0 = self.campaign["initial_distances"][t]
         paper = regimes[g] == "quadruped" and abs(d0) < 1e-9
         where = ("the best run of regime I, trial 1" if paper else
                  f"the best run of {self.regime_label(g)} ({regimes[g]}), trial {t + 1} (d = {d0:.1f} m), "
                  "this campaign having no quadruped trial at d = 0.0 m")
-        return best[0], f"run {best[0]['run_id']}, {where} (final target distance {best[0]['target_distance']:.2f} m)"
+        return best, f"run {best['run_id']}, {where} (final target distance {best['target_distance']:.2f} m)"
 
     def replay(self, run_id, seq, trace):
         command = [self.chainlab, "replay", "--db", self.db_path, "--run", str(run_id), "--success", str(seq),

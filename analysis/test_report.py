@@ -7,7 +7,8 @@ Runs two small real campaigns with `chainlab run` (master and two local workers)
 reports, and checks every number in the report's tables against the same quantity computed here
 by direct SQL on the database (and, for the t-tests, by Welch's formula written out here). Needs
 Debian's python3 with numpy, scipy and matplotlib, and CHAINLAB_BINARY (ctest sets it; without it
-every test is skipped, saying so).
+those tests are skipped, saying so). Fig4OfAHandMadeDatabase needs no chainlab: it checks
+campaign_db's reading of store/fig4.sql's views on a database made here.
 """
 
 import math
@@ -16,10 +17,13 @@ import re
 import shutil
 import sqlite3
 import subprocess
+import sys
 import tempfile
 import unittest
 
 HERE = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, HERE)
+import campaign_db  # noqa: E402
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
 SHARES = 18
 
@@ -418,6 +422,209 @@ class ReportRefusesWhatIsNotACampaign(unittest.TestCase):
                 self.assertIn(path, result.stderr)
                 self.assertIn(words, result.stderr)
             self.assertFalse(os.path.exists(os.path.join(d, "out", "report.md")))
+
+
+# What store/fig4.sql reads, copied from store/schema.cc's kSchemaV1: the campaign, runs and
+# scaffold_events tables and the two run_performance_* views.
+FIG4_DDL = """
+CREATE TABLE campaign (
+  id INTEGER PRIMARY KEY CHECK (id = 1),
+  name TEXT NOT NULL,
+  config_toml TEXT NOT NULL,
+  seed INTEGER NOT NULL,
+  budget_unit TEXT NOT NULL,
+  budget_per_run REAL NOT NULL,
+  total_runs INTEGER NOT NULL,
+  model_fingerprint TEXT NOT NULL,
+  chainlab_version TEXT NOT NULL,
+  protocol_version INTEGER NOT NULL,
+  created_at TEXT NOT NULL
+);
+CREATE TABLE runs (
+  run_id INTEGER PRIMARY KEY,
+  regime INTEGER NOT NULL,
+  morphology TEXT NOT NULL,
+  trial INTEGER NOT NULL,
+  initial_distance REAL NOT NULL,
+  run_index INTEGER NOT NULL,
+  seed INTEGER NOT NULL,
+  status TEXT NOT NULL,
+  parent_genome BLOB,
+  parent_fitness REAL NOT NULL,
+  target_distance REAL NOT NULL,
+  evaluation_steps INTEGER NOT NULL,
+  generation INTEGER NOT NULL,
+  generations_since_event INTEGER NOT NULL,
+  evaluations INTEGER NOT NULL,
+  steps_spent INTEGER NOT NULL,
+  cpu_seconds_spent REAL NOT NULL,
+  lineage_length INTEGER NOT NULL,
+  successes INTEGER NOT NULL,
+  easings INTEGER NOT NULL,
+  rng_state TEXT NOT NULL,
+  updated_at REAL NOT NULL
+);
+CREATE TABLE scaffold_events (
+  run_id INTEGER NOT NULL,
+  seq INTEGER NOT NULL,
+  kind TEXT NOT NULL CHECK (kind IN ('harden', 'ease')),
+  generation INTEGER NOT NULL,
+  distance_before REAL NOT NULL,
+  distance_after REAL NOT NULL,
+  steps_before INTEGER NOT NULL,
+  steps_after INTEGER NOT NULL,
+  parent_fitness REAL NOT NULL,
+  steps_spent INTEGER NOT NULL,
+  cpu_seconds_spent REAL NOT NULL,
+  PRIMARY KEY (run_id, seq)
+) WITHOUT ROWID;
+CREATE VIEW run_performance_hourly AS
+WITH RECURSIVE hours(run_id, hour) AS (
+  SELECT run_id, 0 FROM runs
+  UNION ALL
+  SELECT h.run_id, h.hour + 1 FROM hours h JOIN runs r ON r.run_id = h.run_id
+  WHERE (h.hour + 1) * 3600.0 <= r.cpu_seconds_spent
+)
+SELECT h.run_id, h.hour, r.regime, r.morphology, r.trial, r.initial_distance,
+       COALESCE((SELECT e.distance_after FROM scaffold_events e
+                 WHERE e.run_id = h.run_id AND e.kind = 'harden' AND e.cpu_seconds_spent <= h.hour * 3600.0
+                 ORDER BY e.seq DESC LIMIT 1), r.initial_distance) AS target_distance
+FROM hours h JOIN runs r ON r.run_id = h.run_id;
+CREATE VIEW run_performance_by_share AS
+WITH RECURSIVE shares(share) AS (SELECT 0 UNION ALL SELECT share + 1 FROM shares WHERE share < 18)
+SELECT r.run_id, s.share, r.regime, r.morphology, r.trial, r.initial_distance,
+       COALESCE((SELECT e.distance_after FROM scaffold_events e
+                 WHERE e.run_id = r.run_id AND e.kind = 'harden'
+                   AND (CASE c.budget_unit WHEN 'steps' THEN e.steps_spent ELSE e.cpu_seconds_spent END)
+                       <= s.share * c.budget_per_run / 18.0
+                 ORDER BY e.seq DESC LIMIT 1), r.initial_distance) AS target_distance
+FROM runs r CROSS JOIN shares s CROSS JOIN campaign c;
+"""
+
+
+class Fig4OfAHandMadeDatabase(unittest.TestCase):
+    """campaign_db's fig4_* functions (store/fig4.sql's views) against the rules written out here:
+    the best 30 % rounded half up, at least one, ties by run id; a run counts at a point once it has
+    spent that much, with its target distance after the last harden at or under that spend."""
+
+    def setUp(self):
+        self.dir = tempfile.mkdtemp(prefix="chainlab-fig4-test-")
+
+    def tearDown(self):
+        shutil.rmtree(self.dir, ignore_errors=True)
+
+    def database(self, unit, budget, runs, hardens=()):
+        """A database with `runs` (regime, trial, initial distance, target distance, status, steps
+        spent, CPU s spent; run ids in order) and `hardens` (run id, steps spent, CPU s spent,
+        distance after), opened read-only."""
+        path = os.path.join(self.dir, f"fig4-{len(os.listdir(self.dir))}.db")
+        with sqlite3.connect(path) as sql:
+            sql.executescript(FIG4_DDL)
+            sql.execute("INSERT INTO campaign VALUES (1, 'fig4-test', '', 1, ?, ?, ?, '', '', 1, '')",
+                        (unit, budget, len(runs)))
+            for run_id, (regime, trial, d0, distance, status, steps, cpu) in enumerate(runs):
+                sql.execute("INSERT INTO runs VALUES (?, ?, 'quadruped', ?, ?, 0, 0, ?, NULL, 0, ?, 100, 0, 0, 0, "
+                            "?, ?, 0, 0, 0, '', 0)", (run_id, regime, trial, d0, status, distance, steps, cpu))
+            for seq, (run_id, steps, cpu, after) in enumerate(hardens):
+                sql.execute("INSERT INTO scaffold_events VALUES (?, ?, 'harden', 0, 0, ?, 100, 100, 0, ?, ?)",
+                            (run_id, seq, after, steps, cpu))
+        conn = sqlite3.connect(f"file:{path}?mode=ro", uri=True)
+        self.addCleanup(conn.close)
+        return conn
+
+    def test_the_best_runs_are_30_percent_rounded_half_up_ties_by_run_id(self):
+        runs = []
+        for trial, n in enumerate(range(1, 8)):  # groups of 1 .. 7 runs, distances falling, two ties
+            runs += [(0, trial, 0.0, [0.5, 0.7, 0.7, 0.2, 0.9, 0.1, 0.3][k], "done", 10, 1.0) for k in range(n)]
+        conn = self.database("steps", 1800, runs)
+        best = campaign_db.fig4_best_runs(conn)
+        cells = campaign_db.fig4_cells(conn)
+        first = 0
+        for trial, n in enumerate(range(1, 8)):
+            ids = list(range(first, first + n))
+            first += n
+            k = max(1, math.floor(0.3 * n + 0.5))
+            expected = sorted(ids, key=lambda r: (-runs[r][3], r))[:k]
+            self.assertEqual([r["run_id"] for r in best[(0, trial)]], expected, n)
+            self.assertEqual([r["target_distance"] for r in best[(0, trial)]], [runs[r][3] for r in expected])
+            self.assertEqual({(c["runs"], c["best_runs"]) for c in cells[(0, trial)]}, {(n, k)})
+        self.assertEqual([len(best[(0, t)]) for t in range(7)], [1, 1, 1, 1, 2, 2, 2])
+        self.assertEqual([r["run_id"] for r in best[(0, 6)]], [25, 22])  # 0.9, then the lower of the 0.7s
+
+    def test_cells_of_a_step_budget_equal_the_rule(self):
+        # Budget 1800 steps: share k is k * 100 steps. Group (0, 0): runs 0 and 1 are the best 2 of 5;
+        # run 1 stopped at 1000 steps. Group (0, 1): run 5 alone, stopped at 50 steps.
+        runs = [(0, 0, 1.0, 1.05, "done", 1800, 9.0), (0, 0, 1.0, 1.04, "running", 1000, 5.0),
+                (0, 0, 1.0, 1.0, "done", 1800, 9.0), (0, 0, 1.0, 1.01, "done", 1800, 9.0),
+                (0, 0, 1.0, 1.0, "done", 1800, 9.0), (0, 1, 2.0, 2.0, "running", 50, 0.1)]
+        hardens = [(0, 150, 1.0, 1.01), (1, 300, 2.0, 1.02), (3, 400, 2.0, 1.01), (1, 900, 4.0, 1.04),
+                   (0, 950, 5.0, 1.03), (0, 1750, 8.0, 1.05)]
+        conn = self.database("steps", 1800, runs, hardens)
+        layout = campaign_db.fig4_layout(conn)
+        self.assertEqual((layout["best_fraction"], layout["hourly"], layout["points"]), (0.3, False, 18))
+        self.assertEqual(layout["labels"], [f"{k}/18" for k in range(18)] + ["end"])
+        cells = campaign_db.fig4_cells(conn)
+
+        def value(run_id, steps):
+            after = [a for r, s, _, a in hardens if r == run_id and s <= steps]
+            return after[-1] if after else runs[run_id][2]
+
+        for k in range(18):
+            values = [value(r, k * 100) for r in (0, 1) if k * 100 <= runs[r][5]]
+            cell = cells[(0, 0)][k]
+            self.assertEqual((cell["label"], cell["n"], cell["not_done"]), (f"{k}/18", len(values), 0))
+            mean, se = mean_se_formula(values)
+            self.assertAlmostEqual(cell["mean"], mean, places=12)
+            if math.isnan(se):
+                self.assertTrue(math.isnan(cell["se"]), (k, cell))
+            else:
+                self.assertAlmostEqual(cell["se"], se, places=12)
+            lone = cells[(0, 1)][k]
+            self.assertEqual(lone["n"], 1 if k == 0 else 0)
+            self.assertTrue(math.isnan(lone["se"]))
+            if k == 0:
+                self.assertEqual(lone["mean"], 2.0)
+            else:
+                self.assertTrue(math.isnan(lone["mean"]), (k, lone))
+        end = cells[(0, 0)][18]
+        self.assertEqual((end["label"], end["n"], end["not_done"]), ("end", 2, 1))
+        self.assertAlmostEqual(end["mean"], (1.05 + 1.04) / 2, places=12)
+        self.assertAlmostEqual(end["se"], mean_se_formula([1.05, 1.04])[1], places=12)
+        self.assertEqual((cells[(0, 1)][18]["n"], cells[(0, 1)][18]["mean"], cells[(0, 1)][18]["not_done"]),
+                         (1, 2.0, 1))
+        self.assertNotIn((0, 2), cells)  # no runs, no cells
+
+    def test_hourly_points_of_a_cpu_budget_of_2_hours_or_more(self):
+        runs = [(0, 0, 0.0, 0.03, "done", 100, 3.5 * 3600), (0, 0, 0.0, 0.02, "done", 100, 1.5 * 3600)] + [
+            (0, 0, 0.0, 0.0, "done", 100, 3.5 * 3600)] * 3
+        hardens = [(0, 10, 1800.0, 0.01), (1, 20, 3600.0, 0.02), (0, 30, 7300.0, 0.03)]
+        conn = self.database("cpu_seconds", 3.5 * 3600, runs, hardens)
+        layout = campaign_db.fig4_layout(conn)
+        self.assertEqual((layout["hourly"], layout["points"]), (True, 4))
+        self.assertEqual(layout["labels"], ["start", "1 h", "2 h", "3 h", "end"])
+        cells = campaign_db.fig4_cells(conn)[(0, 0)]
+        # Best runs: 0 (0.03) and 1 (0.02); run 1 spent 1.5 h, so it counts at the start and 1 h only.
+        self.assertEqual([c["n"] for c in cells], [2, 2, 1, 1, 2])
+        for got, want in zip([c["mean"] for c in cells], [0.0, (0.01 + 0.02) / 2, 0.01, 0.03, 0.025]):
+            self.assertAlmostEqual(got, want, places=12)
+        for budget, hourly in ((7200.0, True), (7199.5, False)):
+            conn = self.database("cpu_seconds", budget, runs)
+            layout = campaign_db.fig4_layout(conn)
+            self.assertEqual(layout["hourly"], hourly, budget)
+            self.assertEqual(layout["labels"], ["start", "1 h", "end"] if hourly else
+                             [f"{k}/18" for k in range(18)] + ["end"])
+
+    def test_the_views_need_their_sql_file(self):
+        conn = self.database("steps", 1800, [(0, 0, 0.0, 0.0, "done", 10, 1.0)])
+        campaign_db.create_fig4_views(conn)  # read-only: TEMP views only
+        campaign_db.create_fig4_views(conn)  # again: replaced
+        self.assertEqual(campaign_db.fig4_best_runs(conn), {(0, 0): [{"run_id": 0, "target_distance": 0.0,
+                                                                       "status": "done"}]})
+        missing = os.path.join(self.dir, "store", "fig4.sql")
+        with self.assertRaises(campaign_db.CampaignDbError) as raised:
+            campaign_db.create_fig4_views(conn, missing)
+        self.assertIn(missing, str(raised.exception))
+        self.assertTrue(os.path.isfile(campaign_db.FIG4_SQL), campaign_db.FIG4_SQL)
 
 
 if __name__ == "__main__":

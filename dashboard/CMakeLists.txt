@@ -8,8 +8,7 @@ pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 add_library(chainlab_dashboard STATIC
   access.cc
   api.cc
-  campaign_reader.cc
-  fig4.cc
+  campaign_json.cc
   replay_service.cc
   server.cc
   trace_json.cc

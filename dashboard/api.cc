@@ -3,7 +3,8 @@
 #include <chrono>
 #include <cmath>
 
-#include "dashboard/fig4.h"
+#include "common/clock.h"
+#include "dashboard/campaign_json.h"
 #include "dashboard/server_impl.h"
 
 namespace chainlab {
@@ -12,10 +13,6 @@ namespace {
 using nlohmann::json;
 
 constexpr int kMaxIdDigits = 9;  // run ids, seqs and ordinals fit an int
-
-double UnixNow() { return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count(); }
-
-json Number(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
 
 // A non-negative id: digits only, at most kMaxIdDigits; nullopt otherwise.
 std::optional<std::int64_t> ParseId(const std::string& text) {
@@ -41,31 +38,6 @@ bool OnlyParams(const httplib::Request& req, httplib::Response& res, std::initia
     }
   }
   return true;
-}
-
-json Fig4Json(const Fig4& fig, const CampaignConfig& config) {
-  json regimes = json::array();
-  for (std::size_t g = 0; g < fig.regimes.size(); ++g) {
-    json trials = json::array();
-    for (const Fig4Trial& t : fig.regimes[g]) {
-      json cells = json::array();
-      for (const Fig4Cell& c : t.cells) {
-        cells.push_back({{"mean", Number(c.mean)}, {"se", Number(c.se)}, {"n", c.n}, {"not_done", c.not_done}});
-      }
-      trials.push_back({{"trial", t.trial},
-                        {"initial_distance", config.initial_distances[t.trial]},
-                        {"runs", t.runs},
-                        {"best_runs", t.best_runs},
-                        {"cells", std::move(cells)}});
-    }
-    regimes.push_back(
-        {{"regime", g}, {"morphology", std::string(MorphologyName(config.regimes[g]))}, {"trials", std::move(trials)}});
-  }
-  return {{"labels", fig.labels},
-          {"x_label", fig.x_label},
-          {"hourly", fig.hourly},
-          {"best_fraction", kFig4BestFraction},
-          {"regimes", std::move(regimes)}};
 }
 
 // Answers with the cached body of `key` while the database is unchanged, else with compute().
@@ -130,21 +102,27 @@ void AddApiRoutes(DashboardServer::Impl& impl) {
   httplib::Server& http = impl.http;
   http.Get("/api/campaign", [&impl](const httplib::Request& req, httplib::Response& res) {
     if (!OnlyParams(req, res, {})) return;
-    auto campaign = impl.reader->Campaign(UnixNow());
-    if (!campaign.ok()) return SendError(res, 500, campaign.status().message());
-    SendJson(res, campaign.value().dump());
+    auto snapshot = impl.reader->Snapshot(kRateWindowSeconds);
+    if (!snapshot.ok()) return SendError(res, 500, snapshot.status().message());
+    SendJson(
+        res,
+        CampaignJson(snapshot.value(), impl.reader->config(), impl.reader->schema_version(), UnixSeconds()).dump());
   });
   http.Get("/api/fig4", [&impl](const httplib::Request& req, httplib::Response& res) {
     if (!OnlyParams(req, res, {})) return;
     CachedJson(impl, "fig4", res, [&impl]() -> Result<json> {
-      auto data = impl.reader->Fig4Data();
-      if (!data.ok()) return data.status();
-      return Fig4Json(ComputeFig4(data.value()), impl.reader->config());
+      auto fig = impl.reader->Fig4Table();
+      if (!fig.ok()) return fig.status();
+      return Fig4Json(fig.value(), impl.reader->config());
     });
   });
   http.Get("/api/runs", [&impl](const httplib::Request& req, httplib::Response& res) {
     if (!OnlyParams(req, res, {})) return;
-    CachedJson(impl, "runs", res, [&impl] { return impl.reader->Runs(); });
+    CachedJson(impl, "runs", res, [&impl]() -> Result<json> {
+      auto runs = impl.reader->Runs();
+      if (!runs.ok()) return runs.status();
+      return RunsJson(runs.value());
+    });
   });
   http.Get(R"(/api/runs/([^/]*))", [&impl](const httplib::Request& req, httplib::Response& res) {
     if (!OnlyParams(req, res, {})) return;
@@ -158,7 +136,7 @@ void AddApiRoutes(DashboardServer::Impl& impl) {
                        "no run " + text + " (the campaign has runs 0 to " +
                            std::to_string(impl.reader->config().total_runs() - 1) + ")");
     }
-    SendJson(res, run.value()->dump());
+    SendJson(res, RunJson(*run.value()).dump());
   });
   http.Get("/api/replay",
            [&impl](const httplib::Request& req, httplib::Response& res) { ReplayEndpoint(impl, req, res); });

@@ -1,5 +1,5 @@
 // `chainlab dashboard`'s HTTP server (cpp-httplib): the JSON API of docs/dashboard.md over a
-// campaign database opened read-only (dashboard/campaign_reader.h), the page's static files,
+// campaign database opened read-only (store/campaign_reader.h), the page's static files,
 // and replays (dashboard/replay_service.h). No endpoint writes anything.
 //
 // Every request is checked before it is routed: GET or HEAD only; a target (path and query) of at

@@ -11,10 +11,10 @@
 #include <nlohmann/json.hpp>
 
 #include "dashboard/access.h"
-#include "dashboard/campaign_reader.h"
 #include "dashboard/http.h"
 #include "dashboard/replay_service.h"
 #include "dashboard/server.h"
+#include "store/campaign_reader.h"
 
 namespace chainlab {
 

@@ -1,8 +1,17 @@
 # store/: the campaign database (docs/schema.md): the SQLite wrapper, the schema and its migrations,
 # the writes the master makes, and every read query of the product (status, replay targets, the
 # lineage hash, the dashboard's rows): no SQL statement of chainlab's C++ lives outside this folder.
+# Fig. 4's views (store/fig4.sql): compiled into the store, and installed for `chainlab report`
+# (analysis/campaign_db.py reads PREFIX/share/chainlab/store/fig4.sql, beside its analysis/).
+file(READ fig4.sql FIG4_SQL)
+configure_file(fig4_sql.h.in ${CMAKE_CURRENT_BINARY_DIR}/generated/store/fig4_sql.h @ONLY)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS fig4.sql)
+install(FILES fig4.sql DESTINATION share/chainlab/store)
+
 add_library(chainlab_store STATIC
   campaign.cc
+  campaign_reader.cc
+  fig4.cc
   lineage_hash.cc
   replay.cc
   schema.cc
@@ -11,6 +20,7 @@ add_library(chainlab_store STATIC
   store_queries.cc
   store_workers.cc
 )
+target_include_directories(chainlab_store PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(chainlab_store PUBLIC chainlab_campaign SQLite::SQLite3)
 
 chainlab_forbid_simulator(chainlab_store)

@@ -1,7 +1,8 @@
-// The dashboard's read side: every SQL statement of `chainlab dashboard`, over its own read-only
-// connection to a campaign database that a master may be writing right now (WAL: readers never
-// block the master's commits, nor it them). Each call is one short read transaction, so what it
-// returns is one state the campaign passed through. Nothing here ever writes.
+// A read-only view of a campaign database for a reader beside a running master (`chainlab
+// dashboard`): its own read-only connection (WAL: readers never block the master's commits, nor it
+// them), typed rows, and every statement here in store/ with the rest of the product's SQL. Each
+// call is one short read transaction, so what it returns is one state the campaign passed through.
+// Nothing here ever writes.
 //
 // Thread-safe: calls are serialised on one connection (each takes milliseconds).
 #pragma once
@@ -11,45 +12,141 @@
 #include <mutex>
 #include <optional>
 #include <string>
-
-#include <nlohmann/json.hpp>
+#include <vector>
 
 #include "campaign/campaign_config.h"
 #include "common/status.h"
-#include "dashboard/fig4.h"
+#include "store/fig4.h"
 #include "store/sqlite_util.h"
 
 namespace chainlab {
 
-// Workers whose last-seen time is this recent count as connected (the master refreshes it every 5 s).
-inline constexpr double kWorkerRecentSeconds = 30.0;
-// The window of the campaign's evaluation rate.
-inline constexpr double kRateWindowSeconds = 60.0;
-// A master that wrote no progress row for this long is taken as not running.
-inline constexpr double kMasterIdleSeconds = 20.0;
+// The campaign row as the dashboard shows it (docs/schema.md, campaign).
+struct CampaignOverview {
+  std::string name;
+  std::int64_t seed = 0;
+  std::string created_at;
+  std::string chainlab_version;
+  std::string config_toml;
+  std::string budget_unit;  // "steps" or "cpu_seconds"
+  double budget_per_run = 0;
+  std::int64_t total_runs = 0;
+};
+
+// Sums over every run.
+struct RunTotals {
+  std::int64_t runs = 0, done = 0;
+  std::int64_t evaluations = 0, steps_spent = 0;
+  double cpu_seconds_spent = 0;
+  std::int64_t successes = 0, easings = 0;
+  double best_progress = 0;  // m: the largest target_distance - initial_distance (0 for none)
+  double budget_used = 0;    // each run's spend in the budget's unit, counted up to the budget
+};
+
+// One master_progress row (schema 3).
+struct ProgressPoint {
+  double at = 0;  // Unix time
+  std::int64_t evaluations = 0, steps_spent = 0;
+  double cpu_seconds_spent = 0;
+};
+
+// One workers row.
+struct WorkerSeen {
+  std::string worker_id, host;
+  std::int64_t pid = 0, slots = 0;
+  bool null_evaluator = false;
+  double first_seen = 0, last_seen = 0;  // Unix time
+  std::int64_t evaluations = 0;
+  std::string status;  // "ok" before schema 3
+};
+
+// What a campaign overview is made of, read in one transaction.
+struct CampaignSnapshot {
+  CampaignOverview campaign;
+  RunTotals totals;
+  std::optional<ProgressPoint> last_progress;    // the newest master_progress row (none before schema 3)
+  std::optional<ProgressPoint> window_progress;  // the oldest row at or after last - window, if any
+  std::vector<WorkerSeen> workers;               // most recently seen first, at most kMaxWorkerRows
+};
+
+// One run's current state (the run_state view).
+struct RunRecord {
+  std::int64_t run_id = 0, regime = 0;
+  std::string morphology;
+  std::int64_t trial = 0;
+  double initial_distance = 0;
+  std::int64_t run_index = 0;
+  std::string status;
+  double target_distance = 0;
+  std::int64_t successes = 0, easings = 0, evaluations = 0, generation = 0, steps_spent = 0;
+  double cpu_seconds_spent = 0, parent_fitness = 0;
+  std::int64_t lineage_length = 0, evaluation_steps = 0;
+};
+
+// One point of a run's Fig. 3a: the parent's fitness after an adoption or a re-evaluation.
+struct FitnessPoint {
+  std::string kind;  // "adoption" (a lineage entry) or "reevaluation" (schema 2)
+  std::int64_t ordinal = 0, generation = 0;
+  double fitness = 0, target_distance = 0;
+  std::int64_t steps_spent = 0;
+  double cpu_seconds_spent = 0;
+};
+
+// One successes row, without its genome.
+struct SuccessRecord {
+  std::int64_t seq = 0;
+  double target_distance = 0;
+  std::int64_t generation = 0, evaluation_steps = 0;
+  double fitness = 0;
+  std::int64_t first_success_step = 0, steps_spent = 0;
+  double cpu_seconds_spent = 0;
+};
+
+// One scaffold_events row.
+struct ScaffoldEventRecord {
+  std::int64_t seq = 0;
+  std::string kind;  // "harden" or "ease"
+  std::int64_t generation = 0;
+  double distance_before = 0, distance_after = 0;
+  std::int64_t steps_before = 0, steps_after = 0;
+  double parent_fitness = 0;
+  std::int64_t steps_spent = 0;
+  double cpu_seconds_spent = 0;
+};
+
+// One run with its history.
+struct RunDetail {
+  RunRecord run;
+  std::vector<FitnessPoint> curve;  // in the order the run spent its steps (adoptions first at a tie)
+  std::vector<SuccessRecord> successes;
+  std::vector<ScaffoldEventRecord> events;
+};
 
 class CampaignReader {
  public:
+  // At most this many workers rows a snapshot holds.
+  static constexpr int kMaxWorkerRows = 200;
+
   // Opens `path` read-only after the checks `chainlab status` and `chainlab report` make: a missing
   // file, a file that is not SQLite, a database of another application, a newer schema or a
   // database without a campaign is an error naming the file and the problem.
   static Result<std::unique_ptr<CampaignReader>> Open(const std::string& path);
 
   const CampaignConfig& config() const { return config_; }
+  int schema_version() const { return schema_version_; }
 
   // PRAGMA data_version: changes whenever another connection (the master) has committed.
   Result<std::int64_t> DataVersion();
 
-  // The campaign: name, seed, config, runs active/done, evaluations, the evaluation rate over the
-  // last minute, the workers seen (host, slots, last seen), budget spent and ETA. `now`: Unix time.
-  Result<nlohmann::json> Campaign(double now);
+  // The campaign row, the runs' totals, the master's progress over the last `window_seconds` before
+  // its newest progress row, and the workers seen.
+  Result<CampaignSnapshot> Snapshot(double window_seconds);
   // Every run's current state, in run order.
-  Result<nlohmann::json> Runs();
-  // One run: its state, the parent's fitness after every adoption and re-evaluation (Fig. 3a), its
-  // scaffold events and successes. nullopt for a run the campaign does not have.
-  Result<std::optional<nlohmann::json>> Run(int run_id);
-  // What Fig. 4 is computed from (dashboard/fig4.h).
-  Result<Fig4Input> Fig4Data();
+  Result<std::vector<RunRecord>> Runs();
+  // One run with its history; nullopt for a run the campaign does not have.
+  Result<std::optional<RunDetail>> Run(int run_id);
+  // Fig. 4 (store/fig4.h), from the views of store/fig4.sql.
+  Result<Fig4> Fig4Table();
   // The generation of a run's success `seq` (success) or lineage entry `ordinal` (when it succeeded,
   // or was adopted): what a replay re-evaluates; nullopt if there is none.
   Result<std::optional<std::int64_t>> GenerationOf(int run_id, bool success, std::int64_t number);

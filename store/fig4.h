@@ -1,8 +1,6 @@
-// The paper's Fig. 4 as `chainlab report` tabulates it (analysis/report.py fig4_section, with
-// analysis/campaign_stats.py and the run_performance_* views of docs/schema.md), computed here from
-// plain values so that the dashboard can show it while a campaign runs. The same numbers as the
-// report's `fig4-regime-G` tables for the same database: tests/dashboard/test_dashboard_api.py
-// compares the two.
+// The paper's Fig. 4 as store/fig4.sql defines it, once, for every reader: `chainlab report` reads
+// the same views (analysis/campaign_db.py), so the dashboard's table and the report's are the same
+// numbers (tests/dashboard/test_dashboard_api.py compares them on a real campaign).
 //
 // Per regime and trial: the best 30 % of the runs by their current target distance (rounded half
 // up, at least one; ties by run id), and their performance (target distance) at each budget point:
@@ -11,43 +9,16 @@
 // counts at a point only once it has spent that much.
 #pragma once
 
-#include <cstdint>
 #include <string>
 #include <vector>
 
+#include "common/status.h"
+#include "store/sqlite_util.h"
+
 namespace chainlab {
 
-inline constexpr double kFig4BestFraction = 0.3;        // the paper's 30 of 100
-inline constexpr int kFig4Shares = 18;                  // the paper's 18 hours, as 18ths of a budget
-inline constexpr double kFig4MinHourlyBudget = 7200.0;  // CPU s: shorter CPU budgets go in 18ths
-inline constexpr double kFig4SpentTolerance = 1e-9;     // a run "reached" k/18 of its budget
-
-// A harden: the target distance a run moved to, and what it had spent then.
-struct HardenPoint {
-  double distance_after = 0;  // m
-  std::int64_t steps_spent = 0;
-  double cpu_seconds_spent = 0;
-};
-
-struct Fig4Run {
-  int run_id = 0;
-  int regime = 0, trial = 0;
-  bool done = false;
-  double initial_distance = 0, target_distance = 0;  // m
-  std::int64_t steps_spent = 0;
-  double cpu_seconds_spent = 0;
-  std::vector<HardenPoint> hardens;  // in the order they happened
-};
-
-struct Fig4Input {
-  bool steps_budget = true;  // the budget's unit: simulated steps, else CPU seconds
-  double budget_per_run = 0;
-  int regimes = 0, trials = 0;
-  std::vector<Fig4Run> runs;  // any order
-};
-
-// Mean ± standard error of the values at one point. se is NaN for fewer than 2 values; mean and se
-// both NaN for none.
+// Mean ± standard error of the best runs' values at one point. se is NaN for fewer than 2 values;
+// mean and se both NaN for none.
 struct Fig4Cell {
   double mean = 0, se = 0;
   int n = 0;         // how many of the best runs have reached the point
@@ -65,13 +36,17 @@ struct Fig4 {
   std::vector<std::string> labels;  // "start", "1 h", ... or "0/18", "1/18", ...; then "end"
   std::string x_label;
   bool hourly = false;
+  double best_fraction = 0;                     // of each group's runs (the paper's 30 of 100)
   std::vector<std::vector<Fig4Trial>> regimes;  // [regime][trial]
 };
 
-// How many of n runs a group keeps: 30 % rounded half up, at least 1 (0 for none).
-int Fig4BestCount(int n);
+// The SQL of store/fig4.sql (its TEMP views), as compiled in.
+const char* Fig4Sql();
 
-// Fig. 4 of `input`. Pure: the same input gives the same numbers, bit for bit.
-Fig4 ComputeFig4(const Fig4Input& input);
+// Fig. 4 of the campaign in `db`, whose config has `regimes` x `trials` groups (a group without
+// runs has no best runs and NaN cells). Creates store/fig4.sql's TEMP views on `db` (allowed on a
+// read-only connection) and reads them; call it inside a read transaction for one consistent
+// state. Errors: SQLite's, naming the view read.
+Result<Fig4> ReadFig4(Database& db, int regimes, int trials);
 
 }  // namespace chainlab

@@ -1,14 +1,12 @@
 #include "store/store.h"
 
-#include <chrono>
 #include <cstring>
 #include <ctime>
 
+#include "common/clock.h"
+
 namespace chainlab {
 namespace {
-
-// Unix time in seconds, with its fraction.
-double Now() { return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count(); }
 
 std::string IsoNow() {
   char buffer[32];
@@ -208,7 +206,7 @@ void Store::RecordTransition(const CampaignConfig& config, const RunState& after
   RecordRunState(after);
 }
 
-void Store::RecordProgress(const ProgressRecord& progress) { progress_.push_back({Now(), progress}); }
+void Store::RecordProgress(const ProgressRecord& progress) { progress_.push_back({UnixSeconds(), progress}); }
 
 Status Store::Commit() {
   if (buffered() == 0 && workers_.empty() && conduct_.empty() && cut_offs_.empty() && disagreements_.empty() &&
@@ -384,7 +382,7 @@ Status Store::WriteBuffer() {
                                           "wasted_steps",
                                           "wasted_cpu_seconds"},
                                          "REPLACE"));
-  const double now = Now();
+  const double now = UnixSeconds();
   for (const auto& [run_id, s] : dirty_runs_) {
     runs.Bind(":run_id", s.run_id)
         .Bind(":regime", s.regime)

@@ -2,7 +2,6 @@
 # library alone: no simulator), then the API against a real `chainlab dashboard` process over HTTP on
 # 127.0.0.1, and the page in headless Chromium while `chainlab run` writes the database (Python,
 # Debian's python3 with python3-websocket for the DevTools protocol and python3-pil for screenshots).
-chainlab_test(dashboard_fig4_test SOURCES fig4_test.cc LIBS chainlab_dashboard LABELS unit)
 chainlab_test(dashboard_trace_json_test SOURCES trace_json_test.cc LIBS chainlab_dashboard LABELS unit)
 chainlab_test(dashboard_access_test SOURCES access_test.cc LIBS chainlab_dashboard LABELS unit)
 

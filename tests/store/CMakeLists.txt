@@ -5,3 +5,4 @@ chainlab_test(schema_test SOURCES schema_test.cc LIBS chainlab_store LABELS unit
 chainlab_test(campaign_open_test SOURCES campaign_open_test.cc LIBS chainlab_store LABELS unit)
 chainlab_test(replay_test SOURCES replay_test.cc LIBS chainlab_store LABELS unit)
 chainlab_test(lineage_hash_test SOURCES lineage_hash_test.cc LIBS chainlab_store LABELS unit)
+chainlab_test(fig4_test SOURCES fig4_test.cc LIBS chainlab_store LABELS unit)

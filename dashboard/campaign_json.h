@@ -1,0 +1,34 @@
+// The JSON of the dashboard's campaign endpoints (docs/dashboard.md), made from the typed rows
+// store/campaign_reader.h reads: what a person sees of a campaign, with the derived figures (the
+// evaluation rate over the last minute, the ETA, which workers are connected).
+#pragma once
+
+#include <nlohmann/json.hpp>
+#include <vector>
+
+#include "campaign/campaign_config.h"
+#include "store/campaign_reader.h"
+#include "store/fig4.h"
+
+namespace chainlab {
+
+// Workers whose last-seen time is this recent count as connected (the master refreshes it every 5 s).
+inline constexpr double kWorkerRecentSeconds = 30.0;
+// The window of the campaign's evaluation rate.
+inline constexpr double kRateWindowSeconds = 60.0;
+// A master that wrote no progress row for this long is taken as not running.
+inline constexpr double kMasterIdleSeconds = 20.0;
+
+// /api/campaign: name, seed, config, runs active/done, evaluations, the evaluation rate over the
+// last minute (snapshot read with kRateWindowSeconds), the workers seen (host, slots, last seen),
+// budget spent and ETA. `now`: Unix time.
+nlohmann::json CampaignJson(const CampaignSnapshot& snapshot, const CampaignConfig& config, int schema_version,
+                            double now);
+// /api/runs: every run's current state.
+nlohmann::json RunsJson(const std::vector<RunRecord>& runs);
+// /api/runs/ID: one run, its Fig. 3a curve, scaffold events and successes.
+nlohmann::json RunJson(const RunDetail& run);
+// /api/fig4: Fig. 4's table.
+nlohmann::json Fig4Json(const Fig4& fig, const CampaignConfig& config);
+
+}  // namespace chainlab

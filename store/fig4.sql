@@ -1,0 +1,95 @@
+-- The paper's Fig. 4, defined once (docs/schema.md, "Fig. 4's views"): per regime and trial, the
+-- best 30 % of the runs by their current target distance, and the mean ± standard error of their
+-- performance (target distance, m) at each point of the budget, then at the end.
+--
+-- TEMP views over the schema's tables and its run_performance_* views (every schema version has
+-- them), so that a reader creates them on any campaign database, even one opened read-only, without
+-- a migration: `chainlab dashboard` through store/fig4.h, `chainlab report` through
+-- analysis/campaign_db.py, a person with `sqlite3 campaign.db` and `.read store/fig4.sql` (installed
+-- as PREFIX/share/chainlab/store/fig4.sql). Running it again replaces them.
+--
+-- The rules (the paper's Fig. 4 and rulings.md):
+-- - the best runs of a group: 30 % of its runs, rounded half up, at least one; ranked by current
+--   target distance, ties by run id (the lower first);
+-- - the points before the end: with a CPU budget of 2 h or more, the start and each CPU hour before
+--   the budget's end ("start", "1 h", ...); otherwise the start and each 18th of the budget before its
+--   end, in the budget's unit ("0/18" ... "17/18"). A run counts at a point only once it has spent
+--   that much; its value there is its target distance after the last harden at or under that spend;
+-- - the end: each best run's current target distance (and how many of them are not done).
+
+DROP VIEW IF EXISTS temp.fig4_cells;
+DROP VIEW IF EXISTS temp.fig4_values;
+DROP VIEW IF EXISTS temp.fig4_best_runs;
+DROP VIEW IF EXISTS temp.fig4_points;
+DROP VIEW IF EXISTS temp.fig4_layout;
+
+-- One row: the fraction of runs kept, whether the points are hourly, how many points lie before
+-- the end (the end is point `points`), and the budget they divide.
+CREATE TEMP VIEW fig4_layout AS
+SELECT 0.3 AS best_fraction,  -- the paper's 30 of 100
+       (budget_unit = 'cpu_seconds' AND budget_per_run >= 7200.0) AS hourly,
+       CASE WHEN budget_unit = 'cpu_seconds' AND budget_per_run >= 7200.0
+            THEN CAST(ceil(budget_per_run / 3600.0) AS INTEGER) ELSE 18 END AS points,
+       budget_unit, budget_per_run
+FROM campaign WHERE id = 1;
+
+-- Every point, 0 .. points (the end), with its label.
+CREATE TEMP VIEW fig4_points AS
+WITH RECURSIVE k(point) AS (
+  SELECT 0 UNION ALL SELECT k.point + 1 FROM k, fig4_layout l WHERE k.point < l.points
+)
+SELECT k.point,
+       CASE WHEN k.point = l.points THEN 'end'
+            WHEN l.hourly THEN (CASE k.point WHEN 0 THEN 'start' ELSE k.point || ' h' END)
+            ELSE k.point || '/18' END AS label
+FROM k, fig4_layout l;
+
+-- The best runs of each regime x trial group, best first (rank 1), with the group's size.
+CREATE TEMP VIEW fig4_best_runs AS
+SELECT ranked.regime, ranked.trial, ranked.run_id, ranked.rank, ranked.group_runs, ranked.target_distance,
+       ranked.status
+FROM (SELECT regime, trial, run_id, target_distance, status,
+             ROW_NUMBER() OVER (PARTITION BY regime, trial ORDER BY target_distance DESC, run_id) AS rank,
+             COUNT(*) OVER (PARTITION BY regime, trial) AS group_runs
+      FROM runs) ranked, fig4_layout l
+WHERE ranked.rank <= max(1, CAST(floor(l.best_fraction * ranked.group_runs + 0.5) AS INTEGER));
+
+-- Each best run's performance at each point it has reached, and at the end.
+CREATE TEMP VIEW fig4_values AS
+SELECT b.regime, b.trial, b.run_id, b.rank, p.hour AS point, p.target_distance AS value
+FROM fig4_best_runs b JOIN run_performance_hourly p ON p.run_id = b.run_id, fig4_layout l
+WHERE l.hourly AND p.hour < l.points
+UNION ALL
+SELECT b.regime, b.trial, b.run_id, b.rank, p.share AS point, p.target_distance AS value
+FROM fig4_best_runs b JOIN run_performance_by_share p ON p.run_id = b.run_id
+     JOIN runs r ON r.run_id = b.run_id, fig4_layout l
+WHERE NOT l.hourly AND p.share < l.points
+  AND p.share * l.budget_per_run / 18.0
+      <= (CASE l.budget_unit WHEN 'steps' THEN r.steps_spent ELSE r.cpu_seconds_spent END) + 1e-9
+UNION ALL
+SELECT b.regime, b.trial, b.run_id, b.rank, l.points AS point, b.target_distance AS value
+FROM fig4_best_runs b, fig4_layout l;
+
+-- Fig. 4's table: per regime, trial and point, how many best runs have reached it (n), their mean
+-- and the standard error of the mean (NULL for fewer than 2 values; mean NULL for none), the
+-- group's runs and best runs, and at the end how many best runs are not done.
+CREATE TEMP VIEW fig4_cells AS
+WITH grp AS (
+  SELECT regime, trial, count(*) AS runs FROM runs GROUP BY regime, trial
+), best AS (
+  SELECT regime, trial, count(*) AS best_runs, coalesce(sum(status != 'done'), 0) AS not_done
+  FROM fig4_best_runs GROUP BY regime, trial
+), stats AS (
+  SELECT regime, trial, point, count(*) AS n, avg(value) AS mean FROM fig4_values GROUP BY regime, trial, point
+), spread AS (
+  SELECT v.regime, v.trial, v.point, sum((v.value - s.mean) * (v.value - s.mean)) AS squares
+  FROM fig4_values v JOIN stats s ON s.regime = v.regime AND s.trial = v.trial AND s.point = v.point
+  GROUP BY v.regime, v.trial, v.point
+)
+SELECT g.regime, g.trial, p.point, p.label, g.runs, b.best_runs, coalesce(s.n, 0) AS n, s.mean,
+       CASE WHEN s.n >= 2 THEN sqrt(d.squares / (s.n - 1) / s.n) END AS se,
+       CASE WHEN p.point = l.points THEN b.not_done ELSE 0 END AS not_done
+FROM grp g JOIN best b ON b.regime = g.regime AND b.trial = g.trial
+     CROSS JOIN fig4_points p CROSS JOIN fig4_layout l
+     LEFT JOIN stats s ON s.regime = g.regime AND s.trial = g.trial AND s.point = p.point
+     LEFT JOIN spread d ON d.regime = g.regime AND d.trial = g.trial AND d.point = p.point;
