@@ -11,6 +11,7 @@
 #include "cli/fail.h"
 #include "cli/summary.h"
 #include "common/host.h"
+#include "common/net_address.h"
 #include "common/stop_signal.h"
 #include "common/subprocess.h"
 #include "master/scheduler.h"
@@ -19,13 +20,6 @@
 
 namespace chainlab {
 namespace {
-
-// Without CURVE keys, binding anything but loopback is refused unless the user says --insecure.
-bool IsLoopback(const std::string& endpoint) {
-  return endpoint.rfind("tcp://127.", 0) == 0 || endpoint.rfind("tcp://localhost:", 0) == 0 ||
-         endpoint.rfind("tcp://[::1]:", 0) == 0 || endpoint.rfind("ipc://", 0) == 0 ||
-         endpoint.rfind("inproc://", 0) == 0;
-}
 
 // Written to a temporary name and renamed, so that a reader never sees half an endpoint.
 void WriteEndpointFile(const std::string& path, const std::string& endpoint) {
@@ -99,7 +93,7 @@ int RunCampaignSession(const std::string& command, const CampaignOptions& o, boo
   if (curve.value() && o.insecure) {
     spdlog::warn("--insecure has no effect: with --curve-secret the master authenticates every worker (CurveZMQ)");
   }
-  if (!curve.value() && !IsLoopback(o.bind) && !o.insecure) {
+  if (!curve.value() && !IsLoopbackEndpoint(o.bind) && !o.insecure) {
     return Fail(command, "binding " + o.bind +
                              " exposes the master to the network without authentication; "
                              "give it keys (--curve-secret FILE.key --allow PATH, see docs/security.md) "

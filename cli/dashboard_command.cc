@@ -13,6 +13,7 @@
 #include "cli/analysis_scripts.h"
 #include "cli/commands.h"
 #include "cli/fail.h"
+#include "common/net_address.h"
 #include "common/stop_signal.h"
 #include "dashboard/server.h"
 #include "worker/model_description.h"
@@ -84,8 +85,7 @@ int Dashboard(const DashboardCommandOptions& o) {
   const std::atomic<bool>& stop = InstallStopSignalHandlers();
   auto server = DashboardServer::Create(std::move(options));
   if (!server.ok()) return Fail("dashboard", server.status().message());
-  const std::string host =
-      bind.value().host.find(':') != std::string::npos ? "[" + bind.value().host + "]" : bind.value().host;
+  const std::string host = BracketedHost(bind.value().host);
   std::printf("chainlab dashboard: %s on http://%s:%d/%s (read-only; Ctrl-C stops it)\n", o.db.c_str(), host.c_str(),
               server.value()->port(), o.token_file.empty() ? "" : "?token=TOKEN (the token in the token file)");
   std::fflush(stdout);

@@ -43,7 +43,7 @@ Result<std::string> FormatSummary(Store& store) {
                   static_cast<long long>(s.wasted_steps), s.wasted_cpu_seconds);
     out += line;
   }
-  auto workers = store.Workers();
+  auto workers = store.WorkerTotals();
   if (!workers.ok()) return workers.status();
   const WorkerSummary& w = workers.value();
   if (w.verified > 0 || w.rejected > 0 || w.disagreements > 0 || !w.cut_off.empty()) {

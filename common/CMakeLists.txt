@@ -9,6 +9,7 @@ add_library(chainlab_common STATIC
   logging.cc
   morphology.cc
   mutation.cc
+  net_address.cc
   read_file.cc
   result_rules.cc
   rng.cc

@@ -1,51 +1,25 @@
 #include "dashboard/access.h"
 
-#include <arpa/inet.h>
-
 #include <charconv>
 #include <filesystem>
 #include <fstream>
 
+#include "common/net_address.h"
 #include "common/read_file.h"
+#include "common/text.h"
 
 namespace chainlab {
-namespace {
-
-std::string_view TrimSpace(std::string_view s) {
-  while (!s.empty() && (s.front() == ' ' || s.front() == '\t' || s.front() == '\r')) s.remove_prefix(1);
-  while (!s.empty() && (s.back() == ' ' || s.back() == '\t' || s.back() == '\r')) s.remove_suffix(1);
-  return s;
-}
-
-}  // namespace
 
 Result<BindAddress> ParseBindAddress(std::string_view text) {
   const std::string quoted = "--bind '" + std::string(text) + "'";
+  const HostPort address = SplitHostPort(text);
+  if (!address.problem.empty()) return Status::InvalidArgument(quoted + ": " + address.problem);
+  if (address.port && address.port->empty()) return Status::InvalidArgument(quoted + ": empty port");
   BindAddress bind;
-  std::string_view port;
-  if (!text.empty() && text.front() == '[') {
-    const std::size_t close = text.find(']');
-    if (close == std::string_view::npos) return Status::InvalidArgument(quoted + ": '[' without ']'");
-    bind.host = std::string(text.substr(1, close - 1));
-    std::string_view rest = text.substr(close + 1);
-    if (!rest.empty()) {
-      if (rest.front() != ':') return Status::InvalidArgument(quoted + ": expected ':PORT' after ']'");
-      port = rest.substr(1);
-      if (port.empty()) return Status::InvalidArgument(quoted + ": empty port");
-    }
-  } else {
-    const std::size_t colon = text.rfind(':');
-    if (colon != std::string_view::npos && text.find(':') != colon) {
-      return Status::InvalidArgument(quoted + ": write an IPv6 address in brackets, e.g. [::1]:8080");
-    }
-    bind.host = std::string(text.substr(0, colon));
-    if (colon != std::string_view::npos) {
-      port = text.substr(colon + 1);
-      if (port.empty()) return Status::InvalidArgument(quoted + ": empty port");
-    }
-  }
+  bind.host = address.host;
   if (bind.host.empty()) return Status::InvalidArgument(quoted + ": no host (e.g. 127.0.0.1:8080)");
-  if (!port.empty()) {
+  if (address.port) {
+    const std::string& port = *address.port;
     int value = -1;
     const auto [end, error] = std::from_chars(port.data(), port.data() + port.size(), value);
     if (error != std::errc() || end != port.data() + port.size() || value < 0 || value > 65535) {
@@ -54,16 +28,6 @@ Result<BindAddress> ParseBindAddress(std::string_view text) {
     bind.port = value;
   }
   return bind;
-}
-
-bool IsLoopback(std::string_view host) {
-  if (host == "localhost") return true;
-  const std::string text(host);
-  in_addr v4{};
-  if (inet_pton(AF_INET, text.c_str(), &v4) == 1) return (ntohl(v4.s_addr) >> 24) == 127;
-  in6_addr v6{};
-  if (inet_pton(AF_INET6, text.c_str(), &v6) == 1) return IN6_IS_ADDR_LOOPBACK(&v6);
-  return false;
 }
 
 Result<std::string> ReadTokenFile(const std::string& path) {

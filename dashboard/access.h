@@ -25,9 +25,6 @@ struct BindAddress {
 // port that is not a number in 0..65535, or an IPv6 address without brackets.
 Result<BindAddress> ParseBindAddress(std::string_view text);
 
-// True for 127.0.0.0/8, ::1 and "localhost": addresses only this machine reaches.
-bool IsLoopback(std::string_view host);
-
 // The token in file `path`: its first line, without surrounding white space. Errors name the file:
 // unreadable, empty, shorter than kMinTokenLength or longer than kMaxTokenLength characters, or
 // holding characters outside printable ASCII.

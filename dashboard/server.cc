@@ -4,6 +4,7 @@
 
 #include <thread>
 
+#include "common/net_address.h"
 #include "dashboard/server_impl.h"
 
 namespace chainlab {
@@ -14,15 +15,6 @@ using namespace std::chrono_literals;
 constexpr std::size_t kMaxPayload = 1024;               // bytes of a request body (only GETs are served)
 constexpr std::chrono::milliseconds kStopPoll = 100ms;  // how often Serve() looks at the stop flag
 constexpr int kSocketTimeoutSeconds = 10;
-
-// The host part of a Host header: "127.0.0.1:8080" -> "127.0.0.1", "[::1]:8080" -> "::1".
-std::string HostOf(const std::string& header) {
-  if (!header.empty() && header.front() == '[') {
-    const std::size_t close = header.find(']');
-    return close == std::string::npos ? header : header.substr(1, close - 1);
-  }
-  return header.substr(0, header.find(':'));
-}
 
 void AddSecurityHeaders(httplib::Response& res) {
   res.set_header("X-Content-Type-Options", "nosniff");
@@ -49,7 +41,7 @@ httplib::Server::HandlerResponse CheckRequest(DashboardServer::Impl& impl, const
     SendError(res, 405, "the dashboard only reads: " + req.method + " is not allowed");
     return R::Handled;
   }
-  if (IsLoopback(impl.options.bind.host) && !IsLoopback(HostOf(req.get_header_value("Host")))) {
+  if (IsLoopbackHost(impl.options.bind.host) && !IsLoopbackHost(SplitHostPort(req.get_header_value("Host")).host)) {
     SendError(res, 403, "Host '" + req.get_header_value("Host") + "' is not this loopback dashboard's");
     return R::Handled;
   }
@@ -104,7 +96,7 @@ DashboardServer::~DashboardServer() {
 }
 
 Result<std::unique_ptr<DashboardServer>> DashboardServer::Create(DashboardOptions options) {
-  if (!IsLoopback(options.bind.host) && !options.token) {
+  if (!IsLoopbackHost(options.bind.host) && !options.token) {
     return Status::FailedPrecondition("--bind " + options.bind.host +
                                       " is reachable from other machines: give --token-file FILE (the token every "
                                       "request must carry), or bind a loopback address such as 127.0.0.1");

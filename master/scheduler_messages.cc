@@ -5,7 +5,7 @@
 namespace chainlab::scheduling {
 
 Status Scheduler::LoadCutOffWorkers() {
-  auto workers = store_.Workers();
+  auto workers = store_.WorkerTotals();
   if (!workers.ok()) return workers.status();
   for (const CutOffWorker& w : workers.value().cut_off) pool_.MarkCutOff(w.worker_id, w.public_key);
   if (!workers.value().cut_off.empty()) {

@@ -17,6 +17,7 @@
 #include <zmq.h>
 
 #include "common/read_file.h"
+#include "common/text.h"
 
 namespace chainlab {
 namespace {
@@ -25,13 +26,6 @@ constexpr std::string_view kZ85Alphabet =
     "0123456789abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ.-:+=^!/*?&<>()[]{}@%$#";
 
 std::string Where(const std::string& path, int line) { return path + ":" + std::to_string(line); }
-
-std::string Trimmed(std::string_view s) {
-  const auto is_space = [](char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\n'; };
-  while (!s.empty() && is_space(s.front())) s.remove_prefix(1);
-  while (!s.empty() && is_space(s.back())) s.remove_suffix(1);
-  return std::string(s);
-}
 
 // Key files and allow-lists are small: anything larger is not one (and /dev/zero never ends).
 constexpr std::uintmax_t kMaxKeyFileBytes = 1 << 20;
@@ -100,7 +94,7 @@ Status ReadListFile(const std::string& path, std::vector<std::string>& keys, std
   int number = 0;
   for (std::string line; std::getline(in, line);) {
     ++number;
-    const std::string content = Trimmed(line);
+    const std::string content = std::string(TrimSpace(line));
     if (content.empty() || content.front() == '#') continue;
     if (std::string problem = Z85KeyProblem(content); !problem.empty()) {
       return Status::InvalidArgument(Where(path, number) + ": not a public key: the line " + problem);
@@ -216,11 +210,12 @@ Result<CurveKeyPair> ReadKeyPairFile(const std::string& path) {
   int number = 0;
   for (std::string line; std::getline(in, line);) {
     ++number;
-    const std::string content = Trimmed(line);
+    const std::string content = std::string(TrimSpace(line));
     if (content.empty() || content.front() == '#') continue;
     const std::size_t equals = content.find('=');
     // The first '=' separates: a name never holds one (a Z85 key may).
-    const std::string name = equals == std::string::npos ? "" : Trimmed(std::string_view(content).substr(0, equals));
+    const std::string name =
+        equals == std::string::npos ? "" : std::string(TrimSpace(std::string_view(content).substr(0, equals)));
     if (name != "public" && name != "secret") {
       if (Z85KeyProblem(content).empty()) {
         return Status::InvalidArgument(
@@ -230,7 +225,7 @@ Result<CurveKeyPair> ReadKeyPairFile(const std::string& path) {
           Where(path, number) +
           ": expected `public = <z85 key>` or `secret = <z85 key>` (a key file from chainlab keygen)");
     }
-    const std::string value = Trimmed(std::string_view(content).substr(equals + 1));
+    const std::string value = std::string(TrimSpace(std::string_view(content).substr(equals + 1)));
     if (std::string problem = Z85KeyProblem(value); !problem.empty()) {
       return Status::InvalidArgument(Where(path, number) + ": the " + name + " key " + problem);
     }

@@ -209,10 +209,7 @@ void Store::RecordTransition(const CampaignConfig& config, const RunState& after
 void Store::RecordProgress(const ProgressRecord& progress) { progress_.push_back({UnixSeconds(), progress}); }
 
 Status Store::Commit() {
-  if (buffered() == 0 && workers_.empty() && conduct_.empty() && cut_offs_.empty() && disagreements_.empty() &&
-      evaluations_.empty() && progress_.empty()) {
-    return Status::Ok();
-  }
+  if (buffered() == 0) return Status::Ok();
   if (Status s = db_.Exec("BEGIN IMMEDIATE"); !s.ok()) return s;
   if (Status s = WriteBuffer(); !s.ok()) {
     db_.Exec("ROLLBACK");

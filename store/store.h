@@ -1,7 +1,9 @@
 // The campaign database: one SQLite file (WAL) holding the campaign, its runs' state, every parent
-// each run adopted (the lineage), scaffold events, successes and the workers seen. Every SQL
-// statement of the master is behind this interface: the DDL and migrations in store/schema.h, the
-// writes in store.cc, the reads in store_queries.cc, the determinism hash in lineage_hash.cc.
+// each run adopted (the lineage), scaffold events, successes and the workers seen. This is the
+// master's side of store/, the folder that holds every SQL statement of chainlab's C++: the DDL and
+// migrations in schema.h, the writes in store.cc, the reads of `status` and `replay` in
+// store_queries.cc and store_workers.cc, the determinism hash in lineage_hash.cc, the dashboard's
+// read-only view in campaign_reader.h and Fig. 4's views in fig4.sql.
 // docs/schema.md documents every table and column.
 //
 // Writes are buffered and committed together in one transaction (Commit), so the database always
@@ -17,10 +19,9 @@
 #include <vector>
 
 #include "campaign/campaign_config.h"
+#include "campaign/hill_climber.h"
 #include "common/result_rules.h"
 #include "common/status.h"
-
-#include "campaign/hill_climber.h"
 #include "store/schema.h"
 #include "store/sqlite_util.h"
 
@@ -149,8 +150,11 @@ class Store {
   // Writes everything buffered in one transaction. On error nothing of the batch is written and
   // the buffer is kept, so that a later Commit can retry.
   Status Commit();
+  // How many records wait for the next Commit, of every kind (0: Commit has nothing to write).
   std::size_t buffered() const {
-    return lineage_.size() + events_.size() + successes_.size() + reevaluations_.size() + dirty_runs_.size();
+    return lineage_.size() + events_.size() + successes_.size() + reevaluations_.size() + evaluations_.size() +
+           workers_.size() + conduct_.size() + cut_offs_.size() + disagreements_.size() + progress_.size() +
+           dirty_runs_.size();
   }
 
   // Reads (store_queries.cc).
@@ -158,8 +162,8 @@ class Store {
   Result<std::vector<TrialSummary>> TrialSummaries();
   // Speculative evaluation summed over the runs (zeros before schema 3).
   Result<SpeculationStats> SpeculationTotals();
-  // The workers table summed, and the workers cut off (none before schema 3).
-  Result<WorkerSummary> Workers();
+  // The workers table summed over every worker, and the workers cut off (none before schema 3).
+  Result<WorkerSummary> WorkerTotals();
 
   // The parent run `run_id` had after generation `generation` (the last lineage entry adopted at
   // or before it; unset: its current parent); nullopt if it has none yet.

@@ -98,7 +98,7 @@ Status Store::WriteWorkerRows(double now) {
   return status;
 }
 
-Result<WorkerSummary> Store::Workers() {
+Result<WorkerSummary> Store::WorkerTotals() {
   WorkerSummary summary;
   if (schema_version_ < 3) return summary;
   Statement totals = db_.Prepare(

@@ -1,4 +1,4 @@
-// Tests of dashboard/access.h: bind addresses, what counts as loopback, token files, the
+// Tests of dashboard/access.h: bind addresses, token files, the
 // constant-time comparison, where a request's token is found, and the fixed list of static files.
 #include "dashboard/access.h"
 
@@ -32,18 +32,6 @@ TEST(ParseBindAddress, BadAddressesNameTheProblem) {
   EXPECT_TRUE(Contains(ParseBindAddress("127.0.0.1:70000").status().message(), "0 to 65535"));
   EXPECT_TRUE(Contains(ParseBindAddress("127.0.0.1:").status().message(), "empty port"));
   EXPECT_TRUE(Contains(ParseBindAddress("::1:80").status().message(), "brackets"));
-}
-
-TEST(IsLoopback, OnlyAddressesThisMachineAloneReaches) {
-  EXPECT_TRUE(IsLoopback("127.0.0.1"));
-  EXPECT_TRUE(IsLoopback("127.8.9.10"));
-  EXPECT_TRUE(IsLoopback("::1"));
-  EXPECT_TRUE(IsLoopback("localhost"));
-  EXPECT_FALSE(IsLoopback("0.0.0.0"));
-  EXPECT_FALSE(IsLoopback("::"));
-  EXPECT_FALSE(IsLoopback("10.0.0.1"));
-  EXPECT_FALSE(IsLoopback("example.org"));
-  EXPECT_FALSE(IsLoopback(""));
 }
 
 std::string Write(const ScratchDir& dir, const std::string& name, const std::string& text) {

@@ -258,7 +258,7 @@ TEST(StoreCommit, WorkersAndTheirEvaluationCountsAreRecorded) {
   EXPECT_EQ(Count(*store, "SELECT results_verified FROM workers WHERE worker_id = 'host:1'"), 6);
   EXPECT_EQ(Count(*store, "SELECT count FROM worker_rejections WHERE rule = 'first_success_step'"), 3);
   EXPECT_EQ(Count(*store, "SELECT count FROM worker_rejections WHERE rule = 'fitness_range'"), 4);
-  auto workers = store->Workers();
+  auto workers = store->WorkerTotals();
   ASSERT_TRUE(workers.ok());
   ASSERT_EQ(workers.value().cut_off.size(), 1u);
   EXPECT_EQ(workers.value().cut_off[0].public_key, "KEY1");

@@ -1,0 +1,61 @@
+#include "common/net_address.h"
+
+#include <arpa/inet.h>
+#include <netinet/in.h>
+
+namespace chainlab {
+
+HostPort SplitHostPort(std::string_view text) {
+  HostPort out;
+  if (!text.empty() && text.front() == '[') {
+    const std::size_t close = text.find(']');
+    if (close == std::string_view::npos) {
+      out.host = std::string(text);
+      out.problem = "'[' without ']'";
+      return out;
+    }
+    out.host = std::string(text.substr(1, close - 1));
+    const std::string_view rest = text.substr(close + 1);
+    if (!rest.empty()) {
+      if (rest.front() != ':') {
+        out.problem = "expected ':PORT' after ']'";
+        return out;
+      }
+      out.port = std::string(rest.substr(1));
+    }
+    return out;
+  }
+  const std::size_t colon = text.find(':');
+  out.host = std::string(text.substr(0, colon));
+  if (colon == std::string_view::npos) return out;
+  if (text.rfind(':') != colon) {
+    out.problem = "write an IPv6 address in brackets, e.g. [::1]:8080";
+    return out;
+  }
+  out.port = std::string(text.substr(colon + 1));
+  return out;
+}
+
+std::string BracketedHost(std::string_view host) {
+  return host.find(':') != std::string_view::npos ? "[" + std::string(host) + "]" : std::string(host);
+}
+
+bool IsLoopbackHost(std::string_view host) {
+  if (host == "localhost") return true;
+  const std::string text(host);
+  in_addr v4{};
+  if (inet_pton(AF_INET, text.c_str(), &v4) == 1) return (ntohl(v4.s_addr) >> 24) == 127;
+  in6_addr v6{};
+  if (inet_pton(AF_INET6, text.c_str(), &v6) == 1) return IN6_IS_ADDR_LOOPBACK(&v6);
+  return false;
+}
+
+bool IsLoopbackEndpoint(std::string_view endpoint) {
+  if (endpoint.rfind("ipc://", 0) == 0 || endpoint.rfind("inproc://", 0) == 0) return true;
+  constexpr std::string_view kTcp = "tcp://";
+  if (endpoint.rfind(kTcp, 0) != 0) return false;
+  const HostPort address = SplitHostPort(endpoint.substr(kTcp.size()));
+  return address.problem.empty() && IsLoopbackHost(address.host);
+}
+
+}  // namespace chainlab

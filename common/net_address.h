@@ -1,0 +1,36 @@
+// Host and port text as people write them (`--bind`, an HTTP Host header) and ZeroMQ endpoints
+// carry them, parsed once: "HOST", "HOST:PORT", "[IPv6]" and "[IPv6]:PORT".
+#pragma once
+
+#include <optional>
+#include <string>
+#include <string_view>
+
+namespace chainlab {
+
+// What SplitHostPort found. `host` is always its best reading of the host (IPv6 without brackets),
+// so that a lenient caller (a Host header) can use it; `problem` is empty for well-formed text and
+// otherwise says what is wrong, for a strict caller (a --bind flag) to report.
+struct HostPort {
+  std::string host;
+  std::optional<std::string> port;  // the text after the colon, if there is a colon (may be empty)
+  std::string problem;
+};
+
+// Splits `text`. Problems: "'[' without ']'", "expected ':PORT' after ']'", and an IPv6 address
+// without brackets ("write an IPv6 address in brackets, e.g. [::1]:8080"; `host` is then the text
+// before the first colon). An empty host or port is not a problem here: callers decide.
+HostPort SplitHostPort(std::string_view text);
+
+// `host` as it is written before ":PORT": an IPv6 address in brackets, anything else as it is.
+std::string BracketedHost(std::string_view host);
+
+// True for 127.0.0.0/8, ::1 and "localhost": addresses only this machine reaches.
+bool IsLoopbackHost(std::string_view host);
+
+// True for a ZeroMQ endpoint only this machine reaches: ipc:// and inproc://, and tcp:// on a
+// loopback host (IsLoopbackHost), e.g. tcp://127.0.0.1:5555 or tcp://[::1]:*. False for
+// wildcards (tcp://*:5555), interface names and every other host.
+bool IsLoopbackEndpoint(std::string_view endpoint);
+
+}  // namespace chainlab
