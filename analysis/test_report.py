@@ -424,82 +424,19 @@ class ReportRefusesWhatIsNotACampaign(unittest.TestCase):
             self.assertFalse(os.path.exists(os.path.join(d, "out", "report.md")))
 
 
-# What store/fig4.sql reads, copied from store/schema.cc's kSchemaV1: the campaign, runs and
-# scaffold_events tables and the two run_performance_* views.
-FIG4_DDL = """
-CREATE TABLE campaign (
-  id INTEGER PRIMARY KEY CHECK (id = 1),
-  name TEXT NOT NULL,
-  config_toml TEXT NOT NULL,
-  seed INTEGER NOT NULL,
-  budget_unit TEXT NOT NULL,
-  budget_per_run REAL NOT NULL,
-  total_runs INTEGER NOT NULL,
-  model_fingerprint TEXT NOT NULL,
-  chainlab_version TEXT NOT NULL,
-  protocol_version INTEGER NOT NULL,
-  created_at TEXT NOT NULL
-);
-CREATE TABLE runs (
-  run_id INTEGER PRIMARY KEY,
-  regime INTEGER NOT NULL,
-  morphology TEXT NOT NULL,
-  trial INTEGER NOT NULL,
-  initial_distance REAL NOT NULL,
-  run_index INTEGER NOT NULL,
-  seed INTEGER NOT NULL,
-  status TEXT NOT NULL,
-  parent_genome BLOB,
-  parent_fitness REAL NOT NULL,
-  target_distance REAL NOT NULL,
-  evaluation_steps INTEGER NOT NULL,
-  generation INTEGER NOT NULL,
-  generations_since_event INTEGER NOT NULL,
-  evaluations INTEGER NOT NULL,
-  steps_spent INTEGER NOT NULL,
-  cpu_seconds_spent REAL NOT NULL,
-  lineage_length INTEGER NOT NULL,
-  successes INTEGER NOT NULL,
-  easings INTEGER NOT NULL,
-  rng_state TEXT NOT NULL,
-  updated_at REAL NOT NULL
-);
-CREATE TABLE scaffold_events (
-  run_id INTEGER NOT NULL,
-  seq INTEGER NOT NULL,
-  kind TEXT NOT NULL CHECK (kind IN ('harden', 'ease')),
-  generation INTEGER NOT NULL,
-  distance_before REAL NOT NULL,
-  distance_after REAL NOT NULL,
-  steps_before INTEGER NOT NULL,
-  steps_after INTEGER NOT NULL,
-  parent_fitness REAL NOT NULL,
-  steps_spent INTEGER NOT NULL,
-  cpu_seconds_spent REAL NOT NULL,
-  PRIMARY KEY (run_id, seq)
-) WITHOUT ROWID;
-CREATE VIEW run_performance_hourly AS
-WITH RECURSIVE hours(run_id, hour) AS (
-  SELECT run_id, 0 FROM runs
-  UNION ALL
-  SELECT h.run_id, h.hour + 1 FROM hours h JOIN runs r ON r.run_id = h.run_id
-  WHERE (h.hour + 1) * 3600.0 <= r.cpu_seconds_spent
-)
-SELECT h.run_id, h.hour, r.regime, r.morphology, r.trial, r.initial_distance,
-       COALESCE((SELECT e.distance_after FROM scaffold_events e
-                 WHERE e.run_id = h.run_id AND e.kind = 'harden' AND e.cpu_seconds_spent <= h.hour * 3600.0
-                 ORDER BY e.seq DESC LIMIT 1), r.initial_distance) AS target_distance
-FROM hours h JOIN runs r ON r.run_id = h.run_id;
-CREATE VIEW run_performance_by_share AS
-WITH RECURSIVE shares(share) AS (SELECT 0 UNION ALL SELECT share + 1 FROM shares WHERE share < 18)
-SELECT r.run_id, s.share, r.regime, r.morphology, r.trial, r.initial_distance,
-       COALESCE((SELECT e.distance_after FROM scaffold_events e
-                 WHERE e.run_id = r.run_id AND e.kind = 'harden'
-                   AND (CASE c.budget_unit WHEN 'steps' THEN e.steps_spent ELSE e.cpu_seconds_spent END)
-                       <= s.share * c.budget_per_run / 18.0
-                 ORDER BY e.seq DESC LIMIT 1), r.initial_distance) AS target_distance
-FROM runs r CROSS JOIN shares s CROSS JOIN campaign c;
-"""
+# What store/fig4.sql reads: the schema of version 1 (the campaign, runs and scaffold_events tables
+# and the two run_performance_* views have not changed since), read from store/schema.cc's
+# kSchemaV1 so that the schema is written once.
+def schema_v1_ddl():
+    source = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "store", "schema.cc")
+    with open(source, encoding="utf-8") as f:
+        match = re.search(r'kSchemaV1 = R"sql\((.*?)\)sql"', f.read(), re.S)
+    if match is None:
+        raise AssertionError(f"{source}: no kSchemaV1 raw string")
+    return match.group(1)
+
+
+FIG4_DDL = schema_v1_ddl()
 
 
 class Fig4OfAHandMadeDatabase(unittest.TestCase):
