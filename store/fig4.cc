@@ -13,8 +13,6 @@ double RealOrNaN(const Statement& q, int column) { return q.IsNull(column) ? kNa
 
 }  // namespace
 
-const char* Fig4Sql() { return kFig4Sql; }
-
 Result<Fig4> ReadFig4(Database& db, int regimes, int trials) {
   if (Status s = db.Exec(kFig4Sql); !s.ok()) return Status::Internal("creating Fig. 4's views: " + s.message());
   Fig4 fig;

@@ -40,9 +40,6 @@ struct Fig4 {
   std::vector<std::vector<Fig4Trial>> regimes;  // [regime][trial]
 };
 
-// The SQL of store/fig4.sql (its TEMP views), as compiled in.
-const char* Fig4Sql();
-
 // Fig. 4 of the campaign in `db`, whose config has `regimes` x `trials` groups (a group without
 // runs has no best runs and NaN cells). Creates store/fig4.sql's TEMP views on `db` (allowed on a
 // read-only connection) and reads them; call it inside a read transaction for one consistent
