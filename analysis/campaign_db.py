@@ -17,9 +17,11 @@ import urllib.parse
 
 APPLICATION_ID = 0x43484C42  # "CHLB", store/store.h kApplicationId
 NEWEST_SCHEMA = 3            # store/schema.h kSchemaVersion
-# Fig. 4's views: store/fig4.sql, next to analysis/ in the source tree and when installed
+# Fig. 4's views: store/fig4.sql. `chainlab report` says where it found them ($CHAINLAB_FIG4_SQL);
+# run by hand, the file next to analysis/ in the source tree and when installed
 # (PREFIX/share/chainlab/analysis and PREFIX/share/chainlab/store/fig4.sql).
-FIG4_SQL = os.path.normpath(os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "store", "fig4.sql"))
+FIG4_SQL = os.environ.get("CHAINLAB_FIG4_SQL") or os.path.normpath(
+    os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "store", "fig4.sql"))
 
 
 class CampaignDbError(Exception):

@@ -13,6 +13,7 @@ campaign_db's reading of store/fig4.sql's views on a database made here.
 
 import math
 import os
+import random
 import re
 import shutil
 import sqlite3
@@ -550,6 +551,57 @@ class Fig4OfAHandMadeDatabase(unittest.TestCase):
             self.assertEqual(layout["hourly"], hourly, budget)
             self.assertEqual(layout["labels"], ["start", "1 h", "end"] if hourly else
                              [f"{k}/18" for k in range(18)] + ["end"])
+
+    def test_paper_sized_groups_sum_in_rank_order_bit_for_bit(self):
+        """100 runs per group (30 best), many hardens: every cell equals, to the bit, the rule
+        written out in Python: sums over the best runs best first, mean = sum / n, se =
+        sqrt(squares / (n - 1) / n), as the dashboard's C++ computed it before the views."""
+        rnd = random.Random(2008)
+        for unit, budget in (("steps", 1800000.0), ("cpu_seconds", 18 * 3600.0), ("cpu_seconds", 5000.0)):
+            runs, hardens = [], []
+            for trial in range(2):
+                for _ in range(100):
+                    steps = rnd.randint(0, int(budget * 1.1)) if unit == "steps" else 1000
+                    cpu = rnd.uniform(0, budget * 1.1) if unit == "cpu_seconds" else 1.0
+                    d, own = 0.5 * trial, []
+                    for _ in range(rnd.randint(0, 40)):
+                        d = round(d + 0.01, 10) + rnd.choice([0.0, 1e-15, -1e-15])
+                        own.append((len(runs), rnd.randint(0, steps), rnd.uniform(0, cpu), d))
+                    own.sort(key=lambda h: h[1] if unit == "steps" else h[2])
+                    hardens += own
+                    runs.append((0, trial, 0.5 * trial, own[-1][3] if own else 0.5 * trial, "done", steps, cpu))
+            conn = self.database(unit, budget, runs, hardens)
+            layout = campaign_db.fig4_layout(conn)
+            cells = campaign_db.fig4_cells(conn)
+            for trial in range(2):
+                group = sorted((run_id for run_id, r in enumerate(runs) if r[1] == trial),
+                               key=lambda run_id: (-runs[run_id][3], run_id))[:30]
+                for point, cell in enumerate(cells[(0, trial)]):
+                    values = []
+                    for run_id in group:
+                        r = runs[run_id]
+                        limit = point * 3600.0 if layout["hourly"] else point * budget / 18
+                        spent = r[6] if unit == "cpu_seconds" else float(r[5])
+                        if point == layout["points"]:
+                            values.append(r[3])
+                        elif (r[6] >= limit if layout["hourly"] else limit <= spent + 1e-9):
+                            at = [h[3] for h in hardens if h[0] == run_id and (h[2] if unit == "cpu_seconds"
+                                                                               else float(h[1])) <= limit]
+                            values.append(at[-1] if at else r[2])
+                    total = 0.0
+                    for v in values:
+                        total += v
+                    self.assertEqual(cell["n"], len(values), (unit, trial, point))
+                    if not values:
+                        continue
+                    mean = total / len(values)
+                    self.assertEqual(cell["mean"], mean, (unit, trial, point))
+                    if len(values) > 1:
+                        squares = 0.0
+                        for v in values:
+                            squares += (v - mean) * (v - mean)
+                        self.assertEqual(cell["se"], math.sqrt(squares / (len(values) - 1) / len(values)),
+                                         (unit, trial, point))
 
     def test_the_views_need_their_sql_file(self):
         conn = self.database("steps", 1800, [(0, 0, 0.0, 0.0, "done", 10, 1.0)])

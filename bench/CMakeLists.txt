@@ -4,5 +4,5 @@ add_executable(evaluation_bench evaluation_bench.cc)
 target_link_libraries(evaluation_bench PRIVATE chainlab_sim benchmark::benchmark)
 
 add_executable(inprocess_campaign inprocess_campaign.cc)
-# The master's climbers with the simulator in the same process: the distributed run's reference.
-target_link_libraries(inprocess_campaign PRIVATE chainlab_master chainlab_sim)
+# The campaign's climbers with the simulator in the same process: the distributed run's reference.
+target_link_libraries(inprocess_campaign PRIVATE chainlab_campaign chainlab_sim)

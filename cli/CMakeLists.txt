@@ -25,6 +25,7 @@ target_link_libraries(chainlab PRIVATE chainlab_cli_text chainlab_master chainla
 # Where `chainlab report` finds analysis/*.py when it runs from the build tree (installed, it uses
 # PREFIX/share/chainlab/analysis, below).
 target_compile_definitions(chainlab PRIVATE CHAINLAB_SOURCE_ANALYSIS_DIR="${PROJECT_SOURCE_DIR}/analysis"
+                           CHAINLAB_SOURCE_STORE_DIR="${PROJECT_SOURCE_DIR}/store"
                            CHAINLAB_SOURCE_DASHBOARD_DIR="${PROJECT_SOURCE_DIR}/dashboard/web")
 install(TARGETS chainlab RUNTIME DESTINATION bin)
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/analysis/ DESTINATION share/chainlab/analysis

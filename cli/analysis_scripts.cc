@@ -51,6 +51,11 @@ Result<std::string> FindAnalysisScript(const std::string& name) {
                            "analysis script " + name);
 }
 
+Result<std::string> FindFig4Sql() {
+  return FindInstalledFile("CHAINLAB_STORE_DIR", "store", CHAINLAB_SOURCE_STORE_DIR, "fig4.sql",
+                           "Fig. 4's views (fig4.sql)");
+}
+
 Result<std::string> FindDashboardWebDir() {
   auto index = FindInstalledFile("CHAINLAB_DASHBOARD_DIR", "dashboard", CHAINLAB_SOURCE_DASHBOARD_DIR, "index.html",
                                  "the dashboard's page (index.html)");

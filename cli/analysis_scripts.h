@@ -16,6 +16,11 @@ namespace chainlab {
 // analysis/ this chainlab was built from. NotFound, naming every place tried, if none has it.
 Result<std::string> FindAnalysisScript(const std::string& name);
 
+// The path of store/fig4.sql (Fig. 4's views, which analysis/campaign_db.py reads), looked for in
+// order: $CHAINLAB_STORE_DIR; <this executable's directory>/../share/chainlab/store; the source
+// tree's store/. NotFound, naming every place tried, if none has it.
+Result<std::string> FindFig4Sql();
+
 // The folder of the dashboard's page (index.html, app.js, style.css), looked for in order:
 // $CHAINLAB_DASHBOARD_DIR; <this executable's directory>/../share/chainlab/dashboard; the source
 // tree's dashboard/web. NotFound, naming every place tried, if none has index.html.

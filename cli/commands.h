@@ -1,5 +1,5 @@
 // The subcommands of the `chainlab` executable, one file each in cli/ on top of the libraries:
-//   run, master, status (campaigns: master/), worker (worker/supervisor.h), eval, model (the
+//   run, master (campaigns: master/), status (store/), worker (worker/supervisor.h), eval, model (the
 //   simulation: worker/), replay, report (analysis), keygen (proto/curve_keys.h), dashboard
 //   (dashboard/).
 // Each Add*Command registers its subcommand on `app`; when it runs, it sets *exit_code: 0 on

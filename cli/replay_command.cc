@@ -5,7 +5,7 @@
 //
 // This is where the two sides meet, and the only place they do: store/replay.h finds what to
 // replay in the database (no simulator there), worker/evaluate.h simulates it (no database there).
-// The master's library stays free of ODE; the executable links both.
+// The store's and the master's libraries stay free of ODE; the executable links both.
 
 #include <cmath>
 #include <cstdio>

@@ -1,6 +1,7 @@
 // `chainlab report --db FILE --out DIR [--run ID]`: the paper's figures and tables for a campaign
 // database, a thin wrapper over analysis/report.py (cli/analysis_scripts.h finds and runs it); the
 // script calls this executable back for its replays. Exit status: the script's.
+#include <cstdlib>
 #include <memory>
 #include <optional>
 #include <string>
@@ -26,6 +27,13 @@ void AddReportCommand(CLI::App& app, int* exit_code) {
       *exit_code = Fail("report", script.status().message());
       return;
     }
+    // Fig. 4's views are chainlab's (store/fig4.sql), wherever the scripts were found.
+    auto fig4_sql = FindFig4Sql();
+    if (!fig4_sql.ok()) {
+      *exit_code = Fail("report", fig4_sql.status().message());
+      return;
+    }
+    setenv("CHAINLAB_FIG4_SQL", fig4_sql.value().c_str(), 1);
     std::vector<std::string> args{"--db", *db, "--out", *out, "--chainlab", SelfExecutable()};
     if (*run) args.insert(args.end(), {"--run", std::to_string(**run)});
     auto code = RunPythonScript(script.value(), args);

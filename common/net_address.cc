@@ -51,11 +51,12 @@ bool IsLoopbackHost(std::string_view host) {
 }
 
 bool IsLoopbackEndpoint(std::string_view endpoint) {
-  if (endpoint.rfind("ipc://", 0) == 0 || endpoint.rfind("inproc://", 0) == 0) return true;
-  constexpr std::string_view kTcp = "tcp://";
-  if (endpoint.rfind(kTcp, 0) != 0) return false;
-  const HostPort address = SplitHostPort(endpoint.substr(kTcp.size()));
-  return address.problem.empty() && IsLoopbackHost(address.host);
+  // By prefix, as docs/security.md lists them: ZeroMQ resolves the host itself (tcp://127.1:5555 is
+  // 127.0.0.1 to it, though not to inet_pton), so the text is matched, not parsed.
+  for (std::string_view prefix : {"tcp://127.", "tcp://localhost:", "tcp://[::1]:", "ipc://", "inproc://"}) {
+    if (endpoint.substr(0, prefix.size()) == prefix) return true;
+  }
+  return false;
 }
 
 }  // namespace chainlab

@@ -28,9 +28,9 @@ std::string BracketedHost(std::string_view host);
 // True for 127.0.0.0/8, ::1 and "localhost": addresses only this machine reaches.
 bool IsLoopbackHost(std::string_view host);
 
-// True for a ZeroMQ endpoint only this machine reaches: ipc:// and inproc://, and tcp:// on a
-// loopback host (IsLoopbackHost), e.g. tcp://127.0.0.1:5555 or tcp://[::1]:*. False for
-// wildcards (tcp://*:5555), interface names and every other host.
+// True for a ZeroMQ endpoint only this machine reaches, by its prefix (docs/security.md):
+// tcp://127., tcp://localhost:, tcp://[::1]:, ipc:// and inproc://. False for wildcards
+// (tcp://*:5555), interface names and every other host.
 bool IsLoopbackEndpoint(std::string_view endpoint);
 
 }  // namespace chainlab

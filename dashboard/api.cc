@@ -1,7 +1,5 @@
 // The JSON endpoints of `chainlab dashboard` (docs/dashboard.md has one line for each).
 #include <charconv>
-#include <chrono>
-#include <cmath>
 
 #include "common/clock.h"
 #include "dashboard/campaign_json.h"
@@ -102,11 +100,10 @@ void AddApiRoutes(DashboardServer::Impl& impl) {
   httplib::Server& http = impl.http;
   http.Get("/api/campaign", [&impl](const httplib::Request& req, httplib::Response& res) {
     if (!OnlyParams(req, res, {})) return;
+    const double now = UnixSeconds();  // before the read, as it was
     auto snapshot = impl.reader->Snapshot(kRateWindowSeconds);
     if (!snapshot.ok()) return SendError(res, 500, snapshot.status().message());
-    SendJson(
-        res,
-        CampaignJson(snapshot.value(), impl.reader->config(), impl.reader->schema_version(), UnixSeconds()).dump());
+    SendJson(res, CampaignJson(snapshot.value(), impl.reader->config(), impl.reader->schema_version(), now).dump());
   });
   http.Get("/api/fig4", [&impl](const httplib::Request& req, httplib::Response& res) {
     if (!OnlyParams(req, res, {})) return;

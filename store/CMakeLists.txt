@@ -1,6 +1,7 @@
 # store/: the campaign database (docs/schema.md): the SQLite wrapper, the schema and its migrations,
-# the writes the master makes, and every read query of the product (status, replay targets, the
-# lineage hash, the dashboard's rows): no SQL statement of chainlab's C++ lives outside this folder.
+# the writes the master makes, and every read query of chainlab's C++ (status, replay targets, the
+# lineage hash, the dashboard's rows, Fig. 4): no SQL statement of the C++ lives outside this folder
+# (the Python report reads through analysis/campaign_db.py and the same fig4.sql).
 # Fig. 4's views (store/fig4.sql): compiled into the store, and installed for `chainlab report`
 # (analysis/campaign_db.py reads PREFIX/share/chainlab/store/fig4.sql, beside its analysis/).
 file(READ fig4.sql FIG4_SQL)

@@ -1,5 +1,6 @@
 #include "store/fig4.h"
 
+#include <algorithm>
 #include <limits>
 
 #include "store/fig4_sql.h"
@@ -15,6 +16,19 @@ double RealOrNaN(const Statement& q, int column) { return q.IsNull(column) ? kNa
 
 Result<Fig4> ReadFig4(Database& db, int regimes, int trials) {
   if (Status s = db.Exec(kFig4Sql); !s.ok()) return Status::Internal("creating Fig. 4's views: " + s.message());
+  {
+    // A harden must belong to one of the runs, numbered 0 .. n-1 in order.
+    Statement q = db.Prepare(
+        "SELECT e.run_id FROM scaffold_events e WHERE e.kind = 'harden' AND NOT EXISTS ("
+        "SELECT 1 FROM (SELECT run_id, row_number() OVER (ORDER BY run_id) - 1 AS position FROM runs) r "
+        "WHERE r.run_id = e.run_id AND r.position = e.run_id) LIMIT 1");
+    if (!q.ok()) return q.error();
+    if (q.Step()) {
+      return Status::InvalidArgument("scaffold event of run " + std::to_string(q.Int(0)) +
+                                     ", which the runs table lacks");
+    }
+    if (!q.error().ok()) return q.error();
+  }
   Fig4 fig;
   std::string budget_unit;
   int points = 0;
@@ -58,11 +72,7 @@ Result<Fig4> ReadFig4(Database& db, int regimes, int trials) {
     Statement q = db.Prepare("SELECT regime, trial, run_id FROM fig4_best_runs ORDER BY regime, trial, rank");
     if (!q.ok()) return q.error();
     while (q.Step()) {
-      Fig4Trial* t = group(q.Int(0), q.Int(1));
-      if (!t)
-        return Status::InvalidArgument("a run of regime " + std::to_string(q.Int(0)) + ", trial " +
-                                       std::to_string(q.Int(1)) + ", which the campaign's config lacks");
-      t->best_runs.push_back(static_cast<int>(q.Int(2)));
+      if (Fig4Trial* t = group(q.Int(0), q.Int(1))) t->best_runs.push_back(static_cast<int>(q.Int(2)));
     }
     if (!q.error().ok()) return q.error();
   }
@@ -70,8 +80,9 @@ Result<Fig4> ReadFig4(Database& db, int regimes, int trials) {
   if (!q.ok()) return q.error();
   while (q.Step()) {
     Fig4Trial* t = group(q.Int(0), q.Int(1));
+    if (!t) continue;  // a group the config does not have: not part of the figure
     const std::int64_t point = q.Int(2);
-    if (!t || point < 0 || point > points) return Status::Internal("fig4_cells: a cell outside the table");
+    if (point < 0 || point > points) return Status::Internal("fig4_cells: a point outside the table");
     t->runs = static_cast<int>(q.Int(3));
     t->cells[point] =
         Fig4Cell{RealOrNaN(q, 5), RealOrNaN(q, 6), static_cast<int>(q.Int(4)), static_cast<int>(q.Int(7))};

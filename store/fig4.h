@@ -41,9 +41,10 @@ struct Fig4 {
 };
 
 // Fig. 4 of the campaign in `db`, whose config has `regimes` x `trials` groups (a group without
-// runs has no best runs and NaN cells). Creates store/fig4.sql's TEMP views on `db` (allowed on a
-// read-only connection) and reads them; call it inside a read transaction for one consistent
-// state. Errors: SQLite's, naming the view read.
+// runs has no best runs and NaN cells; runs of a group outside them are left out). Creates
+// store/fig4.sql's TEMP views on `db` (allowed on a read-only connection) and reads them; call it
+// inside a read transaction for one consistent state. Errors: SQLite's, naming the view read, and
+// InvalidArgument for a harden of a run the runs table lacks (a damaged database).
 Result<Fig4> ReadFig4(Database& db, int regimes, int trials);
 
 }  // namespace chainlab

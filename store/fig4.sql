@@ -72,19 +72,32 @@ FROM fig4_best_runs b, fig4_layout l;
 
 -- Fig. 4's table: per regime, trial and point, how many best runs have reached it (n), their mean
 -- and the standard error of the mean (NULL for fewer than 2 values; mean NULL for none), the
--- group's runs and best runs, and at the end how many best runs are not done.
+-- group's runs and best runs, and at the end how many best runs are not done. The sums run over the
+-- best runs in rank order (running window sums: one addition after another, best first), so the
+-- numbers are the same bits whatever order SQLite groups rows in: mean = (v1 + v2 + ...) / n,
+-- se = sqrt(((v1 - mean)^2 + ...) / (n - 1) / n).
 CREATE TEMP VIEW fig4_cells AS
 WITH grp AS (
   SELECT regime, trial, count(*) AS runs FROM runs GROUP BY regime, trial
 ), best AS (
   SELECT regime, trial, count(*) AS best_runs, coalesce(sum(status != 'done'), 0) AS not_done
   FROM fig4_best_runs GROUP BY regime, trial
+), running AS (
+  SELECT regime, trial, point, rank, value,
+         count(*) OVER by_rank AS n, sum(value) OVER by_rank AS total,
+         row_number() OVER (PARTITION BY regime, trial, point ORDER BY rank DESC) AS from_last
+  FROM fig4_values
+  WINDOW by_rank AS (PARTITION BY regime, trial, point ORDER BY rank ROWS UNBOUNDED PRECEDING)
 ), stats AS (
-  SELECT regime, trial, point, count(*) AS n, avg(value) AS mean FROM fig4_values GROUP BY regime, trial, point
+  SELECT regime, trial, point, n, total / n AS mean FROM running WHERE from_last = 1
+), deviations AS (
+  SELECT r.regime, r.trial, r.point, r.rank,
+         sum((r.value - s.mean) * (r.value - s.mean)) OVER (
+           PARTITION BY r.regime, r.trial, r.point ORDER BY r.rank ROWS UNBOUNDED PRECEDING) AS squares,
+         row_number() OVER (PARTITION BY r.regime, r.trial, r.point ORDER BY r.rank DESC) AS from_last
+  FROM running r JOIN stats s ON s.regime = r.regime AND s.trial = r.trial AND s.point = r.point
 ), spread AS (
-  SELECT v.regime, v.trial, v.point, sum((v.value - s.mean) * (v.value - s.mean)) AS squares
-  FROM fig4_values v JOIN stats s ON s.regime = v.regime AND s.trial = v.trial AND s.point = v.point
-  GROUP BY v.regime, v.trial, v.point
+  SELECT regime, trial, point, squares FROM deviations WHERE from_last = 1
 )
 SELECT g.regime, g.trial, p.point, p.label, g.runs, b.best_runs, coalesce(s.n, 0) AS n, s.mean,
        CASE WHEN s.n >= 2 THEN sqrt(d.squares / (s.n - 1) / s.n) END AS se,

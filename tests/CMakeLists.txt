@@ -39,7 +39,7 @@ add_subdirectory(cli)
 add_subdirectory(integration)
 add_subdirectory(analysis)
 
-# The architecture the folders promise: master/ never includes worker/ (nor the reverse), common/
-# and proto/ include neither, and only cli/ joins them. Plain greps over the sources.
+# The architecture the folders promise (architecture_test.sh): which room may include which, SQL
+# only in store/, ZeroMQ only where a network belongs. Plain greps over the sources.
 add_test(NAME architecture.includes COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/architecture_test.sh ${PROJECT_SOURCE_DIR})
 set_tests_properties(architecture.includes PROPERTIES LABELS unit)

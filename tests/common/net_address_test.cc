@@ -55,6 +55,7 @@ TEST(IsLoopbackHost, OnlyAddressesThisMachineAloneReaches) {
 TEST(IsLoopbackEndpoint, LocalTransportsAndLoopbackTcpOnly) {
   EXPECT_TRUE(IsLoopbackEndpoint("tcp://127.0.0.1:5555"));
   EXPECT_TRUE(IsLoopbackEndpoint("tcp://127.0.0.1:*"));
+  EXPECT_TRUE(IsLoopbackEndpoint("tcp://127.1:5555"));  // ZeroMQ's resolver reads it as 127.0.0.1
   EXPECT_TRUE(IsLoopbackEndpoint("tcp://localhost:5555"));
   EXPECT_TRUE(IsLoopbackEndpoint("tcp://[::1]:5555"));
   EXPECT_TRUE(IsLoopbackEndpoint("ipc:///tmp/master.sock"));
@@ -64,6 +65,7 @@ TEST(IsLoopbackEndpoint, LocalTransportsAndLoopbackTcpOnly) {
   EXPECT_FALSE(IsLoopbackEndpoint("tcp://10.0.0.1:5555"));
   EXPECT_FALSE(IsLoopbackEndpoint("tcp://eth0:5555"));
   EXPECT_FALSE(IsLoopbackEndpoint("tcp://::1:5555"));  // IPv6 without brackets is no endpoint
+  EXPECT_FALSE(IsLoopbackEndpoint("tcp://localhost.example.org:5555"));
   EXPECT_FALSE(IsLoopbackEndpoint("127.0.0.1:5555"));  // no transport
 }
 

@@ -238,5 +238,24 @@ TEST(ReadFig4, WorksOnAReadOnlyConnectionAndTwice) {
   }
 }
 
+TEST(ReadFig4, AHardenOfARunTheRunsTableLacksIsAnError) {
+  testing::ScratchDir dir;
+  const std::string path = dir.File("damaged.db");
+  ASSERT_TRUE(Store::Open(path).ok());
+  auto db = Database::Open(path, Database::Mode::kReadWrite);
+  ASSERT_TRUE(db.ok());
+  ASSERT_TRUE(db.value()
+                  .Exec("INSERT INTO campaign (id, name, config_toml, seed, budget_unit, budget_per_run, total_runs, "
+                        "model_fingerprint, chainlab_version, protocol_version, created_at) "
+                        "VALUES (1, 'damaged', '', 1, 'steps', 1800, 0, 'm', 't', 2, 'now');"
+                        "INSERT INTO scaffold_events (run_id, seq, kind, generation, distance_before, distance_after, "
+                        "steps_before, steps_after, parent_fitness, steps_spent, cpu_seconds_spent) "
+                        "VALUES (7, 0, 'harden', 0, 0, 0.01, 100, 100, 0, 10, 0)")
+                  .ok());
+  auto fig = ReadFig4(db.value(), 1, 1);
+  ASSERT_FALSE(fig.ok());
+  EXPECT_NE(fig.status().message().find("scaffold event of run 7, which the runs table lacks"), std::string::npos);
+}
+
 }  // namespace
 }  // namespace chainlab
