@@ -33,9 +33,9 @@ json RunRecordJson(const RunRecord& r) {
 }  // namespace
 
 json CampaignJson(const CampaignSnapshot& s, const CampaignConfig& config, int schema_version, double now) {
-  const CampaignOverview& o = s.campaign;
+  const CampaignRecord& o = s.campaign;
   json c = {{"name", o.name},
-            {"seed", o.seed},
+            {"seed", static_cast<std::int64_t>(o.seed)},  // as the column holds it
             {"created_at", o.created_at},
             {"chainlab_version", o.chainlab_version},
             {"config_toml", o.config_toml},

@@ -75,13 +75,9 @@ Result<std::int64_t> CampaignReader::DataVersion() {
 Result<CampaignSnapshot> CampaignReader::Snapshot(double window_seconds) {
   return InRead<CampaignSnapshot>([&]() -> Result<CampaignSnapshot> {
     CampaignSnapshot s;
-    {
-      Statement q = db_.Prepare(
-          "SELECT name, seed, created_at, chainlab_version, config_toml, budget_unit, budget_per_run, total_runs "
-          "FROM campaign WHERE id = 1");
-      if (!q.ok() || !q.Step()) return db_.LastError("reading the campaign");
-      s.campaign = {q.Text(0), q.Int(1), q.Text(2), q.Text(3), q.Text(4), q.Text(5), q.Real(6), q.Int(7)};
-    }
+    auto campaign = ReadCampaignRecord(db_);
+    if (!campaign.ok()) return campaign.status();
+    s.campaign = std::move(campaign).value();
     {
       const bool steps = config_.budget_unit == BudgetUnit::kSteps;
       Statement q = db_.Prepare(

@@ -18,20 +18,9 @@
 #include "common/status.h"
 #include "store/fig4.h"
 #include "store/sqlite_util.h"
+#include "store/store.h"
 
 namespace chainlab {
-
-// The campaign row as the dashboard shows it (docs/schema.md, campaign).
-struct CampaignOverview {
-  std::string name;
-  std::int64_t seed = 0;
-  std::string created_at;
-  std::string chainlab_version;
-  std::string config_toml;
-  std::string budget_unit;  // "steps" or "cpu_seconds"
-  double budget_per_run = 0;
-  std::int64_t total_runs = 0;
-};
 
 // Sums over every run.
 struct RunTotals {
@@ -62,7 +51,7 @@ struct WorkerSeen {
 
 // What a campaign overview is made of, read in one transaction.
 struct CampaignSnapshot {
-  CampaignOverview campaign;
+  CampaignRecord campaign;
   RunTotals totals;
   std::optional<ProgressPoint> last_progress;    // the newest master_progress row (none before schema 3)
   std::optional<ProgressPoint> window_progress;  // the oldest row at or after last - window, if any

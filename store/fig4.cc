@@ -17,11 +17,10 @@ double RealOrNaN(const Statement& q, int column) { return q.IsNull(column) ? kNa
 Result<Fig4> ReadFig4(Database& db, int regimes, int trials) {
   if (Status s = db.Exec(kFig4Sql); !s.ok()) return Status::Internal("creating Fig. 4's views: " + s.message());
   {
-    // A harden must belong to one of the runs, numbered 0 .. n-1 in order.
+    // A harden must belong to one of the runs.
     Statement q = db.Prepare(
-        "SELECT e.run_id FROM scaffold_events e WHERE e.kind = 'harden' AND NOT EXISTS ("
-        "SELECT 1 FROM (SELECT run_id, row_number() OVER (ORDER BY run_id) - 1 AS position FROM runs) r "
-        "WHERE r.run_id = e.run_id AND r.position = e.run_id) LIMIT 1");
+        "SELECT run_id FROM scaffold_events WHERE kind = 'harden' AND run_id NOT IN (SELECT run_id FROM runs) "
+        "LIMIT 1");
     if (!q.ok()) return q.error();
     if (q.Step()) {
       return Status::InvalidArgument("scaffold event of run " + std::to_string(q.Int(0)) +
@@ -31,24 +30,18 @@ Result<Fig4> ReadFig4(Database& db, int regimes, int trials) {
   }
   Fig4 fig;
   std::string budget_unit;
-  int points = 0;
   {
-    Statement q = db.Prepare("SELECT best_fraction, hourly, points, budget_unit FROM fig4_layout");
+    Statement q = db.Prepare("SELECT best_fraction, hourly, budget_unit FROM fig4_layout");
     if (!q.ok() || !q.Step()) return db.LastError("reading fig4_layout");
     fig.best_fraction = q.Real(0);
     fig.hourly = q.Int(1) != 0;
-    points = static_cast<int>(q.Int(2));
-    budget_unit = q.Text(3);
+    budget_unit = q.Text(2);
   }
   {
     Statement q = db.Prepare("SELECT label FROM fig4_points ORDER BY point");
     if (!q.ok()) return q.error();
     while (q.Step()) fig.labels.push_back(q.Text(0));
     if (!q.error().ok()) return q.error();
-  }
-  if (static_cast<int>(fig.labels.size()) != points + 1) {
-    return Status::Internal("fig4_points has " + std::to_string(fig.labels.size()) + " points, not " +
-                            std::to_string(points + 1));
   }
   fig.x_label = fig.hourly               ? "CPU hours"
                 : budget_unit == "steps" ? "share of the run's budget (simulated steps)"
@@ -82,7 +75,9 @@ Result<Fig4> ReadFig4(Database& db, int regimes, int trials) {
     Fig4Trial* t = group(q.Int(0), q.Int(1));
     if (!t) continue;  // a group the config does not have: not part of the figure
     const std::int64_t point = q.Int(2);
-    if (point < 0 || point > points) return Status::Internal("fig4_cells: a point outside the table");
+    if (point < 0 || point >= static_cast<std::int64_t>(fig.labels.size())) {
+      return Status::Internal("fig4_cells: a point outside fig4_points");
+    }
     t->runs = static_cast<int>(q.Int(3));
     t->cells[point] =
         Fig4Cell{RealOrNaN(q, 5), RealOrNaN(q, 6), static_cast<int>(q.Int(4)), static_cast<int>(q.Int(7))};

@@ -104,11 +104,11 @@ Status Store::CreateCampaign(const CampaignConfig& config, std::string_view fing
   return s;
 }
 
-Result<CampaignRecord> Store::ReadCampaign() {
-  Statement q = db_.Prepare(
+Result<CampaignRecord> ReadCampaignRecord(Database& db) {
+  Statement q = db.Prepare(
       "SELECT name, config_toml, model_fingerprint, chainlab_version, protocol_version, seed, total_runs, "
-      "created_at FROM campaign WHERE id = 1");
-  if (!q.ok() || !q.Step()) return Status::NotFound("database '" + db_.path() + "' holds no campaign");
+      "created_at, budget_unit, budget_per_run FROM campaign WHERE id = 1");
+  if (!q.ok() || !q.Step()) return Status::NotFound("database '" + db.path() + "' holds no campaign");
   CampaignRecord c;
   c.name = q.Text(0);
   c.config_toml = q.Text(1);
@@ -118,6 +118,8 @@ Result<CampaignRecord> Store::ReadCampaign() {
   c.seed = static_cast<std::uint64_t>(q.Int(5));
   c.total_runs = static_cast<int>(q.Int(6));
   c.created_at = q.Text(7);
+  c.budget_unit = q.Text(8);
+  c.budget_per_run = q.Real(9);
   return c;
 }
 

@@ -27,6 +27,7 @@
 
 namespace chainlab {
 
+// The campaign row (docs/schema.md, campaign).
 struct CampaignRecord {
   std::string name;
   std::string config_toml;
@@ -36,7 +37,13 @@ struct CampaignRecord {
   std::uint64_t seed = 0;
   int total_runs = 0;
   std::string created_at;
+  std::string budget_unit;  // "steps" or "cpu_seconds"
+  double budget_per_run = 0;
 };
+
+// The campaign row of `db` (a connection of the store or of a reader). NotFound, naming the file,
+// if there is none.
+Result<CampaignRecord> ReadCampaignRecord(Database& db);
 
 struct WorkerRecord {
   std::string worker_id;
@@ -129,7 +136,7 @@ class Store {
   // Creates the campaign and its runs in one transaction. REQUIRES: !HasCampaign().
   Status CreateCampaign(const CampaignConfig& config, std::string_view fingerprint, std::string_view chainlab_version,
                         int protocol_version, const std::vector<RunState>& runs);
-  Result<CampaignRecord> ReadCampaign();
+  Result<CampaignRecord> ReadCampaign() { return ReadCampaignRecord(db_); }
   // Every run's last committed state, in run order. Errors name the run and what does not fit (a
   // run the config does not have, an unknown status, a parent genome of the wrong size).
   Result<std::vector<RunState>> LoadRuns(const CampaignConfig& config);

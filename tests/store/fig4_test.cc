@@ -52,6 +52,30 @@ Fig4Run MakeRun(int id, int trial, double target, std::int64_t steps, std::vecto
   return r;
 }
 
+// The campaign row Fig. 4 reads (its budget); the other columns carry no meaning here.
+Status InsertCampaign(Database& db, bool steps_budget, double budget_per_run, std::int64_t runs) {
+  Statement q = db.Prepare(
+      "INSERT INTO campaign (id, name, config_toml, seed, budget_unit, budget_per_run, total_runs, "
+      "model_fingerprint, chainlab_version, protocol_version, created_at) "
+      "VALUES (1, 'fig4', '', 1, :unit, :budget, :runs, 'm', 't', 2, 'now')");
+  q.Bind(":unit", steps_budget ? "steps" : "cpu_seconds").Bind(":budget", budget_per_run).Bind(":runs", runs);
+  return q.Run();
+}
+
+// Harden number `seq` of run `run_id`.
+Status InsertHarden(Database& db, int run_id, int seq, const HardenPoint& h) {
+  Statement q = db.Prepare(
+      "INSERT INTO scaffold_events (run_id, seq, kind, generation, distance_before, distance_after, "
+      "steps_before, steps_after, parent_fitness, steps_spent, cpu_seconds_spent) "
+      "VALUES (:id, :seq, 'harden', 0, 0, :after, 100, 100, 0, :steps, :cpu)");
+  q.Bind(":id", run_id)
+      .Bind(":seq", seq)
+      .Bind(":after", h.distance_after)
+      .Bind(":steps", h.steps_spent)
+      .Bind(":cpu", h.cpu_seconds_spent);
+  return q.Run();
+}
+
 // Writes `in` into a new campaign database (the schema from Store::Open, the rows by hand: only the
 // columns Fig. 4 reads carry meaning) and reads its Fig. 4.
 class Fig4Database {
@@ -62,14 +86,7 @@ class Fig4Database {
     auto db = Database::Open(path, Database::Mode::kReadWrite);
     EXPECT_TRUE(db.ok());
     Database& d = db.value();
-    Statement campaign = d.Prepare(
-        "INSERT INTO campaign (id, name, config_toml, seed, budget_unit, budget_per_run, total_runs, "
-        "model_fingerprint, chainlab_version, protocol_version, created_at) "
-        "VALUES (1, 'fig4', '', 1, :unit, :budget, :runs, 'm', 't', 2, 'now')");
-    campaign.Bind(":unit", in.steps_budget ? "steps" : "cpu_seconds")
-        .Bind(":budget", in.budget_per_run)
-        .Bind(":runs", static_cast<std::int64_t>(in.runs.size()));
-    EXPECT_TRUE(campaign.Run().ok());
+    EXPECT_TRUE(InsertCampaign(d, in.steps_budget, in.budget_per_run, static_cast<std::int64_t>(in.runs.size())).ok());
     for (const Fig4Run& r : in.runs) {
       Statement run = d.Prepare(
           "INSERT INTO runs (run_id, regime, morphology, trial, initial_distance, run_index, seed, status, "
@@ -87,18 +104,7 @@ class Fig4Database {
           .Bind(":cpu", r.cpu_seconds_spent);
       EXPECT_TRUE(run.Run().ok());
       int seq = 0;
-      for (const HardenPoint& h : r.hardens) {
-        Statement event = d.Prepare(
-            "INSERT INTO scaffold_events (run_id, seq, kind, generation, distance_before, distance_after, "
-            "steps_before, steps_after, parent_fitness, steps_spent, cpu_seconds_spent) "
-            "VALUES (:id, :seq, 'harden', 0, 0, :after, 100, 100, 0, :steps, :cpu)");
-        event.Bind(":id", r.run_id)
-            .Bind(":seq", seq++)
-            .Bind(":after", h.distance_after)
-            .Bind(":steps", h.steps_spent)
-            .Bind(":cpu", h.cpu_seconds_spent);
-        EXPECT_TRUE(event.Run().ok());
-      }
+      for (const HardenPoint& h : r.hardens) EXPECT_TRUE(InsertHarden(d, r.run_id, seq++, h).ok());
     }
     auto fig = ReadFig4(d, in.regimes, in.trials);
     EXPECT_TRUE(fig.ok()) << fig.status().message();
@@ -222,11 +228,7 @@ TEST(ReadFig4, WorksOnAReadOnlyConnectionAndTwice) {
   {
     auto rw = Database::Open(path, Database::Mode::kReadWrite);
     ASSERT_TRUE(rw.ok());
-    ASSERT_TRUE(rw.value()
-                    .Exec("INSERT INTO campaign (id, name, config_toml, seed, budget_unit, budget_per_run, total_runs, "
-                          "model_fingerprint, chainlab_version, protocol_version, created_at) "
-                          "VALUES (1, 'ro', '', 1, 'steps', 1800, 0, 'm', 't', 2, 'now')")
-                    .ok());
+    ASSERT_TRUE(InsertCampaign(rw.value(), true, 1800, 0).ok());
   }
   auto ro = Database::Open(path, Database::Mode::kReadOnly);
   ASSERT_TRUE(ro.ok());
@@ -244,14 +246,8 @@ TEST(ReadFig4, AHardenOfARunTheRunsTableLacksIsAnError) {
   ASSERT_TRUE(Store::Open(path).ok());
   auto db = Database::Open(path, Database::Mode::kReadWrite);
   ASSERT_TRUE(db.ok());
-  ASSERT_TRUE(db.value()
-                  .Exec("INSERT INTO campaign (id, name, config_toml, seed, budget_unit, budget_per_run, total_runs, "
-                        "model_fingerprint, chainlab_version, protocol_version, created_at) "
-                        "VALUES (1, 'damaged', '', 1, 'steps', 1800, 0, 'm', 't', 2, 'now');"
-                        "INSERT INTO scaffold_events (run_id, seq, kind, generation, distance_before, distance_after, "
-                        "steps_before, steps_after, parent_fitness, steps_spent, cpu_seconds_spent) "
-                        "VALUES (7, 0, 'harden', 0, 0, 0.01, 100, 100, 0, 10, 0)")
-                  .ok());
+  ASSERT_TRUE(InsertCampaign(db.value(), true, 1800, 0).ok());
+  ASSERT_TRUE(InsertHarden(db.value(), 7, 0, {0.01, 10, 0}).ok());
   auto fig = ReadFig4(db.value(), 1, 1);
   ASSERT_FALSE(fig.ok());
   EXPECT_NE(fig.status().message().find("scaffold event of run 7, which the runs table lacks"), std::string::npos);
