@@ -1,6 +1,6 @@
 # chainlab: behaviour-chaining campaigns (Bongard 2008) on ODE, at campaign scale.
 cmake_minimum_required(VERSION 3.25)
-project(chainlab VERSION 0.1.0 LANGUAGES CXX)
+project(chainlab VERSION 0.2.0 LANGUAGES CXX)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)

@@ -37,7 +37,7 @@ PendingEvaluation EvaluationAhead(const CampaignConfig& config, const RunState& 
   p.ordinal = s.evaluations + ahead;
   p.target_distance = s.target_distance;
   p.steps = s.evaluation_steps;
-  p.seed = EvaluationSeed(config.seed, s.run_id, p.ordinal);
+  p.seed = EvaluationSeed(config.seed, s.seed_key(), p.ordinal);
   return p;
 }
 
@@ -45,7 +45,7 @@ PendingEvaluation EvaluationAhead(const CampaignConfig& config, const RunState& 
 // of the current parent from now on: the child of generation generation + child.
 PendingEvaluation ChildAhead(const CampaignConfig& config, const RunState& s, int ahead, int child) {
   PendingEvaluation p = EvaluationAhead(config, s, ahead);
-  Mutation m = ChildOfGeneration(config.seed, s.run_id, s.generation + child, s.parent, config.rules.ranges,
+  Mutation m = ChildOfGeneration(config.seed, s.seed_key(), s.generation + child, s.parent, config.rules.ranges,
                                  config.expected_replacements);
   p.genome = std::move(m.child);
   p.replacements = m.replacements;
@@ -109,7 +109,7 @@ std::optional<PendingEvaluation> NextEvaluation(const CampaignConfig& config, Ru
   switch (s.phase) {
     case RunPhase::kInitial: {
       PendingEvaluation p = EvaluationAhead(config, s, 0);
-      p.genome = InitialParent(config.seed, s.run_id, GenomeShape::For(s.morphology, config.rules.layout),
+      p.genome = InitialParent(config.seed, s.seed_key(), GenomeShape::For(s.morphology, config.rules.layout),
                                config.rules.ranges);
       return p;
     }

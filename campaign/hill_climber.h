@@ -24,6 +24,7 @@
 #include "campaign/campaign_config.h"
 #include "common/evaluation.h"
 #include "common/genome.h"
+#include "common/run_seeds.h"
 #include "common/status.h"
 
 namespace chainlab {
@@ -50,7 +51,7 @@ struct RunState {
   int trial = 0;                    // index into config.initial_distances
   int index = 0;                    // run within its trial
   double initial_distance = 0;      // the trial's initial target distance, m
-  std::uint64_t campaign_seed = 0;  // every draw of the run derives from (campaign_seed, run_id, ...)
+  std::uint64_t campaign_seed = 0;  // every draw of the run derives from (campaign_seed, seed_key(), ...)
   RunPhase phase = RunPhase::kInitial;
   Genome parent{GenomeShape{}};
   double parent_fitness = 0;
@@ -65,6 +66,10 @@ struct RunState {
   int successes = 0;
   int easings = 0;
   SpeculationStats speculation;  // the scheduler's, not the climber's: no decision reads it
+
+  // The key its draws derive from (common/run_seeds.h): its place, not its id, so that it keeps its
+  // draws whatever the campaign's number of runs.
+  std::uint64_t seed_key() const { return RunSeedKey(regime, trial, index); }
 };
 
 // The initial state of run `run_id` of `config` (before its first evaluation).

@@ -19,6 +19,7 @@ add_executable(chainlab
   report_command.cc
   run_command.cc
   status_command.cc
+  version_text.cc
   worker_command.cc
 )
 target_link_libraries(chainlab PRIVATE chainlab_cli_text chainlab_master chainlab_dashboard chainlab_worker CLI11::CLI11 nlohmann_json::nlohmann_json)
@@ -26,7 +27,8 @@ target_link_libraries(chainlab PRIVATE chainlab_cli_text chainlab_master chainla
 # PREFIX/share/chainlab/analysis, below).
 target_compile_definitions(chainlab PRIVATE CHAINLAB_SOURCE_ANALYSIS_DIR="${PROJECT_SOURCE_DIR}/analysis"
                            CHAINLAB_SOURCE_STORE_DIR="${PROJECT_SOURCE_DIR}/store"
-                           CHAINLAB_SOURCE_DASHBOARD_DIR="${PROJECT_SOURCE_DIR}/dashboard/web")
+                           CHAINLAB_SOURCE_DASHBOARD_DIR="${PROJECT_SOURCE_DIR}/dashboard/web"
+                           CHAINLAB_BUILD_TYPE="$<IF:$<BOOL:${CMAKE_BUILD_TYPE}>,${CMAKE_BUILD_TYPE},default>")
 install(TARGETS chainlab RUNTIME DESTINATION bin)
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/analysis/ DESTINATION share/chainlab/analysis
         USE_SOURCE_PERMISSIONS FILES_MATCHING PATTERN "*.py" PATTERN "test_*" EXCLUDE PATTERN "__pycache__" EXCLUDE)

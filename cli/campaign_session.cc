@@ -17,6 +17,7 @@
 #include "master/scheduler.h"
 #include "store/campaign.h"
 #include "worker/model_description.h"
+#include "worker/numerics_fingerprint.h"
 
 namespace chainlab {
 namespace {
@@ -99,12 +100,25 @@ int RunCampaignSession(const std::string& command, const CampaignOptions& o, boo
                              "give it keys (--curve-secret FILE.key --allow PATH, see docs/security.md) "
                              "or add --insecure to do it anyway");
   }
-  const std::string fingerprint = ModelFingerprint();
-  auto opened = OpenOrCreateCampaign(o.db, o.config, fingerprint);
+  // This command computes the numerics fingerprint a new campaign records (never a worker).
+  auto numerics = NumericsFingerprint();
+  if (!numerics.ok()) return Fail(command, "cannot compute the numerics fingerprint: " + numerics.status().message());
+  auto opened = OpenOrCreateCampaign(o.db, o.config, {ModelFingerprint(), numerics.value()});
   if (!opened.ok()) return Fail(command, opened.status().message());
   OpenCampaign& campaign = opened.value();
-  spdlog::info("{} campaign '{}' in {} ({} runs)", campaign.resumed ? "resuming" : "created", campaign.config.name,
-               o.db, campaign.runs.size());
+  if (campaign.fingerprints.numerics.empty()) campaign.fingerprints.numerics = numerics.value();
+  spdlog::info("{} campaign '{}' in {} ({} runs), numerics {}", campaign.resumed ? "resuming" : "created",
+               campaign.config.name, o.db, campaign.runs.size(), campaign.fingerprints.numerics);
+  if (campaign.fingerprints.numerics != numerics.value()) {
+    const std::string why = "this machine (" + CpuDescription() + ") computes numerics fingerprint " +
+                            numerics.value() + ", the campaign was created with " + campaign.fingerprints.numerics;
+    // The master's own arithmetic does not depend on it (README, "Determinism"); its workers here would.
+    if (local_workers) {
+      return Fail(command, why + ": its workers would be refused; resume it with `chainlab master` here and workers "
+                                 "that compute " + campaign.fingerprints.numerics + " (chainlab worker --check)");
+    }
+    spdlog::warn("{}: workers started on this machine will be refused", why);
+  }
 
   pid_t workers = -1;
   auto on_bound = [&](const std::string& endpoint) {
@@ -119,7 +133,7 @@ int RunCampaignSession(const std::string& command, const CampaignOptions& o, boo
   options.curve = std::move(curve.value());
   options.speculation = speculation.value();
   options.verify = verify;
-  auto summary = RunMaster(campaign.config, fingerprint, *campaign.store, std::move(campaign.runs), options,
+  auto summary = RunMaster(campaign.config, campaign.fingerprints, *campaign.store, std::move(campaign.runs), options,
                            StopRequested(), on_bound);
   if (workers > 0) {
     // Its evaluators follow the supervisor; they finish the evaluation in hand first.

@@ -1,12 +1,24 @@
 // The `chainlab` executable: one program, one subcommand per task (cli/commands.h).
 #include <CLI/CLI.hpp>
+#include <spdlog/spdlog.h>
 
 #include "cli/commands.h"
+#include "cli/version_text.h"
 #include "common/logging.h"
+#include "common/numerics_pin.h"
 
 int main(int argc, char** argv) {
+  // First: this may re-execute the program with glibc's libm choice pinned (common/numerics_pin.h).
+  const chainlab::Status pinned = chainlab::PinNumerics(argv);
   chainlab::InitLogging();
+  if (!pinned.ok()) spdlog::warn("{}", pinned.message());
   CLI::App app{"chainlab: behaviour-chaining campaigns (Bongard 2008) on ODE"};
+  app.set_version_flag("--version", [] {
+        std::string text = chainlab::VersionText();
+        text.pop_back();  // CLI11 ends the line itself
+        return text;
+      },
+                       "Print the version, the fingerprints and the numerics of this machine");
   app.require_subcommand(1);
   int exit_code = 0;
   chainlab::AddRunCommand(app, &exit_code);

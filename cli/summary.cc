@@ -1,16 +1,35 @@
 #include "cli/summary.h"
 
 #include <cstdio>
+#include <ctime>
 
 namespace chainlab {
+namespace {
+
+// "2026-12-17 10:41:05" in local time, from Unix seconds.
+std::string FormatLocalTime(double unix_seconds) {
+  const std::time_t t = static_cast<std::time_t>(unix_seconds);
+  std::tm tm{};
+  localtime_r(&t, &tm);
+  char buffer[32];
+  std::strftime(buffer, sizeof buffer, "%Y-%m-%d %H:%M:%S", &tm);
+  return buffer;
+}
+
+}  // namespace
 
 Result<std::string> FormatSummary(Store& store) {
   auto campaign = store.ReadCampaign();
   if (!campaign.ok()) return campaign.status();
   auto trials = store.TrialSummaries();
   if (!trials.ok()) return trials.status();
-  std::string out = "campaign '" + campaign.value().name + "' (seed " + std::to_string(campaign.value().seed) +
-                    ", created " + campaign.value().created_at + ")\n";
+  const CampaignRecord& c = campaign.value();
+  std::string out = "campaign '" + c.name + "' (seed " + std::to_string(c.seed) + ", created " + c.created_at +
+                    " by chainlab " + c.chainlab_version + ")\n";
+  out += "model " + c.model_fingerprint + ", numerics " +
+         (c.numerics_fingerprint.empty() ? std::string("not recorded (created before schema 4)")
+                                         : c.numerics_fingerprint) +
+         "\n";
   char line[256];
   std::snprintf(line, sizeof line, "%-7s %-9s %-5s %6s %5s %5s %9s %9s %9s %11s %9s\n", "regime", "robot", "trial",
                 "d0(m)", "runs", "done", "best d", "mean d", "successes", "evaluations", "cpu h");
@@ -59,6 +78,19 @@ Result<std::string> FormatSummary(Store& store) {
       out += "  cut off: " + c.worker_id + (c.public_key.empty() ? "" : " (key " + c.public_key + ")") + ": " +
              c.reason + "\n";
     }
+  }
+  auto refusals = store.DoorRefusals();
+  if (!refusals.ok()) return refusals.status();
+  for (const DoorRefusalRecord& r : refusals.value()) {
+    out += "refused at the door (" + std::string(DoorRefusalName(r.reason)) + ", " + std::to_string(r.count) +
+           (r.count == 1 ? " time" : " times") + "): " + r.worker_id + " on " + r.host + " (" +
+           (r.cpu.empty() ? "CPU not said" : r.cpu) + "): " + r.detail + "\n";
+  }
+  auto progress = store.LatestProgress();
+  if (!progress.ok()) return progress.status();
+  if (progress.value() && !progress.value()->waiting.empty()) {
+    out += "waiting (the master's last progress record, " + FormatLocalTime(progress.value()->at) +
+           "): " + progress.value()->waiting + "\n";
   }
   return out;
 }

@@ -3,26 +3,53 @@
 // (worker/supervisor.h). With keys (both or neither; read once here, inherited by the evaluators)
 // the connection is CurveZMQ and the master is authenticated by its public key; a key error exits 2
 // at once, and a master that refuses the key ends every evaluator with exit 3 (kEvaluatorRefused).
+#include <iostream>
 #include <memory>
 
 #include "cli/commands.h"
 #include "cli/curve_options.h"
 #include "cli/fail.h"
+#include "cli/version_text.h"
 #include "common/host.h"
+#include "worker/numerics_fingerprint.h"
 #include "worker/supervisor.h"
 
 namespace chainlab {
+namespace {
+
+// `chainlab worker --check [--expect HEX]`: 0 if the fingerprint could be computed (and equals HEX).
+int CheckNumerics(const std::string& expect) {
+  std::cout << VersionText();
+  if (expect.empty()) return 0;
+  auto numerics = NumericsFingerprint();
+  if (!numerics.ok()) return Fail("worker", numerics.status().message());
+  if (numerics.value() == expect) {
+    std::cout << "numerics fingerprint " << expect << " as expected: this machine may join the campaign\n";
+    return 0;
+  }
+  std::cout << "numerics fingerprint " << numerics.value() << " differs from the expected " << expect
+            << ": a campaign created with " << expect << " refuses this machine's workers (README, \"Determinism\")\n";
+  return 1;
+}
+
+}  // namespace
 
 void AddWorkerCommand(CLI::App& app, int* exit_code) {
   struct Options {
     SupervisorOptions supervisor;
     std::string curve_key;      // this worker's FILE.key, or ""
     std::string server_public;  // the master's .pub, or ""
+    bool check = false;         // print the fingerprints and exit
+    std::string expect;         // with --check: the numerics fingerprint expected
   };
   auto o = std::make_shared<Options>();
   o->supervisor.processes = 0;
   CLI::App* cmd = app.add_subcommand("worker", "Evaluate genomes for a master");
-  cmd->add_option("--connect", o->supervisor.endpoint, "The master's endpoint, tcp://HOST:PORT")->required();
+  cmd->add_option("--connect", o->supervisor.endpoint, "The master's endpoint, tcp://HOST:PORT");
+  cmd->add_flag("--check", o->check,
+                "Print this machine's numerics fingerprint (and the version, model fingerprint, CPU) and exit: "
+                "a campaign admits workers whose numerics fingerprint equals the one `chainlab status` shows");
+  cmd->add_option("--expect", o->expect, "With --check: exit 1 unless the numerics fingerprint is this one");
   cmd->add_option("-j,--processes", o->supervisor.processes, "Evaluator processes (default: one per core)");
   cmd->add_flag("--null", o->supervisor.null_evaluator, "Answer instantly with synthetic results (benchmarks only)");
   cmd->add_option("--null-capacity", o->supervisor.null_capacity,
@@ -37,6 +64,14 @@ void AddWorkerCommand(CLI::App& app, int* exit_code) {
                   "This worker's key pair (FILE.key from chainlab keygen); needs --server-public");
   cmd->add_option("--server-public", o->server_public, "The master's public key file (MASTER.pub); needs --curve-key");
   cmd->callback([o, exit_code] {
+    if (o->check) {
+      *exit_code = CheckNumerics(o->expect);
+      return;
+    }
+    if (o->supervisor.endpoint.empty()) {
+      *exit_code = Fail("worker", "--connect tcp://HOST:PORT is required (or --check)");
+      return;
+    }
     auto curve = LoadCurveClientKeys(o->curve_key, o->server_public);
     if (!curve.ok()) {
       *exit_code = Fail("worker", curve.status().message());

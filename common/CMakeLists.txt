@@ -1,6 +1,6 @@
 # common/: what master and worker share: the evaluation contract (evaluation.h), genome, mutation,
 # CTRNN, the random generator and the run's seeds, errors, and process plumbing (logging, host facts,
-# child processes, the stop signal). No ODE, no ZeroMQ, no SQLite.
+# child processes, the stop signal, the pinning of glibc's libm choice). No ODE, no ZeroMQ, no SQLite.
 add_library(chainlab_common STATIC
   ctrnn.cc
   evaluation.cc
@@ -10,6 +10,7 @@ add_library(chainlab_common STATIC
   morphology.cc
   mutation.cc
   net_address.cc
+  numerics_pin.cc
   read_file.cc
   result_rules.cc
   rng.cc

@@ -1,5 +1,6 @@
 // Facts about the machine a process runs on, asked in one place: its host name (for worker ids
-// and logs) and how many evaluator processes to start by default (one per core).
+// and logs), how many evaluator processes to start by default (one per core), and its CPU (for the
+// messages about numerics, README "Determinism").
 #pragma once
 
 #include <string>
@@ -11,5 +12,9 @@ std::string HostName();
 
 // The number of cores (std::thread::hardware_concurrency()), at least 1.
 int DefaultProcessCount();
+
+// The CPU's model name and the features that decide glibc's libm choice, from /proc/cpuinfo, e.g.
+// "AMD EPYC (fma avx avx2 avx512f)"; "unknown CPU" if it cannot be read.
+std::string CpuDescription();
 
 }  // namespace chainlab

@@ -7,7 +7,9 @@ namespace chainlab {
 std::string FormatProgressLine(const ProgressSnapshot& p) {
   const double rate = p.elapsed_seconds > 0 ? static_cast<double>(p.applied) / p.elapsed_seconds : 0;
   std::string eta = "?";
-  if (p.eta_seconds >= 0) {
+  if (!p.waiting.empty()) {
+    eta = "- (waiting)";
+  } else if (p.eta_seconds >= 0) {
     char buffer[32];
     const long long s = static_cast<long long>(p.eta_seconds);
     std::snprintf(buffer, sizeof buffer, "%lldm%02llds", s / 60, s % 60);
@@ -33,6 +35,7 @@ std::string FormatProgressLine(const ProgressSnapshot& p) {
                   p.disagreements == 1 ? "" : "s");
     out += line;
   }
+  if (!p.waiting.empty()) out += " | WAITING: " + p.waiting;
   return out;
 }
 

@@ -27,6 +27,7 @@ Result<MasterSummary> Scheduler::Run(const std::atomic<bool>& stop,
 
   for (int run_id : queue_.FinishSpentRuns()) store_.RecordRunState(queue_.run(run_id).state());
   start_ = last_commit_ = last_progress_ = last_record_ = last_allow_poll_ = Clock::now();
+  no_workers_since_ = UnixSeconds();
   start_steps_ = TotalSteps();
 
   while (!stop.load() && !AllDone() && fatal_.ok()) {
@@ -40,6 +41,8 @@ Result<MasterSummary> Scheduler::Run(const std::atomic<bool>& stop,
     const Clock::time_point now = Clock::now();
     SendHeartbeats(now);
     PurgeWorkers(now);
+    if (pool_.size() > 0) no_workers_since_ = 0;
+    else if (no_workers_since_ == 0) no_workers_since_ = UnixSeconds();
     ExpireLeases(now);
     if (Seconds(now - last_allow_poll_) >= kAllowListPollSeconds) WatchAllowList(now);
     if (Seconds(now - last_record_) >= kRecordSeconds) RecordProgress(now);
@@ -122,6 +125,7 @@ void Scheduler::RecordProgress(Clock::time_point now) {
   p.runs_done = queue_.done();
   p.workers = pool_.size();
   p.slots = pool_.TotalSlots();
+  p.waiting = Waiting();
   store_.RecordProgress(p);
   for (auto& [identity, worker] : pool_.connected()) FlushCounts(worker);
   for (auto& [worker_id, counts] : departed_counts_) store_.RecordWorkerCounts(worker_id, counts);
@@ -165,16 +169,17 @@ void Scheduler::PrintProgress(Clock::time_point now) {
   p.speculative_wasted = speculative_wasted_;
   p.cut_off = cut_off_;
   p.disagreements = disagreements_;
+  p.waiting = Waiting();
   std::fprintf(stderr, "%s\n", FormatProgressLine(p).c_str());
   last_progress_ = now;
 }
 
 }  // namespace scheduling
 
-Result<MasterSummary> RunMaster(const CampaignConfig& config, std::string_view fingerprint, Store& store,
+Result<MasterSummary> RunMaster(const CampaignConfig& config, const CampaignFingerprints& fingerprints, Store& store,
                                 std::vector<RunState> runs, const MasterOptions& options, const std::atomic<bool>& stop,
                                 const std::function<void(const std::string&)>& on_bound) {
-  scheduling::Scheduler scheduler(config, fingerprint, store, std::move(runs), options);
+  scheduling::Scheduler scheduler(config, fingerprints, store, std::move(runs), options);
   return scheduler.Run(stop, on_bound);
 }
 

@@ -59,7 +59,9 @@ struct MasterSummary {
 
 // Runs the campaign until every run is done or *stop becomes true. `on_bound` is called once with
 // the endpoint actually bound (useful with tcp://127.0.0.1:*). On return everything is committed.
-Result<MasterSummary> RunMaster(const CampaignConfig& config, std::string_view fingerprint, Store& store,
+// A worker whose Hello names another model or numerics fingerprint than `fingerprints` (the
+// campaign's, as recorded at its creation) is refused at the door with its own reject code.
+Result<MasterSummary> RunMaster(const CampaignConfig& config, const CampaignFingerprints& fingerprints, Store& store,
                                 std::vector<RunState> runs, const MasterOptions& options, const std::atomic<bool>& stop,
                                 const std::function<void(const std::string&)>& on_bound = {});
 

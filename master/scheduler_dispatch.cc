@@ -28,7 +28,10 @@ void Scheduler::DispatchReplicas(int prefetch, std::map<std::string, wire::Envel
     const auto [run_id, id] = wanted_.front();
     wanted_.pop_front();
     const RunPipeline::Slot* slot = queue_.run(run_id).Find(id);
-    if (slot == nullptr || slot->result || !slot->wants_answer) continue;  // voided or decided since
+    if (slot == nullptr || slot->result || !slot->wants_answer) {  // voided or decided since
+      waits_.erase(id);
+      continue;
+    }
     std::vector<std::string> answered;
     for (const Answer& a : slot->answers) answered.push_back(a.worker);
     bool outstanding = false;
@@ -42,8 +45,11 @@ void Scheduler::DispatchReplicas(int prefetch, std::map<std::string, wire::Envel
     Worker* verifier = pool_.ChooseVerifier(answered, prefetch, &alone);
     if (verifier == nullptr) {
       waiting.push_back({run_id, id});
+      if (!pool_.CanVerify(answered)) NoteWait(run_id, id, *slot);
+      else waits_.erase(id);  // an eligible worker is busy: a queue, not a wait
       continue;
     }
+    waits_.erase(id);
     if (alone && alone_warned_++ == 0) {
       spdlog::warn(
           "verification with one evaluator connected: results are confirmed by the same evaluator "
@@ -56,6 +62,36 @@ void Scheduler::DispatchReplicas(int prefetch, std::map<std::string, wire::Envel
     ++verifier->in_flight;
   }
   wanted_ = std::move(waiting);
+}
+
+void Scheduler::NoteWait(int run_id, std::uint64_t id, const RunPipeline::Slot& slot) {
+  if (waits_.count(id) > 0) return;
+  std::vector<std::string> workers;
+  for (const Answer& a : slot.answers) {
+    if (std::find(workers.begin(), workers.end(), a.worker) == workers.end()) workers.push_back(a.worker);
+  }
+  std::string names;
+  for (const std::string& w : workers) names += (names.empty() ? "" : " and ") + w;
+  const std::string what = workers.size() >= 2 ? "a worker other than " + names + " to decide between their answers"
+                                               : "a worker other than " + names + " to confirm its answer";
+  waits_[id] = Wait{run_id, UnixSeconds(), what};
+  spdlog::warn("run {} waits for {}", run_id, what);
+}
+
+std::string Scheduler::Waiting() const {
+  std::string out;
+  if (!AllDone() && pool_.size() == 0) out = "no worker connected (since " + ClockTime(no_workers_since_) + ")";
+  if (waits_.empty()) return out;
+  std::set<int> runs;
+  const Wait* first = nullptr;
+  for (const auto& [id, wait] : waits_) {
+    runs.insert(wait.run_id);
+    if (first == nullptr || wait.since_unix < first->since_unix) first = &wait;
+  }
+  out += (out.empty() ? "" : "; ") + std::to_string(runs.size()) + (runs.size() == 1 ? " run waits" : " runs wait") +
+         " for " + first->what + " (run " + std::to_string(first->run_id) + ", since " +
+         ClockTime(first->since_unix) + ")";
+  return out;
 }
 
 void Scheduler::Dispatch() {

@@ -9,6 +9,8 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <ctime>
+#include <set>
 #include <deque>
 #include <map>
 #include <memory>
@@ -21,6 +23,7 @@
 #include <zmq.hpp>
 
 #include "common/result_rules.h"
+#include "common/clock.h"
 #include "master/progress.h"
 #include "master/run_queue.h"
 #include "master/scheduler.h"
@@ -66,6 +69,23 @@ struct Lease {
   bool alone = false;  // a replica asked of the worker that answered already (no other connected)
 };
 
+// An evaluation that no connected worker can confirm (see Scheduler::Waiting).
+struct Wait {
+  int run_id;
+  double since_unix;  // wall clock, for people
+  std::string what;   // e.g. "a worker other than a:1 and b:2 to decide between their answers"
+};
+
+// "10:42:03", local time, from Unix seconds.
+inline std::string ClockTime(double unix_seconds) {
+  const std::time_t t = static_cast<std::time_t>(unix_seconds);
+  std::tm tm{};
+  localtime_r(&t, &tm);
+  char buffer[16];
+  std::strftime(buffer, sizeof buffer, "%H:%M:%S", &tm);
+  return buffer;
+}
+
 // A dispatched evaluation that an earlier result voided: its late result is wasted work of its run.
 struct Voided {
   int run_id;
@@ -81,10 +101,11 @@ struct Former {
 
 class Scheduler {
  public:
-  Scheduler(const CampaignConfig& config, std::string_view fingerprint, Store& store, std::vector<RunState> runs,
-            const MasterOptions& options)
+  Scheduler(const CampaignConfig& config, const CampaignFingerprints& fingerprints, Store& store,
+            std::vector<RunState> runs, const MasterOptions& options)
       : config_(config),
-        fingerprint_(fingerprint),
+        fingerprint_(fingerprints.model),
+        numerics_(fingerprints.numerics),
         store_(store),
         options_(options),
         verify_(options.verify.value_or(config.scheduler.verify)),
@@ -125,9 +146,18 @@ class Scheduler {
 
   void ReceiveAll();
 
-  void Handle(const std::string& identity, const wire::Envelope& envelope, const std::string& key);
+  // `key`: the CURVE key the ZAP handler let in ("" in plaintext); `peer`: the address the
+  // connection came from, as the socket reports it ("" if it cannot say).
+  void Handle(const std::string& identity, const wire::Envelope& envelope, const std::string& key,
+              const std::string& peer);
 
-  void HandleHello(const std::string& identity, const wire::Hello& hello, const std::string& key);
+  void HandleHello(const std::string& identity, const wire::Hello& hello, const std::string& key,
+                   const std::string& peer);
+
+  // Refuses a Hello for good (a fatal Reject with `code`), logs it once per worker and reason, and
+  // records it in door_refusals: not a cut-off, nothing of the worker's is counted.
+  void RefuseAtDoor(const std::string& identity, const wire::Hello& hello, wire::RejectCode code,
+                    DoorRefusal reason, const std::string& message);
 
   // ---------------------------------------------------------------------------------------------
   // Leases
@@ -197,6 +227,13 @@ class Scheduler {
 
   void Dispatch();
 
+  // An evaluation that no connected worker can confirm: recorded (once) with what it waits for.
+  void NoteWait(int run_id, std::uint64_t id, const RunPipeline::Slot& slot);
+
+  // What runs wait for and since when, for the progress line and master_progress.waiting: no worker
+  // connected, or evaluations no connected worker can confirm; "" if nothing waits.
+  std::string Waiting() const;
+
   // ---------------------------------------------------------------------------------------------
   // Time
 
@@ -216,7 +253,8 @@ class Scheduler {
   void PrintProgress(Clock::time_point now);
 
   const CampaignConfig& config_;
-  std::string fingerprint_;
+  std::string fingerprint_;  // the model's
+  std::string numerics_;     // the campaign's numerics fingerprint
   Store& store_;
   MasterOptions options_;
   const VerifyPolicy verify_;
@@ -232,6 +270,7 @@ class Scheduler {
   RepeatLimiter handshake_log_{kHandshakeReportInterval};
   RepeatLimiter invalid_log_{kHandshakeReportInterval};
   RepeatLimiter cut_off_log_{kHandshakeReportInterval};
+  RepeatLimiter door_log_{kHandshakeReportInterval};
   WorkerPool pool_;
   LeaseMap leases_;                                            // evaluation id -> its leases
   std::deque<std::pair<int, std::uint64_t>> wanted_;           // (run, evaluation) wanting one more answer
@@ -239,6 +278,8 @@ class Scheduler {
   std::unordered_map<std::uint64_t, Former> former_;           // evaluation id -> workers that held it
   std::map<std::string, std::vector<std::uint64_t>> cancels_;  // worker identity -> ids to cancel
   std::map<std::string, WorkerCounts> departed_counts_;        // worker id -> counts, for workers gone
+  std::map<std::uint64_t, Wait> waits_;                        // evaluation id -> what it waits for
+  double no_workers_since_ = 0;                                // Unix seconds; when the pool last became empty
   std::int64_t applied_ = 0, speculative_applied_ = 0, speculative_wasted_ = 0;
   std::int64_t cut_off_ = 0, disagreements_ = 0;
   int alone_warned_ = 0;

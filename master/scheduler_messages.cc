@@ -115,14 +115,16 @@ void Scheduler::ReceiveAll() {
       if (decoded.error() == DecodeError::kProtocolVersion) DropWorker(identity, "speaks another protocol version");
       continue;
     }
-    // The CURVE key the ZAP handler let in (its user id), or "" in plaintext.
+    // The CURVE key the ZAP handler let in (its user id), or "" in plaintext; the peer's address.
     const char* key = zap_ ? zmq_msg_gets(body.handle(), "User-Id") : nullptr;
-    Handle(identity, decoded.value(), key != nullptr ? key : "");
+    const char* peer = zmq_msg_gets(body.handle(), "Peer-Address");
+    Handle(identity, decoded.value(), key != nullptr ? key : "", peer != nullptr ? peer : "");
   }
 }
 
-void Scheduler::Handle(const std::string& identity, const wire::Envelope& envelope, const std::string& key) {
-  if (envelope.body_case() == wire::Envelope::kHello) return HandleHello(identity, envelope.hello(), key);
+void Scheduler::Handle(const std::string& identity, const wire::Envelope& envelope, const std::string& key,
+                       const std::string& peer) {
+  if (envelope.body_case() == wire::Envelope::kHello) return HandleHello(identity, envelope.hello(), key, peer);
   Worker* worker = pool_.Find(identity);
   if (worker == nullptr) {
     if (envelope.body_case() != wire::Envelope::kDrain) {
@@ -149,25 +151,48 @@ void Scheduler::Handle(const std::string& identity, const wire::Envelope& envelo
   }
 }
 
-void Scheduler::HandleHello(const std::string& identity, const wire::Hello& hello, const std::string& key) {
+void Scheduler::RefuseAtDoor(const std::string& identity, const wire::Hello& hello, wire::RejectCode code,
+                             DoorRefusal reason, const std::string& message) {
+  if (const int count = door_log_.Occurred(hello.worker_id() + "/" + std::string(DoorRefusalName(reason)))) {
+    spdlog::warn("refused worker {} ({}:{}, {}): {}{}", hello.worker_id(), hello.host(), hello.pid(),
+                 hello.cpu().empty() ? "CPU not said" : hello.cpu(), message,
+                 count > 1 ? " (" + std::to_string(count) + " attempts since the last report)" : "");
+  }
+  DoorRefusalRecord record;
+  record.worker_id = hello.worker_id().empty() ? "(no id)" : hello.worker_id();
+  record.reason = reason;
+  record.host = hello.host();
+  record.cpu = hello.cpu();
+  record.detail = message;
+  store_.RecordDoorRefusal(record);
+  Reject(identity, code, message, true);
+}
+
+void Scheduler::HandleHello(const std::string& identity, const wire::Hello& hello, const std::string& key,
+                            const std::string& peer) {
   if (hello.model_fingerprint() != fingerprint_) {
-    spdlog::warn("refused worker {} ({}:{}): model fingerprint {} differs from the master's {}", hello.worker_id(),
-                 hello.host(), hello.pid(), hello.model_fingerprint(), fingerprint_);
-    Reject(identity, wire::REJECT_MODEL_FINGERPRINT,
-           "model fingerprint " + hello.model_fingerprint() + " differs from the master's " + fingerprint_ +
-               ": this worker simulates another robot model or rules",
-           true);
-    return;
+    return RefuseAtDoor(identity, hello, wire::REJECT_MODEL_FINGERPRINT, DoorRefusal::kModel,
+                        "model fingerprint " + hello.model_fingerprint() + " differs from the master's " +
+                            fingerprint_ + ": this worker simulates another robot model or rules");
+  }
+  if (!hello.null_evaluator() && hello.numerics_fingerprint() != numerics_) {
+    return RefuseAtDoor(
+        identity, hello, wire::REJECT_NUMERICS_FINGERPRINT, DoorRefusal::kNumerics,
+        "numerics fingerprint " + (hello.numerics_fingerprint().empty() ? "(none)" : hello.numerics_fingerprint()) +
+            " differs from the campaign's " + numerics_ + ": this machine (" +
+            (hello.cpu().empty() ? "CPU not said" : hello.cpu()) +
+            ") computes other bits than the campaign was created with. Run `chainlab worker --check` there: a "
+            "chainlab of the same build and Debian libraries prints " + numerics_ +
+            " (is CHAINLAB_NATIVE_LIBM set, or GLIBC_TUNABLES dropped, or another libode or libm installed?); "
+            "README, \"Determinism\"");
   }
   if (hello.null_evaluator() && !options_.allow_null_evaluators) {
-    spdlog::warn("refused worker {}: a null evaluator, and this master does not allow them", hello.worker_id());
-    Reject(identity, wire::REJECT_NULL_EVALUATOR, "null evaluators are not allowed by this master", true);
-    return;
+    return RefuseAtDoor(identity, hello, wire::REJECT_NULL_EVALUATOR, DoorRefusal::kNullEvaluator,
+                        "null evaluators are not allowed by this master");
   }
   if (hello.capacity() < 1 || hello.capacity() > 4096 || hello.worker_id().empty()) {
-    Reject(identity, wire::REJECT_BAD_HELLO,
-           "hello with capacity " + std::to_string(hello.capacity()) + " or an empty worker id", true);
-    return;
+    return RefuseAtDoor(identity, hello, wire::REJECT_BAD_HELLO, DoorRefusal::kBadHello,
+                        "hello with capacity " + std::to_string(hello.capacity()) + " or an empty worker id");
   }
   if (pool_.IsCutOffWorker(hello.worker_id()) || pool_.IsCutOffKey(key)) {
     if (const int count = cut_off_log_.Occurred(hello.worker_id())) {
@@ -185,7 +210,10 @@ void Scheduler::HandleHello(const std::string& identity, const wire::Hello& hell
                       static_cast<int>(hello.capacity()),
                       hello.null_evaluator(),
                       hello.group(),
-                      key};
+                      key,
+                      hello.numerics_fingerprint(),
+                      hello.cpu(),
+                      peer};
   const bool joined = pool_.Join(identity, record, Clock::now());
   store_.RecordWorker(record);
   if (joined) {

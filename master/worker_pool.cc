@@ -63,6 +63,13 @@ Worker* WorkerPool::ChooseVerifier(const std::vector<std::string>& answered, int
   return nullptr;
 }
 
+bool WorkerPool::CanVerify(const std::vector<std::string>& answered) const {
+  if (connected_.size() == 1) return true;  // alone: it answers again
+  return std::any_of(connected_.begin(), connected_.end(), [&](const auto& entry) {
+    return std::find(answered.begin(), answered.end(), entry.second.record.worker_id) == answered.end();
+  });
+}
+
 void WorkerPool::MarkCutOff(const Worker& worker) {
   cut_identities_.insert(worker.identity);
   MarkCutOff(worker.record.worker_id, worker.record.public_key);

@@ -49,6 +49,9 @@ class WorkerPool {
   // speculative items it holds, so the run waits one evaluation at most. With `alone` set, the only
   // connected worker is one of `answered` (it is asked again).
   Worker* ChooseVerifier(const std::vector<std::string>& answered, int prefetch, bool* alone);
+  // Whether any connected worker could give that answer once it has room (ChooseVerifier's choice
+  // without the room): false means the evaluation waits for a worker to connect.
+  bool CanVerify(const std::vector<std::string>& answered) const;
 
   // Cut-off workers: their worker ids, CURVE keys and routing ids are refused from then on.
   void MarkCutOff(const Worker& worker);

@@ -19,6 +19,7 @@ Result<OpenCampaign> Resume(std::unique_ptr<Store> store, const std::string& db_
   open.store = std::move(store);
   open.runs = std::move(runs).value();
   open.resumed = true;
+  open.fingerprints = {record.value().model_fingerprint, record.value().numerics_fingerprint};
   return open;
 }
 
@@ -34,7 +35,7 @@ Result<OpenCampaign> OpenExistingCampaign(const std::string& db_path) {
 }
 
 Result<OpenCampaign> OpenOrCreateCampaign(const std::string& db_path, const std::optional<std::string>& config_arg,
-                                          std::string_view fingerprint) {
+                                          const CampaignFingerprints& fingerprints) {
   std::optional<CampaignConfig> requested;
   if (config_arg) {
     auto config = LoadCampaignConfig(*config_arg);
@@ -52,10 +53,10 @@ Result<OpenCampaign> OpenOrCreateCampaign(const std::string& db_path, const std:
   if (store->HasCampaign()) {
     auto record = store->ReadCampaign();
     if (!record.ok()) return record.status();
-    if (record.value().model_fingerprint != fingerprint) {
+    if (record.value().model_fingerprint != fingerprints.model) {
       return Status::FailedPrecondition("database '" + db_path + "' was made with robot model " +
                                         record.value().model_fingerprint + "; this chainlab simulates " +
-                                        std::string(fingerprint) + ": resuming would mix two models");
+                                        fingerprints.model + ": resuming would mix two models");
     }
     auto stored = ParseCampaignConfig(record.value().config_toml, db_path + " (stored config)");
     if (!stored.ok()) return stored.status();
@@ -71,13 +72,14 @@ Result<OpenCampaign> OpenOrCreateCampaign(const std::string& db_path, const std:
   }
   std::vector<RunState> runs;
   for (int id = 0; id < requested->total_runs(); ++id) runs.push_back(InitialRunState(*requested, id));
-  if (Status s = store->CreateCampaign(*requested, fingerprint, kChainlabVersion, kProtocolVersion, runs); !s.ok()) {
+  if (Status s = store->CreateCampaign(*requested, fingerprints, kChainlabVersion, kProtocolVersion, runs); !s.ok()) {
     return s;
   }
   OpenCampaign open;
   open.config = std::move(*requested);
   open.store = std::move(store);
   open.runs = std::move(runs);
+  open.fingerprints = fingerprints;
   return open;
 }
 

@@ -20,14 +20,17 @@ struct OpenCampaign {
   std::unique_ptr<Store> store;
   std::vector<RunState> runs;
   bool resumed = false;
+  CampaignFingerprints fingerprints;  // as recorded at creation (numerics "" before schema 4)
 };
 
 // Opens `db_path`. With no campaign in it, creates one from `config_arg` (a preset name or a
 // file; required then). With a campaign in it, resumes it: `config_arg`, if given, must describe
 // the same campaign (else an error says the database holds another campaign), and the stored model
-// fingerprint must equal `fingerprint` (else the database was made with another robot model).
+// fingerprint must equal `fingerprints.model` (else the database was made with another robot model).
+// A new campaign records both fingerprints; a resumed one keeps the numerics fingerprint it was
+// created with (OpenCampaign::fingerprints), whatever this machine computes.
 Result<OpenCampaign> OpenOrCreateCampaign(const std::string& db_path, const std::optional<std::string>& config_arg,
-                                          std::string_view fingerprint);
+                                          const CampaignFingerprints& fingerprints);
 
 // Opens an existing campaign database read-only (for status, replay and reports): nothing is
 // written, not even a migration of an older schema.

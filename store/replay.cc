@@ -17,7 +17,7 @@ void SetRecorded(const CampaignConfig& config, int run_id, RecordedController c,
   target.input.target_distance = c.target_distance;
   target.input.steps = c.evaluation_steps;
   target.exact_seed = c.evaluation_ordinal.has_value();
-  target.input.seed = EvaluationSeed(config.seed, run_id, c.evaluation_ordinal.value_or(0));
+  target.input.seed = EvaluationSeed(config.seed, InitialRunState(config, run_id).seed_key(), c.evaluation_ordinal.value_or(0));
   target.input.genome = std::move(c.genome);
 }
 

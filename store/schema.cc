@@ -213,6 +213,35 @@ CREATE TABLE master_progress (  -- schema 3
   slots INTEGER NOT NULL
 );
 )sql",
+    // 3 -> 4: the numerics fingerprint a campaign was created with and each worker's (README,
+    // "Determinism"), the worker's CPU and the address its connection came from; the workers refused
+    // at the door; what the master waited for; and the changes a campaign was grown by. Existing rows
+    // get NULLs: not recorded.
+    R"sql(
+ALTER TABLE campaign ADD COLUMN numerics_fingerprint TEXT;
+ALTER TABLE workers ADD COLUMN numerics_fingerprint TEXT;
+ALTER TABLE workers ADD COLUMN cpu TEXT;
+ALTER TABLE workers ADD COLUMN peer_address TEXT;
+ALTER TABLE master_progress ADD COLUMN waiting TEXT;
+CREATE TABLE door_refusals (  -- schema 4
+  worker_id TEXT NOT NULL,
+  reason TEXT NOT NULL CHECK (reason IN ('numerics', 'model', 'protocol', 'null_evaluator', 'bad_hello')),
+  host TEXT NOT NULL,
+  cpu TEXT NOT NULL,
+  detail TEXT NOT NULL,
+  count INTEGER NOT NULL,
+  first_at REAL NOT NULL,
+  last_at REAL NOT NULL,
+  PRIMARY KEY (worker_id, reason)
+) WITHOUT ROWID;
+CREATE TABLE campaign_changes (  -- schema 4
+  id INTEGER PRIMARY KEY,
+  at TEXT NOT NULL,
+  field TEXT NOT NULL,
+  old_value TEXT NOT NULL,
+  new_value TEXT NOT NULL
+);
+)sql",
 };
 static_assert(std::size(kMigrations) == kSchemaVersion - 1, "one migration per schema version step");
 

@@ -174,4 +174,10 @@ Status Database::LastError(std::string_view what) const {
   return Status::IoError("database '" + path_ + "': " + std::string(what) + ": " + sqlite3_errmsg(db_));
 }
 
+bool HasColumn(Database& db, std::string_view table, std::string_view column) {
+  Statement q = db.Prepare("SELECT count(*) FROM pragma_table_info(:table) WHERE name = :column");
+  q.Bind(":table", table).Bind(":column", column);
+  return q.ok() && q.Step() && q.Int(0) > 0;
+}
+
 }  // namespace chainlab

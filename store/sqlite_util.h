@@ -95,4 +95,8 @@ class Database {
   std::string path_;
 };
 
+// True if `table` of `db` has a column named `column` (an older schema's file, opened read-only, may
+// lack one a migration adds).
+bool HasColumn(Database& db, std::string_view table, std::string_view column);
+
 }  // namespace chainlab

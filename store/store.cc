@@ -18,7 +18,7 @@ std::string IsoNow() {
 // The runs table's rng_state column: where the run's next draws come from (common/run_seeds.h), for
 // people reading the table; nothing reads it back.
 std::string RngState(const RunState& s) {
-  return "derived: DeriveSeed(campaign seed, run " + std::to_string(s.run_id) + ", generation " +
+  return "derived: DeriveSeed(campaign seed, key " + std::to_string(s.seed_key()) + ", generation " +
          std::to_string(s.generation + 1) + ", mutation); evaluation " + std::to_string(s.evaluations);
 }
 
@@ -77,13 +77,14 @@ bool Store::HasCampaign() {
   return q.ok() && q.Step() && q.Int(0) > 0;
 }
 
-Status Store::CreateCampaign(const CampaignConfig& config, std::string_view fingerprint,
+Status Store::CreateCampaign(const CampaignConfig& config, const CampaignFingerprints& fingerprints,
                              std::string_view chainlab_version, int protocol_version,
                              const std::vector<RunState>& runs) {
   if (Status s = db_.Exec("BEGIN"); !s.ok()) return s;
   Statement insert = db_.Prepare(
       InsertSql("campaign", {"id", "name", "config_toml", "seed", "budget_unit", "budget_per_run", "total_runs",
-                             "model_fingerprint", "chainlab_version", "protocol_version", "created_at"}));
+                             "model_fingerprint", "numerics_fingerprint", "chainlab_version", "protocol_version",
+                             "created_at"}));
   insert.Bind(":id", 1)
       .Bind(":name", config.name)
       .Bind(":config_toml", FormatCampaignConfig(config))
@@ -91,7 +92,8 @@ Status Store::CreateCampaign(const CampaignConfig& config, std::string_view fing
       .Bind(":budget_unit", BudgetUnitName(config.budget_unit))
       .Bind(":budget_per_run", config.budget_per_run)
       .Bind(":total_runs", static_cast<std::int64_t>(runs.size()))
-      .Bind(":model_fingerprint", fingerprint)
+      .Bind(":model_fingerprint", fingerprints.model)
+      .Bind(":numerics_fingerprint", fingerprints.numerics)
       .Bind(":chainlab_version", chainlab_version)
       .Bind(":protocol_version", protocol_version)
       .Bind(":created_at", IsoNow());
@@ -107,7 +109,9 @@ Status Store::CreateCampaign(const CampaignConfig& config, std::string_view fing
 Result<CampaignRecord> ReadCampaignRecord(Database& db) {
   Statement q = db.Prepare(
       "SELECT name, config_toml, model_fingerprint, chainlab_version, protocol_version, seed, total_runs, "
-      "created_at, budget_unit, budget_per_run FROM campaign WHERE id = 1");
+      "created_at, budget_unit, budget_per_run, " +
+      std::string(HasColumn(db, "campaign", "numerics_fingerprint") ? "coalesce(numerics_fingerprint, '')" : "''") +
+      " FROM campaign WHERE id = 1");
   if (!q.ok() || !q.Step()) return Status::NotFound("database '" + db.path() + "' holds no campaign");
   CampaignRecord c;
   c.name = q.Text(0);
@@ -120,6 +124,7 @@ Result<CampaignRecord> ReadCampaignRecord(Database& db) {
   c.created_at = q.Text(7);
   c.budget_unit = q.Text(8);
   c.budget_per_run = q.Real(9);
+  c.numerics_fingerprint = q.Text(10);
   return c;
 }
 
@@ -236,6 +241,7 @@ void Store::ClearBuffer() {
   cut_offs_.clear();
   disagreements_.clear();
   progress_.clear();
+  refusals_.clear();
   dirty_runs_.clear();
   dirty_index_.assign(dirty_index_.size(), -1);
 }
@@ -420,7 +426,8 @@ Status Store::WriteBuffer() {
   check(WriteWorkerRows(now));
   Statement progress = db_.Prepare(
       InsertSql("master_progress",
-                {"at", "evaluations", "steps_spent", "cpu_seconds_spent", "runs_done", "workers", "slots"}, "REPLACE"));
+                {"at", "evaluations", "steps_spent", "cpu_seconds_spent", "runs_done", "workers", "slots", "waiting"},
+                "REPLACE"));
   for (const auto& [at, p] : progress_) {
     progress.Bind(":at", at)
         .Bind(":evaluations", p.evaluations)
@@ -429,6 +436,8 @@ Status Store::WriteBuffer() {
         .Bind(":runs_done", p.runs_done)
         .Bind(":workers", p.workers)
         .Bind(":slots", p.slots);
+    if (p.waiting.empty()) progress.BindNull(":waiting");
+    else progress.Bind(":waiting", p.waiting);
     check(progress.Run());
   }
   return status;

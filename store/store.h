@@ -39,6 +39,14 @@ struct CampaignRecord {
   std::string created_at;
   std::string budget_unit;  // "steps" or "cpu_seconds"
   double budget_per_run = 0;
+  std::string numerics_fingerprint;  // computed by the command that created it; "" before schema 4
+};
+
+// What a campaign is checked against: the robot model and rules its workers must simulate
+// (worker/model_description.h) and the bits they must compute them to (worker/numerics_fingerprint.h).
+struct CampaignFingerprints {
+  std::string model;
+  std::string numerics;
 };
 
 // The campaign row of `db` (a connection of the store or of a reader). NotFound, naming the file,
@@ -53,6 +61,22 @@ struct WorkerRecord {
   bool null_evaluator = false;
   std::string group;       // the `chainlab worker` that started it ("host:pid"), or ""
   std::string public_key;  // its CURVE key (Z85), or "" (plaintext)
+  std::string numerics_fingerprint;  // from its Hello
+  std::string cpu;                   // from its Hello, e.g. "AMD EPYC (fma avx avx2 avx512f)"
+  std::string peer_address;          // the address its connection came from (the socket's, not its word)
+};
+
+// Why a worker was refused at the door (its Hello): the door_refusals table's reason column.
+enum class DoorRefusal { kNumerics, kModel, kProtocol, kNullEvaluator, kBadHello };
+std::string_view DoorRefusalName(DoorRefusal reason);  // "numerics", "model", ...
+
+struct DoorRefusalRecord {
+  std::string worker_id;
+  DoorRefusal reason = DoorRefusal::kNumerics;
+  std::string host, cpu;
+  std::string detail;  // e.g. "numerics fingerprint 0123... (the campaign's: 4567...)"
+  std::int64_t count = 1;
+  double last_at = 0;  // as read back; ignored when recording (now)
 };
 
 // How a worker's results fared since its counts were last recorded (docs/verification.md).
@@ -93,6 +117,7 @@ struct ProgressRecord {
   double cpu_seconds_spent = 0;
   int runs_done = 0;
   int workers = 0, slots = 0;  // connected now
+  std::string waiting;         // what runs wait for and since when, "" if none (master/progress.h)
 };
 
 // One regime x trial group of runs, as `chainlab status` summarises it (from the run_state view).
@@ -134,7 +159,8 @@ class Store {
 
   bool HasCampaign();
   // Creates the campaign and its runs in one transaction. REQUIRES: !HasCampaign().
-  Status CreateCampaign(const CampaignConfig& config, std::string_view fingerprint, std::string_view chainlab_version,
+  Status CreateCampaign(const CampaignConfig& config, const CampaignFingerprints& fingerprints,
+                        std::string_view chainlab_version,
                         int protocol_version, const std::vector<RunState>& runs);
   Result<CampaignRecord> ReadCampaign() { return ReadCampaignRecord(db_); }
   // Every run's last committed state, in run order. Errors name the run and what does not fit (a
@@ -152,6 +178,8 @@ class Store {
   // Marks a worker cut off, with the reason (its key, recorded at hello, is refused from then on).
   void RecordCutOff(std::string_view worker_id, std::string_view reason);
   void RecordDisagreement(const DisagreementRecord& disagreement);
+  // A worker refused at its Hello (counted per worker id and reason); never a cut-off.
+  void RecordDoorRefusal(const DoorRefusalRecord& refusal);
   // Buffers a master_progress row stamped now.
   void RecordProgress(const ProgressRecord& progress);
   // Writes everything buffered in one transaction. On error nothing of the batch is written and
@@ -161,7 +189,7 @@ class Store {
   std::size_t buffered() const {
     return lineage_.size() + events_.size() + successes_.size() + reevaluations_.size() + evaluations_.size() +
            workers_.size() + conduct_.size() + cut_offs_.size() + disagreements_.size() + progress_.size() +
-           dirty_runs_.size();
+           refusals_.size() + dirty_runs_.size();
   }
 
   // Reads (store_queries.cc).
@@ -171,6 +199,15 @@ class Store {
   Result<SpeculationStats> SpeculationTotals();
   // The workers table summed over every worker, and the workers cut off (none before schema 3).
   Result<WorkerSummary> WorkerTotals();
+  // The workers refused at the door, the latest first (none before schema 4).
+  Result<std::vector<DoorRefusalRecord>> DoorRefusals();
+  // The latest master_progress row's time and what it said the runs wait for ("" if nothing; none
+  // before schema 4 or before any row).
+  struct LastProgress {
+    double at = 0;
+    std::string waiting;
+  };
+  Result<std::optional<LastProgress>> LatestProgress();
 
   // The parent run `run_id` had after generation `generation` (the last lineage entry adopted at
   // or before it; unset: its current parent); nullopt if it has none yet.
@@ -245,6 +282,7 @@ class Store {
   std::vector<std::pair<std::string, std::string>> cut_offs_;  // (worker id, reason)
   std::vector<DisagreementRecord> disagreements_;
 
+  std::vector<DoorRefusalRecord> refusals_;
   std::vector<std::pair<double, ProgressRecord>> progress_;  // (time, record)
   std::vector<std::pair<int, RunState>> dirty_runs_;         // latest state per run, in first-touch order
   std::vector<int> dirty_index_;                             // run_id -> index into dirty_runs_, or -1

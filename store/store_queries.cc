@@ -126,7 +126,7 @@ Result<Genome> Store::LineageGenome(const CampaignConfig& config, int run_id, st
   while (steps.Step()) {
     // Entry k was the child of generation g: the mutation of entry k-1 that generation drew.
     current =
-        ChildOfGeneration(config.seed, run_id, steps.Int(1), current, config.rules.ranges, config.expected_replacements)
+        ChildOfGeneration(config.seed, initial.seed_key(), steps.Int(1), current, config.rules.ranges, config.expected_replacements)
             .child;
     reached = steps.Int(0);
   }

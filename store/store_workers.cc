@@ -19,6 +19,19 @@ void Store::RecordCutOff(std::string_view worker_id, std::string_view reason) {
 
 void Store::RecordDisagreement(const DisagreementRecord& disagreement) { disagreements_.push_back(disagreement); }
 
+void Store::RecordDoorRefusal(const DoorRefusalRecord& refusal) { refusals_.push_back(refusal); }
+
+std::string_view DoorRefusalName(DoorRefusal reason) {
+  switch (reason) {
+    case DoorRefusal::kNumerics: return "numerics";
+    case DoorRefusal::kModel: return "model";
+    case DoorRefusal::kProtocol: return "protocol";
+    case DoorRefusal::kNullEvaluator: return "null_evaluator";
+    case DoorRefusal::kBadHello: return "bad_hello";
+  }
+  return "numerics";
+}
+
 Status Store::WriteWorkerRows(double now) {
   Status status;
   auto check = [&status](Status s) {
@@ -26,10 +39,12 @@ Status Store::WriteWorkerRows(double now) {
   };
   Statement workers =
       db_.Prepare(InsertSql("workers", {"worker_id", "host", "pid", "capacity", "null_evaluator", "first_seen",
-                                        "last_seen", "worker_group", "public_key"}) +
+                                        "last_seen", "worker_group", "public_key", "numerics_fingerprint", "cpu",
+                                        "peer_address"}) +
                   " ON CONFLICT(worker_id) DO UPDATE SET host = excluded.host, pid = excluded.pid, "
                   "capacity = excluded.capacity, last_seen = excluded.last_seen, worker_group = excluded.worker_group, "
-                  "public_key = excluded.public_key");
+                  "public_key = excluded.public_key, numerics_fingerprint = excluded.numerics_fingerprint, "
+                  "cpu = excluded.cpu, peer_address = excluded.peer_address");
   for (const WorkerRecord& w : workers_) {
     workers.Bind(":worker_id", w.worker_id)
         .Bind(":host", w.host)
@@ -38,7 +53,10 @@ Status Store::WriteWorkerRows(double now) {
         .Bind(":null_evaluator", w.null_evaluator ? 1 : 0)
         .Bind(":first_seen", now)
         .Bind(":last_seen", now)
-        .Bind(":worker_group", w.group);
+        .Bind(":worker_group", w.group)
+        .Bind(":numerics_fingerprint", w.numerics_fingerprint)
+        .Bind(":cpu", w.cpu)
+        .Bind(":peer_address", w.peer_address);
     if (w.public_key.empty()) workers.BindNull(":public_key");
     else workers.Bind(":public_key", w.public_key);
     check(workers.Run());
@@ -95,6 +113,21 @@ Status Store::WriteWorkerRows(double now) {
     else disagreements.BindNull(":agreed_fitness");
     check(disagreements.Run());
   }
+  Statement refusals = db_.Prepare(
+      InsertSql("door_refusals", {"worker_id", "reason", "host", "cpu", "detail", "count", "first_at", "last_at"}) +
+      " ON CONFLICT(worker_id, reason) DO UPDATE SET host = excluded.host, cpu = excluded.cpu, "
+      "detail = excluded.detail, count = count + excluded.count, last_at = excluded.last_at");
+  for (const DoorRefusalRecord& r : refusals_) {
+    refusals.Bind(":worker_id", r.worker_id)
+        .Bind(":reason", DoorRefusalName(r.reason))
+        .Bind(":host", r.host)
+        .Bind(":cpu", r.cpu)
+        .Bind(":detail", r.detail)
+        .Bind(":count", r.count)
+        .Bind(":first_at", now)
+        .Bind(":last_at", now);
+    check(refusals.Run());
+  }
   return status;
 }
 
@@ -118,6 +151,42 @@ Result<WorkerSummary> Store::WorkerTotals() {
   while (cut.Step()) summary.cut_off.push_back({cut.Text(0), cut.Text(1), cut.Text(2)});
   if (!cut.error().ok()) return cut.error();
   return summary;
+}
+
+Result<std::vector<DoorRefusalRecord>> Store::DoorRefusals() {
+  std::vector<DoorRefusalRecord> out;
+  if (schema_version_ < 4) return out;
+  Statement q = db_.Prepare(
+      "SELECT worker_id, reason, host, cpu, detail, count, last_at FROM door_refusals ORDER BY last_at DESC, "
+      "worker_id");
+  if (!q.ok()) return q.error();
+  while (q.Step()) {
+    DoorRefusalRecord r;
+    r.worker_id = q.Text(0);
+    for (DoorRefusal reason : {DoorRefusal::kNumerics, DoorRefusal::kModel, DoorRefusal::kProtocol,
+                               DoorRefusal::kNullEvaluator, DoorRefusal::kBadHello}) {
+      if (q.Text(1) == DoorRefusalName(reason)) r.reason = reason;
+    }
+    r.host = q.Text(2);
+    r.cpu = q.Text(3);
+    r.detail = q.Text(4);
+    r.count = q.Int(5);
+    r.last_at = q.Real(6);
+    out.push_back(std::move(r));
+  }
+  if (!q.error().ok()) return q.error();
+  return out;
+}
+
+Result<std::optional<Store::LastProgress>> Store::LatestProgress() {
+  if (schema_version_ < 4) return std::optional<LastProgress>();
+  Statement q = db_.Prepare("SELECT at, coalesce(waiting, '') FROM master_progress ORDER BY at DESC LIMIT 1");
+  if (!q.ok()) return q.error();
+  if (!q.Step()) {
+    if (!q.error().ok()) return q.error();
+    return std::optional<LastProgress>();
+  }
+  return std::optional<LastProgress>(LastProgress{q.Real(0), q.Text(1)});
 }
 
 }  // namespace chainlab

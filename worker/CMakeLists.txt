@@ -1,11 +1,12 @@
 # worker/: the simulation (chainlab_sim: the robot model, its ODE world, sensors, motors, fitness,
-# the scripted controllers, the evaluation function and the model fingerprint) and the worker
+# the scripted controllers, the evaluation function, the model and numerics fingerprints) and the worker
 # processes that serve a master with it over ZeroMQ (chainlab_worker: the evaluator peer, the null
 # evaluator, the supervisor).
 add_library(chainlab_sim STATIC
   evaluate.cc
   model_description.cc
   motors.cc
+  numerics_fingerprint.cc
   ode_runtime.cc
   robot_model.cc
   robot_world.cc

@@ -96,6 +96,7 @@ EvaluationResult Simulate(Morphology morphology, NeuronLayout layout, Controller
         world.Advance();
         watch.Lap(&profile.step_seconds);
         ++result.steps_simulated;
+        if (options.after_step) options.after_step(step);
         // 5. Stop on an explosion, or when the robot has stopped moving before succeeding.
         if (auto explosion = world.Explosion()) {
           result.exploded = true;

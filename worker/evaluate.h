@@ -50,6 +50,9 @@ struct SimulationOptions {
   // Fault injection for tests only: if set, called every step after the motors are set and before
   // the world steps, with the world and the 0-based step.
   std::function<void(RobotWorld&, int)> inject_fault;
+  // If set, called after every step with the 0-based step: the evaluator peer keeps its heartbeats
+  // going from it during an evaluation of any length.
+  std::function<void(int)> after_step;
 };
 
 // Runs `controller` on the robot of `morphology` for up to `steps` steps with the target at

@@ -20,6 +20,7 @@
 #include "worker/evaluate.h"
 #include "worker/model_description.h"
 #include "worker/null_evaluator.h"
+#include "worker/numerics_fingerprint.h"
 #include "worker/ode_runtime.h"
 
 namespace chainlab {
@@ -41,8 +42,9 @@ enum class SessionEnd { kMasterGone, kRefused, kStopped };
 
 class Session {
  public:
-  Session(zmq::context_t& context, const EvaluatorOptions& options, const std::atomic<bool>& stop)
-      : options_(options), stop_(stop), socket_(context, zmq::socket_type::dealer) {
+  Session(zmq::context_t& context, const EvaluatorOptions& options, const std::string& numerics,
+          const std::atomic<bool>& stop)
+      : options_(options), numerics_(numerics), stop_(stop), socket_(context, zmq::socket_type::dealer) {
     socket_.set(zmq::sockopt::linger, 0);
     socket_.set(zmq::sockopt::maxmsgsize, static_cast<int64_t>(4 * kMaxMessageBytes));
     if (options.curve) {
@@ -64,21 +66,27 @@ class Session {
         if (auto end = Receive(welcomed)) return *end;
       }
       if (HandshakeRefused()) return SessionEnd::kRefused;
-      if (!work_.empty()) EvaluateOne();
-      if (MillisSince(last_sent_) >= options_.heartbeat_ms) {
-        wire::Envelope heartbeat;
-        heartbeat.mutable_heartbeat();
-        Send(socket_, heartbeat);
-        last_sent_ = Clock::now();
-      }
+      // Checked right after receiving: what the master sent during a long evaluation counts.
       if (MillisSince(last_received_) >= options_.master_timeout_ms) {
         spdlog::warn("master at {} silent for {} ms: reconnecting", options_.endpoint, MillisSince(last_received_));
         return SessionEnd::kMasterGone;
       }
+      if (!work_.empty()) EvaluateOne();
+      HeartbeatIfDue();
     }
   }
 
  private:
+  // A heartbeat if nothing was sent for a heartbeat interval; also called after every simulated step,
+  // so that an evaluation of any length keeps the worker alive in the master's eyes.
+  void HeartbeatIfDue() {
+    if (MillisSince(last_sent_) < options_.heartbeat_ms) return;
+    wire::Envelope heartbeat;
+    heartbeat.mutable_heartbeat();
+    Send(socket_, heartbeat);
+    last_sent_ = Clock::now();
+  }
+
   void SendHello() {
     wire::Envelope hello;
     wire::Hello* h = hello.mutable_hello();
@@ -89,6 +97,8 @@ class Session {
     h->set_model_fingerprint(ModelFingerprint());
     h->set_null_evaluator(options_.null_evaluator);
     h->set_group(options_.group);
+    h->set_numerics_fingerprint(numerics_);
+    h->set_cpu(CpuDescription());
     Send(socket_, hello);
     last_sent_ = last_hello_ = Clock::now();
   }
@@ -194,7 +204,9 @@ class Session {
         continue;
       }
       auto input = FromWire(item);
-      auto result = input.ok() ? Evaluate(input.value()) : Result<EvaluationResult>(input.status());
+      SimulationOptions simulation;
+      simulation.after_step = [this](int) { HeartbeatIfDue(); };
+      auto result = input.ok() ? Evaluate(input.value(), simulation) : Result<EvaluationResult>(input.status());
       if (result.ok()) {
         ToWire(result.value(), item.evaluation_id(), out);
       } else {
@@ -216,6 +228,7 @@ class Session {
   }
 
   const EvaluatorOptions& options_;
+  const std::string& numerics_;  // this process's numerics fingerprint ("" for a null evaluator)
   const std::atomic<bool>& stop_;
   zmq::socket_t socket_;
   std::unique_ptr<HandshakeMonitor> monitor_;  // of socket_; destroyed before it
@@ -229,11 +242,18 @@ class Session {
 }  // namespace
 
 int RunEvaluator(const EvaluatorOptions& options, const std::atomic<bool>& stop) {
+  std::string numerics;
   if (!options.null_evaluator) {
     if (Status ode = InitOde(); !ode.ok()) {
       spdlog::error("{}", ode.message());
       return kEvaluatorFailed;
     }
+    auto fingerprint = NumericsFingerprint();
+    if (!fingerprint.ok()) {
+      spdlog::error("cannot compute the numerics fingerprint: {}", fingerprint.status().message());
+      return kEvaluatorFailed;
+    }
+    numerics = fingerprint.value();
   }
   zmq::context_t context(1);
   int backoff_ms = options.backoff_initial_ms;
@@ -241,7 +261,7 @@ int RunEvaluator(const EvaluatorOptions& options, const std::atomic<bool>& stop)
     bool welcomed = false;
     SessionEnd end;
     try {
-      Session session(context, options, stop);
+      Session session(context, options, numerics, stop);
       end = session.Run(&welcomed);
     } catch (const zmq::error_t& error) {
       if (error.num() == EINTR) continue;  // a signal during a send: the loop sees the stop flag

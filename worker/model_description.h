@@ -12,8 +12,11 @@
 namespace chainlab {
 
 // Bump when the evaluation's rules change in a way the constants below do not show (e.g. the step
-// order or the fitness formula), so that the fingerprint changes with them.
-inline constexpr int kEvaluationRulesRevision = 1;
+// order or the fitness formula), so that the fingerprint changes with them. A database records the
+// fingerprint, so a bump also keeps a campaign of the old model from being resumed by the new one.
+// 2 (chainlab 0.2): glibc's libm choice pinned to the baseline code (common/numerics_pin.h), and a
+//   run's draws keyed by its place (common/run_seeds.h): one model change, every lineage changed.
+inline constexpr int kEvaluationRulesRevision = 2;
 
 // Every part, joint, sensor and the target's placement of `model`.
 nlohmann::json DescribeModel(const RobotModel& model);

@@ -27,7 +27,7 @@ std::vector<std::string> Lines(const std::string& text) {
 
 TEST(Summary, FreshTrialsCampaignHasOneLinePerRegimeAndTrial) {
   ScratchDir dir;
-  auto open = OpenOrCreateCampaign(dir.File("s.db"), std::string("trials"), "model");
+  auto open = OpenOrCreateCampaign(dir.File("s.db"), std::string("trials"), {"model", "numerics"});
   ASSERT_TRUE(open.ok()) << open.status().message();
   auto summary = FormatSummary(*open.value().store);
   ASSERT_TRUE(summary.ok()) << summary.status().message();
@@ -35,8 +35,9 @@ TEST(Summary, FreshTrialsCampaignHasOneLinePerRegimeAndTrial) {
   EXPECT_TRUE(Contains(text, "campaign 'trials' (seed 2008"));
   EXPECT_TRUE(Contains(text, "0 of 28 runs done"));
   const std::vector<std::string> lines = Lines(text);
-  // Title, column header, 14 rows, total.
-  ASSERT_EQ(lines.size(), 17u) << text;
+  // Title, fingerprints, column header, 14 rows, total.
+  EXPECT_EQ(lines[1], "model model, numerics numerics");
+  ASSERT_EQ(lines.size(), 18u) << text;
   for (int row = 0; row < 14; ++row) {
     // Regime I (quadruped) trials 1-7, then regime II (hexapod): d0 = 0, 0.5, ..., 3 m; 2 runs, none
     // done, every run still at its initial distance.
@@ -45,14 +46,14 @@ TEST(Summary, FreshTrialsCampaignHasOneLinePerRegimeAndTrial) {
     std::snprintf(d0, sizeof d0, "%.2f", 0.5 * (row % 7));
     const std::string pattern = std::string("^") + (hexapod ? "II\\s+hexapod" : "I\\s+quadruped") + "\\s+" +
                                 std::to_string(row % 7 + 1) + "\\s+" + d0 + "\\s+2\\s+0\\s+" + d0 + "\\s";
-    EXPECT_TRUE(std::regex_search(lines[2 + row], std::regex(pattern))) << lines[2 + row] << "\n  vs " << pattern;
+    EXPECT_TRUE(std::regex_search(lines[3 + row], std::regex(pattern))) << lines[3 + row] << "\n  vs " << pattern;
   }
-  EXPECT_TRUE(Contains(lines[16], "0 of 28 runs done, 0 evaluations"));
+  EXPECT_TRUE(Contains(lines[17], "0 of 28 runs done, 0 evaluations"));
 }
 
 TEST(Summary, CountsDoneRunsAndEvaluations) {
   ScratchDir dir;
-  auto open = OpenOrCreateCampaign(dir.File("s.db"), std::string("trials"), "model");
+  auto open = OpenOrCreateCampaign(dir.File("s.db"), std::string("trials"), {"model", "numerics"});
   ASSERT_TRUE(open.ok()) << open.status().message();
   OpenCampaign& c = open.value();
   for (int id : {0, 15}) {

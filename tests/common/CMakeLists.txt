@@ -8,3 +8,4 @@ chainlab_test(morphology_test SOURCES morphology_test.cc LIBS chainlab_common LA
 chainlab_test(subprocess_test SOURCES subprocess_test.cc LIBS chainlab_common LABELS unit)
 chainlab_test(result_rules_test SOURCES result_rules_test.cc LIBS chainlab_common LABELS unit)
 chainlab_test(net_address_test SOURCES net_address_test.cc LIBS chainlab_common LABELS unit)
+chainlab_test(numerics_pin_test SOURCES numerics_pin_test.cc LIBS chainlab_common LABELS unit)

@@ -23,3 +23,8 @@ target_link_libraries(hostile_worker PRIVATE chainlab_proto cppzmq)
 chainlab_test(hostile_worker_test SOURCES hostile_worker_test.cc LIBS chainlab_master chainlab_worker LABELS integration slow)
 target_compile_definitions(hostile_worker_test PRIVATE CHAINLAB_HOSTILE_WORKER="$<TARGET_FILE:hostile_worker>")
 add_dependencies(hostile_worker_test hostile_worker)
+# The same bits on every CPU kind: four small campaigns (some as an older CPU would run them), refusals
+# at the door, a wait, and an evaluation longer than the worker timeout: ~90 s.
+chainlab_test(numerics_test SOURCES numerics_test.cc LIBS chainlab_master chainlab_worker LABELS integration slow)
+target_compile_definitions(numerics_test PRIVATE CHAINLAB_HOSTILE_WORKER="$<TARGET_FILE:hostile_worker>")
+add_dependencies(numerics_test hostile_worker)

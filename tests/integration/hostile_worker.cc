@@ -4,12 +4,13 @@
 // says. It ends when the master refuses it for good (exit 0, printing the reject's code), or after
 // --seconds (exit 1: it was never cut off).
 //
-//   hostile_worker --connect EP --fingerprint FP --mode MODE [--worker-id ID] [--seconds S]
+//   hostile_worker --connect EP --fingerprint FP --numerics NFP --mode MODE [--worker-id ID] [--seconds S]
 //                  [--share FILE]
 //
 // Modes:
 //   version                hello with protocol version 99
 //   fingerprint            hello with another model fingerprint
+//   numerics               hello with another numerics fingerprint (a machine that computes other bits)
 //   fitness-range          fitness 2.5
 //   fitness-nan            fitness NaN
 //   success-below          a success with fitness 1.5
@@ -47,7 +48,7 @@ namespace wire = chainlab::wire;
 constexpr std::uint32_t kVersion = 2;  // the protocol this hostile worker speaks (proto/wire.h)
 
 struct Options {
-  std::string endpoint, fingerprint, mode, worker_id = "hostile", share;
+  std::string endpoint, fingerprint, numerics, mode, worker_id = "hostile", share;
   double seconds = 60;
 };
 
@@ -110,6 +111,8 @@ int Run(const Options& o) {
   h->set_pid(static_cast<std::uint32_t>(getpid()));
   h->set_capacity(1);
   h->set_model_fingerprint(o.mode == "fingerprint" ? "00000000deadbeef" : o.fingerprint);
+  h->set_numerics_fingerprint(o.mode == "numerics" ? "0000000000f1f1f1" : o.numerics);
+  h->set_cpu("Hostile CPU (fma avx2)");
   Send(socket, hello, o.mode == "version" ? 99 : kVersion);
 
   std::set<std::uint64_t> given;
@@ -195,6 +198,7 @@ int main(int argc, char** argv) {
     const std::string flag = argv[i], value = argv[i + 1];
     if (flag == "--connect") o.endpoint = value;
     else if (flag == "--fingerprint") o.fingerprint = value;
+    else if (flag == "--numerics") o.numerics = value;
     else if (flag == "--mode") o.mode = value;
     else if (flag == "--worker-id") o.worker_id = value;
     else if (flag == "--seconds") o.seconds = std::stod(value);

@@ -41,8 +41,9 @@ class HostileWorkerTest : public ::testing::Test {
 
   Process StartHostile(const std::string& mode, const std::string& share = "", const std::string& seconds = "60") {
     std::vector<std::string> args = {CHAINLAB_HOSTILE_WORKER, "--connect", endpoint_, "--fingerprint",
-                                     ModelFingerprint(),      "--mode",    mode,      "--worker-id",
-                                     "hostile-" + mode,       "--seconds", seconds};
+                                     ModelFingerprint(),      "--numerics", ChainlabNumerics(), "--mode",
+                                     mode,                    "--worker-id", "hostile-" + mode, "--seconds",
+                                     seconds};
     if (!share.empty()) args.insert(args.end(), {"--share", share});
     return Process(args, dir_.File("hostile-" + mode + ".out"), dir_.File("hostile-" + mode + ".err"));
   }

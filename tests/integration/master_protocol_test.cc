@@ -68,6 +68,7 @@ wire::Envelope Hello(const std::string& worker_id, const std::string& fingerprin
   hello->set_pid(static_cast<std::uint32_t>(getpid()));
   hello->set_capacity(1);
   hello->set_model_fingerprint(fingerprint);
+  hello->set_numerics_fingerprint(ChainlabNumerics());
   hello->set_null_evaluator(null_evaluator);
   return envelope;
 }

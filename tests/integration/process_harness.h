@@ -67,6 +67,20 @@ inline RunResult RunChainlab(const std::vector<std::string>& args, milliseconds 
   return result;
 }
 
+// The numerics fingerprint a `chainlab` process computes on this machine (`chainlab worker --check`):
+// the one a campaign created here records, so the one a test's raw peer must say in its hello. (The
+// test process itself is not pinned: worker/numerics_fingerprint.h computed here could differ.)
+inline std::string ChainlabNumerics() {
+  static const std::string numerics = [] {
+    const RunResult check = RunChainlab({"worker", "--check"});
+    const std::string key = "numerics fingerprint ";
+    const std::size_t at = check.out.find(key);
+    if (check.code() != 0 || at == std::string::npos) return std::string("(worker --check failed)");
+    return check.out.substr(at + key.size(), 16);
+  }();
+  return numerics;
+}
+
 // Starts `chainlab master --db DB --bind BIND --endpoint-file FILE -q --heartbeat-ms 200 EXTRA...`,
 // removing a stale endpoint file first (WaitForEndpoint then sees this master's).
 inline Process SpawnMaster(const std::string& db, const std::string& bind, const std::string& endpoint_file,

@@ -31,6 +31,18 @@ TEST(FormatProgressLine, AnUnknownEtaIsAQuestionMark) {
   EXPECT_NE(FormatProgressLine(p).find("ETA ?"), std::string::npos);
 }
 
+TEST(FormatProgressLine, AWaitReplacesTheEtaAndSaysWhatItWaitsFor) {
+  ProgressSnapshot p = Running();
+  p.waiting = "1 run waits for a worker other than a:1/0 to confirm its answer (run 3, since 10:42:03)";
+  const std::string line = FormatProgressLine(p);
+  EXPECT_EQ(line.find("ETA 4m51s"), std::string::npos) << line;
+  EXPECT_NE(line.find("ETA - (waiting)"), std::string::npos) << line;
+  EXPECT_NE(line.find(" | WAITING: 1 run waits for a worker other than a:1/0 to confirm its answer (run 3, since "
+                      "10:42:03)"),
+            std::string::npos)
+      << line;
+}
+
 TEST(FormatProgressLine, SpeculationSaysHowMuchWasUseful) {
   ProgressSnapshot p = Running();
   p.speculation_limit = 4;

@@ -20,7 +20,7 @@ using testing::Contains;
 using testing::SameGenome;
 using testing::ScratchDir;
 
-constexpr const char* kModel = "model-aaaa";
+const CampaignFingerprints kModel{"model-aaaa", "numerics-aaaa"};
 
 std::string WriteFile(const ScratchDir& dir, const std::string& name, std::string_view text) {
   const std::string path = dir.File(name);
@@ -53,7 +53,8 @@ TEST(OpenOrCreateCampaign, CreatesAPresetCampaign) {
   ASSERT_TRUE(c.store);
   auto record = c.store->ReadCampaign();
   ASSERT_TRUE(record.ok());
-  EXPECT_EQ(record.value().model_fingerprint, kModel);
+  EXPECT_EQ(record.value().model_fingerprint, kModel.model);
+  EXPECT_EQ(record.value().numerics_fingerprint, kModel.numerics);
   EXPECT_EQ(record.value().protocol_version, static_cast<int>(kProtocolVersion));
   EXPECT_EQ(record.value().total_runs, 28);
   EXPECT_EQ(record.value().config_toml, FormatCampaignConfig(c.config));
@@ -138,10 +139,10 @@ TEST(OpenOrCreateCampaign, AnotherRobotModelIsRefused) {
   ASSERT_TRUE(OpenOrCreateCampaign(db, std::string("trials"), kModel).ok());
   for (const std::optional<std::string>& config :
        {std::optional<std::string>(), std::optional<std::string>("trials")}) {
-    auto refused = OpenOrCreateCampaign(db, config, "model-bbbb");
+    auto refused = OpenOrCreateCampaign(db, config, {"model-bbbb", "numerics-aaaa"});
     ASSERT_FALSE(refused.ok());
     EXPECT_TRUE(Contains(refused.status().message(), "robot model"));
-    EXPECT_TRUE(Contains(refused.status().message(), kModel));
+    EXPECT_TRUE(Contains(refused.status().message(), kModel.model));
     EXPECT_TRUE(Contains(refused.status().message(), "model-bbbb"));
   }
 }

@@ -54,7 +54,7 @@ Recorded Record(const std::string& path, const CampaignConfig& config) {
   r.store = std::move(store).value();
   std::vector<RunState> runs;
   for (int id = 0; id < config.total_runs(); ++id) runs.push_back(InitialRunState(config, id));
-  EXPECT_TRUE(r.store->CreateCampaign(config, "fp", "test", static_cast<int>(kProtocolVersion), runs).ok());
+  EXPECT_TRUE(r.store->CreateCampaign(config, {"fp", "numerics"}, "test", static_cast<int>(kProtocolVersion), runs).ok());
   r.state = runs[0];
   while (r.state.evaluations < 12) {
     auto pending = NextEvaluation(config, r.state);

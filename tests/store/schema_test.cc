@@ -12,7 +12,17 @@ using namespace store_testing;
 
 // Turns a current database into the schema-2 database the previous chainlab wrote (schema 3 only
 // added the speculation columns of runs, the checks' columns of workers, and three tables).
+void DowngradeToSchema3(Store& store) {
+  ASSERT_TRUE(Raw(store)
+                  .Exec("ALTER TABLE campaign DROP COLUMN numerics_fingerprint; "
+                        "ALTER TABLE workers DROP COLUMN numerics_fingerprint; ALTER TABLE workers DROP COLUMN cpu; "
+                        "ALTER TABLE workers DROP COLUMN peer_address; ALTER TABLE master_progress DROP COLUMN waiting; "
+                        "DROP TABLE door_refusals; DROP TABLE campaign_changes; UPDATE schema_version SET version = 3")
+                  .ok());
+}
+
 void DowngradeToSchema2(Store& store) {
+  DowngradeToSchema3(store);
   std::string sql;
   for (const char* column :
        {"speculative_dispatched", "speculative_applied", "speculative_wasted", "wasted_steps", "wasted_cpu_seconds"}) {
@@ -126,6 +136,37 @@ TEST(StoreRefusal, DatabaseOfANewerSchema) {
   EXPECT_TRUE(Contains(store.status().message(), path));
   EXPECT_TRUE(Contains(store.status().message(), "newer"));
   EXPECT_TRUE(Contains(store.status().message(), std::to_string(kSchemaVersion + 1)));
+}
+
+TEST(StoreMigration, SchemaThreeDatabaseIsMigratedAndSaysItsNumericsWereNotRecorded) {
+  ScratchDir dir;
+  const std::string path = dir.File("v3.db");
+  const CampaignConfig config = StoreConfig();
+  std::string hash_before;
+  {
+    std::unique_ptr<Store> store = CreateStore(path, config);
+    ASSERT_TRUE(store);
+    Drive(config, store.get(), 1, SucceedsAtThree, UpToSevenEvaluations);
+    hash_before = store->LineageHash().value();
+    DowngradeToSchema3(*store);
+  }
+  {
+    // Read-only, a schema-3 file is read as it is: no numerics fingerprint, no refusals, no waits.
+    auto read_only = Store::Open(path, Store::Access::kReadOnly);
+    ASSERT_TRUE(read_only.ok()) << read_only.status().message();
+    auto record = read_only.value()->ReadCampaign();
+    ASSERT_TRUE(record.ok()) << record.status().message();
+    EXPECT_EQ(record.value().numerics_fingerprint, "");
+    EXPECT_TRUE(read_only.value()->DoorRefusals().value().empty());
+    EXPECT_FALSE(read_only.value()->LatestProgress().value().has_value());
+  }
+  std::unique_ptr<Store> store = OpenStore(path);
+  ASSERT_TRUE(store);
+  EXPECT_EQ(Count(*store, "SELECT version FROM schema_version"), kSchemaVersion);
+  EXPECT_EQ(store->LineageHash().value(), hash_before);
+  EXPECT_EQ(store->ReadCampaign().value().numerics_fingerprint, "");
+  EXPECT_EQ(Count(*store, "SELECT count(*) FROM campaign_changes"), 0);
+  EXPECT_EQ(Count(*store, "SELECT count(*) FROM door_refusals"), 0);
 }
 
 TEST(StoreMigration, SchemaTwoDatabaseIsMigratedAndKeepsItsRows) {

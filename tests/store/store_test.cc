@@ -4,6 +4,9 @@
 // a scratch directory of the test, removed afterwards.
 #include "store/store.h"
 
+#include <chrono>
+#include <thread>
+
 #include "tests/store/store_test_util.h"
 
 namespace chainlab {
@@ -17,7 +20,7 @@ TEST(StoreCampaign, CreateAndReadTheCampaign) {
   std::unique_ptr<Store> store = OpenStore(dir.File("c.db"));
   ASSERT_TRUE(store);
   EXPECT_FALSE(store->HasCampaign());
-  ASSERT_TRUE(store->CreateCampaign(config, kFingerprint, "9.9.9", 5, InitialRuns(config)).ok());
+  ASSERT_TRUE(store->CreateCampaign(config, {kFingerprint, kNumerics}, "9.9.9", 5, InitialRuns(config)).ok());
   EXPECT_TRUE(store->HasCampaign());
   auto record = store->ReadCampaign();
   ASSERT_TRUE(record.ok()) << record.status().message();
@@ -25,6 +28,7 @@ TEST(StoreCampaign, CreateAndReadTheCampaign) {
   EXPECT_EQ(c.name, "store");
   EXPECT_EQ(c.config_toml, FormatCampaignConfig(config));
   EXPECT_EQ(c.model_fingerprint, kFingerprint);
+  EXPECT_EQ(c.numerics_fingerprint, kNumerics);
   EXPECT_EQ(c.chainlab_version, "9.9.9");
   EXPECT_EQ(c.protocol_version, 5);
   EXPECT_EQ(c.seed, 77u);
@@ -235,13 +239,13 @@ TEST(StoreCommit, WorkersAndTheirEvaluationCountsAreRecorded) {
   const CampaignConfig config = StoreConfig();
   std::unique_ptr<Store> store = CreateStore(dir.File("w.db"), config);
   ASSERT_TRUE(store);
-  store->RecordWorker({"host:1", "host", 1, 2, false, "host:9", "KEY1"});
+  store->RecordWorker({"host:1", "host", 1, 2, false, "host:9", "KEY1", "nfp", "Some CPU (fma)", "tcp://127.0.0.1:4000"});
   WorkerCounts first;
   first.accepted = 5;
   first.rejected[static_cast<std::size_t>(ResultRule::kFirstSuccessStep)] = 2;
   store->RecordWorkerCounts("host:1", first);
   ASSERT_TRUE(store->Commit().ok());
-  store->RecordWorker({"host:1", "host", 1, 4, true, "host:9", "KEY1"});  // a repeated hello replaces the record
+  store->RecordWorker({"host:1", "host", 1, 4, true, "host:9", "KEY1", "nfp", "Some CPU (fma)", "tcp://127.0.0.1:4001"});  // a repeated hello replaces the record
   WorkerCounts second;
   second.accepted = 3;
   second.rejected[static_cast<std::size_t>(ResultRule::kFirstSuccessStep)] = 1;
@@ -252,6 +256,7 @@ TEST(StoreCommit, WorkersAndTheirEvaluationCountsAreRecorded) {
   store->RecordCutOff("host:1", "3 invalid results in a row");
   ASSERT_TRUE(store->Commit().ok());
   EXPECT_EQ(Count(*store, "SELECT count(*) FROM workers"), 1);
+  EXPECT_EQ(Count(*store, "SELECT count(*) FROM workers WHERE numerics_fingerprint = 'nfp' AND cpu = 'Some CPU (fma)'"), 1);
   EXPECT_EQ(Count(*store, "SELECT evaluations FROM workers WHERE worker_id = 'host:1'"), 8);
   EXPECT_EQ(Count(*store, "SELECT capacity FROM workers WHERE worker_id = 'host:1'"), 4);
   EXPECT_EQ(Count(*store, "SELECT results_rejected FROM workers WHERE worker_id = 'host:1'"), 7);
@@ -264,6 +269,63 @@ TEST(StoreCommit, WorkersAndTheirEvaluationCountsAreRecorded) {
   EXPECT_EQ(workers.value().cut_off[0].public_key, "KEY1");
   EXPECT_EQ(workers.value().cut_off[0].reason, "3 invalid results in a row");
   EXPECT_EQ(workers.value().disagreements, 1);
+}
+
+TEST(StoreCommit, DoorRefusalsAreCountedPerWorkerAndReasonAndNeverMakeAWorker) {
+  ScratchDir dir;
+  const CampaignConfig config = StoreConfig();
+  std::unique_ptr<Store> store = CreateStore(dir.File("door.db"), config);
+  ASSERT_TRUE(store);
+  DoorRefusalRecord refusal;
+  refusal.worker_id = "old:7/0";
+  refusal.reason = DoorRefusal::kNumerics;
+  refusal.host = "old";
+  refusal.cpu = "Old CPU (no FMA or AVX)";
+  refusal.detail = "numerics fingerprint 1111 differs from the campaign's 2222";
+  store->RecordDoorRefusal(refusal);
+  store->RecordDoorRefusal(refusal);
+  ASSERT_TRUE(store->Commit().ok());
+  store->RecordDoorRefusal(refusal);
+  refusal.reason = DoorRefusal::kModel;
+  refusal.detail = "model fingerprint 3333 differs";
+  store->RecordDoorRefusal(refusal);
+  ASSERT_TRUE(store->Commit().ok());
+  auto refusals = store->DoorRefusals();
+  ASSERT_TRUE(refusals.ok()) << refusals.status().message();
+  ASSERT_EQ(refusals.value().size(), 2u);
+  for (const DoorRefusalRecord& r : refusals.value()) {
+    EXPECT_EQ(r.worker_id, "old:7/0");
+    EXPECT_EQ(r.cpu, "Old CPU (no FMA or AVX)");
+    if (r.reason == DoorRefusal::kNumerics) {
+      EXPECT_EQ(r.count, 3);
+    } else {
+      EXPECT_EQ(r.reason, DoorRefusal::kModel);
+      EXPECT_EQ(r.count, 1);
+      EXPECT_EQ(r.detail, "model fingerprint 3333 differs");
+    }
+  }
+  EXPECT_EQ(Count(*store, "SELECT count(*) FROM workers"), 0);
+}
+
+TEST(StoreCommit, TheLatestProgressRowSaysWhatTheRunsWaitFor) {
+  ScratchDir dir;
+  const CampaignConfig config = StoreConfig();
+  std::unique_ptr<Store> store = CreateStore(dir.File("wait.db"), config);
+  ASSERT_TRUE(store);
+  EXPECT_FALSE(store->LatestProgress().value().has_value());
+  ProgressRecord p;
+  p.waiting = "no worker connected (since 10:00:00)";
+  store->RecordProgress(p);
+  ASSERT_TRUE(store->Commit().ok());
+  auto latest = store->LatestProgress();
+  ASSERT_TRUE(latest.ok() && latest.value().has_value());
+  EXPECT_EQ(latest.value()->waiting, "no worker connected (since 10:00:00)");
+  EXPECT_EQ(Count(*store, "SELECT count(*) FROM master_progress WHERE waiting IS NOT NULL"), 1);
+  std::this_thread::sleep_for(std::chrono::milliseconds(5));  // rows are keyed by their time
+  store->RecordProgress(ProgressRecord{});
+  ASSERT_TRUE(store->Commit().ok());
+  EXPECT_EQ(store->LatestProgress().value()->waiting, "");
+  EXPECT_EQ(Count(*store, "SELECT count(*) FROM master_progress WHERE waiting IS NULL"), 1);
 }
 
 TEST(StoreCommit, EvaluationsAreRecordedOnlyWhenConfigured) {

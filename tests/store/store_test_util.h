@@ -37,6 +37,7 @@ using testing::SameGenome;
 using testing::ScratchDir;
 
 constexpr const char* kFingerprint = "model-fp-1";
+constexpr const char* kNumerics = "numerics-fp-1";
 
 // Two regimes x two trials x one run: runs 0 (quadruped, d 0), 1 (quadruped, d 1), 2 (hexapod, d 0),
 // 3 (hexapod, d 1).
@@ -80,7 +81,7 @@ inline std::unique_ptr<Store> CreateStore(const std::string& path, const Campaig
   std::unique_ptr<Store> store = OpenStore(path);
   if (!store) return nullptr;
   Status s =
-      store->CreateCampaign(config, kFingerprint, "9.9.9", static_cast<int>(kProtocolVersion), InitialRuns(config));
+      store->CreateCampaign(config, {kFingerprint, kNumerics}, "9.9.9", static_cast<int>(kProtocolVersion), InitialRuns(config));
   EXPECT_TRUE(s.ok()) << s.message();
   return store;
 }

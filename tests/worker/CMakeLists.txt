@@ -11,3 +11,4 @@ chainlab_test(null_evaluator_test SOURCES null_evaluator_test.cc LIBS chainlab_w
 # Thousands of random-genome evaluations (~30 s): apart from evaluate_test, so that
 # `ctest -LE slow` keeps the rest of it.
 chainlab_test(evaluate_random_genomes_test SOURCES evaluate_random_genomes_test.cc LIBS chainlab_worker LABELS integration slow)
+chainlab_test(numerics_fingerprint_test SOURCES numerics_fingerprint_test.cc LIBS chainlab_worker LABELS integration)
