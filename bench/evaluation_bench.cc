@@ -5,11 +5,16 @@
 // shares of time in ODE's dWorldStep, in ODE's collision detection (with our near callback), in our
 // own per-step code (sensors, CTRNN, motors, fitness, integrity checks) and in world build/teardown.
 // BM_ScriptedWalk/<morphology>: the scripted gait, 1000 steps, a robot that moves all the time.
+// Like every chainlab process it pins glibc's libm choice first (common/numerics_pin.h); with
+// CHAINLAB_NATIVE_LIBM=1 it keeps glibc's own choice, so bench/numerics_cost.sh measures the pin.
 #include <benchmark/benchmark.h>
+
+#include <cstdio>
 
 #include <vector>
 
 #include "common/genome.h"
+#include "common/numerics_pin.h"
 #include "common/rng.h"
 #include "worker/evaluate.h"
 #include "worker/ode_runtime.h"
@@ -82,4 +87,14 @@ BENCHMARK(BM_ScriptedWalk)->ArgNames({"hexapod"})->Arg(0)->Arg(1)->Unit(benchmar
 }  // namespace
 }  // namespace chainlab
 
-BENCHMARK_MAIN();
+int main(int argc, char** argv) {
+  if (chainlab::Status pinned = chainlab::PinNumerics(argv); !pinned.ok()) {
+    std::fprintf(stderr, "%s\n", pinned.message().c_str());
+  }
+  std::fprintf(stderr, "glibc's libm choice: %s\n", chainlab::NumericsPinned() ? "pinned" : "native");
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}

@@ -42,7 +42,7 @@ std::string ErrorOf(const std::string& text, std::string_view source = "test.tom
   return parsed.ok() ? std::string() : parsed.status().message();
 }
 
-TEST(CampaignConfigPresets, PaperIsTwoRegimesSevenTrialsHundredRunsOfEighteenCpuHours) {
+TEST(CampaignConfigPresets, PaperIsTwoRegimesSevenTrialsHundredRunsOfEighteen2008CpuHoursInSteps) {
   auto paper = LoadCampaignConfig("paper");
   ASSERT_TRUE(paper.ok()) << paper.status().message();
   const CampaignConfig& c = paper.value();
@@ -53,8 +53,9 @@ TEST(CampaignConfigPresets, PaperIsTwoRegimesSevenTrialsHundredRunsOfEighteenCpu
   EXPECT_EQ(c.trials(), 7);
   EXPECT_EQ(c.runs_per_trial, 100);
   EXPECT_EQ(c.total_runs(), 1400);
-  EXPECT_EQ(c.budget_unit, BudgetUnit::kCpuSeconds);
-  EXPECT_EQ(c.budget_per_run, 64800.0);
+  // 18 h of a 2008 core at an assumed 272 us per quadruped step (campaign/presets/paper.toml).
+  EXPECT_EQ(c.budget_unit, BudgetUnit::kSteps);
+  EXPECT_EQ(c.budget_per_run, 240e6);
   const std::vector<double> distances = {0.0, 0.5, 1.0, 1.5, 2.0, 2.5, 3.0};
   EXPECT_EQ(c.initial_distances, distances);
   // The rulings' defaults.

@@ -45,7 +45,7 @@ namespace {
 using Clock = std::chrono::steady_clock;
 namespace wire = chainlab::wire;
 
-constexpr std::uint32_t kVersion = 2;  // the protocol this hostile worker speaks (proto/wire.h)
+constexpr std::uint32_t kVersion = 3;  // the protocol this hostile worker speaks (proto/wire.h)
 
 struct Options {
   std::string endpoint, fingerprint, numerics, mode, worker_id = "hostile", share;

@@ -75,6 +75,25 @@ TEST_F(NumericsTest, ACampaignStartedAsAnOlderCpuWouldGivesTheLineageOfAPlainSta
             QueryText(dir_.File("older.db"), "SELECT numerics_fingerprint FROM campaign"));
 }
 
+TEST_F(NumericsTest, ACampaignKilledOnOneCpuKindAndResumedOnTheOtherContinuesIdentically) {
+  const std::string plain = RunSmall(dir_.File("plain.db"), {});
+  ASSERT_FALSE(plain.empty());
+  // Started plainly, SIGKILLed after 3 s (the small campaign takes about 10 s), resumed as an older
+  // CPU would run it: the master's own arithmetic (children, scaffold, budgets) goes on the same.
+  const std::string db = dir_.File("moved.db");
+  Process first(WithEnv({}, {"run", "--db", db, "--config", config_, "-j", "2", "-q"}), dir_.File("first.out"),
+                dir_.File("first.err"));
+  ASSERT_FALSE(first.Wait(3s).has_value()) << "the campaign completed before it could be moved";
+  first.Signal(SIGKILL);
+  ASSERT_TRUE(first.Wait(10s).has_value());
+  EXPECT_GT(QueryInt(db, "SELECT sum(evaluations) FROM runs").value_or(0), 0) << "nothing was done before the kill";
+  Process resumed(WithEnv({kOlderCpu}, {"run", "--db", db, "-j", "2", "-q"}), dir_.File("resumed.out"),
+                  dir_.File("resumed.err"));
+  auto exit = resumed.Wait(240s);
+  ASSERT_TRUE(exit.has_value() && exit->exited && exit->code == 0) << resumed.Log();
+  EXPECT_EQ(LineageHash(db), plain);
+}
+
 TEST_F(NumericsTest, WorkersOfBothKindsVerifyEachOtherAndNobodyIsCutOff) {
   const std::string plain = RunSmall(dir_.File("plain.db"), {});
   ASSERT_FALSE(plain.empty());
@@ -187,9 +206,11 @@ TEST_F(NumericsTest, ARunThatCannotProgressSaysWhatItWaitsForInTheProgressLineAn
 TEST_F(NumericsTest, AnEvaluationLongerThanTheWorkerTimeoutIsAnsweredAndAccepted) {
   // One run whose first evaluation simulates 20,000 steps (1.4 s on this project's machine, 7.6 s on
   // the slowest measured): longer than the 1 s after which the master takes a silent worker for gone.
+  // Campaign seed 31: its initial parent never stands still, so no early stop shortens it (most
+  // random controllers settle within 2,000 steps; checked below).
   const std::string config = dir_.File("long.toml");
   WriteFile(config,
-            "[campaign]\nname = \"long\"\nseed = 3\nregimes = [\"quadruped\"]\ninitial_distances = [0.0]\n"
+            "[campaign]\nname = \"long\"\nseed = 31\nregimes = [\"quadruped\"]\ninitial_distances = [0.0]\n"
             "runs_per_trial = 1\n[budget]\nunit = \"steps\"\nper_run = 40000\n[scaffold]\ninitial_steps = 20000\n"
             "[scheduler]\nverify = \"none\"\nspeculation = 1\n");
   const std::string db = dir_.File("long.db");
@@ -200,9 +221,13 @@ TEST_F(NumericsTest, AnEvaluationLongerThanTheWorkerTimeoutIsAnsweredAndAccepted
   EXPECT_TRUE(exit->exited && exit->code == 0) << exit->Describe() << "\n" << master.Log();
   EXPECT_EQ(master.Log().find("went silent"), std::string::npos) << master.Log();
   EXPECT_EQ(master.Log().find("expired"), std::string::npos) << master.Log();
-  EXPECT_GT(QueryInt(db, "SELECT CAST(1000 * cpu_seconds_spent AS INTEGER) FROM runs").value_or(0), 2 * 1000)
-      << "the evaluations were not longer than the worker timeout: the test tests nothing";
-  EXPECT_EQ(QueryInt(db, "SELECT steps_spent FROM runs").value_or(0), 40000);
+  // The initial parent's lineage entry: the CPU of the first evaluation, its 20,000 steps.
+  EXPECT_GT(QueryInt(db, "SELECT CAST(1000 * cpu_seconds_spent AS INTEGER) FROM lineage WHERE ordinal = 0")
+                .value_or(0),
+            1000)
+      << "the first evaluation was not longer than the worker timeout: the test tests nothing";
+  EXPECT_EQ(QueryInt(db, "SELECT steps_spent FROM lineage WHERE ordinal = 0").value_or(0), 20000);
+  EXPECT_GE(QueryInt(db, "SELECT steps_spent FROM runs").value_or(0), 40000);
   worker.Signal(SIGTERM);
   EXPECT_TRUE(worker.Wait(10s).has_value());
 }
