@@ -95,6 +95,12 @@ RunState InitialRunState(const CampaignConfig& config, int run_id) {
   return s;
 }
 
+void FinishRun(RunState& s) {
+  if (s.phase == RunPhase::kDone) return;
+  s.resume_phase = s.phase;
+  s.phase = RunPhase::kDone;
+}
+
 bool BudgetSpent(const CampaignConfig& config, const RunState& s) {
   return config.budget_unit == BudgetUnit::kSteps ? static_cast<double>(s.steps_spent) >= config.budget_per_run
                                                   : s.cpu_seconds_spent >= config.budget_per_run;
@@ -103,7 +109,7 @@ bool BudgetSpent(const CampaignConfig& config, const RunState& s) {
 std::optional<PendingEvaluation> NextEvaluation(const CampaignConfig& config, RunState& s) {
   if (s.phase == RunPhase::kDone) return std::nullopt;
   if (BudgetSpent(config, s)) {
-    s.phase = RunPhase::kDone;
+    FinishRun(s);
     return std::nullopt;
   }
   switch (s.phase) {

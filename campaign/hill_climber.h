@@ -66,11 +66,18 @@ struct RunState {
   int successes = 0;
   int easings = 0;
   SpeculationStats speculation;  // the scheduler's, not the climber's: no decision reads it
+  // For a run done by its budget: the phase it was in, which a larger budget continues from
+  // (FinishRun); kInitial otherwise.
+  RunPhase resume_phase = RunPhase::kInitial;
 
   // The key its draws derive from (common/run_seeds.h): its place, not its id, so that it keeps its
   // draws whatever the campaign's number of runs.
   std::uint64_t seed_key() const { return RunSeedKey(regime, trial, index); }
 };
+
+// Marks the run done because its budget is spent, keeping in resume_phase the phase it was in, so
+// that the campaign grown to a larger budget continues it exactly where it stopped.
+void FinishRun(RunState& s);
 
 // The initial state of run `run_id` of `config` (before its first evaluation).
 // REQUIRES: 0 <= run_id < config.total_runs().

@@ -230,7 +230,7 @@ RunPipeline::Outcome RunPipeline::Offer(std::uint64_t id, const Answer& answer, 
     }
     std::size_t keep = slots_.size();
     if (BudgetSpent(config_, state_)) {
-      state_.phase = RunPhase::kDone;
+      FinishRun(state_);
       outcome.finished = true;
       keep = 0;
     } else if (recheck) {
@@ -280,7 +280,7 @@ void RunPipeline::RecordWaste(const EvaluationResult& result) {
 
 bool RunPipeline::FinishIfSpent() {
   if (done() || !BudgetSpent(config_, state_)) return false;
-  state_.phase = RunPhase::kDone;
+  FinishRun(state_);
   slots_.clear();
   return true;
 }

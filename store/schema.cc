@@ -215,7 +215,8 @@ CREATE TABLE master_progress (  -- schema 3
 )sql",
     // 3 -> 4: the numerics fingerprint a campaign was created with and each worker's (README,
     // "Determinism"), the worker's CPU and the address its connection came from; the workers refused
-    // at the door; what the master waited for; and the changes a campaign was grown by. Existing rows
+    // at the door; what the master waited for; the status a run done by its budget continues from;
+    // and the changes a campaign was grown by. Existing rows
     // get NULLs: not recorded.
     R"sql(
 ALTER TABLE campaign ADD COLUMN numerics_fingerprint TEXT;
@@ -223,6 +224,7 @@ ALTER TABLE workers ADD COLUMN numerics_fingerprint TEXT;
 ALTER TABLE workers ADD COLUMN cpu TEXT;
 ALTER TABLE workers ADD COLUMN peer_address TEXT;
 ALTER TABLE master_progress ADD COLUMN waiting TEXT;
+ALTER TABLE runs ADD COLUMN resume_status TEXT;
 CREATE TABLE door_refusals (  -- schema 4
   worker_id TEXT NOT NULL,
   reason TEXT NOT NULL CHECK (reason IN ('numerics', 'model', 'protocol', 'null_evaluator', 'bad_hello')),

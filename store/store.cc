@@ -133,11 +133,13 @@ Result<std::vector<RunState>> Store::LoadRuns(const CampaignConfig& config) {
   const std::string speculation = schema_version_ >= 3 ? "speculative_dispatched, speculative_applied, "
                                                          "speculative_wasted, wasted_steps, wasted_cpu_seconds"
                                                        : "0, 0, 0, 0, 0.0";
+  // A run done before schema 4 kept no phase: NULL, read as "initial" (it cannot be grown exactly).
+  const std::string resume = schema_version_ >= 4 ? "coalesce(resume_status, 'initial')" : "'initial'";
   Statement q = db_.Prepare(
       "SELECT run_id, status, parent_genome, parent_fitness, target_distance, evaluation_steps, generation, "
       "generations_since_event, evaluations, steps_spent, cpu_seconds_spent, lineage_length, successes, "
       "easings, " +
-      speculation + " FROM runs ORDER BY run_id");
+      speculation + ", " + resume + " FROM runs ORDER BY run_id");
   if (!q.ok()) return q.error();
   std::vector<RunState> runs;
   while (q.Step()) {
@@ -167,6 +169,9 @@ Result<std::vector<RunState>> Store::LoadRuns(const CampaignConfig& config) {
     s.successes = static_cast<int>(q.Int(12));
     s.easings = static_cast<int>(q.Int(13));
     s.speculation = {q.Int(14), q.Int(15), q.Int(16), q.Int(17), q.Real(18)};
+    auto resume = ParseRunPhase(q.Text(19));
+    if (!resume.ok()) return Status::InvalidArgument(RunError(db_.path(), run_id, resume.status().message()));
+    s.resume_phase = resume.value();
     runs.push_back(std::move(s));
   }
   if (!q.error().ok()) return q.error();
@@ -385,7 +390,8 @@ Status Store::WriteBuffer() {
                                           "speculative_applied",
                                           "speculative_wasted",
                                           "wasted_steps",
-                                          "wasted_cpu_seconds"},
+                                          "wasted_cpu_seconds",
+                                          "resume_status"},
                                          "REPLACE"));
   const double now = UnixSeconds();
   for (const auto& [run_id, s] : dirty_runs_) {
@@ -397,6 +403,8 @@ Status Store::WriteBuffer() {
         .Bind(":run_index", s.index)
         .Bind(":seed", static_cast<std::int64_t>(s.campaign_seed))
         .Bind(":status", RunPhaseName(s.phase));
+    if (s.phase == RunPhase::kDone) runs.Bind(":resume_status", RunPhaseName(s.resume_phase));
+    else runs.BindNull(":resume_status");
     if (s.lineage_length > 0) {
       const auto blob = GenomeToBlob(s.parent);
       runs.BindBlob(":parent_genome", blob.data(), static_cast<int>(blob.size()));

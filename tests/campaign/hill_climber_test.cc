@@ -444,5 +444,15 @@ TEST(HillClimberDeterminism, SameResultsGiveTheSameLineage) {
   EXPECT_EQ(a.lineage_length, b.lineage_length);
 }
 
+TEST(FinishRun, KeepsThePhaseTheRunStoppedInAndIsIdempotent) {
+  RunState s;
+  s.phase = RunPhase::kReevaluate;
+  FinishRun(s);
+  EXPECT_EQ(s.phase, RunPhase::kDone);
+  EXPECT_EQ(s.resume_phase, RunPhase::kReevaluate);
+  FinishRun(s);
+  EXPECT_EQ(s.resume_phase, RunPhase::kReevaluate) << "finishing a done run again must not lose its phase";
+}
+
 }  // namespace
 }  // namespace chainlab

@@ -17,6 +17,7 @@ void DowngradeToSchema3(Store& store) {
                   .Exec("ALTER TABLE campaign DROP COLUMN numerics_fingerprint; "
                         "ALTER TABLE workers DROP COLUMN numerics_fingerprint; ALTER TABLE workers DROP COLUMN cpu; "
                         "ALTER TABLE workers DROP COLUMN peer_address; ALTER TABLE master_progress DROP COLUMN waiting; "
+                        "ALTER TABLE runs DROP COLUMN resume_status; "
                         "DROP TABLE door_refusals; DROP TABLE campaign_changes; UPDATE schema_version SET version = 3")
                   .ok());
 }

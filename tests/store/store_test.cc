@@ -145,6 +145,13 @@ TEST(StoreRuns, RecordRunStateAloneIsCommitted) {
   auto runs = store->LoadRuns(config);
   ASSERT_TRUE(runs.ok());
   EXPECT_EQ(runs.value()[2].phase, RunPhase::kDone);
+  // The phase it stopped in is kept, for a campaign grown to a larger budget.
+  EXPECT_NE(driven.state.resume_phase, RunPhase::kDone);
+  EXPECT_EQ(runs.value()[2].resume_phase, driven.state.resume_phase);
+  EXPECT_EQ(Count(*store, "SELECT count(*) FROM runs WHERE resume_status = '" +
+                              std::string(RunPhaseName(driven.state.resume_phase)) + "'"),
+            1);
+  EXPECT_EQ(Count(*store, "SELECT count(*) FROM runs WHERE resume_status IS NULL"), config.total_runs() - 1);
   EXPECT_EQ(Count(*store, "SELECT count(*) FROM run_state WHERE status = 'done'"), 1);
 }
 

@@ -111,6 +111,7 @@ inline void ExpectSameRunState(const RunState& a, const RunState& b) {
   EXPECT_EQ(a.initial_distance, b.initial_distance);
   EXPECT_EQ(a.campaign_seed, b.campaign_seed);
   EXPECT_EQ(a.phase, b.phase) << RunPhaseName(a.phase) << " vs " << RunPhaseName(b.phase);
+  EXPECT_EQ(a.resume_phase, b.resume_phase);
   EXPECT_TRUE(SameGenome(a.parent, b.parent));
   EXPECT_EQ(a.parent_fitness, b.parent_fitness);
   EXPECT_EQ(a.target_distance, b.target_distance);
