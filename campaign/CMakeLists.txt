@@ -11,6 +11,7 @@ set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS presets/demo.toml
 
 add_library(chainlab_campaign STATIC
   campaign_config.cc
+  growth.cc
   hill_climber.cc
   verify_policy.cc
 )

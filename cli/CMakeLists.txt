@@ -11,6 +11,7 @@ add_executable(chainlab
   dashboard_command.cc
   eval_command.cc
   fail.cc
+  grow_command.cc
   keygen_command.cc
   main.cc
   master_command.cc

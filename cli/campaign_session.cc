@@ -16,6 +16,7 @@
 #include "common/subprocess.h"
 #include "master/scheduler.h"
 #include "store/campaign.h"
+#include "store/campaign_lock.h"
 #include "worker/model_description.h"
 #include "worker/numerics_fingerprint.h"
 
@@ -100,6 +101,8 @@ int RunCampaignSession(const std::string& command, const CampaignOptions& o, boo
                              "give it keys (--curve-secret FILE.key --allow PATH, see docs/security.md) "
                              "or add --insecure to do it anyway");
   }
+  auto lock = CampaignLock::Acquire(o.db);
+  if (!lock.ok()) return Fail(command, lock.status().message());
   // This command computes the numerics fingerprint a new campaign records (never a worker).
   auto numerics = NumericsFingerprint();
   if (!numerics.ok()) return Fail(command, "cannot compute the numerics fingerprint: " + numerics.status().message());

@@ -86,6 +86,11 @@ Result<std::string> FormatSummary(Store& store) {
            (r.count == 1 ? " time" : " times") + "): " + r.worker_id + " on " + r.host + " (" +
            (r.cpu.empty() ? "CPU not said" : r.cpu) + "): " + r.detail + "\n";
   }
+  auto changes = store.CampaignChanges();
+  if (!changes.ok()) return changes.status();
+  for (const auto& [at, c] : changes.value()) {
+    out += "grown " + at + ": " + c.field + " " + c.old_value + " -> " + c.new_value + "\n";
+  }
   auto progress = store.LatestProgress();
   if (!progress.ok()) return progress.status();
   if (progress.value() && !progress.value()->waiting.empty()) {

@@ -11,6 +11,7 @@ install(FILES fig4.sql DESTINATION share/chainlab/store)
 
 add_library(chainlab_store STATIC
   campaign.cc
+  campaign_lock.cc
   campaign_reader.cc
   fig4.cc
   lineage_hash.cc
@@ -18,6 +19,7 @@ add_library(chainlab_store STATIC
   schema.cc
   sqlite_util.cc
   store.cc
+  store_growth.cc
   store_queries.cc
   store_workers.cc
 )

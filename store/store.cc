@@ -8,12 +8,6 @@
 namespace chainlab {
 namespace {
 
-std::string IsoNow() {
-  char buffer[32];
-  const std::time_t t = std::time(nullptr);
-  std::strftime(buffer, sizeof buffer, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&t));
-  return buffer;
-}
 
 // The runs table's rng_state column: where the run's next draws come from (common/run_seeds.h), for
 // people reading the table; nothing reads it back.
@@ -96,7 +90,7 @@ Status Store::CreateCampaign(const CampaignConfig& config, const CampaignFingerp
       .Bind(":numerics_fingerprint", fingerprints.numerics)
       .Bind(":chainlab_version", chainlab_version)
       .Bind(":protocol_version", protocol_version)
-      .Bind(":created_at", IsoNow());
+      .Bind(":created_at", IsoUtcNow());
   Status s = insert.Run();
   for (const RunState& run : runs) RecordRunState(run);
   if (s.ok()) s = WriteBuffer();

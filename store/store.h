@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "campaign/campaign_config.h"
+#include "campaign/growth.h"
 #include "campaign/hill_climber.h"
 #include "common/result_rules.h"
 #include "common/status.h"
@@ -163,6 +164,17 @@ class Store {
                         std::string_view chainlab_version,
                         int protocol_version, const std::vector<RunState>& runs);
   Result<CampaignRecord> ReadCampaign() { return ReadCampaignRecord(db_); }
+
+  // Grows the campaign from `current` (its stored config) to `grown` (campaign/growth.h; `changes`
+  // from GrowthChanges), in one transaction, nothing written on error: run ids renumbered in every
+  // table when runs per trial grow (GrownRunId), the added runs' initial rows, every run done by its
+  // budget that the larger one leaves unspent back in the phase it stopped in, the campaign row and
+  // config, and one campaign_changes row per change. Refuses (naming the run) a run done before
+  // schema 4, which kept no phase to continue from. Nothing may be buffered.
+  Status GrowCampaign(const CampaignConfig& current, const CampaignConfig& grown,
+                      const std::vector<ConfigChange>& changes);
+  // The campaign_changes rows, oldest first (none before schema 4).
+  Result<std::vector<std::pair<std::string, ConfigChange>>> CampaignChanges();  // (at, change)
   // Every run's last committed state, in run order. Errors name the run and what does not fit (a
   // run the config does not have, an unknown status, a parent genome of the wrong size).
   Result<std::vector<RunState>> LoadRuns(const CampaignConfig& config);

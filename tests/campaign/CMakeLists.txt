@@ -3,3 +3,4 @@
 chainlab_test(campaign_config_test SOURCES campaign_config_test.cc LIBS chainlab_campaign LABELS unit)
 chainlab_test(hill_climber_test SOURCES hill_climber_test.cc LIBS chainlab_campaign LABELS unit)
 chainlab_test(hill_climber_budget_test SOURCES hill_climber_budget_test.cc LIBS chainlab_campaign LABELS unit)
+chainlab_test(campaign_growth_test SOURCES growth_test.cc LIBS chainlab_campaign LABELS unit)

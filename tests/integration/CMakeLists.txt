@@ -28,3 +28,6 @@ add_dependencies(hostile_worker_test hostile_worker)
 chainlab_test(numerics_test SOURCES numerics_test.cc LIBS chainlab_master chainlab_worker LABELS integration slow)
 target_compile_definitions(numerics_test PRIVATE CHAINLAB_HOSTILE_WORKER="$<TARGET_FILE:hostile_worker>")
 add_dependencies(numerics_test hostile_worker)
+# chainlab grow: two grown campaigns against the ones created so (speculation, a SIGKILLed master
+# between), refusals, and the lock against a running master: ~60 s.
+chainlab_test(growth_test SOURCES growth_test.cc LIBS chainlab_master chainlab_worker LABELS integration slow)

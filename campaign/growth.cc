@@ -1,0 +1,74 @@
+#include "campaign/growth.h"
+
+#include <map>
+#include <sstream>
+
+namespace chainlab {
+namespace {
+
+// "section.key" -> value, from the canonical TOML (FormatCampaignConfig), scheduler settings left out.
+std::map<std::string, std::string> Fields(const CampaignConfig& config) {
+  std::map<std::string, std::string> fields;
+  std::istringstream lines(FormatCampaignConfig(config));
+  std::string line, section;
+  while (std::getline(lines, line)) {
+    if (line.empty()) continue;
+    if (line.front() == '[') {
+      section = line.substr(1, line.find(']') - 1);
+      continue;
+    }
+    const std::size_t eq = line.find(" = ");
+    if (eq == std::string::npos || section == "scheduler") continue;
+    fields[section + "." + line.substr(0, eq)] = line.substr(eq + 3);
+  }
+  return fields;
+}
+
+Status Refuse(const std::string& field, const std::string& from, const std::string& to, const std::string& why) {
+  return Status::InvalidArgument(field + ": " + from + " -> " + to + ": " + why);
+}
+
+}  // namespace
+
+Result<std::vector<ConfigChange>> GrowthChanges(const CampaignConfig& current, const CampaignConfig& grown) {
+  const auto before = Fields(current), after = Fields(grown);
+  std::vector<ConfigChange> changes;
+  for (const auto& [field, old_value] : before) {
+    auto it = after.find(field);
+    const std::string new_value = it == after.end() ? "(none)" : it->second;
+    if (new_value == old_value) continue;
+    if (field == "budget.per_run") {
+      if (current.budget_unit != BudgetUnit::kSteps || grown.budget_unit != BudgetUnit::kSteps) {
+        return Refuse(field, old_value, new_value,
+                      "only a budget in steps can grow exactly (a CPU-seconds budget depends on the machines)");
+      }
+      if (!(grown.budget_per_run > current.budget_per_run)) {
+        return Refuse(field, old_value, new_value, "a budget can only grow (a smaller one would undo recorded work)");
+      }
+    } else if (field == "campaign.runs_per_trial") {
+      if (grown.runs_per_trial <= current.runs_per_trial) {
+        return Refuse(field, old_value, new_value, "runs can only be added (fewer would drop recorded runs)");
+      }
+    } else {
+      return Refuse(field, old_value, new_value,
+                    "cannot change in an existing campaign without changing its recorded lineages (only "
+                    "budget.per_run in steps and campaign.runs_per_trial may grow; use another --db)");
+    }
+    changes.push_back({field, old_value, new_value});
+  }
+  for (const auto& [field, new_value] : after) {
+    if (!before.count(field)) return Refuse(field, "(none)", new_value, "cannot be added to an existing campaign");
+  }
+  if (changes.empty()) return Status::InvalidArgument("nothing to grow: the new config equals the campaign's");
+  return changes;
+}
+
+int GrownRunId(const CampaignConfig& current, const CampaignConfig& grown, int old_id) {
+  const int per_trial = current.runs_per_trial;
+  const int regime = old_id / (per_trial * current.trials());
+  const int trial = (old_id / per_trial) % current.trials();
+  const int index = old_id % per_trial;
+  return (regime * grown.trials() + trial) * grown.runs_per_trial + index;
+}
+
+}  // namespace chainlab

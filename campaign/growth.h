@@ -1,0 +1,35 @@
+// Growing a campaign (docs/config.md, "Growing a campaign"): what may change in an existing
+// campaign's config so that the grown campaign is exactly the one that would have been created with
+// the new numbers. Only two fields may grow: a steps budget (`budget.per_run`, larger) and
+// `campaign.runs_per_trial` (larger). A run's draws come from its place (common/run_seeds.h), so
+// adding runs changes no existing run; a run done by its budget continues from the phase it stopped
+// in (RunState::resume_phase). Everything else would change recorded lineages and is refused.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "campaign/campaign_config.h"
+#include "common/status.h"
+
+namespace chainlab {
+
+// One changed field, as the config's TOML names it (e.g. "budget.per_run") and renders its values.
+struct ConfigChange {
+  std::string field;
+  std::string old_value;
+  std::string new_value;
+};
+
+// The changes from `current` to `grown` (its [scheduler] settings ignored: they change no lineage).
+// An error naming the field, its two values and why, for the first change that is not a growth: any
+// field but the two above, a smaller or equal value of those, a budget in CPU seconds (never exact),
+// or no change at all.
+Result<std::vector<ConfigChange>> GrowthChanges(const CampaignConfig& current, const CampaignConfig& grown);
+
+// The id that run `old_id` of `current` has in `grown` (the same regimes and trials; at least as many
+// runs per trial): ids stay dense, regime then trial then index, so they are renumbered when runs
+// are added. REQUIRES: 0 <= old_id < current.total_runs(), GrowthChanges(current, grown) ok.
+int GrownRunId(const CampaignConfig& current, const CampaignConfig& grown, int old_id);
+
+}  // namespace chainlab

@@ -1,0 +1,77 @@
+// `chainlab grow --db FILE [--per-run STEPS] [--runs-per-trial M] [--config NEW]`: grows an existing
+// campaign, finished or not but with no master running on it (campaign/growth.h; docs/config.md,
+// "Growing a campaign"), so that it becomes exactly the campaign created with the larger numbers.
+// --per-run and --runs-per-trial change the stored config; --config gives the whole new config
+// (only those two fields may differ). Then resume it with `chainlab run --db FILE` or `chainlab master`.
+#include <iostream>
+#include <memory>
+#include <optional>
+
+#include "campaign/growth.h"
+#include "cli/commands.h"
+#include "cli/fail.h"
+#include "store/campaign.h"
+#include "store/campaign_lock.h"
+
+namespace chainlab {
+namespace {
+
+struct GrowOptions {
+  std::string db;
+  std::optional<double> per_run;
+  std::optional<int> runs_per_trial;
+  std::string config;
+};
+
+int Grow(const GrowOptions& o) {
+  if (!o.per_run && !o.runs_per_trial && o.config.empty()) {
+    return Fail("grow", "nothing to grow: give --per-run, --runs-per-trial or --config");
+  }
+  if (!o.config.empty() && (o.per_run || o.runs_per_trial)) {
+    return Fail("grow", "give --config alone, or --per-run/--runs-per-trial");
+  }
+  auto lock = CampaignLock::Acquire(o.db);
+  if (!lock.ok()) return Fail("grow", lock.status().message());
+  auto opened = OpenExistingCampaign(o.db);  // read-only: checks it is a campaign before any write
+  if (!opened.ok()) return Fail("grow", opened.status().message());
+  const CampaignConfig current = opened.value().config;
+  opened.value().store.reset();
+  CampaignConfig grown = current;
+  if (!o.config.empty()) {
+    auto loaded = LoadCampaignConfig(o.config);
+    if (!loaded.ok()) return Fail("grow", loaded.status().message());
+    grown = loaded.value();
+    grown.scheduler = current.scheduler;  // scheduler settings are not the campaign's to grow
+  }
+  if (o.per_run) grown.budget_per_run = *o.per_run;
+  if (o.runs_per_trial) grown.runs_per_trial = *o.runs_per_trial;
+  auto changes = GrowthChanges(current, grown);
+  if (!changes.ok()) return Fail("grow", "database '" + o.db + "': " + changes.status().message());
+  auto store = Store::Open(o.db);  // migrates an older schema first
+  if (!store.ok()) return Fail("grow", store.status().message());
+  if (Status s = store.value()->GrowCampaign(current, grown, changes.value()); !s.ok()) {
+    return Fail("grow", s.message());
+  }
+  for (const ConfigChange& c : changes.value()) {
+    std::cout << "grew " << c.field << ": " << c.old_value << " -> " << c.new_value << "\n";
+  }
+  std::cout << o.db << " now holds " << grown.total_runs() << " runs of " << grown.budget_per_run
+            << " steps each; resume it with: chainlab run --db " << o.db << "  (or chainlab master --db " << o.db
+            << " ...)\n";
+  return 0;
+}
+
+}  // namespace
+
+void AddGrowCommand(CLI::App& app, int* exit_code) {
+  auto o = std::make_shared<GrowOptions>();
+  CLI::App* cmd = app.add_subcommand(
+      "grow", "Grow an existing campaign (a larger steps budget, more runs per trial), exactly as if created so");
+  cmd->add_option("--db", o->db, "The campaign database (no master may be running on it)")->required();
+  cmd->add_option("--per-run", o->per_run, "The new steps budget per run (larger than the campaign's)");
+  cmd->add_option("--runs-per-trial", o->runs_per_trial, "The new number of runs per trial (larger)");
+  cmd->add_option("--config", o->config, "The whole new config (a file or preset): only those two fields may differ");
+  cmd->callback([o, exit_code] { *exit_code = Grow(*o); });
+}
+
+}  // namespace chainlab

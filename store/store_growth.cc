@@ -1,0 +1,89 @@
+// The store's part for growing a campaign (store.h, GrowCampaign; campaign/growth.h says what may grow).
+#include <string>
+
+#include "common/clock.h"
+#include "store/store.h"
+
+namespace chainlab {
+namespace {
+
+// Every table with a run_id column, which renumbering rewrites.
+constexpr const char* kRunTables[] = {"runs",         "lineage",      "scaffold_events", "successes",
+                                      "reevaluations", "evaluations", "disagreements"};
+
+}  // namespace
+
+Status Store::GrowCampaign(const CampaignConfig& current, const CampaignConfig& grown,
+                           const std::vector<ConfigChange>& changes) {
+  if (buffered() > 0) return Status::FailedPrecondition("grow: the store has uncommitted records");
+  {
+    Statement unresumable = db_.Prepare("SELECT min(run_id) FROM runs WHERE status = 'done' AND resume_status IS NULL");
+    if (!unresumable.ok() || !unresumable.Step()) return db_.LastError("reading the runs");
+    if (!unresumable.IsNull(0) && grown.budget_per_run > current.budget_per_run) {
+      return Status::FailedPrecondition("database '" + db_.path() + "': run " + std::to_string(unresumable.Int(0)) +
+                                        " finished before schema 4 and kept no phase to continue from: its "
+                                        "budget cannot be grown exactly");
+    }
+  }
+  if (Status s = db_.Exec("BEGIN IMMEDIATE"); !s.ok()) return s;
+  Status status;
+  auto check = [&status](Status s) {
+    if (status.ok() && !s.ok()) status = s;
+  };
+  if (grown.runs_per_trial != current.runs_per_trial) {
+    // Old id -> (regime, trial, index) -> new id, through negative ids so that no step collides with a
+    // key still in use.
+    const std::string m1 = std::to_string(current.runs_per_trial), m2 = std::to_string(grown.runs_per_trial);
+    const std::string t = std::to_string(current.trials());
+    const std::string grown_id = "((run_id / (" + m1 + " * " + t + ")) * " + t + " + (run_id / " + m1 + ") % " + t +
+                                 ") * " + m2 + " + run_id % " + m1;
+    for (const char* table : kRunTables) {
+      check(db_.Exec(std::string("UPDATE ") + table + " SET run_id = -1 - (" + grown_id + ")"));
+      check(db_.Exec(std::string("UPDATE ") + table + " SET run_id = -1 - run_id"));
+    }
+    for (int old_id = 0, next = 0; status.ok() && next < grown.total_runs(); ++next) {
+      if (old_id < current.total_runs() && GrownRunId(current, grown, old_id) == next) {
+        ++old_id;
+        continue;
+      }
+      RecordRunState(InitialRunState(grown, next));
+    }
+    if (status.ok()) check(WriteBuffer());
+    ClearBuffer();
+  }
+  if (grown.budget_per_run > current.budget_per_run) {
+    Statement reopen = db_.Prepare(
+        "UPDATE runs SET status = resume_status, resume_status = NULL WHERE status = 'done' AND "
+        "resume_status IS NOT NULL AND steps_spent < :budget");
+    reopen.Bind(":budget", grown.budget_per_run);
+    check(reopen.Run());
+  }
+  Statement campaign = db_.Prepare(
+      "UPDATE campaign SET config_toml = :config_toml, budget_per_run = :budget_per_run, total_runs = :total_runs "
+      "WHERE id = 1");
+  campaign.Bind(":config_toml", FormatCampaignConfig(grown))
+      .Bind(":budget_per_run", grown.budget_per_run)
+      .Bind(":total_runs", grown.total_runs());
+  check(campaign.Run());
+  Statement change = db_.Prepare(InsertSql("campaign_changes", {"at", "field", "old_value", "new_value"}));
+  const std::string at = IsoUtcNow();
+  for (const ConfigChange& c : changes) {
+    change.Bind(":at", at).Bind(":field", c.field).Bind(":old_value", c.old_value).Bind(":new_value", c.new_value);
+    check(change.Run());
+  }
+  if (status.ok()) status = db_.Exec("COMMIT");
+  if (!status.ok()) db_.Exec("ROLLBACK");
+  return status;
+}
+
+Result<std::vector<std::pair<std::string, ConfigChange>>> Store::CampaignChanges() {
+  std::vector<std::pair<std::string, ConfigChange>> out;
+  if (schema_version_ < 4) return out;
+  Statement q = db_.Prepare("SELECT at, field, old_value, new_value FROM campaign_changes ORDER BY id");
+  if (!q.ok()) return q.error();
+  while (q.Step()) out.push_back({q.Text(0), ConfigChange{q.Text(1), q.Text(2), q.Text(3)}});
+  if (!q.error().ok()) return q.error();
+  return out;
+}
+
+}  // namespace chainlab
