@@ -87,6 +87,10 @@ Result<nlohmann::json> TraceCsvToJson(const std::string& csv, const std::string&
     bodies.emplace_back(body, std::move(pose));
   }
   if (bodies.empty()) return Status::InvalidArgument(what + ": no body poses (no <body>_x columns)");
+  std::vector<std::pair<std::string, int>> feet;  // contact_<foot> columns (worker/evaluate.h)
+  for (int i = 0; i < static_cast<int>(header.size()); ++i) {
+    if (header[i].substr(0, 8) == "contact_") feet.emplace_back(std::string(header[i].substr(8)), i);
+  }
 
   // The rows: every stride-th and the last.
   const int rows = static_cast<int>(lines.size()) - 1;
@@ -94,6 +98,7 @@ Result<nlohmann::json> TraceCsvToJson(const std::string& csv, const std::string&
   nlohmann::json steps = nlohmann::json::array(), times = nlohmann::json::array();
   std::vector<nlohmann::json> sensors(sensor_columns.size(), nlohmann::json::array());
   std::vector<nlohmann::json> poses(bodies.size(), nlohmann::json::array());
+  std::vector<nlohmann::json> contacts(feet.size(), nlohmann::json::array());
   for (int r = 0; r < rows; ++r) {
     if (r % stride != 0 && r != rows - 1) continue;
     const std::vector<std::string_view> fields = SplitCommas(lines[r + 1]);
@@ -121,6 +126,10 @@ Result<nlohmann::json> TraceCsvToJson(const std::string& csv, const std::string&
         poses[b].push_back(Round(v));
       }
     }
+    for (std::size_t f = 0; f < feet.size(); ++f) {
+      if (Status s = number(feet[f].second, &v); !s.ok()) return s;
+      contacts[f].push_back(v > 0.5 ? 1 : 0);
+    }
   }
   nlohmann::json out;
   out["rows"] = steps.size();
@@ -131,6 +140,14 @@ Result<nlohmann::json> TraceCsvToJson(const std::string& csv, const std::string&
   for (std::size_t i = 0; i < sensor_columns.size(); ++i) sensor_json[kTraceSensors[i]] = std::move(sensors[i]);
   nlohmann::json& body_json = out["bodies"];
   for (std::size_t b = 0; b < bodies.size(); ++b) body_json[bodies[b].first] = std::move(poses[b]);
+  nlohmann::json& foot_json = out["feet"];
+  foot_json = nlohmann::json::array();
+  nlohmann::json& contact_json = out["contacts"];
+  contact_json = nlohmann::json::object();
+  for (std::size_t f = 0; f < feet.size(); ++f) {
+    foot_json.push_back(feet[f].first);
+    contact_json[feet[f].first] = std::move(contacts[f]);
+  }
   return out;
 }
 

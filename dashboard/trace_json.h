@@ -3,7 +3,10 @@
 //
 //   {"rows": n, "stride": s, "step": [...], "time": [...] (s),
 //    "sensors": {"touch_left": [...], ..., "distance_back": [...]},
-//    "bodies": {"main_body": [x, y, z, qw, qx, qy, qz, x, y, ...], ..., "target": [...]}}
+//    "bodies": {"main_body": [x, y, z, qw, qx, qy, qz, x, y, ...], ..., "target": [...]},
+//    "feet": ["lower_leg_front_left", ...] (in model order: JSON objects have none),
+//    "contacts": {"lower_leg_front_left": [1, 1, 0, ...], ...}}  (each foot down or not: the gait figure;
+//                 [] and {} for a trace written before the contact_<foot> columns)
 //
 // one entry per kept row (every `stride`-th row, so that at most `max_rows` are kept; the last row
 // always), numbers rounded to `kTraceDecimals` decimals (0.1 mm, 1e-4 for sensors and quaternions).

@@ -35,11 +35,19 @@ class Stopwatch {
   std::chrono::steady_clock::time_point last_;
 };
 
-void RecordRow(const RobotWorld& world, int step, const SensorValues& sensors, const std::vector<double>& desired,
-               Trace& trace) {
-  Trace::Row row{step, sensors, desired, {}};
+// `steps_off`: per foot, the steps since its lower leg last touched the ground (updated here).
+void RecordRow(const RobotModel& model, const RobotWorld& world, int step, const SensorValues& sensors,
+               const std::vector<double>& desired, std::vector<int>& steps_off, Trace& trace) {
+  Trace::Row row{step, sensors, desired, {}, {}};
   row.poses.reserve(world.body_count());
   for (int b = 0; b < world.body_count(); ++b) row.poses.push_back(world.Pose(b));
+  std::size_t foot = 0;
+  for (std::size_t p = 0; p < model.parts.size(); ++p) {
+    if (model.parts[p].kind != PartKind::kLowerLeg) continue;
+    steps_off[foot] = world.OnGround(static_cast<int>(p)) ? 0 : steps_off[foot] + 1;
+    row.foot_contacts.push_back(steps_off[foot] < kFootContactHoldSteps);
+    ++foot;
+  }
   trace.rows.push_back(std::move(row));
 }
 
@@ -65,6 +73,10 @@ EvaluationResult Simulate(Morphology morphology, NeuronLayout layout, Controller
     options.trace->body_names.push_back("target");
     options.trace->joint_names.clear();
     for (const JointSpec& joint : model.joints) options.trace->joint_names.push_back(joint.name);
+    options.trace->foot_names.clear();
+    for (const PartSpec& part : model.parts) {
+      if (part.kind == PartKind::kLowerLeg) options.trace->foot_names.push_back(part.name);
+    }
     options.trace->rows.clear();
   }
 
@@ -76,6 +88,7 @@ EvaluationResult Simulate(Morphology morphology, NeuronLayout layout, Controller
     std::vector<double> previous_desired(motors.joints(), 0.0);
     FitnessTracker fitness;
     int still_steps = 0;
+    std::vector<int> steps_off(options.trace ? options.trace->foot_names.size() : 0, kFootContactHoldSteps);
     watch.Lap(&profile.build_seconds);
 
     try {
@@ -87,7 +100,7 @@ EvaluationResult Simulate(Morphology morphology, NeuronLayout layout, Controller
         controller.Act(step, sensors, world_constants::kTimeStep, outputs);
         motors.DesiredAngles(outputs, desired);
         world.DriveMotors(desired);
-        if (options.trace) RecordRow(world, step, sensors, desired, *options.trace);
+        if (options.trace) RecordRow(model, world, step, sensors, desired, steps_off, *options.trace);
         if (options.inject_fault) options.inject_fault(world, step);
         watch.Lap(&profile.own_seconds);
         // 4. Step the world.
@@ -164,6 +177,7 @@ Status WriteTraceCsv(const Trace& trace, const std::string& path) {
   for (const std::string& body : trace.body_names) {
     for (const char* c : {"x", "y", "z", "qw", "qx", "qy", "qz"}) std::fprintf(file, ",%s_%s", body.c_str(), c);
   }
+  for (const std::string& foot : trace.foot_names) std::fprintf(file, ",contact_%s", foot.c_str());
   std::fprintf(file, "\n");
   for (const Trace::Row& row : trace.rows) {
     std::fprintf(file, "%d,%.17g", row.step, row.step * world_constants::kTimeStep);
@@ -173,6 +187,7 @@ Status WriteTraceCsv(const Trace& trace, const std::string& path) {
       for (double p : pose.position) std::fprintf(file, ",%.17g", p);
       for (double q : pose.quaternion) std::fprintf(file, ",%.17g", q);
     }
+    for (char contact : row.foot_contacts) std::fprintf(file, ",%d", contact ? 1 : 0);
     std::fprintf(file, "\n");
   }
   const bool failed = std::ferror(file) != 0;

@@ -24,14 +24,22 @@ namespace chainlab {
 struct Trace {
   std::vector<std::string> body_names;   // robot parts in model order, then "target"
   std::vector<std::string> joint_names;  // in motor order
+  std::vector<std::string> foot_names;   // the lower legs, in model order: whose ground contact is a foot's
   struct Row {
     int step;
     SensorValues sensors;
     std::vector<double> desired_angles;  // radians, per joint
     std::vector<BodyPose> poses;         // per body
+    std::vector<char> foot_contacts;     // per foot: 1 if down (kFootContactHoldSteps)
   };
   std::vector<Row> rows;
 };
+// A foot is down at a step if its lower leg touched the ground (ODE's contacts) in that step or the
+// two before: a capsule resting on the ground loses its contact for a step or two now and then, and a
+// footfall figure should show steps, not that chatter. Computed here once; the report and the
+// dashboard draw it from the trace.
+inline constexpr int kFootContactHoldSteps = 3;
+
 // Writes a trace as CSV with a header row (docs/model.md lists the columns).
 Status WriteTraceCsv(const Trace& trace, const std::string& path);
 

@@ -23,7 +23,7 @@ bool Finite3(const dReal* v) { return std::isfinite(v[0]) && std::isfinite(v[1])
 void NearCallback(void* data, dGeomID a, dGeomID b) { static_cast<RobotWorld*>(data)->OnPair(a, b); }
 
 RobotWorld::RobotWorld(const RobotModel& model, double target_distance, TouchRule touch_rule)
-    : model_(model), touch_rule_(touch_rule) {
+    : model_(model), touch_rule_(touch_rule), on_ground_(model.parts.size(), 0) {
   using namespace world_constants;
   world_ = dWorldCreate();
   // A threading implementation of the world's own: ODE's default one is shared by every world of
@@ -143,6 +143,7 @@ void RobotWorld::DriveMotors(std::span<const double> desired_angles) {
 
 void RobotWorld::Collide() {
   touch_left_ = touch_right_ = false;
+  on_ground_.assign(model_.parts.size(), 0);
   dSpaceCollide(space_, this, NearCallback);
 }
 
@@ -172,6 +173,7 @@ void RobotWorld::OnPair(dGeomID a, dGeomID b) {
   // Touch sensors: a claw tip in contact with the target (or, by the other ruling, anything).
   if (robot_part == model_.left_tip && (with_target || touch_rule_ == TouchRule::kAnyObject)) touch_left_ = true;
   if (robot_part == model_.right_tip && (with_target || touch_rule_ == TouchRule::kAnyObject)) touch_right_ = true;
+  if (ground && robot_part >= 0) on_ground_[static_cast<std::size_t>(robot_part)] = 1;
 
   dContact contact{};
   contact.surface.mode = dContactApprox1;

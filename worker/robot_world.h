@@ -35,6 +35,9 @@ class RobotWorld {
 
   // The six sensors as they are now; touch reflects the contacts of the last Step().
   SensorValues ReadSensors() const;
+  // Whether robot part `part` (model order) touched the ground in the last Step() (for the gait
+  // figure: a lower leg's ground contact is its foot's).
+  bool OnGround(int part) const { return on_ground_[static_cast<std::size_t>(part)] != 0; }
   // Sets each joint's servo toward its desired angle (radians, one per joint in motor order):
   // dParamVel = gain * (desired - current), capped by the joint's dParamFMax.
   void DriveMotors(std::span<const double> desired_angles);
@@ -79,6 +82,7 @@ class RobotWorld {
   std::vector<dJointID> joints_;  // model joints in motor order
   int target_ = -1;               // index of the target in bodies_
   bool touch_left_ = false, touch_right_ = false;
+  std::vector<char> on_ground_;  // per robot part, set by the last Collide()
   bool broken_ = false;
 };
 

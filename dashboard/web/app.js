@@ -251,6 +251,21 @@ function drawSensors(rowIndex) {
   $("replay-play").textContent = Replay3D.playing() ? "pause" : "play";
 }
 
+// The gait figure (Charts.footfall), its cursor at the 3D view's row; the summary says each foot's
+// share of steps on the ground.
+function drawGait(rowIndex) {
+  const r = page.replay;
+  if (!r) return;
+  const t = r.trace, contacts = t.contacts || {};
+  const feet = (t.feet || []).map((name) => [name.replace("lower_leg_", "").replace("_", " "), contacts[name]]);
+  const body = t.bodies.main_body, forward = t.time.map((_, i) => body[7 * i]);
+  Charts.footfall($("replay-gait"), { time: t.time, feet, forward, cursor: t.time[rowIndex] });
+  $("replay-gait-summary").textContent = feet.length
+    ? "On the ground: " + feet.map(([label, down]) => label + " " + Math.round(100 * down.reduce((a, b) => a + b, 0) / down.length) + "%").join(", ") + "."
+    : "";
+  $("replay-gait").dataset.feet = String(feet.length);
+}
+
 async function showReplay(key) {
   page.replayKey = key;
   const [run, kind, number] = key;
@@ -280,6 +295,7 @@ async function showReplay(key) {
   $("replay-distance").textContent = r.target_distance.toFixed(2);
   $("replay-status").textContent = r.controller + ": " + r.steps + " steps" + (r.trace.stride > 1 ? " (every " + r.trace.stride + "th drawn)" : "");
   drawSensors(0);
+  drawGait(0);
   Replay3D.play();
 }
 
@@ -332,6 +348,7 @@ window.addEventListener("DOMContentLoaded", () => {
   $("replay-scrub").oninput = () => { Replay3D.pause(); Replay3D.seek(parseInt($("replay-scrub").value, 10)); };
   $("replay-speed").onchange = () => Replay3D.setSpeed(parseFloat($("replay-speed").value));
   Replay3D.onFrame(drawSensors);
+  Replay3D.onFrame(drawGait);
   window.addEventListener("hashchange", route);
   refreshCampaign().then(route);
   setInterval(refreshCampaign, POLL_MS);

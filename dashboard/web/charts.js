@@ -1,4 +1,5 @@
-// Line charts on a 2D canvas, for Fig. 4, Fig. 3a and the replay's sensor series: no chart library.
+// Line charts on a 2D canvas, for Fig. 4, Fig. 3a and the replay's sensor series, and the replay's
+// gait figure (footfall bars and the body's forward position): no chart library.
 "use strict";
 
 const Charts = (() => {
@@ -103,5 +104,59 @@ const Charts = (() => {
     }
   }
 
-  return { draw };
+  // The gait figure on `canvas`: one row of bars per foot where it is down (the standard footfall
+  // pattern), over time, above the main body's forward position x (m).
+  //   opts: {time: [s], feet: [[label, [0|1 per row]]], forward: [m per row], cursor: s}
+  function footfall(canvas, opts) {
+    const ctx = canvas.getContext("2d");
+    const W = canvas.width, H = canvas.height;
+    ctx.clearRect(0, 0, W, H);
+    const t = opts.time, n = t.length;
+    if (!n || !opts.feet.length) {
+      ctx.fillStyle = "#888"; ctx.fillText(opts.empty || "no foot contacts in this trace", PAD.left, H / 2);
+      return;
+    }
+    const x0 = t[0], x1 = t[n - 1] > t[0] ? t[n - 1] : t[0] + 1;
+    const left = PAD.left + 70, right = W - PAD.right;
+    const px = (x) => left + (x - x0) / (x1 - x0) * (right - left);
+    const barsBottom = Math.round(PAD.top + (H - PAD.top - PAD.bottom) * 0.55);
+    const rowH = (barsBottom - PAD.top) / opts.feet.length;
+    ctx.font = "11px sans-serif"; ctx.textAlign = "right";
+    opts.feet.forEach(([label, down], f) => {
+      const y = PAD.top + f * rowH;
+      ctx.fillStyle = "#444"; ctx.fillText(label, left - 6, y + rowH / 2 + 4);
+      ctx.fillStyle = "#f2f2f2"; ctx.fillRect(left, y + 1, right - left, rowH - 2);
+      ctx.fillStyle = "#2c3e50";
+      let start = null;
+      for (let i = 0; i < n; ++i) {
+        if (down[i] && start === null) start = i;
+        if ((!down[i] || i === n - 1) && start !== null) {
+          const end = down[i] ? i : i - 1;
+          ctx.fillRect(px(t[start]), y + 2, Math.max(1, px(t[Math.min(n - 1, end + 1)]) - px(t[start])), rowH - 4);
+          start = null;
+        }
+      }
+    });
+    // The forward position below.
+    const fx = opts.forward, lo = Math.min(...fx), hi = Math.max(...fx) > lo ? Math.max(...fx) : lo + 1;
+    const top = barsBottom + 14, bottom = H - PAD.bottom;
+    const py = (v) => bottom - (v - lo) / (hi - lo) * (bottom - top);
+    ctx.strokeStyle = "#999"; ctx.lineWidth = 1; ctx.beginPath();
+    ctx.moveTo(left, top); ctx.lineTo(left, bottom); ctx.lineTo(right, bottom); ctx.stroke();
+    ctx.fillStyle = "#444"; ctx.textAlign = "right";
+    ctx.fillText(hi.toFixed(2) + " m", left - 4, top + 8); ctx.fillText(lo.toFixed(2) + " m", left - 4, bottom);
+    ctx.fillText("forward x", left - 6, (top + bottom) / 2 + 4);
+    ctx.textAlign = "center";
+    for (const tick of niceTicks(x0, x1, 8)) ctx.fillText(String(tick), px(tick), bottom + 14);
+    ctx.fillText("time (s)", (left + right) / 2, H - 4);
+    ctx.strokeStyle = "#c0392b"; ctx.lineWidth = 1.5; ctx.beginPath();
+    fx.forEach((v, i) => { if (i === 0) ctx.moveTo(px(t[i]), py(v)); else ctx.lineTo(px(t[i]), py(v)); });
+    ctx.stroke();
+    if (opts.cursor !== undefined) {
+      ctx.strokeStyle = "#555"; ctx.setLineDash([4, 3]); ctx.beginPath();
+      ctx.moveTo(px(opts.cursor), PAD.top); ctx.lineTo(px(opts.cursor), bottom); ctx.stroke(); ctx.setLineDash([]);
+    }
+  }
+
+  return { draw, footfall };
 })();

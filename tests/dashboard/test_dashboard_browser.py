@@ -15,7 +15,9 @@ $CHAINLAB_SCREENSHOT_DIR (tests/dashboard/make_screenshots.sh: docs/), else into
 folder. $CHAINLAB_BROWSER_CONFIG names another campaign (e.g. the demo preset) for those pictures.
 """
 
+import csv
 import os
+import subprocess
 import shutil
 import sqlite3
 import sys
@@ -175,6 +177,27 @@ class DashboardInBrowser(unittest.TestCase):
         red = sum(1 for p in pixels if TARGET_RED(*p))
         self.assertGreater(blue, 300, f"no robot body in {shot}")
         self.assertGreater(red, 150, f"no target in {shot}")
+        # The gait figure: one bar row per foot of the run's robot, dark bars drawn, and each foot's share of
+        # steps on the ground as the trace of `chainlab replay` (the same controller re-evaluated) has it.
+        morphology = self.sql("SELECT morphology FROM runs WHERE run_id = ?", (run_id,))[0][0]
+        legs = 4 if morphology == "quadruped" else 6
+        self.assertEqual(self.browser.evaluate("document.getElementById('replay-gait').dataset.feet"), str(legs))
+        trace = os.path.join(self.dir, "gait-trace.csv")
+        subprocess.run([dp.chainlab(), "replay", "--db", self.db, "--run", str(run_id), "--success", str(seq),
+                        "--trace", trace], check=True, capture_output=True, timeout=120)
+        with open(trace, newline="") as f:
+            rows = list(csv.DictReader(f))
+        feet = [c for c in rows[0] if c.startswith("contact_")]
+        self.assertEqual(len(feet), legs)
+        expected = "On the ground: " + ", ".join(
+            c[len("contact_lower_leg_"):].replace("_", " ", 1) + " " +
+            str(int(100 * sum(int(r[c]) for r in rows) / len(rows) + 0.5)) + "%" for c in feet) + "."  # Math.round
+        self.assertEqual(self.text("replay-gait-summary"), expected)
+        gait = self.browser.evaluate("(() => { const r = document.getElementById('replay-gait').getBoundingClientRect(); "
+                                     "return [r.left, r.top, r.right, r.bottom]; })()")
+        bars = sum(1 for p in Image.open(shot).convert("RGB").crop(tuple(int(v) for v in gait)).getdata()
+                   if abs(p[0] - 0x2c) < 12 and abs(p[1] - 0x3e) < 12 and abs(p[2] - 0x50) < 12)
+        self.assertGreater(bars, 2000, f"no footfall bars in {shot}")
         # The player moves the robot: a later frame differs from the first.
         self.browser.evaluate("Replay3D.pause(); Replay3D.seek(0)")
         start = self.browser.evaluate("Replay3D.row()")

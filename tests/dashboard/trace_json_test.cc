@@ -39,6 +39,27 @@ TEST(TraceCsvToJson, KeepsEveryStepSensorsAndBodyPosesRounded) {
   EXPECT_FALSE(j["bodies"].contains("desired_hip"));
 }
 
+TEST(TraceCsvToJson, FootContactsAreKeptPerFootAndAnOlderTraceHasNone) {
+  std::string header = kHeader;
+  header.insert(header.size() - 1, ",contact_lower_leg_front_left,contact_lower_leg_back_left");
+  std::string rows;
+  for (int step = 0; step < 3; ++step) {
+    std::string row = Row(step);
+    row.insert(row.size() - 1, step == 1 ? ",0,1" : ",1,1");
+    rows += row;
+  }
+  auto json = TraceCsvToJson(header + rows, "t.csv");
+  ASSERT_TRUE(json.ok()) << json.status().message();
+  EXPECT_EQ(json.value()["feet"], nlohmann::json({"lower_leg_front_left", "lower_leg_back_left"}));  // model order
+  EXPECT_EQ(json.value()["contacts"]["lower_leg_front_left"], nlohmann::json({1, 0, 1}));
+  EXPECT_EQ(json.value()["contacts"]["lower_leg_back_left"], nlohmann::json({1, 1, 1}));
+  EXPECT_FALSE(json.value()["bodies"].contains("contact_lower_leg_front_left"));
+  auto older = TraceCsvToJson(kHeader + Row(0), "old.csv");
+  ASSERT_TRUE(older.ok());
+  EXPECT_TRUE(older.value()["contacts"].empty());
+  EXPECT_TRUE(older.value()["feet"].empty());
+}
+
 TEST(TraceCsvToJson, ALongTraceIsThinnedButKeepsItsLastRow) {
   std::string csv = kHeader;
   for (int i = 0; i < 25; ++i) csv += Row(i);

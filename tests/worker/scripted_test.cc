@@ -80,6 +80,37 @@ TEST_P(ScriptedTest, LiftReachesBackSensorWhileBothTipsTouch) {
   for (int k = 0; k < r.first_success_step; ++k) EXPECT_FALSE(StepSucceeds(trace.rows[k].sensors)) << k;
 }
 
+// The footfall pattern (the gait figure's data): the walk lifts every foot again and again while
+// others stay down; the lift keeps the feet down most of the time (it rocks the body while the claw
+// swings: the front feet leave the ground for 10-20 steps twice). Before step 25 the robot settles.
+TEST_P(ScriptedTest, TheWalkAlternatesFootContactsAndTheLiftKeepsTheFeetMostlyDown) {
+  const auto [m, layout] = GetParam();
+  Trace walk;
+  RunScripted(ScriptedBehaviour::kWalk, m, layout, 3.0, 2000, &walk);
+  ASSERT_EQ(walk.foot_names.size(), static_cast<std::size_t>(LegCount(m)));
+  const std::size_t feet = walk.foot_names.size();
+  std::vector<int> lifts(feet, 0);
+  int some_up_some_down = 0;
+  for (std::size_t r = 26; r < walk.rows.size(); ++r) {
+    int down = 0;
+    for (std::size_t f = 0; f < feet; ++f) {
+      const bool now = walk.rows[r].foot_contacts[f] != 0, before = walk.rows[r - 1].foot_contacts[f] != 0;
+      down += now;
+      lifts[f] += before && !now;
+    }
+    some_up_some_down += down > 0 && down < static_cast<int>(feet);
+  }
+  for (std::size_t f = 0; f < feet; ++f) EXPECT_GE(lifts[f], 3) << walk.foot_names[f] << " hardly ever stepped";
+  EXPECT_GT(some_up_some_down, 40) << "the feet never alternated";
+  Trace lift;
+  RunScripted(ScriptedBehaviour::kLift, m, layout, 0.0, DefaultScriptedSteps(ScriptedBehaviour::kLift), &lift);
+  for (std::size_t f = 0; f < lift.foot_names.size(); ++f) {
+    int down = 0, rows = 0;
+    for (std::size_t r = 25; r < lift.rows.size(); ++r, ++rows) down += lift.rows[r].foot_contacts[f] != 0;
+    EXPECT_GE(down, rows * 8 / 10) << lift.foot_names[f] << ": down in " << down << " of " << rows << " steps";
+  }
+}
+
 TEST_P(ScriptedTest, LiftFailsWhenTargetIsOutOfReach) {
   const auto [m, layout] = GetParam();
   const EvaluationResult r =
