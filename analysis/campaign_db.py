@@ -59,6 +59,14 @@ def schema_version(conn):
     return conn.execute("SELECT version FROM schema_version").fetchone()[0]
 
 
+def campaign_changes(conn):
+    """How the campaign was grown (`chainlab grow`): [(at, field, old value, new value)], oldest
+    first; [] before schema 4."""
+    if schema_version(conn) < 4:
+        return []
+    return [tuple(r) for r in conn.execute("SELECT at, field, old_value, new_value FROM campaign_changes ORDER BY id")]
+
+
 def campaign(conn):
     """The campaign row as a dict, plus 'config' (the parsed TOML) and 'regimes' and
     'initial_distances' from it."""

@@ -8,7 +8,8 @@ Writes into --out: report.md (every table behind every figure, and what could no
 why), fig4.png (mean performance of the best 30 % of runs per regime and trial, with Welch's t-tests
 of trial 1 against the others at the end), fig3ab.png (one run's parent fitness over CPU time and over
 cumulative mutations, with the first success at each 0.2 m marked), fig3-sensors.png (the sensor
-series of those successes, re-evaluated with `chainlab replay`) and fig1.png (a filmstrip of the
+series of those successes, re-evaluated with `chainlab replay`), gait.png (their footfall patterns and
+forward positions, from the same traces) and fig1.png (a filmstrip of the
 run's furthest success, drawn by render_robot.py). The run of Figs. 1 and 3 is --run, by default
 the best run of regime I, trial 1.
 
@@ -40,7 +41,7 @@ from render_robot import find_chainlab  # noqa: E402  (one lookup of the chainla
 PAPER_REGIMES = {"quadruped": "I", "hexapod": "II"}
 FILMSTRIP_FRAMES = 7  # the paper's Fig. 1a-g
 REPLAY_TIMEOUT_S = 900      # one re-evaluation: seconds even for thousands of steps; a hang is an error
-OUTPUTS = ("report.md", "fig4.png", "fig3ab.png", "fig3-sensors.png", "fig1.png")
+OUTPUTS = ("report.md", "fig4.png", "fig3ab.png", "fig3-sensors.png", "gait.png", "fig1.png")
 
 
 def fmt(value, digits=4):
@@ -106,6 +107,12 @@ class Report:
                              fmt(max((r["target_distance"] for r in group), default=math.nan), 2)])
         table(L, "trials", ["regime", "trial", "initial distance (m)", "runs", "done", "evaluations", "CPU hours",
                             "simulated steps", "successes", "furthest target (m)"], rows)
+        changes = campaign_db.campaign_changes(self.conn)
+        if changes:
+            L.append("The campaign was grown after its creation (`chainlab grow`: exactly the campaign created with "
+                     "the larger numbers, docs/config.md):")
+            L.append("")
+            table(L, "changes", ["when", "field", "from", "to"], [list(c) for c in changes])
         if done < len(runs):
             L.append(f"**The campaign is not finished**: {len(runs) - done} of {len(runs)} runs are still going; "
                      "their performance below is where they are now.")
@@ -341,13 +348,16 @@ class Report:
         L = self.lines
         L.append("## Fig. 3c–r: the sensors of those controllers")
         L.append("")
-        panels, rows = [], []
+        panels, rows, gaits = [], [], []
         for i, s in enumerate(marks):
             trace = os.path.join(scratch, f"success-{s['seq']}.csv")
             result = self.replay(run["run_id"], s["seq"], trace)
-            _, trace_rows = trace_csv.read_trace(trace)
+            header, trace_rows = trace_csv.read_trace(trace)
             times, series = trace_csv.time_series(trace_rows, [c for c, _, _ in report_figures.SENSOR_SERIES])
             panels.append((f"{s['target_distance']:.1f} m", times, series))
+            feet = trace_csv.foot_contacts(header, trace_rows)
+            if feet:
+                gaits.append((f"{s['target_distance']:.1f} m", times, feet, [row["main_body_x"] for row in trace_rows]))
             rows.append([chr(ord("c") + i) if i < 24 else str(i), fmt(s["target_distance"], 2), s["seq"],
                          fmt(s["fitness"], 6), fmt(result["fitness"], 6), "yes" if result["reproduced"] else "NO",
                          result["first_success_step"], result["steps"]])
@@ -361,6 +371,35 @@ class Report:
         table(L, "fig3-replays", ["panel", "target distance (m)", "success seq", "recorded fitness",
                                   "re-evaluated fitness", "reproduced", "first success step", "steps"], rows)
         L.append("![Fig. 3c-r](fig3-sensors.png)")
+        L.append("")
+        self.gait_section(gaits)
+
+    def gait_section(self, gaits):
+        """The footfall pattern of the same controllers: does a controller walk (the paper: rhythmic gaits
+        beyond ~1.4 m)?"""
+        L = self.lines
+        L.append("## Gait: the footfall of those controllers")
+        L.append("")
+        if not gaits:
+            L.append("The replays' traces have no foot contacts (a chainlab before 0.2): no gait.png was written.")
+            L.append("")
+            return
+        path = os.path.join(self.out, "gait.png")
+        report_figures.gait(path, gaits)
+        self.figures.append(path)
+        L.append("The same re-evaluations as Fig. 3c–r: a bar where a foot is on the ground (from the simulator's "
+                 "contacts), the main body's forward position in red. Feet that leave the ground and land ahead, "
+                 "in turn, are steps; all bars full is a robot standing (or lifting) in place.")
+        L.append("")
+        rows = []
+        for i, (title, times, feet, forward) in enumerate(gaits):
+            rows.append([chr(ord("c") + i) if i < 24 else str(i), title,
+                         ", ".join(f"{label.replace('_', ' ')} {100 * sum(down) / len(down):.0f}%" for label, down in feet),
+                         sum(sum(1 for a, b in zip(down, down[1:]) if a and not b) for _, down in feet),
+                         fmt(forward[-1] - forward[0], 3)])
+        table(L, "gait", ["panel", "target distance", "share of steps on the ground", "lift-offs (all feet)",
+                          "forward displacement (m)"], rows)
+        L.append("![Gait](gait.png)")
         L.append("")
 
     def fig1_section(self, run, successes, scratch):

@@ -58,6 +58,43 @@ def fig3ab(path, title, curve, marks, time_unit):
     plt.close(fig)
 
 
+def gait(path, panels):
+    """One panel per controller: its footfall pattern (a bar where a foot is down, one row per foot)
+    above the main body's forward position.
+    panels: list of (title, times, [(foot label, [0|1 per time])], forward x per time)."""
+    columns = 4
+    rows = max(1, (len(panels) + columns - 1) // columns)
+    fig = plt.figure(figsize=(3.2 * columns, 2.6 * rows))
+    grid = fig.add_gridspec(rows, columns, hspace=0.45, wspace=0.35)
+    for i, (title, times, feet, forward) in enumerate(panels):
+        r, c = divmod(i, columns)
+        cell = grid[r, c].subgridspec(2, 1, height_ratios=[3, 2], hspace=0.08)
+        bars = fig.add_subplot(cell[0])
+        line = fig.add_subplot(cell[1], sharex=bars)
+        dt = (times[1] - times[0]) if len(times) > 1 else 0.005
+        for f, (label, down) in enumerate(feet):
+            spans, start = [], None
+            for k, d in enumerate(down + [0]):
+                if d and start is None:
+                    start = k
+                elif not d and start is not None:
+                    spans.append((times[start], (k - start) * dt))
+                    start = None
+            bars.broken_barh(spans, (len(feet) - 1 - f + 0.1, 0.8), color="#2c3e50")
+        bars.set_yticks([len(feet) - 1 - f + 0.5 for f in range(len(feet))])
+        bars.set_yticklabels([label.replace("_", " ") for label, _ in feet], fontsize=5)
+        bars.set_ylim(0, len(feet))
+        bars.set_title(f"{chr(ord('c') + i) if i < 24 else i}: {title}", fontsize=8)
+        bars.tick_params(labelsize=6, labelbottom=False)
+        line.plot(times, forward, color="#c0392b", linewidth=0.8)
+        line.set_ylabel("x (m)", fontsize=6)
+        line.set_xlabel("time (s)", fontsize=7)
+        line.tick_params(labelsize=6)
+    fig.subplots_adjust(left=0.07, right=0.98, top=0.94, bottom=0.08)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
 def fig3_sensors(path, panels):
     """One panel per successful controller: the four sensor series over its evaluation.
     panels: list of (title, times, {sensor column: values})."""

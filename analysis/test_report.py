@@ -145,7 +145,7 @@ class ReportOfASmallCampaign(unittest.TestCase):
 
     def test_the_report_runs_and_writes_every_figure(self):
         self.assertEqual(self.result.returncode, 0, self.result.stderr)
-        for name in ("fig4.png", "fig3ab.png", "fig3-sensors.png", "fig1.png"):
+        for name in ("fig4.png", "fig3ab.png", "fig3-sensors.png", "gait.png", "fig1.png"):
             path = os.path.join(self.out, name)
             with open(path, "rb") as f:
                 self.assertEqual(f.read(8), PNG_MAGIC, name)
@@ -299,6 +299,17 @@ class ReportOfASmallCampaign(unittest.TestCase):
             self.assertAlmostEqual(float(cells[3]), fitness, places=6)
             self.assertEqual(cells[4], cells[3])
             self.assertEqual(cells[5], "yes")
+
+    def test_the_gait_table_is_one_row_per_fig3_controller_with_every_foot(self):
+        rows = self.tables["gait"]
+        self.assertEqual(len(rows), len(self.tables["fig3-marks"]))
+        run_id = self.best(0, 0)[0]
+        legs = 4 if self.q("SELECT morphology FROM runs WHERE run_id = ?", run_id)[0][0] == "quadruped" else 6
+        for cells in rows:
+            shares = cells[2].split(", ")
+            self.assertEqual(len(shares), legs, cells)
+            for share in shares:
+                self.assertTrue(0 <= int(share.rsplit(" ", 1)[1].rstrip("%")) <= 100, share)
 
     def test_fig1_is_the_furthest_success(self):
         (cells,) = self.tables["fig1"]

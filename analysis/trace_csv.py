@@ -5,7 +5,10 @@ One row per simulated step; the columns are step, time (s), the sensors
 (touch_left, touch_right, distance_left, distance_right, claw_rotation,
 distance_back), desired_<joint> per joint (rad), then per body (the robot's
 parts in model order, then "target") <name>_x,_y,_z (world centre, m) and
-<name>_qw,_qx,_qy,_qz (ODE orientation quaternion, body frame -> world).
+<name>_qw,_qx,_qy,_qz (ODE orientation quaternion, body frame -> world), then
+contact_<lower leg> per foot in model order (1 while the foot is down: it
+touched the ground in that step or the two before, worker/evaluate.h
+kFootContactHoldSteps; traces written before chainlab 0.2 have none).
 Standard library only.
 """
 
@@ -43,6 +46,14 @@ def time_series(rows, columns):
     each of `columns`, as lists in row order."""
     return ([row["time"] for row in rows],
             {c: [row[c] for row in rows] for c in columns})
+
+
+def foot_contacts(header, rows):
+    """[(foot name, [0|1 per row])] of read_trace's header and rows, in model
+    order, the name without its "contact_lower_leg_" prefix ("front_left");
+    [] for a trace without contact columns."""
+    prefix = "contact_lower_leg_"
+    return [(c[len(prefix):], [int(row[c] > 0.5) for row in rows]) for c in header if c.startswith(prefix)]
 
 
 def infer_morphology(header):

@@ -49,6 +49,12 @@ json CampaignJson(const CampaignSnapshot& s, const CampaignConfig& config, int s
   c["regimes"] = regimes;
   c["initial_distances"] = config.initial_distances;
   c["runs_per_trial"] = config.runs_per_trial;
+  json changes = json::array();  // how it was grown (`chainlab grow`)
+  for (const auto& [at, change] : s.changes) {
+    changes.push_back({{"at", at}, {"field", change.field}, {"old_value", change.old_value},
+                       {"new_value", change.new_value}});
+  }
+  c["changes"] = changes;
 
   // Totals over the runs; the budget spent counts each run up to its budget.
   const RunTotals& t = s.totals;

@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "campaign/campaign_config.h"
+#include "campaign/growth.h"
 #include "common/status.h"
 #include "store/fig4.h"
 #include "store/sqlite_util.h"
@@ -56,6 +57,7 @@ struct CampaignSnapshot {
   std::optional<ProgressPoint> last_progress;    // the newest master_progress row (none before schema 3)
   std::optional<ProgressPoint> window_progress;  // the oldest row at or after last - window, if any
   std::vector<WorkerSeen> workers;               // most recently seen first, at most kMaxWorkerRows
+  std::vector<std::pair<std::string, ConfigChange>> changes;  // (at, change): how it was grown (schema 4)
 };
 
 // One run's current state (the run_state view).

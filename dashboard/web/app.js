@@ -82,6 +82,9 @@ function renderCampaign(c) {
   card(cards, "campaign-cpu", "CPU hours", (c.cpu_seconds_spent / 3600).toFixed(3));
   card(cards, "campaign-workers", "workers seen recently", c.workers_recent + " (" + c.slots_recent + " slots)");
   $("campaign-config").textContent = c.config_toml;
+  $("campaign-changes").textContent = (c.changes || []).length
+    ? "Grown (chainlab grow): " + c.changes.map((g) => g.field + " " + g.old_value + " → " + g.new_value + " (" + g.at + ")").join("; ")
+    : "";
   const body = $("workers").tBodies[0];
   body.replaceChildren();
   for (const w of c.workers) {

@@ -24,7 +24,8 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import dashboard_process as dp  # noqa: E402
 
 # Both regimes, two trials, 5 runs each (the best 30 % is 2 runs: a standard error); trial 1
-# succeeds within the budget.
+# succeeds within the budget. Run to 5,000 steps, grown to 10,000 (`chainlab grow`), run again: the
+# campaign created with 10,000, with one campaign_changes row for /api/campaign to show.
 CAMPAIGN = """
 [campaign]
 name = "dashboard-api"
@@ -34,7 +35,7 @@ initial_distances = [0.0, 0.5]
 runs_per_trial = 5
 [budget]
 unit = "steps"
-per_run = 10000
+per_run = 5000
 """
 TOKEN = "test-token-0123456789abcdef"
 
@@ -46,6 +47,10 @@ class DashboardApi(unittest.TestCase):
         cls.addClassCleanup(shutil.rmtree, cls.dir, True)
         cls.db = os.path.join(cls.dir, "c.db")
         dp.run_campaign(cls.db, dp.write_config(cls.dir, "c", CAMPAIGN))
+        subprocess.run([dp.chainlab(), "grow", "--db", cls.db, "--per-run", "10000"], check=True, timeout=60,
+                       stdout=subprocess.DEVNULL)
+        subprocess.run([dp.chainlab(), "run", "--db", cls.db, "-j", "2", "-q"], check=True, timeout=600,
+                       stdout=subprocess.DEVNULL)
         cls.hash_before = dp.file_hash(cls.db)
         cls.dash = dp.Dashboard(cls.db, log_dir=cls.dir)
         cls.addClassCleanup(cls.dash.close)
@@ -87,7 +92,11 @@ class DashboardApi(unittest.TestCase):
                                    "ORDER BY last_seen DESC").fetchall()
         self.assertEqual([(w["worker_id"], w["host"], w["slots"], w["last_seen"], w["evaluations"])
                           for w in c["workers"]], [tuple(w) for w in workers])
-        self.assertEqual(len(workers), 2)  # chainlab run -j 2
+        self.assertEqual(len(workers), 4)  # chainlab run -j 2, before and after the grow
+        changes = self.sql.execute("SELECT at, field, old_value, new_value FROM campaign_changes ORDER BY id").fetchall()
+        self.assertEqual([(g["at"], g["field"], g["old_value"], g["new_value"]) for g in c["changes"]],
+                         [tuple(g) for g in changes])
+        self.assertEqual([g["field"] for g in c["changes"]], ["budget.per_run"])
         # The rate over the minute before the master's last progress row.
         rows = self.sql.execute("SELECT at, evaluations FROM master_progress ORDER BY at").fetchall()
         last = rows[-1]

@@ -395,10 +395,14 @@ TEST_F(EvaluateTest, TraceCsvHasHeaderAndOneRowPerStep) {
     std::string line;
     ASSERT_TRUE(std::getline(csv, line));
     const std::vector<std::string> header = SplitCsv(line);
-    const std::size_t columns = 2 + kSensorCount + model.joints.size() + 7 * (model.parts.size() + 1);
+    const std::size_t feet = static_cast<std::size_t>(LegCount(m));
+    ASSERT_EQ(trace.foot_names.size(), feet);
+    const std::size_t columns = 2 + kSensorCount + model.joints.size() + 7 * (model.parts.size() + 1) + feet;
     EXPECT_EQ(header.size(), columns);
     EXPECT_EQ(header[0], "step");
     EXPECT_EQ(header[7], "distance_back");
+    EXPECT_EQ(header[columns - feet], "contact_" + trace.foot_names[0]);
+    EXPECT_EQ(header.back(), "contact_" + trace.foot_names.back());
     int rows = 0;
     while (std::getline(csv, line)) {
       const std::vector<std::string> cells = SplitCsv(line);
