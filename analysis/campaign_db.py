@@ -59,6 +59,14 @@ def schema_version(conn):
     return conn.execute("SELECT version FROM schema_version").fetchone()[0]
 
 
+def trial_numbers(initial_distances):
+    """The trials' numbers as the paper names them when every initial distance is one of its seven
+    (trial k at d = 0.5 (k - 1) m: d = 1.0 m is trial 3), else 1, 2, ... in config order; the rule of
+    campaign/campaign_config.h TrialNumbers, which the dashboard and `chainlab status` use."""
+    paper = [int(d / 0.5) + 1 for d in initial_distances if (d / 0.5).is_integer() and 0 <= d / 0.5 <= 6]
+    return paper if len(paper) == len(initial_distances) else list(range(1, len(initial_distances) + 1))
+
+
 def campaign_changes(conn):
     """How the campaign was grown (`chainlab grow`): [(at, field, old value, new value)], oldest
     first; [] before schema 4."""

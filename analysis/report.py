@@ -71,6 +71,7 @@ class Report:
         self.conn = campaign_db.open_campaign(db_path)
         self.campaign = campaign_db.campaign(self.conn)
         self.runs = campaign_db.runs(self.conn)
+        self.trial_no = campaign_db.trial_numbers(self.campaign["initial_distances"])  # the paper's numbers
         # Fig. 4, as store/fig4.sql defines it: its points, its cells and the best runs of each group
         # (also the default run of Figs. 1 and 3).
         self.fig4_layout = campaign_db.fig4_layout(self.conn)
@@ -100,13 +101,21 @@ class Report:
         for g, morphology in enumerate(c["regimes"]):
             for t, d0 in enumerate(c["initial_distances"]):
                 group = [r for r in runs if r["regime"] == g and r["trial"] == t]
-                rows.append([f"{self.regime_label(g)} ({morphology})", t + 1, fmt(d0, 2), len(group),
+                rows.append([f"{self.regime_label(g)} ({morphology})", self.trial_no[t], fmt(d0, 2), len(group),
                              sum(1 for r in group if r["status"] == "done"), sum(r["evaluations"] for r in group),
                              fmt(sum(r["cpu_seconds_spent"] for r in group) / 3600, 3),
                              sum(r["steps_spent"] for r in group), sum(r["successes"] for r in group),
-                             fmt(max((r["target_distance"] for r in group), default=math.nan), 2)])
+                             fmt(max((r["target_distance"] for r in group), default=math.nan), 2),
+                             sum(1 for r in group if r["successes"] > 0),
+                             fmt(sum(r["target_distance"] - d0 for r in group) / len(group), 2) if group else "",
+                             fmt(max((r["target_distance"] - d0 for r in group), default=math.nan), 2)])
+        L.append("Trials are numbered as the paper numbers them where every initial distance is one of its seven "
+                 "(trial k at d = 0.5 (k − 1) m). Beside the absolute performance (the furthest target), the runs "
+                 "that ever succeeded and the distance the runs gained from their trial's start:")
+        L.append("")
         table(L, "trials", ["regime", "trial", "initial distance (m)", "runs", "done", "evaluations", "CPU hours",
-                            "simulated steps", "successes", "furthest target (m)"], rows)
+                            "simulated steps", "successes", "furthest target (m)", "runs that ever succeeded",
+                            "mean gained (m)", "best gained (m)"], rows)
         changes = campaign_db.campaign_changes(self.conn)
         if changes:
             L.append("The campaign was grown after its creation (`chainlab grow`: exactly the campaign created with "
@@ -186,8 +195,8 @@ class Report:
                     cells.append(text)
                 finals[t] = [r["target_distance"] for r in best]
                 final_means[t] = group_cells[-1]["mean"]
-                trials_plot.append((f"trial {t + 1} (d = {d0:.1f} m)", means, ses))
-                rows.append([t + 1, fmt(d0, 2), f"{len(best)} of {group_cells[0]['runs']}",
+                trials_plot.append((f"trial {self.trial_no[t]} (d = {d0:.1f} m)", means, ses))
+                rows.append([self.trial_no[t], fmt(d0, 2), f"{len(best)} of {group_cells[0]['runs']}",
                              " ".join(str(r["run_id"]) for r in best)] + cells)
             name = self.regime_label(g)
             panels.append((f"{name}: {morphology}", trials_plot))
@@ -217,13 +226,13 @@ class Report:
                 continue
             stat, p, note = campaign_stats.welch(finals[ref], finals[t])
             m1, mt = final_means[ref], final_means[t]
-            verdict = note if stat is None else (f"trial {ref + 1} higher" if stat > 0 else
-                                                 f"trial {ref + 1} not higher") + (
+            verdict = note if stat is None else (f"trial {self.trial_no[ref]} higher" if stat > 0 else
+                                                 f"trial {self.trial_no[ref]} not higher") + (
                 ", significant (p < 0.05)" if p < 0.05 else ", not significant")
-            rows.append([f"{ref + 1} vs {t + 1}", fmt(m1), fmt(mt), fmt(stat, 3) if stat is not None else "n/a",
+            rows.append([f"{self.trial_no[ref]} vs {self.trial_no[t]}", fmt(m1), fmt(mt), fmt(stat, 3) if stat is not None else "n/a",
                          fmt_p(p), verdict])
-        reference = (f"trial {ref + 1} (d = {d[ref]:.1f} m, the paper's trial 1)" if abs(d[ref]) < 1e-9 else
-                     f"trial {ref + 1} (d = {d[ref]:.1f} m: this campaign has no trial at d = 0.0 m)")
+        reference = (f"trial {self.trial_no[ref]} (d = {d[ref]:.1f} m, the paper's trial 1)" if abs(d[ref]) < 1e-9 else
+                     f"trial {self.trial_no[ref]} (d = {d[ref]:.1f} m: this campaign has no trial at d = 0.0 m)")
         L.append(f"Welch's t-test (two-sided) of {reference} against each other trial, final performance of the "
                  "best runs:")
         L.append("")
@@ -256,7 +265,7 @@ class Report:
         d0 = self.campaign["initial_distances"][t]
         paper = regimes[g] == "quadruped" and abs(d0) < 1e-9
         where = ("the best run of regime I, trial 1" if paper else
-                 f"the best run of {self.regime_label(g)} ({regimes[g]}), trial {t + 1} (d = {d0:.1f} m), "
+                 f"the best run of {self.regime_label(g)} ({regimes[g]}), trial {self.trial_no[t]} (d = {d0:.1f} m), "
                  "this campaign having no quadruped trial at d = 0.0 m")
         return best, f"run {best['run_id']}, {where} (final target distance {best['target_distance']:.2f} m)"
 
@@ -320,7 +329,7 @@ class Report:
                  f"The run reached {run['target_distance']:.2f} m with {len(successes)} successes.")
         L.append("")
         path = os.path.join(self.out, "fig3ab.png")
-        report_figures.fig3ab(path, f"run {run_id}: {run['morphology']}, trial {run['trial'] + 1} "
+        report_figures.fig3ab(path, f"run {run_id}: {run['morphology']}, trial {self.trial_no[run['trial']]} "
                                     f"(d = {run['initial_distance']:.1f} m)", curve, plot_marks, unit)
         self.figures.append(path)
         L.append("![Fig. 3a, b](fig3ab.png)")

@@ -171,6 +171,12 @@ class ReportOfASmallCampaign(unittest.TestCase):
                 "FROM runs WHERE regime = ? AND trial = ?", regime, trial)[0]
             self.assertEqual([int(cells[3]), int(cells[5]), int(cells[7]), int(cells[8])], [n, ev, st, su], cells)
             self.assertAlmostEqual(float(cells[9]), furthest, places=2)
+            ever, mean_gain, best_gain = self.q(
+                "SELECT sum(successes > 0), avg(target_distance - initial_distance), "
+                "max(target_distance - initial_distance) FROM runs WHERE regime = ? AND trial = ?", regime, trial)[0]
+            self.assertEqual(int(cells[10]), ever, cells)
+            self.assertAlmostEqual(float(cells[11]), mean_gain, places=2)
+            self.assertAlmostEqual(float(cells[12]), best_gain, places=2)
         self.assertGreater(successes, 0, "the test campaign should have successes")
 
     def best(self, regime, trial):
@@ -625,6 +631,19 @@ class Fig4OfAHandMadeDatabase(unittest.TestCase):
             campaign_db.create_fig4_views(conn, missing)
         self.assertIn(missing, str(raised.exception))
         self.assertTrue(os.path.isfile(campaign_db.FIG4_SQL), campaign_db.FIG4_SQL)
+
+
+class TrialNumbers(unittest.TestCase):
+    """campaign_db.trial_numbers: the paper's numbers where every distance is one of its seven."""
+
+    def test_the_papers_distances_get_the_papers_numbers(self):
+        self.assertEqual(campaign_db.trial_numbers([0.0, 0.5, 1.0, 1.5, 2.0, 2.5, 3.0]), [1, 2, 3, 4, 5, 6, 7])
+        self.assertEqual(campaign_db.trial_numbers([0.0, 1.0, 2.0, 3.0]), [1, 3, 5, 7])
+        self.assertEqual(campaign_db.trial_numbers([3.0]), [7])
+
+    def test_any_other_distance_numbers_them_in_order(self):
+        self.assertEqual(campaign_db.trial_numbers([0.0, 0.25]), [1, 2])
+        self.assertEqual(campaign_db.trial_numbers([1.0, 3.5]), [1, 2])
 
 
 if __name__ == "__main__":

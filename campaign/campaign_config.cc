@@ -310,6 +310,16 @@ std::string FormatCampaignConfig(const CampaignConfig& c) {
   return out.str();
 }
 
+std::vector<int> TrialNumbers(const CampaignConfig& config) {
+  std::vector<int> paper, plain;
+  for (std::size_t t = 0; t < config.initial_distances.size(); ++t) {
+    const double k = config.initial_distances[t] / 0.5;
+    plain.push_back(static_cast<int>(t) + 1);
+    if (k == std::floor(k) && k >= 0 && k <= 6) paper.push_back(static_cast<int>(k) + 1);
+  }
+  return paper.size() == plain.size() ? paper : plain;
+}
+
 bool SameCampaign(const CampaignConfig& a, const CampaignConfig& b) {
   CampaignConfig b_scheduled_as_a = b;
   b_scheduled_as_a.scheduler = a.scheduler;

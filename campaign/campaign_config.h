@@ -71,6 +71,12 @@ std::string_view PresetText(std::string_view name);
 // equal config. [scheduler] appears only when it differs from the defaults.
 std::string FormatCampaignConfig(const CampaignConfig& config);
 
+// The trials' numbers as the paper names them when every initial distance is one of its seven
+// (trial k at d = 0.5 (k - 1) m, so d = 1.0 m is trial 3), else 1, 2, ... in config order. The
+// report (analysis/campaign_db.py trial_numbers) and the dashboard (/api/campaign trial_numbers)
+// name trials by it.
+std::vector<int> TrialNumbers(const CampaignConfig& config);
+
 // True if the two configs describe the same campaign: equal but for their scheduler settings.
 bool SameCampaign(const CampaignConfig& a, const CampaignConfig& b);
 

@@ -24,8 +24,11 @@ Result<std::string> FormatSummary(Store& store) {
   auto trials = store.TrialSummaries();
   if (!trials.ok()) return trials.status();
   const CampaignRecord& c = campaign.value();
+  auto config = ParseCampaignConfig(c.config_toml, store.path() + " (stored config)");
+  if (!config.ok()) return config.status();
+  const std::vector<int> trial_numbers = TrialNumbers(config.value());  // the paper's, where it can
   std::string out = "campaign '" + c.name + "' (seed " + std::to_string(c.seed) + ", created " + c.created_at +
-                    " by chainlab " + c.chainlab_version + ")\n";
+                    " by chainlab " + c.chainlab_version + ", protocol " + std::to_string(c.protocol_version) + ")\n";
   out += "model " + c.model_fingerprint + ", numerics " +
          (c.numerics_fingerprint.empty() ? std::string("not recorded (created before schema 4)")
                                          : c.numerics_fingerprint) +
@@ -38,7 +41,9 @@ Result<std::string> FormatSummary(Store& store) {
   std::int64_t runs = 0, done = 0, evaluations = 0;
   for (const TrialSummary& t : trials.value()) {
     std::snprintf(line, sizeof line, "%-7s %-9s %-5d %6.2f %5lld %5lld %9.2f %9.3f %9lld %11lld %9.3f\n",
-                  t.regime < 6 ? roman[t.regime] : "?", t.morphology.c_str(), t.trial + 1, t.initial_distance,
+                  t.regime < 6 ? roman[t.regime] : "?", t.morphology.c_str(),
+                  t.trial < static_cast<int>(trial_numbers.size()) ? trial_numbers[t.trial] : t.trial + 1,
+                  t.initial_distance,
                   static_cast<long long>(t.runs), static_cast<long long>(t.done), t.best_distance, t.mean_distance,
                   static_cast<long long>(t.successes), static_cast<long long>(t.evaluations), t.cpu_seconds / 3600.0);
     out += line;

@@ -49,6 +49,7 @@ json CampaignJson(const CampaignSnapshot& s, const CampaignConfig& config, int s
   c["regimes"] = regimes;
   c["initial_distances"] = config.initial_distances;
   c["runs_per_trial"] = config.runs_per_trial;
+  c["trial_numbers"] = TrialNumbers(config);  // the paper's numbers where every distance is one of its seven
   json changes = json::array();  // how it was grown (`chainlab grow`)
   for (const auto& [at, change] : s.changes) {
     changes.push_back({{"at", at}, {"field", change.field}, {"old_value", change.old_value},

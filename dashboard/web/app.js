@@ -96,7 +96,7 @@ function renderCampaign(c) {
   const regime = $("filter-regime"), trial = $("filter-trial");
   if (regime.options.length === 1) {
     c.regimes.forEach((m, g) => regime.add(new Option(regimeName(m, g, c.regimes), String(g))));
-    c.initial_distances.forEach((d, t) => trial.add(new Option((t + 1) + " (d = " + d.toFixed(1) + " m)", String(t))));
+    c.initial_distances.forEach((d, t) => trial.add(new Option(trialNumber(t) + " (d = " + d.toFixed(1) + " m)", String(t))));
   }
 }
 
@@ -104,6 +104,35 @@ function regimeName(morphology, g, regimes) {
   const paper = { quadruped: "I", hexapod: "II" };
   return (regimes.filter((m) => m === morphology).length === 1 && paper[morphology]
     ? "regime " + paper[morphology] : "regime " + (g + 1)) + " (" + morphology + ")";
+}
+
+// A trial's number as the paper names it (campaign/campaign_config.h TrialNumbers): trial k at
+// d = 0.5 (k - 1) m where every distance of the campaign is one of the paper's seven, else 1, 2, ...
+function trialNumber(t) {
+  const numbers = page.campaign && page.campaign.trial_numbers;
+  return numbers && numbers[t] !== undefined ? numbers[t] : t + 1;
+}
+
+// Beside the absolute performance: per trial of regime `g`, how many runs ever succeeded and the
+// distance the runs gained (target minus initial distance), from /api/runs.
+function gainTable(g) {
+  const table = document.createElement("table");
+  table.id = "fig4-gain-" + g;
+  const head = table.createTHead().insertRow();
+  for (const h of ["trial", "d (m)", "runs", "ever succeeded", "mean gained (m)", "best gained (m)"]) {
+    const th = document.createElement("th"); th.textContent = h; head.appendChild(th);
+  }
+  const body = table.createTBody();
+  const trials = [...new Set(page.runs.filter((r) => r.regime === g).map((r) => r.trial))].sort((a, b) => a - b);
+  for (const t of trials) {
+    const runs = page.runs.filter((r) => r.regime === g && r.trial === t);
+    const gained = runs.map((r) => r.target_distance - r.initial_distance);
+    const tr = body.insertRow();
+    cell(tr, String(trialNumber(t))); cell(tr, runs[0].initial_distance.toFixed(2)); cell(tr, String(runs.length));
+    cell(tr, String(runs.filter((r) => r.successes > 0).length));
+    cell(tr, (gained.reduce((a, b) => a + b, 0) / gained.length).toFixed(2)); cell(tr, Math.max(...gained).toFixed(2));
+  }
+  return table;
 }
 
 // ----- Fig. 4 ---------------------------------------------------------------------------------------
@@ -135,7 +164,7 @@ function renderFig4(f) {
     const series = [];
     r.trials.forEach((t) => {
       const tr = body.insertRow();
-      cell(tr, String(t.trial + 1)); cell(tr, t.initial_distance.toFixed(2));
+      cell(tr, String(trialNumber(t.trial))); cell(tr, t.initial_distance.toFixed(2));
       cell(tr, t.best_runs.length + " of " + t.runs); cell(tr, t.best_runs.join(" "));
       t.cells.forEach((c, k) => {
         let text = fmt(c.mean) + " ± " + fmt(c.se);
@@ -150,9 +179,10 @@ function renderFig4(f) {
                     hi: t.cells.map((c) => c.mean === null ? null : c.mean + (c.se || 0)) });
     });
     box.appendChild(table);
+    if (page.runs.length) box.appendChild(gainTable(r.regime));
     root.appendChild(box);
     Charts.draw(canvas, { series, xTickLabels: f.labels, yLabel: "target distance (m)", xLabel: f.x_label,
-                          legend: r.trials.map((t) => ["trial " + (t.trial + 1) + " (d = " + t.initial_distance.toFixed(1) + " m)",
+                          legend: r.trials.map((t) => ["trial " + trialNumber(t.trial) + " (d = " + t.initial_distance.toFixed(1) + " m)",
                                                        TRIAL_COLOURS[t.trial % TRIAL_COLOURS.length]]) });
   }
 }
@@ -173,7 +203,7 @@ function renderRuns() {
     tr.className = "clickable";
     tr.dataset.run = r.run_id;
     tr.onclick = () => { location.hash = "#run/" + r.run_id; };
-    cell(tr, String(r.run_id)); cell(tr, r.morphology); cell(tr, String(r.trial + 1));
+    cell(tr, String(r.run_id)); cell(tr, r.morphology); cell(tr, String(trialNumber(r.trial)));
     cell(tr, r.initial_distance.toFixed(2)); cell(tr, r.status); cell(tr, r.target_distance.toFixed(2));
     cell(tr, String(r.successes)); cell(tr, String(r.easings)); cell(tr, String(r.evaluations));
     cell(tr, String(r.generation)); cell(tr, r.cpu_seconds_spent.toFixed(1));
@@ -187,7 +217,7 @@ function renderRuns() {
 // ----- one run ----------------------------------------------------------------------------------------
 function renderRun(data) {
   const r = data.run;
-  $("run-title").textContent = "Run " + r.run_id + ": " + r.morphology + ", trial " + (r.trial + 1) +
+  $("run-title").textContent = "Run " + r.run_id + ": " + r.morphology + ", trial " + trialNumber(r.trial) +
     " (d₀ = " + r.initial_distance.toFixed(1) + " m)";
   const cards = $("run-cards");
   cards.replaceChildren();
@@ -332,7 +362,11 @@ async function refreshCampaign() {
 
 async function refreshView() {
   try {
-    if (page.view === "fig4") renderFig4((await api("/api/fig4")).body);
+    if (page.view === "fig4") {
+      const [fig4, runs] = await Promise.all([api("/api/fig4"), api("/api/runs")]);
+      page.runs = runs.body;
+      renderFig4(fig4.body);
+    }
     if (page.view === "runs") { page.runs = (await api("/api/runs")).body; renderRuns(); }
     if (page.view === "run" && !Number.isNaN(page.run)) renderRun((await api("/api/runs/" + page.run)).body);
     if (page.view !== "campaign") showError(null);

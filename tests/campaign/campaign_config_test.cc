@@ -355,5 +355,17 @@ TEST(CampaignConfigFiles, AFileIsReadAndItsPathNamesItsErrors) {
   std::filesystem::remove_all(dir);
 }
 
+TEST(TrialNumbers, ThePapersDistancesGetThePapersNumbersOthersTheirOrder) {
+  CampaignConfig c;
+  c.initial_distances = {0.0, 1.0, 2.0, 3.0};
+  EXPECT_EQ(TrialNumbers(c), (std::vector<int>{1, 3, 5, 7}));  // d = 1.0 m is the paper's trial 3
+  c.initial_distances = {0.0, 0.5, 1.0, 1.5, 2.0, 2.5, 3.0};
+  EXPECT_EQ(TrialNumbers(c), (std::vector<int>{1, 2, 3, 4, 5, 6, 7}));
+  c.initial_distances = {0.0, 0.25};
+  EXPECT_EQ(TrialNumbers(c), (std::vector<int>{1, 2}));
+  c.initial_distances = {3.5};
+  EXPECT_EQ(TrialNumbers(c), (std::vector<int>{1}));
+}
+
 }  // namespace
 }  // namespace chainlab

@@ -29,13 +29,14 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import dashboard_process as dp  # noqa: E402
 from browser import Browser  # noqa: E402
 
-# One regime, two trials of 3 runs: about 20 s on two cores, successes in trial 1.
+# One regime, two trials of 3 runs: about 20 s on two cores, successes in trial 1. Its trials at 0.0 and
+# 1.0 m are the paper's trials 1 and 3, and the page must name them so.
 CAMPAIGN = """
 [campaign]
 name = "dashboard-browser"
 seed = 1729
 regimes = ["quadruped"]
-initial_distances = [0.0, 0.5]
+initial_distances = [0.0, 1.0]
 runs_per_trial = 3
 [budget]
 unit = "steps"
@@ -140,7 +141,7 @@ class DashboardInBrowser(unittest.TestCase):
         last = self.sql("SELECT max(trial) FROM runs")[0][0]  # the last trial (0-based)
         b.evaluate(f"{{ const s = document.getElementById('filter-trial'); s.value = '{last}'; s.oninput(); }}")
         trials = b.evaluate("Array.from(document.querySelectorAll('#runs tbody tr')).map(r => r.cells[2].textContent)")
-        self.assertEqual(set(trials), {str(last + 1)})
+        self.assertEqual(set(trials), {"3"})  # the last trial, at 1.0 m: the paper's trial 3
         self.assertEqual(len(trials), self.sql("SELECT count(*) FROM runs WHERE trial = ?", (last,))[0][0])
         b.evaluate("{ const s = document.getElementById('filter-trial'); s.value = ''; s.oninput(); }")
 
@@ -156,6 +157,15 @@ class DashboardInBrowser(unittest.TestCase):
                 "Array.from(r.cells).map(c => c.textContent))")
             self.assertEqual(page, tables[f"fig4-regime-{g}"], f"regime {g}")
         self.assertNotEqual(tables["fig4-regime-0"][1][-1].split()[0], "0.0000")  # trial 1 moved
+        self.assertEqual([row[0] for row in tables["fig4-regime-0"][1:]], ["1", "3"])  # the paper's numbers
+        # Beside the performance: the runs that ever succeeded and the distance gained, per trial, as SQL has them.
+        gain = self.browser.evaluate("Array.from(document.querySelectorAll('#fig4-gain-0 tbody tr')).map(r => "
+                                     "Array.from(r.cells).map(c => c.textContent))")
+        expected = [[str(k), f"{d0:.2f}", str(n), str(ok), f"{mean:.2f}", f"{best:.2f}"] for k, (d0, n, ok, mean, best) in
+                    zip((1, 3), self.sql("SELECT initial_distance, count(*), sum(successes > 0), "
+                                         "avg(target_distance - initial_distance), max(target_distance - initial_distance) "
+                                         "FROM runs WHERE regime = 0 GROUP BY trial ORDER BY trial"))]
+        self.assertEqual(gain, expected)
 
     def test_4_a_replayed_success_draws_the_robot_and_shows_its_recorded_fitness(self):
         self.wait_for_campaign_end()
