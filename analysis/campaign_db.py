@@ -190,5 +190,13 @@ def successes(conn, run_id):
         "cpu_seconds_spent FROM successes WHERE run_id = ? ORDER BY seq", (run_id,))]
 
 
+def scaffold_events(conn, run_id):
+    """The run's scaffold events in order: dicts with seq, kind ('harden' or 'ease'), generation,
+    distance_before/after, steps_before/after (evaluation time), parent_fitness, steps_spent."""
+    return [dict(r) for r in conn.execute(
+        "SELECT seq, kind, generation, distance_before, distance_after, steps_before, steps_after, parent_fitness, "
+        "steps_spent FROM scaffold_events WHERE run_id = ? ORDER BY seq", (run_id,))]
+
+
 def workers_seen(conn):
     return conn.execute("SELECT count(*), coalesce(sum(evaluations), 0) FROM workers").fetchone()

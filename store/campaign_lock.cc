@@ -12,7 +12,7 @@ namespace chainlab {
 CampaignLock::~CampaignLock() { close(fd_); }  // releases the flock
 
 Result<std::unique_ptr<CampaignLock>> CampaignLock::Acquire(const std::string& db_path) {
-  const std::string path = db_path + ".lock";
+  const std::string path = db_path + ".writer.lock";
   const int fd = open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
   if (fd < 0) return Status::IoError("cannot open the lock file '" + path + "': " + std::strerror(errno));
   if (flock(fd, LOCK_EX | LOCK_NB) != 0) {

@@ -15,3 +15,8 @@ add_test(NAME analysis.speculation_speedup
          COMMAND ${DEBIAN_PYTHON} -m unittest discover -s ${PROJECT_SOURCE_DIR}/analysis -p test_speculation_speedup.py -v)
 set_tests_properties(analysis.speculation_speedup PROPERTIES LABELS "integration"
                      ENVIRONMENT "CHAINLAB_BINARY=$<TARGET_FILE:chainlab>")
+# analysis/plateau.py (issue 19): a real one-run campaign's stretch without successes against SQL.
+add_test(NAME analysis.plateau
+         COMMAND ${DEBIAN_PYTHON} -m unittest discover -s ${PROJECT_SOURCE_DIR}/analysis -p test_plateau.py -v)
+set_tests_properties(analysis.plateau PROPERTIES LABELS "integration"
+                     ENVIRONMENT "CHAINLAB_BINARY=$<TARGET_FILE:chainlab>")

@@ -1,0 +1,146 @@
+#!/usr/bin/env python3
+"""Where and how a run stops progressing (issue 19, "why runs stop near 2.5 m"), from its database.
+
+    plateau.py --db F --run R --out DIR
+
+writes DIR/plateau-run<R>.png (three panels over the run's simulated steps: the parent's fitness
+after every adoption and re-evaluation with the success threshold 1.825; the target distance; the
+evaluation time, which each easing lengthens by 10 steps) and DIR/plateau-run<R>.md: the run's
+longest stretch without a success (from the success before it to the next one or the run's end),
+what the parent's fitness was there, how often the scaffold eased in it and how long evaluations
+grew, and the run's successes per 0.5 m of target distance. Read-only; any schema.
+"""
+
+import argparse
+import os
+import sys
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import campaign_db  # noqa: E402
+
+SUCCESS_FITNESS = 1.825  # common/evaluation.h kSuccessFitness: both tips touch and D_back > 0.825
+
+
+def history(conn, run_id):
+    """{'run', 'curve': [(steps_spent, fitness)] in evaluation order, 'successes', 'events'}."""
+    runs = {r["run_id"]: r for r in campaign_db.runs(conn)}
+    if run_id not in runs:
+        raise campaign_db.CampaignDbError(f"no run {run_id}: the campaign has runs 0 to {len(runs) - 1}")
+    points = [(r["steps_spent"], r["ordinal"], r["fitness"]) for r in campaign_db.lineage(conn, run_id)]
+    points += [(r["steps_spent"], r["ordinal"], r["fitness"]) for r in campaign_db.reevaluations(conn, run_id)]
+    points.sort(key=lambda p: (p[0], p[1]))
+    return {"run": runs[run_id], "curve": [(s, f) for s, _, f in points],
+            "successes": campaign_db.successes(conn, run_id), "events": campaign_db.scaffold_events(conn, run_id)}
+
+
+def longest_stretch(h):
+    """The longest stretch of simulated steps without a success: dict with start and end (steps
+    spent), start_distance (the target then), the easings in it, the evaluation time at its start and
+    end, the parent's best and last fitness in it, and whether it lasts to the run's end."""
+    run = h["run"]
+    marks = [0] + [s["steps_spent"] for s in h["successes"]] + [run["steps_spent"]]
+    best = max(range(len(marks) - 1), key=lambda i: (marks[i + 1] - marks[i], -i))
+    start, end = marks[best], marks[best + 1]
+    eases = [e for e in h["events"] if e["kind"] == "ease" and start < e["steps_spent"] <= end]
+    inside = [f for s, f in h["curve"] if start < s <= end]  # after the success that opens it
+    before = [e for e in h["events"] if e["steps_spent"] <= start]
+    steps_at_start = before[-1]["steps_after"] if before else run["evaluation_steps"] if not h["events"] else \
+        h["events"][0]["steps_before"]
+    return {"start": start, "end": end, "to_the_end": best == len(marks) - 2,
+            "start_distance": h["successes"][best - 1]["target_distance"] + 0.0 if best > 0 else run["initial_distance"],
+            "easings": len(eases), "steps_at_start": steps_at_start,
+            "steps_at_end": eases[-1]["steps_after"] if eases else steps_at_start,
+            "best_fitness": max(inside) if inside else float("nan"),
+            "last_fitness": inside[-1] if inside else float("nan")}
+
+
+def successes_per_half_metre(h):
+    """[(from m, to m, successes, simulated steps they took)] for each 0.5 m of target distance."""
+    rows, previous = [], 0
+    band = {}
+    for s in h["successes"]:
+        k = int(s["target_distance"] // 0.5)
+        n, first, last = band.get(k, (0, previous, s["steps_spent"]))
+        band[k] = (n + 1, first, s["steps_spent"])
+        previous = s["steps_spent"]
+    for k in sorted(band):
+        n, first, last = band[k]
+        rows.append((0.5 * k, 0.5 * (k + 1), n, last - first))
+    return rows
+
+
+def draw(path, h, stretch):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig, (a, b, c) = plt.subplots(3, 1, figsize=(9, 7.5), sharex=True)
+    millions = lambda steps: steps / 1e6  # noqa: E731
+    a.step([millions(s) for s, _ in h["curve"]], [f for _, f in h["curve"]], where="post", color="black", linewidth=0.8)
+    a.axhline(SUCCESS_FITNESS, color="#c0392b", linewidth=0.8, linestyle="--", label="success (1.825)")
+    a.set_ylabel("parent fitness")
+    a.set_ylim(0, 2.05)
+    a.legend(fontsize=7, loc="lower right")
+    dist = [(0, h["run"]["initial_distance"])] + [(s["steps_spent"], s["target_distance"] + 0.01) for s in h["successes"]]
+    dist.append((h["run"]["steps_spent"], h["run"]["target_distance"]))
+    b.step([millions(s) for s, _ in dist], [d for _, d in dist], where="post", color="#1f5fbf")
+    b.set_ylabel("target distance (m)")
+    times = [(0, h["events"][0]["steps_before"] if h["events"] else h["run"]["evaluation_steps"])]
+    times += [(e["steps_spent"], e["steps_after"]) for e in h["events"]]
+    times.append((h["run"]["steps_spent"], h["run"]["evaluation_steps"]))
+    c.step([millions(s) for s, _ in times], [t for _, t in times], where="post", color="#e08a1e")
+    c.set_ylabel("evaluation time (steps)")
+    c.set_xlabel("simulated steps spent (millions)")
+    for ax in (a, b, c):
+        ax.axvspan(millions(stretch["start"]), millions(stretch["end"]), color="grey", alpha=0.15)
+        ax.grid(alpha=0.3)
+    a.set_title(f"run {h['run']['run_id']} ({h['run']['morphology']}, d0 = {h['run']['initial_distance']:.1f} m): "
+                "the longest stretch without a success shaded", fontsize=9)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def write(out_dir, run_id, h, stretch):
+    r = h["run"]
+    lines = [f"# Run {run_id}: where it stops", "",
+             f"{r['morphology']}, trial starting at {r['initial_distance']:.1f} m; {r['steps_spent']:,} simulated "
+             f"steps, {len(h['successes'])} successes, {r['easings']} easings, target now {r['target_distance']:.2f} m, "
+             f"evaluation time {r['evaluation_steps']} steps, parent fitness {r['parent_fitness']:.4f}.", "",
+             "<!-- table: stretch -->",
+             "| from (steps) | to (steps) | length | to the run's end | target (m) | easings | evaluation time | "
+             "best parent fitness | last parent fitness |", "|---|---|---|---|---|---|---|---|---|",
+             f"| {stretch['start']:,} | {stretch['end']:,} | {stretch['end'] - stretch['start']:,} | "
+             f"{'yes' if stretch['to_the_end'] else 'no'} | {stretch['start_distance']:.2f} | {stretch['easings']} | "
+             f"{stretch['steps_at_start']} -> {stretch['steps_at_end']} | {stretch['best_fitness']:.4f} | "
+             f"{stretch['last_fitness']:.4f} |", "",
+             "<!-- table: bands -->", "| target from (m) | to (m) | successes | simulated steps |", "|---|---|---|---|"]
+    for lo, hi, n, steps in successes_per_half_metre(h):
+        lines.append(f"| {lo:.1f} | {hi:.1f} | {n} | {steps:,} |")
+    lines += ["", f"![the run over its steps](plateau-run{run_id}.png)", ""]
+    with open(os.path.join(out_dir, f"plateau-run{run_id}.md"), "w") as f:
+        f.write("\n".join(lines))
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--db", required=True)
+    parser.add_argument("--run", type=int, default=0)
+    parser.add_argument("--out", required=True)
+    args = parser.parse_args(argv)
+    try:
+        conn = campaign_db.open_campaign(args.db)
+        h = history(conn, args.run)
+    except campaign_db.CampaignDbError as e:
+        print(f"plateau.py: {e}", file=sys.stderr)
+        return 2
+    os.makedirs(args.out, exist_ok=True)
+    stretch = longest_stretch(h)
+    draw(os.path.join(args.out, f"plateau-run{args.run}.png"), h, stretch)
+    write(args.out, args.run, h, stretch)
+    print(f"plateau.py: run {args.run}: longest stretch without a success {stretch['start']:,} -> {stretch['end']:,} "
+          f"steps at {stretch['start_distance']:.2f} m; wrote {args.out}/plateau-run{args.run}.md and .png")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
