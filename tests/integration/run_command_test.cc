@@ -26,11 +26,12 @@ TEST_F(RunCommandTest, RunsTheSmallCampaignToCompletionAndResumesAFinishedOneAtO
   RunResult run = RunChainlab({"run", "--db", db_, "--config", config_, "-j", "2", "-q"}, 90s);
   ASSERT_EQ(run.code(), 0) << run.Describe();
 
-  // The summary table: a header, a line per regime and trial, the total.
+  // The summary table: a header, a line per regime and trial, the total. The trials at 0.0 and 1.0 m
+  // are the paper's trials 1 and 3 (campaign/campaign_config.h TrialNumbers).
   EXPECT_NE(run.out.find("campaign 'small' (seed 7"), std::string::npos) << run.out;
   EXPECT_NE(run.out.find("regime"), std::string::npos) << run.out;
-  for (const char* line : {R"(I\s+quadruped\s+1\s+0\.00\s+2\s+2\s)", R"(I\s+quadruped\s+2\s+1\.00\s+2\s+2\s)",
-                           R"(II\s+hexapod\s+1\s+0\.00\s+2\s+2\s)", R"(II\s+hexapod\s+2\s+1\.00\s+2\s+2\s)"}) {
+  for (const char* line : {R"(I\s+quadruped\s+1\s+0\.00\s+2\s+2\s)", R"(I\s+quadruped\s+3\s+1\.00\s+2\s+2\s)",
+                           R"(II\s+hexapod\s+1\s+0\.00\s+2\s+2\s)", R"(II\s+hexapod\s+3\s+1\.00\s+2\s+2\s)"}) {
     EXPECT_TRUE(std::regex_search(run.out, std::regex(std::string("(^|\n)") + line)))
         << "no line /" << line << "/ in:\n"
         << run.out;
