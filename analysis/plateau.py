@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Where and how a run stops progressing (issue 19, "why runs stop near 2.5 m"), from its database.
 
-    plateau.py --db F --run R --out DIR
+    plateau.py --db F --run R --out DIR [--children N [--generation G]] [--chainlab BIN]
 
 writes DIR/plateau-run<R>.png (three panels over the run's simulated steps: the parent's fitness
 after every adoption and re-evaluation with the success threshold 1.825; the target distance; the
@@ -9,6 +9,14 @@ evaluation time, which each easing lengthens by 10 steps) and DIR/plateau-run<R>
 longest stretch without a success (from the success before it to the next one or the run's end),
 what the parent's fitness was there, how often the scaffold eased in it and how long evaluations
 grew, and the run's successes per 0.5 m of target distance. Read-only; any schema.
+
+With --children N it also asks `chainlab children` (cli/children_command.cc) to re-evaluate the next
+N children the run draws from its current parent (or the parent after generation G) and writes
+DIR/plateau-children-run<R>.jsonl (one measured child per line), DIR/plateau-children-run<R>.png (the
+children's fitness, and how high each lifted while gripping against how far it pushed the target)
+and a table of their phases: touch (a claw tip on the target at one step), grip (both tips on it at
+one step), lift (D_back above the success threshold 0.825 while gripping), the target pushed
+(> 5 cm) or tipped (> 20 degrees), an early stop.
 """
 
 import argparse
@@ -121,11 +129,88 @@ def write(out_dir, run_id, h, stretch):
         f.write("\n".join(lines))
 
 
+PUSHED_M = 0.05
+TIPPED_DEG = 20.0
+SUCCESS_BACK = 0.825   # common/evaluation.h kSuccessBackDistance
+
+
+def run_children(chainlab, db, run_id, count, generation, path):
+    import subprocess
+    command = [chainlab, "children", "--db", db, "--run", str(run_id), "--count", str(count), "--out", path]
+    if generation is not None:
+        command += ["--generation", str(generation)]
+    done = subprocess.run(command, capture_output=True, text=True, timeout=3600)
+    if done.returncode != 0:
+        raise campaign_db.CampaignDbError(f"chainlab children failed (exit status {done.returncode}): "
+                                          f"{done.stderr.strip()}")
+    return done.stdout.strip()
+
+
+def read_children(path):
+    import json
+    with open(path) as f:
+        return [json.loads(line) for line in f if line.strip()]
+
+
+def phases(children):
+    """[(phase, how many children, share)] of the measured children."""
+    n = len(children)
+    rows = [("touch (a tip on the target at one step)", sum(c["touch_steps"] > 0 for c in children)),
+            ("grip (both tips on the target)", sum(c["grip_steps"] > 0 for c in children)),
+            ("lift to D_back > 0.825 while gripping (a success)", sum(c["max_back_gripping"] > SUCCESS_BACK
+                                                                     for c in children)),
+            ("target pushed > 5 cm", sum(c["target_moved"] > PUSHED_M for c in children)),
+            ("target tipped > 20 degrees", sum(c["target_tilt"] > TIPPED_DEG for c in children)),
+            ("stopped early", sum(bool(c["early_stopped"]) for c in children))]
+    return [(name, k, k / n if n else float("nan")) for name, k in rows]
+
+
+def draw_children(path, children, title):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig, (a, b) = plt.subplots(1, 2, figsize=(10, 3.8))
+    a.hist([c["fitness"] for c in children], bins=40, range=(0, 2), color="#1f5fbf")
+    a.axvline(SUCCESS_FITNESS, color="#c0392b", linestyle="--", linewidth=0.8)
+    a.set_xlabel("child's fitness")
+    a.set_ylabel("children")
+    gripping = [c for c in children if c["grip_steps"] > 0]
+    b.scatter([c["target_moved"] for c in gripping], [c["max_back_gripping"] for c in gripping], s=8, color="#2c3e50")
+    b.axhline(SUCCESS_BACK, color="#c0392b", linestyle="--", linewidth=0.8)
+    b.set_xlabel("target pushed (m, the most during the evaluation)")
+    b.set_ylabel("highest D_back while gripping")
+    b.set_title(f"{len(gripping)} of {len(children)} children grip", fontsize=8)
+    fig.suptitle(title, fontsize=9)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def children_section(out_dir, run_id, children, said):
+    lines = ["", "## The children it tries there", "", said, "", "<!-- table: children -->",
+             "| phase | children | share |", "|---|---|---|"]
+    for name, k, share in phases(children):
+        lines.append(f"| {name} | {k} | {100 * share:.1f}% |")
+    gripping = [c for c in children if c["grip_steps"] > 0]
+    if gripping:
+        best = max(gripping, key=lambda c: c["max_back_gripping"])
+        lines += ["", f"The highest lift while gripping: D_back {best['max_back_gripping']:.4f} (generation "
+                  f"{best['generation']}, claw rotation {best['claw_at_max_back']:.3f}, body tilt "
+                  f"{best['body_tilt_at_max_back']:.1f} degrees, walked {best['walked_before_grip']:.2f} m before it "
+                  f"gripped, target pushed {best['target_moved']:.3f} m)."]
+    lines += ["", f"![the children](plateau-children-run{run_id}.png)", ""]
+    with open(os.path.join(out_dir, f"plateau-run{run_id}.md"), "a") as f:
+        f.write("\n".join(lines))
+
+
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--db", required=True)
     parser.add_argument("--run", type=int, default=0)
     parser.add_argument("--out", required=True)
+    parser.add_argument("--children", type=int, default=0, help="re-evaluate this many of the run's next children")
+    parser.add_argument("--generation", type=int, help="their parent: the one after this generation")
+    parser.add_argument("--chainlab", help="the chainlab executable (default: found as render_robot.py finds it)")
     args = parser.parse_args(argv)
     try:
         conn = campaign_db.open_campaign(args.db)
@@ -137,6 +222,18 @@ def main(argv=None):
     stretch = longest_stretch(h)
     draw(os.path.join(args.out, f"plateau-run{args.run}.png"), h, stretch)
     write(args.out, args.run, h, stretch)
+    if args.children > 0:
+        from render_robot import find_chainlab
+        jsonl = os.path.join(args.out, f"plateau-children-run{args.run}.jsonl")
+        try:
+            said = run_children(args.chainlab or find_chainlab(None), args.db, args.run, args.children,
+                                args.generation, jsonl)
+        except (campaign_db.CampaignDbError, OSError) as e:
+            print(f"plateau.py: {e}", file=sys.stderr)
+            return 2
+        children = read_children(jsonl)
+        draw_children(os.path.join(args.out, f"plateau-children-run{args.run}.png"), children, said)
+        children_section(args.out, args.run, children, said)
     print(f"plateau.py: run {args.run}: longest stretch without a success {stretch['start']:,} -> {stretch['end']:,} "
           f"steps at {stretch['start_distance']:.2f} m; wrote {args.out}/plateau-run{args.run}.md and .png")
     return 0

@@ -56,8 +56,9 @@ class PlateauOfARealRun(unittest.TestCase):
         subprocess.run([os.environ["CHAINLAB_BINARY"], "run", "--db", cls.db, "--config", config, "-j", "2", "-q"],
                        check=True, timeout=600, stdout=subprocess.DEVNULL)
         cls.out = os.path.join(cls.dir, "out")
-        cls.result = subprocess.run([sys.executable, plateau.__file__, "--db", cls.db, "--run", "0", "--out", cls.out],
-                                    capture_output=True, text=True, timeout=120)
+        cls.result = subprocess.run([sys.executable, plateau.__file__, "--db", cls.db, "--run", "0", "--out", cls.out,
+                                     "--children", "12", "--chainlab", os.environ["CHAINLAB_BINARY"]],
+                                    capture_output=True, text=True, timeout=600)
         with open(os.path.join(cls.out, "plateau-run0.md")) as f:
             cls.tables = tables(f.read())
         cls.sql = sqlite3.connect(f"file:{cls.db}?mode=ro", uri=True)
@@ -91,6 +92,33 @@ class PlateauOfARealRun(unittest.TestCase):
             n = self.q("SELECT count(*) FROM successes WHERE run_id = 0 AND target_distance >= ? AND target_distance < ?",
                        float(r[0]), float(r[1]))[0][0]
             self.assertEqual(int(r[2]), n, r)
+
+    def test_the_childrens_phases_count_the_measured_children(self):
+        self.assertEqual(self.result.returncode, 0, self.result.stderr)
+        children = plateau.read_children(os.path.join(self.out, "plateau-children-run0.jsonl"))
+        self.assertEqual(len(children), 12)
+        # The children are the run's next ones: generations g+1 .. g+12 of its current parent.
+        generation = self.q("SELECT generation FROM runs WHERE run_id = 0")[0][0]
+        self.assertEqual([c["generation"] for c in children], list(range(generation + 1, generation + 13)))
+        rows = {r[0]: int(r[1]) for r in self.tables["children"]}
+        self.assertEqual(rows["grip (both tips on the target)"], sum(c["grip_steps"] > 0 for c in children))
+        self.assertEqual(rows["stopped early"], sum(bool(c["early_stopped"]) for c in children))
+        for c in children:
+            self.assertLessEqual(c["grip_steps"], c["touch_steps"])
+            self.assertTrue(0 <= c["fitness"] <= 2)
+            self.assertEqual(c["success"], c["max_back_gripping"] > plateau.SUCCESS_BACK)
+
+    def test_chainlab_children_is_deterministic_and_says_what_is_wrong(self):
+        first, second = (os.path.join(self.dir, f"children-{k}.jsonl") for k in (1, 2))
+        for path in (first, second):
+            subprocess.run([os.environ["CHAINLAB_BINARY"], "children", "--db", self.db, "--run", "0", "--count", "5",
+                            "--out", path], check=True, capture_output=True, timeout=300)
+        with open(first) as a, open(second) as b:
+            self.assertEqual(a.read(), b.read())
+        bad = subprocess.run([os.environ["CHAINLAB_BINARY"], "children", "--db", self.db, "--run", "3"],
+                             capture_output=True, text=True, timeout=60)
+        self.assertEqual(bad.returncode, 2)
+        self.assertIn("no run 3", bad.stderr)
 
     def test_a_run_the_campaign_lacks_is_a_clear_error(self):
         bad = subprocess.run([sys.executable, plateau.__file__, "--db", self.db, "--run", "5", "--out", self.out],

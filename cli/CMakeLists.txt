@@ -7,6 +7,7 @@ target_link_libraries(chainlab_cli_text PUBLIC chainlab_store)
 add_executable(chainlab
   analysis_scripts.cc
   campaign_session.cc
+  children_command.cc
   curve_options.cc
   dashboard_command.cc
   eval_command.cc

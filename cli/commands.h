@@ -1,6 +1,6 @@
 // The subcommands of the `chainlab` executable, one file each in cli/ on top of the libraries:
 //   run, master (campaigns: master/), status and grow (store/), worker (worker/supervisor.h), eval, model (the
-//   simulation: worker/), replay, report (analysis), keygen (proto/curve_keys.h), dashboard
+//   simulation: worker/), replay, children (the plateau analysis), report (analysis), keygen (proto/curve_keys.h), dashboard
 //   (dashboard/).
 // Each Add*Command registers its subcommand on `app`; when it runs, it sets *exit_code: 0 on
 // success, kExitUsage (2) for bad input (flags, files, databases), other codes as each says.
@@ -18,6 +18,7 @@ void AddWorkerCommand(CLI::App& app, int* exit_code);
 void AddEvalCommand(CLI::App& app, int* exit_code);
 void AddModelCommand(CLI::App& app, int* exit_code);
 void AddReplayCommand(CLI::App& app, int* exit_code);
+void AddChildrenCommand(CLI::App& app, int* exit_code);
 void AddReportCommand(CLI::App& app, int* exit_code);
 void AddKeygenCommand(CLI::App& app, int* exit_code);
 void AddDashboardCommand(CLI::App& app, int* exit_code);

@@ -29,6 +29,7 @@ int main(int argc, char** argv) {
   chainlab::AddEvalCommand(app, &exit_code);
   chainlab::AddModelCommand(app, &exit_code);
   chainlab::AddReplayCommand(app, &exit_code);
+  chainlab::AddChildrenCommand(app, &exit_code);
   chainlab::AddReportCommand(app, &exit_code);
   chainlab::AddKeygenCommand(app, &exit_code);
   chainlab::AddDashboardCommand(app, &exit_code);

@@ -1,0 +1,192 @@
+// `chainlab children --db F --run ID [--generation G] [--count N] [--out FILE.jsonl]`: what a run's
+// hill climber is trying at a recorded state (analysis/plateau.py, issue 19). Re-evaluates the next N
+// children the run draws from a parent (common/run_seeds.h: exactly the ones the run evaluates there
+// while that parent stays), in that parent's environment, and measures in each child's trace what the
+// body and the target do: whether and when both claw tips hold the target, how high the lift gets
+// while they do, how far the target was pushed and how much it tipped, the body's tilt, how far the
+// body walked before gripping. One JSON object per child into --out, a summary on stdout.
+//
+// Without --generation: the run's current parent in its current environment (the state a plateaued
+// run is stuck in), children of generations g+1..g+N with the ODE seeds of its next evaluations.
+// With --generation G: the parent it had after generation G, in the environment it was adopted in.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "cli/commands.h"
+#include "cli/fail.h"
+#include "common/run_seeds.h"
+#include "store/campaign.h"
+#include "store/replay.h"
+#include "worker/evaluate.h"
+#include "worker/model_description.h"
+#include "worker/ode_runtime.h"
+#include "worker/sensors.h"
+
+namespace chainlab {
+namespace {
+
+struct ChildrenOptions {
+  std::string db;
+  int run = 0;
+  std::optional<std::int64_t> generation;
+  int count = 100;
+  std::string out;
+};
+
+constexpr double kRadiansToDegrees = 57.29577951308232;
+
+// The angle (degrees) between a body's z axis and the world's vertical, from its ODE quaternion.
+double TiltDegrees(const BodyPose& pose) {
+  const double x = pose.quaternion[1], y = pose.quaternion[2];
+  const double up = std::clamp(1.0 - 2.0 * (x * x + y * y), -1.0, 1.0);
+  return std::acos(up) * kRadiansToDegrees;
+}
+
+// What one child's trace shows (the JSON of one child; docs in analysis/plateau.py).
+nlohmann::json Measure(const Trace& trace, const EvaluationResult& r) {
+  int grip_steps = 0, touch_steps = 0, first_grip = -1, max_back_step = -1;
+  double max_back_gripping = 0, max_back = 0, max_reach = 0, target_moved = 0, target_tilt = 0, body_tilt = 0;
+  double walked_before_grip = 0, claw_at_max_back = 0, body_tilt_at_max_back = 0;
+  const BodyPose& target0 = trace.rows.front().poses.back();
+  const BodyPose& body0 = trace.rows.front().poses.front();
+  for (const Trace::Row& row : trace.rows) {
+    const SensorValues& s = row.sensors;
+    const BodyPose& target = row.poses.back();
+    const BodyPose& body = row.poses.front();
+    const bool gripping = s[kTouchLeft] > 0.5 && s[kTouchRight] > 0.5;
+    touch_steps += s[kTouchLeft] > 0.5 || s[kTouchRight] > 0.5;
+    max_reach = std::max(max_reach, std::max(s[kDistanceLeft], s[kDistanceRight]));
+    max_back = std::max(max_back, s[kDistanceBack]);
+    target_moved = std::max(target_moved, std::hypot(target.position[0] - target0.position[0],
+                                                     target.position[1] - target0.position[1]));
+    target_tilt = std::max(target_tilt, TiltDegrees(target));
+    body_tilt = std::max(body_tilt, TiltDegrees(body));
+    if (!gripping) continue;
+    ++grip_steps;
+    if (first_grip < 0) {
+      first_grip = row.step;
+      walked_before_grip = body.position[0] - body0.position[0];
+    }
+    if (s[kDistanceBack] > max_back_gripping) {
+      max_back_gripping = s[kDistanceBack];
+      max_back_step = row.step;
+      claw_at_max_back = s[kClawRotation];
+      body_tilt_at_max_back = TiltDegrees(body);
+    }
+  }
+  return {{"fitness", r.fitness},
+          {"success", r.success},
+          {"steps", r.steps_simulated},
+          {"early_stopped", r.early_stopped},
+          {"exploded", r.exploded},
+          {"max_reach", max_reach},
+          {"touch_steps", touch_steps},
+          {"grip_steps", grip_steps},
+          {"first_grip_step", first_grip},
+          {"walked_before_grip", walked_before_grip},
+          {"max_back_gripping", max_back_gripping},
+          {"max_back_step", max_back_step},
+          {"claw_at_max_back", claw_at_max_back},
+          {"body_tilt_at_max_back", body_tilt_at_max_back},
+          {"max_back", max_back},
+          {"target_moved", target_moved},
+          {"target_tilt", target_tilt},
+          {"body_tilt", body_tilt},
+          {"displacement", r.displacement}};
+}
+
+int Children(const ChildrenOptions& o) {
+  if (Status ode = InitOde(); !ode.ok()) return Fail("children", ode.message());
+  if (o.count < 1 || o.count > 100000) return Fail("children", "--count must be 1 to 100000");
+  auto campaign = OpenExistingCampaign(o.db);
+  if (!campaign.ok()) return Fail("children", campaign.status().message());
+  OpenCampaign& c = campaign.value();
+  if (c.fingerprints.model != ModelFingerprint()) {
+    return Fail("children", "database '" + o.db + "' was made with robot model " + c.fingerprints.model +
+                                ", this chainlab simulates " + ModelFingerprint() +
+                                ": its children would not be the campaign's (use the chainlab that ran it)");
+  }
+  if (o.run < 0 || o.run >= static_cast<int>(c.runs.size())) {
+    return Fail("children", "no run " + std::to_string(o.run) + ": the campaign has runs 0 to " +
+                                std::to_string(c.runs.size() - 1));
+  }
+  const RunState& state = c.runs[static_cast<std::size_t>(o.run)];
+  if (state.lineage_length == 0) return Fail("children", "run " + std::to_string(o.run) + " has no parent yet");
+  EvaluationInput base;
+  base.morphology = state.morphology;
+  base.rules = c.config.rules;
+  std::int64_t generation = state.generation;
+  std::int64_t ordinal = state.evaluations;  // the ODE seeds of the run's next evaluations
+  Genome parent = state.parent;
+  base.target_distance = state.target_distance;
+  base.steps = state.evaluation_steps;
+  std::string what = "run " + std::to_string(o.run) + "'s current parent (generation " + std::to_string(generation) + ")";
+  if (o.generation) {
+    auto target = FindReplayTarget(*c.store, c.config, ReplaySelection{o.run, o.generation, std::nullopt});
+    if (!target.ok()) return Fail("children", o.db + ": " + target.status().message());
+    parent = target.value().input.genome;
+    base.target_distance = target.value().input.target_distance;
+    base.steps = target.value().input.steps;
+    generation = *o.generation;
+    ordinal = -1;  // not known without replaying the run: evaluation seeds from the generation
+    what = target.value().description;
+  }
+  std::ofstream out;
+  if (!o.out.empty()) {
+    out.open(o.out);
+    if (!out) return Fail("children", "cannot write '" + o.out + "'");
+  }
+  int successes = 0, grips = 0, early = 0;
+  double best = 0;
+  for (int i = 1; i <= o.count; ++i) {
+    EvaluationInput input = base;
+    input.genome = ChildOfGeneration(c.config.seed, state.seed_key(), generation + i, parent, c.config.rules.ranges,
+                                     c.config.expected_replacements)
+                       .child;
+    input.seed = EvaluationSeed(c.config.seed, state.seed_key(), ordinal >= 0 ? ordinal + i - 1 : generation + i);
+    Trace trace;
+    SimulationOptions sim;
+    sim.trace = &trace;
+    auto evaluated = Evaluate(input, sim);
+    if (!evaluated.ok()) return Fail("children", evaluated.status().message());
+    nlohmann::json j = Measure(trace, evaluated.value());
+    j["generation"] = generation + i;
+    successes += evaluated.value().success;
+    grips += j["grip_steps"].get<int>() > 0;
+    early += evaluated.value().early_stopped;
+    best = std::max(best, evaluated.value().fitness);
+    if (out) out << j.dump() << "\n";
+  }
+  std::printf("chainlab children: %s, d = %.2f m, %d steps: %d children, %d succeed, %d grip the target, %d stop early, "
+              "best fitness %.4f%s%s\n",
+              what.c_str(), base.target_distance, base.steps, o.count, successes, grips, early, best,
+              o.out.empty() ? "" : "; wrote ", o.out.c_str());
+  if (out && !out.good()) return Fail("children", "error writing '" + o.out + "'");
+  return 0;
+}
+
+}  // namespace
+
+void AddChildrenCommand(CLI::App& app, int* exit_code) {
+  auto o = std::make_shared<ChildrenOptions>();
+  CLI::App* cmd = app.add_subcommand(
+      "children", "Re-evaluate the next children a run draws from a recorded parent, and measure each (plateau.py)");
+  cmd->add_option("--db", o->db, "The campaign database")->required();
+  cmd->add_option("--run", o->run, "The run (run_id, 0-based)")->required();
+  cmd->add_option("--generation", o->generation,
+                  "The parent the run had after this generation, in the environment it was adopted in (default: "
+                  "its current parent, in its current environment)");
+  cmd->add_option("--count", o->count, "Children to evaluate")->capture_default_str();
+  cmd->add_option("--out", o->out, "One JSON object per child into this file");
+  cmd->callback([o, exit_code] { *exit_code = Children(*o); });
+}
+
+}  // namespace chainlab
