@@ -50,7 +50,8 @@ def longest_stretch(h):
     best = max(range(len(marks) - 1), key=lambda i: (marks[i + 1] - marks[i], -i))
     start, end = marks[best], marks[best + 1]
     eases = [e for e in h["events"] if e["kind"] == "ease" and start < e["steps_spent"] <= end]
-    inside = [f for s, f in h["curve"] if start < s <= end]  # after the success that opens it
+    # After the success that opens it, before the one that closes it (if one does).
+    inside = [f for s, f in h["curve"] if start < s and (s < end or best == len(marks) - 2)]
     before = [e for e in h["events"] if e["steps_spent"] <= start]
     steps_at_start = before[-1]["steps_after"] if before else run["evaluation_steps"] if not h["events"] else \
         h["events"][0]["steps_before"]
