@@ -12,6 +12,7 @@
 #include "cli/fail.h"
 #include "store/campaign.h"
 #include "store/campaign_lock.h"
+#include "worker/model_description.h"
 
 namespace chainlab {
 namespace {
@@ -34,6 +35,12 @@ int Grow(const GrowOptions& o) {
   if (!lock.ok()) return Fail("grow", lock.status().message());
   auto opened = OpenExistingCampaign(o.db);  // read-only: checks it is a campaign before any write
   if (!opened.ok()) return Fail("grow", opened.status().message());
+  // A campaign of another model cannot be resumed by this chainlab: growing it would only migrate it.
+  if (opened.value().fingerprints.model != ModelFingerprint()) {
+    return Fail("grow", "database '" + o.db + "' was made with robot model " + opened.value().fingerprints.model +
+                            "; this chainlab simulates " + ModelFingerprint() +
+                            ": grow and resume it with the chainlab that made it");
+  }
   const CampaignConfig current = opened.value().config;
   opened.value().store.reset();
   CampaignConfig grown = current;

@@ -1,22 +1,10 @@
 #include "cli/summary.h"
 
 #include <cstdio>
-#include <ctime>
+
+#include "common/clock.h"
 
 namespace chainlab {
-namespace {
-
-// "2026-12-17 10:41:05" in local time, from Unix seconds.
-std::string FormatLocalTime(double unix_seconds) {
-  const std::time_t t = static_cast<std::time_t>(unix_seconds);
-  std::tm tm{};
-  localtime_r(&t, &tm);
-  char buffer[32];
-  std::strftime(buffer, sizeof buffer, "%Y-%m-%d %H:%M:%S", &tm);
-  return buffer;
-}
-
-}  // namespace
 
 Result<std::string> FormatSummary(Store& store) {
   auto campaign = store.ReadCampaign();
@@ -99,7 +87,7 @@ Result<std::string> FormatSummary(Store& store) {
   auto progress = store.LatestProgress();
   if (!progress.ok()) return progress.status();
   if (progress.value() && !progress.value()->waiting.empty()) {
-    out += "waiting (the master's last progress record, " + FormatLocalTime(progress.value()->at) +
+    out += "waiting (the master's last progress record, " + LocalTime(progress.value()->at, "%Y-%m-%d %H:%M:%S") +
            "): " + progress.value()->waiting + "\n";
   }
   return out;

@@ -77,14 +77,7 @@ struct Wait {
 };
 
 // "10:42:03", local time, from Unix seconds.
-inline std::string ClockTime(double unix_seconds) {
-  const std::time_t t = static_cast<std::time_t>(unix_seconds);
-  std::tm tm{};
-  localtime_r(&t, &tm);
-  char buffer[16];
-  std::strftime(buffer, sizeof buffer, "%H:%M:%S", &tm);
-  return buffer;
-}
+inline std::string ClockTime(double unix_seconds) { return LocalTime(unix_seconds, "%H:%M:%S"); }
 
 // A dispatched evaluation that an earlier result voided: its late result is wasted work of its run.
 struct Voided {

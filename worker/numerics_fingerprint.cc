@@ -14,13 +14,7 @@ void AddValue(Fnv1a64& hash, const T& value) {
 }
 
 Status AddReference(Morphology morphology, Fnv1a64& hash) {
-  EvaluationInput input;
-  input.morphology = morphology;
-  Rng rng(kNumericsReferenceSeed);
-  input.genome = RandomGenome(GenomeShape::For(morphology, input.rules.layout), input.rules.ranges, rng);
-  input.target_distance = 0.0;
-  input.steps = kNumericsReferenceSteps;
-  input.seed = kNumericsReferenceSeed;
+  const EvaluationInput input = NumericsReferenceInput(morphology);
   Trace trace;
   SimulationOptions options;
   options.trace = &trace;
@@ -42,6 +36,17 @@ Status AddReference(Morphology morphology, Fnv1a64& hash) {
 }
 
 }  // namespace
+
+EvaluationInput NumericsReferenceInput(Morphology morphology) {
+  EvaluationInput input;
+  input.morphology = morphology;
+  Rng rng(kNumericsReferenceSeed);
+  input.genome = RandomGenome(GenomeShape::For(morphology, input.rules.layout), input.rules.ranges, rng);
+  input.target_distance = 0.0;
+  input.steps = kNumericsReferenceSteps;
+  input.seed = kNumericsReferenceSeed;
+  return input;
+}
 
 Result<std::string> NumericsFingerprint() {
   Fnv1a64 hash;

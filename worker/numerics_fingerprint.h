@@ -13,12 +13,18 @@
 #include <cstdint>
 #include <string>
 
+#include "common/evaluation.h"
+#include "common/morphology.h"
 #include "common/status.h"
 
 namespace chainlab {
 
 inline constexpr int kNumericsReferenceSteps = 400;
 inline constexpr std::uint64_t kNumericsReferenceSeed = 20081217;
+
+// The reference evaluation of `morphology`: a random controller of kNumericsReferenceSeed at d = 0 for
+// kNumericsReferenceSteps steps, the default rules.
+EvaluationInput NumericsReferenceInput(Morphology morphology);
 
 // 16 hex digits (FNV-1a 64). Takes about 2 x 400 steps of simulation (tens of milliseconds).
 // Fails only if ODE cannot be used (the error says why).

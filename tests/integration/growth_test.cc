@@ -132,6 +132,14 @@ TEST_F(GrowthTest, WhatCannotGrowIsRefusedNamingTheFieldAndNothingChanges) {
   EXPECT_EQ(other.code(), 2);
   EXPECT_NE(other.err.find("another application"), std::string::npos) << other.err;
   EXPECT_EQ(Grow({"--db", dir_.File("none.db"), "--per-run", "9000"}).code(), 2);
+  // A campaign of another robot model (the model fingerprint written over, as an older chainlab's).
+  const std::string older = dir_.File("older.db");
+  Run({"--db", older, "--config", config_, "-j", "2", "-q"});
+  ASSERT_EQ(std::system(("sqlite3 " + older + " \"UPDATE campaign SET model_fingerprint = '00000000000000aa'\"").c_str()),
+            0);
+  const RunResult model = Grow({"--db", older, "--per-run", "9000"});
+  EXPECT_EQ(model.code(), 2);
+  EXPECT_NE(model.err.find("made with robot model 00000000000000aa"), std::string::npos) << model.err;
   EXPECT_EQ(LineageHash(db), before);
   EXPECT_EQ(QueryInt(db, "SELECT count(*) FROM campaign_changes").value_or(-1), 0);
 }

@@ -6,8 +6,6 @@
 
 #include <gtest/gtest.h>
 
-#include "common/genome.h"
-#include "common/rng.h"
 #include "worker/evaluate.h"
 
 namespace chainlab {
@@ -25,12 +23,7 @@ TEST(NumericsFingerprint, IsSixteenHexDigitsAndTheSameOnEveryCall) {
 
 TEST(NumericsFingerprint, TheReferenceEvaluationsMoveTheRobotForEveryStep) {
   for (Morphology morphology : {Morphology::kQuadruped, Morphology::kHexapod}) {
-    EvaluationInput input;
-    input.morphology = morphology;
-    Rng rng(kNumericsReferenceSeed);
-    input.genome = RandomGenome(GenomeShape::For(morphology, input.rules.layout), input.rules.ranges, rng);
-    input.steps = kNumericsReferenceSteps;
-    input.seed = kNumericsReferenceSeed;
+    const EvaluationInput input = NumericsReferenceInput(morphology);
     Trace trace;
     SimulationOptions options;
     options.trace = &trace;
