@@ -109,10 +109,10 @@ int Children(const ChildrenOptions& o) {
   auto campaign = OpenExistingCampaign(o.db);
   if (!campaign.ok()) return Fail("children", campaign.status().message());
   OpenCampaign& c = campaign.value();
-  if (c.fingerprints.model != ModelFingerprint()) {
-    return Fail("children", "database '" + o.db + "' was made with robot model " + c.fingerprints.model +
-                                ", this chainlab simulates " + ModelFingerprint() +
-                                ": its children would not be the campaign's (use the chainlab that ran it)");
+  if (Status s = RequireModel(c, ModelFingerprint(), o.db,
+                              "its children would not be the campaign's (use the chainlab that ran it)");
+      !s.ok()) {
+    return Fail("children", s.message());
   }
   if (o.run < 0 || o.run >= static_cast<int>(c.runs.size())) {
     return Fail("children", "no run " + std::to_string(o.run) + ": the campaign has runs 0 to " +

@@ -36,10 +36,10 @@ int Grow(const GrowOptions& o) {
   auto opened = OpenExistingCampaign(o.db);  // read-only: checks it is a campaign before any write
   if (!opened.ok()) return Fail("grow", opened.status().message());
   // A campaign of another model cannot be resumed by this chainlab: growing it would only migrate it.
-  if (opened.value().fingerprints.model != ModelFingerprint()) {
-    return Fail("grow", "database '" + o.db + "' was made with robot model " + opened.value().fingerprints.model +
-                            "; this chainlab simulates " + ModelFingerprint() +
-                            ": grow and resume it with the chainlab that made it");
+  if (Status s = RequireModel(opened.value(), ModelFingerprint(), o.db,
+                              "grow and resume it with the chainlab that made it");
+      !s.ok()) {
+    return Fail("grow", s.message());
   }
   const CampaignConfig current = opened.value().config;
   opened.value().store.reset();

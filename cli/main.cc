@@ -6,6 +6,7 @@
 #include "cli/version_text.h"
 #include "common/logging.h"
 #include "common/numerics_pin.h"
+#include "worker/numerics_fingerprint.h"
 
 int main(int argc, char** argv) {
   // First: this may re-execute the program with glibc's libm choice pinned (common/numerics_pin.h).
@@ -14,7 +15,7 @@ int main(int argc, char** argv) {
   if (!pinned.ok()) spdlog::warn("{}", pinned.message());
   CLI::App app{"chainlab: behaviour-chaining campaigns (Bongard 2008) on ODE"};
   app.set_version_flag("--version", [] {
-        std::string text = chainlab::VersionText();
+        std::string text = chainlab::VersionText(chainlab::NumericsFingerprint());
         text.pop_back();  // CLI11 ends the line itself
         return text;
       },

@@ -61,12 +61,10 @@ int Replay(const ReplayOptions& o) {
   if (!campaign.ok()) return Fail("replay", campaign.status().message());
   OpenCampaign& c = campaign.value();
   // Another robot model would not reproduce what the campaign recorded: refuse, as the master does.
-  auto record = c.store->ReadCampaign();
-  if (!record.ok()) return Fail("replay", record.status().message());
-  if (record.value().model_fingerprint != ModelFingerprint()) {
-    return Fail("replay", "database '" + o.db + "' was made with robot model " + record.value().model_fingerprint +
-                              ", this chainlab simulates model " + ModelFingerprint() +
-                              ": its replays would not reproduce the campaign (use the chainlab that ran it)");
+  if (Status s = RequireModel(c, ModelFingerprint(), o.db,
+                              "its replays would not reproduce the campaign (use the chainlab that ran it)");
+      !s.ok()) {
+    return Fail("replay", s.message());
   }
   auto target = FindReplayTarget(*c.store, c.config, ReplaySelection{o.run, o.generation, o.success});
   if (!target.ok()) return Fail("replay", o.db + ": " + target.status().message());

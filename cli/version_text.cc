@@ -7,15 +7,13 @@
 #include "common/version.h"
 #include "store/schema.h"
 #include "worker/model_description.h"
-#include "worker/numerics_fingerprint.h"
 
 namespace chainlab {
 
-std::string VersionText() {
+std::string VersionText(const Result<std::string>& numerics) {
   std::string out = std::string("chainlab ") + kChainlabVersion + " (" + CHAINLAB_BUILD_TYPE + " build)\n";
   out += "protocol " + std::to_string(kProtocolVersion) + ", database schema " + std::to_string(kSchemaVersion) + "\n";
   out += "model fingerprint " + ModelFingerprint() + "\n";
-  auto numerics = NumericsFingerprint();
   out += "numerics fingerprint " + (numerics.ok() ? numerics.value() : "unknown: " + numerics.status().message()) + "\n";
   const char* tunables = std::getenv("GLIBC_TUNABLES");
   out += "cpu " + CpuDescription() + "; glibc's libm choice " +

@@ -6,10 +6,12 @@
 
 #include <string>
 
+#include "common/status.h"
+
 namespace chainlab {
 
-// Several lines ending in a newline. Simulates the numerics reference (tens of milliseconds); if that
-// fails the line says why.
-std::string VersionText();
+// Several lines ending in a newline; `numerics` is this process's NumericsFingerprint() (its error,
+// if it failed, is printed in its place), computed by the caller, which may need it again.
+std::string VersionText(const Result<std::string>& numerics);
 
 }  // namespace chainlab

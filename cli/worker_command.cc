@@ -19,9 +19,9 @@ namespace {
 
 // `chainlab worker --check [--expect HEX]`: 0 if the fingerprint could be computed (and equals HEX).
 int CheckNumerics(const std::string& expect) {
-  std::cout << VersionText();
+  const auto numerics = NumericsFingerprint();
+  std::cout << VersionText(numerics);
   if (expect.empty()) return 0;
-  auto numerics = NumericsFingerprint();
   if (!numerics.ok()) return Fail("worker", numerics.status().message());
   if (numerics.value() == expect) {
     std::cout << "numerics fingerprint " << expect << " as expected: this machine may join the campaign\n";

@@ -25,6 +25,14 @@ Result<OpenCampaign> Resume(std::unique_ptr<Store> store, const std::string& db_
 
 }  // namespace
 
+Status RequireModel(const OpenCampaign& campaign, std::string_view fingerprint, const std::string& db_path,
+                    std::string_view consequence) {
+  if (campaign.fingerprints.model == fingerprint) return Status::Ok();
+  return Status::FailedPrecondition("database '" + db_path + "' was made with robot model " +
+                                    campaign.fingerprints.model + ", this chainlab simulates model " +
+                                    std::string(fingerprint) + ": " + std::string(consequence));
+}
+
 Result<OpenCampaign> OpenExistingCampaign(const std::string& db_path) {
   struct stat info;
   if (stat(db_path.c_str(), &info) != 0) return Status::NotFound("no database at '" + db_path + "'");

@@ -32,6 +32,12 @@ struct OpenCampaign {
 Result<OpenCampaign> OpenOrCreateCampaign(const std::string& db_path, const std::optional<std::string>& config_arg,
                                           const CampaignFingerprints& fingerprints);
 
+// Ok if `campaign` (opened from `db_path`) was made with robot model `fingerprint`; else an error
+// naming the database and both models, ending in `consequence` (what this model would do to it).
+// OpenOrCreateCampaign checks it itself; the commands that only read a campaign call this.
+Status RequireModel(const OpenCampaign& campaign, std::string_view fingerprint, const std::string& db_path,
+                    std::string_view consequence);
+
 // Opens an existing campaign database read-only (for status, replay and reports): nothing is
 // written, not even a migration of an older schema.
 Result<OpenCampaign> OpenExistingCampaign(const std::string& db_path);

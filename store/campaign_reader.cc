@@ -120,11 +120,9 @@ Result<CampaignSnapshot> CampaignReader::Snapshot(double window_seconds) {
     });
     if (!read.ok()) return read;
     if (schema_version_ >= 4) {
-      Statement changes = db_.Prepare("SELECT at, field, old_value, new_value FROM campaign_changes ORDER BY id");
-      read = ReadAll(changes, s.changes, [](const Statement& r) {
-        return std::pair<std::string, ConfigChange>(r.Text(0), ConfigChange{r.Text(1), r.Text(2), r.Text(3)});
-      });
-      if (!read.ok()) return read;
+      auto changes = ReadCampaignChanges(db_);
+      if (!changes.ok()) return changes.status();
+      s.changes = std::move(changes).value();
     }
     return s;
   });

@@ -54,6 +54,9 @@ struct CampaignFingerprints {
 // if there is none.
 Result<CampaignRecord> ReadCampaignRecord(Database& db);
 
+// The campaign_changes rows of `db` (schema 4 or newer), oldest first: (at, change).
+Result<std::vector<std::pair<std::string, ConfigChange>>> ReadCampaignChanges(Database& db);
+
 struct WorkerRecord {
   std::string worker_id;
   std::string host;

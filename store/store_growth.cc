@@ -77,9 +77,13 @@ Status Store::GrowCampaign(const CampaignConfig& current, const CampaignConfig& 
 }
 
 Result<std::vector<std::pair<std::string, ConfigChange>>> Store::CampaignChanges() {
+  if (schema_version_ < 4) return std::vector<std::pair<std::string, ConfigChange>>();
+  return ReadCampaignChanges(db_);
+}
+
+Result<std::vector<std::pair<std::string, ConfigChange>>> ReadCampaignChanges(Database& db) {
   std::vector<std::pair<std::string, ConfigChange>> out;
-  if (schema_version_ < 4) return out;
-  Statement q = db_.Prepare("SELECT at, field, old_value, new_value FROM campaign_changes ORDER BY id");
+  Statement q = db.Prepare("SELECT at, field, old_value, new_value FROM campaign_changes ORDER BY id");
   if (!q.ok()) return q.error();
   while (q.Step()) out.push_back({q.Text(0), ConfigChange{q.Text(1), q.Text(2), q.Text(3)}});
   if (!q.error().ok()) return q.error();
