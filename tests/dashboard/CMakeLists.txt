@@ -11,6 +11,12 @@ add_test(NAME dashboard.api
          COMMAND ${DASHBOARD_PYTHON} -m unittest discover -s ${CMAKE_CURRENT_SOURCE_DIR} -p test_dashboard_api.py -v)
 set_tests_properties(dashboard.api PROPERTIES LABELS "integration;slow" TIMEOUT 600
                      ENVIRONMENT "CHAINLAB_BINARY=$<TARGET_FILE:chainlab>")
+# The door: 300 half-request connections held (from one address, then from 38) while 50 requests
+# from another are answered; each test bounded (~10 s), the file ~20 s.
+add_test(NAME dashboard.door
+         COMMAND ${DASHBOARD_PYTHON} -m unittest discover -s ${CMAKE_CURRENT_SOURCE_DIR} -p test_dashboard_door.py -v)
+set_tests_properties(dashboard.door PROPERTIES LABELS "integration;slow" TIMEOUT 120
+                     ENVIRONMENT "CHAINLAB_BINARY=$<TARGET_FILE:chainlab>")
 # Chromium against a dashboard while `chainlab run` writes the database: ~1-2 min.
 add_test(NAME dashboard.browser
          COMMAND ${DASHBOARD_PYTHON} -m unittest discover -s ${CMAKE_CURRENT_SOURCE_DIR} -p test_dashboard_browser.py -v)
