@@ -1,5 +1,5 @@
 # dashboard/: `chainlab dashboard`'s server: a read-only view of a campaign database over HTTP
-# (cpp-httplib, Debian's libcpp-httplib-dev), the JSON API of docs/dashboard.md and the page in web/.
+# (cpp-httplib, Debian's libcpp-httplib-dev, behind our door: door.h), the JSON API of docs/dashboard.md and the page in web/.
 # It reads the campaign through store/ (typed rows; it holds no SQL) and never runs one: it links
 # neither the master (ZeroMQ) nor the simulator (replays run `chainlab replay` as a child); both
 # are checked below.
@@ -7,10 +7,14 @@ pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 
 add_library(chainlab_dashboard STATIC
   access.cc
+  admitted_stream.cc
   api.cc
   campaign_json.cc
+  connection_limit.cc
+  door.cc
   replay_service.cc
   server.cc
+  socket.cc
   trace_json.cc
 )
 target_link_libraries(chainlab_dashboard PUBLIC chainlab_store nlohmann_json::nlohmann_json PkgConfig::HTTPLIB)

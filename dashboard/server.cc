@@ -2,9 +2,10 @@
 
 #include <spdlog/spdlog.h>
 
-#include <thread>
+#include <memory>
 
 #include "common/net_address.h"
+#include "dashboard/admitted_stream.h"
 #include "dashboard/server_impl.h"
 
 namespace chainlab {
@@ -12,9 +13,14 @@ namespace {
 
 using namespace std::chrono_literals;
 
-constexpr std::size_t kMaxPayload = 1024;               // bytes of a request body (only GETs are served)
-constexpr std::chrono::milliseconds kStopPoll = 100ms;  // how often Serve() looks at the stop flag
-constexpr int kSocketTimeoutSeconds = 10;
+constexpr std::size_t kMaxPayload = 1024;  // bytes of a request body (only GETs are served)
+// Threads that answer the requests the door lets in (dashboard/door.h): twice one address's cap,
+// so that one address can hold at most half of them.
+constexpr int kRequestThreads = 2 * kConnectionsPerAddress;
+// How long a request thread waits for a client to take the next part of its answer, and for all of
+// it from the moment the door let the connection in.
+constexpr std::chrono::milliseconds kSocketWait = 10s;
+constexpr std::chrono::milliseconds kAnswerDeadline = 30s;
 
 void AddSecurityHeaders(httplib::Response& res) {
   res.set_header("X-Content-Type-Options", "nosniff");
@@ -74,6 +80,14 @@ void AddStaticRoutes(DashboardServer::Impl& impl) {
   });
 }
 
+// Answers the one request of a connection the door let in; the connection closes when the last
+// reference to it goes.
+void Answer(HttpServer& http, AdmittedConnection& connection, AdmittedStream::Clock::time_point admitted,
+            const std::function<bool()>& stopping) {
+  AdmittedStream stream(connection, kSocketWait, admitted + kAnswerDeadline, stopping);
+  http.ServeOne(stream);
+}
+
 }  // namespace
 
 void SendError(httplib::Response& res, int status, const std::string& message) {
@@ -91,7 +105,7 @@ void SendJson(httplib::Response& res, const std::string& body, int status) {
 DashboardServer::DashboardServer(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
 
 DashboardServer::~DashboardServer() {
-  impl_->http.stop();
+  impl_->stop_requested = true;
   impl_->replays.reset();  // stops running replays before the rest goes
 }
 
@@ -113,10 +127,8 @@ Result<std::unique_ptr<DashboardServer>> DashboardServer::Create(DashboardOption
   impl->replays = std::make_unique<ReplayService>(
       ReplayServiceOptions{o.chainlab, o.db, o.scratch_dir, 2, 16, 16, std::chrono::seconds(o.replay_seconds)});
 
-  httplib::Server& http = impl->http;
+  HttpServer& http = impl->http;
   http.set_payload_max_length(kMaxPayload);
-  http.set_read_timeout(kSocketTimeoutSeconds, 0);
-  http.set_write_timeout(kSocketTimeoutSeconds, 0);
   Impl* state = impl.get();
   http.set_pre_routing_handler(
       [state](const httplib::Request& req, httplib::Response& res) { return CheckRequest(*state, req, res); });
@@ -134,34 +146,28 @@ Result<std::unique_ptr<DashboardServer>> DashboardServer::Create(DashboardOption
   AddApiRoutes(*impl);
   AddStaticRoutes(*impl);
 
-  if (o.bind.port == 0) {
-    impl->port = http.bind_to_any_port(o.bind.host);
-    if (impl->port < 0) impl->port = 0;
-  } else {
-    impl->port = http.bind_to_port(o.bind.host, o.bind.port) ? o.bind.port : 0;
-  }
-  if (impl->port <= 0) {
-    return Status::IoError("cannot listen on " + o.bind.host + ":" + std::to_string(o.bind.port) +
-                           " (in use, or not an address of this machine?)");
-  }
+  auto door = Door::Listen(o.bind);
+  if (!door.ok()) return door.status();
+  impl->door = std::move(door).value();
   return std::unique_ptr<DashboardServer>(new DashboardServer(std::move(impl)));
 }
 
-int DashboardServer::port() const { return impl_->port; }
+int DashboardServer::port() const { return impl_->door->port(); }
 
 Status DashboardServer::Serve(const std::atomic<bool>& stop) {
-  std::atomic<bool> served{false};
-  std::thread watcher([&] {
-    while (!stop.load() && !served.load()) std::this_thread::sleep_for(kStopPoll);
-    impl_->http.stop();
+  const std::function<bool()> stopping = [&] { return stop.load() || impl_->stop_requested.load(); };
+  // The door lets a connection in once its head is complete; a request thread answers it.
+  httplib::ThreadPool request_threads(kRequestThreads);
+  Status status = impl_->door->Serve(stopping, [&](AdmittedConnection connection) {
+    auto shared = std::make_shared<AdmittedConnection>(std::move(connection));
+    const auto admitted = AdmittedStream::Clock::now();
+    request_threads.enqueue([this, shared, admitted, &stopping] { Answer(impl_->http, *shared, admitted, stopping); });
   });
-  const bool ok = impl_->http.listen_after_bind();
-  served = true;
-  watcher.join();
-  if (!ok && !stop.load()) return Status::IoError("the dashboard's listening socket failed");
+  request_threads.shutdown();  // answers what was let in (each bounded by kAnswerDeadline, and by stopping)
+  if (!status.ok()) return Status::IoError("the dashboard's listening socket failed: " + status.message());
   return Status::Ok();
 }
 
-void DashboardServer::Stop() { impl_->http.stop(); }
+void DashboardServer::Stop() { impl_->stop_requested = true; }
 
 }  // namespace chainlab

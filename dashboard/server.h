@@ -6,6 +6,10 @@
 // most kMaxTargetLength bytes; with a token, the token (constant-time); on a loopback bind, a Host
 // header naming a loopback address (so that a web page elsewhere cannot reach it through DNS
 // rebinding). A bad request gets a 4xx answer with a JSON body {"error": "...", "status": N}.
+//
+// Before that, every connection passes the door (dashboard/door.h): it is let in only once it has
+// sent its complete request head, within a short deadline, and one address holds only a few
+// connections at once. Each connection carries one request (the answer says "Connection: close").
 #pragma once
 
 #include <atomic>

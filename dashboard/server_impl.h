@@ -2,6 +2,7 @@
 // files, serving) and api.cc (the JSON endpoints). Internal to dashboard/.
 #pragma once
 
+#include <atomic>
 #include <cstdint>
 #include <map>
 #include <memory>
@@ -11,6 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include "dashboard/access.h"
+#include "dashboard/door.h"
 #include "dashboard/http.h"
 #include "dashboard/replay_service.h"
 #include "dashboard/server.h"
@@ -23,8 +25,9 @@ struct DashboardServer::Impl {
   std::unique_ptr<CampaignReader> reader;
   std::unique_ptr<ReplayService> replays;
   std::map<std::string, StaticFile> files;
-  httplib::Server http;
-  int port = 0;
+  HttpServer http;                          // the routes; given its connections by the door
+  std::unique_ptr<Door> door;               // the public port (dashboard/door.h)
+  std::atomic<bool> stop_requested{false};  // Stop()
 
   // Answers computed from the database, kept while its data_version is unchanged.
   struct Cached {

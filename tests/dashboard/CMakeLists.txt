@@ -4,6 +4,7 @@
 # Debian's python3 with python3-websocket for the DevTools protocol and python3-pil for screenshots).
 chainlab_test(dashboard_trace_json_test SOURCES trace_json_test.cc LIBS chainlab_dashboard LABELS unit)
 chainlab_test(dashboard_access_test SOURCES access_test.cc LIBS chainlab_dashboard LABELS unit)
+chainlab_test(dashboard_door_test SOURCES door_test.cc LIBS chainlab_dashboard LABELS unit)
 
 find_program(DASHBOARD_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
 # One small real campaign, every endpoint and bad request, the token, the report's Fig. 4: ~1 min.

@@ -1,0 +1,138 @@
+#include "dashboard/door.h"
+
+#include <poll.h>
+#include <sys/socket.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <cstring>
+#include <vector>
+
+#include <spdlog/spdlog.h>
+#include <nlohmann/json.hpp>
+
+namespace chainlab {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+constexpr std::chrono::milliseconds kLongestWait{100};  // how often the loop looks at stopping()
+constexpr std::chrono::milliseconds kAcceptPause{100};  // after accept ran out of descriptors or memory
+constexpr int kAcceptsPerTurn = 64;  // so that a flood of connections does not starve the heads' reading
+constexpr std::size_t kReadChunk = 4096;
+
+// A connection accepted but not yet let in.
+struct Waiting {
+  AdmittedConnection connection;
+  Clock::time_point deadline;  // for its complete head
+};
+
+enum class Head { kIncomplete, kComplete, kTooLong, kGone };
+
+// Reads what the client has sent by now onto `received`, stopping at a complete head.
+Head ReadHead(int fd, std::string& received) {
+  char chunk[kReadChunk];
+  for (;;) {
+    const ssize_t n = ::recv(fd, chunk, sizeof chunk, 0);
+    if (n > 0) {
+      received.append(chunk, static_cast<std::size_t>(n));
+      const std::size_t end = RequestHeadEnd(received);
+      if (end != std::string::npos && end <= kMaxRequestHeadBytes) return Head::kComplete;
+      if (received.size() > kMaxRequestHeadBytes) return Head::kTooLong;
+      continue;
+    }
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0 && (errno == EAGAIN || errno == EWOULDBLOCK)) return Head::kIncomplete;
+    return Head::kGone;  // closed by the client, or reset
+  }
+}
+
+// The answer to a head over kMaxRequestHeadBytes, in the dashboard's JSON error form.
+std::string TooLongAnswer() {
+  const std::string body = nlohmann::json{
+      {"error", "the request head is longer than " + std::to_string(kMaxRequestHeadBytes) + " bytes"},
+      {"status", 431}}.dump();
+  return "HTTP/1.1 431 Request Header Fields Too Large\r\nContent-Type: application/json\r\nCache-Control: "
+         "no-store\r\nConnection: close\r\nContent-Length: " +
+         std::to_string(body.size()) + "\r\n\r\n" + body;
+}
+
+}  // namespace
+
+std::size_t RequestHeadEnd(const std::string& received) {
+  const std::size_t blank = received.find("\r\n\r\n");
+  return blank == std::string::npos ? std::string::npos : blank + 4;
+}
+
+Door::Door(UniqueFd listener, int port) : listener_(std::move(listener)), port_(port) {}
+
+Result<std::unique_ptr<Door>> Door::Listen(const BindAddress& bind) {
+  auto listener = ListenTcp(bind);
+  if (!listener.ok()) return listener.status();
+  const int port = LocalPort(listener.value().get());
+  if (port <= 0) return Status::IoError("cannot tell which port " + bind.host + " listens on");
+  return std::unique_ptr<Door>(new Door(std::move(listener).value(), port));
+}
+
+Status Door::Serve(const std::function<bool()>& stopping, const std::function<void(AdmittedConnection)>& hand_on) {
+  std::vector<Waiting> waiting;
+  std::vector<pollfd> polled;
+  Clock::time_point accept_again = Clock::time_point::min();
+  while (!stopping()) {
+    // 1. Wait for a new connection (unless accepting is paused), bytes from a waiting client, or the
+    //    nearest deadline; at most kLongestWait.
+    const Clock::time_point now = Clock::now();
+    Clock::time_point wake = now + kLongestWait;
+    polled.assign(1, pollfd{now >= accept_again ? listener_.get() : -1, POLLIN, 0});
+    for (const Waiting& w : waiting) {
+      polled.push_back(pollfd{w.connection.socket.get(), POLLIN, 0});
+      wake = std::min(wake, w.deadline);
+    }
+    const auto wait = std::chrono::ceil<std::chrono::milliseconds>(wake - now).count();
+    if (::poll(polled.data(), polled.size(), static_cast<int>(std::max<decltype(wait)>(0, wait))) < 0 &&
+        errno != EINTR) {
+      return Status::IoError(std::string("the dashboard's door: poll: ") + std::strerror(errno));
+    }
+
+    // 2. Read what the waiting clients sent: hand on each complete head; close a head too long, a
+    //    client gone, and one past its deadline. The kept ones move to the front, the rest are
+    //    destroyed (closed, their leases given back).
+    const Clock::time_point after = Clock::now();
+    std::size_t kept = 0;
+    for (std::size_t i = 0; i < waiting.size(); ++i) {
+      AdmittedConnection& c = waiting[i].connection;
+      const Head head = polled[i + 1].revents != 0 ? ReadHead(c.socket.get(), c.received) : Head::kIncomplete;
+      if (head == Head::kComplete) {
+        hand_on(std::move(c));
+        continue;
+      }
+      if (head == Head::kTooLong) SendWithoutWaiting(c.socket.get(), TooLongAnswer());
+      if (head != Head::kIncomplete || after >= waiting[i].deadline) continue;
+      if (kept != i) waiting[kept] = std::move(waiting[i]);
+      ++kept;
+    }
+    waiting.erase(waiting.begin() + static_cast<std::ptrdiff_t>(kept), waiting.end());
+
+    // 3. Accept new connections: each takes a lease under the caps, or is closed at once.
+    if ((polled[0].revents & POLLIN) == 0) continue;
+    for (int n = 0; n < kAcceptsPerTurn; ++n) {
+      auto accepted = AcceptOne(listener_.get());
+      if (!accepted.ok()) {
+        if (accepted.status().code() != Status::Code::kFailedPrecondition) return accepted.status();
+        spdlog::warn("dashboard: {} (pausing new connections for {} ms)", accepted.status().message(),
+                     kAcceptPause.count());
+        accept_again = Clock::now() + kAcceptPause;
+        break;
+      }
+      if (!accepted.value()) break;
+      Accepted& a = *accepted.value();
+      std::optional<ConnectionLimit::Lease> lease = limit_.TryAcquire(a.peer.address);
+      if (!lease) continue;  // beyond the caps: a.socket closes here
+      waiting.push_back(Waiting{AdmittedConnection{std::move(a.socket), std::move(a.peer), {}, std::move(*lease)},
+                                Clock::now() + kRequestHeadDeadline});
+    }
+  }
+  return Status::Ok();
+}
+
+}  // namespace chainlab
