@@ -115,7 +115,8 @@ const std::set<std::string> kKnownKeys = {"campaign",
                                           "store.checkpoint_every",
                                           "scheduler",
                                           "scheduler.speculation",
-                                          "scheduler.verify"};
+                                          "scheduler.verify",
+                                          "scheduler.verify_sample"};
 
 }  // namespace
 
@@ -240,6 +241,10 @@ Result<CampaignConfig> ParseCampaignConfig(std::string_view toml_text, std::stri
     if (auto policy = ParseVerifyPolicy(*verify); policy.ok()) c.scheduler.verify = policy.value();
     else r.Fail("scheduler.verify", "must be \"none\", \"adopted\" or \"all\", not \"" + *verify + "\"");
   }
+  if (auto sample = r.Get<double>("scheduler", "verify_sample", false); sample) {
+    if (std::isfinite(*sample) && *sample >= 0 && *sample <= 1) c.scheduler.verify_sample = *sample;
+    else r.Fail("scheduler.verify_sample", "must be a fraction from 0 (no spot checks) to 1");
+  }
   if (!r.ok()) return r.status();
   // Checked last: it depends on the genome size of every regime.
   for (Morphology m : c.regimes) {
@@ -303,6 +308,7 @@ std::string FormatCampaignConfig(const CampaignConfig& c) {
     if (c.scheduler.speculation == kSpeculationAuto) scheduler.insert("speculation", "auto");
     else scheduler.insert("speculation", c.scheduler.speculation);
     scheduler.insert("verify", std::string(VerifyPolicyName(c.scheduler.verify)));
+    scheduler.insert("verify_sample", c.scheduler.verify_sample);
     root.insert("scheduler", std::move(scheduler));
   }
   std::ostringstream out;

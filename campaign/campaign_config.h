@@ -30,9 +30,13 @@ struct ScaffoldConstants {
 // settings (`--speculation`, `--verify`).
 inline constexpr int kSpeculationAuto = 0;  // spare slots shared among the runs not done
 inline constexpr int kMaxSpeculation = 64;  // evaluations in flight per run, at most
+inline constexpr double kDefaultVerifySample = 0.02;  // scheduler.verify_sample
 struct SchedulerSettings {
   int speculation = kSpeculationAuto;            // evaluations in flight per run: 1 (none), K, or kSpeculationAuto
   VerifyPolicy verify = VerifyPolicy::kAdopted;  // docs/verification.md
+  // The share of the results `verify` would apply unconfirmed that are confirmed anyway, picked by
+  // the master's seeded stream (spot checks, docs/verification.md); in [0, 1].
+  double verify_sample = kDefaultVerifySample;
   bool operator==(const SchedulerSettings&) const = default;
 };
 

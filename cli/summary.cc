@@ -3,6 +3,7 @@
 #include <cstdio>
 
 #include "common/clock.h"
+#include "common/net_address.h"
 
 namespace chainlab {
 
@@ -58,19 +59,28 @@ Result<std::string> FormatSummary(Store& store) {
   auto workers = store.WorkerTotals();
   if (!workers.ok()) return workers.status();
   const WorkerSummary& w = workers.value();
-  if (w.verified > 0 || w.rejected > 0 || w.disagreements > 0 || !w.cut_off.empty()) {
+  if (w.verified > 0 || w.self_confirmed > 0 || w.rejected > 0 || w.disagreements > 0 || !w.cut_off.empty()) {
     std::snprintf(
         line, sizeof line,
-        "workers: %lld seen, %lld results accepted, %lld rejected, %lld verified, %lld disagreement%s, %zu cut "
-        "off\n",
+        "workers: %lld seen, %lld results accepted, %lld rejected, %lld disagreement%s, %zu cut off\n"
+        "verification: %lld results confirmed by two machines, %lld self-confirmed (one machine), %lld applied "
+        "unconfirmed\n",
         static_cast<long long>(w.seen), static_cast<long long>(w.accepted), static_cast<long long>(w.rejected),
-        static_cast<long long>(w.verified), static_cast<long long>(w.disagreements), w.disagreements == 1 ? "" : "s",
-        w.cut_off.size());
+        static_cast<long long>(w.disagreements), w.disagreements == 1 ? "" : "s", w.cut_off.size(),
+        static_cast<long long>(w.verified), static_cast<long long>(w.self_confirmed),
+        static_cast<long long>(w.unconfirmed));
     out += line;
     for (const CutOffWorker& c : w.cut_off) {
-      out += "  cut off: " + c.worker_id + (c.public_key.empty() ? "" : " (key " + c.public_key + ")") + ": " +
-             c.reason + "\n";
+      out += "  cut off: " + c.worker_id + " (machine " + MachineOfAddress(c.peer_address) +
+             (c.public_key.empty() ? "" : ", key " + c.public_key) + "): " + c.reason +
+             (c.unconfirmed_runs.empty() ? "" : "; its unconfirmed results touched runs " + c.unconfirmed_runs) + "\n";
     }
+    for (const std::string& a : w.set_aside) out += "  set aside (no decision; the run waits): " + a + "\n";
+  }
+  if (w.seen > 0 && w.keyed == 0) {
+    out += "identities: unverified (no worker connected with a CURVE key): a worker's id and host are its own word, "
+           "and the workers of one address (every loopback worker: this machine) count as one machine "
+           "(docs/verification.md)\n";
   }
   auto refusals = store.DoorRefusals();
   if (!refusals.ok()) return refusals.status();

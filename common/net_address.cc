@@ -40,6 +40,11 @@ std::string BracketedHost(std::string_view host) {
   return host.find(':') != std::string_view::npos ? "[" + std::string(host) + "]" : std::string(host);
 }
 
+std::string MachineOfAddress(std::string_view peer_address) {
+  if (peer_address.empty() || IsLoopbackHost(peer_address)) return "local";
+  return std::string(peer_address);
+}
+
 bool IsLoopbackHost(std::string_view host) {
   if (host == "localhost") return true;
   const std::string text(host);

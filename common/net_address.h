@@ -28,6 +28,11 @@ std::string BracketedHost(std::string_view host);
 // True for 127.0.0.0/8, ::1 and "localhost": addresses only this machine reaches.
 bool IsLoopbackHost(std::string_view host);
 
+// The machine a peer address names, as the master counts machines (docs/verification.md): every
+// loopback address, and an address the socket could not say (ipc://, inproc://), is "local"; any
+// other address is itself.
+std::string MachineOfAddress(std::string_view peer_address);
+
 // True for a ZeroMQ endpoint only this machine reaches, by its prefix (docs/security.md):
 // tcp://127., tcp://localhost:, tcp://[::1]:, ipc:// and inproc://. False for wildcards
 // (tcp://*:5555), interface names and every other host.

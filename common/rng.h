@@ -18,6 +18,7 @@ enum class SeedPurpose : std::uint64_t {
   kRandomGenome = 1,  // the run's initial random parent
   kMutation = 2,      // the child of a generation
   kEvaluation = 3,    // ODE's own generator (dRandSetSeed) for an evaluation
+  kSpotCheck = 4,     // the master's choice of the results it confirms at random (verify_sample)
 };
 
 // One step of SplitMix64 (Steele, Lea, Flood 2014): a bijective 64-bit mix.

@@ -29,6 +29,14 @@ std::string FormatProgressLine(const ProgressSnapshot& p) {
                   100.0 * static_cast<double>(p.speculative_applied) / static_cast<double>(settled));
     out += line;
   }
+  if (p.confirmed > 0) {
+    std::snprintf(line, sizeof line, " | confirmed by 2 machines: %lld", static_cast<long long>(p.confirmed));
+    out += line;
+  }
+  if (p.self_confirmed > 0) {
+    std::snprintf(line, sizeof line, " | self-confirmed (one machine): %lld", static_cast<long long>(p.self_confirmed));
+    out += line;
+  }
   if (p.cut_off > 0) {
     std::snprintf(line, sizeof line, " | %lld worker%s cut off (%lld disagreement%s)",
                   static_cast<long long>(p.cut_off), p.cut_off == 1 ? "" : "s", static_cast<long long>(p.disagreements),

@@ -19,12 +19,14 @@ struct ProgressSnapshot {
   int speculation_limit = 1;  // evaluations in flight per run now (1: no speculation)
   std::int64_t speculative_applied = 0, speculative_wasted = 0;  // in this session
   std::int64_t cut_off = 0, disagreements = 0;                   // workers cut off, in this session
+  std::int64_t confirmed = 0, self_confirmed = 0;                // results applied confirmed by two machines, by one
   std::string waiting;  // what runs wait for and since when (Scheduler::Waiting), "" if nothing waits
 };
 
 // The line, without a trailing newline. The speculation part appears once anything was evaluated
-// ahead: "useful" is the share of speculative evaluations that were applied; the workers part once a
-// worker was cut off. While something waits, the ETA gives way to "WAITING for ..." (the line's end):
+// ahead: "useful" is the share of speculative evaluations that were applied; the confirmation part
+// once a result was confirmed ("confirmed by 2 machines: N", and "self-confirmed (one machine): M"
+// for the results a lone machine confirmed itself); the workers part once a worker was cut off. While something waits, the ETA gives way to "WAITING for ..." (the line's end):
 // a run that cannot progress is never shown with an estimate.
 std::string FormatProgressLine(const ProgressSnapshot& p);
 

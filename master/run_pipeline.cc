@@ -44,14 +44,20 @@ std::uint64_t EvaluationId(int run_id, std::int64_t ordinal, const RunState& sta
 RunPipeline::RunPipeline(const CampaignConfig& config, VerifyPolicy policy, RunState state)
     : config_(config), policy_(policy), state_(std::move(state)) {}
 
+RunPipeline::Slot RunPipeline::NewSlot(PendingEvaluation pending, std::uint64_t id) const {
+  Slot slot;
+  slot.id = id;
+  slot.pending = std::move(pending);
+  slot.sampled = policy_ == VerifyPolicy::kAdopted && SpotChecked(config_.seed, id, config_.scheduler.verify_sample);
+  return slot;
+}
+
 RunPipeline::Slot* RunPipeline::Mandatory() {
   if (slots_.empty()) {
     std::optional<PendingEvaluation> next = NextEvaluation(config_, state_);
     if (!next) return nullptr;
-    Slot slot;
-    slot.id = EvaluationId(state_.run_id, next->ordinal, state_);
-    slot.pending = std::move(*next);
-    slots_.push_back(std::move(slot));
+    const std::uint64_t id = EvaluationId(state_.run_id, next->ordinal, state_);
+    slots_.push_back(NewSlot(std::move(*next), id));
   }
   Slot& head = slots_.front();
   return head.NeedsWorker() ? &head : nullptr;
@@ -71,9 +77,8 @@ RunPipeline::Slot* RunPipeline::Speculate(int limit) {
   std::optional<PendingEvaluation> predicted =
       ahead == 0 ? NextEvaluation(config_, *basis.state) : PredictedEvaluation(config_, from, ahead);
   if (!predicted) return nullptr;
-  Slot slot;
-  slot.id = EvaluationId(state_.run_id, predicted->ordinal, state_, basis.hypothesis);
-  slot.pending = std::move(*predicted);
+  const std::uint64_t id = EvaluationId(state_.run_id, predicted->ordinal, state_, basis.hypothesis);
+  Slot slot = NewSlot(std::move(*predicted), id);
   slot.speculative = true;
   slot.assumes = basis.answered;
   slots_.push_back(std::move(slot));
@@ -166,10 +171,10 @@ void RunPipeline::Release(std::uint64_t id) {
   if (Slot* slot = Find(id)) slot->dispatched = false;
 }
 
-void RunPipeline::DecideSlot(Slot& slot, const RunState& before, Outcome& outcome) {
-  if (slot.result || slot.answers.empty()) return;
+void RunPipeline::DecideSlot(Slot& slot, const RunState& before, Outcome& outcome, bool keys_name_machines) {
+  if (slot.result || slot.answers.empty() || slot.set_aside) return;
   if (slot.answers.size() == 1) {
-    if (NeedsVerification(policy_, before, slot.answers.front().result)) {
+    if (NeedsVerification(policy_, before, slot.answers.front().result, slot.sampled)) {
       if (!slot.wants_answer) outcome.wants_answer.push_back(slot.id);
       slot.wants_answer = true;
     } else {
@@ -177,21 +182,32 @@ void RunPipeline::DecideSlot(Slot& slot, const RunState& before, Outcome& outcom
     }
     return;
   }
-  const Verdict verdict = Decide(slot.answers);
-  if (verdict.agreed) {
-    slot.result = slot.answers[*verdict.agreed].result;
-    slot.verified = true;
-    slot.wants_answer = false;
+  const Verdict verdict = Decide(slot.answers, keys_name_machines);
+  if (verdict.decided() || !verdict.disagreeing.empty()) {
     outcome.verified.push_back({slot.id, slot.pending.ordinal, slot.answers, verdict});
-  } else if (slot.answers.size() >= kMaxAnswers) {
-    outcome.irreproducible = slot.id;
-  } else {
+  }
+  if (verdict.decided()) {
+    EvaluationResult result = slot.answers[*verdict.agreed].result;
+    // The CPU time that counts is the smallest of the agreeing answers' (each bounded already).
+    for (const Answer& a : slot.answers) {
+      if (SameAnswer(a.result, result)) result.cpu_seconds = std::min(result.cpu_seconds, a.result.cpu_seconds);
+    }
+    slot.result = result;
+    slot.verified = true;
+    slot.self_confirmed = verdict.kind == Verdict::Kind::kSelfConfirmed;
+    slot.wants_answer = false;
+  } else if (verdict.kind == Verdict::Kind::kSetAside) {
+    slot.set_aside = true;
+    slot.wants_answer = false;
+    outcome.set_aside = slot.id;
+  } else if (verdict.disagreeing.empty()) {  // (a worker contradicting itself: asked again once it is forgotten)
     if (!slot.wants_answer) outcome.wants_answer.push_back(slot.id);
     slot.wants_answer = true;
   }
 }
 
-RunPipeline::Outcome RunPipeline::Offer(std::uint64_t id, const Answer& answer, const OnApplied& on_applied) {
+RunPipeline::Outcome RunPipeline::Offer(std::uint64_t id, const Answer& answer, const OnApplied& on_applied,
+                                        bool keys_name_machines) {
   Outcome outcome;
   const std::optional<std::size_t> index = IndexOf(id);
   if (!index || slots_[*index].result) {  // voided, unknown, or already decided
@@ -206,14 +222,14 @@ RunPipeline::Outcome RunPipeline::Offer(std::uint64_t id, const Answer& answer, 
   // Decided ahead of time if it is not the head (against the state it will be applied to, as far as
   // the window tells), and again when it is.
   Basis before = BasisBefore(*index);  // (for the head: no copy, the run's state)
-  DecideSlot(*slot, before.state ? *before.state : state_, outcome);
+  DecideSlot(*slot, before.state ? *before.state : state_, outcome, keys_name_machines);
   // Apply the head while it is decided; after a result that changes the run, or one a prediction
   // assumed, keep only the slots whose input is still the sequential climber's.
   while (!slots_.empty() && slots_.front().result) {
     Slot& front = slots_.front();
     if (!front.verified) {  // decided ahead of time (one answer): decided again against this state
       front.result.reset();
-      DecideSlot(front, state_, outcome);
+      DecideSlot(front, state_, outcome, keys_name_machines);
       if (!front.result) break;  // this state asks for a confirmation
     }
     Slot head = std::move(front);
@@ -243,7 +259,12 @@ RunPipeline::Outcome RunPipeline::Offer(std::uint64_t id, const Answer& answer, 
         break;
       }
     }
-    if (on_applied) on_applied(Applied{std::move(head.pending), *head.result, t, head.speculative, worker}, state_);
+    const Confirmation confirmation = !head.verified        ? Confirmation::kUnconfirmed
+                                      : head.self_confirmed ? Confirmation::kSelfConfirmed
+                                                            : Confirmation::kConfirmed;
+    if (on_applied) {
+      on_applied(Applied{std::move(head.pending), *head.result, t, head.speculative, worker, confirmation}, state_);
+    }
     if (keep < slots_.size()) DiscardFrom(keep, outcome);
   }
   // An answer that will change the run, in ahead of its turn (or waiting for its confirmation):
@@ -265,6 +286,7 @@ std::vector<std::uint64_t> RunPipeline::ForgetAnswersOf(const std::string& worke
     if (slot.answers.size() == before) continue;
     slot.result.reset();
     slot.wants_answer = false;
+    slot.set_aside = false;
     if (!slot.answers.empty()) {
       slot.wants_answer = true;
       wanting.push_back(slot.id);

@@ -17,9 +17,10 @@
 // discards at once the slots after it, which were predicted assuming it would not.
 //
 // Verification (master/verification.h): a slot's first answer is applied only if the policy does
-// not ask for a confirmation; otherwise the slot wants another answer, from another worker, and is
-// applied once two agree (the slot is then `verified`). Verification is decided again when a slot
-// reaches the head, against the state it is applied to.
+// not ask for a confirmation (and the spot check did not pick the slot); otherwise the slot wants
+// another answer, from another machine, and is applied once Decide decides it (the slot is then
+// `verified`); a slot Decide sets aside holds its run until the master is restarted. Verification is
+// decided again when a slot reaches the head, against the state it is applied to.
 // No I/O and no clocks: the scheduler leases slots to workers and records what Offer returns.
 #pragma once
 
@@ -36,6 +37,10 @@
 #include "master/verification.h"
 
 namespace chainlab {
+
+// How an applied result was confirmed: not at all (the policy did not ask), by two machines, or by a
+// lone machine only (verification.h).
+enum class Confirmation { kUnconfirmed, kConfirmed, kSelfConfirmed };
 
 // The id of a run's evaluation on the wire: a hash of (run, evaluation ordinal, the number of
 // decisions the run had made: adoptions + successes + easings, and `hypothesis`: 0 for a
@@ -55,7 +60,10 @@ class RunPipeline {
     bool dispatched = false;   // its first answer is being computed by a worker
     std::vector<Answer> answers;
     std::optional<EvaluationResult> result;  // the answer to apply, once decided
-    bool verified = false;                   // decided by two agreeing answers
+    bool verified = false;                   // decided by agreeing answers (Decide)
+    bool self_confirmed = false;             // ... of one lone machine only
+    bool sampled = false;                    // picked by the spot check (scheduler.verify_sample)
+    bool set_aside = false;                  // kMaxAnswers answers and no decision: the run waits
     bool wants_answer = false;               // verification asks for one more answer, from another worker
     // The slots before it whose answers its prediction assumed (the basis) and that are not applied
     // yet: it is checked again (ValidPrefix) as each of them is applied.
@@ -71,11 +79,12 @@ class RunPipeline {
     Transition transition;
     bool speculative = false;  // it had been evaluated ahead
     std::string worker;        // who computed it (the first agreeing worker when verified)
+    Confirmation confirmation = Confirmation::kUnconfirmed;
   };
   // Called for each applied result, in order, with the run's state right after it.
   using OnApplied = std::function<void(const Applied&, const RunState& after)>;
 
-  // A verification decided (Decide found agreement).
+  // A verdict that decided a slot, or named workers to cut off (a worker contradicting itself).
   struct Verified {
     std::uint64_t id;
     std::int64_t ordinal;
@@ -88,8 +97,8 @@ class RunPipeline {
     std::vector<Slot> discarded;                  // voided slots (cancel their leases; wasted if answered)
     bool finished = false;                        // the run's budget is spent: it is done now
     std::vector<std::uint64_t> wants_answer;      // slots that now want one more answer
-    std::vector<Verified> verified;               // verifications decided by this answer
-    std::optional<std::uint64_t> irreproducible;  // kMaxAnswers answers and no two agree
+    std::vector<Verified> verified;               // verdicts reached by this answer (above)
+    std::optional<std::uint64_t> set_aside;       // a slot set aside by this answer (Decide)
   };
 
   RunPipeline(const CampaignConfig& config, VerifyPolicy policy, RunState state);
@@ -117,7 +126,8 @@ class RunPipeline {
   // The first answer of slot `id` is no longer being computed (its lease expired, its worker left).
   void Release(std::uint64_t id);
   // Records `answer` for slot `id`, decides what it can, and applies what can be applied (above).
-  Outcome Offer(std::uint64_t id, const Answer& answer, const OnApplied& on_applied);
+  // `keys_name_machines`: as for Decide (the allow-list has more than one key).
+  Outcome Offer(std::uint64_t id, const Answer& answer, const OnApplied& on_applied, bool keys_name_machines = false);
   // Drops the answers `worker` gave that are not applied yet (it was cut off). Returns the slots
   // that want one more answer now; slots left with no answer need a worker again (NeedsWorker).
   std::vector<std::uint64_t> ForgetAnswersOf(const std::string& worker);
@@ -152,7 +162,9 @@ class RunPipeline {
   void DiscardFrom(std::size_t from, Outcome& outcome);
   // Decides slot `slot` from its answers against `before` (the state it will be applied to, as far
   // as known: BasisBefore ahead of time); records what happened in `outcome`.
-  void DecideSlot(Slot& slot, const RunState& before, Outcome& outcome);
+  void DecideSlot(Slot& slot, const RunState& before, Outcome& outcome, bool keys_name_machines);
+  // A new slot for `pending` with `id`, the spot check drawn for it.
+  Slot NewSlot(PendingEvaluation pending, std::uint64_t id) const;
 
   const CampaignConfig& config_;
   VerifyPolicy policy_;

@@ -169,6 +169,8 @@ void Scheduler::PrintProgress(Clock::time_point now) {
   p.speculative_wasted = speculative_wasted_;
   p.cut_off = cut_off_;
   p.disagreements = disagreements_;
+  p.confirmed = confirmed_;
+  p.self_confirmed = self_confirmed_;
   p.waiting = Waiting();
   std::fprintf(stderr, "%s\n", FormatProgressLine(p).c_str());
   last_progress_ = now;

@@ -28,37 +28,34 @@ void Scheduler::DispatchReplicas(int prefetch, std::map<std::string, wire::Envel
     const auto [run_id, id] = wanted_.front();
     wanted_.pop_front();
     const RunPipeline::Slot* slot = queue_.run(run_id).Find(id);
-    if (slot == nullptr || slot->result || !slot->wants_answer) {  // voided or decided since
-      waits_.erase(id);
+    if (slot == nullptr || slot->result || !slot->wants_answer) {  // voided or decided since (or set aside)
+      if (slot == nullptr || !slot->set_aside) waits_.erase(id);
       continue;
     }
-    std::vector<std::string> answered;
-    for (const Answer& a : slot->answers) answered.push_back(a.worker);
+    // Who answered it, and who holds it now: the next answer must come from someone else.
+    std::vector<Answer> answered = slot->answers;
+    bool disputed = false;
+    for (const Answer& a : slot->answers) disputed = disputed || !SameAnswer(a.result, slot->answers.front().result);
     bool outstanding = false;
     auto [begin, end] = leases_.equal_range(id);
     for (auto it = begin; it != end; ++it) {
       outstanding = outstanding || it->second.replica;
-      if (Worker* w = pool_.Find(it->second.worker)) answered.push_back(w->record.worker_id);
+      if (Worker* w = pool_.Find(it->second.worker)) answered.push_back(SourceOf(*w));
     }
     if (outstanding) continue;  // one more answer is on its way already
-    bool alone = false;
-    Worker* verifier = pool_.ChooseVerifier(answered, prefetch, &alone);
+    bool lone = false;
+    Worker* verifier = pool_.ChooseVerifier(answered, disputed, keys_name_machines_, prefetch, &lone);
     if (verifier == nullptr) {
       waiting.push_back({run_id, id});
-      if (!pool_.CanVerify(answered)) NoteWait(run_id, id, *slot);
+      if (!pool_.CanVerify(answered, disputed, keys_name_machines_)) NoteWait(run_id, id, *slot);
       else waits_.erase(id);  // an eligible worker is busy: a queue, not a wait
       continue;
     }
     waits_.erase(id);
-    if (alone && alone_warned_++ == 0) {
-      spdlog::warn(
-          "verification with one evaluator connected: results are confirmed by the same evaluator "
-          "(this catches a flaky machine, not a broken build; connect more workers for more)");
-    }
     wire::EvaluationRequest* request = requests[verifier->identity].mutable_request();
     // A confirmation holds its run up: the worker evaluates it before the items it holds ahead.
     AddItem(request, run_id, *slot, /*speculative=*/false);
-    leases_.emplace(id, Lease{run_id, verifier->identity, LeaseDeadline(*slot), /*replica=*/true, alone});
+    leases_.emplace(id, Lease{run_id, verifier->identity, LeaseDeadline(*slot), /*replica=*/true, lone});
     ++verifier->in_flight;
   }
   wanted_ = std::move(waiting);
@@ -66,14 +63,19 @@ void Scheduler::DispatchReplicas(int prefetch, std::map<std::string, wire::Envel
 
 void Scheduler::NoteWait(int run_id, std::uint64_t id, const RunPipeline::Slot& slot) {
   if (waits_.count(id) > 0) return;
-  std::vector<std::string> workers;
+  std::vector<std::string> machines;
+  bool disputed = false;
   for (const Answer& a : slot.answers) {
-    if (std::find(workers.begin(), workers.end(), a.worker) == workers.end()) workers.push_back(a.worker);
+    disputed = disputed || !SameAnswer(a.result, slot.answers.front().result);
+    const std::string name = a.machine + (a.key.empty() ? "" : " (key " + a.key.substr(0, 8) + "...)");
+    if (std::find(machines.begin(), machines.end(), name) == machines.end()) machines.push_back(name);
   }
   std::string names;
-  for (const std::string& w : workers) names += (names.empty() ? "" : " and ") + w;
-  const std::string what = workers.size() >= 2 ? "a worker other than " + names + " to decide between their answers"
-                                               : "a worker other than " + names + " to confirm its answer";
+  for (const std::string& m : machines) names += (names.empty() ? "" : " and ") + m;
+  const std::string what = !disputed ? "a machine other than " + names + " to confirm its answer"
+                           : machines.size() >= 2
+                               ? "a third machine (other than " + names + ") to decide between their answers"
+                               : "another worker of machine " + names + " to decide between its workers' answers";
   waits_[id] = Wait{run_id, UnixSeconds(), what};
   spdlog::warn("run {} waits for {}", run_id, what);
 }

@@ -24,6 +24,7 @@
 
 #include "common/result_rules.h"
 #include "common/clock.h"
+#include "master/cpu_bound.h"
 #include "master/progress.h"
 #include "master/run_queue.h"
 #include "master/scheduler.h"
@@ -66,7 +67,7 @@ struct Lease {
   std::string worker;  // identity
   Clock::time_point deadline;
   bool replica = false;
-  bool alone = false;  // a replica asked of the worker that answered already (no other connected)
+  bool lone = false;  // a replica asked of the machine that answered already (no other connected)
 };
 
 // An evaluation that no connected worker can confirm (see Scheduler::Waiting).
@@ -184,11 +185,16 @@ class Scheduler {
   // answer of a former holder (ignored), or one it was never given (refused: not_leased).
   void HandleUnleased(const std::string& identity, const wire::EvaluationResult& wire_result);
 
-  // A verification decided: the agreeing workers are confirmed; each disagreeing one is recorded
-  // and cut off.
+  // A verdict: the agreeing workers are counted confirmed (or self-confirmed); each disagreeing
+  // one (outvoted, or contradicting itself) is recorded and cut off, and its answers forgotten.
   void Verified(int run_id, const RunPipeline::Verified& v);
 
-  void Irreproducible(int run_id, std::uint64_t id);
+  // An evaluation Decide set aside (kMaxAnswers answers, no decision): its run waits, the answers
+  // are recorded (disagreements, "no agreement") and the machines named; the master goes on.
+  void SetAside(int run_id, std::uint64_t id);
+
+  // The answer a result of connected worker `worker` makes (who it is, its result, CPU bounded).
+  Answer AnswerOf(const Worker& worker, const EvaluationResult& result, bool lone) const;
 
   // The counts of a worker by id: the connected one's, or a record of their own (it left).
   WorkerCounts& CountFor(const std::string& worker_id);
@@ -275,7 +281,10 @@ class Scheduler {
   double no_workers_since_ = 0;                                // Unix seconds; when the pool last became empty
   std::int64_t applied_ = 0, speculative_applied_ = 0, speculative_wasted_ = 0;
   std::int64_t cut_off_ = 0, disagreements_ = 0;
-  int alone_warned_ = 0;
+  int lone_warned_ = 0;
+  bool keys_name_machines_ = false;  // the allow-list holds more than one key (verification.h)
+  CpuBound cpu_bound_;
+  std::int64_t confirmed_ = 0, self_confirmed_ = 0;  // results applied, in this session
   std::int64_t start_steps_ = 0;
   Status fatal_;
   Clock::time_point start_, last_commit_, last_progress_, last_record_, last_allow_poll_;

@@ -2,12 +2,14 @@
 // decoding, refusing, hello.
 #include "master/scheduler_impl.h"
 
+#include "common/net_address.h"
+
 namespace chainlab::scheduling {
 
 Status Scheduler::LoadCutOffWorkers() {
   auto workers = store_.WorkerTotals();
   if (!workers.ok()) return workers.status();
-  for (const CutOffWorker& w : workers.value().cut_off) pool_.MarkCutOff(w.worker_id, w.public_key);
+  for (const CutOffWorker& w : workers.value().cut_off) pool_.MarkCutOff(w.worker_id, w.public_key, w.peer_address);
   if (!workers.value().cut_off.empty()) {
     spdlog::info("{} worker(s) cut off in earlier sessions stay cut off", workers.value().cut_off.size());
   }
@@ -17,7 +19,8 @@ Status Scheduler::LoadCutOffWorkers() {
 Status Scheduler::SetUpCurve() {
   if (!options_.curve) return Status::Ok();
   zap_ = std::make_unique<ZapHandler>(context_, options_.curve->allowed);
-  for (const std::string& key : pool_.cut_off_keys()) zap_->Deny(key);
+  keys_name_machines_ = options_.curve->allowed.size() > 1;
+  for (const auto& [key, machine] : pool_.cut_off_keys()) zap_->Deny(key, machine);
   if (!options_.curve->allow_path.empty()) allow_signature_ = AllowListSignature(options_.curve->allow_path);
   if (Status s = zap_->Bind(); !s.ok()) return s;
   try {
@@ -60,10 +63,14 @@ void Scheduler::WatchAllowList(Clock::time_point now) {
     return;
   }
   zap_->SetAllowed(allowed.value());
+  keys_name_machines_ = allowed.value().size() > 1;
   spdlog::info("--allow {} changed: {} worker key(s) allowed now", options_.curve->allow_path, allowed.value().size());
   std::vector<std::string> removed;
   for (const auto& [identity, worker] : pool_.connected()) {
-    if (!worker.record.public_key.empty() && !zap_->Allowed(worker.record.public_key)) removed.push_back(identity);
+    if (!worker.record.public_key.empty() &&
+        !zap_->Allowed(worker.record.public_key, MachineOfAddress(worker.record.peer_address))) {
+      removed.push_back(identity);
+    }
   }
   for (const std::string& identity : removed) CutOff(identity, "its CURVE key was removed from the allow-list");
 }
@@ -194,7 +201,7 @@ void Scheduler::HandleHello(const std::string& identity, const wire::Hello& hell
     return RefuseAtDoor(identity, hello, wire::REJECT_BAD_HELLO, DoorRefusal::kBadHello,
                         "hello with capacity " + std::to_string(hello.capacity()) + " or an empty worker id");
   }
-  if (pool_.IsCutOffWorker(hello.worker_id()) || pool_.IsCutOffKey(key)) {
+  if (pool_.IsCutOffWorker(hello.worker_id()) || pool_.IsCutOffKey(key, MachineOfAddress(peer))) {
     if (const int count = cut_off_log_.Occurred(hello.worker_id())) {
       spdlog::warn("refused worker {} ({}): it was cut off{}", hello.worker_id(), hello.host(),
                    count > 1 ? " (" + std::to_string(count) + " attempts since the last report)" : "");

@@ -2,6 +2,8 @@
 // cancelling voided work.
 #include "master/scheduler_impl.h"
 
+#include "common/net_address.h"
+
 namespace chainlab::scheduling {
 
 Scheduler::LeaseMap::iterator Scheduler::FindLease(std::uint64_t id, const std::string& identity) {
@@ -47,16 +49,26 @@ void Scheduler::DropWorker(const std::string& identity, const std::string& why) 
 void Scheduler::CutOff(const std::string& identity, const std::string& reason) {
   Worker* worker = pool_.Find(identity);
   if (worker == nullptr) return;
-  const std::string worker_id = worker->record.worker_id;
-  spdlog::warn("cut off worker {} (host {}{}): {}", worker_id, worker->record.host,
-               worker->record.public_key.empty() ? "" : ", CURVE key " + worker->record.public_key, reason);
-  Reject(identity, wire::REJECT_CUT_OFF, "cut off: " + reason, true);
-  store_.RecordCutOff(worker_id, reason);
-  pool_.MarkCutOff(*worker);
-  if (zap_ && !worker->record.public_key.empty()) zap_->Deny(worker->record.public_key);
-  for (const auto& wanting : queue_.ForgetAnswersOf(worker_id)) wanted_.push_back(wanting);
-  DropWorker(identity, "cut off");
-  ++cut_off_;
+  // With a key, every connection of that key from that machine goes with it.
+  const std::vector<std::string> connections = pool_.SameCulprit(*worker);
+  const std::string key = worker->record.public_key, machine = MachineOfAddress(worker->record.peer_address);
+  const std::string name = worker->record.worker_id;  // (worker is gone once its connection is dropped)
+  if (zap_ && !key.empty()) zap_->Deny(key, machine);
+  for (const std::string& each : connections) {
+    Worker* w = pool_.Find(each);
+    if (w == nullptr) continue;
+    const std::string worker_id = w->record.worker_id;
+    const std::string why =
+        each == identity ? reason : "the same CURVE key from the same machine as " + name + ", which was cut off: " + reason;
+    spdlog::warn("cut off worker {} (machine {}{}): {}", worker_id, MachineOfAddress(w->record.peer_address),
+                 w->record.public_key.empty() ? "" : ", CURVE key " + w->record.public_key, why);
+    Reject(each, wire::REJECT_CUT_OFF, "cut off: " + why, true);
+    store_.RecordCutOff(worker_id, why);
+    pool_.MarkCutOff(*w);
+    for (const auto& wanting : queue_.ForgetAnswersOf(worker_id)) wanted_.push_back(wanting);
+    DropWorker(each, "cut off");
+    ++cut_off_;
+  }
 }
 
 void Scheduler::Refuse(const std::string& identity, LeaseMap::iterator lease, const ResultViolation& violation,
@@ -96,15 +108,21 @@ void Scheduler::HandleResult(const std::string& identity, const wire::Evaluation
   worker->conduct.Valid();
   ++worker->counts.accepted;
   --worker->in_flight;
-  const bool alone = lease->second.alone;
+  const Answer answer = AnswerOf(*worker, result, lease->second.lone);
   leases_.erase(lease);
-  const RunPipeline::Outcome outcome =
-      queue_.Offer(run_id, id, Answer{worker->record.worker_id, result, alone},
-                   [&](const RunPipeline::Applied& a, const RunState& after) {
-                     store_.RecordTransition(config_, after, a.pending, a.result, a.transition, a.worker);
-                     ++applied_;
-                     if (a.speculative) ++speculative_applied_;
-                   });
+  const RunPipeline::Outcome outcome = queue_.Offer(
+      run_id, id, answer,
+      [&](const RunPipeline::Applied& a, const RunState& after) {
+        store_.RecordTransition(config_, after, a.pending, a.result, a.transition, a.worker);
+        ++applied_;
+        if (a.speculative) ++speculative_applied_;
+        switch (a.confirmation) {
+          case Confirmation::kUnconfirmed: CountFor(a.worker).AddUnconfirmed(run_id, a.pending.ordinal); break;
+          case Confirmation::kConfirmed: ++confirmed_; break;
+          case Confirmation::kSelfConfirmed: ++self_confirmed_; break;
+        }
+      },
+      keys_name_machines_);
   if (outcome.stale) return;
   for (const RunPipeline::Slot& voided : outcome.discarded) {
     ++speculative_wasted_;
@@ -113,8 +131,16 @@ void Scheduler::HandleResult(const std::string& identity, const wire::Evaluation
   if (!outcome.discarded.empty()) store_.RecordRunState(queue_.run(run_id).state());
   for (std::uint64_t wanting : outcome.wants_answer) wanted_.push_back({run_id, wanting});
   for (const RunPipeline::Verified& v : outcome.verified) Verified(run_id, v);
-  if (outcome.irreproducible) Irreproducible(run_id, *outcome.irreproducible);
+  if (outcome.set_aside) SetAside(run_id, *outcome.set_aside);
   SendCancels();
+}
+
+Answer Scheduler::AnswerOf(const Worker& worker, const EvaluationResult& result, bool lone) const {
+  Answer answer = SourceOf(worker);
+  answer.result = result;
+  answer.result.cpu_seconds = cpu_bound_.Clamp(result.cpu_seconds, result.steps_simulated);
+  answer.lone = lone;
+  return answer;
 }
 
 void Scheduler::HandleUnleased(const std::string& identity, const wire::EvaluationResult& wire_result) {
@@ -139,49 +165,81 @@ void Scheduler::HandleUnleased(const std::string& identity, const wire::Evaluati
 }
 
 void Scheduler::Verified(int run_id, const RunPipeline::Verified& v) {
+  const Verdict& verdict = v.verdict;
   std::string agreed_by;
-  for (const std::string& w : v.verdict.agreeing) agreed_by += (agreed_by.empty() ? "" : ",") + w;
-  for (const std::string& w : v.verdict.agreeing) CountFor(w).verified += 1;
-  const EvaluationResult& agreed = v.answers[*v.verdict.agreed].result;
-  for (const std::string& loser : v.verdict.disagreeing) {
+  for (const std::string& w : verdict.agreeing) agreed_by += (agreed_by.empty() ? "" : ",") + w;
+  for (const std::string& w : verdict.agreeing) {
+    if (verdict.kind == Verdict::Kind::kSelfConfirmed) CountFor(w).self_confirmed += 1;
+    else CountFor(w).verified += 1;
+  }
+  std::optional<EvaluationResult> agreed;
+  if (verdict.decided()) agreed = v.answers[*verdict.agreed].result;
+  if (verdict.decided()) {  // (a lone machine's own word teaches the bound too: it decides everything there anyway)
+    double cpu = agreed->cpu_seconds;
     for (const Answer& a : v.answers) {
-      if (a.worker != loser || SameAnswer(a.result, agreed)) continue;
-      store_.RecordDisagreement({run_id, v.ordinal, loser, a.result, agreed, agreed_by});
-      spdlog::warn(
-          "run {}, evaluation {}: worker {} answered fitness {:.17g} (success {}, step {}, {} steps); {} "
-          "agreed on {:.17g} (success {}, step {}, {} steps)",
-          run_id, v.ordinal, loser, a.result.fitness, a.result.success, a.result.first_success_step,
-          a.result.steps_simulated, agreed_by, agreed.fitness, agreed.success, agreed.first_success_step,
-          agreed.steps_simulated);
-      break;
+      if (SameAnswer(a.result, *agreed)) cpu = std::min(cpu, a.result.cpu_seconds);
     }
+    cpu_bound_.Learn(cpu, agreed->steps_simulated);
+  }
+  if (verdict.kind == Verdict::Kind::kSelfConfirmed && lone_warned_++ == 0) {
+    spdlog::warn(
+        "results confirmed by one machine only (self-confirmed): no other machine is connected; this catches a "
+        "flaky process, not a lie or a broken build (docs/verification.md)");
+  }
+  for (const std::string& loser : verdict.disagreeing) {
+    std::string answered;
+    for (const Answer& a : v.answers) {
+      if (a.worker != loser || (agreed && SameAnswer(a.result, *agreed))) continue;
+      DisagreementRecord record{run_id, v.ordinal, loser, a.result, agreed, agreed_by, ""};
+      if (!agreed) record.outcome = "contradicted itself";
+      store_.RecordDisagreement(record);
+      char line[160];
+      std::snprintf(line, sizeof line, "%sfitness %.17g (success %d, step %d, %d steps)", answered.empty() ? "" : "; ",
+                    a.result.fitness, a.result.success ? 1 : 0, a.result.first_success_step, a.result.steps_simulated);
+      answered += line;
+    }
+    spdlog::warn("run {}, evaluation {}: worker {} answered {}; {}", run_id, v.ordinal, loser, answered,
+                 agreed ? fmt::format("{} agreed on fitness {:.17g} (success {}, step {}, {} steps)", agreed_by,
+                                      agreed->fitness, agreed->success, agreed->first_success_step,
+                                      agreed->steps_simulated)
+                        : std::string("its own answers differ"));
     CountFor(loser).disagreements += 1;
     ++disagreements_;
+    const std::string why = agreed ? "its answer to run " + std::to_string(run_id) + ", evaluation " +
+                                         std::to_string(v.ordinal) + " differed from the one " + agreed_by +
+                                         " agreed on"
+                                   : "its answers to run " + std::to_string(run_id) + ", evaluation " +
+                                         std::to_string(v.ordinal) + " differ from each other";
     if (const std::string identity = IdentityOf(loser); !identity.empty()) {
-      CutOff(identity, "its answer to run " + std::to_string(run_id) + ", evaluation " + std::to_string(v.ordinal) +
-                           " differed from the one " + agreed_by + " agreed on");
-    } else {  // gone already: recorded, and refused if it comes back
-      store_.RecordCutOff(loser, "disagreed with " + agreed_by + " (run " + std::to_string(run_id) + ")");
-      pool_.MarkCutOff(loser, "");
+      CutOff(identity, why);
+    } else {  // gone already: recorded, refused if it comes back, and its answers forgotten
+      store_.RecordCutOff(loser, why);
+      std::string key, address;
+      for (const Answer& a : v.answers) {
+        if (a.worker == loser) key = a.key, address = a.machine;
+      }
+      pool_.MarkCutOff(loser, key, address);  // (a machine names itself: MachineOfAddress keeps it)
+      if (zap_ && !key.empty()) zap_->Deny(key, MachineOfAddress(address));
+      for (const auto& wanting : queue_.ForgetAnswersOf(loser)) wanted_.push_back(wanting);
     }
   }
 }
 
-void Scheduler::Irreproducible(int run_id, std::uint64_t id) {
+void Scheduler::SetAside(int run_id, std::uint64_t id) {
   const RunPipeline::Slot* slot = queue_.run(run_id).Find(id);
   std::string answers;
   for (const Answer& a : slot->answers) {
-    char line[160];
-    std::snprintf(line, sizeof line, "%s%s: fitness %.17g, %d steps", answers.empty() ? "" : "; ", a.worker.c_str(),
-                  a.result.fitness, a.result.steps_simulated);
+    char line[200];
+    std::snprintf(line, sizeof line, "%s%s (machine %s): fitness %.17g, %d steps", answers.empty() ? "" : "; ",
+                  a.worker.c_str(), a.machine.c_str(), a.result.fitness, a.result.steps_simulated);
     answers += line;
-    store_.RecordDisagreement({run_id, slot->pending.ordinal, a.worker, a.result, std::nullopt, ""});
+    store_.RecordDisagreement({run_id, slot->pending.ordinal, a.worker, a.result, std::nullopt, "", ""});
   }
-  fatal_ = Status::Internal("run " + std::to_string(run_id) + ", evaluation " + std::to_string(slot->pending.ordinal) +
-                            ": " + std::to_string(slot->answers.size()) +
-                            " answers from different workers and no two agree (" + answers +
-                            "): the evaluation does not reproduce on these machines (another ODE build or libm?)");
-  spdlog::error("{}", fatal_.message());
+  const std::string what = "nothing: evaluation " + std::to_string(slot->pending.ordinal) + " was set aside, " +
+                           std::to_string(slot->answers.size()) + " answers and no decision (" + answers +
+                           "); check those machines (chainlab worker --check), then restart the master";
+  waits_[id] = Wait{run_id, UnixSeconds(), what};
+  spdlog::error("run {} waits for {}", run_id, what);
 }
 
 Worker* Scheduler::ConnectedById(const std::string& worker_id) {

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 
+#include "common/net_address.h"
+
 namespace chainlab {
 
 Worker* WorkerPool::Find(const std::string& identity) {
@@ -26,58 +28,91 @@ int WorkerPool::TotalSlots() const {
   return slots;
 }
 
-Worker* WorkerPool::ChooseVerifier(const std::vector<std::string>& answered, int prefetch, bool* alone) {
-  *alone = false;
-  auto answered_by = [&](const Worker& w) {
-    return std::find(answered.begin(), answered.end(), w.record.worker_id) != answered.end();
+Answer SourceOf(const Worker& worker) {
+  Answer a;
+  a.worker = worker.record.worker_id;
+  a.machine = MachineOfAddress(worker.record.peer_address);
+  a.key = worker.record.public_key;
+  return a;
+}
+
+const Worker* WorkerPool::Pick(const std::vector<Answer>& answered, bool disputed, bool keys_name_machines,
+                               int prefetch, bool need_room, bool* lone) const {
+  *lone = false;
+  auto other_machine = [&](const Worker& w) {
+    const Answer me = SourceOf(w);
+    return std::all_of(answered.begin(), answered.end(),
+                       [&](const Answer& a) { return OtherMachines(me, a, keys_name_machines); });
   };
-  // Hosts and groups of the workers that answered.
-  std::set<std::string> hosts, groups;
+  const bool another_connected = std::any_of(connected_.begin(), connected_.end(),
+                                             [&](const auto& entry) { return other_machine(entry.second); });
+  bool one_machine = true;
+  for (const Answer& a : answered) {
+    for (const Answer& b : answered) one_machine = one_machine && !OtherMachines(a, b, keys_name_machines);
+  }
+  auto culprit_answered = [&](const Worker& w) {
+    const std::string culprit = SourceOf(w).Culprit();
+    return std::any_of(answered.begin(), answered.end(), [&](const Answer& a) { return a.Culprit() == culprit; });
+  };
+  // Another worker of this machine that has not answered: the evaluation waits for it (if it is
+  // busy) rather than asking one that answered (which would confirm only itself).
+  const bool fresh_connected = std::any_of(connected_.begin(), connected_.end(),
+                                           [&](const auto& entry) { return !culprit_answered(entry.second); });
+  std::set<std::string> groups;
   for (const auto& [identity, w] : connected_) {
-    if (answered_by(w)) {
-      hosts.insert(w.record.host);
-      groups.insert(w.record.group);
+    for (const Answer& a : answered) {
+      if (a.worker == w.record.worker_id) groups.insert(w.record.group);
     }
   }
-  Worker* best = nullptr;
+  const Worker* best = nullptr;
   int best_score = -1;
-  for (auto& [identity, w] : connected_) {
-    if (answered_by(w) || w.in_flight > w.slots() * (1 + prefetch)) continue;
-    // 3: another host; 2: another `chainlab worker` on a host that answered; 1: another process.
-    const int score = !hosts.count(w.record.host)                                 ? 3
-                      : (w.record.group.empty() || !groups.count(w.record.group)) ? 2
-                                                                                  : 1;
+  for (const auto& [identity, w] : connected_) {
+    if (need_room && w.in_flight > w.slots() * (1 + prefetch)) continue;
+    const bool worker_answered = std::any_of(answered.begin(), answered.end(),
+                                             [&](const Answer& a) { return a.worker == w.record.worker_id; });
+    int score;
+    if (other_machine(w)) score = 5;                     // another machine: it confirms
+    else if (another_connected || !one_machine) continue;  // wait for one (a third, if disputed)
+    else if (!culprit_answered(w)) score = (w.record.group.empty() || !groups.count(w.record.group)) ? 4 : 3;
+    else if (disputed || fresh_connected) continue;  // asking one that answered again decides nothing
+    else score = worker_answered ? 1 : 2;
     if (score > best_score) {
       best = &w;
       best_score = score;
     }
   }
-  if (best != nullptr) return best;
-  if (connected_.size() == 1) {  // alone: the one evaluator there is answers again
-    Worker& only = connected_.begin()->second;
-    if (answered_by(only) && only.in_flight <= only.slots() * (1 + prefetch)) {
-      *alone = true;
-      return &only;
-    }
-  }
-  return nullptr;
+  *lone = best != nullptr && best_score < 5;
+  return best;
 }
 
-bool WorkerPool::CanVerify(const std::vector<std::string>& answered) const {
-  if (connected_.size() == 1) return true;  // alone: it answers again
-  return std::any_of(connected_.begin(), connected_.end(), [&](const auto& entry) {
-    return std::find(answered.begin(), answered.end(), entry.second.record.worker_id) == answered.end();
-  });
+Worker* WorkerPool::ChooseVerifier(const std::vector<Answer>& answered, bool disputed, bool keys_name_machines,
+                                   int prefetch, bool* lone) {
+  return const_cast<Worker*>(Pick(answered, disputed, keys_name_machines, prefetch, true, lone));
+}
+
+bool WorkerPool::CanVerify(const std::vector<Answer>& answered, bool disputed, bool keys_name_machines) const {
+  bool lone = false;
+  return Pick(answered, disputed, keys_name_machines, 0, false, &lone) != nullptr;
+}
+
+std::vector<std::string> WorkerPool::SameCulprit(const Worker& worker) const {
+  const std::string culprit = SourceOf(worker).Culprit();
+  std::vector<std::string> out;
+  for (const auto& [identity, w] : connected_) {
+    if (SourceOf(w).Culprit() == culprit) out.push_back(identity);
+  }
+  return out;
 }
 
 void WorkerPool::MarkCutOff(const Worker& worker) {
   cut_identities_.insert(worker.identity);
-  MarkCutOff(worker.record.worker_id, worker.record.public_key);
+  MarkCutOff(worker.record.worker_id, worker.record.public_key, worker.record.peer_address);
 }
 
-void WorkerPool::MarkCutOff(const std::string& worker_id, const std::string& public_key) {
+void WorkerPool::MarkCutOff(const std::string& worker_id, const std::string& public_key,
+                            const std::string& peer_address) {
   cut_ids_.insert(worker_id);
-  if (!public_key.empty()) cut_keys_.insert(public_key);
+  if (!public_key.empty()) cut_keys_.insert({public_key, MachineOfAddress(peer_address)});
 }
 
 }  // namespace chainlab

@@ -1,5 +1,6 @@
 // The workers the scheduler knows: the connected ones (by ZeroMQ routing id), what each holds and
-// how it behaved since the last record, and the ones it cut off (docs/verification.md). No sockets
+// how it behaved since the last record, and the ones it cut off (docs/verification.md). A worker's
+// machine is the address its connection came from, not the host it names itself. No sockets
 // and no clocks of its own: the scheduler passes the time in.
 #pragma once
 
@@ -12,6 +13,7 @@
 #include <vector>
 
 #include "common/result_rules.h"
+#include "master/verification.h"
 #include "master/worker_conduct.h"
 #include "store/store.h"
 
@@ -28,6 +30,9 @@ struct Worker {
   int slots() const { return record.capacity; }
 };
 
+// Who `worker` is, as verification counts it: an Answer without a result (worker id, machine, key).
+Answer SourceOf(const Worker& worker);
+
 class WorkerPool {
  public:
   // The connected worker with this routing id, or nullptr.
@@ -42,28 +47,49 @@ class WorkerPool {
   int size() const { return static_cast<int>(connected_.size()); }
   int TotalSlots() const;
 
-  // The connected worker, with room for one more item, most different from every worker in
-  // `answered` (worker ids): another host first, then another `chainlab worker` (group), then any
-  // other evaluator; nullptr if none has room. A confirmation may be queued one item beyond a
-  // worker's room (in_flight <= slots * (1 + prefetch)): the worker evaluates it before the
-  // speculative items it holds, so the run waits one evaluation at most. With `alone` set, the only
-  // connected worker is one of `answered` (it is asked again).
-  Worker* ChooseVerifier(const std::vector<std::string>& answered, int prefetch, bool* alone);
+  // The connected worker, with room for one more item, to give the next answer of an evaluation
+  // that the workers of `answered` (Answers without results: SourceOf) answered or hold, under the
+  // rules of master/verification.h:
+  //   - a worker of another machine than every one of them, whenever one is connected (if all such
+  //     are busy: nullptr, the evaluation queues for them);
+  //   - with none connected (the machine is alone: `*lone` set), and only if the answers so far come
+  //     from one machine: a worker of that machine that has not answered (another `chainlab worker`
+  //     first, then another evaluator process; if all such are busy: nullptr), or, for an undisputed
+  //     answer and only when every connected worker has answered, one that has (asked again);
+  //   - a disputed answer (`disputed`: two answers differ) from two machines waits for a third one.
+  // `keys_name_machines`: as for Decide. A confirmation may be queued one item beyond a worker's
+  // room (in_flight <= slots * (1 + prefetch)): the worker evaluates it before the speculative items
+  // it holds, so the run waits one evaluation at most.
+  Worker* ChooseVerifier(const std::vector<Answer>& answered, bool disputed, bool keys_name_machines, int prefetch,
+                         bool* lone);
   // Whether any connected worker could give that answer once it has room (ChooseVerifier's choice
-  // without the room): false means the evaluation waits for a worker to connect.
-  bool CanVerify(const std::vector<std::string>& answered) const;
+  // without the room): false means the evaluation waits for a worker, or a machine, to connect.
+  bool CanVerify(const std::vector<Answer>& answered, bool disputed, bool keys_name_machines) const;
 
-  // Cut-off workers: their worker ids, CURVE keys and routing ids are refused from then on.
+  // The connected workers (routing ids) that are cut off with `worker` for the same answer: with a
+  // CURVE key every connection of that key from that machine, without one the worker alone.
+  std::vector<std::string> SameCulprit(const Worker& worker) const;
+
+  // Cut-off workers: their worker ids and routing ids are refused from then on, and with CURVE the
+  // pair (key, machine): the same key from other machines is still let in.
   void MarkCutOff(const Worker& worker);
-  void MarkCutOff(const std::string& worker_id, const std::string& public_key);  // from the database
+  void MarkCutOff(const std::string& worker_id, const std::string& public_key,
+                  const std::string& peer_address);  // from the database
   bool IsCutOffIdentity(const std::string& identity) const { return cut_identities_.count(identity) > 0; }
   bool IsCutOffWorker(const std::string& worker_id) const { return cut_ids_.count(worker_id) > 0; }
-  bool IsCutOffKey(const std::string& key) const { return !key.empty() && cut_keys_.count(key) > 0; }
-  const std::set<std::string>& cut_off_keys() const { return cut_keys_; }
+  bool IsCutOffKey(const std::string& key, const std::string& machine) const {
+    return !key.empty() && cut_keys_.count({key, machine}) > 0;
+  }
+  const std::set<std::pair<std::string, std::string>>& cut_off_keys() const { return cut_keys_; }  // (key, machine)
 
  private:
   std::map<std::string, Worker> connected_;  // routing id -> worker
-  std::set<std::string> cut_identities_, cut_ids_, cut_keys_;
+  // Picks ChooseVerifier's worker; with `need_room` false, any connected one (CanVerify).
+  const Worker* Pick(const std::vector<Answer>& answered, bool disputed, bool keys_name_machines, int prefetch,
+                     bool need_room, bool* lone) const;
+
+  std::set<std::string> cut_identities_, cut_ids_;
+  std::set<std::pair<std::string, std::string>> cut_keys_;
 };
 
 }  // namespace chainlab

@@ -2,6 +2,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include "common/net_address.h"
 #include "proto/curve_keys.h"
 
 namespace chainlab {
@@ -74,7 +75,8 @@ std::vector<std::string> ZapHandler::Decide(const std::vector<std::string>& requ
   if (mechanism == "CURVE" && request.size() > kCredentials && request[kCredentials].size() == kCurveKeyBytes) {
     key = Z85EncodeKey(request[kCredentials]);
   }
-  if (request[kDomain] == kZapDomain && !key.empty() && Allowed(key)) {
+  const std::string machine = MachineOfAddress(address);
+  if (request[kDomain] == kZapDomain && !key.empty() && Allowed(key, machine)) {
     ++accepted_;
     if (announced_.insert(key).second) spdlog::info("accepted CURVE key {} (first seen from {})", key, address);
     else spdlog::debug("accepted CURVE key {} from {}", key, address);
@@ -84,7 +86,7 @@ std::vector<std::string> ZapHandler::Decide(const std::vector<std::string>& requ
   const std::string why = mechanism != "CURVE"             ? "mechanism " + mechanism + ", not CURVE"
                           : key.empty()                    ? "no CURVE key"
                           : request[kDomain] != kZapDomain ? "ZAP domain '" + request[kDomain] + "'"
-                          : denied_.count(key)             ? "key cut off by the master"
+                          : Denied(key, machine)           ? "key cut off by the master from this address"
                                                            : "key not on the allow-list";
   if (const int count = refusal_log_.Occurred(address + " " + key + " " + why)) {
     spdlog::warn("refused a worker from {} with CURVE key {}: {}{}", address, key.empty() ? "(none)" : key, why,

@@ -53,9 +53,16 @@ class ZapHandler {
 
   // Replaces the allow-list (a re-read of --allow): later handshakes are decided against it.
   void SetAllowed(const std::vector<std::string>& allowed);
-  // Refuses `key` from now on, whatever the allow-list says (a worker the master cut off).
-  void Deny(const std::string& key) { denied_.insert(key); }
-  bool Allowed(const std::string& key) const { return allowed_.count(key) > 0 && !denied_.count(key); }
+  // Refuses `key` from `machine` (MachineOfAddress of the connection's address) from now on,
+  // whatever the allow-list says: a worker the master cut off. The same key from other machines (a
+  // key shared by a cluster) is still let in.
+  void Deny(const std::string& key, const std::string& machine) { denied_.insert(key + "@" + machine); }
+  bool Denied(const std::string& key, const std::string& machine) const {
+    return denied_.count(key + "@" + machine) > 0;
+  }
+  bool Allowed(const std::string& key, const std::string& machine) const {
+    return allowed_.count(key) > 0 && !Denied(key, machine);
+  }
 
   // How many requests were answered 200 (accepted) and otherwise (refused) so far.
   std::int64_t accepted() const { return accepted_; }
@@ -67,7 +74,7 @@ class ZapHandler {
 
   zmq::socket_t socket_;
   std::set<std::string> allowed_;
-  std::set<std::string> denied_;  // cut off by the master
+  std::set<std::string> denied_;  // "key@machine": cut off by the master
 
   std::set<std::string> announced_;  // keys whose acceptance was logged
   RepeatLimiter refusal_log_;

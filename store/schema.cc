@@ -244,6 +244,22 @@ CREATE TABLE campaign_changes (  -- schema 4
   new_value TEXT NOT NULL
 );
 )sql",
+    // 4 -> 5: verification by machines (docs/verification.md): results a lone machine confirmed
+    // itself, results applied unconfirmed and the runs they touched (per worker, so that a worker
+    // found lying names the runs it may have moved). Existing rows get 0 and NULL: not recorded.
+    R"sql(
+ALTER TABLE workers ADD COLUMN results_self_confirmed INTEGER NOT NULL DEFAULT 0;
+ALTER TABLE workers ADD COLUMN results_unconfirmed INTEGER NOT NULL DEFAULT 0;
+ALTER TABLE workers ADD COLUMN unconfirmed_runs TEXT;
+CREATE TABLE unconfirmed_results (  -- schema 5
+  worker_id TEXT NOT NULL,
+  run_id INTEGER NOT NULL,
+  results INTEGER NOT NULL,
+  first_ordinal INTEGER NOT NULL,
+  last_ordinal INTEGER NOT NULL,
+  PRIMARY KEY (worker_id, run_id)
+) WITHOUT ROWID;
+)sql",
 };
 static_assert(std::size(kMigrations) == kSchemaVersion - 1, "one migration per schema version step");
 

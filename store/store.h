@@ -14,6 +14,7 @@
 #include <array>
 #include <cstdint>
 #include <memory>
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -84,11 +85,26 @@ struct DoorRefusalRecord {
 };
 
 // How a worker's results fared since its counts were last recorded (docs/verification.md).
+// The SET clause that rewrites workers.unconfirmed_runs (schema 5) from unconfirmed_results: the
+// runs, ascending, comma-separated, where the worker's results were applied unconfirmed.
+inline constexpr const char* kUnconfirmedRunsSql =
+    "unconfirmed_runs = (SELECT group_concat(run_id, ',') FROM (SELECT run_id FROM unconfirmed_results u "
+    "WHERE u.worker_id = workers.worker_id ORDER BY run_id))";
+
 struct WorkerCounts {
   std::int64_t accepted = 0;                              // results that kept the result rules
   std::array<std::int64_t, kResultRuleCount> rejected{};  // by the rule they broke
-  std::int64_t verified = 0;                              // results another worker confirmed
+  std::int64_t verified = 0;                              // results another machine confirmed
+  std::int64_t self_confirmed = 0;                        // results confirmed by its lone machine only
   std::int64_t disagreements = 0;                         // results that differed from the agreed answer
+  // Results applied without a confirmation (verify did not ask), per run: how many, and the first and
+  // last evaluation ordinals (a worker found lying later names the runs it may have moved).
+  struct Unconfirmed {
+    std::int64_t results = 0, first_ordinal = 0, last_ordinal = 0;
+  };
+  std::map<int, Unconfirmed> unconfirmed;
+  // Counts one more unconfirmed result of run `run_id`, evaluation `ordinal`.
+  void AddUnconfirmed(int run_id, std::int64_t ordinal);
 };
 
 // One answer that differed from the agreed answer of a verified evaluation.
@@ -97,8 +113,10 @@ struct DisagreementRecord {
   std::int64_t ordinal = 0;  // the run's evaluation
   std::string worker_id;     // who gave the differing answer
   EvaluationResult answer;
-  std::optional<EvaluationResult> agreed;  // unset: no two answers agreed (the campaign stopped)
+  std::optional<EvaluationResult> agreed;  // unset: no decision (set aside), or the worker contradicted itself
   std::string agreed_by;                   // the agreeing workers, comma-separated
+  std::string outcome;                     // "" : "outvoted" with `agreed`, else "no agreement"; or
+                                           // "contradicted itself"
 };
 
 // A worker the master cut off, as the workers table holds it.
@@ -106,12 +124,18 @@ struct CutOffWorker {
   std::string worker_id;
   std::string public_key;  // "" for plaintext
   std::string reason;
+  std::string peer_address;     // where its connection came from ("" before schema 4)
+  std::string unconfirmed_runs;  // the runs its results were applied to unconfirmed ("" if none; schema 5)
 };
 
 // The workers table, summed (for `chainlab status`).
 struct WorkerSummary {
   std::int64_t seen = 0, accepted = 0, rejected = 0, verified = 0, disagreements = 0;
+  std::int64_t self_confirmed = 0, unconfirmed = 0;  // schema 5
+  std::int64_t keyed = 0;                            // workers that connected with a CURVE key
   std::vector<CutOffWorker> cut_off;
+  // Evaluations set aside (answers and no decision): "run R, evaluation E: worker, worker, ...".
+  std::vector<std::string> set_aside;
 };
 
 // The master's progress at one moment (a master_progress row; `chainlab dashboard` reads them).

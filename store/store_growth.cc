@@ -9,7 +9,7 @@ namespace {
 
 // Every table with a run_id column, which renumbering rewrites.
 constexpr const char* kRunTables[] = {"runs",         "lineage",      "scaffold_events", "successes",
-                                      "reevaluations", "evaluations", "disagreements"};
+                                      "reevaluations", "evaluations", "disagreements", "unconfirmed_results"};
 
 }  // namespace
 
@@ -41,6 +41,7 @@ Status Store::GrowCampaign(const CampaignConfig& current, const CampaignConfig& 
       check(db_.Exec(std::string("UPDATE ") + table + " SET run_id = -1 - (" + grown_id + ")"));
       check(db_.Exec(std::string("UPDATE ") + table + " SET run_id = -1 - run_id"));
     }
+    check(db_.Exec(std::string("UPDATE workers SET ") + kUnconfirmedRunsSql + " WHERE unconfirmed_runs IS NOT NULL"));
     for (int old_id = 0, next = 0; status.ok() && next < grown.total_runs(); ++next) {
       if (old_id < current.total_runs() && GrownRunId(current, grown, old_id) == next) {
         ++old_id;

@@ -9,6 +9,12 @@ namespace chainlab {
 
 void Store::RecordWorker(const WorkerRecord& worker) { workers_.push_back(worker); }
 
+void WorkerCounts::AddUnconfirmed(int run_id, std::int64_t ordinal) {
+  Unconfirmed& u = unconfirmed[run_id];
+  if (u.results++ == 0) u.first_ordinal = ordinal;
+  u.last_ordinal = ordinal;
+}
+
 void Store::RecordWorkerCounts(std::string_view worker_id, const WorkerCounts& counts) {
   conduct_.push_back({std::string(worker_id), counts});
 }
@@ -63,8 +69,17 @@ Status Store::WriteWorkerRows(double now) {
   }
   Statement counts = db_.Prepare(
       "UPDATE workers SET evaluations = evaluations + :accepted, results_rejected = results_rejected + :rejected, "
-      "results_verified = results_verified + :verified, disagreements = disagreements + :disagreements, "
-      "last_seen = :now WHERE worker_id = :worker_id");
+      "results_verified = results_verified + :verified, results_self_confirmed = results_self_confirmed + "
+      ":self_confirmed, disagreements = disagreements + :disagreements, last_seen = :now WHERE worker_id = "
+      ":worker_id");
+  Statement unconfirmed = db_.Prepare(
+      InsertSql("unconfirmed_results", {"worker_id", "run_id", "results", "first_ordinal", "last_ordinal"}) +
+      " ON CONFLICT(worker_id, run_id) DO UPDATE SET results = results + excluded.results, "
+      "first_ordinal = min(first_ordinal, excluded.first_ordinal), "
+      "last_ordinal = max(last_ordinal, excluded.last_ordinal)");
+  Statement unconfirmed_total = db_.Prepare(
+      "UPDATE workers SET results_unconfirmed = results_unconfirmed + :results, " + std::string(kUnconfirmedRunsSql) +
+      " WHERE worker_id = :worker_id");
   Statement by_rule = db_.Prepare(
       InsertSql("worker_rejections", {"worker_id", "rule", "count", "last_at"}) +
       " ON CONFLICT(worker_id, rule) DO UPDATE SET count = count + excluded.count, last_at = excluded.last_at");
@@ -83,10 +98,24 @@ Status Store::WriteWorkerRows(double now) {
     counts.Bind(":accepted", c.accepted)
         .Bind(":rejected", rejected)
         .Bind(":verified", c.verified)
+        .Bind(":self_confirmed", c.self_confirmed)
         .Bind(":disagreements", c.disagreements)
         .Bind(":now", now)
         .Bind(":worker_id", id);
     check(counts.Run());
+    if (c.unconfirmed.empty()) continue;
+    std::int64_t results = 0;
+    for (const auto& [run_id, u] : c.unconfirmed) {
+      unconfirmed.Bind(":worker_id", id)
+          .Bind(":run_id", run_id)
+          .Bind(":results", u.results)
+          .Bind(":first_ordinal", u.first_ordinal)
+          .Bind(":last_ordinal", u.last_ordinal);
+      check(unconfirmed.Run());
+      results += u.results;
+    }
+    unconfirmed_total.Bind(":results", results).Bind(":worker_id", id);
+    check(unconfirmed_total.Run());
   }
   Statement cut = db_.Prepare(
       "UPDATE workers SET status = 'cut_off', cut_off_reason = :reason, cut_off_at = :now WHERE worker_id = "
@@ -108,7 +137,7 @@ Status Store::WriteWorkerRows(double now) {
         .Bind(":first_success_step", d.answer.first_success_step)
         .Bind(":steps_simulated", d.answer.steps_simulated)
         .Bind(":agreed_by", d.agreed_by)
-        .Bind(":outcome", d.agreed ? "outvoted" : "no agreement");
+        .Bind(":outcome", !d.outcome.empty() ? d.outcome : d.agreed ? "outvoted" : "no agreement");
     if (d.agreed) disagreements.Bind(":agreed_fitness", d.agreed->fitness);
     else disagreements.BindNull(":agreed_fitness");
     check(disagreements.Run());
@@ -134,9 +163,11 @@ Status Store::WriteWorkerRows(double now) {
 Result<WorkerSummary> Store::WorkerTotals() {
   WorkerSummary summary;
   if (schema_version_ < 3) return summary;
+  const bool five = schema_version_ >= 5;
   Statement totals = db_.Prepare(
-      "SELECT count(*), total(evaluations), total(results_rejected), total(results_verified), total(disagreements) "
-      "FROM workers");
+      "SELECT count(*), total(evaluations), total(results_rejected), total(results_verified), total(disagreements), " +
+      std::string(five ? "total(results_self_confirmed), total(results_unconfirmed)" : "0, 0") +
+      ", count(public_key) FROM workers");
   if (!totals.ok()) return totals.error();
   if (!totals.Step()) return totals.error();
   summary.seen = totals.Int(0);
@@ -144,12 +175,26 @@ Result<WorkerSummary> Store::WorkerTotals() {
   summary.rejected = static_cast<std::int64_t>(totals.Real(2));
   summary.verified = static_cast<std::int64_t>(totals.Real(3));
   summary.disagreements = static_cast<std::int64_t>(totals.Real(4));
+  summary.self_confirmed = static_cast<std::int64_t>(totals.Real(5));
+  summary.unconfirmed = static_cast<std::int64_t>(totals.Real(6));
+  summary.keyed = totals.Int(7);
   Statement cut = db_.Prepare(
-      "SELECT worker_id, coalesce(public_key, ''), coalesce(cut_off_reason, '') FROM workers "
-      "WHERE status = 'cut_off' ORDER BY cut_off_at, worker_id");
+      "SELECT worker_id, coalesce(public_key, ''), coalesce(cut_off_reason, ''), " +
+      std::string(schema_version_ >= 4 ? "coalesce(peer_address, '')" : "''") + ", " +
+      std::string(five ? "coalesce(unconfirmed_runs, '')" : "''") +
+      " FROM workers WHERE status = 'cut_off' ORDER BY cut_off_at, worker_id");
   if (!cut.ok()) return cut.error();
-  while (cut.Step()) summary.cut_off.push_back({cut.Text(0), cut.Text(1), cut.Text(2)});
+  while (cut.Step()) summary.cut_off.push_back({cut.Text(0), cut.Text(1), cut.Text(2), cut.Text(3), cut.Text(4)});
   if (!cut.error().ok()) return cut.error();
+  Statement aside = db_.Prepare(
+      "SELECT run_id, ordinal, group_concat(worker_id || ' (fitness ' || printf('%.17g', fitness) || ')', ', ') "
+      "FROM disagreements WHERE outcome = 'no agreement' GROUP BY run_id, ordinal ORDER BY run_id, ordinal");
+  if (!aside.ok()) return aside.error();
+  while (aside.Step()) {
+    summary.set_aside.push_back("run " + std::to_string(aside.Int(0)) + ", evaluation " + std::to_string(aside.Int(1)) +
+                                ": " + aside.Text(2));
+  }
+  if (!aside.error().ok()) return aside.error();
   return summary;
 }
 

@@ -140,10 +140,97 @@ TEST_F(HostileWorkerTest, APlausibleLiarIsOutvotedAndCutOffWithVerification) {
   EXPECT_EQ(QueryText(db, "SELECT status FROM workers WHERE worker_id = 'hostile-lie'"), "cut_off");
   EXPECT_GE(QueryInt(db, "SELECT count(*) FROM disagreements WHERE worker_id = 'hostile-lie'").value_or(0), 1);
   EXPECT_EQ(QueryInt(db, "SELECT count(*) FROM disagreements WHERE worker_id <> 'hostile-lie'").value_or(-1), 0);
-  EXPECT_GE(QueryInt(db, "SELECT total(results_verified) FROM workers WHERE worker_id <> 'hostile-lie'").value_or(0),
-            1);
+  EXPECT_GE(QueryInt(db, "SELECT total(results_self_confirmed) FROM workers WHERE worker_id <> 'hostile-lie'")
+                .value_or(0),
+            1)
+      << "on one machine the honest evaluators' answers are self-confirmed";
   honest.Signal(SIGTERM);
   EXPECT_TRUE(honest.Wait(10s).has_value());
+}
+
+// A worker alone at the start that answers every item differently each time (a flaky node, or a
+// liar): asked again while alone, it contradicts itself and is cut off; the master keeps running,
+// waits for a worker, and an honest one that joins later finishes with the undisturbed lineage.
+TEST_F(HostileWorkerTest, AContradictingWorkerAloneAtTheStartIsCutOffAndTheMasterKeepsRunning) {
+  const std::string reference = Reference("adopted");
+  ASSERT_FALSE(reference.empty());
+  const std::string db = dir_.File("contradict.db");
+  Process master = StartMaster(db, "adopted");
+  Process contradicting = StartHostile("contradict");
+  ExpectCutOff(contradicting, "contradict");
+  std::this_thread::sleep_for(1s);
+  EXPECT_FALSE(master.Wait(0s).has_value()) << "the master stopped because of one worker:\n" << master.Log();
+  Process honest = StartHonest();
+  auto exit = master.Wait(180s);
+  ASSERT_TRUE(exit.has_value()) << "the campaign did not complete:\n" << master.Log();
+  EXPECT_TRUE(exit->exited && exit->code == 0) << exit->Describe() << "\n" << master.Log();
+  EXPECT_EQ(LineageHash(db), reference) << "a contradicting worker's answer reached the lineage";
+  EXPECT_EQ(QueryText(db, "SELECT status FROM workers WHERE worker_id = 'hostile-contradict'"), "cut_off");
+  EXPECT_EQ(QueryText(db, "SELECT outcome FROM disagreements WHERE worker_id = 'hostile-contradict' LIMIT 1"),
+            "contradicted itself");
+  EXPECT_EQ(QueryInt(db, "SELECT count(*) FROM workers WHERE status = 'cut_off'").value_or(-1), 1)
+      << "only the contradicting worker is cut off";
+  honest.Signal(SIGTERM);
+  EXPECT_TRUE(honest.Wait(10s).has_value());
+}
+
+// A liar about rejected children (it claims each stood still after 52 steps): its results that no
+// confirmation checks are applied on its word until a confirmation (a re-evaluation, an adoption, or
+// a spot check) catches it; then `chainlab status` and the workers table name the runs they touched.
+TEST_F(HostileWorkerTest, TheRunsALiarsUnconfirmedResultsTouchedAreNamed) {
+  const std::string db = dir_.File("steps.db");
+  WriteFile(config_, SmallConfig() + "[scheduler]\nverify_sample = 0.2\n");
+  Process master = StartMaster(db, "adopted");
+  Process honest = StartHonest();
+  ASSERT_TRUE(WaitUntil([&] { return CountOccurrences(master.Log(), " joined (1 slot)") >= 2; }, 10s, 50ms))
+      << master.Log();
+  Process liar = StartHostile("early-stop-lie");
+  ExpectCutOff(liar, "early-stop-lie");
+  auto exit = master.Wait(180s);
+  ASSERT_TRUE(exit.has_value()) << "the campaign did not complete:\n" << master.Log();
+  EXPECT_TRUE(exit->exited && exit->code == 0) << exit->Describe() << "\n" << master.Log();
+  const auto touched = QueryInt(db, "SELECT count(*) FROM unconfirmed_results WHERE worker_id = 'hostile-early-stop-lie'");
+  ASSERT_GE(touched.value_or(0), 1) << "the liar got no result in unconfirmed: nothing was tested";
+  const std::string runs =
+      QueryText(db, "SELECT unconfirmed_runs FROM workers WHERE worker_id = 'hostile-early-stop-lie'").value_or("");
+  EXPECT_FALSE(runs.empty());
+  const std::string status = RunChainlab({"status", "--db", db}, 30s).out;
+  EXPECT_NE(status.find("its unconfirmed results touched runs " + runs), std::string::npos) << status;
+  honest.Signal(SIGTERM);
+  EXPECT_TRUE(honest.Wait(10s).has_value());
+}
+
+// A worker claiming 1e9 CPU seconds for each result cannot end a CPU-budget run: what a result counts
+// is bounded by its steps (master/cpu_bound.h).
+TEST_F(HostileWorkerTest, AbsurdCpuSecondsCannotEndACpuBudgetRun) {
+  const std::string db = dir_.File("cpu.db");
+  std::string config = SmallConfig();
+  const std::string steps_budget = "unit = \"steps\"\nper_run = 8000\n";
+  ASSERT_NE(config.find(steps_budget), std::string::npos);
+  config.replace(config.find(steps_budget), steps_budget.size(), "unit = \"cpu_seconds\"\nper_run = 1.5\n");
+  WriteFile(config_, config);
+  Process master = StartMaster(db, "adopted");
+  Process honest = StartHonest();
+  ASSERT_TRUE(WaitUntil([&] { return CountOccurrences(master.Log(), " joined (1 slot)") >= 2; }, 10s, 50ms))
+      << master.Log();
+  Process liar = StartHostile("cpu-absurd", "", "120");
+  auto exit = master.Wait(240s);
+  ASSERT_TRUE(exit.has_value()) << "the campaign did not complete:\n" << master.Log();
+  EXPECT_TRUE(exit->exited && exit->code == 0) << exit->Describe() << "\n" << master.Log();
+  ASSERT_GE(QueryInt(db, "SELECT coalesce(sum(results), 0) FROM unconfirmed_results WHERE worker_id = "
+                         "'hostile-cpu-absurd'")
+                .value_or(0),
+            1)
+      << "no result of the liar was applied: nothing was tested";
+  EXPECT_EQ(QueryInt(db, "SELECT count(*) FROM runs WHERE cpu_seconds_spent > 10").value_or(-1), 0)
+      << "a claim of 1e9 CPU seconds counted";
+  EXPECT_EQ(QueryInt(db, "SELECT count(*) FROM runs WHERE cpu_seconds_spent > steps_spent * 0.01 + 1e-9").value_or(-1),
+            0)
+      << "a run counts more CPU than its steps allow (kMaxCpuPerStep)";
+  honest.Signal(SIGTERM);
+  EXPECT_TRUE(honest.Wait(10s).has_value());
+  liar.Signal(SIGTERM);
+  liar.Wait(10s);
 }
 
 TEST_F(HostileWorkerTest, WithHonestWorkersEveryVerifyPolicyGivesTheSameLineage) {
@@ -151,7 +238,12 @@ TEST_F(HostileWorkerTest, WithHonestWorkersEveryVerifyPolicyGivesTheSameLineage)
   ASSERT_FALSE(none.empty());
   EXPECT_EQ(Reference("adopted"), none);
   EXPECT_EQ(Reference("all"), none);
-  EXPECT_GT(QueryInt(dir_.File("reference-all.db"), "SELECT total(results_verified) FROM workers").value_or(0), 0);
+  EXPECT_GT(QueryInt(dir_.File("reference-all.db"),
+                     "SELECT total(results_verified) + total(results_self_confirmed) FROM workers")
+                .value_or(0),
+            0);
+  EXPECT_EQ(QueryInt(dir_.File("reference-all.db"), "SELECT total(results_verified) FROM workers").value_or(-1), 0)
+      << "two processes of this machine confirmed each other as if they were two machines";
   EXPECT_EQ(QueryInt(dir_.File("reference-none.db"), "SELECT total(results_verified) FROM workers").value_or(-1), 0);
 }
 

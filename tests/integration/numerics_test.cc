@@ -115,8 +115,10 @@ TEST_F(NumericsTest, WorkersOfBothKindsVerifyEachOtherAndNobodyIsCutOff) {
   EXPECT_EQ(LineageHash(db), plain);
   EXPECT_EQ(QueryInt(db, "SELECT count(*) FROM workers WHERE status = 'cut_off'").value_or(-1), 0);
   EXPECT_EQ(QueryInt(db, "SELECT count(*) FROM disagreements").value_or(-1), 0);
-  EXPECT_EQ(QueryInt(db, "SELECT count(*) FROM workers WHERE results_verified > 0").value_or(0), 2)
+  // Both on this machine: they confirm each other as one machine does (self-confirmed), never as two.
+  EXPECT_EQ(QueryInt(db, "SELECT count(*) FROM workers WHERE results_self_confirmed > 0").value_or(0), 2)
       << "both workers confirmed answers of the other";
+  EXPECT_EQ(QueryInt(db, "SELECT total(results_verified) FROM workers").value_or(-1), 0);
   EXPECT_EQ(QueryInt(db, "SELECT count(DISTINCT numerics_fingerprint) FROM workers").value_or(0), 1);
 }
 
@@ -181,20 +183,21 @@ TEST_F(NumericsTest, ARunThatCannotProgressSaysWhatItWaitsForInTheProgressLineAn
   ASSERT_TRUE(endpoint.has_value()) << master.Log();
   endpoint_ = *endpoint;
   EXPECT_TRUE(WaitForText(dir_.File("master.err"), "WAITING: no worker connected (since ", 10s)) << master.Log();
-  // One honest evaluator and one that lies: their one-to-one split has no third worker to decide it.
+  // One honest evaluator and one that lies, both on this machine: their one-to-one split has no third
+  // worker to decide it.
   Process honest = StartWorker("honest", {}, "1");
   ASSERT_TRUE(WaitForText(dir_.File("master.err"), " joined (1 slot)", 10s)) << master.Log();
   Process liar({CHAINLAB_HOSTILE_WORKER, "--connect", endpoint_, "--fingerprint", ModelFingerprint(), "--numerics",
                 ChainlabNumerics(), "--mode", "lie", "--worker-id", "liar", "--seconds", "40"},
                dir_.File("liar.out"), dir_.File("liar.err"));
-  EXPECT_TRUE(WaitForText(dir_.File("master.err"), "to decide between their answers (run ", 30s)) << master.Log();
+  EXPECT_TRUE(WaitForText(dir_.File("master.err"), "to decide between its workers' answers (run ", 30s)) << master.Log();
   for (const std::string& line : LinesWith(ReadFile(dir_.File("master.err")), {"WAITING:"})) {
     EXPECT_NE(line.find("ETA - (waiting)"), std::string::npos) << "a waiting line shows an estimate: " << line;
   }
   // The master records it (every 5 s), and status shows it.
   ASSERT_TRUE(WaitUntil(
       [&] {
-        return RunChainlab({"status", "--db", db}, 30s).out.find("to decide between their answers") !=
+        return RunChainlab({"status", "--db", db}, 30s).out.find("to decide between its workers' answers") !=
                std::string::npos;
       },
       20s, 500ms))

@@ -7,3 +7,5 @@ chainlab_test(run_pipeline_test SOURCES run_pipeline_test.cc LIBS chainlab_maste
 chainlab_test(run_queue_test SOURCES run_queue_test.cc LIBS chainlab_master LABELS unit)
 chainlab_test(verification_test SOURCES verification_test.cc LIBS chainlab_master LABELS unit)
 chainlab_test(progress_test SOURCES progress_test.cc LIBS chainlab_master LABELS unit)
+chainlab_test(cpu_bound_test SOURCES cpu_bound_test.cc LIBS chainlab_master LABELS unit)
+chainlab_test(worker_pool_test SOURCES worker_pool_test.cc LIBS chainlab_master LABELS unit)

@@ -67,13 +67,134 @@ TEST(Decide, TwoWorkersAgreeingDecideAndTheOtherDisagreed) {
 }
 
 TEST(Decide, OneWorkerTwiceDecidesOnlyWhenItIsAlone) {
-  EXPECT_FALSE(Decide({{"a", Outcome(0.3)}, {"a", Outcome(0.3)}}).agreed);
+  EXPECT_FALSE(Decide({{"a", Outcome(0.3)}, {"a", Outcome(0.3)}}).decided());
   const Verdict alone = Decide({{"a", Outcome(0.3)}, {"a", Outcome(0.3), true}});
   ASSERT_TRUE(alone.agreed);
+  EXPECT_EQ(alone.kind, Verdict::Kind::kSelfConfirmed);
   EXPECT_TRUE(alone.disagreeing.empty());
   const Verdict flaky = Decide({{"a", Outcome(0.3)}, {"a", Outcome(0.4), true}});
   EXPECT_FALSE(flaky.agreed);
   EXPECT_EQ(flaky.disagreeing, (std::vector<std::string>{"a"})) << "a worker contradicting itself";
+}
+
+// An answer as the scheduler makes it: who, from which machine, with which key.
+Answer From(const std::string& worker, const std::string& machine, const std::string& key, double fitness,
+            bool lone = false) {
+  Answer a{worker, Outcome(fitness), lone, machine, key};
+  return a;
+}
+
+TEST(Decide, WorkersOfOneAddressAreOneMachineWhateverTheyCallThemselves) {
+  // Two connections of one program, one key, two host names: the same machine.
+  const Verdict same = Decide({From("rack1-node07", "10.0.0.9", "K", 1.9), From("rack4-node31", "10.0.0.9", "K", 1.9)});
+  EXPECT_FALSE(same.decided()) << "two connections of one machine confirmed each other";
+  // Every loopback worker is the machine "local": two local workers never confirm each other unless lone.
+  EXPECT_FALSE(Decide({From("a", "local", "", 0.3), From("b", "local", "", 0.3)}).decided());
+  const Verdict lone = Decide({From("a", "local", "", 0.3), From("b", "local", "", 0.3, true)});
+  EXPECT_EQ(lone.kind, Verdict::Kind::kSelfConfirmed);
+  // Two addresses do confirm.
+  EXPECT_EQ(Decide({From("a", "10.0.0.1", "K", 0.3), From("b", "10.0.0.2", "K", 0.3)}).kind,
+            Verdict::Kind::kConfirmed)
+      << "one key shared by a cluster: the address tells the machines apart";
+}
+
+TEST(Decide, WhereKeysNameMachinesOneKeyOnTwoAddressesIsOneParty) {
+  const std::vector<Answer> answers = {From("a", "10.0.0.1", "K", 0.3), From("b", "10.0.0.2", "K", 0.3)};
+  EXPECT_FALSE(Decide(answers, /*keys_name_machines=*/true).decided());
+  EXPECT_EQ(Decide({From("a", "10.0.0.1", "K", 0.3), From("b", "10.0.0.2", "L", 0.3)}, true).kind,
+            Verdict::Kind::kConfirmed);
+}
+
+TEST(Decide, AOneToOneSplitDecidesNothingAndCutsNobodyOff) {
+  const Verdict split = Decide({From("liar", "10.0.0.9", "", 1.9), From("honest", "10.0.0.1", "", 0.3)});
+  EXPECT_FALSE(split.decided());
+  EXPECT_TRUE(split.disputed);
+  EXPECT_TRUE(split.disagreeing.empty());
+  // The liar asked again while alone: its repeated lie still decides nothing (the answer is disputed).
+  const Verdict again = Decide(
+      {From("liar", "10.0.0.9", "", 1.9), From("honest", "10.0.0.1", "", 0.3), From("liar", "10.0.0.9", "", 1.9, true)});
+  EXPECT_FALSE(again.decided()) << "a disputed answer confirmed by the worker that gave it";
+  EXPECT_TRUE(again.disagreeing.empty());
+  // A third machine decides, and only then is the liar cut off.
+  const Verdict third = Decide(
+      {From("liar", "10.0.0.9", "", 1.9), From("honest", "10.0.0.1", "", 0.3), From("other", "10.0.0.2", "", 0.3)});
+  EXPECT_EQ(third.kind, Verdict::Kind::kConfirmed);
+  EXPECT_EQ(third.disagreeing, (std::vector<std::string>{"liar"}));
+  EXPECT_EQ(third.agreeing, (std::vector<std::string>{"honest", "other"}));
+}
+
+TEST(Decide, AKeyFromOneMachineThatContradictsItselfIsCutOffUnderAnyName) {
+  const Verdict v = Decide({From("rack1", "10.0.0.9", "K", 0.31), From("rack4", "10.0.0.9", "K", 0.32),
+                            From("honest", "10.0.0.1", "L", 0.5)});
+  EXPECT_FALSE(v.decided());
+  EXPECT_EQ(v.disagreeing, (std::vector<std::string>{"rack1", "rack4"}));
+}
+
+TEST(Decide, ALoneMachinesProcessesOutvoteOneBadLocalEvaluator) {
+  const Verdict v = Decide({From("bad", "local", "", 0.9), From("good-1", "local", "", 0.3, true),
+                            From("good-2", "local", "", 0.3, true)});
+  EXPECT_EQ(v.kind, Verdict::Kind::kSelfConfirmed);
+  EXPECT_EQ(v.disagreeing, (std::vector<std::string>{"bad"}));
+  // Not when another machine took part: then only machines decide.
+  EXPECT_FALSE(Decide({From("bad", "10.0.0.9", "", 0.9), From("good-1", "10.0.0.1", "", 0.3),
+                       From("good-2", "10.0.0.1", "", 0.3, true)})
+                   .decided());
+}
+
+TEST(Decide, AnswersThatNeverAgreeAreSetAsideNotFatal) {
+  const Verdict v = Decide({From("a", "10.0.0.1", "", 0.1), From("b", "10.0.0.2", "", 0.2),
+                            From("c", "10.0.0.3", "", 0.3), From("d", "10.0.0.4", "", 0.4)});
+  EXPECT_EQ(v.kind, Verdict::Kind::kSetAside);
+  EXPECT_TRUE(v.disagreeing.empty());
+  // Two pairs of machines agreeing on two answers decide nothing either.
+  EXPECT_FALSE(Decide({From("a", "10.0.0.1", "", 0.1), From("b", "10.0.0.2", "", 0.1), From("c", "10.0.0.3", "", 0.3),
+                       From("d", "10.0.0.4", "", 0.3)})
+                   .decided());
+}
+
+TEST(SpotChecked, PicksTheSameEvaluationsForASeedAndAboutTheFraction) {
+  int picked = 0;
+  for (std::uint64_t id = 1; id <= 20000; ++id) {
+    const bool p = SpotChecked(1729, id, 0.02);
+    EXPECT_EQ(p, SpotChecked(1729, id, 0.02));
+    picked += p;
+  }
+  EXPECT_NEAR(picked, 400, 80);
+  int other_seed_differs = 0;
+  for (std::uint64_t id = 1; id <= 2000; ++id) other_seed_differs += SpotChecked(1729, id, 0.5) != SpotChecked(7, id, 0.5);
+  EXPECT_GT(other_seed_differs, 500);
+  EXPECT_FALSE(SpotChecked(1729, 5, 0.0));
+  EXPECT_TRUE(SpotChecked(1729, 5, 1.0));
+}
+
+// A spot-checked rejected child waits for its confirmation like an adoption; with the sample 0 it
+// is applied on its own word (the test below).
+TEST(RunPipelineVerification, ASpotCheckedRejectedChildWaitsForAConfirmation) {
+  CampaignConfig config = Config();
+  config.scheduler.verify_sample = 1.0;
+  RunPipeline run(config, VerifyPolicy::kAdopted, InitialRunState(config, 0));
+  const std::uint64_t initial = run.Mandatory()->id;
+  run.Offer(initial, {"a", Outcome(0.5)}, {});
+  run.Offer(initial, {"b", Outcome(0.5)}, {});
+  const std::uint64_t child = run.Mandatory()->id;
+  const RunPipeline::Outcome first = run.Offer(child, {"a", Outcome(0.2)}, {});
+  EXPECT_EQ(first.applied, 0);
+  EXPECT_EQ(first.wants_answer, (std::vector<std::uint64_t>{child}));
+  std::vector<Confirmation> how;
+  run.Offer(child, {"b", Outcome(0.2)}, [&](const RunPipeline::Applied& a, const RunState&) { how.push_back(a.confirmation); });
+  EXPECT_EQ(how, (std::vector<Confirmation>{Confirmation::kConfirmed}));
+}
+
+TEST(RunPipelineVerification, AConfirmedResultCountsTheSmallerCpuTime) {
+  const CampaignConfig config = Config();
+  RunPipeline run(config, VerifyPolicy::kAdopted, InitialRunState(config, 0));
+  const std::uint64_t initial = run.Mandatory()->id;
+  Answer a{"a", Outcome(0.5)}, b{"b", Outcome(0.5)};
+  a.result.cpu_seconds = 900;
+  b.result.cpu_seconds = 0.25;
+  run.Offer(initial, a, {});
+  run.Offer(initial, b, {});
+  EXPECT_EQ(run.state().cpu_seconds_spent, 0.25);
 }
 
 // The run's first evaluation (the initial parent) under "adopted": it waits for a second worker.
@@ -98,7 +219,8 @@ TEST(RunPipelineVerification, TheInitialParentWaitsForASecondAnswer) {
 }
 
 TEST(RunPipelineVerification, ARejectedChildIsAppliedOnItsOwnWord) {
-  const CampaignConfig config = Config();
+  CampaignConfig config = Config();
+  config.scheduler.verify_sample = 0;  // (no spot check)
   RunPipeline run(config, VerifyPolicy::kAdopted, InitialRunState(config, 0));
   const std::uint64_t initial = run.Mandatory()->id;
   run.Offer(initial, {"a", Outcome(0.5)}, {});
@@ -207,6 +329,60 @@ TEST(RunPipelineVerification, WithoutVerificationTheLiarGetsIn) {
   }
   EXPECT_GT(run.state().successes, 0);
   EXPECT_NE(Sequential(config).front().fitness, 1.9);
+}
+
+// A liar that lies only where no confirmation is asked: it answers every child that the honest
+// answer would have the run reject with an early stop after 52 steps (the run's steps_spent and its
+// budget move), and honestly otherwise. Only the spot check confirms such children; the number of
+// lies applied before it is caught is geometric in the sample (docs/verification.md): seeded, so
+// exactly reproducible.
+struct SelectiveLiar {
+  std::int64_t lies_applied = 0;  // before it was caught
+  bool caught = false;
+};
+
+SelectiveLiar RunWithSelectiveLiar(double sample) {
+  CampaignConfig config = Config(/*budget=*/60000);
+  config.scheduler.verify_sample = sample;
+  RunPipeline run(config, VerifyPolicy::kAdopted, InitialRunState(config, 0));
+  SelectiveLiar out;
+  auto lie_about = [&](const PendingEvaluation& p, const RunState& s) {
+    EvaluationResult r = Honest(p);
+    const bool rejected = s.phase == RunPhase::kChild && !MayChangeTheRun(s, r);
+    if (rejected && p.steps > 52) r.steps_simulated = 52;
+    return r;
+  };
+  for (int guard = 0; guard < 100000 && !run.done() && !out.caught; ++guard) {
+    RunPipeline::Slot* slot = run.Mandatory();
+    if (slot == nullptr) break;
+    const std::uint64_t id = slot->id;
+    const PendingEvaluation pending = slot->pending;
+    const RunState before = run.state();
+    auto record = [&](const RunPipeline::Applied& a, const RunState&) {
+      if (a.worker == "liar" && a.result.steps_simulated != Honest(a.pending).steps_simulated) ++out.lies_applied;
+    };
+    RunPipeline::Outcome o = run.Offer(id, {"liar", lie_about(pending, before)}, record);
+    for (const std::string& next : {"honest-1", "honest-2"}) {
+      if (o.wants_answer.empty()) break;
+      for (const auto& v : o.verified) out.caught = out.caught || !v.verdict.disagreeing.empty();
+      o = run.Offer(id, {next, Honest(pending)}, record);
+    }
+    for (const auto& v : o.verified) {
+      for (const std::string& w : v.verdict.disagreeing) out.caught = out.caught || w == "liar";
+    }
+  }
+  return out;
+}
+
+TEST(SpotChecks, ALiarAboutRejectedChildrenIsCaughtWithinTheSamplesBound) {
+  const SelectiveLiar without = RunWithSelectiveLiar(0.0);
+  EXPECT_FALSE(without.caught) << "without spot checks nothing confirms a rejected child";
+  EXPECT_GT(without.lies_applied, 100) << "the liar lied too little to test anything";
+  const SelectiveLiar with = RunWithSelectiveLiar(0.05);
+  EXPECT_TRUE(with.caught);
+  // (1 - 0.05)^k: surviving 90 lies has probability 1%; the seeded draw is below that.
+  EXPECT_LT(with.lies_applied, 90);
+  EXPECT_EQ(RunWithSelectiveLiar(0.05).lies_applied, with.lies_applied) << "the spot check is seeded";
 }
 
 }  // namespace

@@ -12,7 +12,17 @@ using namespace store_testing;
 
 // Turns a current database into the schema-2 database the previous chainlab wrote (schema 3 only
 // added the speculation columns of runs, the checks' columns of workers, and three tables).
+void DowngradeToSchema4(Store& store) {
+  ASSERT_TRUE(Raw(store)
+                  .Exec("ALTER TABLE workers DROP COLUMN results_self_confirmed; "
+                        "ALTER TABLE workers DROP COLUMN results_unconfirmed; "
+                        "ALTER TABLE workers DROP COLUMN unconfirmed_runs; DROP TABLE unconfirmed_results; "
+                        "UPDATE schema_version SET version = 4")
+                  .ok());
+}
+
 void DowngradeToSchema3(Store& store) {
+  DowngradeToSchema4(store);
   ASSERT_TRUE(Raw(store)
                   .Exec("ALTER TABLE campaign DROP COLUMN numerics_fingerprint; "
                         "ALTER TABLE workers DROP COLUMN numerics_fingerprint; ALTER TABLE workers DROP COLUMN cpu; "
@@ -137,6 +147,28 @@ TEST(StoreRefusal, DatabaseOfANewerSchema) {
   EXPECT_TRUE(Contains(store.status().message(), path));
   EXPECT_TRUE(Contains(store.status().message(), "newer"));
   EXPECT_TRUE(Contains(store.status().message(), std::to_string(kSchemaVersion + 1)));
+}
+
+TEST(StoreMigration, SchemaFourDatabaseIsMigratedAndItsWorkersHaveNothingUnconfirmedRecorded) {
+  ScratchDir dir;
+  const std::string path = dir.File("v4.db");
+  const CampaignConfig config = StoreConfig();
+  std::string hash_before;
+  {
+    std::unique_ptr<Store> store = CreateStore(path, config);
+    ASSERT_TRUE(store);
+    Drive(config, store.get(), 1, SucceedsAtThree, UpToSevenEvaluations);
+    hash_before = store->LineageHash().value();
+    DowngradeToSchema4(*store);
+  }
+  auto store = Store::Open(path);
+  ASSERT_TRUE(store.ok()) << store.status().message();
+  EXPECT_EQ(Count(*store.value(), "SELECT version FROM schema_version"), kSchemaVersion);
+  EXPECT_EQ(store.value()->LineageHash().value(), hash_before);
+  EXPECT_EQ(Count(*store.value(), "SELECT count(*) FROM unconfirmed_results"), 0);
+  const WorkerSummary workers = store.value()->WorkerTotals().value();
+  EXPECT_EQ(workers.self_confirmed, 0);
+  EXPECT_EQ(workers.unconfirmed, 0);
 }
 
 TEST(StoreMigration, SchemaThreeDatabaseIsMigratedAndSaysItsNumericsWereNotRecorded) {

@@ -1,0 +1,92 @@
+// Tests of master/worker_pool.h: which worker gives the next answer of an evaluation, by machine.
+#include "master/worker_pool.h"
+
+#include <gtest/gtest.h>
+
+namespace chainlab {
+namespace {
+
+WorkerRecord Record(const std::string& id, const std::string& address, const std::string& key = "",
+                    const std::string& group = "") {
+  WorkerRecord r;
+  r.worker_id = id;
+  r.host = "says-" + id;
+  r.capacity = 1;
+  r.group = group;
+  r.public_key = key;
+  r.peer_address = address;
+  return r;
+}
+
+Answer AnswerBy(const WorkerPool& pool, const std::string& identity) {
+  return SourceOf(pool.connected().at(identity));
+}
+
+TEST(WorkerPoolChooseVerifier, AnotherMachineIsChosenWheneverOneIsConnected) {
+  WorkerPool pool;
+  pool.Join("a", Record("a", "10.0.0.1"), {});
+  pool.Join("a2", Record("a2", "10.0.0.1", "", "g"), {});
+  pool.Join("b", Record("b", "10.0.0.2"), {});
+  bool lone = true;
+  Worker* w = pool.ChooseVerifier({AnswerBy(pool, "a")}, false, false, 0, &lone);
+  ASSERT_NE(w, nullptr);
+  EXPECT_EQ(w->identity, "b");
+  EXPECT_FALSE(lone);
+  // The other machine busy: the evaluation queues for it rather than asking a's neighbour.
+  pool.connected().at("b").in_flight = 5;
+  EXPECT_EQ(pool.ChooseVerifier({AnswerBy(pool, "a")}, false, false, 0, &lone), nullptr);
+  EXPECT_TRUE(pool.CanVerify({AnswerBy(pool, "a")}, false, false));
+}
+
+TEST(WorkerPoolChooseVerifier, ALoneMachineAsksAnotherProcessThenItselfButNeverForADispute) {
+  WorkerPool pool;
+  pool.Join("a", Record("a", "127.0.0.1"), {});
+  pool.Join("b", Record("b", "::1"), {});
+  bool lone = false;
+  Worker* w = pool.ChooseVerifier({AnswerBy(pool, "a")}, false, false, 0, &lone);
+  ASSERT_NE(w, nullptr);
+  EXPECT_EQ(w->identity, "b") << "another process of this machine first";
+  EXPECT_TRUE(lone);
+  // b busy: the evaluation waits for it rather than asking a again (a would confirm only itself).
+  pool.connected().at("b").in_flight = 5;
+  EXPECT_EQ(pool.ChooseVerifier({AnswerBy(pool, "a")}, false, false, 0, &lone), nullptr);
+  pool.connected().at("b").in_flight = 0;
+  // Both answered and agree: nobody left but them; undisputed, one of them again.
+  EXPECT_NE(pool.ChooseVerifier({AnswerBy(pool, "a"), AnswerBy(pool, "b")}, false, false, 0, &lone), nullptr);
+  // Disputed between the two: a third worker is needed.
+  EXPECT_EQ(pool.ChooseVerifier({AnswerBy(pool, "a"), AnswerBy(pool, "b")}, true, false, 0, &lone), nullptr);
+  EXPECT_FALSE(pool.CanVerify({AnswerBy(pool, "a"), AnswerBy(pool, "b")}, true, false));
+}
+
+TEST(WorkerPoolChooseVerifier, ADisputeBetweenTwoMachinesWaitsForAThird) {
+  WorkerPool pool;
+  pool.Join("liar", Record("liar", "10.0.0.9"), {});
+  pool.Join("liar-2", Record("liar-2", "10.0.0.9"), {});
+  Answer honest = SourceOf(Worker{"h", Record("honest", "10.0.0.1")});  // answered, then left
+  bool lone = false;
+  EXPECT_EQ(pool.ChooseVerifier({AnswerBy(pool, "liar"), honest}, true, false, 0, &lone), nullptr)
+      << "the liar's machine decided its own dispute";
+  EXPECT_FALSE(pool.CanVerify({AnswerBy(pool, "liar"), honest}, true, false));
+  pool.Join("third", Record("third", "10.0.0.3"), {});
+  Worker* w = pool.ChooseVerifier({AnswerBy(pool, "liar"), honest}, true, false, 0, &lone);
+  ASSERT_NE(w, nullptr);
+  EXPECT_EQ(w->identity, "third");
+}
+
+TEST(WorkerPoolCutOff, AKeyIsCutOffFromItsMachineOnlyWithEveryConnectionOfIt) {
+  WorkerPool pool;
+  pool.Join("h1", Record("rack1-node07", "10.0.0.9", "K"), {});
+  pool.Join("h2", Record("rack4-node31", "10.0.0.9", "K"), {});
+  pool.Join("x", Record("other", "10.0.0.2", "K"), {});  // the same cluster key, another machine
+  pool.Join("p", Record("plain", "10.0.0.9"), {});
+  std::vector<std::string> same = pool.SameCulprit(pool.connected().at("h1"));
+  EXPECT_EQ(same, (std::vector<std::string>{"h1", "h2"}));
+  pool.MarkCutOff(pool.connected().at("h1"));
+  EXPECT_TRUE(pool.IsCutOffKey("K", "10.0.0.9"));
+  EXPECT_FALSE(pool.IsCutOffKey("K", "10.0.0.2"));
+  EXPECT_EQ(pool.SameCulprit(pool.connected().at("p")), (std::vector<std::string>{"p"}))
+      << "without a key a worker is cut off alone";
+}
+
+}  // namespace
+}  // namespace chainlab
