@@ -137,7 +137,8 @@ SUCCESS_BACK = 0.825   # common/evaluation.h kSuccessBackDistance
 
 def run_children(chainlab, db, run_id, count, generation, path):
     import subprocess
-    command = [chainlab, "children", "--db", db, "--run", str(run_id), "--count", str(count), "--out", path]
+    command = [chainlab, "children", "--db", db, "--run", str(run_id), "--count", str(count), "--out", path,
+               "--forced-lift"]
     if generation is not None:
         command += ["--generation", str(generation)]
     done = subprocess.run(command, capture_output=True, text=True, timeout=3600)
@@ -166,6 +167,25 @@ def phases(children):
     return [(name, k, k / n if n else float("nan")) for name, k in rows]
 
 
+TOPPLED_DEG = 45.0  # a target tilted further than this at some step lies on its side (or is falling)
+
+
+def grips(children):
+    """[(group, children, succeeded, their own highest lift, the forced lift's highest, forced lifts that
+    succeed)] of the children that grip, by whether they toppled the target: the forced lift (`chainlab
+    children --forced-lift`) swings each grip to the top of the claw's range with the pincers closed."""
+    rows = []
+    for name, keep in (("target toppled (> 45 degrees)", lambda c: c["target_tilt"] > TOPPLED_DEG),
+                       ("target upright", lambda c: c["target_tilt"] <= TOPPLED_DEG)):
+        group = [c for c in children if c["grip_steps"] > 0 and keep(c)]
+        forced = [c["forced_lift"] for c in group if "forced_lift" in c]
+        rows.append((name, len(group), sum(bool(c["success"]) for c in group),
+                     max((c["max_back_gripping"] for c in group), default=float("nan")),
+                     max((f["max_back_gripping"] for f in forced), default=float("nan")),
+                     sum(bool(f["success"]) for f in forced)))
+    return rows
+
+
 def draw_children(path, children, title):
     import matplotlib
     matplotlib.use("Agg")
@@ -192,6 +212,13 @@ def children_section(out_dir, run_id, children, said):
              "| phase | children | share |", "|---|---|---|"]
     for name, k, share in phases(children):
         lines.append(f"| {name} | {k} | {100 * share:.1f}% |")
+    lines += ["", "The children that grip, by what happened to the target, and the same grips lifted fully (the "
+              "pincers closed and the claw base swung to the top of its range from the first grip: "
+              "`--forced-lift`):", "", "<!-- table: grips -->",
+              "| grips | children | succeed | their highest D_back | forced lift: highest D_back | forced lift: "
+              "succeed |", "|---|---|---|---|---|---|"]
+    for name, k, ok, own, forced, forced_ok in grips(children):
+        lines.append(f"| {name} | {k} | {ok} | {own:.4f} | {forced:.4f} | {forced_ok} |")
     gripping = [c for c in children if c["grip_steps"] > 0]
     if gripping:
         best = max(gripping, key=lambda c: c["max_back_gripping"])

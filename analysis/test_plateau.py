@@ -100,6 +100,14 @@ class PlateauOfARealRun(unittest.TestCase):
         # The children are the run's next ones: generations g+1 .. g+12 of its current parent.
         generation = self.q("SELECT generation FROM runs WHERE run_id = 0")[0][0]
         self.assertEqual([c["generation"] for c in children], list(range(generation + 1, generation + 13)))
+        grips = {r[0]: r for r in self.tables["grips"]}
+        gripping = [c for c in children if c["grip_steps"] > 0]
+        self.assertEqual(sum(int(r[1]) for r in grips.values()), len(gripping))
+        for c in gripping:  # every grip was lifted again, and the forced lift swung the claw
+            self.assertIn("forced_lift", c)
+            self.assertGreaterEqual(c["forced_lift"]["grip_steps"], 1)
+        self.assertEqual(sum(int(r[5]) for r in grips.values()), sum(bool(c["forced_lift"]["success"]) for c in gripping))
+        self.assertTrue(all("forced_lift" not in c for c in children if c["grip_steps"] == 0))
         rows = {r[0]: int(r[1]) for r in self.tables["children"]}
         self.assertEqual(rows["grip (both tips on the target)"], sum(c["grip_steps"] > 0 for c in children))
         self.assertEqual(rows["stopped early"], sum(bool(c["early_stopped"]) for c in children))

@@ -9,6 +9,8 @@
 // Without --generation: the run's current parent in its current environment (the state a plateaued
 // run is stuck in), children of generations g+1..g+N with the ODE seeds of its next evaluations.
 // With --generation G: the parent it had after generation G, in the environment it was adopted in.
+// With --forced-lift: each child that grips is simulated again, lifted as the scripted lift does from
+// its first grip on ("forced_lift" in its JSON): could that grip have succeeded at all?
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -28,6 +30,7 @@
 #include "worker/evaluate.h"
 #include "worker/model_description.h"
 #include "worker/ode_runtime.h"
+#include "worker/scripted.h"
 #include "worker/sensors.h"
 
 namespace chainlab {
@@ -39,6 +42,7 @@ struct ChildrenOptions {
   std::optional<std::int64_t> generation;
   int count = 100;
   std::string out;
+  bool forced_lift = false;
 };
 
 constexpr double kRadiansToDegrees = 57.29577951308232;
@@ -144,7 +148,7 @@ int Children(const ChildrenOptions& o) {
     out.open(o.out);
     if (!out) return Fail("children", "cannot write '" + o.out + "'");
   }
-  int successes = 0, grips = 0, early = 0;
+  int successes = 0, grips = 0, early = 0, forced_successes = 0;
   double best = 0;
   for (int i = 1; i <= o.count; ++i) {
     EvaluationInput input = base;
@@ -159,6 +163,23 @@ int Children(const ChildrenOptions& o) {
     if (!evaluated.ok()) return Fail("children", evaluated.status().message());
     nlohmann::json j = Measure(trace, evaluated.value());
     j["generation"] = generation + i;
+    if (o.forced_lift && j["grip_steps"].get<int>() > 0) {  // the same child, lifted once it grips
+      CtrnnController network(input.genome, input.rules.integrator);
+      std::unique_ptr<Controller> lift = MakeLiftOnceGripped(network, input.morphology, input.rules.layout);
+      Trace forced;
+      SimulationOptions forced_sim;
+      forced_sim.trace = &forced;
+      const EvaluationResult f = Simulate(input.morphology, input.rules.layout, *lift, input.target_distance,
+                                          input.steps, input.seed, input.rules.touch, forced_sim);
+      const nlohmann::json m = Measure(forced, f);
+      j["forced_lift"] = {{"success", f.success},
+                          {"fitness", f.fitness},
+                          {"max_back_gripping", m["max_back_gripping"]},
+                          {"claw_at_max_back", m["claw_at_max_back"]},
+                          {"body_tilt_at_max_back", m["body_tilt_at_max_back"]},
+                          {"grip_steps", m["grip_steps"]}};
+      forced_successes += f.success;
+    }
     successes += evaluated.value().success;
     grips += j["grip_steps"].get<int>() > 0;
     early += evaluated.value().early_stopped;
@@ -169,6 +190,7 @@ int Children(const ChildrenOptions& o) {
               "best fitness %.4f%s%s\n",
               what.c_str(), base.target_distance, base.steps, o.count, successes, grips, early, best,
               o.out.empty() ? "" : "; wrote ", o.out.c_str());
+  if (o.forced_lift) std::printf("forced lift: %d of the %d that grip succeed\n", forced_successes, grips);
   if (out && !out.good()) return Fail("children", "error writing '" + o.out + "'");
   return 0;
 }
@@ -186,6 +208,9 @@ void AddChildrenCommand(CLI::App& app, int* exit_code) {
                   "its current parent, in its current environment)");
   cmd->add_option("--count", o->count, "Children to evaluate")->capture_default_str();
   cmd->add_option("--out", o->out, "One JSON object per child into this file");
+  cmd->add_flag("--forced-lift", o->forced_lift,
+                "Also simulate each child that grips with the pincers closed and the claw base swung to the top "
+                "of its range from its first grip on (worker/scripted.h, MakeLiftOnceGripped)");
   cmd->callback([o, exit_code] { *exit_code = Children(*o); });
 }
 

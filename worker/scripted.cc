@@ -76,7 +76,35 @@ class ScriptedWalk : public Controller {
   std::vector<double> phase_;
 };
 
+// MakeLiftOnceGripped (scripted.h).
+class LiftOnceGripped : public Controller {
+ public:
+  LiftOnceGripped(Controller& inner, Morphology m, NeuronLayout layout) : inner_(inner), n_(m, layout) {}
+  void Act(int step, const SensorValues& sensors, double dt, std::span<double> o) override {
+    if (!gripped_ && sensors[kTouchLeft] > 0.5 && sensors[kTouchRight] > 0.5) {
+      gripped_ = true;
+      inner_.Act(step, sensors, dt, o);
+      legs_.assign(o.begin(), o.begin() + n_.legs);
+    }
+    if (!gripped_) return inner_.Act(step, sensors, dt, o);
+    for (int i = 0; i < n_.legs; ++i) o[i] = legs_[static_cast<std::size_t>(i)];
+    o[n_.claw_base] = 1.0;
+    o[n_.arms] = 0.0;
+    o[n_.tips] = 0.0;
+  }
+
+ private:
+  Controller& inner_;
+  Neurons n_;
+  bool gripped_ = false;
+  std::vector<double> legs_;
+};
+
 }  // namespace
+
+std::unique_ptr<Controller> MakeLiftOnceGripped(Controller& inner, Morphology morphology, NeuronLayout layout) {
+  return std::make_unique<LiftOnceGripped>(inner, morphology, layout);
+}
 
 Result<ScriptedBehaviour> ParseScriptedBehaviour(std::string_view name) {
   if (name == "lift") return ScriptedBehaviour::kLift;

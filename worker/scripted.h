@@ -22,4 +22,11 @@ int DefaultScriptedSteps(ScriptedBehaviour behaviour);
 std::unique_ptr<Controller> MakeScriptedController(ScriptedBehaviour behaviour, Morphology morphology,
                                                    NeuronLayout layout);
 
+// The plateau analysis's "forced lift" (analysis/plateau.py, docs/results.md): `inner` drives the
+// robot until the first step at which both claw tips touch the target; from that step on the legs
+// hold the outputs `inner` gave them then, the pincers close fully and the claw base swings to the
+// top of its range, as the scripted lift does. It asks whether a grip the evolved controller reached
+// could be lifted past the back sensor's threshold at all. `inner` must outlive it.
+std::unique_ptr<Controller> MakeLiftOnceGripped(Controller& inner, Morphology morphology, NeuronLayout layout);
+
 }  // namespace chainlab

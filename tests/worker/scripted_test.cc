@@ -263,6 +263,26 @@ TEST_P(BackSensorPlacement, GrippingAndSwingingReachesIt) {
   EXPECT_GT(MaxBack(trace, true), kSuccessBackDistance);
 }
 
+// The plateau analysis's forced lift (MakeLiftOnceGripped): a controller that grips at d = 0 and
+// never swings fails; the same controller lifted from its grip on succeeds; one that never grips
+// is left as it is.
+TEST_P(BackSensorPlacement, AGripThatNeverSwingsSucceedsOnceTheLiftIsForced) {
+  PoseController grip_only(GetParam(), 0.5, 0.5, kClawBaseAtRest, 0.0);
+  EXPECT_FALSE(Simulate(GetParam(), NeuronLayout::kStandard, grip_only, 0.0, 400, 0, TouchRule::kTargetOnly).success);
+  PoseController again(GetParam(), 0.5, 0.5, kClawBaseAtRest, 0.0);
+  std::unique_ptr<Controller> forced = MakeLiftOnceGripped(again, GetParam(), NeuronLayout::kStandard);
+  EXPECT_TRUE(Simulate(GetParam(), NeuronLayout::kStandard, *forced, 0.0, 400, 0, TouchRule::kTargetOnly).success);
+  PoseController open(GetParam(), 0.5, 0.5, kClawBaseAtRest, 1.0);
+  std::unique_ptr<Controller> never = MakeLiftOnceGripped(open, GetParam(), NeuronLayout::kStandard);
+  Trace trace;
+  SimulationOptions options;
+  options.trace = &trace;
+  EXPECT_FALSE(Simulate(GetParam(), NeuronLayout::kStandard, *never, 0.0, 400, 0, TouchRule::kTargetOnly, options).success);
+  double rotation = 0;
+  for (const Trace::Row& row : trace.rows) rotation = std::max(rotation, row.sensors[kClawRotation]);
+  EXPECT_LT(rotation, 0.1) << "the claw was swung without a grip";
+}
+
 INSTANTIATE_TEST_SUITE_P(BothMorphologies, BackSensorPlacement,
                          ::testing::Values(Morphology::kQuadruped, Morphology::kHexapod),
                          [](const auto& info) { return std::string(MorphologyName(info.param)); });
