@@ -149,7 +149,9 @@ void Scheduler::HandleUnleased(const std::string& identity, const wire::Evaluati
   if (auto voided = voided_.find(id); voided != voided_.end()) {
     if (wire_result.error().empty()) {
       RunPipeline& run = queue_.run(voided->second.run_id);
-      run.RecordWaste(FromWire(wire_result));
+      EvaluationResult wasted = FromWire(wire_result);
+      wasted.cpu_seconds = cpu_bound_.Clamp(wasted.cpu_seconds, wasted.steps_simulated);
+      run.RecordWaste(wasted);
       store_.RecordRunState(run.state());
     }
     return;

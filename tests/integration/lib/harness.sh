@@ -18,6 +18,8 @@
 #                              DIR/reference.db within REFERENCE_DEADLINE_S; sets REF_HASH to its
 #                              lineage hash (needs CHAINLAB); fails the test if it fails
 #   remove_tmp DIR KEEP        removes DIR unless KEEP is 1; appends "dir:DIR" to LEFT if it remains
+#   show_logs DIR FILE...      the last 25 lines of each non-empty FILE (named relative to DIR): what a
+#                              failed test prints before it cleans up
 
 HARNESS_T0=${HARNESS_T0:-$(date +%s.%N)}
 
@@ -93,4 +95,14 @@ remove_tmp() {
   [ -n "$dir" ] && [ -d "$dir" ] || return 0
   if [ "$keep" = 1 ]; then echo "cleanup: kept $dir"; else rm -rf -- "$dir"; fi
   if [ -d "$dir" ] && [ "$keep" != 1 ]; then LEFT+=("dir:$dir"); fi
+}
+
+show_logs() {
+  local dir=$1 f
+  shift
+  for f in "$@"; do
+    [ -s "$f" ] || continue
+    echo "----- last lines of ${f#"$dir"/} -----"
+    tail -n 25 "$f"
+  done
 }

@@ -106,11 +106,7 @@ cleanup() {
   set +e
   trap - EXIT INT TERM
   if [ "$rc" -ne 0 ] && [ "$rc" -ne 77 ] && [ -n "$TMP" ] && [ "$TORN_DOWN" = 0 ]; then
-    for f in "$TMP"/*.log; do
-      [ -s "$f" ] || continue
-      echo "----- last lines of $(basename "$f") -----"
-      tail -n 25 "$f"
-    done
+    show_logs "$TMP" "$TMP"/*.log
   fi
   if [ "$TORN_DOWN" = 0 ]; then
     teardown
