@@ -149,7 +149,10 @@ TEST_F(CurveAuthTest, APlaintextWorkerIsRefusedAndChangesNothing) {
   StartCurveMaster();
   ASSERT_FALSE(HasFailure());
   Process worker = StartWorker("plaintext", {});
-  ExpectRefusedAndNothingChanged(worker, {"refused a connection", "mechanism mismatch"});
+  // libzmq reports the failed handshake either as the mechanism mismatch or, when the plaintext peer
+  // hangs up first, as the connection closed during it (seen under load): either is the monitor's
+  // refusal line, and nothing else connects here.
+  ExpectRefusedAndNothingChanged(worker, {"refused a connection"});
   EXPECT_NE(worker.Log().find("give this worker --curve-key and --server-public"), std::string::npos) << worker.Log();
 }
 
