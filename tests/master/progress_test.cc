@@ -59,5 +59,15 @@ TEST(FormatProgressLine, CutOffWorkersAreCounted) {
       << FormatProgressLine(p);
 }
 
+TEST(FormatProgressLine, ConfirmationsSayWhetherTwoMachinesOrOneConfirmed) {
+  ProgressSnapshot p = Running();
+  EXPECT_EQ(FormatProgressLine(p).find("confirmed"), std::string::npos) << "nothing confirmed yet";
+  p.self_confirmed = 3;
+  EXPECT_NE(FormatProgressLine(p).find(" | self-confirmed (one machine): 3"), std::string::npos) << FormatProgressLine(p);
+  EXPECT_EQ(FormatProgressLine(p).find("by 2 machines"), std::string::npos) << FormatProgressLine(p);
+  p.confirmed = 12;
+  EXPECT_NE(FormatProgressLine(p).find(" | confirmed by 2 machines: 12"), std::string::npos) << FormatProgressLine(p);
+}
+
 }  // namespace
 }  // namespace chainlab
