@@ -12,9 +12,10 @@
 
 namespace chainlab {
 
-// Seconds per simulated step a result may claim before anything is learned: 100 times a quadruped
-// step on this project's fast machines (~90 µs), 26 times the slowest measured (380 µs).
-inline constexpr double kMaxCpuPerStep = 0.01;
+// Seconds per simulated step a result may claim before anything is learned: 22 times a quadruped
+// step on this project's fast machines (~90 µs), 5 times the slowest measured (380 µs), and above a
+// hexapod step on either (135 µs and about 4 times that).
+inline constexpr double kMaxCpuPerStep = 0.002;
 // The factor either side of the learned per-step time a claim may be off by.
 inline constexpr double kCpuMargin = 10.0;
 // The confirmed results the median is taken over (the latest), and how many it needs.

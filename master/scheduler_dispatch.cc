@@ -23,6 +23,23 @@ Clock::time_point Scheduler::LeaseDeadline(const RunPipeline::Slot& slot) const 
 }
 
 void Scheduler::DispatchReplicas(int prefetch, std::map<std::string, wire::Envelope>& requests) {
+  // The machines in an undecided dispute with another (or in an evaluation set aside) may not
+  // confirm themselves meanwhile.
+  std::set<std::string> disputed_machines;
+  auto note_disputed = [&](int run_id, std::uint64_t id) {
+    const RunPipeline::Slot* slot = queue_.run(run_id).Find(id);
+    if (slot == nullptr || slot->result || slot->answers.size() < 2) return;
+    std::set<std::string> machines;
+    bool disputed = false;
+    for (const Answer& a : slot->answers) {
+      machines.insert(a.machine);
+      disputed = disputed || !SameAnswer(a.result, slot->answers.front().result);
+    }
+    if (disputed && machines.size() >= 2) disputed_machines.insert(machines.begin(), machines.end());
+  };
+  for (const auto& [run_id, id] : wanted_) note_disputed(run_id, id);
+  for (const auto& [id, wait] : waits_) note_disputed(wait.run_id, id);
+  pool_.SetDisputedMachines(std::move(disputed_machines));
   std::deque<std::pair<int, std::uint64_t>> waiting;
   while (!wanted_.empty()) {
     const auto [run_id, id] = wanted_.front();

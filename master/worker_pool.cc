@@ -73,6 +73,7 @@ const Worker* WorkerPool::Pick(const std::vector<Answer>& answered, bool dispute
     int score;
     if (other_machine(w)) score = 5;                     // another machine: it confirms
     else if (another_connected || !one_machine) continue;  // wait for one (a third, if disputed)
+    else if (disputed_machines_.count(SourceOf(w).machine)) continue;  // contradicted: it waits for another
     else if (!culprit_answered(w)) score = (w.record.group.empty() || !groups.count(w.record.group)) ? 4 : 3;
     else if (disputed || fresh_connected) continue;  // asking one that answered again decides nothing
     else score = worker_answered ? 1 : 2;

@@ -62,6 +62,11 @@ class WorkerPool {
   // it holds, so the run waits one evaluation at most.
   Worker* ChooseVerifier(const std::vector<Answer>& answered, bool disputed, bool keys_name_machines, int prefetch,
                          bool* lone);
+  // The machines (MachineOfAddress) in an undecided dispute with another machine, or in an
+  // evaluation set aside: ChooseVerifier never lets one of them confirm itself (a lone machine's
+  // self-confirmation is for a machine nobody has contradicted). The scheduler sets it before it
+  // dispatches confirmations.
+  void SetDisputedMachines(std::set<std::string> machines) { disputed_machines_ = std::move(machines); }
   // Whether any connected worker could give that answer once it has room (ChooseVerifier's choice
   // without the room): false means the evaluation waits for a worker, or a machine, to connect.
   bool CanVerify(const std::vector<Answer>& answered, bool disputed, bool keys_name_machines) const;
@@ -89,6 +94,7 @@ class WorkerPool {
                      bool need_room, bool* lone) const;
 
   std::set<std::string> cut_identities_, cut_ids_;
+  std::set<std::string> disputed_machines_;  // SetDisputedMachines
   std::set<std::pair<std::string, std::string>> cut_keys_;
 };
 

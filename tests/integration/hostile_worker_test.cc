@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include "chainlab.pb.h"
+#include "master/cpu_bound.h"
 #include "tests/integration/process_harness.h"
 #include "worker/model_description.h"
 
@@ -224,9 +225,17 @@ TEST_F(HostileWorkerTest, AbsurdCpuSecondsCannotEndACpuBudgetRun) {
       << "no result of the liar was applied: nothing was tested";
   EXPECT_EQ(QueryInt(db, "SELECT count(*) FROM runs WHERE cpu_seconds_spent > 10").value_or(-1), 0)
       << "a claim of 1e9 CPU seconds counted";
-  EXPECT_EQ(QueryInt(db, "SELECT count(*) FROM runs WHERE cpu_seconds_spent > steps_spent * 0.01 + 1e-9").value_or(-1),
+  EXPECT_EQ(QueryInt(db, "SELECT count(*) FROM runs WHERE cpu_seconds_spent > steps_spent * " +
+                             std::to_string(kMaxCpuPerStep) + " + 1e-9")
+                .value_or(-1),
             0)
       << "a run counts more CPU than its steps allow (kMaxCpuPerStep)";
+  // Unbounded, one claim would end a run after its first result (100 steps); bounded, a run needs
+  // at least budget / kMaxCpuPerStep steps.
+  EXPECT_EQ(QueryInt(db, "SELECT count(*) FROM runs WHERE steps_spent < " + std::to_string(1.5 / kMaxCpuPerStep))
+                .value_or(-1),
+            0)
+      << "a run ended with fewer steps than its CPU budget allows at the bound";
   honest.Signal(SIGTERM);
   EXPECT_TRUE(honest.Wait(10s).has_value());
   liar.Signal(SIGTERM);

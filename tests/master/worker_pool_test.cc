@@ -73,6 +73,23 @@ TEST(WorkerPoolChooseVerifier, ADisputeBetweenTwoMachinesWaitsForAThird) {
   EXPECT_EQ(w->identity, "third");
 }
 
+// The lone-liar sequence: a machine in an undecided dispute with another, once alone, does not
+// confirm its new answers itself either (it would confirm its lies while the other is away).
+TEST(WorkerPoolChooseVerifier, AMachineInADisputeDoesNotConfirmItselfWhenAlone) {
+  WorkerPool pool;
+  pool.Join("liar", Record("liar", "10.0.0.9", "K"), {});
+  pool.Join("liar-2", Record("liar-2", "10.0.0.9", "L"), {});
+  bool lone = false;
+  ASSERT_NE(pool.ChooseVerifier({AnswerBy(pool, "liar")}, false, false, 0, &lone), nullptr);
+  pool.SetDisputedMachines({"10.0.0.9"});
+  EXPECT_EQ(pool.ChooseVerifier({AnswerBy(pool, "liar")}, false, false, 0, &lone), nullptr);
+  EXPECT_FALSE(pool.CanVerify({AnswerBy(pool, "liar")}, false, false));
+  pool.Join("third", Record("third", "10.0.0.3"), {});
+  Worker* w = pool.ChooseVerifier({AnswerBy(pool, "liar")}, false, false, 0, &lone);
+  ASSERT_NE(w, nullptr);
+  EXPECT_EQ(w->identity, "third");
+}
+
 TEST(WorkerPoolCutOff, AKeyIsCutOffFromItsMachineOnlyWithEveryConnectionOfIt) {
   WorkerPool pool;
   pool.Join("h1", Record("rack1-node07", "10.0.0.9", "K"), {});

@@ -9,6 +9,8 @@
 #                                      in NS, both up
 #   netns_teardown                     deletes the namespaces in CREATED_NS (the ones this test made),
 #                                      then appends "netns:NS" to LEFT for any of NAMESPACES still there
+#   skip WHY...                        prints "SKIP: WHY" and exits 77 (ctest's SKIP_RETURN_CODE)
+#   netns_require TOOL...              skips unless run as root with `ip netns` and every TOOL
 
 netns_bridge() {
   ip -n "$1" link add br0 type bridge
@@ -30,5 +32,20 @@ netns_teardown() {
   for ns in "${CREATED_NS[@]}"; do ip netns delete "$ns" 2>/dev/null || true; done
   for ns in "${NAMESPACES[@]}"; do
     if ip netns list 2>/dev/null | grep -qw -- "$ns"; then LEFT+=("netns:$ns"); fi
+  done
+}
+
+skip() {
+  echo "SKIP: $*"
+  exit 77
+}
+
+netns_require() {
+  [ "$(id -u)" -eq 0 ] || skip "needs root (network namespaces)"
+  command -v ip >/dev/null 2>&1 || skip "ip (iproute2) is not installed"
+  ip netns list >/dev/null 2>&1 || skip "ip netns is unavailable"
+  local tool
+  for tool in "$@"; do
+    command -v "$tool" >/dev/null 2>&1 || skip "$tool is not installed"
   done
 }

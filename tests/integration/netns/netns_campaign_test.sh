@@ -30,10 +30,6 @@ HARNESS_T0=$T0
 # log, fail, alive, wait_gone, stop_pid, wait_for_line, sql; netns_bridge, netns_connect.
 source "$(dirname "$0")/../lib/harness.sh"
 source "$(dirname "$0")/../lib/netns.sh"
-skip() {
-  echo "SKIP: $*"
-  exit 77
-}
 
 # ---------------------------------------------------------------------------------------------
 # Preconditions.
@@ -43,12 +39,7 @@ if [ $# -lt 1 ]; then
 fi
 CHAINLAB=$(readlink -f "$1")
 [ -x "$CHAINLAB" ] || { echo "$0: $1 is not an executable" >&2; exit 2; }
-[ "$(id -u)" -eq 0 ] || skip "needs root (network namespaces)"
-command -v ip >/dev/null 2>&1 || skip "ip (iproute2) is not installed"
-ip netns list >/dev/null 2>&1 || skip "ip netns is unavailable"
-for tool in sqlite3 bc timeout; do
-  command -v "$tool" >/dev/null 2>&1 || skip "$tool is not installed"
-done
+netns_require sqlite3 bc timeout
 
 readonly NS_M="cl-m-$$" NS_W1="cl-w1-$$" NS_W2="cl-w2-$$" NS_BR="cl-br-$$"
 readonly NAMESPACES=("$NS_M" "$NS_W1" "$NS_W2" "$NS_BR")

@@ -28,10 +28,6 @@ TEST_NAME=netns-verify
 HARNESS_T0=$T0
 source "$(dirname "$0")/../lib/harness.sh"
 source "$(dirname "$0")/../lib/netns.sh"
-skip() {
-  echo "SKIP: $*"
-  exit 77
-}
 
 if [ $# -lt 2 ]; then
   echo "usage: $0 /path/to/chainlab /path/to/hostile_worker" >&2
@@ -40,12 +36,7 @@ fi
 CHAINLAB=$(readlink -f "$1")
 HOSTILE=$(readlink -f "$2")
 [ -x "$CHAINLAB" ] && [ -x "$HOSTILE" ] || { echo "$0: $1 or $2 is not an executable" >&2; exit 2; }
-[ "$(id -u)" -eq 0 ] || skip "needs root (network namespaces)"
-command -v ip >/dev/null 2>&1 || skip "ip (iproute2) is not installed"
-ip netns list >/dev/null 2>&1 || skip "ip netns is unavailable"
-for tool in sqlite3 bc timeout; do
-  command -v "$tool" >/dev/null 2>&1 || skip "$tool is not installed"
-done
+netns_require sqlite3 bc timeout
 
 readonly NS_BR="cl-vbr-$$" NS_M="cl-vm-$$" NS_W1="cl-vw1-$$" NS_W2="cl-vw2-$$" NS_H="cl-vh-$$"
 readonly NAMESPACES=("$NS_BR" "$NS_M" "$NS_W1" "$NS_W2" "$NS_H")
