@@ -187,12 +187,7 @@ void RunPipeline::DecideSlot(Slot& slot, const RunState& before, Outcome& outcom
     outcome.verified.push_back({slot.id, slot.pending.ordinal, slot.answers, verdict});
   }
   if (verdict.decided()) {
-    EvaluationResult result = slot.answers[*verdict.agreed].result;
-    // The CPU time that counts is the smallest of the agreeing answers' (each bounded already).
-    for (const Answer& a : slot.answers) {
-      if (SameAnswer(a.result, result)) result.cpu_seconds = std::min(result.cpu_seconds, a.result.cpu_seconds);
-    }
-    slot.result = result;
+    slot.result = AgreedResult(slot.answers, verdict);  // (the agreeing answers' smallest CPU time counts)
     slot.verified = true;
     slot.self_confirmed = verdict.kind == Verdict::Kind::kSelfConfirmed;
     slot.wants_answer = false;

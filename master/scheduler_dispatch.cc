@@ -30,12 +30,8 @@ void Scheduler::DispatchReplicas(int prefetch, std::map<std::string, wire::Envel
     const RunPipeline::Slot* slot = queue_.run(run_id).Find(id);
     if (slot == nullptr || slot->result || slot->answers.size() < 2) return;
     std::set<std::string> machines;
-    bool disputed = false;
-    for (const Answer& a : slot->answers) {
-      machines.insert(a.machine);
-      disputed = disputed || !SameAnswer(a.result, slot->answers.front().result);
-    }
-    if (disputed && machines.size() >= 2) disputed_machines.insert(machines.begin(), machines.end());
+    for (const Answer& a : slot->answers) machines.insert(a.machine);
+    if (machines.size() >= 2 && Disputed(slot->answers)) disputed_machines.insert(machines.begin(), machines.end());
   };
   for (const auto& [run_id, id] : wanted_) note_disputed(run_id, id);
   for (const auto& [id, wait] : waits_) note_disputed(wait.run_id, id);
@@ -51,8 +47,7 @@ void Scheduler::DispatchReplicas(int prefetch, std::map<std::string, wire::Envel
     }
     // Who answered it, and who holds it now: the next answer must come from someone else.
     std::vector<Answer> answered = slot->answers;
-    bool disputed = false;
-    for (const Answer& a : slot->answers) disputed = disputed || !SameAnswer(a.result, slot->answers.front().result);
+    const bool disputed = Disputed(slot->answers);
     bool outstanding = false;
     auto [begin, end] = leases_.equal_range(id);
     for (auto it = begin; it != end; ++it) {
@@ -81,9 +76,8 @@ void Scheduler::DispatchReplicas(int prefetch, std::map<std::string, wire::Envel
 void Scheduler::NoteWait(int run_id, std::uint64_t id, const RunPipeline::Slot& slot) {
   if (waits_.count(id) > 0) return;
   std::vector<std::string> machines;
-  bool disputed = false;
+  const bool disputed = Disputed(slot.answers);
   for (const Answer& a : slot.answers) {
-    disputed = disputed || !SameAnswer(a.result, slot.answers.front().result);
     const std::string name = a.machine + (a.key.empty() ? "" : " (key " + a.key.substr(0, 8) + "...)");
     if (std::find(machines.begin(), machines.end(), name) == machines.end()) machines.push_back(name);
   }

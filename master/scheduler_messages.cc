@@ -9,7 +9,7 @@ namespace chainlab::scheduling {
 Status Scheduler::LoadCutOffWorkers() {
   auto workers = store_.WorkerTotals();
   if (!workers.ok()) return workers.status();
-  for (const CutOffWorker& w : workers.value().cut_off) pool_.MarkCutOff(w.worker_id, w.public_key, w.peer_address);
+  for (const CutOffWorker& w : workers.value().cut_off) pool_.MarkCutOff(w.worker_id, w.public_key, MachineOfAddress(w.peer_address));
   if (!workers.value().cut_off.empty()) {
     spdlog::info("{} worker(s) cut off in earlier sessions stay cut off", workers.value().cut_off.size());
   }

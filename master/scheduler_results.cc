@@ -117,7 +117,10 @@ void Scheduler::HandleResult(const std::string& identity, const wire::Evaluation
         ++applied_;
         if (a.speculative) ++speculative_applied_;
         switch (a.confirmation) {
-          case Confirmation::kUnconfirmed: CountFor(a.worker).AddUnconfirmed(run_id, a.pending.ordinal); break;
+          case Confirmation::kUnconfirmed:  // (mostly the answering worker's own: no search for it)
+            (a.worker == worker->record.worker_id ? worker->counts : CountFor(a.worker))
+                .AddUnconfirmed(run_id, a.pending.ordinal);
+            break;
           case Confirmation::kConfirmed: ++confirmed_; break;
           case Confirmation::kSelfConfirmed: ++self_confirmed_; break;
         }
@@ -175,13 +178,9 @@ void Scheduler::Verified(int run_id, const RunPipeline::Verified& v) {
     else CountFor(w).verified += 1;
   }
   std::optional<EvaluationResult> agreed;
-  if (verdict.decided()) agreed = v.answers[*verdict.agreed].result;
   if (verdict.decided()) {  // (a lone machine's own word teaches the bound too: it decides everything there anyway)
-    double cpu = agreed->cpu_seconds;
-    for (const Answer& a : v.answers) {
-      if (SameAnswer(a.result, *agreed)) cpu = std::min(cpu, a.result.cpu_seconds);
-    }
-    cpu_bound_.Learn(cpu, agreed->steps_simulated);
+    agreed = AgreedResult(v.answers, verdict);
+    cpu_bound_.Learn(agreed->cpu_seconds, agreed->steps_simulated);
   }
   if (verdict.kind == Verdict::Kind::kSelfConfirmed && lone_warned_++ == 0) {
     spdlog::warn(
@@ -216,12 +215,12 @@ void Scheduler::Verified(int run_id, const RunPipeline::Verified& v) {
       CutOff(identity, why);
     } else {  // gone already: recorded, refused if it comes back, and its answers forgotten
       store_.RecordCutOff(loser, why);
-      std::string key, address;
+      std::string key, machine;
       for (const Answer& a : v.answers) {
-        if (a.worker == loser) key = a.key, address = a.machine;
+        if (a.worker == loser) key = a.key, machine = a.machine;
       }
-      pool_.MarkCutOff(loser, key, address);  // (a machine names itself: MachineOfAddress keeps it)
-      if (zap_ && !key.empty()) zap_->Deny(key, MachineOfAddress(address));
+      pool_.MarkCutOff(loser, key, machine);
+      if (zap_ && !key.empty()) zap_->Deny(key, machine);
       for (const auto& wanting : queue_.ForgetAnswersOf(loser)) wanted_.push_back(wanting);
     }
   }

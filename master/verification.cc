@@ -46,16 +46,29 @@ bool OtherMachines(const Answer& a, const Answer& b, bool keys_name_machines) {
   return !keys_name_machines || a.key.empty() || b.key.empty() || a.key != b.key;
 }
 
+bool Disputed(const std::vector<Answer>& answers) {
+  return std::any_of(answers.begin(), answers.end(),
+                     [&](const Answer& a) { return !SameAnswer(a.result, answers.front().result); });
+}
+
+EvaluationResult AgreedResult(const std::vector<Answer>& answers, const Verdict& verdict) {
+  EvaluationResult result = answers[*verdict.agreed].result;
+  for (const Answer& a : answers) {
+    if (SameAnswer(a.result, result)) result.cpu_seconds = std::min(result.cpu_seconds, a.result.cpu_seconds);
+  }
+  return result;
+}
+
 Verdict Decide(const std::vector<Answer>& answers, bool keys_name_machines) {
   Verdict verdict;
   // A worker (a key from a machine) that contradicts itself is not deterministic, whatever the
   // others say: it is cut off, and its answers count for nothing.
+  verdict.disputed = Disputed(answers);
   std::set<std::string> contradicting;
   for (std::size_t i = 0; i < answers.size(); ++i) {
     for (std::size_t j = i + 1; j < answers.size(); ++j) {
-      if (!SameAnswer(answers[i].result, answers[j].result)) {
-        verdict.disputed = true;
-        if (answers[i].Culprit() == answers[j].Culprit()) contradicting.insert(answers[i].Culprit());
+      if (answers[i].Culprit() == answers[j].Culprit() && !SameAnswer(answers[i].result, answers[j].result)) {
+        contradicting.insert(answers[i].Culprit());
       }
     }
   }

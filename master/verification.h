@@ -66,9 +66,9 @@ struct Answer {
   std::string worker;  // the worker id that computed it (its Hello's: for records only)
   EvaluationResult result;
   bool lone = false;    // asked while no other machine could answer it
-  std::string machine;  // MachineOfAddress (common/net_address.h) of its connection; "" only where none is known (tests of
+  std::string machine{};  // MachineOfAddress (common/net_address.h) of its connection; "" only where none is known (tests of
                         // the pipeline alone): then each worker counts as a machine of its own
-  std::string key;      // the CURVE key it connected with, "" in plaintext
+  std::string key{};      // the CURVE key it connected with, "" in plaintext
 
   // Who is cut off for it: with a key, that key from that machine (every connection of it); without,
   // the worker.
@@ -96,5 +96,12 @@ struct Verdict {
 
 // The verdict on an evaluation's answers (the rules above).
 Verdict Decide(const std::vector<Answer>& answers, bool keys_name_machines = false);
+
+// Whether two of `answers` differ (SameAnswer).
+bool Disputed(const std::vector<Answer>& answers);
+
+// The result a decided verdict applies: the agreed answer, counting the smallest CPU seconds of the
+// answers that agree with it. REQUIRES: verdict.decided(), and `verdict` is Decide(answers).
+EvaluationResult AgreedResult(const std::vector<Answer>& answers, const Verdict& verdict);
 
 }  // namespace chainlab

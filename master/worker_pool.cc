@@ -107,13 +107,12 @@ std::vector<std::string> WorkerPool::SameCulprit(const Worker& worker) const {
 
 void WorkerPool::MarkCutOff(const Worker& worker) {
   cut_identities_.insert(worker.identity);
-  MarkCutOff(worker.record.worker_id, worker.record.public_key, worker.record.peer_address);
+  MarkCutOff(worker.record.worker_id, worker.record.public_key, MachineOfAddress(worker.record.peer_address));
 }
 
-void WorkerPool::MarkCutOff(const std::string& worker_id, const std::string& public_key,
-                            const std::string& peer_address) {
+void WorkerPool::MarkCutOff(const std::string& worker_id, const std::string& public_key, const std::string& machine) {
   cut_ids_.insert(worker_id);
-  if (!public_key.empty()) cut_keys_.insert({public_key, MachineOfAddress(peer_address)});
+  if (!public_key.empty()) cut_keys_.insert({public_key, machine});
 }
 
 }  // namespace chainlab

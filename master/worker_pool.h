@@ -78,8 +78,8 @@ class WorkerPool {
   // Cut-off workers: their worker ids and routing ids are refused from then on, and with CURVE the
   // pair (key, machine): the same key from other machines is still let in.
   void MarkCutOff(const Worker& worker);
-  void MarkCutOff(const std::string& worker_id, const std::string& public_key,
-                  const std::string& peer_address);  // from the database
+  // `machine`: MachineOfAddress of its connection (for a worker read back from the database, or gone).
+  void MarkCutOff(const std::string& worker_id, const std::string& public_key, const std::string& machine);
   bool IsCutOffIdentity(const std::string& identity) const { return cut_identities_.count(identity) > 0; }
   bool IsCutOffWorker(const std::string& worker_id) const { return cut_ids_.count(worker_id) > 0; }
   bool IsCutOffKey(const std::string& key, const std::string& machine) const {

@@ -362,7 +362,7 @@ SelectiveLiar RunWithSelectiveLiar(double sample) {
       if (a.worker == "liar" && a.result.steps_simulated != Honest(a.pending).steps_simulated) ++out.lies_applied;
     };
     RunPipeline::Outcome o = run.Offer(id, {"liar", lie_about(pending, before)}, record);
-    for (const std::string& next : {"honest-1", "honest-2"}) {
+    for (const char* next : {"honest-1", "honest-2"}) {
       if (o.wants_answer.empty()) break;
       for (const auto& v : o.verified) out.caught = out.caught || !v.verdict.disagreeing.empty();
       o = run.Offer(id, {next, Honest(pending)}, record);

@@ -62,7 +62,10 @@ TEST(WorkerPoolChooseVerifier, ADisputeBetweenTwoMachinesWaitsForAThird) {
   WorkerPool pool;
   pool.Join("liar", Record("liar", "10.0.0.9"), {});
   pool.Join("liar-2", Record("liar-2", "10.0.0.9"), {});
-  Answer honest = SourceOf(Worker{"h", Record("honest", "10.0.0.1")});  // answered, then left
+  Worker gone;  // answered, then left
+  gone.identity = "h";
+  gone.record = Record("honest", "10.0.0.1");
+  Answer honest = SourceOf(gone);
   bool lone = false;
   EXPECT_EQ(pool.ChooseVerifier({AnswerBy(pool, "liar"), honest}, true, false, 0, &lone), nullptr)
       << "the liar's machine decided its own dispute";
