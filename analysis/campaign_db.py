@@ -68,11 +68,19 @@ def trial_numbers(initial_distances):
 
 
 def campaign_changes(conn):
-    """How the campaign was grown (`chainlab grow`): [(at, field, old value, new value)], oldest
-    first; [] before schema 4."""
+    """How the campaign changed after its creation: [(at, field, old value, new value)], oldest
+    first; [] before schema 4. Growths (`chainlab grow`) and settings the master changed while it
+    ran (a field of `scheduler.`: is_setting_change)."""
     if schema_version(conn) < 4:
         return []
     return [tuple(r) for r in conn.execute("SELECT at, field, old_value, new_value FROM campaign_changes ORDER BY id")]
+
+
+def is_setting_change(change):
+    """Whether a campaign_changes row (at, field, old, new) is a setting the master changed while the
+    campaign ran (scheduler.confirm_machines going to 2), not a growth: store/store.h
+    IsSettingChange."""
+    return change[1].startswith("scheduler.")
 
 
 def campaign(conn):
@@ -200,3 +208,13 @@ def scaffold_events(conn, run_id):
 
 def workers_seen(conn):
     return conn.execute("SELECT count(*), coalesce(sum(evaluations), 0) FROM workers").fetchone()
+
+
+def verification_counts(conn):
+    """The results confirmed by two machines, self-confirmed by one machine, and applied unconfirmed,
+    summed over the workers (as `chainlab status` prints them); zeros before schema 5 for the last
+    two."""
+    if schema_version(conn) < 5:
+        return (conn.execute("SELECT coalesce(sum(results_verified), 0) FROM workers").fetchone()[0], 0, 0)
+    return conn.execute("SELECT coalesce(sum(results_verified), 0), coalesce(sum(results_self_confirmed), 0), "
+                        "coalesce(sum(results_unconfirmed), 0) FROM workers").fetchone()

@@ -91,12 +91,14 @@ class Report:
         L = self.lines
         L.append("## The campaign")
         L.append("")
+        confirmed, self_confirmed, unconfirmed = campaign_db.verification_counts(self.conn)
         table(L, "campaign", ["campaign", "seed", "budget", "runs", "done", "evaluations", "CPU hours",
-                              "simulated steps", "successes", "workers seen", "schema", "created"],
+                              "simulated steps", "successes", "workers seen", "confirmed by two machines",
+                              "self-confirmed (one machine)", "applied unconfirmed", "schema", "created"],
               [[c["name"], c["seed"], budget, len(runs), done, sum(r["evaluations"] for r in runs),
                 fmt(sum(r["cpu_seconds_spent"] for r in runs) / 3600, 3), sum(r["steps_spent"] for r in runs),
-                sum(r["successes"] for r in runs), workers, campaign_db.schema_version(self.conn),
-                c["created_at"]]])
+                sum(r["successes"] for r in runs), workers, confirmed, self_confirmed, unconfirmed,
+                campaign_db.schema_version(self.conn), c["created_at"]]])
         rows = []
         for g, morphology in enumerate(c["regimes"]):
             for t, d0 in enumerate(c["initial_distances"]):
@@ -116,7 +118,11 @@ class Report:
         table(L, "trials", ["regime", "trial", "initial distance (m)", "runs", "done", "evaluations", "CPU hours",
                             "simulated steps", "successes", "furthest target (m)", "runs that ever succeeded",
                             "mean gained (m)", "best gained (m)"], rows)
-        changes = campaign_db.campaign_changes(self.conn)
+        all_changes = campaign_db.campaign_changes(self.conn)
+        changes = [c for c in all_changes if not campaign_db.is_setting_change(c)]
+        for at, field, old, new in (c for c in all_changes if campaign_db.is_setting_change(c)):
+            L.append(f"The master changed `{field}` from {old} to {new} at {at} (docs/verification.md).")
+            L.append("")
         if changes:
             L.append("The campaign was grown after its creation (`chainlab grow`: exactly the campaign created with "
                      "the larger numbers, docs/config.md):")

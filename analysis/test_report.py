@@ -161,6 +161,10 @@ class ReportOfASmallCampaign(unittest.TestCase):
         self.assertEqual(int(row[7]), steps)
         self.assertEqual(int(row[8]), successes)
         self.assertEqual(int(row[4]), self.q("SELECT count(*) FROM runs WHERE status = 'done'")[0][0])
+        confirmed, self_confirmed, unconfirmed = self.q(
+            "SELECT sum(results_verified), sum(results_self_confirmed), sum(results_unconfirmed) FROM workers")[0]
+        self.assertEqual([int(row[10]), int(row[11]), int(row[12])], [confirmed, self_confirmed, unconfirmed])
+        self.assertGreater(self_confirmed + unconfirmed, 0, "the test campaign's verification counts are all 0")
         trials = self.tables["trials"]
         self.assertEqual(len(trials), 4)
         for cells in trials:

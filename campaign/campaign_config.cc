@@ -116,7 +116,8 @@ const std::set<std::string> kKnownKeys = {"campaign",
                                           "scheduler",
                                           "scheduler.speculation",
                                           "scheduler.verify",
-                                          "scheduler.verify_sample"};
+                                          "scheduler.verify_sample",
+                                          "scheduler.confirm_machines"};
 
 }  // namespace
 
@@ -245,6 +246,14 @@ Result<CampaignConfig> ParseCampaignConfig(std::string_view toml_text, std::stri
     if (std::isfinite(*sample) && *sample >= 0 && *sample <= 1) c.scheduler.verify_sample = *sample;
     else r.Fail("scheduler.verify_sample", "must be a fraction from 0 (no spot checks) to 1");
   }
+  if (const toml::node* node = root.at_path("scheduler.confirm_machines").node()) {
+    // Written as 1, 2 or "auto" (an integer or a string: either reads).
+    const std::string text = node->is_integer()  ? std::to_string(*node->value<std::int64_t>())
+                             : node->is_string() ? *node->value<std::string>()
+                                                 : std::string("(not a number or a string)");
+    if (auto n = ParseConfirmMachines(text); n.ok()) c.scheduler.confirm_machines = n.value();
+    else r.Fail("scheduler.confirm_machines", n.status().message());
+  }
   if (!r.ok()) return r.status();
   // Checked last: it depends on the genome size of every regime.
   for (Morphology m : c.regimes) {
@@ -309,6 +318,8 @@ std::string FormatCampaignConfig(const CampaignConfig& c) {
     else scheduler.insert("speculation", c.scheduler.speculation);
     scheduler.insert("verify", std::string(VerifyPolicyName(c.scheduler.verify)));
     scheduler.insert("verify_sample", c.scheduler.verify_sample);
+    // (written only when set: a campaign text of an earlier chainlab that set the others stays as it was)
+    if (c.scheduler.confirm_machines != kConfirmMachinesAuto) scheduler.insert("confirm_machines", c.scheduler.confirm_machines);
     root.insert("scheduler", std::move(scheduler));
   }
   std::ostringstream out;

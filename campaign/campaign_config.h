@@ -37,6 +37,9 @@ struct SchedulerSettings {
   // The share of the results `verify` would apply unconfirmed that are confirmed anyway, picked by
   // the master's seeded stream (spot checks, docs/verification.md); in [0, 1].
   double verify_sample = kDefaultVerifySample;
+  // How many machines confirm a result that changes a lineage: 1, 2 or kConfirmMachinesAuto
+  // (campaign/verify_policy.h).
+  int confirm_machines = kConfirmMachinesAuto;
   bool operator==(const SchedulerSettings&) const = default;
 };
 

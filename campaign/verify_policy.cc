@@ -20,4 +20,15 @@ Result<VerifyPolicy> ParseVerifyPolicy(std::string_view name) {
   return Status::InvalidArgument("unknown verify policy '" + std::string(name) + "' (expected none, adopted or all)");
 }
 
+std::string ConfirmMachinesName(int confirm_machines) {
+  return confirm_machines == kConfirmMachinesAuto ? "auto" : std::to_string(confirm_machines);
+}
+
+Result<int> ParseConfirmMachines(std::string_view text) {
+  if (text == "auto") return kConfirmMachinesAuto;
+  if (text == "1") return 1;
+  if (text == "2") return 2;
+  return Status::InvalidArgument("must be 1, 2 or auto, not '" + std::string(text) + "'");
+}
+
 }  // namespace chainlab

@@ -78,6 +78,9 @@ void AddCampaignOptions(CLI::App* cmd, CampaignOptions& o, bool need_db) {
   cmd->add_option("--verify", o.verify,
                   "Results confirmed by a second worker: none, adopted or all (default: the config's scheduler.verify; "
                   "docs/verification.md)");
+  cmd->add_option("--confirm-machines", o.confirm_machines,
+                  "Machines that must give a result that changes a lineage: 1, 2 or auto (2 once a worker connects "
+                  "from another machine; default: the config's scheduler.confirm_machines; docs/verification.md)");
 }
 
 int RunCampaignSession(const std::string& command, const CampaignOptions& o, bool local_workers) {
@@ -89,6 +92,12 @@ int RunCampaignSession(const std::string& command, const CampaignOptions& o, boo
     auto policy = ParseVerifyPolicy(o.verify);
     if (!policy.ok()) return Fail(command, "--verify: " + policy.status().message());
     verify = policy.value();
+  }
+  std::optional<int> confirm_machines;
+  if (!o.confirm_machines.empty()) {
+    auto n = ParseConfirmMachines(o.confirm_machines);
+    if (!n.ok()) return Fail(command, "--confirm-machines: " + n.status().message());
+    confirm_machines = n.value();
   }
   auto curve = LoadCurveServerKeys(o.curve_secret, o.allow);
   if (!curve.ok()) return Fail(command, curve.status().message());
@@ -136,6 +145,7 @@ int RunCampaignSession(const std::string& command, const CampaignOptions& o, boo
   options.curve = std::move(curve.value());
   options.speculation = speculation.value();
   options.verify = verify;
+  options.confirm_machines = confirm_machines;
   auto summary = RunMaster(campaign.config, campaign.fingerprints, *campaign.store, std::move(campaign.runs), options,
                            StopRequested(), on_bound);
   if (workers > 0) {

@@ -29,10 +29,11 @@ struct CampaignOptions {
   std::string allow;         // allow-list file or folder, or ""
   std::string speculation;   // "" (the config's), "auto" or 1..64
   std::string verify;        // "" (the config's), "none", "adopted" or "all"
+  std::string confirm_machines;  // "" (the config's), "1", "2" or "auto"
 };
 
 // The flags both commands take (--db, --config, -q, --prefetch, --heartbeat-ms,
-// --worker-timeout-ms, --speculation, --verify); --db is required when need_db.
+// --worker-timeout-ms, --speculation, --verify, --confirm-machines); --db is required when need_db.
 void AddCampaignOptions(CLI::App* cmd, CampaignOptions& options, bool need_db);
 
 // Runs one session of the campaign in options.db. With local_workers, starts `chainlab worker`

@@ -92,7 +92,8 @@ Result<std::string> FormatSummary(Store& store) {
   auto changes = store.CampaignChanges();
   if (!changes.ok()) return changes.status();
   for (const auto& [at, c] : changes.value()) {
-    out += "grown " + at + ": " + c.field + " " + c.old_value + " -> " + c.new_value + "\n";
+    if (IsSettingChange(c)) out += "changed " + at + ": " + c.field + " " + c.old_value + " -> " + c.new_value + "\n";
+    else out += "grown " + at + ": " + c.field + " " + c.old_value + " -> " + c.new_value + "\n";
   }
   auto progress = store.LatestProgress();
   if (!progress.ok()) return progress.status();

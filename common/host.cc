@@ -1,12 +1,18 @@
 #include "common/host.h"
 
+#include <arpa/inet.h>
+#include <ifaddrs.h>
+#include <netinet/in.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <cerrno>
+#include <cstring>
 #include <fstream>
 #include <sstream>
 #include <thread>
 
+#include "common/net_address.h"
 #include "common/text.h"
 
 namespace chainlab {
@@ -39,6 +45,23 @@ std::string CpuDescription() {
   }
   return (model.empty() ? std::string("unknown model") : model) + " (" + (features.empty() ? "no FMA or AVX" : features) +
          ")";
+}
+
+Result<std::set<std::string>> OwnAddresses() {
+  ifaddrs* list = nullptr;
+  if (getifaddrs(&list) != 0) return Status::IoError(std::string("getifaddrs: ") + std::strerror(errno));
+  std::set<std::string> out;
+  for (const ifaddrs* a = list; a != nullptr; a = a->ifa_next) {
+    if (a->ifa_addr == nullptr) continue;
+    char text[INET6_ADDRSTRLEN] = {0};
+    const int family = a->ifa_addr->sa_family;
+    const void* bytes = nullptr;
+    if (family == AF_INET) bytes = &reinterpret_cast<const sockaddr_in*>(a->ifa_addr)->sin_addr;
+    if (family == AF_INET6) bytes = &reinterpret_cast<const sockaddr_in6*>(a->ifa_addr)->sin6_addr;
+    if (bytes != nullptr && inet_ntop(family, bytes, text, sizeof text) != nullptr) out.insert(CanonicalAddress(text));
+  }
+  freeifaddrs(list);
+  return out;
 }
 
 }  // namespace chainlab

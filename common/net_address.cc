@@ -3,6 +3,8 @@
 #include <arpa/inet.h>
 #include <netinet/in.h>
 
+#include <cstring>
+
 namespace chainlab {
 
 HostPort SplitHostPort(std::string_view text) {
@@ -40,9 +42,24 @@ std::string BracketedHost(std::string_view host) {
   return host.find(':') != std::string_view::npos ? "[" + std::string(host) + "]" : std::string(host);
 }
 
-std::string MachineOfAddress(std::string_view peer_address) {
+std::string MachineOfAddress(std::string_view peer_address, const std::set<std::string>& own_addresses) {
   if (peer_address.empty() || IsLoopbackHost(peer_address)) return "local";
+  if (!own_addresses.empty() && own_addresses.count(CanonicalAddress(peer_address)) > 0) return "local";
   return std::string(peer_address);
+}
+
+std::string CanonicalAddress(std::string_view address) {
+  const std::string text(address);
+  char out[INET6_ADDRSTRLEN] = {0};
+  in_addr v4{};
+  if (inet_pton(AF_INET, text.c_str(), &v4) == 1) return inet_ntop(AF_INET, &v4, out, sizeof out);
+  in6_addr v6{};
+  if (inet_pton(AF_INET6, text.c_str(), &v6) != 1) return text;
+  if (IN6_IS_ADDR_V4MAPPED(&v6)) {
+    std::memcpy(&v4, &v6.s6_addr[12], sizeof v4);
+    return inet_ntop(AF_INET, &v4, out, sizeof out);
+  }
+  return inet_ntop(AF_INET6, &v6, out, sizeof out);
 }
 
 bool IsLoopbackHost(std::string_view host) {

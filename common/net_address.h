@@ -3,6 +3,7 @@
 #pragma once
 
 #include <optional>
+#include <set>
 #include <string>
 #include <string_view>
 
@@ -29,9 +30,14 @@ std::string BracketedHost(std::string_view host);
 bool IsLoopbackHost(std::string_view host);
 
 // The machine a peer address names, as the master counts machines (docs/verification.md): every
-// loopback address, and an address the socket could not say (ipc://, inproc://), is "local"; any
+// loopback address, an address the socket could not say (ipc://, inproc://) and an address of
+// `own_addresses` (the master's own interfaces: OwnAddresses in common/host.h) is "local"; any
 // other address is itself.
-std::string MachineOfAddress(std::string_view peer_address);
+std::string MachineOfAddress(std::string_view peer_address, const std::set<std::string>& own_addresses = {});
+
+// An IP address as inet_ntop writes it ("10.0.0.5", "fe80::1"; an IPv4-mapped IPv6 address as its
+// IPv4 address), or `address` as it is if it is not an IP address.
+std::string CanonicalAddress(std::string_view address);
 
 // True for a ZeroMQ endpoint only this machine reaches, by its prefix (docs/security.md):
 // tcp://127., tcp://localhost:, tcp://[::1]:, ipc:// and inproc://. False for wildcards

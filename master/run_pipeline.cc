@@ -171,7 +171,7 @@ void RunPipeline::Release(std::uint64_t id) {
   if (Slot* slot = Find(id)) slot->dispatched = false;
 }
 
-void RunPipeline::DecideSlot(Slot& slot, const RunState& before, Outcome& outcome, bool keys_name_machines) {
+void RunPipeline::DecideSlot(Slot& slot, const RunState& before, Outcome& outcome, const ConfirmRules& rules) {
   if (slot.result || slot.answers.empty() || slot.set_aside) return;
   if (slot.answers.size() == 1) {
     if (NeedsVerification(policy_, before, slot.answers.front().result, slot.sampled)) {
@@ -182,7 +182,7 @@ void RunPipeline::DecideSlot(Slot& slot, const RunState& before, Outcome& outcom
     }
     return;
   }
-  const Verdict verdict = Decide(slot.answers, keys_name_machines);
+  const Verdict verdict = Decide(slot.answers, rules);
   if (verdict.decided() || !verdict.disagreeing.empty()) {
     outcome.verified.push_back({slot.id, slot.pending.ordinal, slot.answers, verdict});
   }
@@ -202,7 +202,7 @@ void RunPipeline::DecideSlot(Slot& slot, const RunState& before, Outcome& outcom
 }
 
 RunPipeline::Outcome RunPipeline::Offer(std::uint64_t id, const Answer& answer, const OnApplied& on_applied,
-                                        bool keys_name_machines) {
+                                        const ConfirmRules& rules) {
   Outcome outcome;
   const std::optional<std::size_t> index = IndexOf(id);
   if (!index || slots_[*index].result) {  // voided, unknown, or already decided
@@ -217,14 +217,14 @@ RunPipeline::Outcome RunPipeline::Offer(std::uint64_t id, const Answer& answer, 
   // Decided ahead of time if it is not the head (against the state it will be applied to, as far as
   // the window tells), and again when it is.
   Basis before = BasisBefore(*index);  // (for the head: no copy, the run's state)
-  DecideSlot(*slot, before.state ? *before.state : state_, outcome, keys_name_machines);
+  DecideSlot(*slot, before.state ? *before.state : state_, outcome, rules);
   // Apply the head while it is decided; after a result that changes the run, or one a prediction
   // assumed, keep only the slots whose input is still the sequential climber's.
   while (!slots_.empty() && slots_.front().result) {
     Slot& front = slots_.front();
     if (!front.verified) {  // decided ahead of time (one answer): decided again against this state
       front.result.reset();
-      DecideSlot(front, state_, outcome, keys_name_machines);
+      DecideSlot(front, state_, outcome, rules);
       if (!front.result) break;  // this state asks for a confirmation
     }
     Slot head = std::move(front);

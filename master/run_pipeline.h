@@ -126,8 +126,8 @@ class RunPipeline {
   // The first answer of slot `id` is no longer being computed (its lease expired, its worker left).
   void Release(std::uint64_t id);
   // Records `answer` for slot `id`, decides what it can, and applies what can be applied (above).
-  // `keys_name_machines`: as for Decide (the allow-list has more than one key).
-  Outcome Offer(std::uint64_t id, const Answer& answer, const OnApplied& on_applied, bool keys_name_machines = false);
+  // `rules`: who may confirm, as for Decide.
+  Outcome Offer(std::uint64_t id, const Answer& answer, const OnApplied& on_applied, const ConfirmRules& rules = {});
   // Drops the answers `worker` gave that are not applied yet (it was cut off). Returns the slots
   // that want one more answer now; slots left with no answer need a worker again (NeedsWorker).
   std::vector<std::uint64_t> ForgetAnswersOf(const std::string& worker);
@@ -162,7 +162,7 @@ class RunPipeline {
   void DiscardFrom(std::size_t from, Outcome& outcome);
   // Decides slot `slot` from its answers against `before` (the state it will be applied to, as far
   // as known: BasisBefore ahead of time); records what happened in `outcome`.
-  void DecideSlot(Slot& slot, const RunState& before, Outcome& outcome, bool keys_name_machines);
+  void DecideSlot(Slot& slot, const RunState& before, Outcome& outcome, const ConfirmRules& rules);
   // A new slot for `pending` with `id`, the spot check drawn for it.
   Slot NewSlot(PendingEvaluation pending, std::uint64_t id) const;
 

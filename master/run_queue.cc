@@ -62,9 +62,9 @@ std::optional<RunQueue::Item> RunQueue::Next(int limit) {
 }
 
 RunPipeline::Outcome RunQueue::Offer(int run_id, std::uint64_t id, const Answer& answer,
-                                     const RunPipeline::OnApplied& on_applied, bool keys_name_machines) {
+                                     const RunPipeline::OnApplied& on_applied, const ConfirmRules& rules) {
   RunPipeline& run = runs_[static_cast<std::size_t>(run_id)];
-  RunPipeline::Outcome outcome = run.Offer(id, answer, on_applied, keys_name_machines);
+  RunPipeline::Outcome outcome = run.Offer(id, answer, on_applied, rules);
   if (outcome.finished) ++done_;
   else if (outcome.applied > 0) Ready(run_id);
 

@@ -37,7 +37,7 @@ class RunQueue {
   // A result for evaluation `id` of run `run_id` (see RunPipeline::Offer); the run's next
   // evaluation becomes mandatory work if it needs a worker.
   RunPipeline::Outcome Offer(int run_id, std::uint64_t id, const Answer& answer,
-                             const RunPipeline::OnApplied& on_applied, bool keys_name_machines = false);
+                             const RunPipeline::OnApplied& on_applied, const ConfirmRules& rules = {});
   // Drops the unapplied answers of a cut-off worker in every run (RunPipeline::ForgetAnswersOf);
   // returns (run, slot) pairs that want one more answer. Runs left needing a worker are queued.
   std::vector<std::pair<int, std::uint64_t>> ForgetAnswersOf(const std::string& worker);

@@ -10,6 +10,7 @@ Result<MasterSummary> Scheduler::Run(const std::atomic<bool>& stop,
   socket_.set(zmq::sockopt::linger, 1000);
   socket_.set(zmq::sockopt::maxmsgsize, static_cast<int64_t>(4 * kMaxMessageBytes));
   socket_.set(zmq::sockopt::router_handover, 1);
+  if (Status s = SetUpMachines(); !s.ok()) return s;
   if (Status s = LoadCutOffWorkers(); !s.ok()) return s;
   if (Status s = SetUpCurve(); !s.ok()) return s;
   try {
@@ -19,10 +20,14 @@ Result<MasterSummary> Scheduler::Run(const std::atomic<bool>& stop,
   }
   const std::string endpoint = socket_.get(zmq::sockopt::last_endpoint);
   spdlog::info(
-      "campaign '{}': {} runs, listening on {} ({}), speculation {}, verify {}", config_.name, queue_.size(), endpoint,
+      "campaign '{}': {} runs, listening on {} ({}), speculation {}, verify {}{}", config_.name, queue_.size(), endpoint,
       zap_ ? "CURVE, " + std::to_string(options_.curve->allowed.size()) + " allowed worker key(s)"
            : std::string("plaintext, no authentication"),
-      speculation_ == kSpeculationAuto ? std::string("auto") : std::to_string(speculation_), VerifyPolicyName(verify_));
+      speculation_ == kSpeculationAuto ? std::string("auto") : std::to_string(speculation_), VerifyPolicyName(verify_),
+      verify_ == VerifyPolicy::kNone ? std::string()
+                                     : ", confirmed by " + std::string(confirm_rules_.lone_machine_confirms ? "1" : "2") +
+                                           " machine(s)" +
+                                           (confirm_machines_ == kConfirmMachinesAuto ? " (confirm_machines auto)" : ""));
   if (on_bound) on_bound(endpoint);
 
   for (int run_id : queue_.FinishSpentRuns()) store_.RecordRunState(queue_.run(run_id).state());

@@ -45,6 +45,7 @@ struct MasterOptions {
   int max_batch = 64;                  // items per request message
   std::optional<int> speculation;      // overrides the config's scheduler.speculation (1, K, kSpeculationAuto)
   std::optional<VerifyPolicy> verify;  // overrides the config's scheduler.verify
+  std::optional<int> confirm_machines;  // overrides the config's scheduler.confirm_machines (1, 2, kConfirmMachinesAuto)
 
   std::optional<CurveServerKeys> curve;  // CurveZMQ (docs/security.md); unset: plaintext (the caller
                                          // restricts it to loopback)

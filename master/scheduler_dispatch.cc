@@ -56,10 +56,10 @@ void Scheduler::DispatchReplicas(int prefetch, std::map<std::string, wire::Envel
     }
     if (outstanding) continue;  // one more answer is on its way already
     bool lone = false;
-    Worker* verifier = pool_.ChooseVerifier(answered, disputed, keys_name_machines_, prefetch, &lone);
+    Worker* verifier = pool_.ChooseVerifier(answered, disputed, confirm_rules_, prefetch, &lone);
     if (verifier == nullptr) {
       waiting.push_back({run_id, id});
-      if (!pool_.CanVerify(answered, disputed, keys_name_machines_)) NoteWait(run_id, id, *slot);
+      if (!pool_.CanVerify(answered, disputed, confirm_rules_)) NoteWait(run_id, id, *slot);
       else waits_.erase(id);  // an eligible worker is busy: a queue, not a wait
       continue;
     }
@@ -83,10 +83,18 @@ void Scheduler::NoteWait(int run_id, std::uint64_t id, const RunPipeline::Slot& 
   }
   std::string names;
   for (const std::string& m : machines) names += (names.empty() ? "" : " and ") + m;
-  const std::string what = !disputed ? "a machine other than " + names + " to confirm its answer"
-                           : machines.size() >= 2
-                               ? "a third machine (other than " + names + ") to decide between their answers"
-                               : "another worker of machine " + names + " to decide between its workers' answers";
+  std::string what;
+  if (machines.size() == 1 && !confirm_rules_.lone_machine_confirms) {  // two machines must confirm
+    what = std::string(disputed ? "a second machine to decide between the answers" : "a second machine to confirm") +
+           " (the answers so far came from " + names +
+           "): connect a worker from another machine, or set scheduler.confirm_machines = 1";
+  } else if (!disputed) {
+    what = "a machine other than " + names + " to confirm its answer";
+  } else if (machines.size() >= 2) {
+    what = "a third machine (other than " + names + ") to decide between their answers";
+  } else {
+    what = "another worker of machine " + names + " to decide between its workers' answers";
+  }
   waits_[id] = Wait{run_id, UnixSeconds(), what};
   spdlog::warn("run {} waits for {}", run_id, what);
 }

@@ -103,6 +103,7 @@ class Scheduler {
         store_(store),
         options_(options),
         verify_(options.verify.value_or(config.scheduler.verify)),
+        confirm_machines_(options.confirm_machines.value_or(config.scheduler.confirm_machines)),
         speculation_(options.speculation.value_or(config.scheduler.speculation)),
         queue_(config, verify_, std::move(runs)),
         socket_(context_, zmq::socket_type::router) {}
@@ -112,6 +113,14 @@ class Scheduler {
  private:
   // ---------------------------------------------------------------------------------------------
   // Set-up
+
+  // The master's own addresses (a worker from one of them is of its machine) and, from the setting
+  // and with `auto` from what the campaign recorded, whether a lone machine may confirm itself.
+  Status SetUpMachines();
+
+  // With scheduler.confirm_machines = auto: a hello from `peer`, another machine than the master's,
+  // makes two machines confirm from now on, for the rest of the campaign (recorded).
+  void NoteMachine(const wire::Hello& hello, const std::string& peer);
 
   // Workers cut off in an earlier session stay cut off (by worker id and by CURVE key).
   Status LoadCutOffWorkers();
@@ -257,6 +266,7 @@ class Scheduler {
   Store& store_;
   MasterOptions options_;
   const VerifyPolicy verify_;
+  const int confirm_machines_;  // the setting: 1, 2 or kConfirmMachinesAuto
   const int speculation_;  // the setting: 1, K, or kSpeculationAuto
   RunQueue queue_;
   const wire::EvaluationRules wire_rules_ = RulesToWire(config_.rules);  // every item's rules
@@ -282,7 +292,10 @@ class Scheduler {
   std::int64_t applied_ = 0, speculative_applied_ = 0, speculative_wasted_ = 0;
   std::int64_t cut_off_ = 0, disagreements_ = 0;
   int lone_warned_ = 0;
-  bool keys_name_machines_ = false;  // the allow-list holds more than one key (verification.h)
+  // Who may confirm (verification.h): keys name machines when the allow-list holds more than one
+  // key; a lone machine confirms itself while confirm_machines is 1 in force.
+  ConfirmRules confirm_rules_;
+  std::set<std::string> own_addresses_;  // the master's interfaces' addresses (OwnAddresses)
   CpuBound cpu_bound_;
   std::int64_t confirmed_ = 0, self_confirmed_ = 0;  // results applied, in this session
   std::int64_t start_steps_ = 0;

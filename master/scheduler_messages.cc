@@ -2,14 +2,55 @@
 // decoding, refusing, hello.
 #include "master/scheduler_impl.h"
 
+#include "common/host.h"
 #include "common/net_address.h"
 
 namespace chainlab::scheduling {
 
+// The campaign_changes field that records `auto` going to 2 (docs/schema.md).
+constexpr const char* kConfirmMachinesField = "scheduler.confirm_machines";
+
+Status Scheduler::SetUpMachines() {
+  auto own = OwnAddresses();
+  if (own.ok()) own_addresses_ = own.value();
+  else spdlog::warn("cannot read this machine's addresses ({}): only loopback workers count as this machine", own.status().message());
+  pool_.SetOwnAddresses(own_addresses_);
+  confirm_rules_.lone_machine_confirms = confirm_machines_ == 1;
+  if (confirm_machines_ != kConfirmMachinesAuto) return Status::Ok();
+  auto changes = store_.CampaignChanges();
+  if (!changes.ok()) return changes.status();
+  confirm_rules_.lone_machine_confirms = true;
+  for (const auto& [at, change] : changes.value()) {
+    if (change.field == kConfirmMachinesField && change.new_value.rfind("2", 0) == 0) {
+      confirm_rules_.lone_machine_confirms = false;
+      spdlog::info("two machines confirm every result that changes a lineage (scheduler.confirm_machines = auto: "
+                   "since {}, {})", at, change.new_value);
+    }
+  }
+  return Status::Ok();
+}
+
+void Scheduler::NoteMachine(const wire::Hello& hello, const std::string& peer) {
+  if (confirm_machines_ != kConfirmMachinesAuto || !confirm_rules_.lone_machine_confirms ||
+      verify_ == VerifyPolicy::kNone || pool_.IsOwnMachine(peer)) {
+    return;
+  }
+  confirm_rules_.lone_machine_confirms = false;
+  const std::string why = "2 (auto: worker " + hello.worker_id() + " connected from " + peer + ")";
+  if (Status s = store_.RecordSettingChange({kConfirmMachinesField, "1", why}); !s.ok()) {
+    spdlog::error("cannot record that two machines confirm from now on ({}): a restarted master would start at 1 "
+                  "again until a worker of another machine connects",
+                  s.message());
+  }
+  spdlog::warn("worker {} connected from {}, another machine than this one: from now on a result that changes a "
+               "lineage needs two machines to confirm it (scheduler.confirm_machines = auto; docs/verification.md)",
+               hello.worker_id(), peer);
+}
+
 Status Scheduler::LoadCutOffWorkers() {
   auto workers = store_.WorkerTotals();
   if (!workers.ok()) return workers.status();
-  for (const CutOffWorker& w : workers.value().cut_off) pool_.MarkCutOff(w.worker_id, w.public_key, MachineOfAddress(w.peer_address));
+  for (const CutOffWorker& w : workers.value().cut_off) pool_.MarkCutOff(w.worker_id, w.public_key, pool_.MachineOf(w.peer_address));
   if (!workers.value().cut_off.empty()) {
     spdlog::info("{} worker(s) cut off in earlier sessions stay cut off", workers.value().cut_off.size());
   }
@@ -18,8 +59,8 @@ Status Scheduler::LoadCutOffWorkers() {
 
 Status Scheduler::SetUpCurve() {
   if (!options_.curve) return Status::Ok();
-  zap_ = std::make_unique<ZapHandler>(context_, options_.curve->allowed);
-  keys_name_machines_ = options_.curve->allowed.size() > 1;
+  zap_ = std::make_unique<ZapHandler>(context_, options_.curve->allowed, own_addresses_);
+  confirm_rules_.keys_name_machines = options_.curve->allowed.size() > 1;
   for (const auto& [key, machine] : pool_.cut_off_keys()) zap_->Deny(key, machine);
   if (!options_.curve->allow_path.empty()) allow_signature_ = AllowListSignature(options_.curve->allow_path);
   if (Status s = zap_->Bind(); !s.ok()) return s;
@@ -63,12 +104,12 @@ void Scheduler::WatchAllowList(Clock::time_point now) {
     return;
   }
   zap_->SetAllowed(allowed.value());
-  keys_name_machines_ = allowed.value().size() > 1;
+  confirm_rules_.keys_name_machines = allowed.value().size() > 1;
   spdlog::info("--allow {} changed: {} worker key(s) allowed now", options_.curve->allow_path, allowed.value().size());
   std::vector<std::string> removed;
   for (const auto& [identity, worker] : pool_.connected()) {
     if (!worker.record.public_key.empty() &&
-        !zap_->Allowed(worker.record.public_key, MachineOfAddress(worker.record.peer_address))) {
+        !zap_->Allowed(worker.record.public_key, worker.machine)) {
       removed.push_back(identity);
     }
   }
@@ -177,6 +218,7 @@ void Scheduler::RefuseAtDoor(const std::string& identity, const wire::Hello& hel
 
 void Scheduler::HandleHello(const std::string& identity, const wire::Hello& hello, const std::string& key,
                             const std::string& peer) {
+  NoteMachine(hello, peer);  // (whether or not it is let in: the master serves other machines)
   if (hello.model_fingerprint() != fingerprint_) {
     return RefuseAtDoor(identity, hello, wire::REJECT_MODEL_FINGERPRINT, DoorRefusal::kModel,
                         "model fingerprint " + hello.model_fingerprint() + " differs from the master's " +
@@ -201,7 +243,7 @@ void Scheduler::HandleHello(const std::string& identity, const wire::Hello& hell
     return RefuseAtDoor(identity, hello, wire::REJECT_BAD_HELLO, DoorRefusal::kBadHello,
                         "hello with capacity " + std::to_string(hello.capacity()) + " or an empty worker id");
   }
-  if (pool_.IsCutOffWorker(hello.worker_id()) || pool_.IsCutOffKey(key, MachineOfAddress(peer))) {
+  if (pool_.IsCutOffWorker(hello.worker_id()) || pool_.IsCutOffKey(key, pool_.MachineOf(peer))) {
     if (const int count = cut_off_log_.Occurred(hello.worker_id())) {
       spdlog::warn("refused worker {} ({}): it was cut off{}", hello.worker_id(), hello.host(),
                    count > 1 ? " (" + std::to_string(count) + " attempts since the last report)" : "");

@@ -51,7 +51,7 @@ void Scheduler::CutOff(const std::string& identity, const std::string& reason) {
   if (worker == nullptr) return;
   // With a key, every connection of that key from that machine goes with it.
   const std::vector<std::string> connections = pool_.SameCulprit(*worker);
-  const std::string key = worker->record.public_key, machine = MachineOfAddress(worker->record.peer_address);
+  const std::string key = worker->record.public_key, machine = worker->machine;
   const std::string name = worker->record.worker_id;  // (worker is gone once its connection is dropped)
   if (zap_ && !key.empty()) zap_->Deny(key, machine);
   for (const std::string& each : connections) {
@@ -60,7 +60,7 @@ void Scheduler::CutOff(const std::string& identity, const std::string& reason) {
     const std::string worker_id = w->record.worker_id;
     const std::string why =
         each == identity ? reason : "the same CURVE key from the same machine as " + name + ", which was cut off: " + reason;
-    spdlog::warn("cut off worker {} (machine {}{}): {}", worker_id, MachineOfAddress(w->record.peer_address),
+    spdlog::warn("cut off worker {} (machine {}{}): {}", worker_id, w->machine,
                  w->record.public_key.empty() ? "" : ", CURVE key " + w->record.public_key, why);
     Reject(each, wire::REJECT_CUT_OFF, "cut off: " + why, true);
     store_.RecordCutOff(worker_id, why);
@@ -125,7 +125,7 @@ void Scheduler::HandleResult(const std::string& identity, const wire::Evaluation
           case Confirmation::kSelfConfirmed: ++self_confirmed_; break;
         }
       },
-      keys_name_machines_);
+      confirm_rules_);
   if (outcome.stale) return;
   for (const RunPipeline::Slot& voided : outcome.discarded) {
     ++speculative_wasted_;

@@ -59,7 +59,8 @@ EvaluationResult AgreedResult(const std::vector<Answer>& answers, const Verdict&
   return result;
 }
 
-Verdict Decide(const std::vector<Answer>& answers, bool keys_name_machines) {
+Verdict Decide(const std::vector<Answer>& answers, const ConfirmRules& rules) {
+  const bool keys_name_machines = rules.keys_name_machines;
   Verdict verdict;
   // A worker (a key from a machine) that contradicts itself is not deterministic, whatever the
   // others say: it is cut off, and its answers count for nothing.
@@ -103,7 +104,8 @@ Verdict Decide(const std::vector<Answer>& answers, bool keys_name_machines) {
   if (confirmed.size() == 1) {
     verdict.kind = Verdict::Kind::kConfirmed;
     verdict.agreed = confirmed.front();
-  } else if (confirmed.empty() && lone && one_machine && contradicting.empty() && live.size() >= 2) {
+  } else if (rules.lone_machine_confirms && confirmed.empty() && lone && one_machine && contradicting.empty() &&
+             live.size() >= 2) {
     if (values.size() == 1) {  // undisputed: the lone machine confirms itself
       verdict.kind = Verdict::Kind::kSelfConfirmed;
       verdict.agreed = values.front();

@@ -22,7 +22,9 @@
 //   - A worker (with a key: that key from that address) whose own answers differ contradicts
 //     itself: it is cut off, whatever the others say.
 //   - A machine alone (no other machine connected when its answer was asked again: `lone`) may
-//     confirm itself only an undisputed answer: every answer the same. That is "self-confirmed (one
+//     confirm itself, where one machine confirms (scheduler.confirm_machines = 1, or `auto` while
+//     every worker came from the master's own machine: ConfirmRules), only an undisputed answer:
+//     every answer the same. Where two machines must confirm, a lone machine's answers wait. That is "self-confirmed (one
 //     machine)": it catches a flaky process, not a lie or a bad build. Among the processes of a lone
 //     machine, one whose answer differs from two others' equal answers is outvoted (a bad local
 //     evaluator, cut off alone) and the two self-confirm.
@@ -79,6 +81,14 @@ struct Answer {
 // more than one key, so one key on two addresses is still one party.
 bool OtherMachines(const Answer& a, const Answer& b, bool keys_name_machines);
 
+// Who may confirm an answer, as the campaign stands (docs/verification.md).
+struct ConfirmRules {
+  bool keys_name_machines = false;  // for OtherMachines
+  // One machine confirms (scheduler.confirm_machines in force is 1): a lone machine may confirm
+  // itself. False: only two machines confirm, whatever one machine's processes, keys or names.
+  bool lone_machine_confirms = true;
+};
+
 struct Verdict {
   enum class Kind {
     kUndecided,      // more answers are wanted (from a machine that has not answered)
@@ -95,7 +105,7 @@ struct Verdict {
 };
 
 // The verdict on an evaluation's answers (the rules above).
-Verdict Decide(const std::vector<Answer>& answers, bool keys_name_machines = false);
+Verdict Decide(const std::vector<Answer>& answers, const ConfirmRules& rules = {});
 
 // Whether two of `answers` differ (SameAnswer).
 bool Disputed(const std::vector<Answer>& answers);

@@ -16,8 +16,13 @@ bool WorkerPool::Join(const std::string& identity, const WorkerRecord& record, W
   Worker& worker = connected_[identity];
   worker.identity = identity;
   worker.record = record;
+  worker.machine = MachineOf(record.peer_address);
   worker.last_seen = now;
   return !known;
+}
+
+std::string WorkerPool::MachineOf(const std::string& peer_address) const {
+  return MachineOfAddress(peer_address, own_addresses_);
 }
 
 void WorkerPool::Remove(const std::string& identity) { connected_.erase(identity); }
@@ -31,14 +36,15 @@ int WorkerPool::TotalSlots() const {
 Answer SourceOf(const Worker& worker) {
   Answer a;
   a.worker = worker.record.worker_id;
-  a.machine = MachineOfAddress(worker.record.peer_address);
+  a.machine = worker.machine;
   a.key = worker.record.public_key;
   return a;
 }
 
-const Worker* WorkerPool::Pick(const std::vector<Answer>& answered, bool disputed, bool keys_name_machines,
+const Worker* WorkerPool::Pick(const std::vector<Answer>& answered, bool disputed, const ConfirmRules& rules,
                                int prefetch, bool need_room, bool* lone) const {
   *lone = false;
+  const bool keys_name_machines = rules.keys_name_machines;
   auto other_machine = [&](const Worker& w) {
     const Answer me = SourceOf(w);
     return std::all_of(answered.begin(), answered.end(),
@@ -73,6 +79,7 @@ const Worker* WorkerPool::Pick(const std::vector<Answer>& answered, bool dispute
     int score;
     if (other_machine(w)) score = 5;                     // another machine: it confirms
     else if (another_connected || !one_machine) continue;  // wait for one (a third, if disputed)
+    else if (!rules.lone_machine_confirms) continue;        // two machines must confirm: wait for one
     else if (disputed_machines_.count(SourceOf(w).machine)) continue;  // contradicted: it waits for another
     else if (!culprit_answered(w)) score = (w.record.group.empty() || !groups.count(w.record.group)) ? 4 : 3;
     else if (disputed || fresh_connected) continue;  // asking one that answered again decides nothing
@@ -86,14 +93,14 @@ const Worker* WorkerPool::Pick(const std::vector<Answer>& answered, bool dispute
   return best;
 }
 
-Worker* WorkerPool::ChooseVerifier(const std::vector<Answer>& answered, bool disputed, bool keys_name_machines,
+Worker* WorkerPool::ChooseVerifier(const std::vector<Answer>& answered, bool disputed, const ConfirmRules& rules,
                                    int prefetch, bool* lone) {
-  return const_cast<Worker*>(Pick(answered, disputed, keys_name_machines, prefetch, true, lone));
+  return const_cast<Worker*>(Pick(answered, disputed, rules, prefetch, true, lone));
 }
 
-bool WorkerPool::CanVerify(const std::vector<Answer>& answered, bool disputed, bool keys_name_machines) const {
+bool WorkerPool::CanVerify(const std::vector<Answer>& answered, bool disputed, const ConfirmRules& rules) const {
   bool lone = false;
-  return Pick(answered, disputed, keys_name_machines, 0, false, &lone) != nullptr;
+  return Pick(answered, disputed, rules, 0, false, &lone) != nullptr;
 }
 
 std::vector<std::string> WorkerPool::SameCulprit(const Worker& worker) const {
@@ -107,7 +114,7 @@ std::vector<std::string> WorkerPool::SameCulprit(const Worker& worker) const {
 
 void WorkerPool::MarkCutOff(const Worker& worker) {
   cut_identities_.insert(worker.identity);
-  MarkCutOff(worker.record.worker_id, worker.record.public_key, MachineOfAddress(worker.record.peer_address));
+  MarkCutOff(worker.record.worker_id, worker.record.public_key, worker.machine);
 }
 
 void WorkerPool::MarkCutOff(const std::string& worker_id, const std::string& public_key, const std::string& machine) {

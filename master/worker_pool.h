@@ -23,6 +23,7 @@ struct Worker {
   using Clock = std::chrono::steady_clock;
   std::string identity;  // ZeroMQ routing id
   WorkerRecord record;   // id, host, group, pid, capacity, null evaluator, CURVE key
+  std::string machine;   // WorkerPool::MachineOf its connection's address
   Clock::time_point last_seen, last_sent;
   int in_flight = 0;
   WorkerConduct conduct;
@@ -37,6 +38,14 @@ class WorkerPool {
  public:
   // The connected worker with this routing id, or nullptr.
   Worker* Find(const std::string& identity);
+  // The addresses of the master's own interfaces (OwnAddresses, common/host.h): a worker connecting
+  // from one of them is of the master's machine, as a loopback one is. Set before the first Join.
+  void SetOwnAddresses(std::set<std::string> addresses) { own_addresses_ = std::move(addresses); }
+  // The machine a connection from `peer_address` is of (MachineOfAddress with the own addresses).
+  std::string MachineOf(const std::string& peer_address) const;
+  // Whether a connection from `peer_address` comes from the master's own machine.
+  bool IsOwnMachine(const std::string& peer_address) const { return MachineOf(peer_address) == "local"; }
+
   // Adds or refreshes the worker of `identity` (a repeated hello keeps what it holds); true if new.
   bool Join(const std::string& identity, const WorkerRecord& record, Worker::Clock::time_point now);
   // Forgets a connected worker (the caller has taken its leases back).
@@ -52,15 +61,16 @@ class WorkerPool {
   // rules of master/verification.h:
   //   - a worker of another machine than every one of them, whenever one is connected (if all such
   //     are busy: nullptr, the evaluation queues for them);
-  //   - with none connected (the machine is alone: `*lone` set), and only if the answers so far come
-  //     from one machine: a worker of that machine that has not answered (another `chainlab worker`
+  //   - with none connected (the machine is alone: `*lone` set), only where a lone machine may
+  //     confirm itself (rules.lone_machine_confirms), and only if the answers so far come from one
+  //     machine: a worker of that machine that has not answered (another `chainlab worker`
   //     first, then another evaluator process; if all such are busy: nullptr), or, for an undisputed
   //     answer and only when every connected worker has answered, one that has (asked again);
   //   - a disputed answer (`disputed`: two answers differ) from two machines waits for a third one.
-  // `keys_name_machines`: as for Decide. A confirmation may be queued one item beyond a worker's
+  // `rules`: as for Decide. A confirmation may be queued one item beyond a worker's
   // room (in_flight <= slots * (1 + prefetch)): the worker evaluates it before the speculative items
   // it holds, so the run waits one evaluation at most.
-  Worker* ChooseVerifier(const std::vector<Answer>& answered, bool disputed, bool keys_name_machines, int prefetch,
+  Worker* ChooseVerifier(const std::vector<Answer>& answered, bool disputed, const ConfirmRules& rules, int prefetch,
                          bool* lone);
   // The machines (MachineOfAddress) in an undecided dispute with another machine, or in an
   // evaluation set aside: ChooseVerifier never lets one of them confirm itself (a lone machine's
@@ -69,7 +79,7 @@ class WorkerPool {
   void SetDisputedMachines(std::set<std::string> machines) { disputed_machines_ = std::move(machines); }
   // Whether any connected worker could give that answer once it has room (ChooseVerifier's choice
   // without the room): false means the evaluation waits for a worker, or a machine, to connect.
-  bool CanVerify(const std::vector<Answer>& answered, bool disputed, bool keys_name_machines) const;
+  bool CanVerify(const std::vector<Answer>& answered, bool disputed, const ConfirmRules& rules) const;
 
   // The connected workers (routing ids) that are cut off with `worker` for the same answer: with a
   // CURVE key every connection of that key from that machine, without one the worker alone.
@@ -90,9 +100,10 @@ class WorkerPool {
  private:
   std::map<std::string, Worker> connected_;  // routing id -> worker
   // Picks ChooseVerifier's worker; with `need_room` false, any connected one (CanVerify).
-  const Worker* Pick(const std::vector<Answer>& answered, bool disputed, bool keys_name_machines, int prefetch,
+  const Worker* Pick(const std::vector<Answer>& answered, bool disputed, const ConfirmRules& rules, int prefetch,
                      bool need_room, bool* lone) const;
 
+  std::set<std::string> own_addresses_;  // SetOwnAddresses
   std::set<std::string> cut_identities_, cut_ids_;
   std::set<std::string> disputed_machines_;  // SetDisputedMachines
   std::set<std::pair<std::string, std::string>> cut_keys_;

@@ -18,9 +18,11 @@ std::vector<std::string> Reply(const std::string& request_id, const std::string&
 
 }  // namespace
 
-ZapHandler::ZapHandler(zmq::context_t& context, const std::vector<std::string>& allowed)
+ZapHandler::ZapHandler(zmq::context_t& context, const std::vector<std::string>& allowed,
+                       std::set<std::string> own_addresses)
     : socket_(context, zmq::socket_type::rep),
       allowed_(allowed.begin(), allowed.end()),
+      own_addresses_(std::move(own_addresses)),
       refusal_log_(kHandshakeReportInterval) {
   socket_.set(zmq::sockopt::linger, 0);
 }
@@ -75,7 +77,7 @@ std::vector<std::string> ZapHandler::Decide(const std::vector<std::string>& requ
   if (mechanism == "CURVE" && request.size() > kCredentials && request[kCredentials].size() == kCurveKeyBytes) {
     key = Z85EncodeKey(request[kCredentials]);
   }
-  const std::string machine = MachineOfAddress(address);
+  const std::string machine = MachineOfAddress(address, own_addresses_);
   if (request[kDomain] == kZapDomain && !key.empty() && Allowed(key, machine)) {
     ++accepted_;
     if (announced_.insert(key).second) spdlog::info("accepted CURVE key {} (first seen from {})", key, address);

@@ -36,8 +36,10 @@ inline constexpr int kMaxZapRequestsPerTurn = 64;
 
 class ZapHandler {
  public:
-  // `allowed`: the Z85 public keys let in. `context` must outlive this object.
-  ZapHandler(zmq::context_t& context, const std::vector<std::string>& allowed);
+  // `allowed`: the Z85 public keys let in; `own_addresses`: the master's own interfaces' addresses
+  // (OwnAddresses, common/host.h), of the machine "local" as loopback is. `context` must outlive
+  // this object.
+  ZapHandler(zmq::context_t& context, const std::vector<std::string>& allowed, std::set<std::string> own_addresses);
   ZapHandler(const ZapHandler&) = delete;
   ZapHandler& operator=(const ZapHandler&) = delete;
 
@@ -75,6 +77,7 @@ class ZapHandler {
   zmq::socket_t socket_;
   std::set<std::string> allowed_;
   std::set<std::string> denied_;  // "key@machine": cut off by the master
+  std::set<std::string> own_addresses_;
 
   std::set<std::string> announced_;  // keys whose acceptance was logged
   RepeatLimiter refusal_log_;

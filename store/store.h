@@ -55,6 +55,10 @@ struct CampaignFingerprints {
 // if there is none.
 Result<CampaignRecord> ReadCampaignRecord(Database& db);
 
+// Whether a campaign_changes row records a setting changed while the campaign ran (a field of
+// [scheduler]), not a growth (chainlab grow).
+inline bool IsSettingChange(const ConfigChange& change) { return change.field.rfind("scheduler.", 0) == 0; }
+
 // The campaign_changes rows of `db` (schema 4 or newer), oldest first: (at, change).
 Result<std::vector<std::pair<std::string, ConfigChange>>> ReadCampaignChanges(Database& db);
 
@@ -200,8 +204,13 @@ class Store {
   // schema 4, which kept no phase to continue from. Nothing may be buffered.
   Status GrowCampaign(const CampaignConfig& current, const CampaignConfig& grown,
                       const std::vector<ConfigChange>& changes);
-  // The campaign_changes rows, oldest first (none before schema 4).
+  // The campaign_changes rows, oldest first (none before schema 4): growth, and settings changed
+  // while the campaign ran (IsSettingChange).
   Result<std::vector<std::pair<std::string, ConfigChange>>> CampaignChanges();  // (at, change)
+  // Records a setting the master changed by itself while the campaign ran (scheduler.confirm_machines
+  // `auto` going to 2, docs/verification.md) as a campaign_changes row stamped now; written at once,
+  // not buffered. REQUIRES: schema 4 or newer.
+  Status RecordSettingChange(const ConfigChange& change);
   // Every run's last committed state, in run order. Errors name the run and what does not fit (a
   // run the config does not have, an unknown status, a parent genome of the wrong size).
   Result<std::vector<RunState>> LoadRuns(const CampaignConfig& config);

@@ -82,6 +82,12 @@ Result<std::vector<std::pair<std::string, ConfigChange>>> Store::CampaignChanges
   return ReadCampaignChanges(db_);
 }
 
+Status Store::RecordSettingChange(const ConfigChange& c) {
+  Statement change = db_.Prepare(InsertSql("campaign_changes", {"at", "field", "old_value", "new_value"}));
+  change.Bind(":at", IsoUtcNow()).Bind(":field", c.field).Bind(":old_value", c.old_value).Bind(":new_value", c.new_value);
+  return change.Run();
+}
+
 Result<std::vector<std::pair<std::string, ConfigChange>>> ReadCampaignChanges(Database& db) {
   std::vector<std::pair<std::string, ConfigChange>> out;
   Statement q = db.Prepare("SELECT at, field, old_value, new_value FROM campaign_changes ORDER BY id");

@@ -82,9 +82,15 @@ function renderCampaign(c) {
   card(cards, "campaign-cpu", "CPU hours", (c.cpu_seconds_spent / 3600).toFixed(3));
   card(cards, "campaign-workers", "workers seen recently", c.workers_recent + " (" + c.slots_recent + " slots)");
   $("campaign-config").textContent = c.config_toml;
-  $("campaign-changes").textContent = (c.changes || []).length
-    ? "Grown (chainlab grow): " + c.changes.map((g) => g.field + " " + g.old_value + " → " + g.new_value + " (" + g.at + ")").join("; ")
-    : "";
+  // Growths (chainlab grow) apart from settings the master changed while it ran (a scheduler.
+  // field: confirm_machines going to 2, docs/verification.md).
+  const changeText = (g) => g.field + " " + g.old_value + " → " + g.new_value + " (" + g.at + ")";
+  const grown = (c.changes || []).filter((g) => !g.field.startsWith("scheduler."));
+  const settings = (c.changes || []).filter((g) => g.field.startsWith("scheduler."));
+  $("campaign-changes").textContent = [
+    grown.length ? "Grown (chainlab grow): " + grown.map(changeText).join("; ") : "",
+    settings.length ? "Changed by the master: " + settings.map(changeText).join("; ") : "",
+  ].filter((t) => t).join(". ");
   const body = $("workers").tBodies[0];
   body.replaceChildren();
   for (const w of c.workers) {

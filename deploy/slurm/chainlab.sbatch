@@ -272,8 +272,13 @@ finish() {
 # The master, in this shell on the first node. It writes its bound endpoint to ENDPOINT_FILE.
 CONFIG_ARG=()
 [ -z "$CONFIG" ] || CONFIG_ARG=(--config "$CONFIG")
+# On one node every worker is of the master's machine: it confirms itself (docs/verification.md).
+# On more, `auto` (the config's default) makes two machines confirm once a worker of another node
+# connects.
+CONFIRM_ARG=()
+[ "${SLURM_JOB_NUM_NODES:-1}" != 1 ] || CONFIRM_ARG=(--confirm-machines 1)
 "$CHAINLAB_PATH" master --db "$DB" "${CONFIG_ARG[@]}" --bind "tcp://*:$BIND_PORT" --endpoint-file "$ENDPOINT_FILE" \
-  "${MASTER_AUTH[@]}" -q &
+  "${MASTER_AUTH[@]}" "${CONFIRM_ARG[@]}" -q &
 MASTER_PID=$!
 log "master started (pid $MASTER_PID)"
 

@@ -177,6 +177,28 @@ checkpoint_every = 3
   EXPECT_EQ(FormatCampaignConfig(reparsed.value()), formatted);
 }
 
+TEST(CampaignConfigScheduler, ConfirmMachinesIsOneTwoOrAutoAndWrittenOnlyWhenSet) {
+  auto plain = ParseCampaignConfig(PresetText("trials"), "trials");
+  ASSERT_TRUE(plain.ok());
+  EXPECT_EQ(plain.value().scheduler.confirm_machines, kConfirmMachinesAuto) << "the default";
+  EXPECT_EQ(FormatCampaignConfig(plain.value()).find("confirm_machines"), std::string::npos)
+      << "a campaign that never set it keeps the canonical text earlier chainlabs stored";
+  for (const auto& [written, value] : std::vector<std::pair<std::string, int>>{
+           {"1", 1}, {"2", 2}, {"\"2\"", 2}, {"\"auto\"", kConfirmMachinesAuto}}) {
+    auto c = ParseCampaignConfig(std::string(PresetText("trials")) + "[scheduler]\nconfirm_machines = " + written + "\n", "t");
+    ASSERT_TRUE(c.ok()) << written << ": " << c.status().message();
+    EXPECT_EQ(c.value().scheduler.confirm_machines, value) << written;
+    auto again = ParseCampaignConfig(FormatCampaignConfig(c.value()), "formatted");
+    ASSERT_TRUE(again.ok()) << again.status().message();
+    EXPECT_EQ(again.value().scheduler.confirm_machines, value) << "round trip of " << written;
+  }
+  for (const std::string bad : {"3", "0", "\"two\"", "1.5"}) {
+    auto c = ParseCampaignConfig(std::string(PresetText("trials")) + "[scheduler]\nconfirm_machines = " + bad + "\n", "t");
+    ASSERT_FALSE(c.ok()) << bad;
+    EXPECT_TRUE(Contains(c.status().message(), "scheduler.confirm_machines")) << c.status().message();
+  }
+}
+
 TEST(CampaignConfigFormat, DifferentConfigsFormatDifferently) {
   auto a = ParseCampaignConfig(PresetText("trials"), "a");
   auto b = ParseCampaignConfig(TrialsWith("runs_per_trial = 2", "runs_per_trial = 3"), "b");

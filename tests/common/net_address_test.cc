@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include "common/host.h"
+
 namespace chainlab {
 namespace {
 
@@ -67,6 +69,23 @@ TEST(IsLoopbackEndpoint, LocalTransportsAndLoopbackTcpOnly) {
   EXPECT_FALSE(IsLoopbackEndpoint("tcp://::1:5555"));  // IPv6 without brackets is no endpoint
   EXPECT_FALSE(IsLoopbackEndpoint("tcp://localhost.example.org:5555"));
   EXPECT_FALSE(IsLoopbackEndpoint("127.0.0.1:5555"));  // no transport
+}
+
+TEST(MachineOfAddress, LoopbackAndTheGivenOwnAddressesAreLocal) {
+  EXPECT_EQ(MachineOfAddress("127.0.0.2"), "local");
+  EXPECT_EQ(MachineOfAddress(""), "local");
+  EXPECT_EQ(MachineOfAddress("10.0.0.1"), "10.0.0.1");
+  EXPECT_EQ(MachineOfAddress("10.0.0.1", {"10.0.0.1"}), "local");
+  EXPECT_EQ(MachineOfAddress("::ffff:10.0.0.1", {"10.0.0.1"}), "local");
+  EXPECT_EQ(MachineOfAddress("10.0.0.2", {"10.0.0.1"}), "10.0.0.2");
+  EXPECT_EQ(CanonicalAddress("FE80::0:1"), "fe80::1");
+  EXPECT_EQ(CanonicalAddress("not an address"), "not an address");
+}
+
+TEST(OwnAddresses, IncludeLoopback) {
+  auto own = OwnAddresses();
+  ASSERT_TRUE(own.ok()) << own.status().message();
+  EXPECT_EQ(own.value().count("127.0.0.1"), 1u);
 }
 
 }  // namespace

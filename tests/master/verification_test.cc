@@ -100,8 +100,8 @@ TEST(Decide, WorkersOfOneAddressAreOneMachineWhateverTheyCallThemselves) {
 
 TEST(Decide, WhereKeysNameMachinesOneKeyOnTwoAddressesIsOneParty) {
   const std::vector<Answer> answers = {From("a", "10.0.0.1", "K", 0.3), From("b", "10.0.0.2", "K", 0.3)};
-  EXPECT_FALSE(Decide(answers, /*keys_name_machines=*/true).decided());
-  EXPECT_EQ(Decide({From("a", "10.0.0.1", "K", 0.3), From("b", "10.0.0.2", "L", 0.3)}, true).kind,
+  EXPECT_FALSE(Decide(answers, {.keys_name_machines = true}).decided());
+  EXPECT_EQ(Decide({From("a", "10.0.0.1", "K", 0.3), From("b", "10.0.0.2", "L", 0.3)}, {.keys_name_machines = true}).kind,
             Verdict::Kind::kConfirmed);
 }
 
@@ -383,6 +383,27 @@ TEST(SpotChecks, ALiarAboutRejectedChildrenIsCaughtWithinTheSamplesBound) {
   // (1 - 0.05)^k: surviving 90 lies has probability 1%; the seeded draw is below that.
   EXPECT_LT(with.lies_applied, 90);
   EXPECT_EQ(RunWithSelectiveLiar(0.05).lies_applied, with.lies_applied) << "the spot check is seeded";
+}
+
+TEST(Decide, WhereTwoMachinesMustConfirmALoneMachineConfirmsNothing) {
+  const ConfirmRules two{.keys_name_machines = false, .lone_machine_confirms = false};
+  // The same lone answers that self-confirm under 1 (above) decide nothing under 2, and cut nobody off.
+  const Verdict lone = Decide({From("a", "local", "", 0.3), From("b", "local", "", 0.3, true)}, two);
+  EXPECT_FALSE(lone.decided());
+  EXPECT_TRUE(lone.disagreeing.empty());
+  // One key on two connections from one address telling the same lie: nothing, however often.
+  EXPECT_FALSE(Decide({From("rack1", "10.0.0.9", "K", 1.9), From("rack4", "10.0.0.9", "K", 1.9, true),
+                       From("rack1", "10.0.0.9", "K", 1.9, true)},
+                      two)
+                   .decided());
+  // A lone machine's processes outvoting a bad one: not under 2 either.
+  EXPECT_FALSE(Decide({From("bad", "local", "", 0.9), From("good-1", "local", "", 0.3, true),
+                       From("good-2", "local", "", 0.3, true)},
+                      two)
+                   .decided());
+  // Two machines still confirm.
+  EXPECT_EQ(Decide({From("a", "10.0.0.1", "", 0.3), From("b", "10.0.0.2", "", 0.3)}, two).kind,
+            Verdict::Kind::kConfirmed);
 }
 
 }  // namespace

@@ -28,14 +28,14 @@ TEST(WorkerPoolChooseVerifier, AnotherMachineIsChosenWheneverOneIsConnected) {
   pool.Join("a2", Record("a2", "10.0.0.1", "", "g"), {});
   pool.Join("b", Record("b", "10.0.0.2"), {});
   bool lone = true;
-  Worker* w = pool.ChooseVerifier({AnswerBy(pool, "a")}, false, false, 0, &lone);
+  Worker* w = pool.ChooseVerifier({AnswerBy(pool, "a")}, false, {}, 0, &lone);
   ASSERT_NE(w, nullptr);
   EXPECT_EQ(w->identity, "b");
   EXPECT_FALSE(lone);
   // The other machine busy: the evaluation queues for it rather than asking a's neighbour.
   pool.connected().at("b").in_flight = 5;
-  EXPECT_EQ(pool.ChooseVerifier({AnswerBy(pool, "a")}, false, false, 0, &lone), nullptr);
-  EXPECT_TRUE(pool.CanVerify({AnswerBy(pool, "a")}, false, false));
+  EXPECT_EQ(pool.ChooseVerifier({AnswerBy(pool, "a")}, false, {}, 0, &lone), nullptr);
+  EXPECT_TRUE(pool.CanVerify({AnswerBy(pool, "a")}, false, {}));
 }
 
 TEST(WorkerPoolChooseVerifier, ALoneMachineAsksAnotherProcessThenItselfButNeverForADispute) {
@@ -43,19 +43,19 @@ TEST(WorkerPoolChooseVerifier, ALoneMachineAsksAnotherProcessThenItselfButNeverF
   pool.Join("a", Record("a", "127.0.0.1"), {});
   pool.Join("b", Record("b", "::1"), {});
   bool lone = false;
-  Worker* w = pool.ChooseVerifier({AnswerBy(pool, "a")}, false, false, 0, &lone);
+  Worker* w = pool.ChooseVerifier({AnswerBy(pool, "a")}, false, {}, 0, &lone);
   ASSERT_NE(w, nullptr);
   EXPECT_EQ(w->identity, "b") << "another process of this machine first";
   EXPECT_TRUE(lone);
   // b busy: the evaluation waits for it rather than asking a again (a would confirm only itself).
   pool.connected().at("b").in_flight = 5;
-  EXPECT_EQ(pool.ChooseVerifier({AnswerBy(pool, "a")}, false, false, 0, &lone), nullptr);
+  EXPECT_EQ(pool.ChooseVerifier({AnswerBy(pool, "a")}, false, {}, 0, &lone), nullptr);
   pool.connected().at("b").in_flight = 0;
   // Both answered and agree: nobody left but them; undisputed, one of them again.
-  EXPECT_NE(pool.ChooseVerifier({AnswerBy(pool, "a"), AnswerBy(pool, "b")}, false, false, 0, &lone), nullptr);
+  EXPECT_NE(pool.ChooseVerifier({AnswerBy(pool, "a"), AnswerBy(pool, "b")}, false, {}, 0, &lone), nullptr);
   // Disputed between the two: a third worker is needed.
-  EXPECT_EQ(pool.ChooseVerifier({AnswerBy(pool, "a"), AnswerBy(pool, "b")}, true, false, 0, &lone), nullptr);
-  EXPECT_FALSE(pool.CanVerify({AnswerBy(pool, "a"), AnswerBy(pool, "b")}, true, false));
+  EXPECT_EQ(pool.ChooseVerifier({AnswerBy(pool, "a"), AnswerBy(pool, "b")}, true, {}, 0, &lone), nullptr);
+  EXPECT_FALSE(pool.CanVerify({AnswerBy(pool, "a"), AnswerBy(pool, "b")}, true, {}));
 }
 
 TEST(WorkerPoolChooseVerifier, ADisputeBetweenTwoMachinesWaitsForAThird) {
@@ -67,11 +67,11 @@ TEST(WorkerPoolChooseVerifier, ADisputeBetweenTwoMachinesWaitsForAThird) {
   gone.record = Record("honest", "10.0.0.1");
   Answer honest = SourceOf(gone);
   bool lone = false;
-  EXPECT_EQ(pool.ChooseVerifier({AnswerBy(pool, "liar"), honest}, true, false, 0, &lone), nullptr)
+  EXPECT_EQ(pool.ChooseVerifier({AnswerBy(pool, "liar"), honest}, true, {}, 0, &lone), nullptr)
       << "the liar's machine decided its own dispute";
-  EXPECT_FALSE(pool.CanVerify({AnswerBy(pool, "liar"), honest}, true, false));
+  EXPECT_FALSE(pool.CanVerify({AnswerBy(pool, "liar"), honest}, true, {}));
   pool.Join("third", Record("third", "10.0.0.3"), {});
-  Worker* w = pool.ChooseVerifier({AnswerBy(pool, "liar"), honest}, true, false, 0, &lone);
+  Worker* w = pool.ChooseVerifier({AnswerBy(pool, "liar"), honest}, true, {}, 0, &lone);
   ASSERT_NE(w, nullptr);
   EXPECT_EQ(w->identity, "third");
 }
@@ -83,12 +83,12 @@ TEST(WorkerPoolChooseVerifier, AMachineInADisputeDoesNotConfirmItselfWhenAlone) 
   pool.Join("liar", Record("liar", "10.0.0.9", "K"), {});
   pool.Join("liar-2", Record("liar-2", "10.0.0.9", "L"), {});
   bool lone = false;
-  ASSERT_NE(pool.ChooseVerifier({AnswerBy(pool, "liar")}, false, false, 0, &lone), nullptr);
+  ASSERT_NE(pool.ChooseVerifier({AnswerBy(pool, "liar")}, false, {}, 0, &lone), nullptr);
   pool.SetDisputedMachines({"10.0.0.9"});
-  EXPECT_EQ(pool.ChooseVerifier({AnswerBy(pool, "liar")}, false, false, 0, &lone), nullptr);
-  EXPECT_FALSE(pool.CanVerify({AnswerBy(pool, "liar")}, false, false));
+  EXPECT_EQ(pool.ChooseVerifier({AnswerBy(pool, "liar")}, false, {}, 0, &lone), nullptr);
+  EXPECT_FALSE(pool.CanVerify({AnswerBy(pool, "liar")}, false, {}));
   pool.Join("third", Record("third", "10.0.0.3"), {});
-  Worker* w = pool.ChooseVerifier({AnswerBy(pool, "liar")}, false, false, 0, &lone);
+  Worker* w = pool.ChooseVerifier({AnswerBy(pool, "liar")}, false, {}, 0, &lone);
   ASSERT_NE(w, nullptr);
   EXPECT_EQ(w->identity, "third");
 }
@@ -106,6 +106,39 @@ TEST(WorkerPoolCutOff, AKeyIsCutOffFromItsMachineOnlyWithEveryConnectionOfIt) {
   EXPECT_FALSE(pool.IsCutOffKey("K", "10.0.0.2"));
   EXPECT_EQ(pool.SameCulprit(pool.connected().at("p")), (std::vector<std::string>{"p"}))
       << "without a key a worker is cut off alone";
+}
+
+TEST(WorkerPoolChooseVerifier, WhereTwoMachinesMustConfirmALoneMachineWaitsForAnother) {
+  const ConfirmRules two{.keys_name_machines = false, .lone_machine_confirms = false};
+  WorkerPool pool;
+  pool.Join("a", Record("a", "10.0.0.9", "K"), {});
+  pool.Join("a2", Record("a2", "10.0.0.9", "K"), {});  // the same key on a second connection
+  bool lone = true;
+  EXPECT_EQ(pool.ChooseVerifier({AnswerBy(pool, "a")}, false, two, 0, &lone), nullptr)
+      << "a second connection of the lone machine was asked to confirm";
+  EXPECT_FALSE(pool.CanVerify({AnswerBy(pool, "a")}, false, two)) << "the evaluation must wait for a machine";
+  EXPECT_NE(pool.ChooseVerifier({AnswerBy(pool, "a")}, false, {}, 0, &lone), nullptr) << "under 1 it may";
+  pool.Join("b", Record("b", "10.0.0.2"), {});
+  Worker* w = pool.ChooseVerifier({AnswerBy(pool, "a")}, false, two, 0, &lone);
+  ASSERT_NE(w, nullptr);
+  EXPECT_EQ(w->identity, "b");
+  EXPECT_FALSE(lone);
+}
+
+TEST(WorkerPoolMachineOf, TheMastersOwnAddressesAreItsMachineAsLoopbackIs) {
+  WorkerPool pool;
+  pool.SetOwnAddresses({"10.0.0.1", "fe80::1"});
+  pool.Join("lo", Record("lo", "127.0.0.1"), {});
+  pool.Join("own", Record("own", "10.0.0.1"), {});
+  pool.Join("other", Record("other", "10.0.0.2"), {});
+  EXPECT_EQ(pool.connected().at("lo").machine, "local");
+  EXPECT_EQ(pool.connected().at("own").machine, "local");
+  EXPECT_EQ(pool.connected().at("other").machine, "10.0.0.2");
+  EXPECT_TRUE(pool.IsOwnMachine("::ffff:10.0.0.1")) << "an IPv4-mapped address is its IPv4 address";
+  EXPECT_TRUE(pool.IsOwnMachine("fe80:0:0::1"));
+  EXPECT_FALSE(pool.IsOwnMachine("10.0.0.2"));
+  // Two workers of the master's machine never confirm each other, whatever address each came from.
+  EXPECT_FALSE(OtherMachines(AnswerBy(pool, "lo"), AnswerBy(pool, "own"), false));
 }
 
 }  // namespace

@@ -34,7 +34,7 @@ class ZapHandlerTest : public ::testing::Test {
   // Binds the CURVE server (after the handler, if `with_handler`).
   void StartServer(bool with_handler) {
     if (with_handler) {
-      handler_.emplace(context_, std::vector<std::string>{listed_.public_z85});
+      handler_.emplace(context_, std::vector<std::string>{listed_.public_z85}, std::set<std::string>{});
       ASSERT_TRUE(handler_->Bind().ok());
     }
     router_.set(zmq::sockopt::linger, 0);
@@ -134,7 +134,7 @@ TEST_F(ZapHandlerTest, WithoutABoundHandlerLibzmqLetsAnyCurveKeyIn) {
 
 TEST_F(ZapHandlerTest, ASecondHandlerInTheSameContextCannotBind) {
   StartServer(true);
-  ZapHandler second(context_, {listed_.public_z85});
+  ZapHandler second(context_, {listed_.public_z85}, {});
   EXPECT_FALSE(second.Bind().ok());
 }
 
@@ -199,7 +199,7 @@ class ZapRequestTest : public ::testing::Test {
 
   zmq::context_t context_{1};
   const CurveKeyPair listed_ = NewPair(), unlisted_ = NewPair();
-  ZapHandler handler_{context_, {listed_.public_z85}};
+  ZapHandler handler_{context_, {listed_.public_z85}, {}};
   zmq::socket_t dealer_{context_, zmq::socket_type::dealer};
 };
 

@@ -335,6 +335,22 @@ TEST(StoreCommit, TheLatestProgressRowSaysWhatTheRunsWaitFor) {
   EXPECT_EQ(Count(*store, "SELECT count(*) FROM master_progress WHERE waiting IS NULL"), 1);
 }
 
+TEST(StoreCampaignChanges, ASettingChangedWhileRunningIsWrittenAtOnceAndToldApartFromGrowth) {
+  ScratchDir dir;
+  const CampaignConfig config = StoreConfig();
+  std::unique_ptr<Store> store = CreateStore(dir.File("changes.db"), config);
+  ASSERT_TRUE(store);
+  ASSERT_TRUE(store->RecordSettingChange({"scheduler.confirm_machines", "1", "2 (auto: worker w connected from 10.0.0.2)"})
+                  .ok());
+  EXPECT_EQ(store->buffered(), 0u) << "written at once, not buffered";
+  auto changes = store->CampaignChanges();
+  ASSERT_TRUE(changes.ok()) << changes.status().message();
+  ASSERT_EQ(changes.value().size(), 1u);
+  EXPECT_TRUE(IsSettingChange(changes.value()[0].second));
+  EXPECT_EQ(changes.value()[0].second.new_value, "2 (auto: worker w connected from 10.0.0.2)");
+  EXPECT_FALSE(IsSettingChange({"budget.per_run", "1000", "2000"}));
+}
+
 TEST(StoreCommit, EvaluationsAreRecordedOnlyWhenConfigured) {
   ScratchDir dir;
   for (bool record : {false, true}) {

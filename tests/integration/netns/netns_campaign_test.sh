@@ -14,7 +14,9 @@
 #   2. runs it again with the master in cl-m and one worker in each of cl-w1 and cl-w2, with CURVE
 #      keys from `chainlab keygen` (CL_NETNS_CURVE=0: plaintext with --insecure);
 #   3. takes worker 1's link down mid-run for ~4 s (the master must notice the silent worker and
-#      requeue its evaluations; worker 2 carries on), then brings it back (worker 1 should rejoin);
+#      requeue its evaluations; worker 2 goes on evaluating, while the results that change a lineage
+#      wait for a second machine: scheduler.confirm_machines auto is 2 here), then brings it back
+#      (worker 1 should rejoin);
 #   4. optionally drops worker 2's packets to the master with iptables for 3 s (CL_NETNS_IPTABLES=0
 #      turns this off);
 #   5. checks: the master exits 0, "8 of 8 runs done", the lineage hash equals the reference, both

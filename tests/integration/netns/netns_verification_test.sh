@@ -17,7 +17,10 @@
 #      worker 1 must not be cut off (the lone-liar sequence);
 #   4. starts honest worker 2 (a third machine): the disputes are decided, and the liar's key is cut
 #      off from its address, both connections at once;
-#   5. checks: the master exits 0 with the reference lineage, both hostile connections are cut off,
+#   5. worker 2 is then the only machine of a master that serves other machines
+#      (scheduler.confirm_machines auto is 2): what changes a lineage waits, and says so, until
+#      worker 1 comes back;
+#   6. checks: the master exits 0 with the reference lineage, both hostile connections are cut off,
 #      no honest worker is, the liar's machine is its address (not the names it gave).
 # Everything started is stopped by PID; the namespaces and temp dir are removed on any exit. Exit 77
 # (skip) without root or `ip netns`.
@@ -163,6 +166,12 @@ refused=$(grep -c 'refused for good: code 9' "$TMP/hostile.log" || true)
 [ "$refused" -eq 2 ] || fail "expected both connections refused with REJECT_CUT_OFF (9), got: $(cat "$TMP/hostile.log")"
 log "both hostile connections cut off at once"
 
+# 5. Worker 2 alone confirms nothing; worker 1 back lets the campaign finish.
+wait_for_line "$TMP/master.log" 'waits for a second machine to confirm' 60 "$MASTER_PID"
+log "worker 2 alone: $(grep -m1 -o 'waits for a second machine to confirm.*' "$TMP/master.log")"
+W1_PID=$(start_worker "$NS_W1" w1 "$TMP/worker1-again.log")
+log "worker 1 started again (10.78.0.2)"
+
 log "waiting for the master to finish (at most ${MASTER_DEADLINE_S} s)"
 deadline=$(($(date +%s) + MASTER_DEADLINE_S))
 while alive "$MASTER_PID"; do
@@ -173,7 +182,7 @@ master_rc=0
 wait "$MASTER_PID" || master_rc=$?
 [ "$master_rc" -eq 0 ] || fail "master exit status $master_rc (expected 0)"
 
-# 5. Checks.
+# 6. Checks.
 status_text=$("$CHAINLAB" status --db "$DB")
 echo "$status_text" | sed 's/^/    /'
 HASH=$("$CHAINLAB" status --db "$DB" --lineage-hash)
