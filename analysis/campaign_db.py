@@ -16,7 +16,7 @@ import tomllib
 import urllib.parse
 
 APPLICATION_ID = 0x43484C42  # "CHLB", store/store.h kApplicationId
-NEWEST_SCHEMA = 5            # store/schema.h kSchemaVersion
+NEWEST_SCHEMA = 6            # store/schema.h kSchemaVersion
 # Fig. 4's views: store/fig4.sql. `chainlab report` says where it found them ($CHAINLAB_FIG4_SQL);
 # run by hand, the file next to analysis/ in the source tree and when installed
 # (PREFIX/share/chainlab/analysis and PREFIX/share/chainlab/store/fig4.sql).

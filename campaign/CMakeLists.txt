@@ -4,15 +4,17 @@
 file(READ presets/demo.toml DEMO_PRESET)
 file(READ presets/paper.toml PAPER_PRESET)
 file(READ presets/trials.toml TRIALS_PRESET)
+file(READ presets/variants.toml VARIANTS_PRESET)
 configure_file(presets.h.in ${CMAKE_CURRENT_BINARY_DIR}/generated/campaign/presets.h @ONLY)
 # Editing a preset re-runs the configuration that embeds it.
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS presets/demo.toml presets/paper.toml
-             presets/trials.toml)
+             presets/trials.toml presets/variants.toml)
 
 add_library(chainlab_campaign STATIC
   campaign_config.cc
   growth.cc
   hill_climber.cc
+  open_choices.cc
   verify_policy.cc
 )
 target_include_directories(chainlab_campaign PUBLIC ${CMAKE_CURRENT_BINARY_DIR}/generated)

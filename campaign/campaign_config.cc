@@ -1,5 +1,6 @@
 #include "campaign/campaign_config.h"
 
+#include <cctype>
 #include <cmath>
 #include <fstream>
 #include <set>
@@ -7,6 +8,7 @@
 
 #include <toml++/toml.h>
 
+#include "campaign/open_choices.h"
 #include "campaign/presets.h"
 
 namespace chainlab {
@@ -28,6 +30,7 @@ class Reader {
   void CheckKnownKeys(const std::set<std::string>& known) {
     for (const auto& [section, node] : root_) {
       const std::string s(section.str());
+      if (s == "variants") continue;  // an array of tables: ParseVariants
       if (!known.count(s)) {
         Fail(s, "unknown section");
         return;
@@ -89,6 +92,82 @@ class Reader {
   std::string source_;
   Status status_;
 };
+
+// A TOML value as an open choice's value; nullopt for a table, an array or a date.
+std::optional<ChoiceValue> ToChoiceValue(const toml::node& node) {
+  if (node.is_integer()) return ChoiceValue(*node.value<std::int64_t>());
+  if (node.is_floating_point()) return ChoiceValue(*node.value<double>());
+  if (node.is_string()) return ChoiceValue(*node.value<std::string>());
+  if (node.is_boolean()) return ChoiceValue(*node.value<bool>());
+  return std::nullopt;
+}
+
+// The keys of `table` as dotted names ("model.back_sensor_x" whether written so, quoted, or as a
+// [variants.model] table), with their nodes.
+void Flatten(const toml::table& table, const std::string& prefix,
+             std::vector<std::pair<std::string, const toml::node*>>& out) {
+  for (const auto& [key, node] : table) {
+    const std::string name = prefix + std::string(key.str());
+    if (const toml::table* inner = node.as_table()) Flatten(*inner, name + ".", out);
+    else out.push_back({name, &node});
+  }
+}
+
+bool IsVariantName(const std::string& name) {
+  if (name.empty() || name.size() > 64) return false;
+  for (char ch : name) {
+    if (!std::isalnum(static_cast<unsigned char>(ch)) && ch != '_' && ch != '-' && ch != '.') return false;
+  }
+  return true;
+}
+
+// [[variants]]: each a name and the open choices it sets, checked against `base` (whose own
+// settings it starts from). Errors name the variant and the key.
+Status ParseVariants(const toml::node& node, CampaignConfig& base, std::string_view source) {
+  const std::string where(source);
+  const toml::array* list = node.as_array();
+  if (list == nullptr || list->empty()) {
+    return Status::InvalidArgument(where + ": variants: must be a list of [[variants]] tables, at least one");
+  }
+  std::set<std::string> names;
+  std::vector<Variant> variants;
+  for (std::size_t i = 0; i < list->size(); ++i) {
+    const toml::table* table = (*list)[i].as_table();
+    const std::string which = "variants[" + std::to_string(i + 1) + "]";
+    if (table == nullptr) return Status::InvalidArgument(where + ": " + which + ": must be a table ([[variants]])");
+    Variant v;
+    if (const toml::node* name = table->get("name"); name != nullptr && name->is_string()) v.name = *name->value<std::string>();
+    if (!IsVariantName(v.name)) {
+      return Status::InvalidArgument(where + ": " + which + ".name: must be a name of letters, digits, '_', '-' and '.' "
+                                     "(at most 64), not '" + v.name + "'");
+    }
+    if (!names.insert(v.name).second) {
+      return Status::InvalidArgument(where + ": " + which + ": variant name '" + v.name + "' is used twice");
+    }
+    std::vector<std::pair<std::string, const toml::node*>> keys;
+    Flatten(*table, "", keys);
+    CampaignConfig scratch = base;
+    for (const auto& [key, value_node] : keys) {
+      if (key == "name") continue;
+      const std::string prefix = where + ": variant '" + v.name + "': ";
+      auto value = ToChoiceValue(*value_node);
+      if (!value) return Status::InvalidArgument(prefix + key + ": must be a number, a string or true/false");
+      if (Status s = ApplyChoice(scratch, key, *value); !s.ok()) return Status::InvalidArgument(prefix + s.message());
+      v.settings.push_back({key, *value});
+    }
+    // In the registry's order: one canonical text for one variant, however it was written.
+    std::vector<std::pair<std::string, ChoiceValue>> ordered;
+    for (const OpenChoice& choice : OpenChoices()) {
+      for (const auto& setting : v.settings) {
+        if (setting.first == choice.name) ordered.push_back(setting);
+      }
+    }
+    v.settings = std::move(ordered);
+    variants.push_back(std::move(v));
+  }
+  base.variants = std::move(variants);
+  return Status::Ok();
+}
 
 const std::set<std::string> kKnownKeys = {"campaign",
                                           "campaign.name",
@@ -188,39 +267,16 @@ Result<CampaignConfig> ParseCampaignConfig(std::string_view toml_text, std::stri
     if (!l.ok()) r.Fail("rules.layout", l.status().message());
     else c.rules.layout = l.value();
   }
-  if (auto integrator = r.Get<std::string>("rules", "integrator", false); integrator) {
-    auto i = ParseIntegrator(*integrator);
-    if (!i.ok()) r.Fail("rules.integrator", i.status().message());
-    else c.rules.integrator = i.value();
-  }
-  if (auto touch = r.Get<std::string>("rules", "touch", false); touch) {
-    if (auto t = ParseTouchRule(*touch); t.ok()) c.rules.touch = t.value();
-    else r.Fail("rules.touch", "must be \"target\" or \"any\", not \"" + *touch + "\"");
-  }
-  if (auto bias = r.Get<double>("rules", "bias_range", false); bias) {
-    if (!std::isfinite(*bias) || *bias <= 0 || *bias > 100) r.Fail("rules.bias_range", "must be in (0, 100]");
-    c.bias_range = *bias;
-  }
-  c.rules.ranges = PaperRanges();
-  c.rules.ranges.bias = {-c.bias_range, c.bias_range};
-  if (auto expected = r.Get<double>("rules", "expected_replacements", false); expected) {
-    c.expected_replacements = *expected;
-  }
-  if (auto v = r.Get<std::int64_t>("scaffold", "initial_steps", false); v) {
-    if (*v < 1 || *v > 10000000) r.Fail("scaffold.initial_steps", "must be between 1 and 10000000");
-    c.scaffold.initial_steps = static_cast<int>(*v);
-  }
-  if (auto v = r.Get<double>("scaffold", "harden_distance", false); v) {
-    if (!std::isfinite(*v) || *v <= 0 || *v > 10) r.Fail("scaffold.harden_distance", "must be in (0, 10] metres");
-    c.scaffold.harden_distance = *v;
-  }
-  if (auto v = r.Get<std::int64_t>("scaffold", "ease_steps", false); v) {
-    if (*v < 0 || *v > 1000000) r.Fail("scaffold.ease_steps", "must be between 0 and 1000000");
-    c.scaffold.ease_steps = static_cast<int>(*v);
-  }
-  if (auto v = r.Get<std::int64_t>("scaffold", "failure_generations", false); v) {
-    if (*v < 1 || *v > 100000000) r.Fail("scaffold.failure_generations", "must be >= 1");
-    c.scaffold.failure_generations = static_cast<int>(*v);
+  // The configurable rulings ([rules] but the layout, [scaffold]): through the open choices'
+  // registry, which variants set too.
+  for (const OpenChoice& choice : OpenChoices()) {
+    const std::string name(choice.name);
+    if (name.rfind("model.", 0) == 0) continue;  // a variant's only
+    const toml::node* node = root.at_path(name).node();
+    if (node == nullptr) continue;
+    auto value = ToChoiceValue(*node);
+    if (!value) r.Fail(name, "must be a number, a string or true/false");
+    else if (Status s = choice.set(c, *value); !s.ok()) r.Fail(name, s.message());
   }
   if (auto v = r.Get<bool>("store", "record_evaluations", false); v) c.record_evaluations = *v;
   if (auto v = r.Get<std::int64_t>("store", "checkpoint_every", false); v) {
@@ -255,13 +311,21 @@ Result<CampaignConfig> ParseCampaignConfig(std::string_view toml_text, std::stri
     else r.Fail("scheduler.confirm_machines", n.status().message());
   }
   if (!r.ok()) return r.status();
+  if (const toml::node* variants = root.get("variants")) {
+    if (Status s = ParseVariants(*variants, c, source); !s.ok()) return s;
+  }
   // Checked last: it depends on the genome size of every regime.
-  for (Morphology m : c.regimes) {
-    const double size = static_cast<double>(GenomeShape::For(m, c.rules.layout).size());
-    if (!std::isfinite(c.expected_replacements) || c.expected_replacements <= 0 || c.expected_replacements > size) {
-      return Status::InvalidArgument(std::string(source) +
-                                     ": rules.expected_replacements: must be in (0, genome size " +
-                                     std::to_string(static_cast<int>(size)) + "]");
+  for (int v = 0; v < c.variant_count(); ++v) {
+    const CampaignConfig variant = VariantConfig(c, v);
+    for (Morphology m : c.regimes) {
+      const double size = static_cast<double>(GenomeShape::For(m, c.rules.layout).size());
+      const double n = variant.expected_replacements;
+      if (!std::isfinite(n) || n <= 0 || n > size) {
+        return Status::InvalidArgument(std::string(source) + ": " +
+                                       (c.variants.empty() ? "" : "variant '" + VariantName(c, v) + "': ") +
+                                       "rules.expected_replacements: must be in (0, genome size " +
+                                       std::to_string(static_cast<int>(size)) + "]");
+      }
     }
   }
   return c;
@@ -271,6 +335,7 @@ std::string_view PresetText(std::string_view name) {
   if (name == "demo") return kDemoPreset;
   if (name == "paper") return kPaperPreset;
   if (name == "trials") return kTrialsPreset;
+  if (name == "variants") return kVariantsPreset;
   return {};
 }
 
@@ -281,7 +346,7 @@ Result<CampaignConfig> LoadCampaignConfig(const std::string& preset_or_path) {
   std::ifstream in(preset_or_path);
   if (!in) {
     return Status::IoError("cannot read campaign config '" + preset_or_path +
-                           "' (not a preset: demo, trials, paper; and not a readable file)");
+                           "' (not a preset: demo, trials, variants, paper; and not a readable file)");
   }
   std::stringstream text;
   text << in.rdbuf();
@@ -322,6 +387,18 @@ std::string FormatCampaignConfig(const CampaignConfig& c) {
     if (c.scheduler.confirm_machines != kConfirmMachinesAuto) scheduler.insert("confirm_machines", c.scheduler.confirm_machines);
     root.insert("scheduler", std::move(scheduler));
   }
+  // Only where the campaign has variants: a campaign without them keeps the text it always had.
+  if (!c.variants.empty()) {
+    toml::array variants;
+    for (const Variant& v : c.variants) {
+      toml::table table{{"name", v.name}};
+      for (const auto& [key, value] : v.settings) {
+        std::visit([&, &key = key](const auto& x) { table.insert(key, x); }, value);
+      }
+      variants.push_back(std::move(table));
+    }
+    root.insert("variants", std::move(variants));
+  }
   std::ostringstream out;
   out << root << "\n";
   return out.str();
@@ -335,6 +412,19 @@ std::vector<int> TrialNumbers(const CampaignConfig& config) {
     if (k == std::floor(k) && k >= 0 && k <= 6) paper.push_back(static_cast<int>(k) + 1);
   }
   return paper.size() == plain.size() ? paper : plain;
+}
+
+CampaignConfig VariantConfig(const CampaignConfig& config, int v) {
+  CampaignConfig out = config;
+  if (config.variants.empty()) return out;
+  for (const auto& [key, value] : config.variants[static_cast<std::size_t>(v)].settings) {
+    (void)FindOpenChoice(key)->set(out, value);  // (checked when the config was parsed)
+  }
+  return out;
+}
+
+std::string VariantName(const CampaignConfig& config, int v) {
+  return config.variants.empty() ? kDefaultVariantName : config.variants[static_cast<std::size_t>(v)].name;
 }
 
 bool SameCampaign(const CampaignConfig& a, const CampaignConfig& b) {

@@ -8,7 +8,9 @@
 #include <string_view>
 #include <vector>
 
+#include "campaign/choice_value.h"
 #include "campaign/verify_policy.h"
+#include "common/model_parameters.h"
 #include "common/evaluation.h"
 #include "common/morphology.h"
 #include "common/status.h"
@@ -43,6 +45,16 @@ struct SchedulerSettings {
   bool operator==(const SchedulerSettings&) const = default;
 };
 
+// A variant (docs/config.md, "Variants"): a name and the open choices it sets
+// (campaign/open_choices.h), in the registry's order; every other choice is the campaign's.
+struct Variant {
+  std::string name;
+  std::vector<std::pair<std::string, ChoiceValue>> settings;
+  bool operator==(const Variant&) const = default;
+};
+// The name of a campaign's one variant when it lists none.
+inline constexpr const char* kDefaultVariantName = "default";
+
 struct CampaignConfig {
   std::string name;
   std::uint64_t seed = 0;
@@ -58,10 +70,30 @@ struct CampaignConfig {
   bool record_evaluations = false;  // one row per evaluation (large)
   int checkpoint_every = 64;        // lineage rows between full-genome checkpoints
   SchedulerSettings scheduler;
+  // The model's open choices (common/model_parameters.h): the defaults, but in a variant's config
+  // (VariantConfig), which sets them.
+  ModelParameters model;
+  // The variants ([[variants]]); empty: one, "default", that sets nothing (today's campaign).
+  std::vector<Variant> variants;
 
   int trials() const { return static_cast<int>(initial_distances.size()); }
-  int total_runs() const { return static_cast<int>(regimes.size()) * trials() * runs_per_trial; }
+  int variant_count() const { return variants.empty() ? 1 : static_cast<int>(variants.size()); }
+  // Runs are numbered regime x trial x variant x index: run id ((regime T + trial) V + variant) R +
+  // index (RunId), so that a campaign without variants numbers them as it always did.
+  int total_runs() const { return static_cast<int>(regimes.size()) * trials() * variant_count() * runs_per_trial; }
 };
+
+// The id of the run at (regime, trial, variant, index) of `config` (the numbering above).
+inline int RunId(const CampaignConfig& config, int regime, int trial, int variant, int index) {
+  return ((regime * config.trials() + trial) * config.variant_count() + variant) * config.runs_per_trial + index;
+}
+
+// The config variant `v` of `config` runs under: `config` with the variant's settings applied (its
+// model, rules and scaffold). The same config for a campaign without variants. REQUIRES: config was
+// parsed (its settings are valid), 0 <= v < variant_count().
+CampaignConfig VariantConfig(const CampaignConfig& config, int v);
+// The variant's name: "default" for a campaign without variants.
+std::string VariantName(const CampaignConfig& config, int v);
 
 // Parses and validates TOML text. `source` names the text in errors (a path or "preset demo").
 // Every error names the key and the problem, e.g. "demo.toml: budget.per_run: must be > 0".

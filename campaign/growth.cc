@@ -1,6 +1,8 @@
 #include "campaign/growth.h"
 
+#include <algorithm>
 #include <map>
+#include <optional>
 #include <sstream>
 
 namespace chainlab {
@@ -14,11 +16,11 @@ std::map<std::string, std::string> Fields(const CampaignConfig& config) {
   while (std::getline(lines, line)) {
     if (line.empty()) continue;
     if (line.front() == '[') {
-      section = line.substr(1, line.find(']') - 1);
+      section = line.rfind("[[", 0) == 0 ? "variants" : line.substr(1, line.find(']') - 1);
       continue;
     }
     const std::size_t eq = line.find(" = ");
-    if (eq == std::string::npos || section == "scheduler") continue;
+    if (eq == std::string::npos || section == "scheduler" || section == "variants") continue;  // (VariantsGrowth)
     fields[section + "." + line.substr(0, eq)] = line.substr(eq + 3);
   }
   return fields;
@@ -26,6 +28,37 @@ std::map<std::string, std::string> Fields(const CampaignConfig& config) {
 
 Status Refuse(const std::string& field, const std::string& from, const std::string& to, const std::string& why) {
   return Status::InvalidArgument(field + ": " + from + " -> " + to + ": " + why);
+}
+
+std::string VariantNames(const CampaignConfig& config) {
+  std::string names;
+  for (int v = 0; v < config.variant_count(); ++v) names += (v == 0 ? "" : ", ") + VariantName(config, v);
+  return names;
+}
+
+// The variants' change, if any: only appended ones (a campaign without variants may name its one as
+// a first variant that sets nothing). An error names what else changed.
+Result<std::optional<ConfigChange>> VariantsGrowth(const CampaignConfig& current, const CampaignConfig& grown) {
+  if (current.variants == grown.variants) return std::optional<ConfigChange>();
+  const std::string from = VariantNames(current), to = VariantNames(grown);
+  if (current.variants.empty()) {
+    if (grown.variants.empty() || !grown.variants.front().settings.empty()) {
+      return Refuse("variants", from, to,
+                    "the campaign's runs are of the default model: its first variant must set nothing");
+    }
+  } else {
+    const bool prefix = grown.variants.size() >= current.variants.size() &&
+                        std::equal(current.variants.begin(), current.variants.end(), grown.variants.begin());
+    if (!prefix) {
+      return Refuse("variants", from, to,
+                    "variants can only be added after the campaign's own, which stay as they are (same names, same "
+                    "settings, same order)");
+    }
+  }
+  if (grown.variant_count() <= current.variant_count()) {
+    return Refuse("variants", from, to, "no variant added");
+  }
+  return std::optional<ConfigChange>(ConfigChange{"variants", from, to});
 }
 
 }  // namespace
@@ -59,16 +92,20 @@ Result<std::vector<ConfigChange>> GrowthChanges(const CampaignConfig& current, c
   for (const auto& [field, new_value] : after) {
     if (!before.count(field)) return Refuse(field, "(none)", new_value, "cannot be added to an existing campaign");
   }
+  auto variants = VariantsGrowth(current, grown);
+  if (!variants.ok()) return variants.status();
+  if (variants.value()) changes.push_back(*variants.value());
   if (changes.empty()) return Status::InvalidArgument("nothing to grow: the new config equals the campaign's");
   return changes;
 }
 
 int GrownRunId(const CampaignConfig& current, const CampaignConfig& grown, int old_id) {
-  const int per_trial = current.runs_per_trial;
-  const int regime = old_id / (per_trial * current.trials());
-  const int trial = (old_id / per_trial) % current.trials();
+  const int per_trial = current.runs_per_trial, variants = current.variant_count();
+  const int regime = old_id / (per_trial * variants * current.trials());
+  const int trial = (old_id / (per_trial * variants)) % current.trials();
+  const int variant = (old_id / per_trial) % variants;
   const int index = old_id % per_trial;
-  return (regime * grown.trials() + trial) * grown.runs_per_trial + index;
+  return RunId(grown, regime, trial, variant, index);
 }
 
 }  // namespace chainlab

@@ -84,14 +84,16 @@ RunState InitialRunState(const CampaignConfig& config, int run_id) {
   RunState s;
   s.run_id = run_id;
   s.index = run_id % config.runs_per_trial;
-  s.trial = (run_id / config.runs_per_trial) % config.trials();
-  s.regime = run_id / (config.runs_per_trial * config.trials());
+  s.variant = (run_id / config.runs_per_trial) % config.variant_count();
+  s.trial = (run_id / (config.runs_per_trial * config.variant_count())) % config.trials();
+  s.regime = run_id / (config.runs_per_trial * config.variant_count() * config.trials());
   s.morphology = config.regimes[s.regime];
   s.parent = Genome(GenomeShape::For(s.morphology, config.rules.layout));
   s.initial_distance = config.initial_distances[s.trial];
   s.target_distance = s.initial_distance;
   s.campaign_seed = config.seed;
-  s.evaluation_steps = config.scaffold.initial_steps;
+  s.evaluation_steps = config.variants.empty() ? config.scaffold.initial_steps
+                                               : VariantConfig(config, s.variant).scaffold.initial_steps;
   return s;
 }
 
@@ -166,6 +168,7 @@ EvaluationInput InputFor(const CampaignConfig& config, const RunState& s, const 
   input.steps = pending.steps;
   input.seed = pending.seed;
   input.rules = config.rules;
+  input.model = config.model;
   return input;
 }
 

@@ -45,11 +45,12 @@ struct SpeculationStats {
 
 // Everything a run is: what the store keeps in the runs table.
 struct RunState {
-  int run_id = 0;  // 0-based index over the campaign: regime, then trial, then run
+  int run_id = 0;  // 0-based index over the campaign: regime, then trial, then variant, then run (RunId)
   Morphology morphology = Morphology::kQuadruped;
   int regime = 0;                   // index into config.regimes
   int trial = 0;                    // index into config.initial_distances
-  int index = 0;                    // run within its trial
+  int variant = 0;                  // index into config.variants (0 without variants)
+  int index = 0;                    // run within its trial and variant
   double initial_distance = 0;      // the trial's initial target distance, m
   std::uint64_t campaign_seed = 0;  // every draw of the run derives from (campaign_seed, seed_key(), ...)
   RunPhase phase = RunPhase::kInitial;
@@ -71,7 +72,8 @@ struct RunState {
   RunPhase resume_phase = RunPhase::kInitial;
 
   // The key its draws derive from (common/run_seeds.h): its place, not its id, so that it keeps its
-  // draws whatever the campaign's number of runs.
+  // draws whatever the campaign's number of runs; not its variant, so that the runs at one place of
+  // every variant draw the same numbers (their differences are the variants').
   std::uint64_t seed_key() const { return RunSeedKey(regime, trial, index); }
 };
 
@@ -79,8 +81,11 @@ struct RunState {
 // that the campaign grown to a larger budget continues it exactly where it stopped.
 void FinishRun(RunState& s);
 
-// The initial state of run `run_id` of `config` (before its first evaluation).
-// REQUIRES: 0 <= run_id < config.total_runs().
+// The initial state of run `run_id` of `config` (before its first evaluation), in its variant's
+// scaffold. REQUIRES: 0 <= run_id < config.total_runs().
+//
+// The functions below take the run's variant's config (VariantConfig(config, state.variant)): its
+// rules, scaffold and model are the run's.
 RunState InitialRunState(const CampaignConfig& config, int run_id);
 
 // What a run needs evaluated next. `replacements` is set for a child.

@@ -64,7 +64,7 @@ void AddCampaignOptions(CLI::App* cmd, CampaignOptions& o, bool need_db) {
   auto* db = cmd->add_option("--db", o.db, "The campaign database (SQLite)");
   if (need_db) db->required();
   else db->capture_default_str();
-  cmd->add_option("--config", o.config, "demo, trials, paper, or a TOML file (docs/config.md); only to create");
+  cmd->add_option("--config", o.config, "demo, trials, variants, paper, or a TOML file (docs/config.md); only to create");
   cmd->add_flag("-q,--quiet", o.quiet, "No progress line");
   cmd->add_option("--prefetch", o.prefetch, "Items kept queued at each worker beyond its capacity")
       ->capture_default_str();
@@ -115,7 +115,8 @@ int RunCampaignSession(const std::string& command, const CampaignOptions& o, boo
   // This command computes the numerics fingerprint a new campaign records (never a worker).
   auto numerics = NumericsFingerprint();
   if (!numerics.ok()) return Fail(command, "cannot compute the numerics fingerprint: " + numerics.status().message());
-  auto opened = OpenOrCreateCampaign(o.db, o.config, {ModelFingerprint(), numerics.value()});
+  auto opened = OpenOrCreateCampaign(o.db, o.config, {ModelFingerprint(), numerics.value(), {}},
+                                     [](const ModelParameters& m) { return ModelFingerprint(m); });
   if (!opened.ok()) return Fail(command, opened.status().message());
   OpenCampaign& campaign = opened.value();
   if (campaign.fingerprints.numerics.empty()) campaign.fingerprints.numerics = numerics.value();

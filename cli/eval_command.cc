@@ -7,13 +7,17 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
 #include "cli/commands.h"
 #include "cli/fail.h"
 #include "common/genome.h"
+#include "campaign/open_choices.h"
+#include "store/campaign.h"
 #include "worker/evaluate.h"
+#include "worker/model_description.h"
 #include "worker/ode_runtime.h"
 #include "worker/scripted.h"
 
@@ -35,7 +39,46 @@ struct EvalOptions {
   bool json = false;
   std::string trace_file;
   std::string write_genome;
+  std::string db;                 // with `variant`: take a campaign variant's open choices
+  std::string variant;
+  std::vector<std::string> sets;  // NAME=VALUE: an open choice (campaign/open_choices.h)
 };
+
+// The model's open choices for this evaluation: the defaults, a campaign variant's (--db, --variant),
+// then each --set NAME=VALUE of a model.* choice on top. Errors name the variant or the key.
+Result<ModelParameters> ChosenModel(const EvalOptions& o) {
+  CampaignConfig chosen;
+  if (!o.variant.empty() || !o.db.empty()) {
+    if (o.variant.empty() || o.db.empty()) return Status::InvalidArgument("--variant and --db go together");
+    auto campaign = OpenExistingCampaign(o.db);
+    if (!campaign.ok()) return campaign.status();
+    const CampaignConfig& c = campaign.value().config;
+    int found = -1;
+    for (int v = 0; v < c.variant_count(); ++v) {
+      if (VariantName(c, v) == o.variant) found = v;
+    }
+    if (found < 0) {
+      std::string names;
+      for (int v = 0; v < c.variant_count(); ++v) names += (v ? ", " : "") + VariantName(c, v);
+      return Status::InvalidArgument("campaign '" + c.name + "' in " + o.db + " has no variant '" + o.variant +
+                                     "' (it has: " + names + ")");
+    }
+    chosen = VariantConfig(c, found);
+  }
+  for (const std::string& set : o.sets) {
+    const std::size_t eq = set.find('=');
+    if (eq == std::string::npos) return Status::InvalidArgument("--set " + set + ": expected NAME=VALUE");
+    const std::string name = set.substr(0, eq);
+    if (name.rfind("model.", 0) != 0) {
+      return Status::InvalidArgument("--set " + name + ": only the model's choices (model.*) are set so; the rules "
+                                     "have flags of their own (--integrator, --touch, --wide-bias)");
+    }
+    auto value = ParseChoiceValue(set.substr(eq + 1));
+    if (!value.ok()) return Status::InvalidArgument("--set " + name + ": " + value.status().message());
+    if (Status s = ApplyChoice(chosen, name, value.value()); !s.ok()) return Status::InvalidArgument("--set " + s.message());
+  }
+  return chosen.model;
+}
 
 int FailEval(const std::string& message) { return Fail("eval", message); }
 
@@ -81,6 +124,9 @@ int Run(const EvalOptions& o) {
   input.rules.integrator = integrator.value();
   input.rules.touch = touch.value();
   input.rules.ranges = o.wide_bias ? WideBiasRanges() : PaperRanges();
+  auto model = ChosenModel(o);
+  if (!model.ok()) return FailEval(model.status().message());
+  input.model = model.value();
   const GenomeShape shape = GenomeShape::For(input.morphology, input.rules.layout);
 
   Trace trace;
@@ -98,8 +144,8 @@ int Run(const EvalOptions& o) {
     if (!std::isfinite(o.distance) || o.distance < 0) return FailEval("--distance must be >= 0");
     auto controller = MakeScriptedController(behaviour.value(), input.morphology, input.rules.layout);
     what = "scripted " + o.scripted;
-    result = Simulate(input.morphology, input.rules.layout, *controller, o.distance, steps, o.ode_seed,
-                      input.rules.touch, sim);
+    const RobotModel robot = BuildRobotModel(input.morphology, input.model);
+    result = Simulate(robot, input.rules.layout, *controller, o.distance, steps, o.ode_seed, input.rules.touch, sim);
   } else {
     if (o.random_seed) {
       Rng rng(*o.random_seed);
@@ -148,6 +194,7 @@ int Run(const EvalOptions& o) {
         {"genome_size", shape.size()},
         {"cpu_seconds", result.cpu_seconds},
         {"ode_messages", result.ode_messages},
+        {"model_fingerprint", ModelFingerprint(input.model)},
     };
     std::cout << j.dump() << "\n";
   } else {
@@ -177,6 +224,10 @@ void AddEvalCommand(CLI::App& app, int* exit_code) {
   eval->add_flag("--json", options->json, "Print one JSON object instead of a summary");
   eval->add_option("--trace", options->trace_file, "Write a per-step trace to this CSV file");
   eval->add_option("--write-genome", options->write_genome, "Also write the evaluated genome to this file");
+  eval->add_option("--set", options->sets,
+                   "NAME=VALUE: an open choice of the model (model.*, docs/config.md \"Variants\"), repeatable");
+  eval->add_option("--db", options->db, "With --variant: the campaign whose variant's open choices to take");
+  eval->add_option("--variant", options->variant, "With --db: the campaign variant (its name) to evaluate under");
   eval->callback([options, exit_code] { *exit_code = Run(*options); });
 }
 

@@ -2,7 +2,7 @@
 // campaign, finished or not but with no master running on it (campaign/growth.h; docs/config.md,
 // "Growing a campaign"), so that it becomes exactly the campaign created with the larger numbers.
 // --per-run and --runs-per-trial change the stored config; --config gives the whole new config
-// (only those two fields may differ). Then resume it with `chainlab run --db FILE` or `chainlab master`.
+// (only those two fields may differ, and variants may be added after the campaign's own). Then resume it with `chainlab run --db FILE` or `chainlab master`.
 #include <iostream>
 #include <memory>
 #include <optional>
@@ -54,9 +54,12 @@ int Grow(const GrowOptions& o) {
   if (o.runs_per_trial) grown.runs_per_trial = *o.runs_per_trial;
   auto changes = GrowthChanges(current, grown);
   if (!changes.ok()) return Fail("grow", "database '" + o.db + "': " + changes.status().message());
+  auto fingerprints = VariantFingerprints(grown, ModelFingerprint(),
+                                          [](const ModelParameters& m) { return ModelFingerprint(m); });
+  if (!fingerprints.ok()) return Fail("grow", fingerprints.status().message());
   auto store = Store::Open(o.db);  // migrates an older schema first
   if (!store.ok()) return Fail("grow", store.status().message());
-  if (Status s = store.value()->GrowCampaign(current, grown, changes.value()); !s.ok()) {
+  if (Status s = store.value()->GrowCampaign(current, grown, changes.value(), fingerprints.value()); !s.ok()) {
     return Fail("grow", s.message());
   }
   for (const ConfigChange& c : changes.value()) {
@@ -77,7 +80,8 @@ void AddGrowCommand(CLI::App& app, int* exit_code) {
   cmd->add_option("--db", o->db, "The campaign database (no master may be running on it)")->required();
   cmd->add_option("--per-run", o->per_run, "The new steps budget per run (larger than the campaign's)");
   cmd->add_option("--runs-per-trial", o->runs_per_trial, "The new number of runs per trial (larger)");
-  cmd->add_option("--config", o->config, "The whole new config (a file or preset): only those two fields may differ");
+  cmd->add_option("--config", o->config,
+                  "The whole new config (a file or preset): only those two fields may differ, and variants be added");
   cmd->callback([o, exit_code] { *exit_code = Grow(*o); });
 }
 

@@ -4,7 +4,9 @@
 #include <iostream>
 #include <memory>
 #include <string>
+#include <vector>
 
+#include "campaign/open_choices.h"
 #include "cli/commands.h"
 #include "cli/fail.h"
 #include "worker/model_description.h"
@@ -14,17 +16,37 @@ namespace chainlab {
 
 void AddModelCommand(CLI::App& app, int* exit_code) {
   auto morphology = std::make_shared<std::string>("quadruped");
+  auto choices = std::make_shared<bool>(false);
+  auto sets = std::make_shared<std::vector<std::string>>();
   CLI::App* cmd = app.add_subcommand("model", "Print the robot model of a morphology as JSON");
   cmd->add_option("--morphology", *morphology, "quadruped or hexapod")->capture_default_str();
-  cmd->callback([morphology, exit_code] {
+  cmd->add_option("--set", *sets, "NAME=VALUE: an open choice of the model (model.*), repeatable");
+  cmd->add_flag("--choices", *choices, "Print the table of the open choices a variant may set (Markdown)");
+  cmd->callback([morphology, choices, sets, exit_code] {
+    if (*choices) {
+      std::cout << OpenChoicesTable();
+      *exit_code = 0;
+      return;
+    }
     auto m = ParseMorphology(*morphology);
     if (!m.ok()) {
       *exit_code = Fail("model", m.status().message());
       return;
     }
-    nlohmann::json description = DescribeModel(RobotModelFor(m.value()));
-    description["constants"] = DescribeConstants();
-    description["fingerprint"] = ModelFingerprint();
+    CampaignConfig chosen;
+    for (const std::string& set : *sets) {
+      const std::size_t eq = set.find('=');
+      auto value = eq == std::string::npos ? Result<ChoiceValue>(Status::InvalidArgument("expected NAME=VALUE"))
+                                           : ParseChoiceValue(set.substr(eq + 1));
+      Status s = value.ok() ? ApplyChoice(chosen, set.substr(0, eq), value.value()) : value.status();
+      if (!s.ok() || set.rfind("model.", 0) != 0) {
+        *exit_code = Fail("model", "--set " + set + ": " + (s.ok() ? "only model.* choices" : s.message()));
+        return;
+      }
+    }
+    nlohmann::json description = DescribeModel(BuildRobotModel(m.value(), chosen.model));
+    description["constants"] = DescribeConstants(chosen.model);
+    description["fingerprint"] = ModelFingerprint(chosen.model);
     std::cout << description.dump(2) << "\n";
     *exit_code = 0;
   });

@@ -1,5 +1,6 @@
 #include "cli/summary.h"
 
+#include <algorithm>
 #include <cstdio>
 
 #include "common/clock.h"
@@ -22,23 +23,49 @@ Result<std::string> FormatSummary(Store& store) {
          (c.numerics_fingerprint.empty() ? std::string("not recorded (created before schema 4)")
                                          : c.numerics_fingerprint) +
          "\n";
-  char line[256];
-  std::snprintf(line, sizeof line, "%-7s %-9s %-5s %6s %5s %5s %9s %9s %9s %11s %9s\n", "regime", "robot", "trial",
-                "d0(m)", "runs", "done", "best d", "mean d", "successes", "evaluations", "cpu h");
+  char line[320];
+  // A variant column only where the campaign has variants: one row per variant of each trial.
+  const bool variants = !config.value().variants.empty();
+  std::size_t width = 7;
+  for (int v = 0; variants && v < config.value().variant_count(); ++v) {
+    width = std::max(width, VariantName(config.value(), v).size());
+  }
+  auto variant_cell = [&](const std::string& text) {
+    return variants ? text + std::string(width + 1 - std::min(width, text.size()), ' ') : std::string();
+  };
+  std::snprintf(line, sizeof line, "%-7s %-9s %-5s %s%6s %5s %5s %9s %9s %9s %11s %9s\n", "regime", "robot", "trial",
+                variant_cell("variant").c_str(), "d0(m)", "runs", "done", "best d", "mean d", "successes",
+                "evaluations", "cpu h");
   out += line;
   static const char* roman[] = {"I", "II", "III", "IV", "V", "VI"};
   std::int64_t runs = 0, done = 0, evaluations = 0;
   for (const TrialSummary& t : trials.value()) {
-    std::snprintf(line, sizeof line, "%-7s %-9s %-5d %6.2f %5lld %5lld %9.2f %9.3f %9lld %11lld %9.3f\n",
+    const std::string variant =
+        t.variant < config.value().variant_count() ? VariantName(config.value(), t.variant) : std::to_string(t.variant);
+    std::snprintf(line, sizeof line, "%-7s %-9s %-5d %s%6.2f %5lld %5lld %9.2f %9.3f %9lld %11lld %9.3f\n",
                   t.regime < 6 ? roman[t.regime] : "?", t.morphology.c_str(),
                   t.trial < static_cast<int>(trial_numbers.size()) ? trial_numbers[t.trial] : t.trial + 1,
-                  t.initial_distance,
+                  variant_cell(variant).c_str(), t.initial_distance,
                   static_cast<long long>(t.runs), static_cast<long long>(t.done), t.best_distance, t.mean_distance,
                   static_cast<long long>(t.successes), static_cast<long long>(t.evaluations), t.cpu_seconds / 3600.0);
     out += line;
     runs += t.runs;
     done += t.done;
     evaluations += t.evaluations;
+  }
+  if (variants) {
+    auto fingerprints = store.RecordedVariantFingerprints();
+    if (!fingerprints.ok()) return fingerprints.status();
+    for (int v = 0; v < config.value().variant_count(); ++v) {
+      std::string settings;
+      for (const auto& [key, value] : config.value().variants[static_cast<std::size_t>(v)].settings) {
+        settings += (settings.empty() ? "" : ", ") + key + " = " + ChoiceValueText(value);
+      }
+      out += "variant " + VariantName(config.value(), v) + ": " + (settings.empty() ? "the defaults" : settings) +
+             (static_cast<std::size_t>(v) < fingerprints.value().size() ? " (model " + fingerprints.value()[v] + ")"
+                                                                         : std::string()) +
+             "\n";
+    }
   }
   std::snprintf(line, sizeof line, "%lld of %lld runs done, %lld evaluations\n", static_cast<long long>(done),
                 static_cast<long long>(runs), static_cast<long long>(evaluations));

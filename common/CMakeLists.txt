@@ -7,6 +7,7 @@ add_library(chainlab_common STATIC
   genome.cc
   host.cc
   logging.cc
+  model_parameters.cc
   morphology.cc
   mutation.cc
   net_address.cc

@@ -10,6 +10,7 @@
 
 #include "common/ctrnn.h"
 #include "common/genome.h"
+#include "common/model_parameters.h"
 #include "common/morphology.h"
 #include "common/status.h"
 
@@ -33,6 +34,7 @@ struct EvaluationInput {
   int steps = 100;               // evaluation time t, in steps of 0.005 s; >= 1
   std::uint64_t seed = 0;        // ODE's own generator (dRandSetSeed) is set from it
   EvaluationRules rules;
+  ModelParameters model;  // the model's open choices: a campaign variant's (the defaults without one)
 };
 
 struct EvaluationResult {
@@ -60,9 +62,8 @@ inline constexpr double kSuccessBackDistance = 0.825;
 inline constexpr double kSuccessFitness = 1.0 + kSuccessBackDistance;
 
 // An evaluation stops early once the robot has been still (every body at rest, the controller's
-// commands steady) for this many consecutive steps before succeeding: 0.25 s. So an early-stopped
-// evaluation simulated more steps than that.
-inline constexpr int kEarlyStopWindowSteps = 50;
+// commands steady) for ModelParameters::still_window_steps consecutive steps before succeeding
+// (50, 0.25 s, by default). So an early-stopped evaluation simulated more steps than that.
 
 // "target" / "any", and its parser (errors name the bad input).
 std::string_view TouchRuleName(TouchRule rule);

@@ -30,7 +30,8 @@ std::string_view ResultRuleName(ResultRule rule) {
   return "?";
 }
 
-std::optional<ResultViolation> CheckResult(const EvaluationResult& r, int steps_requested) {
+std::optional<ResultViolation> CheckResult(const EvaluationResult& r, int steps_requested,
+                                           const ModelParameters& model) {
   const std::string steps = std::to_string(r.steps_simulated);
   if (!std::isfinite(r.fitness) || r.fitness < kFitnessMin || r.fitness > kFitnessMax) {
     return Broken(ResultRule::kFitnessRange, "fitness " + Number(r.fitness) + " outside [0, 2]");
@@ -39,7 +40,7 @@ std::optional<ResultViolation> CheckResult(const EvaluationResult& r, int steps_
     return Broken(ResultRule::kSuccessThreshold,
                   "a success with fitness " + Number(r.fitness) + " (a success scores above 1.825)");
   }
-  if (!r.success && r.fitness > kSuccessFitness) {
+  if (!r.success && r.fitness > kSuccessFitness && model.fitness_form == FitnessForm::kPerStep) {
     return Broken(ResultRule::kSuccessThreshold, "fitness " + Number(r.fitness) + " above 1.825 without a success");
   }
   const int floor = r.exploded ? 0 : 1;
@@ -59,11 +60,11 @@ std::optional<ResultViolation> CheckResult(const EvaluationResult& r, int steps_
     return Broken(ResultRule::kFirstSuccessStep,
                   "first_success_step " + std::to_string(r.first_success_step) + " without a success (must be -1)");
   }
-  if (r.early_stopped && (r.success || r.exploded || r.steps_simulated <= kEarlyStopWindowSteps)) {
+  if (r.early_stopped && (r.success || r.exploded || r.steps_simulated <= model.still_window_steps)) {
     return Broken(ResultRule::kEarlyStop, "early stop after " + steps + " steps" +
                                               (r.success ? " with a success" : "") +
                                               (r.exploded ? " and an explosion" : "") + " (it needs more than " +
-                                              std::to_string(kEarlyStopWindowSteps) + " still steps, no success)");
+                                              std::to_string(model.still_window_steps) + " still steps, no success)");
   }
   if (r.exploded && (r.fitness != 0 || r.success || r.explosion.empty())) {
     return Broken(ResultRule::kExplosion, "an explosion with fitness " + Number(r.fitness) +

@@ -13,14 +13,16 @@
 //                  fl(1 + x) >= fl(1 + 0.825) (addition is monotone, it may round up to equality),
 //                  so the rule checked is: success implies fitness >= kSuccessFitness, no success
 //                  implies fitness <= kSuccessFitness; they differ from "fitness > 1.825" only at
-//                  fitness == fl(1.825), allowed both ways.
+//                  fitness == fl(1.825), allowed both ways. Under eqn 3 as printed (a variant's
+//                  model.fitness_form = "eqn3") the maximum D_back may come from another step than
+//                  the touch, so only "success implies fitness >= kSuccessFitness" holds.
 //   first step     0 <= first_success_step < steps_simulated with a success (it is the 0-based
 //                  step whose sensors scored it), -1 without.
 //   steps          1 <= steps_simulated <= the steps asked for; exactly the steps asked for unless
 //                  the evaluation stopped early or exploded; an explosion in the very first step
 //                  (an ODE error before it completed) may leave 0.
-//   early stop     only without a success or an explosion, after more than kEarlyStopWindowSteps
-//                  steps.
+//   early stop     only without a success or an explosion, after more than the model's
+//                  still_window_steps steps (ModelParameters: a campaign variant's).
 //   explosion      exploded: fitness 0, no success, not early-stopped, a description of what blew
 //                  up; not exploded: no description.
 //   the rest       cpu_seconds finite and >= 0, displacement finite, ode_messages >= 0.
@@ -62,7 +64,9 @@ struct ResultViolation {
   std::string detail;  // the numbers, e.g. "first_success_step 150 with 100 steps simulated"
 };
 
-// The first rule `result` breaks for an evaluation asked for `steps_requested` steps, or nullopt.
-std::optional<ResultViolation> CheckResult(const EvaluationResult& result, int steps_requested);
+// The first rule `result` breaks for an evaluation asked for `steps_requested` steps of the model
+// `model` (the run's variant's), or nullopt.
+std::optional<ResultViolation> CheckResult(const EvaluationResult& result, int steps_requested,
+                                           const ModelParameters& model = {});
 
 }  // namespace chainlab

@@ -4,8 +4,12 @@ namespace chainlab {
 
 RunQueue::RunQueue(const CampaignConfig& config, VerifyPolicy policy, std::vector<RunState> runs)
     : queued_(runs.size(), false) {
+  for (int v = 0; v < config.variant_count(); ++v) variant_configs_.push_back(VariantConfig(config, v));
   runs_.reserve(runs.size());
-  for (RunState& state : runs) runs_.emplace_back(config, policy, std::move(state));
+  for (RunState& state : runs) {
+    const CampaignConfig& variant = variant_configs_[static_cast<std::size_t>(state.variant)];
+    runs_.emplace_back(variant, policy, std::move(state));
+  }
   for (const RunPipeline& run : runs_) {
     if (run.done()) ++done_;
     else Ready(run.run_id());

@@ -20,8 +20,12 @@ namespace chainlab {
 
 class RunQueue {
  public:
-  // REQUIRES: runs[i].run_id == i; `config` outlives the queue.
+  // REQUIRES: runs[i].run_id == i. Each run climbs in its variant's config (VariantConfig), which
+  // the queue keeps.
   RunQueue(const CampaignConfig& config, VerifyPolicy policy, std::vector<RunState> runs);
+
+  // The config variant `v` runs under (VariantConfig of the campaign's).
+  const CampaignConfig& variant_config(int v) const { return variant_configs_[static_cast<std::size_t>(v)]; }
 
   // Moves every run whose budget is already spent to kDone; returns their ids (to record).
   std::vector<int> FinishSpentRuns();
@@ -52,6 +56,7 @@ class RunQueue {
   int active() const { return size() - done_; }
 
  private:
+  std::vector<CampaignConfig> variant_configs_;  // (filled before runs_, which refer to them, and never changed)
   // Queues the run as mandatory work if its next evaluation needs a worker.
   void Ready(int run_id, bool front = false);
 

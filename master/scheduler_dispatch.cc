@@ -13,8 +13,11 @@ int Scheduler::SpeculationLimit(int room) const {
 void Scheduler::AddItem(wire::EvaluationRequest* request, int run_id, const RunPipeline::Slot& slot, bool speculative) {
   wire::EvaluationItem* item = request->add_items();
   const PendingEvaluation& p = slot.pending;
-  ToWire(queue_.run(run_id).state().morphology, p.genome, p.target_distance, p.steps, p.seed, wire_rules_, slot.id,
+  const RunState& run = queue_.run(run_id).state();
+  const auto v = static_cast<std::size_t>(run.variant);
+  ToWire(run.morphology, p.genome, p.target_distance, p.steps, p.seed, wire_rules_[v], &wire_models_[v], slot.id,
          static_cast<std::uint64_t>(run_id), item);
+  item->set_model_fingerprint(variant_fingerprints_[v]);
   item->set_speculative(speculative);
 }
 

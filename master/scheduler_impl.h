@@ -106,7 +106,14 @@ class Scheduler {
         confirm_machines_(options.confirm_machines.value_or(config.scheduler.confirm_machines)),
         speculation_(options.speculation.value_or(config.scheduler.speculation)),
         queue_(config, verify_, std::move(runs)),
-        socket_(context_, zmq::socket_type::router) {}
+        socket_(context_, zmq::socket_type::router) {
+    for (int v = 0; v < config.variant_count(); ++v) {
+      wire_rules_.push_back(RulesToWire(queue_.variant_config(v).rules));
+      wire_models_.push_back(ModelToWire(queue_.variant_config(v).model));
+      variant_fingerprints_.push_back(v < static_cast<int>(fingerprints.variants.size()) ? fingerprints.variants[v]
+                                                                                          : fingerprints.model);
+    }
+  }
 
   Result<MasterSummary> Run(const std::atomic<bool>& stop, const std::function<void(const std::string&)>& on_bound);
 
@@ -161,6 +168,13 @@ class Scheduler {
   // records it in door_refusals: not a cut-off, nothing of the worker's is counted.
   void RefuseAtDoor(const std::string& identity, const wire::Hello& hello, wire::RejectCode code,
                     DoorRefusal reason, const std::string& message);
+  // The log line (once per worker and reason) and the door_refusals record of a refused Hello.
+  void NoteDoorRefusal(const wire::Hello& hello, DoorRefusal reason, const std::string& message);
+
+  // A message of another protocol version: refused for good with a Reject the peer can read (in its
+  // own version where that reads as ours), recorded at the door if it was a Hello, and forgotten.
+  void RefuseProtocol(const std::string& identity, const DecodedEnvelope& decoded, const void* data,
+                      std::size_t size);
 
   // ---------------------------------------------------------------------------------------------
   // Leases
@@ -269,7 +283,10 @@ class Scheduler {
   const int confirm_machines_;  // the setting: 1, 2 or kConfirmMachinesAuto
   const int speculation_;  // the setting: 1, K, or kSpeculationAuto
   RunQueue queue_;
-  const wire::EvaluationRules wire_rules_ = RulesToWire(config_.rules);  // every item's rules
+  // Per variant: the rules, open choices and model fingerprint every item of its runs carries.
+  std::vector<wire::EvaluationRules> wire_rules_;
+  std::vector<wire::ModelParameters> wire_models_;
+  std::vector<std::string> variant_fingerprints_;
   int limit_ = 1;                                                        // the speculation limit of the last dispatch
   zmq::context_t context_{1};
   zmq::socket_t socket_;

@@ -159,8 +159,11 @@ void Scheduler::ReceiveAll() {
     auto decoded = DecodeEnvelope(body.data(), body.size());
     if (!decoded.ok()) {
       spdlog::warn("peer {}: {}; message refused", Hex(identity), decoded.message());
+      if (decoded.error() == DecodeError::kProtocolVersion) {
+        RefuseProtocol(identity, decoded, body.data(), body.size());
+        continue;
+      }
       Reject(identity, decoded.reject_code(), decoded.message(), decoded.fatal());
-      if (decoded.error() == DecodeError::kProtocolVersion) DropWorker(identity, "speaks another protocol version");
       continue;
     }
     // The CURVE key the ZAP handler let in (its user id), or "" in plaintext; the peer's address.
@@ -168,6 +171,28 @@ void Scheduler::ReceiveAll() {
     const char* peer = zmq_msg_gets(body.handle(), "Peer-Address");
     Handle(identity, decoded.value(), key != nullptr ? key : "", peer != nullptr ? peer : "");
   }
+}
+
+void Scheduler::RefuseProtocol(const std::string& identity, const DecodedEnvelope& decoded, const void* data,
+                               std::size_t size) {
+  const std::string why = decoded.message() + ": every machine needs the same chainlab build (protocol " +
+                          std::to_string(kProtocolVersion) + ", chainlab " + kChainlabVersion + ")";
+  wire::Envelope reject = MakeReject(wire::REJECT_PROTOCOL_VERSION, why, true);
+  // In the peer's own version where its Reject reads as ours, so that it can say why it stops.
+  const std::uint32_t peer = decoded.peer_version();
+  const std::uint32_t version = peer >= kOldestReadableReject && peer < kProtocolVersion ? peer : kProtocolVersion;
+  const std::string bytes = EncodeEnvelope(reject, version);
+  socket_.send(zmq::buffer(identity), zmq::send_flags::sndmore | zmq::send_flags::dontwait);
+  socket_.send(zmq::buffer(bytes), zmq::send_flags::dontwait);
+  // An older worker's Hello still parses (its fields are ours): recorded as a refusal at the door.
+  wire::Envelope older;
+  if (older.ParseFromArray(data, static_cast<int>(size)) && older.has_hello()) {
+    NoteDoorRefusal(older.hello(), DoorRefusal::kProtocol, why);
+  } else if (const int count = door_log_.Occurred(Hex(identity))) {
+    spdlog::warn("peer {}: {}; refused{}", Hex(identity), why,
+                 count > 1 ? " (" + std::to_string(count) + " since the last report)" : "");
+  }
+  DropWorker(identity, "speaks another protocol version");
 }
 
 void Scheduler::Handle(const std::string& identity, const wire::Envelope& envelope, const std::string& key,
@@ -201,6 +226,11 @@ void Scheduler::Handle(const std::string& identity, const wire::Envelope& envelo
 
 void Scheduler::RefuseAtDoor(const std::string& identity, const wire::Hello& hello, wire::RejectCode code,
                              DoorRefusal reason, const std::string& message) {
+  NoteDoorRefusal(hello, reason, message);
+  Reject(identity, code, message, true);
+}
+
+void Scheduler::NoteDoorRefusal(const wire::Hello& hello, DoorRefusal reason, const std::string& message) {
   if (const int count = door_log_.Occurred(hello.worker_id() + "/" + std::string(DoorRefusalName(reason)))) {
     spdlog::warn("refused worker {} ({}:{}, {}): {}{}", hello.worker_id(), hello.host(), hello.pid(),
                  hello.cpu().empty() ? "CPU not said" : hello.cpu(), message,
@@ -213,7 +243,6 @@ void Scheduler::RefuseAtDoor(const std::string& identity, const wire::Hello& hel
   record.cpu = hello.cpu();
   record.detail = message;
   store_.RecordDoorRefusal(record);
-  Reject(identity, code, message, true);
 }
 
 void Scheduler::HandleHello(const std::string& identity, const wire::Hello& hello, const std::string& key,

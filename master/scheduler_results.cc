@@ -104,7 +104,10 @@ void Scheduler::HandleResult(const std::string& identity, const wire::Evaluation
     return Refuse(identity, lease, {ResultRule::kRefused, "refused the item: " + wire_result.error()}, id);
   }
   const EvaluationResult result = FromWire(wire_result);
-  if (auto violation = CheckResult(result, slot->pending.steps)) return Refuse(identity, lease, *violation, id);
+  const CampaignConfig& variant = queue_.variant_config(queue_.run(run_id).state().variant);
+  if (auto violation = CheckResult(result, slot->pending.steps, variant.model)) {
+    return Refuse(identity, lease, *violation, id);
+  }
   worker->conduct.Valid();
   ++worker->counts.accepted;
   --worker->in_flight;

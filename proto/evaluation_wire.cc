@@ -34,6 +34,15 @@ Result<EvaluationInput> FromWire(const wire::EvaluationItem& item) {
                                    std::to_string(shape.size()));
   }
   input.genome = Genome(shape, std::vector<double>(item.genome().begin(), item.genome().end()));
+  if (!item.has_model()) {
+    return Status::InvalidArgument("evaluation " + std::to_string(item.evaluation_id()) +
+                                   ": no model parameters (a master of protocol 4 sends them with every item)");
+  }
+  auto model = ModelFromWire(item.model());
+  if (!model.ok()) {
+    return Status::InvalidArgument("evaluation " + std::to_string(item.evaluation_id()) + ": " + model.status().message());
+  }
+  input.model = model.value();
   input.target_distance = item.target_distance();
   input.steps = static_cast<int>(item.steps());
   input.seed = item.seed();
@@ -51,13 +60,62 @@ wire::EvaluationRules RulesToWire(const EvaluationRules& rules) {
 
 void ToWire(const EvaluationInput& input, std::uint64_t evaluation_id, std::uint64_t run_id,
             wire::EvaluationItem* item) {
+  const wire::ModelParameters model = ModelToWire(input.model);
   ToWire(input.morphology, input.genome, input.target_distance, input.steps, input.seed, RulesToWire(input.rules),
-         evaluation_id, run_id, item);
+         &model, evaluation_id, run_id, item);
+}
+
+wire::ModelParameters ModelToWire(const ModelParameters& m) {
+  wire::ModelParameters out;
+  out.set_back_sensor_x(m.back_sensor_x);
+  out.set_claw_base_x(m.claw_base_x);
+  out.set_claw_base_z(m.claw_base_z);
+  out.set_arm_open_degrees(m.arm_open_degrees);
+  out.set_claw_friction(m.claw_friction);
+  out.set_claw_rolling_friction(m.claw_rolling_friction);
+  out.set_ground_friction(m.ground_friction);
+  out.set_servo_gain(m.servo_gain);
+  out.set_strong_max_force(m.strong_max_force);
+  out.set_claw_max_force(m.claw_max_force);
+  out.set_still_linear_speed(m.still_linear_speed);
+  out.set_still_angular_speed(m.still_angular_speed);
+  out.set_still_target_change(m.still_target_change);
+  out.set_still_window_steps(static_cast<std::uint32_t>(m.still_window_steps));
+  out.set_fitness_form(m.fitness_form == FitnessForm::kEqn3 ? wire::FITNESS_EQN3 : wire::FITNESS_PER_STEP);
+  return out;
+}
+
+Result<ModelParameters> ModelFromWire(const wire::ModelParameters& w) {
+  ModelParameters m;
+  m.back_sensor_x = w.back_sensor_x();
+  m.claw_base_x = w.claw_base_x();
+  m.claw_base_z = w.claw_base_z();
+  m.arm_open_degrees = w.arm_open_degrees();
+  m.claw_friction = w.claw_friction();
+  m.claw_rolling_friction = w.claw_rolling_friction();
+  m.ground_friction = w.ground_friction();
+  m.servo_gain = w.servo_gain();
+  m.strong_max_force = w.strong_max_force();
+  m.claw_max_force = w.claw_max_force();
+  m.still_linear_speed = w.still_linear_speed();
+  m.still_angular_speed = w.still_angular_speed();
+  m.still_target_change = w.still_target_change();
+  m.still_window_steps = static_cast<int>(w.still_window_steps());
+  m.fitness_form = w.fitness_form() == wire::FITNESS_EQN3 ? FitnessForm::kEqn3 : FitnessForm::kPerStep;
+  for (double v : {m.back_sensor_x, m.claw_base_x, m.claw_base_z, m.arm_open_degrees, m.claw_friction,
+                   m.claw_rolling_friction, m.ground_friction, m.servo_gain, m.strong_max_force, m.claw_max_force,
+                   m.still_linear_speed, m.still_angular_speed, m.still_target_change}) {
+    if (!std::isfinite(v)) return Status::InvalidArgument("a model parameter is not a finite number");
+  }
+  if (m.still_window_steps < 1 || m.servo_gain <= 0 || m.strong_max_force <= 0 || m.claw_max_force <= 0) {
+    return Status::InvalidArgument("model parameters out of range (early-stop window, servo gain or forces not above 0)");
+  }
+  return m;
 }
 
 void ToWire(Morphology morphology, const Genome& genome, double target_distance, int steps, std::uint64_t seed,
-            const wire::EvaluationRules& rules, std::uint64_t evaluation_id, std::uint64_t run_id,
-            wire::EvaluationItem* item) {
+            const wire::EvaluationRules& rules, const wire::ModelParameters* model, std::uint64_t evaluation_id,
+            std::uint64_t run_id, wire::EvaluationItem* item) {
   item->set_evaluation_id(evaluation_id);
   item->set_run_id(run_id);
   item->set_morphology(morphology == Morphology::kQuadruped ? wire::QUADRUPED : wire::HEXAPOD);
@@ -66,6 +124,7 @@ void ToWire(Morphology morphology, const Genome& genome, double target_distance,
   item->set_steps(static_cast<std::uint32_t>(steps));
   item->set_seed(seed);
   *item->mutable_rules() = rules;
+  *item->mutable_model() = model != nullptr ? *model : ModelToWire(ModelParameters{});
 }
 
 void ToWire(const EvaluationResult& r, std::uint64_t evaluation_id, wire::EvaluationResult* out) {

@@ -2,8 +2,8 @@
 
 namespace chainlab {
 
-std::string EncodeEnvelope(wire::Envelope& envelope) {
-  envelope.set_protocol_version(kProtocolVersion);
+std::string EncodeEnvelope(wire::Envelope& envelope, std::uint32_t version) {
+  envelope.set_protocol_version(version);
   return envelope.SerializeAsString();
 }
 
@@ -26,8 +26,10 @@ DecodedEnvelope DecodeEnvelope(const void* data, std::size_t size) {
     return {DecodeError::kEmpty, "malformed message (empty: no protocol version, no body)"};
   }
   if (envelope.protocol_version() != kProtocolVersion) {
-    return {DecodeError::kProtocolVersion, "protocol version " + std::to_string(envelope.protocol_version()) +
-                                               " is not this chainlab's (" + std::to_string(kProtocolVersion) + ")"};
+    return {DecodeError::kProtocolVersion,
+            "protocol version " + std::to_string(envelope.protocol_version()) + " is not this chainlab's (" +
+                std::to_string(kProtocolVersion) + ")",
+            envelope.protocol_version()};
   }
   if (envelope.body_case() == wire::Envelope::BODY_NOT_SET) return {DecodeError::kNoBody, "message has no body"};
   return DecodedEnvelope(std::move(envelope));

@@ -16,8 +16,13 @@ namespace chainlab {
 // The largest message either side accepts (a batch of evaluations is a few hundred kB at most).
 inline constexpr std::size_t kMaxMessageBytes = 16u << 20;
 
-// Serializes `envelope` after setting its protocol version.
-std::string EncodeEnvelope(wire::Envelope& envelope);
+// Serializes `envelope` after setting its protocol version: this chainlab's, or `version` (a Reject
+// answering a peer of another version in its own, so that it can read why it is refused).
+std::string EncodeEnvelope(wire::Envelope& envelope, std::uint32_t version = kProtocolVersion);
+
+// The oldest protocol whose Reject (a code, a reason, fatal) reads as ours does: a peer of this
+// version or newer is refused in its own version.
+inline constexpr std::uint32_t kOldestReadableReject = 2;
 
 // Why a message could not be decoded.
 enum class DecodeError {
@@ -32,7 +37,8 @@ enum class DecodeError {
 class DecodedEnvelope {
  public:
   explicit DecodedEnvelope(wire::Envelope envelope) : envelope_(std::move(envelope)) {}
-  DecodedEnvelope(DecodeError error, std::string message) : error_(error), message_(std::move(message)) {}
+  DecodedEnvelope(DecodeError error, std::string message, std::uint32_t peer_version = 0)
+      : error_(error), message_(std::move(message)), peer_version_(peer_version) {}
 
   bool ok() const { return envelope_.has_value(); }
   // REQUIRES: ok().
@@ -45,11 +51,14 @@ class DecodedEnvelope {
   // (the peer cannot fix the others by retrying, but they need not end its session either).
   wire::RejectCode reject_code() const;
   bool fatal() const { return !ok() && error_ == DecodeError::kProtocolVersion; }
+  // With kProtocolVersion: the version the peer spoke.
+  std::uint32_t peer_version() const { return peer_version_; }
 
  private:
   std::optional<wire::Envelope> envelope_;
   DecodeError error_ = DecodeError::kMalformed;
   std::string message_;
+  std::uint32_t peer_version_ = 0;
 };
 
 // Parses a message: oversized, not a valid Envelope, empty, another protocol version (the message

@@ -19,7 +19,14 @@ Result<OpenCampaign> Resume(std::unique_ptr<Store> store, const std::string& db_
   open.store = std::move(store);
   open.runs = std::move(runs).value();
   open.resumed = true;
-  open.fingerprints = {record.value().model_fingerprint, record.value().numerics_fingerprint};
+  auto variants = open.store->RecordedVariantFingerprints();
+  if (!variants.ok()) return variants.status();
+  open.fingerprints = {record.value().model_fingerprint, record.value().numerics_fingerprint, variants.value()};
+  if (static_cast<int>(open.fingerprints.variants.size()) != open.config.variant_count()) {
+    return Status::InvalidArgument("database '" + db_path + "' records " +
+                                   std::to_string(open.fingerprints.variants.size()) +
+                                   " variant(s), its config has " + std::to_string(open.config.variant_count()));
+  }
   return open;
 }
 
@@ -43,7 +50,8 @@ Result<OpenCampaign> OpenExistingCampaign(const std::string& db_path) {
 }
 
 Result<OpenCampaign> OpenOrCreateCampaign(const std::string& db_path, const std::optional<std::string>& config_arg,
-                                          const CampaignFingerprints& fingerprints) {
+                                          const CampaignFingerprints& fingerprints,
+                                          const ModelFingerprinter& fingerprint_of) {
   std::optional<CampaignConfig> requested;
   if (config_arg) {
     auto config = LoadCampaignConfig(*config_arg);
@@ -52,7 +60,7 @@ Result<OpenCampaign> OpenOrCreateCampaign(const std::string& db_path, const std:
   }
   struct stat info;
   if (!requested && stat(db_path.c_str(), &info) != 0) {
-    return Status::InvalidArgument("no database at '" + db_path + "' yet: give --config demo|paper|FILE to create one");
+    return Status::InvalidArgument("no database at '" + db_path + "' yet: give --config demo|trials|variants|paper|FILE to create one");
   }
   auto opened = Store::Open(db_path);
   if (!opened.ok()) return opened.status();
@@ -73,21 +81,37 @@ Result<OpenCampaign> OpenOrCreateCampaign(const std::string& db_path, const std:
                                         "' with another config than " + *config_arg +
                                         ": omit --config to resume it, or use another --db");
     }
-    return Resume(std::move(store), db_path);
+    auto resumed = Resume(std::move(store), db_path);
+    if (!resumed.ok() || !fingerprint_of) return resumed;
+    const CampaignConfig& c = resumed.value().config;
+    for (int v = 0; v < c.variant_count(); ++v) {
+      const std::string now = fingerprint_of(VariantConfig(c, v).model);
+      const std::string& then = resumed.value().fingerprints.variants[static_cast<std::size_t>(v)];
+      if (now != then) {
+        return Status::FailedPrecondition("database '" + db_path + "': variant '" + VariantName(c, v) +
+                                          "' was made with robot model " + then + "; this chainlab simulates it as " +
+                                          now + ": resuming would mix two models");
+      }
+    }
+    return resumed;
   }
   if (!requested) {
-    return Status::InvalidArgument("database '" + db_path + "' holds no campaign yet: give --config demo|paper|FILE");
+    return Status::InvalidArgument("database '" + db_path + "' holds no campaign yet: give --config demo|trials|variants|paper|FILE");
   }
   std::vector<RunState> runs;
   for (int id = 0; id < requested->total_runs(); ++id) runs.push_back(InitialRunState(*requested, id));
-  if (Status s = store->CreateCampaign(*requested, fingerprints, kChainlabVersion, kProtocolVersion, runs); !s.ok()) {
+  CampaignFingerprints created = fingerprints;
+  auto variants = VariantFingerprints(*requested, fingerprints.model, fingerprint_of);
+  if (!variants.ok()) return variants.status();
+  created.variants = variants.value();
+  if (Status s = store->CreateCampaign(*requested, created, kChainlabVersion, kProtocolVersion, runs); !s.ok()) {
     return s;
   }
   OpenCampaign open;
   open.config = std::move(*requested);
   open.store = std::move(store);
   open.runs = std::move(runs);
-  open.fingerprints = fingerprints;
+  open.fingerprints = created;
   return open;
 }
 

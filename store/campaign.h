@@ -20,7 +20,8 @@ struct OpenCampaign {
   std::unique_ptr<Store> store;
   std::vector<RunState> runs;
   bool resumed = false;
-  CampaignFingerprints fingerprints;  // as recorded at creation (numerics "" before schema 4)
+  CampaignFingerprints fingerprints;  // as recorded at creation (numerics "" before schema 4), with
+                                      // every variant's
 };
 
 // Opens `db_path`. With no campaign in it, creates one from `config_arg` (a preset name or a
@@ -29,8 +30,12 @@ struct OpenCampaign {
 // fingerprint must equal `fingerprints.model` (else the database was made with another robot model).
 // A new campaign records both fingerprints; a resumed one keeps the numerics fingerprint it was
 // created with (OpenCampaign::fingerprints), whatever this machine computes.
+// Each variant's model fingerprint is `fingerprint_of` its open choices: recorded for a new
+// campaign, checked against the recorded one for a resumed one (an error names the variant). Without
+// `fingerprint_of`, only a campaign without variants can be opened (its variant's is `model`).
 Result<OpenCampaign> OpenOrCreateCampaign(const std::string& db_path, const std::optional<std::string>& config_arg,
-                                          const CampaignFingerprints& fingerprints);
+                                          const CampaignFingerprints& fingerprints,
+                                          const ModelFingerprinter& fingerprint_of = {});
 
 // Ok if `campaign` (opened from `db_path`) was made with robot model `fingerprint`; else an error
 // naming the database and both models, ending in `consequence` (what this model would do to it).

@@ -1,5 +1,7 @@
 #include "store/lineage_hash.h"
 
+#include <optional>
+
 #include "common/fnv_hash.h"
 #include "store/store.h"
 
@@ -91,17 +93,25 @@ class Hasher {
 
 const std::vector<HashedTable>& LineageHashTables() { return kTables; }
 
-Result<std::string> Store::LineageHash() {
+Result<std::string> Store::LineageHash() { return HashLineage(std::nullopt); }
+
+Result<std::string> Store::RunLineageHash(int run_id) { return HashLineage(run_id); }
+
+Result<std::string> Store::HashLineage(std::optional<int> run_id) {
   Hasher h;
   for (const HashedTable& table : kTables) {
     if (schema_version_ < table.min_schema) continue;  // e.g. a schema-1 file opened read-only
     std::string columns;
+    int first = 0;  // one run's rows: without their run id
     for (const HashedTable::Column& c : table.columns) columns += (columns.empty() ? "" : ", ") + std::string(c.name);
-    Statement rows = db_.Prepare("SELECT " + columns + " FROM " + std::string(table.table) + " ORDER BY " +
+    if (run_id) first = 1;  // (run_id is every table's first hashed column)
+    Statement rows = db_.Prepare("SELECT " + columns + " FROM " + std::string(table.table) +
+                                 (run_id ? " WHERE run_id = :run_id" : "") + " ORDER BY " +
                                  std::string(table.order_by));
     if (!rows.ok()) return rows.error();
+    if (run_id) rows.Bind(":run_id", *run_id);
     while (rows.Step()) {
-      for (int i = 0; i < static_cast<int>(table.columns.size()); ++i) {
+      for (int i = first; i < static_cast<int>(table.columns.size()); ++i) {
         switch (table.columns[i].kind) {
           case Kind::kInt: h.Add(rows.Int(i)); break;
           case Kind::kReal: h.Add(rows.Real(i)); break;

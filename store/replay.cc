@@ -33,8 +33,11 @@ Result<ReplayTarget> FindReplayTarget(Store& store, const CampaignConfig& config
   if (sel.success && *sel.success < -1)
     return Status::InvalidArgument("the success number must be >= 0, or -1 for the last");
   ReplayTarget target;
-  target.input.morphology = InitialRunState(config, sel.run_id).morphology;
-  target.input.rules = config.rules;
+  const RunState run = InitialRunState(config, sel.run_id);
+  const CampaignConfig variant = VariantConfig(config, run.variant);  // the run's rules and model
+  target.input.morphology = run.morphology;
+  target.input.rules = variant.rules;
+  target.input.model = variant.model;
   if (sel.success) {
     auto found = store.Success(config, sel.run_id, *sel.success);
     if (!found.ok()) return found.status();

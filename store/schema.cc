@@ -260,6 +260,37 @@ CREATE TABLE unconfirmed_results (  -- schema 5
   PRIMARY KEY (worker_id, run_id)
 ) WITHOUT ROWID;
 )sql",
+    // 5 -> 6: variants (docs/config.md, "Variants"): each with the open choices it sets and its model
+    // fingerprint, and the variant of every run (an existing campaign has one, "default"); the
+    // cut-offs an operator lifted; run_state gains the variant and the distances in whole
+    // centimetres of the scaffold's 0.01 m grid (a target distance is a sum of 0.01 m steps, so
+    // 2.50 m may be stored as 2.4999999999999907: `target_cm >= 250` finds it).
+    R"sql(
+ALTER TABLE runs ADD COLUMN variant INTEGER NOT NULL DEFAULT 0;
+CREATE TABLE variants (  -- schema 6
+  variant INTEGER PRIMARY KEY,
+  name TEXT NOT NULL UNIQUE,
+  settings TEXT NOT NULL,
+  model_fingerprint TEXT NOT NULL
+);
+INSERT INTO variants SELECT 0, 'default', '', model_fingerprint FROM campaign;
+CREATE TABLE cut_off_lifts (  -- schema 6
+  id INTEGER PRIMARY KEY,
+  at TEXT NOT NULL,
+  worker_id TEXT,
+  public_key TEXT,
+  machine TEXT,
+  note TEXT NOT NULL
+);
+DROP VIEW run_state;
+CREATE VIEW run_state AS
+SELECT run_id, regime, morphology, trial, initial_distance, run_index, status, target_distance,
+       target_distance - initial_distance AS progress, evaluation_steps, parent_fitness, generation,
+       evaluations, steps_spent, cpu_seconds_spent, lineage_length, successes, easings, variant,
+       CAST(round(initial_distance * 100) AS INTEGER) AS initial_cm,
+       CAST(round(target_distance * 100) AS INTEGER) AS target_cm
+FROM runs;
+)sql",
 };
 static_assert(std::size(kMigrations) == kSchemaVersion - 1, "one migration per schema version step");
 

@@ -12,7 +12,7 @@
 
 namespace chainlab {
 
-inline constexpr int kSchemaVersion = 5;
+inline constexpr int kSchemaVersion = 6;
 inline constexpr std::int64_t kApplicationId = 0x43484c42;  // "CHLB": marks a chainlab database
 
 // What InspectSchema found in a file.

@@ -92,6 +92,14 @@ Status Store::CreateCampaign(const CampaignConfig& config, const CampaignFingerp
       .Bind(":protocol_version", protocol_version)
       .Bind(":created_at", IsoUtcNow());
   Status s = insert.Run();
+  // (a campaign without variants: its one variant's fingerprint is the model's, if not given)
+  if (s.ok()) {
+    s = WriteVariants(config,
+                      fingerprints.variants.empty() && config.variants.empty()
+                          ? std::vector<std::string>{fingerprints.model}
+                          : fingerprints.variants,
+                      0);
+  }
   for (const RunState& run : runs) RecordRunState(run);
   if (s.ok()) s = WriteBuffer();
   if (s.ok()) s = db_.Exec("COMMIT");
@@ -129,11 +137,13 @@ Result<std::vector<RunState>> Store::LoadRuns(const CampaignConfig& config) {
                                                        : "0, 0, 0, 0, 0.0";
   // A run done before schema 4 kept no phase: NULL, read as "initial" (it cannot be grown exactly).
   const std::string resume = schema_version_ >= 4 ? "coalesce(resume_status, 'initial')" : "'initial'";
+  // Before schema 6 every run is of the one variant.
+  const std::string variant = schema_version_ >= 6 ? "variant" : "0";
   Statement q = db_.Prepare(
       "SELECT run_id, status, parent_genome, parent_fitness, target_distance, evaluation_steps, generation, "
       "generations_since_event, evaluations, steps_spent, cpu_seconds_spent, lineage_length, successes, "
       "easings, " +
-      speculation + ", " + resume + " FROM runs ORDER BY run_id");
+      speculation + ", " + resume + ", " + variant + " FROM runs ORDER BY run_id");
   if (!q.ok()) return q.error();
   std::vector<RunState> runs;
   while (q.Step()) {
@@ -166,6 +176,11 @@ Result<std::vector<RunState>> Store::LoadRuns(const CampaignConfig& config) {
     auto resume = ParseRunPhase(q.Text(19));
     if (!resume.ok()) return Status::InvalidArgument(RunError(db_.path(), run_id, resume.status().message()));
     s.resume_phase = resume.value();
+    if (q.Int(20) != s.variant) {
+      return Status::InvalidArgument(RunError(db_.path(), run_id, "is of variant " + std::to_string(q.Int(20)) +
+                                                                     ", its config numbers it as variant " +
+                                                                     std::to_string(s.variant)));
+    }
     runs.push_back(std::move(s));
   }
   if (!q.error().ok()) return q.error();
@@ -385,7 +400,8 @@ Status Store::WriteBuffer() {
                                           "speculative_wasted",
                                           "wasted_steps",
                                           "wasted_cpu_seconds",
-                                          "resume_status"},
+                                          "resume_status",
+                                          "variant"},
                                          "REPLACE"));
   const double now = UnixSeconds();
   for (const auto& [run_id, s] : dirty_runs_) {
@@ -395,6 +411,7 @@ Status Store::WriteBuffer() {
         .Bind(":trial", s.trial)
         .Bind(":initial_distance", s.initial_distance)
         .Bind(":run_index", s.index)
+        .Bind(":variant", s.variant)
         .Bind(":seed", static_cast<std::int64_t>(s.campaign_seed))
         .Bind(":status", RunPhaseName(s.phase));
     if (s.phase == RunPhase::kDone) runs.Bind(":resume_status", RunPhaseName(s.resume_phase));
@@ -443,6 +460,56 @@ Status Store::WriteBuffer() {
     check(progress.Run());
   }
   return status;
+}
+
+Status Store::WriteVariants(const CampaignConfig& config, const std::vector<std::string>& fingerprints, int from) {
+  if (static_cast<int>(fingerprints.size()) != config.variant_count()) {
+    return Status::InvalidArgument("campaign '" + config.name + "' has " + std::to_string(config.variant_count()) +
+                                   " variant(s) but " + std::to_string(fingerprints.size()) + " model fingerprint(s)");
+  }
+  Statement insert = db_.Prepare(InsertSql("variants", {"variant", "name", "settings", "model_fingerprint"}));
+  for (int v = from; v < config.variant_count(); ++v) {
+    std::string settings;
+    if (!config.variants.empty()) {
+      for (const auto& [key, value] : config.variants[static_cast<std::size_t>(v)].settings) {
+        settings += (settings.empty() ? "" : "\n") + key + " = " + ChoiceValueText(value);
+      }
+    }
+    insert.Bind(":variant", v)
+        .Bind(":name", VariantName(config, v))
+        .Bind(":settings", settings)
+        .Bind(":model_fingerprint", fingerprints[static_cast<std::size_t>(v)]);
+    if (Status s = insert.Run(); !s.ok()) return s;
+  }
+  return Status::Ok();
+}
+
+Result<std::vector<std::string>> Store::RecordedVariantFingerprints() {
+  std::vector<std::string> out;
+  if (schema_version_ < 6) {
+    auto record = ReadCampaign();
+    if (!record.ok()) return record.status();
+    out.push_back(record.value().model_fingerprint);
+    return out;
+  }
+  Statement q = db_.Prepare("SELECT model_fingerprint FROM variants ORDER BY variant");
+  if (!q.ok()) return q.error();
+  while (q.Step()) out.push_back(q.Text(0));
+  if (!q.error().ok()) return q.error();
+  return out;
+}
+
+Result<std::vector<std::string>> VariantFingerprints(const CampaignConfig& config, const std::string& model,
+                                                     const ModelFingerprinter& fingerprint_of) {
+  if (!fingerprint_of) {
+    if (!config.variants.empty()) {
+      return Status::InvalidArgument("campaign '" + config.name + "' has variants: their model fingerprints are needed");
+    }
+    return std::vector<std::string>{model};
+  }
+  std::vector<std::string> out;
+  for (int v = 0; v < config.variant_count(); ++v) out.push_back(fingerprint_of(VariantConfig(config, v).model));
+  return out;
 }
 
 }  // namespace chainlab

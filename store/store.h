@@ -13,6 +13,7 @@
 
 #include <array>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <map>
 #include <optional>
@@ -47,9 +48,22 @@ struct CampaignRecord {
 // What a campaign is checked against: the robot model and rules its workers must simulate
 // (worker/model_description.h) and the bits they must compute them to (worker/numerics_fingerprint.h).
 struct CampaignFingerprints {
-  std::string model;
+  std::string model;     // the build's (its default open choices'): what a worker's Hello must name
   std::string numerics;
+  // Each variant's model fingerprint (worker/model_description.h ModelFingerprint of its open
+  // choices), in variant order; a campaign without variants has one, equal to `model`.
+  std::vector<std::string> variants;
 };
+
+// A model's fingerprint from its open choices (worker/model_description.h ModelFingerprint): the
+// store does not simulate, so whoever opens a campaign passes it in.
+using ModelFingerprinter = std::function<std::string(const ModelParameters&)>;
+
+// Each variant's model fingerprint: `fingerprint_of` its open choices (VariantConfig), or for a
+// campaign without variants and no `fingerprint_of`, `model`. An error if the campaign has variants
+// and no `fingerprint_of` is given.
+Result<std::vector<std::string>> VariantFingerprints(const CampaignConfig& config, const std::string& model,
+                                                     const ModelFingerprinter& fingerprint_of);
 
 // The campaign row of `db` (a connection of the store or of a reader). NotFound, naming the file,
 // if there is none.
@@ -153,10 +167,11 @@ struct ProgressRecord {
 };
 
 // One regime x trial group of runs, as `chainlab status` summarises it (from the run_state view).
-struct TrialSummary {
+struct TrialSummary {  // of one variant's runs of a trial
   int regime = 0;
   std::string morphology;
   int trial = 0;                // 0-based
+  int variant = 0;              // index into the config's variants (0 without)
   double initial_distance = 0;  // m
   std::int64_t runs = 0, done = 0;
   double best_distance = 0, mean_distance = 0;  // m: the runs' target distances
@@ -202,8 +217,12 @@ class Store {
   // budget that the larger one leaves unspent back in the phase it stopped in, the campaign row and
   // config, and one campaign_changes row per change. Refuses (naming the run) a run done before
   // schema 4, which kept no phase to continue from. Nothing may be buffered.
+  // `fingerprints`: the grown campaign's variants' model fingerprints (VariantFingerprints).
   Status GrowCampaign(const CampaignConfig& current, const CampaignConfig& grown,
-                      const std::vector<ConfigChange>& changes);
+                      const std::vector<ConfigChange>& changes, const std::vector<std::string>& fingerprints);
+  // Each variant's model fingerprint as recorded (the variants table; before schema 6 the campaign's
+  // one), in variant order.
+  Result<std::vector<std::string>> RecordedVariantFingerprints();
   // The campaign_changes rows, oldest first (none before schema 4): growth, and settings changed
   // while the campaign ran (IsSettingChange).
   Result<std::vector<std::pair<std::string, ConfigChange>>> CampaignChanges();  // (at, change)
@@ -241,7 +260,7 @@ class Store {
   }
 
   // Reads (store_queries.cc).
-  // Per regime and trial, in that order.
+  // Per regime, trial and variant, in that order.
   Result<std::vector<TrialSummary>> TrialSummaries();
   // Speculative evaluation summed over the runs (zeros before schema 3).
   Result<SpeculationStats> SpeculationTotals();
@@ -271,9 +290,13 @@ class Store {
   // and wall-clock times and the lineage's and successes' evaluation_ordinal (so equal for campaigns
   // that made the same decisions). Hex string. lineage_hash.cc lists the columns.
   Result<std::string> LineageHash();
+  // The same over one run's rows, without their run id: equal for the same run (a place and a
+  // variant) of two campaigns that number their runs differently (one grown, one created so).
+  Result<std::string> RunLineageHash(int run_id);
 
  private:
   explicit Store(Database db) : db_(std::move(db)) {}
+  Result<std::string> HashLineage(std::optional<int> run_id);  // of one run, or of all
   Status WriteBuffer();                // inside a transaction the caller opened
   Status WriteWorkerRows(double now);  // the workers' part of it (store_workers.cc)
   void ClearBuffer();
@@ -320,6 +343,9 @@ class Store {
 
   Database db_;
   int schema_version_ = kSchemaVersion;
+  // The variants rows of variants `from` .. of `config`, with their model fingerprints (one per
+  // variant of `config`). Inside the caller's transaction.
+  Status WriteVariants(const CampaignConfig& config, const std::vector<std::string>& fingerprints, int from);
   std::vector<LineageRow> lineage_;
   std::vector<EventRow> events_;
   std::vector<SuccessRow> successes_;

@@ -14,7 +14,7 @@ constexpr const char* kRunTables[] = {"runs",         "lineage",      "scaffold_
 }  // namespace
 
 Status Store::GrowCampaign(const CampaignConfig& current, const CampaignConfig& grown,
-                           const std::vector<ConfigChange>& changes) {
+                           const std::vector<ConfigChange>& changes, const std::vector<std::string>& fingerprints) {
   if (buffered() > 0) return Status::FailedPrecondition("grow: the store has uncommitted records");
   {
     Statement unresumable = db_.Prepare("SELECT min(run_id) FROM runs WHERE status = 'done' AND resume_status IS NULL");
@@ -30,13 +30,17 @@ Status Store::GrowCampaign(const CampaignConfig& current, const CampaignConfig& 
   auto check = [&status](Status s) {
     if (status.ok() && !s.ok()) status = s;
   };
-  if (grown.runs_per_trial != current.runs_per_trial) {
-    // Old id -> (regime, trial, index) -> new id, through negative ids so that no step collides with a
-    // key still in use.
+  if (grown.runs_per_trial != current.runs_per_trial || grown.variant_count() != current.variant_count()) {
+    // Old id -> (regime, trial, variant, index) -> new id (GrownRunId), through negative ids so that
+    // no step collides with a key still in use.
     const std::string m1 = std::to_string(current.runs_per_trial), m2 = std::to_string(grown.runs_per_trial);
+    const std::string v1 = std::to_string(current.variant_count()), v2 = std::to_string(grown.variant_count());
     const std::string t = std::to_string(current.trials());
-    const std::string grown_id = "((run_id / (" + m1 + " * " + t + ")) * " + t + " + (run_id / " + m1 + ") % " + t +
-                                 ") * " + m2 + " + run_id % " + m1;
+    const std::string regime = "(run_id / (" + m1 + " * " + v1 + " * " + t + "))";
+    const std::string trial = "((run_id / (" + m1 + " * " + v1 + ")) % " + t + ")";
+    const std::string variant = "((run_id / " + m1 + ") % " + v1 + ")";
+    const std::string grown_id = "((" + regime + " * " + t + " + " + trial + ") * " + v2 + " + " + variant + ") * " +
+                                 m2 + " + run_id % " + m1;
     for (const char* table : kRunTables) {
       check(db_.Exec(std::string("UPDATE ") + table + " SET run_id = -1 - (" + grown_id + ")"));
       check(db_.Exec(std::string("UPDATE ") + table + " SET run_id = -1 - run_id"));
@@ -66,6 +70,10 @@ Status Store::GrowCampaign(const CampaignConfig& current, const CampaignConfig& 
       .Bind(":budget_per_run", grown.budget_per_run)
       .Bind(":total_runs", grown.total_runs());
   check(campaign.Run());
+  if (grown.variants != current.variants) {  // the variants rows again (names and fingerprints)
+    check(db_.Exec("DELETE FROM variants"));
+    check(WriteVariants(grown, fingerprints, 0));
+  }
   Statement change = db_.Prepare(InsertSql("campaign_changes", {"at", "field", "old_value", "new_value"}));
   const std::string at = IsoUtcNow();
   for (const ConfigChange& c : changes) {

@@ -27,10 +27,11 @@ RecordedController FromRow(const Statement& row) {
 }  // namespace
 
 Result<std::vector<TrialSummary>> Store::TrialSummaries() {
+  const std::string variant = schema_version_ >= 6 ? "variant" : "0";  // (one variant before schema 6)
   Statement q = db_.Prepare(
       "SELECT regime, morphology, trial, initial_distance, count(*), sum(status = 'done'), max(target_distance), "
-      "avg(target_distance), sum(successes), sum(evaluations), sum(steps_spent), sum(cpu_seconds_spent) "
-      "FROM run_state GROUP BY regime, trial ORDER BY regime, trial");
+      "avg(target_distance), sum(successes), sum(evaluations), sum(steps_spent), sum(cpu_seconds_spent), " +
+      variant + " AS v FROM run_state GROUP BY regime, trial, v ORDER BY regime, trial, v");
   if (!q.ok()) return q.error();
   std::vector<TrialSummary> trials;
   while (q.Step()) {
@@ -47,6 +48,7 @@ Result<std::vector<TrialSummary>> Store::TrialSummaries() {
     t.evaluations = q.Int(9);
     t.steps = q.Int(10);
     t.cpu_seconds = q.Real(11);
+    t.variant = static_cast<int>(q.Int(12));
     trials.push_back(std::move(t));
   }
   if (!q.error().ok()) return q.error();
@@ -115,6 +117,7 @@ Result<Genome> Store::LineageGenome(const CampaignConfig& config, int run_id, st
     return Status::NotFound("run " + std::to_string(run_id) + " has no lineage entry " + std::to_string(ordinal));
   }
   const RunState initial = InitialRunState(config, run_id);
+  const CampaignConfig variant = VariantConfig(config, initial.variant);  // its mutation's ranges and rate
   auto genome = GenomeFromBlob(checkpoint.Blob(1), initial.parent.shape());
   if (!genome.ok()) return genome.status();
   Genome current = std::move(genome).value();
@@ -126,7 +129,8 @@ Result<Genome> Store::LineageGenome(const CampaignConfig& config, int run_id, st
   while (steps.Step()) {
     // Entry k was the child of generation g: the mutation of entry k-1 that generation drew.
     current =
-        ChildOfGeneration(config.seed, initial.seed_key(), steps.Int(1), current, config.rules.ranges, config.expected_replacements)
+        ChildOfGeneration(variant.seed, initial.seed_key(), steps.Int(1), current, variant.rules.ranges,
+                          variant.expected_replacements)
             .child;
     reached = steps.Int(0);
   }

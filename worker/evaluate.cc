@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <ctime>
 #include <fstream>
+#include <optional>
 
 #include "worker/fitness.h"
 #include "worker/motors.h"
@@ -55,8 +56,13 @@ void RecordRow(const RobotModel& model, const RobotWorld& world, int step, const
 
 EvaluationResult Simulate(Morphology morphology, NeuronLayout layout, Controller& controller, double target_distance,
                           int steps, std::uint64_t seed, TouchRule touch, const SimulationOptions& options) {
+  return Simulate(RobotModelFor(morphology), layout, controller, target_distance, steps, seed, touch, options);
+}
+
+EvaluationResult Simulate(const RobotModel& model, NeuronLayout layout, Controller& controller, double target_distance,
+                          int steps, std::uint64_t seed, TouchRule touch, const SimulationOptions& options) {
   const double cpu_start = ThreadCpuSeconds();
-  const RobotModel& model = RobotModelFor(morphology);
+  const ModelParameters& params = model.params;
   const MotorMap motors(model, layout);
   EvaluationProfile scratch;
   EvaluationProfile& profile = options.profile ? *options.profile : scratch;
@@ -86,7 +92,7 @@ EvaluationResult Simulate(Morphology morphology, NeuronLayout layout, Controller
     std::vector<double> outputs(motors.neurons(), 0.5);
     std::vector<double> desired(motors.joints(), 0.0);
     std::vector<double> previous_desired(motors.joints(), 0.0);
-    FitnessTracker fitness;
+    FitnessTracker fitness(params.fitness_form);
     int still_steps = 0;
     std::vector<int> steps_off(options.trace ? options.trace->foot_names.size() : 0, kFootContactHoldSteps);
     watch.Lap(&profile.build_seconds);
@@ -120,12 +126,12 @@ EvaluationResult Simulate(Morphology morphology, NeuronLayout layout, Controller
         // changing its targets has not ceased to move, it is about to move).
         bool steady = step > 0;
         for (std::size_t j = 0; j < desired.size(); ++j) {
-          steady = steady && std::fabs(desired[j] - previous_desired[j]) < world_limits::kStillTargetChange;
+          steady = steady && std::fabs(desired[j] - previous_desired[j]) < params.still_target_change;
         }
         previous_desired = desired;
         still_steps = steady && world.IsStill() ? still_steps + 1 : 0;
         watch.Lap(&profile.own_seconds);
-        if (still_steps >= world_limits::kStillWindowSteps && !fitness.success()) {
+        if (still_steps >= params.still_window_steps && !fitness.success()) {
           result.early_stopped = true;
           break;
         }
@@ -165,7 +171,11 @@ Result<EvaluationResult> Evaluate(const EvaluationInput& input, const Simulation
     return Status::InvalidArgument("evaluation steps must be >= 1, got " + std::to_string(input.steps));
   }
   CtrnnController controller(input.genome, input.rules.integrator);
-  return Simulate(input.morphology, input.rules.layout, controller, input.target_distance, input.steps, input.seed,
+  std::optional<RobotModel> built;  // for other choices than the defaults, without options.models
+  const RobotModel& model = input.model == ModelParameters{} ? RobotModelFor(input.morphology)
+                            : options.models                 ? options.models->For(input.morphology, input.model)
+                                                             : built.emplace(BuildRobotModel(input.morphology, input.model));
+  return Simulate(model, input.rules.layout, controller, input.target_distance, input.steps, input.seed,
                   input.rules.touch, options);
 }
 

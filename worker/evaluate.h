@@ -15,6 +15,7 @@
 #include "common/morphology.h"
 #include "common/status.h"
 #include "worker/controller.h"
+#include "worker/robot_model.h"
 #include "worker/robot_world.h"
 
 namespace chainlab {
@@ -61,15 +62,23 @@ struct SimulationOptions {
   // If set, called after every step with the 0-based step: the evaluator peer keeps its heartbeats
   // going from it during an evaluation of any length.
   std::function<void(int)> after_step;
+  // If set, Evaluate takes the robot of a variant's open choices from it (built once per variant);
+  // unset, it builds one for each evaluation of other choices than the defaults.
+  RobotModels* models = nullptr;
 };
 
-// Runs `controller` on the robot of `morphology` for up to `steps` steps with the target at
-// target_distance. REQUIRES: InitOde() succeeded, steps >= 1, target_distance finite and >= 0.
+// Runs `controller` on `model` for up to `steps` steps with the target at target_distance, its
+// early stop and fitness form those of model.params. REQUIRES: InitOde() succeeded, steps >= 1,
+// target_distance finite and >= 0.
+EvaluationResult Simulate(const RobotModel& model, NeuronLayout layout, Controller& controller, double target_distance,
+                          int steps, std::uint64_t seed, TouchRule touch, const SimulationOptions& options = {});
+// The same on the robot of `morphology` with the default open choices.
 EvaluationResult Simulate(Morphology morphology, NeuronLayout layout, Controller& controller, double target_distance,
                           int steps, std::uint64_t seed, TouchRule touch, const SimulationOptions& options = {});
 
 // Validates the input (genome size and genes, distance, steps; each error names the problem), then
-// simulates the genome's CTRNN. Also fails if ODE cannot be initialised in double precision.
+// simulates the genome's CTRNN on the robot of input.morphology with input.model's open choices.
+// Also fails if ODE cannot be initialised in double precision.
 Result<EvaluationResult> Evaluate(const EvaluationInput& input, const SimulationOptions& options = {});
 
 }  // namespace chainlab

@@ -204,8 +204,14 @@ class Session {
         continue;
       }
       auto input = FromWire(item);
+      if (input.ok() && FingerprintOf(input.value().model) != item.model_fingerprint()) {
+        input = Status::InvalidArgument("its variant is robot model " + item.model_fingerprint() +
+                                        ", this worker builds model " + FingerprintOf(input.value().model) +
+                                        " from its open choices (another chainlab build?)");
+      }
       SimulationOptions simulation;
       simulation.after_step = [this](int) { HeartbeatIfDue(); };
+      simulation.models = &models_;
       auto result = input.ok() ? Evaluate(input.value(), simulation) : Result<EvaluationResult>(input.status());
       if (result.ok()) {
         ToWire(result.value(), item.evaluation_id(), out);
@@ -227,7 +233,18 @@ class Session {
     return SessionEnd::kStopped;
   }
 
+  // The model fingerprint of a variant's open choices, computed once per variant.
+  const std::string& FingerprintOf(const ModelParameters& params) {
+    for (const auto& [known, fingerprint] : fingerprints_) {
+      if (known == params) return fingerprint;
+    }
+    fingerprints_.push_back({params, ModelFingerprint(params)});
+    return fingerprints_.back().second;
+  }
+
   const EvaluatorOptions& options_;
+  RobotModels models_;  // the robots of the variants this evaluator was given
+  std::vector<std::pair<ModelParameters, std::string>> fingerprints_;
   const std::string& numerics_;  // this process's numerics fingerprint ("" for a null evaluator)
   const std::atomic<bool>& stop_;
   zmq::socket_t socket_;

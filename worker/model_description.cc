@@ -68,19 +68,19 @@ nlohmann::json DescribeModel(const RobotModel& model) {
             {"compact", GenomeShape::For(model.morphology, NeuronLayout::kCompact).size()}}}};
 }
 
-nlohmann::json DescribeConstants() {
+nlohmann::json DescribeConstants(const ModelParameters& params) {
   using namespace world_constants;
   using namespace world_limits;
-  return {{"time_step", kTimeStep},
+  nlohmann::json constants = {{"time_step", kTimeStep},
           {"gravity", kGravity},
-          {"servo_gain", kServoGain},
+          {"servo_gain", params.servo_gain},
           {"target_margin", kTargetMargin},
-          {"strong_max_force", kStrongMaxForce},
-          {"claw_max_force", kClawMaxForce},
+          {"strong_max_force", params.strong_max_force},
+          {"claw_max_force", params.claw_max_force},
           {"joint_fudge_factor", kJointFudgeFactor},
-          {"ground_friction", kGroundFriction},
-          {"claw_friction", kClawFriction},
-          {"claw_rolling_friction", kClawRollingFriction},
+          {"ground_friction", params.ground_friction},
+          {"claw_friction", params.claw_friction},
+          {"claw_rolling_friction", params.claw_rolling_friction},
           {"other_friction", kOtherFriction},
           {"max_contacts_per_pair", kMaxContactsPerPair},
           {"distance_sensor_range", kDistanceSensorRange},
@@ -89,17 +89,19 @@ nlohmann::json DescribeConstants() {
           {"max_part_spread", kMaxPartSpread},
           {"max_travel", kMaxTravel},
           {"max_joint_gap", kMaxJointGap},
-          {"still_linear_speed", kStillLinearSpeed},
-          {"still_angular_speed", kStillAngularSpeed},
-          {"still_target_change", kStillTargetChange},
-          {"still_window_steps", kStillWindowSteps},
+          {"still_linear_speed", params.still_linear_speed},
+          {"still_angular_speed", params.still_angular_speed},
+          {"still_target_change", params.still_target_change},
+          {"still_window_steps", params.still_window_steps},
           {"success_back_distance", kSuccessBackDistance}};
+  if (params.fitness_form != FitnessForm::kPerStep) constants["fitness_form"] = FitnessFormName(params.fitness_form);
+  return constants;
 }
 
-std::string ModelFingerprint() {
-  const nlohmann::json all = {{"quadruped", DescribeModel(RobotModelFor(Morphology::kQuadruped))},
-                              {"hexapod", DescribeModel(RobotModelFor(Morphology::kHexapod))},
-                              {"constants", DescribeConstants()},
+std::string ModelFingerprint(const ModelParameters& params) {
+  const nlohmann::json all = {{"quadruped", DescribeModel(BuildRobotModel(Morphology::kQuadruped, params))},
+                              {"hexapod", DescribeModel(BuildRobotModel(Morphology::kHexapod, params))},
+                              {"constants", DescribeConstants(params)},
                               {"rules_revision", kEvaluationRulesRevision}};
   Fnv1a64 hash;
   hash.Add(all.dump());

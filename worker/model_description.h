@@ -20,9 +20,12 @@ inline constexpr int kEvaluationRulesRevision = 2;
 
 // Every part, joint, sensor and the target's placement of `model`.
 nlohmann::json DescribeModel(const RobotModel& model);
-// Every world, motor, contact, integrity and fitness constant.
-nlohmann::json DescribeConstants();
-// A 64-bit FNV-1a hash (hex) of both models, the constants and kEvaluationRulesRevision.
-std::string ModelFingerprint();
+// Every world, motor, contact, integrity and fitness constant, with the open choices `params` (a
+// "fitness_form" entry only when it is not the default per-step form, so that the default's text,
+// and with it its fingerprint, is what it was before the choices were open).
+nlohmann::json DescribeConstants(const ModelParameters& params = {});
+// A 64-bit FNV-1a hash (hex) of both models and the constants with the open choices `params`, and of
+// kEvaluationRulesRevision: the defaults' is the build's fingerprint (Hello), each variant's its own.
+std::string ModelFingerprint(const ModelParameters& params = {});
 
 }  // namespace chainlab

@@ -31,14 +31,12 @@ constexpr double kHipX = table1::kMainBodySize.x / 2 - table1::kLegRadius;  // 1
 constexpr double kHipY = table1::kMainBodySize.y / 2 + table1::kLegRadius;  // 0.6
 // Standing on straight legs: hip to foot 2 * 0.7, plus the foot capsule's end cap.
 constexpr double kBodyHeight = 2 * table1::kLegLength + table1::kLegRadius;  // 1.5
-// The claw base sits just ahead of and below the front edge of the main body.
-constexpr Vec3 kClawBaseLocal{table1::kMainBodySize.x / 2 + table1::kClawBaseRadius, 0.0, -0.45};
-// Both claw arms hinge at the claw base's centre; at rest each points forward and outward by
-// kArmOpenAngle; each tip hinges at its arm's end and points forward and outward by kTipOpenAngle.
-constexpr double kArmOpenAngle = Degrees(45);
+// The claw base's centre (ModelParameters claw_base_x, claw_base_z: by default just ahead of and
+// below the front edge of the main body). Both claw arms hinge at the claw base's centre; at rest
+// each points forward and outward by the arm opening (ModelParameters arm_open_degrees); each tip
+// hinges at its arm's end and points forward and outward by kTipOpenAngle. The back sensor: on the
+// top face, on the centre line, ModelParameters back_sensor_x ahead of the body's centre.
 constexpr double kTipOpenAngle = Degrees(0);
-// The back sensor: on the top face, on the centre line, kBackSensorX ahead of the body's centre.
-constexpr double kBackSensorX = 1.2;
 // d = 0: the target's centre this far ahead of the claw base's centre, between the open tips.
 constexpr double kTargetAheadOfClawBase = 0.9;
 }  // namespace layout
@@ -64,13 +62,18 @@ struct Builder {
   }
 };
 
-RobotModel Build(Morphology morphology) {
+}  // namespace
+
+RobotModel BuildRobotModel(Morphology morphology, const ModelParameters& params) {
   using namespace table1;
   using namespace layout;
-  using world_constants::kClawMaxForce;
-  using world_constants::kStrongMaxForce;
+  const double kStrongMaxForce = params.strong_max_force;
+  const double kClawMaxForce = params.claw_max_force;
+  const Vec3 kClawBaseLocal{params.claw_base_x, 0.0, params.claw_base_z};
+  const double kArmOpenAngle = Degrees(params.arm_open_degrees);
   Builder b;
   b.model.morphology = morphology;
+  b.model.params = params;
 
   const Vec3 body_centre{0, 0, kBodyHeight};
   b.model.main_body =
@@ -134,19 +137,26 @@ RobotModel Build(Morphology morphology) {
   b.model.left_tip = tips[0];
   b.model.right_tip = tips[1];
 
-  b.model.back_sensor_local = {kBackSensorX, 0, kMainBodySize.z / 2};
+  b.model.back_sensor_local = {params.back_sensor_x, 0, kMainBodySize.z / 2};
   b.model.target_size = kTargetSize;
   b.model.target_mass = kTargetMass;
   b.model.target_x_at_zero = base.x + kTargetAheadOfClawBase;
   return b.model;
 }
 
-}  // namespace
-
 const RobotModel& RobotModelFor(Morphology morphology) {
-  static const RobotModel quadruped = Build(Morphology::kQuadruped);
-  static const RobotModel hexapod = Build(Morphology::kHexapod);
+  static const RobotModel quadruped = BuildRobotModel(Morphology::kQuadruped, {});
+  static const RobotModel hexapod = BuildRobotModel(Morphology::kHexapod, {});
   return morphology == Morphology::kQuadruped ? quadruped : hexapod;
+}
+
+const RobotModel& RobotModels::For(Morphology morphology, const ModelParameters& params) {
+  if (params == ModelParameters{}) return RobotModelFor(morphology);
+  for (const auto& model : built_) {
+    if (model->morphology == morphology && model->params == params) return *model;
+  }
+  built_.push_back(std::make_unique<RobotModel>(BuildRobotModel(morphology, params)));
+  return *built_.back();
 }
 
 }  // namespace chainlab

@@ -1,7 +1,8 @@
 // The robot and its world, as numbers: every dimension, mass, joint anchor, axis and limit of the
 // paper's Table 1, the servo and contact constants, the sensor placement and the target's reference
-// point. One RobotModel per morphology, built once (RobotModelFor) and never changed; a per-
-// evaluation world (robot_world.h) is built from it. docs/model.md explains every number.
+// point. One RobotModel per morphology and set of open choices (common/model_parameters.h: a
+// campaign variant's), built once and never changed; a per-evaluation world (robot_world.h) is built
+// from it. docs/model.md explains every number.
 //
 // Frames: world x forward (the robot faces +x), y to the robot's left, z up. The main body's centre
 // starts at (0, 0, body_height). Angles are in radians inside the code; the table below gives
@@ -9,9 +10,11 @@
 #pragma once
 
 #include <array>
+#include <memory>
 #include <string>
 #include <vector>
 
+#include "common/model_parameters.h"
 #include "common/morphology.h"
 
 namespace chainlab {
@@ -73,26 +76,40 @@ struct RobotModel {
   Vec3 target_size;
   double target_mass = 0;
   double target_x_at_zero = 0;
+
+  // The open choices it was built with: its geometry above follows them, and the world reads its
+  // frictions, servo gain and early-stop thresholds from them.
+  ModelParameters params;
 };
 
-// Constants of the world and of the motors that both morphologies share.
+// Constants of the world and of the motors that both morphologies share (the servo gain, maximum
+// forces and the claw's and ground's frictions are open choices: ModelParameters).
 namespace world_constants {
 inline constexpr double kTimeStep = 0.005;           // s, the paper's step size
 inline constexpr double kGravity = 9.81;             // m/s^2, down
-inline constexpr double kServoGain = 5.0;            // dParamVel = gain * (desired - current), 1/s
 inline constexpr double kTargetMargin = 0.95;        // desired angle = 0.95 (lo + o (hi - lo))
-inline constexpr double kStrongMaxForce = 200.0;     // N m: legs and claw base
-inline constexpr double kClawMaxForce = 50.0;        // N m: claw arms and tips
 inline constexpr double kJointFudgeFactor = 0.1;     // dParamFudgeFactor, see docs/model.md
-inline constexpr double kGroundFriction = 1.0;       // Coulomb mu, robot and target on the ground
-inline constexpr double kClawFriction = 1.0;         // mu, claw parts on the target
-inline constexpr double kClawRollingFriction = 1.0;  // rho of dContactRolling, claw parts on target
 inline constexpr double kOtherFriction = 0.5;        // mu, any other pair (target on the robot)
 inline constexpr int kMaxContactsPerPair = 4;
 inline constexpr double kDistanceSensorRange = 5.0;  // m: D = max(0, 1 - r / range)
 }  // namespace world_constants
 
-// The model of a morphology. The returned reference lives for the whole process.
+// The model of a morphology with the default open choices. The returned reference lives for the
+// whole process.
 const RobotModel& RobotModelFor(Morphology morphology);
+
+// The model of a morphology with the open choices `params` (built anew: RobotModels caches them).
+RobotModel BuildRobotModel(Morphology morphology, const ModelParameters& params);
+
+// The models an evaluator has built, one per morphology and set of open choices, kept for as long as
+// it lives (a campaign has a few variants). Not thread-safe: one per evaluating thread.
+class RobotModels {
+ public:
+  // The model of `morphology` with `params`: RobotModelFor's for the defaults, else built once.
+  const RobotModel& For(Morphology morphology, const ModelParameters& params);
+
+ private:
+  std::vector<std::unique_ptr<RobotModel>> built_;  // (stable addresses: worlds keep references)
+};
 
 }  // namespace chainlab

@@ -137,7 +137,7 @@ SensorValues RobotWorld::ReadSensors() const {
 void RobotWorld::DriveMotors(std::span<const double> desired_angles) {
   for (std::size_t j = 0; j < joints_.size(); ++j) {
     const double error = desired_angles[j] - dJointGetHingeAngle(joints_[j]);
-    dJointSetHingeParam(joints_[j], dParamVel, world_constants::kServoGain * error);
+    dJointSetHingeParam(joints_[j], dParamVel, model_.params.servo_gain * error);
   }
 }
 
@@ -178,11 +178,11 @@ void RobotWorld::OnPair(dGeomID a, dGeomID b) {
   dContact contact{};
   contact.surface.mode = dContactApprox1;
   if (ground) {
-    contact.surface.mu = kGroundFriction;
+    contact.surface.mu = model_.params.ground_friction;
   } else if (with_target && claw_part) {
     contact.surface.mode |= dContactRolling;
-    contact.surface.mu = kClawFriction;
-    contact.surface.rho = contact.surface.rho2 = contact.surface.rhoN = kClawRollingFriction;
+    contact.surface.mu = model_.params.claw_friction;
+    contact.surface.rho = contact.surface.rho2 = contact.surface.rhoN = model_.params.claw_rolling_friction;
   } else {
     contact.surface.mu = kOtherFriction;
   }
@@ -224,10 +224,9 @@ std::optional<std::string> RobotWorld::Explosion() const {
 }
 
 bool RobotWorld::IsStill() const {
-  using namespace world_limits;
   for (dBodyID body : bodies_) {
-    if (Norm(dBodyGetLinearVel(body)) >= kStillLinearSpeed) return false;
-    if (Norm(dBodyGetAngularVel(body)) >= kStillAngularSpeed) return false;
+    if (Norm(dBodyGetLinearVel(body)) >= model_.params.still_linear_speed) return false;
+    if (Norm(dBodyGetAngularVel(body)) >= model_.params.still_angular_speed) return false;
   }
   return true;
 }

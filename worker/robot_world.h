@@ -93,10 +93,7 @@ inline constexpr double kMaxAngularSpeed = 1000.0;               // rad/s
 inline constexpr double kMaxPartSpread = 10.0;                   // m: a part this far from the main body has left
 inline constexpr double kMaxTravel = 1000.0;                     // m from the origin, for any body
 inline constexpr double kMaxJointGap = 0.25;                     // m between a hinge's two anchors
-inline constexpr double kStillLinearSpeed = 0.01;                // m/s
-inline constexpr double kStillAngularSpeed = 0.05;               // rad/s
-inline constexpr double kStillTargetChange = 1e-4;               // rad per step: the controller's commands are steady
-inline constexpr int kStillWindowSteps = kEarlyStopWindowSteps;  // common/evaluation.h: part of the contract
+// (The stillness thresholds of the early stop are open choices: ModelParameters.)
 
 }  // namespace world_limits
 

@@ -2,6 +2,7 @@
 // describes, the canonical rendering round-trips, and every malformed config is refused with an
 // error naming the key (or the line) and the problem.
 #include "campaign/campaign_config.h"
+#include "campaign/hill_climber.h"
 
 #include <gtest/gtest.h>
 
@@ -197,6 +198,78 @@ TEST(CampaignConfigScheduler, ConfirmMachinesIsOneTwoOrAutoAndWrittenOnlyWhenSet
     ASSERT_FALSE(c.ok()) << bad;
     EXPECT_TRUE(Contains(c.status().message(), "scheduler.confirm_machines")) << c.status().message();
   }
+}
+
+std::string WithVariants(const std::string& variants) { return std::string(PresetText("trials")) + variants; }
+
+TEST(CampaignConfigVariants, ACampaignWithoutVariantsHasOneThatSetsNothing) {
+  auto c = ParseCampaignConfig(PresetText("trials"), "trials");
+  ASSERT_TRUE(c.ok());
+  EXPECT_EQ(c.value().variant_count(), 1);
+  EXPECT_EQ(VariantName(c.value(), 0), "default");
+  EXPECT_EQ(c.value().total_runs(), 2 * 7 * 2);
+  EXPECT_EQ(FormatCampaignConfig(c.value()).find("variants"), std::string::npos)
+      << "the canonical text of a campaign without variants is what it always was";
+  EXPECT_EQ(VariantConfig(c.value(), 0).model, ModelParameters{});
+  EXPECT_EQ(RunId(c.value(), 1, 6, 0, 1), 2 * 7 * 2 - 1) << "the numbering of a campaign without variants";
+}
+
+TEST(CampaignConfigVariants, VariantsSetOpenChoicesAndRoundTripWhateverTheSpelling) {
+  auto c = ParseCampaignConfig(WithVariants("[[variants]]\nname = \"default\"\n"
+                                            "[[variants]]\nname = \"low\"\nscaffold.ease_steps = 100\n"
+                                            "model.back_sensor_x = 0.9\n\"model.fitness_form\" = \"eqn3\"\n"
+                                            "[[variants]]\nname = \"claw\"\n[variants.model]\nclaw_base_z = -0.35\n"),
+                               "v");
+  ASSERT_TRUE(c.ok()) << c.status().message();
+  const CampaignConfig& config = c.value();
+  ASSERT_EQ(config.variant_count(), 3);
+  EXPECT_EQ(config.total_runs(), 2 * 7 * 3 * 2);
+  const CampaignConfig low = VariantConfig(config, 1);
+  EXPECT_EQ(low.scaffold.ease_steps, 100);
+  EXPECT_EQ(low.model.back_sensor_x, 0.9);
+  EXPECT_EQ(low.model.fitness_form, FitnessForm::kEqn3);
+  EXPECT_EQ(low.model.claw_base_z, ModelParameters{}.claw_base_z);
+  EXPECT_EQ(VariantConfig(config, 2).model.claw_base_z, -0.35);
+  EXPECT_EQ(VariantConfig(config, 0).scaffold.ease_steps, config.scaffold.ease_steps);
+  // Settings in the registry's order (model before scaffold), whatever order they were written in.
+  ASSERT_EQ(config.variants[1].settings.size(), 3u);
+  EXPECT_EQ(config.variants[1].settings[0].first, "model.back_sensor_x");
+  EXPECT_EQ(config.variants[1].settings[2].first, "scaffold.ease_steps");
+  auto again = ParseCampaignConfig(FormatCampaignConfig(config), "formatted");
+  ASSERT_TRUE(again.ok()) << again.status().message() << "\n" << FormatCampaignConfig(config);
+  EXPECT_EQ(again.value().variants, config.variants);
+  EXPECT_EQ(FormatCampaignConfig(again.value()), FormatCampaignConfig(config));
+  EXPECT_TRUE(SameCampaign(config, again.value()));
+  // Run ids: regime x trial x variant x index.
+  const RunState s = InitialRunState(config, RunId(config, 1, 3, 2, 1));
+  EXPECT_EQ(std::vector<int>({s.regime, s.trial, s.variant, s.index}), std::vector<int>({1, 3, 2, 1}));
+  EXPECT_EQ(InitialRunState(config, RunId(config, 0, 0, 1, 0)).evaluation_steps, config.scaffold.initial_steps);
+  EXPECT_EQ(InitialRunState(config, RunId(config, 1, 3, 2, 1)).seed_key(),
+            InitialRunState(config, RunId(config, 1, 3, 0, 1)).seed_key())
+      << "the same place draws the same numbers in every variant";
+}
+
+TEST(CampaignConfigVariants, BadVariantsAreRefusedNamingTheVariantAndTheKey) {
+  const auto error = [](const std::string& variants) { return ErrorOf(WithVariants(variants), "v.toml"); };
+  const std::string unknown = error("[[variants]]\nname = \"a\"\nmodel.back_sensor_q = 1.0\n");
+  EXPECT_TRUE(Contains(unknown, "variant 'a'")) << unknown;
+  EXPECT_TRUE(Contains(unknown, "model.back_sensor_q: unknown key")) << unknown;
+  const std::string layout = error("[[variants]]\nname = \"a\"\nrules.layout = \"compact\"\n");
+  EXPECT_TRUE(Contains(layout, "rules.layout: a variant may not set it: changes the genome's size")) << layout;
+  EXPECT_TRUE(Contains(error("[[variants]]\nname = \"a\"\nmodel.target_mass = 2.0\n"), "Table 1"));
+  EXPECT_TRUE(Contains(error("[[variants]]\nname = \"a\"\nmodel.time_step = 0.01\n"), "step size"));
+  EXPECT_TRUE(Contains(error("[[variants]]\nname = \"a\"\nbudget.per_run = 5\n"), "budget.per_run: a variant may not"));
+  const std::string range = error("[[variants]]\nname = \"far\"\nmodel.back_sensor_x = 3.0\n");
+  EXPECT_TRUE(Contains(range, "variant 'far': model.back_sensor_x: must be a number from -1.5 to 1.5")) << range;
+  EXPECT_TRUE(Contains(error("[[variants]]\nname = \"a\"\nmodel.still_window_steps = 2.5\n"), "must be an integer"));
+  EXPECT_TRUE(Contains(error("[[variants]]\nname = \"a\"\nmodel.fitness_form = \"eqn4\"\n"), "eqn3"));
+  const std::string twice = error("[[variants]]\nname = \"a\"\n[[variants]]\nname = \"a\"\n");
+  EXPECT_TRUE(Contains(twice, "variant name 'a' is used twice")) << twice;
+  EXPECT_TRUE(Contains(error("[[variants]]\nmodel.servo_gain = 4.0\n"), "variants[1].name"));
+  EXPECT_TRUE(Contains(error("[[variants]]\nname = \"a b\"\n"), "variants[1].name"));
+  EXPECT_TRUE(Contains(ErrorOf("variants = []\n" + std::string(PresetText("trials"))), "at least one"));
+  EXPECT_TRUE(Contains(error("[[variants]]\nname = \"a\"\nrules.expected_replacements = 1000.0\n"),
+                       "variant 'a': rules.expected_replacements"));
 }
 
 TEST(CampaignConfigFormat, DifferentConfigsFormatDifferently) {

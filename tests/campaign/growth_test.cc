@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include "campaign/hill_climber.h"
+
 namespace chainlab {
 namespace {
 
@@ -73,6 +75,57 @@ TEST(GrownRunId, IdsStayDenseInRegimeTrialIndexOrder) {
   EXPECT_EQ(GrownRunId(current, grown, 2), 5);    // regime I, trial 2, index 0
   EXPECT_EQ(GrownRunId(current, grown, 14), 35);  // regime II, trial 1, index 0
   EXPECT_EQ(GrownRunId(current, grown, 27), 66);  // regime II, trial 7, index 1
+}
+
+Variant Named(const std::string& name, std::vector<std::pair<std::string, ChoiceValue>> settings = {}) {
+  return Variant{name, std::move(settings)};
+}
+
+TEST(GrowthChanges, VariantsMayOnlyBeAppended) {
+  CampaignConfig three = Trials();
+  three.variants = {Named("default"), Named("sensor", {{"model.back_sensor_x", 0.9}}),
+                    Named("ease", {{"scaffold.ease_steps", std::int64_t{100}}})};
+  CampaignConfig four = three;
+  four.variants.push_back(Named("claw", {{"model.claw_base_z", -0.35}}));
+  auto grown = GrowthChanges(three, four);
+  ASSERT_TRUE(grown.ok()) << grown.status().message();
+  ASSERT_EQ(grown.value().size(), 1u);
+  EXPECT_EQ(grown.value()[0].field, "variants");
+  EXPECT_EQ(grown.value()[0].new_value, "default, sensor, ease, claw");
+  // From a campaign without variants: its runs become the first variant, which must set nothing.
+  CampaignConfig named = Trials();
+  named.variants = {Named("baseline"), Named("sensor", {{"model.back_sensor_x", 0.9}})};
+  EXPECT_TRUE(GrowthChanges(Trials(), named).ok());
+  named.variants.front().settings = {{"model.servo_gain", 4.0}};
+  EXPECT_FALSE(GrowthChanges(Trials(), named).ok()) << "the first variant of a plain campaign set something";
+  // A changed, removed or inserted variant is refused, naming the variants.
+  CampaignConfig changed = four;
+  changed.variants[1].settings[0].second = 1.0;
+  auto refused = GrowthChanges(three, changed);
+  ASSERT_FALSE(refused.ok());
+  EXPECT_NE(refused.status().message().find("variants: default, sensor, ease -> "), std::string::npos)
+      << refused.status().message();
+  CampaignConfig inserted = three;
+  inserted.variants.insert(inserted.variants.begin() + 1, Named("claw"));
+  EXPECT_FALSE(GrowthChanges(three, inserted).ok());
+  CampaignConfig removed = three;
+  removed.variants.pop_back();
+  EXPECT_FALSE(GrowthChanges(three, removed).ok());
+}
+
+TEST(GrownRunId, AnAddedVariantKeepsEveryRunsPlace) {
+  CampaignConfig three = Trials();
+  three.variants = {Named("a"), Named("b"), Named("c")};
+  CampaignConfig four = three;
+  four.variants.push_back(Named("d"));
+  four.runs_per_trial = 3;
+  for (int id = 0; id < three.total_runs(); ++id) {
+    const RunState before = InitialRunState(three, id);
+    const RunState after = InitialRunState(four, GrownRunId(three, four, id));
+    EXPECT_EQ(std::vector<int>({after.regime, after.trial, after.variant, after.index}),
+              std::vector<int>({before.regime, before.trial, before.variant, before.index}))
+        << "run " << id;
+  }
 }
 
 }  // namespace

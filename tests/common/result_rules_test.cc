@@ -94,13 +94,33 @@ TEST(CheckResult, StepsWithinWhatWasAskedAndAllOfThemUnlessStopped) {
 }
 
 TEST(CheckResult, AnEarlyStopNeedsStillStepsAndNoSuccess) {
-  EvaluationResult r = Plain(kEarlyStopWindowSteps);
+  EvaluationResult r = Plain(ModelParameters{}.still_window_steps);
   r.early_stopped = true;
   EXPECT_EQ(Broken(r), "early_stop");
   r = Succeeding();
   r.early_stopped = true;
   r.steps_simulated = 90;
   EXPECT_EQ(Broken(r), "early_stop");
+}
+
+TEST(CheckResult, TheVariantsModelSetsTheEarlyStopWindowAndTheFitnessForm) {
+  ModelParameters longer;
+  longer.still_window_steps = 80;
+  EvaluationResult r = Plain(70);
+  r.early_stopped = true;
+  EXPECT_FALSE(CheckResult(r, 100).has_value()) << "70 still steps are past the default 50";
+  ASSERT_TRUE(CheckResult(r, 100, longer).has_value()) << "but not past the variant's 80";
+  EXPECT_EQ(ResultRuleName(CheckResult(r, 100, longer)->rule), "early_stop");
+  // Eqn 3 as printed: a fitness above 1.825 without a success is honest there, not under the default.
+  EvaluationResult high = Plain();
+  high.fitness = 1.9;
+  ModelParameters eqn3;
+  eqn3.fitness_form = FitnessForm::kEqn3;
+  EXPECT_TRUE(CheckResult(high, 100).has_value());
+  EXPECT_FALSE(CheckResult(high, 100, eqn3).has_value());
+  EvaluationResult low = Succeeding();
+  low.fitness = 1.5;
+  EXPECT_TRUE(CheckResult(low, 100, eqn3).has_value()) << "a success still scores above 1.825";
 }
 
 TEST(CheckResult, AnExplosionScoresZeroAndSaysWhat) {

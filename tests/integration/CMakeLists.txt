@@ -31,3 +31,7 @@ add_dependencies(numerics_test hostile_worker)
 # chainlab grow: two grown campaigns against the ones created so (speculation, a SIGKILLed master
 # between), refusals, and the lock against a running master: ~60 s.
 chainlab_test(growth_test SOURCES growth_test.cc LIBS chainlab_master chainlab_worker LABELS integration slow)
+# Variants (docs/config.md, "Variants"): three variants run, SIGKILLed, resumed and grown by a fourth
+# against the campaign created with four; a variant alone, and a campaign without variants, against
+# the same runs of the four: ~60 s.
+chainlab_test(variants_test SOURCES variants_test.cc LIBS chainlab_master chainlab_worker LABELS integration slow)

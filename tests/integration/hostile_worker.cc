@@ -14,6 +14,7 @@
 //
 // Modes:
 //   version                hello with protocol version 99
+//   older                  hello with the protocol version before this chainlab's (an older build)
 //   fingerprint            hello with another model fingerprint
 //   numerics               hello with another numerics fingerprint (a machine that computes other bits)
 //   fitness-range          fitness 2.5
@@ -49,13 +50,14 @@
 #include <zmq.hpp>
 
 #include "chainlab.pb.h"
+#include "common/version.h"  // (constants only: the protocol version it speaks)
 
 namespace {
 
 using Clock = std::chrono::steady_clock;
 namespace wire = chainlab::wire;
 
-constexpr std::uint32_t kVersion = 3;  // the protocol this hostile worker speaks (proto/wire.h)
+constexpr std::uint32_t kVersion = chainlab::kProtocolVersion;  // the protocol this hostile worker speaks (proto/wire.h)
 
 struct Options {
   std::string endpoint, fingerprint, numerics, mode, worker_id = "hostile", share;
@@ -167,7 +169,7 @@ int Run(const Options& o) {
     h->set_model_fingerprint(o.mode == "fingerprint" ? "00000000deadbeef" : o.fingerprint);
     h->set_numerics_fingerprint(o.mode == "numerics" ? "0000000000f1f1f1" : o.numerics);
     h->set_cpu("Hostile CPU (fma avx2)");
-    Send(c.socket, hello, o.mode == "version" ? 99 : kVersion);
+    Send(c.socket, hello, o.mode == "version" ? 99 : o.mode == "older" ? kVersion - 1 : kVersion);
     connections.push_back(std::move(c));
   }
 
@@ -216,8 +218,9 @@ int Run(const Options& o) {
         ++rejects;
         if (envelope.reject().fatal()) {
           c.refused = true;
-          std::printf("%s refused for good: code %d, after %lld results and %lld rejects: %s\n", c.worker_id.c_str(),
-                      static_cast<int>(envelope.reject().code()), static_cast<long long>(sent),
+          std::printf("%s refused for good: code %d (protocol version %u), after %lld results and %lld rejects: %s\n",
+                      c.worker_id.c_str(), static_cast<int>(envelope.reject().code()),
+                      static_cast<unsigned>(envelope.protocol_version()), static_cast<long long>(sent),
                       static_cast<long long>(rejects), envelope.reject().reason().c_str());
           std::fflush(stdout);
           if (++refused == o.connections) return 0;

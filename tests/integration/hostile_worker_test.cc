@@ -7,6 +7,7 @@
 
 #include "chainlab.pb.h"
 #include "master/cpu_bound.h"
+#include "common/version.h"
 #include "tests/integration/process_harness.h"
 #include "worker/model_description.h"
 
@@ -270,6 +271,24 @@ TEST_F(HostileWorkerTest, AWrongVersionAndAWrongFingerprintAreRefused) {
             std::string::npos);  // REJECT_MODEL_FINGERPRINT
   master.Signal(SIGTERM);
   EXPECT_TRUE(master.Wait(10s).has_value());
+}
+
+TEST_F(HostileWorkerTest, AnOlderWorkerIsRefusedAtTheDoorInAVersionItReads) {
+  const std::string db = dir_.File("older.db");
+  Process master = StartMaster(db, "adopted");
+  Process older = StartHostile("older");
+  auto exit = older.Wait(20s);
+  ASSERT_TRUE(exit.has_value());
+  EXPECT_TRUE(exit->exited && exit->code == 0) << older.Log();
+  const std::string out = ReadFile(dir_.File("hostile-older.out"));
+  EXPECT_NE(out.find("code 2 (protocol version " + std::to_string(kProtocolVersion - 1) + ")"), std::string::npos)
+      << "an older worker must be able to read why it is refused: " << out;
+  EXPECT_NE(out.find("every machine needs the same chainlab build"), std::string::npos) << out;
+  master.Signal(SIGTERM);
+  EXPECT_TRUE(master.Wait(10s).has_value());
+  EXPECT_EQ(QueryInt(db, "SELECT count(*) FROM door_refusals WHERE reason = 'protocol'").value_or(0), 1)
+      << "the refusal is recorded at the door";
+  EXPECT_EQ(QueryInt(db, "SELECT count(*) FROM workers").value_or(-1), 0) << "an older worker is never a worker";
 }
 
 }  // namespace

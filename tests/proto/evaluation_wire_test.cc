@@ -32,6 +32,25 @@ TEST(WireEvaluationItem, GenomeOfTheWrongSizeIsNamed) {
   EXPECT_TRUE(FromWire(QuadrupedItem(209)).ok());
 }
 
+TEST(WireEvaluationItem, TheModelsOpenChoicesTravelAndAreRequired) {
+  EvaluationInput input;
+  input.genome = RandomQuadruped(3);
+  input.model.back_sensor_x = 0.9;
+  input.model.still_window_steps = 80;
+  input.model.fitness_form = FitnessForm::kEqn3;
+  wire::EvaluationItem item;
+  ToWire(input, 5, 6, &item);
+  auto back = FromWire(item);
+  ASSERT_TRUE(back.ok()) << back.status().message();
+  EXPECT_EQ(back.value().model, input.model);
+  item.clear_model();
+  auto missing = FromWire(item);
+  ASSERT_FALSE(missing.ok());
+  EXPECT_TRUE(Contains(missing.status().message(), "no model parameters")) << missing.status().message();
+  item.mutable_model()->set_still_window_steps(0);
+  EXPECT_FALSE(FromWire(item).ok()) << "an early-stop window of 0";
+}
+
 TEST(WireEvaluationItem, HexapodGenomeSizeDependsOnTheLayout) {
   wire::EvaluationItem item = QuadrupedItem(308);
   item.set_morphology(wire::HEXAPOD);

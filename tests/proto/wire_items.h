@@ -7,6 +7,7 @@
 #include "chainlab.pb.h"
 #include "common/genome.h"
 #include "common/rng.h"
+#include "proto/evaluation_wire.h"
 
 namespace chainlab::testing {
 
@@ -18,7 +19,7 @@ inline Genome RandomQuadruped(std::uint64_t seed, const GeneRanges& ranges = Pap
 }
 
 // Item 17 of run 3: `genes` genes taken (cyclically) from RandomQuadruped(1), d = 0.5 m, 100 steps,
-// ODE seed 99.
+// ODE seed 99, the default model's open choices.
 inline wire::EvaluationItem QuadrupedItem(std::size_t genes) {
   wire::EvaluationItem item;
   item.set_evaluation_id(17);
@@ -29,6 +30,7 @@ inline wire::EvaluationItem QuadrupedItem(std::size_t genes) {
   item.set_target_distance(0.5);
   item.set_steps(100);
   item.set_seed(99);
+  *item.mutable_model() = ModelToWire(ModelParameters{});
   return item;
 }
 

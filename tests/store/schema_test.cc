@@ -12,7 +12,20 @@ using namespace store_testing;
 
 // Turns a current database into the schema-2 database the previous chainlab wrote (schema 3 only
 // added the speculation columns of runs, the checks' columns of workers, and three tables).
+// Schema 6 added variants (the table and runs.variant), cut_off_lifts, and three columns of run_state.
+void DowngradeToSchema5(Store& store) {
+  ASSERT_TRUE(Raw(store)
+                  .Exec("DROP VIEW run_state; ALTER TABLE runs DROP COLUMN variant; DROP TABLE variants; "
+                        "DROP TABLE cut_off_lifts; "
+                        "CREATE VIEW run_state AS SELECT run_id, regime, morphology, trial, initial_distance, "
+                        "run_index, status, target_distance, target_distance - initial_distance AS progress, "
+                        "evaluation_steps, parent_fitness, generation, evaluations, steps_spent, cpu_seconds_spent, "
+                        "lineage_length, successes, easings FROM runs; UPDATE schema_version SET version = 5")
+                  .ok());
+}
+
 void DowngradeToSchema4(Store& store) {
+  DowngradeToSchema5(store);
   ASSERT_TRUE(Raw(store)
                   .Exec("ALTER TABLE workers DROP COLUMN results_self_confirmed; "
                         "ALTER TABLE workers DROP COLUMN results_unconfirmed; "
@@ -147,6 +160,39 @@ TEST(StoreRefusal, DatabaseOfANewerSchema) {
   EXPECT_TRUE(Contains(store.status().message(), path));
   EXPECT_TRUE(Contains(store.status().message(), "newer"));
   EXPECT_TRUE(Contains(store.status().message(), std::to_string(kSchemaVersion + 1)));
+}
+
+TEST(StoreMigration, SchemaFiveDatabaseIsMigratedToOneVariantAndCentimetres) {
+  ScratchDir dir;
+  const std::string path = dir.File("v5.db");
+  const CampaignConfig config = StoreConfig();
+  std::string hash_before;
+  {
+    std::unique_ptr<Store> store = CreateStore(path, config);
+    ASSERT_TRUE(store);
+    Drive(config, store.get(), 1, SucceedsAtThree, UpToSevenEvaluations);
+    hash_before = store->LineageHash().value();
+    DowngradeToSchema5(*store);
+  }
+  {
+    auto read_only = Store::Open(path, Store::Access::kReadOnly);  // read as it is, one variant
+    ASSERT_TRUE(read_only.ok()) << read_only.status().message();
+    EXPECT_EQ(read_only.value()->RecordedVariantFingerprints().value(),
+              std::vector<std::string>{read_only.value()->ReadCampaign().value().model_fingerprint});
+    EXPECT_FALSE(read_only.value()->TrialSummaries().value().empty());
+  }
+  auto store = Store::Open(path);
+  ASSERT_TRUE(store.ok()) << store.status().message();
+  EXPECT_EQ(Count(*store.value(), "SELECT version FROM schema_version"), kSchemaVersion);
+  EXPECT_EQ(store.value()->LineageHash().value(), hash_before);
+  EXPECT_EQ(Count(*store.value(), "SELECT count(*) FROM variants WHERE variant = 0 AND name = 'default' AND "
+                                  "settings = '' AND model_fingerprint = (SELECT model_fingerprint FROM campaign)"),
+            1);
+  EXPECT_EQ(Count(*store.value(), "SELECT count(*) FROM runs WHERE variant <> 0"), 0);
+  EXPECT_EQ(Count(*store.value(), "SELECT count(*) FROM run_state WHERE target_cm <> CAST(round(target_distance * "
+                                  "100) AS INTEGER) OR initial_cm IS NULL"),
+            0);
+  EXPECT_EQ(store.value()->LoadRuns(config).value().size(), static_cast<std::size_t>(config.total_runs()));
 }
 
 TEST(StoreMigration, SchemaFourDatabaseIsMigratedAndItsWorkersHaveNothingUnconfirmedRecorded) {

@@ -12,3 +12,5 @@ chainlab_test(null_evaluator_test SOURCES null_evaluator_test.cc LIBS chainlab_w
 # `ctest -LE slow` keeps the rest of it.
 chainlab_test(evaluate_random_genomes_test SOURCES evaluate_random_genomes_test.cc LIBS chainlab_worker LABELS integration slow)
 chainlab_test(numerics_fingerprint_test SOURCES numerics_fingerprint_test.cc LIBS chainlab_worker LABELS integration)
+# The model description and its fingerprint: the defaults' pinned, each open choice moving it.
+chainlab_test(model_description_test SOURCES model_description_test.cc LIBS chainlab_worker LABELS unit)
