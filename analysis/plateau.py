@@ -170,13 +170,16 @@ def phases(children):
 TOPPLED_DEG = 45.0  # a target tilted further than this at some step lies on its side (or is falling)
 
 
-def grips(children):
+def grips(children, tilt="target_tilt_before_grip"):
     """[(group, children, succeeded, their own highest lift, the forced lift's highest, forced lifts that
-    succeed)] of the children that grip, by whether they toppled the target: the forced lift (`chainlab
-    children --forced-lift`) swings each grip to the top of the claw's range with the pincers closed."""
+    succeed)] of the children that grip, by whether the target was toppled: by default as measured up
+    to the first grip (`target_tilt_before_grip`: the target the grip found), or with
+    tilt="target_tilt" over the whole evaluation (which counts every real lift as a topple: a full
+    swing turns a gripped target by about 105 degrees). The forced lift (`chainlab children
+    --forced-lift`) swings each grip to the top of the claw's range with the pincers closed."""
     rows = []
-    for name, keep in (("target toppled (> 45 degrees)", lambda c: c["target_tilt"] > TOPPLED_DEG),
-                       ("target upright", lambda c: c["target_tilt"] <= TOPPLED_DEG)):
+    for name, keep in (("target toppled (> 45 degrees)", lambda c: c[tilt] > TOPPLED_DEG),
+                       ("target upright", lambda c: c[tilt] <= TOPPLED_DEG)):
         group = [c for c in children if c["grip_steps"] > 0 and keep(c)]
         forced = [c["forced_lift"] for c in group if "forced_lift" in c]
         rows.append((name, len(group), sum(bool(c["success"]) for c in group),
@@ -212,12 +215,19 @@ def children_section(out_dir, run_id, children, said):
              "| phase | children | share |", "|---|---|---|"]
     for name, k, share in phases(children):
         lines.append(f"| {name} | {k} | {100 * share:.1f}% |")
-    lines += ["", "The children that grip, by what happened to the target, and the same grips lifted fully (the "
-              "pincers closed and the claw base swung to the top of its range from the first grip: "
-              "`--forced-lift`):", "", "<!-- table: grips -->",
-              "| grips | children | succeed | their highest D_back | forced lift: highest D_back | forced lift: "
+    header = ["| grips | children | succeed | their highest D_back | forced lift: highest D_back | forced lift: "
               "succeed |", "|---|---|---|---|---|---|"]
+    lines += ["", "The children that grip, by whether the target was toppled when they first gripped it (its "
+              "tilt up to that step), and the same grips lifted fully (the pincers closed and the claw base "
+              "swung to the top of its range from the first grip: `--forced-lift`):", "", "<!-- table: grips -->"]
+    lines += header
     for name, k, ok, own, forced, forced_ok in grips(children):
+        lines.append(f"| {name} | {k} | {ok} | {own:.4f} | {forced:.4f} | {forced_ok} |")
+    lines += ["", "The same grips split by the target's tilt over the whole evaluation (the lift included: every "
+              "real lift turns the target past 45 degrees, so this measure counts a lifted upright target as "
+              "toppled):", "", "<!-- table: grips_whole -->"]
+    lines += header
+    for name, k, ok, own, forced, forced_ok in grips(children, tilt="target_tilt"):
         lines.append(f"| {name} | {k} | {ok} | {own:.4f} | {forced:.4f} | {forced_ok} |")
     gripping = [c for c in children if c["grip_steps"] > 0]
     if gripping:

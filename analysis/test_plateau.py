@@ -108,6 +108,20 @@ class PlateauOfARealRun(unittest.TestCase):
             self.assertGreaterEqual(c["forced_lift"]["grip_steps"], 1)
         self.assertEqual(sum(int(r[5]) for r in grips.values()), sum(bool(c["forced_lift"]["success"]) for c in gripping))
         self.assertTrue(all("forced_lift" not in c for c in children if c["grip_steps"] == 0))
+        # The target before the grip: up to the first grip, never more than over the whole evaluation;
+        # at the grip only for a child that grips.
+        for c in children:
+            self.assertLessEqual(c["target_tilt_before_grip"], c["target_tilt"] + 1e-9)
+            self.assertLessEqual(c["target_moved_before_grip"], c["target_moved"] + 1e-12)
+            self.assertEqual(c["target_tilt_at_grip"] is None, c["grip_steps"] == 0)
+            if c["target_tilt_at_grip"] is not None:
+                self.assertLessEqual(c["target_tilt_at_grip"], c["target_tilt_before_grip"] + 1e-9)
+        whole = {r[0]: r for r in self.tables["grips_whole"]}
+        self.assertEqual(sum(int(r[1]) for r in whole.values()), len(gripping))
+        self.assertEqual(int(grips["target toppled (> 45 degrees)"][1]),
+                         sum(c["target_tilt_before_grip"] > plateau.TOPPLED_DEG for c in gripping))
+        self.assertEqual(int(whole["target toppled (> 45 degrees)"][1]),
+                         sum(c["target_tilt"] > plateau.TOPPLED_DEG for c in gripping))
         rows = {r[0]: int(r[1]) for r in self.tables["children"]}
         self.assertEqual(rows["grip (both tips on the target)"], sum(c["grip_steps"] > 0 for c in children))
         self.assertEqual(rows["stopped early"], sum(bool(c["early_stopped"]) for c in children))

@@ -59,6 +59,11 @@ nlohmann::json Measure(const Trace& trace, const EvaluationResult& r) {
   int grip_steps = 0, touch_steps = 0, first_grip = -1, max_back_step = -1;
   double max_back_gripping = 0, max_back = 0, max_reach = 0, target_moved = 0, target_tilt = 0, body_tilt = 0;
   double walked_before_grip = 0, claw_at_max_back = 0, body_tilt_at_max_back = 0;
+  // The target up to the first step both tips touch it (that step included): whether the grip found
+  // it standing. A full swing of a gripped target turns it by about 105 degrees, so its tilt over the
+  // whole evaluation cannot tell a toppled target gripped from an upright one lifted.
+  double tilt_before_grip = 0, moved_before_grip = 0;
+  std::optional<double> tilt_at_grip, moved_at_grip;
   const BodyPose& target0 = trace.rows.front().poses.back();
   const BodyPose& body0 = trace.rows.front().poses.front();
   for (const Trace::Row& row : trace.rows) {
@@ -73,11 +78,18 @@ nlohmann::json Measure(const Trace& trace, const EvaluationResult& r) {
                                                      target.position[1] - target0.position[1]));
     target_tilt = std::max(target_tilt, TiltDegrees(target));
     body_tilt = std::max(body_tilt, TiltDegrees(body));
+    const double moved = std::hypot(target.position[0] - target0.position[0], target.position[1] - target0.position[1]);
+    if (first_grip < 0) {
+      tilt_before_grip = std::max(tilt_before_grip, TiltDegrees(target));
+      moved_before_grip = std::max(moved_before_grip, moved);
+    }
     if (!gripping) continue;
     ++grip_steps;
     if (first_grip < 0) {
       first_grip = row.step;
       walked_before_grip = body.position[0] - body0.position[0];
+      tilt_at_grip = TiltDegrees(target);
+      moved_at_grip = moved;
     }
     if (s[kDistanceBack] > max_back_gripping) {
       max_back_gripping = s[kDistanceBack];
@@ -103,6 +115,10 @@ nlohmann::json Measure(const Trace& trace, const EvaluationResult& r) {
           {"max_back", max_back},
           {"target_moved", target_moved},
           {"target_tilt", target_tilt},
+          {"target_tilt_before_grip", tilt_before_grip},
+          {"target_moved_before_grip", moved_before_grip},
+          {"target_tilt_at_grip", tilt_at_grip ? nlohmann::json(*tilt_at_grip) : nlohmann::json(nullptr)},
+          {"target_moved_at_grip", moved_at_grip ? nlohmann::json(*moved_at_grip) : nlohmann::json(nullptr)},
           {"body_tilt", body_tilt},
           {"displacement", r.displacement}};
 }
@@ -124,9 +140,11 @@ int Children(const ChildrenOptions& o) {
   }
   const RunState& state = c.runs[static_cast<std::size_t>(o.run)];
   if (state.lineage_length == 0) return Fail("children", "run " + std::to_string(o.run) + " has no parent yet");
+  const CampaignConfig variant = VariantConfig(c.config, state.variant);  // the run's rules, model and mutation
   EvaluationInput base;
   base.morphology = state.morphology;
-  base.rules = c.config.rules;
+  base.rules = variant.rules;
+  base.model = variant.model;
   std::int64_t generation = state.generation;
   std::int64_t ordinal = state.evaluations;  // the ODE seeds of the run's next evaluations
   Genome parent = state.parent;
@@ -152,8 +170,8 @@ int Children(const ChildrenOptions& o) {
   double best = 0;
   for (int i = 1; i <= o.count; ++i) {
     EvaluationInput input = base;
-    input.genome = ChildOfGeneration(c.config.seed, state.seed_key(), generation + i, parent, c.config.rules.ranges,
-                                     c.config.expected_replacements)
+    input.genome = ChildOfGeneration(c.config.seed, state.seed_key(), generation + i, parent, variant.rules.ranges,
+                                     variant.expected_replacements)
                        .child;
     input.seed = EvaluationSeed(c.config.seed, state.seed_key(), ordinal >= 0 ? ordinal + i - 1 : generation + i);
     Trace trace;
@@ -169,8 +187,9 @@ int Children(const ChildrenOptions& o) {
       Trace forced;
       SimulationOptions forced_sim;
       forced_sim.trace = &forced;
-      const EvaluationResult f = Simulate(input.morphology, input.rules.layout, *lift, input.target_distance,
-                                          input.steps, input.seed, input.rules.touch, forced_sim);
+      const RobotModel robot = BuildRobotModel(input.morphology, input.model);
+      const EvaluationResult f = Simulate(robot, input.rules.layout, *lift, input.target_distance, input.steps,
+                                          input.seed, input.rules.touch, forced_sim);
       const nlohmann::json m = Measure(forced, f);
       j["forced_lift"] = {{"success", f.success},
                           {"fitness", f.fitness},
