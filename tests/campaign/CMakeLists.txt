@@ -5,4 +5,5 @@ chainlab_test(hill_climber_test SOURCES hill_climber_test.cc LIBS chainlab_campa
 chainlab_test(hill_climber_budget_test SOURCES hill_climber_budget_test.cc LIBS chainlab_campaign LABELS unit)
 chainlab_test(campaign_growth_test SOURCES growth_test.cc LIBS chainlab_campaign LABELS unit)
 chainlab_test(open_choices_test SOURCES open_choices_test.cc LIBS chainlab_campaign LABELS unit)
-target_compile_definitions(open_choices_test PRIVATE CHAINLAB_MODEL_DOC="${PROJECT_SOURCE_DIR}/docs/model.md")
+target_compile_definitions(open_choices_test PRIVATE CHAINLAB_MODEL_DOC="${PROJECT_SOURCE_DIR}/docs/model.md"
+                                                     CHAINLAB_CONFIG_DOC="${PROJECT_SOURCE_DIR}/docs/config.md")

@@ -73,19 +73,25 @@ TEST(ChoiceValue, TextReadsBackAsTheSameValue) {
   EXPECT_FALSE(ParseChoiceValue("1.2.3").ok());
 }
 
-TEST(OpenChoices, DocsModelMdHoldsTheRegistrysTable) {
-  std::ifstream in(CHAINLAB_MODEL_DOC);
-  ASSERT_TRUE(in) << CHAINLAB_MODEL_DOC;
+// Checks that the Markdown file `path` holds the registry's table between the markers.
+void ExpectTheRegistrysTable(const std::string& path) {
+  std::ifstream in(path);
+  ASSERT_TRUE(in) << path;
   std::stringstream text;
   text << in.rdbuf();
   const std::string doc = text.str();
   const std::string begin = "<!-- open choices: `chainlab model --choices` writes this table -->\n";
   const std::string end = "<!-- end of the open choices -->";
   const std::size_t from = doc.find(begin), to = doc.find(end);
-  ASSERT_NE(from, std::string::npos) << "docs/model.md lacks the marker " << begin;
-  ASSERT_NE(to, std::string::npos) << "docs/model.md lacks the marker " << end;
+  ASSERT_NE(from, std::string::npos) << path << " lacks the marker " << begin;
+  ASSERT_NE(to, std::string::npos) << path << " lacks the marker " << end;
   EXPECT_EQ(doc.substr(from + begin.size(), to - from - begin.size()), OpenChoicesTable())
-      << "docs/model.md's table of the open choices is not the registry's: paste `chainlab model --choices`";
+      << path << "'s table of the open choices is not the registry's: paste `chainlab model --choices`";
+}
+
+TEST(OpenChoices, DocsModelMdAndConfigMdHoldTheRegistrysTable) {
+  ExpectTheRegistrysTable(CHAINLAB_MODEL_DOC);
+  ExpectTheRegistrysTable(CHAINLAB_CONFIG_DOC);
 }
 
 }  // namespace
