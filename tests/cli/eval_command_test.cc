@@ -49,6 +49,28 @@ TEST(EvalCommand, ScriptedLiftPrintsOneJsonObjectWithSuccess) {
   EXPECT_GE(j["cpu_seconds"].get<double>(), 0.0);
 }
 
+TEST(EvalCommand, SetGivesOneEvaluationAVariantsOpenChoices) {
+  const RunResult plain = RunChainlab({"eval", "--scripted", "lift", "--json"});
+  const RunResult moved = RunChainlab({"eval", "--scripted", "lift", "--json", "--set", "model.back_sensor_x=0.9"});
+  ASSERT_EQ(plain.code(), 0) << plain.err;
+  ASSERT_EQ(moved.code(), 0) << moved.err;
+  const nlohmann::json a = nlohmann::json::parse(plain.out), b = nlohmann::json::parse(moved.out);
+  EXPECT_LT(b["fitness"].get<double>(), a["fitness"].get<double>()) << "the back sensor further back reads less";
+  EXPECT_NE(a["model_fingerprint"], b["model_fingerprint"]);
+  ASSERT_TRUE(InitOde().ok());
+  ModelParameters m;
+  m.back_sensor_x = 0.9;
+  auto controller = MakeScriptedController(ScriptedBehaviour::kLift, Morphology::kQuadruped, NeuronLayout::kStandard);
+  EXPECT_EQ(b["fitness"].get<double>(),
+            Simulate(BuildRobotModel(Morphology::kQuadruped, m), NeuronLayout::kStandard, *controller, 0.0, 400, 0,
+                     TouchRule::kTargetOnly)
+                .fitness);
+  ExpectBadInput(RunChainlab({"eval", "--scripted", "lift", "--set", "model.back_sensor_x=9"}), "model.back_sensor_x");
+  ExpectBadInput(RunChainlab({"eval", "--scripted", "lift", "--set", "rules.layout=compact"}), "rules.layout");
+  ExpectBadInput(RunChainlab({"eval", "--scripted", "lift", "--set", "model.nothing=1"}), "model.nothing");
+  ExpectBadInput(RunChainlab({"eval", "--scripted", "lift", "--variant", "x"}), "--variant and --db");
+}
+
 TEST(EvalCommand, ScriptedLiftMatchesInProcessSimulation) {
   const RunResult r = RunChainlab({"eval", "--scripted", "lift", "--json", "--morphology", "hexapod"});
   ASSERT_EQ(r.code(), 0) << r.err;
