@@ -209,7 +209,9 @@ TEST_F(HostileWorkerTest, AbsurdCpuSecondsCannotEndACpuBudgetRun) {
   std::string config = SmallConfig();
   const std::string steps_budget = "unit = \"steps\"\nper_run = 8000\n";
   ASSERT_NE(config.find(steps_budget), std::string::npos);
-  config.replace(config.find(steps_budget), steps_budget.size(), "unit = \"cpu_seconds\"\nper_run = 1.5\n");
+  // 3 CPU s per run: long enough that the liar, started after the honest worker, joins before the end
+  // even on a loaded machine (at 1.5 s it once got no result in before the campaign ended).
+  config.replace(config.find(steps_budget), steps_budget.size(), "unit = \"cpu_seconds\"\nper_run = 3.0\n");
   WriteFile(config_, config);
   Process master = StartMaster(db, "adopted");
   Process honest = StartHonest();
