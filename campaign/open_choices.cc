@@ -230,6 +230,21 @@ Status ApplyChoice(CampaignConfig& config, std::string_view name, const ChoiceVa
   return Status::Ok();
 }
 
+Status ApplyModelSetting(CampaignConfig& config, std::string_view setting) {
+  const std::string text(setting);
+  const std::size_t eq = text.find('=');
+  if (eq == std::string::npos) return Status::InvalidArgument("--set " + text + ": expected NAME=VALUE");
+  const std::string name = text.substr(0, eq);
+  if (name.rfind("model.", 0) != 0) {
+    return Status::InvalidArgument("--set " + name + ": only the model's choices (model.*) are set so; the rules "
+                                   "have flags of their own (chainlab eval --integrator, --touch, --wide-bias)");
+  }
+  auto value = ParseChoiceValue(text.substr(eq + 1));
+  if (!value.ok()) return Status::InvalidArgument("--set " + name + ": " + value.status().message());
+  if (Status s = ApplyChoice(config, name, value.value()); !s.ok()) return Status::InvalidArgument("--set " + s.message());
+  return Status::Ok();
+}
+
 std::string OpenChoicesTable() {
   const CampaignConfig defaults;
   std::string out = "| key | unit | default | a variant may set | why it is open |\n|---|---|---|---|---|\n";

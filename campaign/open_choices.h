@@ -43,6 +43,10 @@ const OpenChoice* FindOpenChoice(std::string_view name);
 // is not refused by name (it may still be unknown: FindOpenChoice).
 std::optional<std::string_view> RefusedChoice(std::string_view name);
 
+// Applies one `--set NAME=VALUE` (`chainlab eval`, `chainlab model`) to `config`: only the model's
+// choices (model.*) are set so; an error naming the setting and the problem otherwise.
+Status ApplyModelSetting(CampaignConfig& config, std::string_view setting);
+
 // Every open choice as a Markdown table (key, unit, default, what a variant may set, why it is
 // open): docs/model.md holds it between its "open choices" markers, and a test checks it is this.
 std::string OpenChoicesTable();

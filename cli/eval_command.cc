@@ -66,16 +66,7 @@ Result<ModelParameters> ChosenModel(const EvalOptions& o) {
     chosen = VariantConfig(c, found);
   }
   for (const std::string& set : o.sets) {
-    const std::size_t eq = set.find('=');
-    if (eq == std::string::npos) return Status::InvalidArgument("--set " + set + ": expected NAME=VALUE");
-    const std::string name = set.substr(0, eq);
-    if (name.rfind("model.", 0) != 0) {
-      return Status::InvalidArgument("--set " + name + ": only the model's choices (model.*) are set so; the rules "
-                                     "have flags of their own (--integrator, --touch, --wide-bias)");
-    }
-    auto value = ParseChoiceValue(set.substr(eq + 1));
-    if (!value.ok()) return Status::InvalidArgument("--set " + name + ": " + value.status().message());
-    if (Status s = ApplyChoice(chosen, name, value.value()); !s.ok()) return Status::InvalidArgument("--set " + s.message());
+    if (Status s = ApplyModelSetting(chosen, set); !s.ok()) return s;
   }
   return chosen.model;
 }

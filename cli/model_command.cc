@@ -35,12 +35,8 @@ void AddModelCommand(CLI::App& app, int* exit_code) {
     }
     CampaignConfig chosen;
     for (const std::string& set : *sets) {
-      const std::size_t eq = set.find('=');
-      auto value = eq == std::string::npos ? Result<ChoiceValue>(Status::InvalidArgument("expected NAME=VALUE"))
-                                           : ParseChoiceValue(set.substr(eq + 1));
-      Status s = value.ok() ? ApplyChoice(chosen, set.substr(0, eq), value.value()) : value.status();
-      if (!s.ok() || set.rfind("model.", 0) != 0) {
-        *exit_code = Fail("model", "--set " + set + ": " + (s.ok() ? "only model.* choices" : s.message()));
+      if (Status s = ApplyModelSetting(chosen, set); !s.ok()) {
+        *exit_code = Fail("model", s.message());
         return;
       }
     }
