@@ -32,6 +32,7 @@
 #include "worker/ode_runtime.h"
 #include "worker/scripted.h"
 #include "worker/sensors.h"
+#include "worker/trace_measures.h"
 
 namespace chainlab {
 namespace {
@@ -44,84 +45,6 @@ struct ChildrenOptions {
   std::string out;
   bool forced_lift = false;
 };
-
-constexpr double kRadiansToDegrees = 57.29577951308232;
-
-// The angle (degrees) between a body's z axis and the world's vertical, from its ODE quaternion.
-double TiltDegrees(const BodyPose& pose) {
-  const double x = pose.quaternion[1], y = pose.quaternion[2];
-  const double up = std::clamp(1.0 - 2.0 * (x * x + y * y), -1.0, 1.0);
-  return std::acos(up) * kRadiansToDegrees;
-}
-
-// What one child's trace shows (the JSON of one child; docs in analysis/plateau.py).
-nlohmann::json Measure(const Trace& trace, const EvaluationResult& r) {
-  int grip_steps = 0, touch_steps = 0, first_grip = -1, max_back_step = -1;
-  double max_back_gripping = 0, max_back = 0, max_reach = 0, target_moved = 0, target_tilt = 0, body_tilt = 0;
-  double walked_before_grip = 0, claw_at_max_back = 0, body_tilt_at_max_back = 0;
-  // The target up to the first step both tips touch it (that step included): whether the grip found
-  // it standing. A full swing of a gripped target turns it by about 105 degrees, so its tilt over the
-  // whole evaluation cannot tell a toppled target gripped from an upright one lifted.
-  double tilt_before_grip = 0, moved_before_grip = 0;
-  std::optional<double> tilt_at_grip, moved_at_grip;
-  const BodyPose& target0 = trace.rows.front().poses.back();
-  const BodyPose& body0 = trace.rows.front().poses.front();
-  for (const Trace::Row& row : trace.rows) {
-    const SensorValues& s = row.sensors;
-    const BodyPose& target = row.poses.back();
-    const BodyPose& body = row.poses.front();
-    const bool gripping = s[kTouchLeft] > 0.5 && s[kTouchRight] > 0.5;
-    touch_steps += s[kTouchLeft] > 0.5 || s[kTouchRight] > 0.5;
-    max_reach = std::max(max_reach, std::max(s[kDistanceLeft], s[kDistanceRight]));
-    max_back = std::max(max_back, s[kDistanceBack]);
-    target_moved = std::max(target_moved, std::hypot(target.position[0] - target0.position[0],
-                                                     target.position[1] - target0.position[1]));
-    target_tilt = std::max(target_tilt, TiltDegrees(target));
-    body_tilt = std::max(body_tilt, TiltDegrees(body));
-    const double moved = std::hypot(target.position[0] - target0.position[0], target.position[1] - target0.position[1]);
-    if (first_grip < 0) {
-      tilt_before_grip = std::max(tilt_before_grip, TiltDegrees(target));
-      moved_before_grip = std::max(moved_before_grip, moved);
-    }
-    if (!gripping) continue;
-    ++grip_steps;
-    if (first_grip < 0) {
-      first_grip = row.step;
-      walked_before_grip = body.position[0] - body0.position[0];
-      tilt_at_grip = TiltDegrees(target);
-      moved_at_grip = moved;
-    }
-    if (s[kDistanceBack] > max_back_gripping) {
-      max_back_gripping = s[kDistanceBack];
-      max_back_step = row.step;
-      claw_at_max_back = s[kClawRotation];
-      body_tilt_at_max_back = TiltDegrees(body);
-    }
-  }
-  return {{"fitness", r.fitness},
-          {"success", r.success},
-          {"steps", r.steps_simulated},
-          {"early_stopped", r.early_stopped},
-          {"exploded", r.exploded},
-          {"max_reach", max_reach},
-          {"touch_steps", touch_steps},
-          {"grip_steps", grip_steps},
-          {"first_grip_step", first_grip},
-          {"walked_before_grip", walked_before_grip},
-          {"max_back_gripping", max_back_gripping},
-          {"max_back_step", max_back_step},
-          {"claw_at_max_back", claw_at_max_back},
-          {"body_tilt_at_max_back", body_tilt_at_max_back},
-          {"max_back", max_back},
-          {"target_moved", target_moved},
-          {"target_tilt", target_tilt},
-          {"target_tilt_before_grip", tilt_before_grip},
-          {"target_moved_before_grip", moved_before_grip},
-          {"target_tilt_at_grip", tilt_at_grip ? nlohmann::json(*tilt_at_grip) : nlohmann::json(nullptr)},
-          {"target_moved_at_grip", moved_at_grip ? nlohmann::json(*moved_at_grip) : nlohmann::json(nullptr)},
-          {"body_tilt", body_tilt},
-          {"displacement", r.displacement}};
-}
 
 int Children(const ChildrenOptions& o) {
   if (Status ode = InitOde(); !ode.ok()) return Fail("children", ode.message());
@@ -179,7 +102,7 @@ int Children(const ChildrenOptions& o) {
     sim.trace = &trace;
     auto evaluated = Evaluate(input, sim);
     if (!evaluated.ok()) return Fail("children", evaluated.status().message());
-    nlohmann::json j = Measure(trace, evaluated.value());
+    nlohmann::json j = MeasureTrace(trace, evaluated.value());
     j["generation"] = generation + i;
     if (o.forced_lift && j["grip_steps"].get<int>() > 0) {  // the same child, lifted once it grips
       CtrnnController network(input.genome, input.rules.integrator);
@@ -190,7 +113,7 @@ int Children(const ChildrenOptions& o) {
       const RobotModel robot = BuildRobotModel(input.morphology, input.model);
       const EvaluationResult f = Simulate(robot, input.rules.layout, *lift, input.target_distance, input.steps,
                                           input.seed, input.rules.touch, forced_sim);
-      const nlohmann::json m = Measure(forced, f);
+      const nlohmann::json m = MeasureTrace(forced, f);
       j["forced_lift"] = {{"success", f.success},
                           {"fitness", f.fitness},
                           {"max_back_gripping", m["max_back_gripping"]},

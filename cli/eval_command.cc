@@ -1,4 +1,5 @@
-// `chainlab eval`: one controller (a genome file, a random genome, or the scripted lift or walk)
+// `chainlab eval`: one controller (a genome file, a random genome, or the scripted lift, walk or Fig. 1
+// manoeuvre)
 // in the simulated world, printed as a summary or one JSON object (README: every flag and key).
 // Bad input exits 2 with a message naming the problem.
 
@@ -20,6 +21,8 @@
 #include "worker/model_description.h"
 #include "worker/ode_runtime.h"
 #include "worker/scripted.h"
+#include "worker/scripted_fig1.h"
+#include "worker/trace_measures.h"
 
 namespace chainlab {
 namespace {
@@ -42,7 +45,12 @@ struct EvalOptions {
   std::string db;                 // with `variant`: take a campaign variant's open choices
   std::string variant;
   std::vector<std::string> sets;  // NAME=VALUE: an open choice (campaign/open_choices.h)
+  std::vector<std::string> probe;  // NAME=VALUE: a parameter of the Fig. 1 probe (worker/scripted_fig1.h)
 };
+
+// The scripted Fig. 1 manoeuvre's steps when --steps is not given: 15 s, time to walk 3 m (about 750 steps),
+// lower the claw, grip and lift.
+constexpr int kFig1DefaultSteps = 3000;
 
 // The model's open choices for this evaluation: the defaults, a campaign variant's (--db, --variant),
 // then each --set NAME=VALUE of a model.* choice on top. Errors name the variant or the key.
@@ -96,7 +104,8 @@ void PrintHuman(const std::string& what, const EvalOptions& o, int steps, std::s
 int Run(const EvalOptions& o) {
   if (Status ode = InitOde(); !ode.ok()) return FailEval(ode.message());
   const int sources = !o.genome_file.empty() + o.random_seed.has_value() + !o.scripted.empty();
-  if (sources != 1) return FailEval("give exactly one of --genome FILE, --seed N, --scripted lift|walk");
+  if (sources != 1) return FailEval("give exactly one of --genome FILE, --seed N, --scripted lift|walk|fig1");
+  if (!o.probe.empty() && o.scripted != "fig1") return FailEval("--probe goes with --scripted fig1");
 
   auto morphology = ParseMorphology(o.morphology);
   if (!morphology.ok()) return FailEval(morphology.status().message());
@@ -127,9 +136,29 @@ int Run(const EvalOptions& o) {
   std::string what;
   EvaluationResult result;
   int steps = 0;
-  if (!o.scripted.empty()) {
+  nlohmann::json probe;  // --scripted fig1: its parameters, where it stopped, and the trace's measures
+  if (o.scripted == "fig1") {
+    Fig1Parameters parameters;
+    for (const std::string& p : o.probe) {
+      if (Status s = SetFig1Parameter(parameters, p); !s.ok()) return FailEval(s.message());
+    }
+    steps = o.steps.value_or(kFig1DefaultSteps);
+    if (steps < 1) return FailEval("--steps must be >= 1, got " + std::to_string(steps));
+    if (!std::isfinite(o.distance) || o.distance < 0) return FailEval("--distance must be >= 0");
+    Fig1Controller controller(input.morphology, input.rules.layout, parameters);
+    what = "scripted fig1";
+    Trace probe_trace;
+    SimulationOptions probe_sim = sim;
+    if (probe_sim.trace == nullptr) probe_sim.trace = &probe_trace;
+    const RobotModel robot = BuildRobotModel(input.morphology, input.model);
+    result = Simulate(robot, input.rules.layout, controller, o.distance, steps, o.ode_seed, input.rules.touch, probe_sim);
+    probe = {{"parameters", DescribeFig1Parameters(parameters)},
+             {"stop_step", controller.stop_step()},
+             {"final_phase", std::string(Fig1PhaseName(controller.phase()))},
+             {"measures", MeasureTrace(*probe_sim.trace, result)}};
+  } else if (!o.scripted.empty()) {
     auto behaviour = ParseScriptedBehaviour(o.scripted);
-    if (!behaviour.ok()) return FailEval(behaviour.status().message());
+    if (!behaviour.ok()) return FailEval("unknown scripted controller '" + o.scripted + "' (expected lift, walk or fig1)");
     steps = o.steps.value_or(DefaultScriptedSteps(behaviour.value()));
     if (steps < 1) return FailEval("--steps must be >= 1, got " + std::to_string(steps));
     if (!std::isfinite(o.distance) || o.distance < 0) return FailEval("--distance must be >= 0");
@@ -187,9 +216,21 @@ int Run(const EvalOptions& o) {
         {"ode_messages", result.ode_messages},
         {"model_fingerprint", ModelFingerprint(input.model)},
     };
+    if (!probe.is_null()) j["probe"] = probe;
     std::cout << j.dump() << "\n";
   } else {
     PrintHuman(what, o, steps, shape.size(), result);
+    if (!probe.is_null()) {
+      const nlohmann::json& m = probe["measures"];
+      std::printf("  probe         %s\n", probe["parameters"].get<std::string>().c_str());
+      std::printf("  walk stopped  at step %d (phase at the end: %s)\n", probe["stop_step"].get<int>(),
+                  probe["final_phase"].get<std::string>().c_str());
+      std::printf("  first grip    step %d, target tilt before it %.1f deg, moved %.3f m\n",
+                  m["first_grip_step"].get<int>(), m["target_tilt_before_grip"].get<double>(),
+                  m["target_moved_before_grip"].get<double>());
+      std::printf("  lift          max D_back while gripping %.4f (margin %+.4f)\n",
+                  m["max_back_gripping"].get<double>(), m["max_back_gripping"].get<double>() - kSuccessBackDistance);
+    }
   }
   return 0;
 }
@@ -201,7 +242,8 @@ void AddEvalCommand(CLI::App& app, int* exit_code) {
   CLI::App* eval = app.add_subcommand("eval", "Evaluate one controller in the simulated world");
   eval->add_option("--genome", options->genome_file, "Genome file (docs/genome-format.md)");
   eval->add_option("--seed", options->random_seed, "Evaluate a random genome drawn with this seed");
-  eval->add_option("--scripted", options->scripted, "Scripted controller: lift or walk");
+  eval->add_option("--scripted", options->scripted, "Scripted controller: lift, walk or fig1 (the Fig. 1 probe)");
+  eval->add_option("--probe", options->probe, "NAME=VALUE: a parameter of the fig1 probe (repeatable)");
   eval->add_option("--morphology", options->morphology, "quadruped or hexapod")->capture_default_str();
   eval->add_option("--layout", options->layout, "Neuron layout: standard (11/15) or compact (10/14)")
       ->capture_default_str();

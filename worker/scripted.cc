@@ -1,28 +1,15 @@
 #include "worker/scripted.h"
 
-#include <cmath>
-#include <numbers>
 #include <string>
 #include <vector>
+
+#include "worker/scripted_parts.h"
 
 namespace chainlab {
 namespace {
 
-// Neuron indices of a layout (see motors.h).
-struct Neurons {
-  int legs;  // leg neurons 0 .. legs-1: hip, knee per leg, front to back, left before right
-  int claw_base;
-  int arms;
-  int tips;
-  Neurons(Morphology m, NeuronLayout layout)
-      : legs(LegCount(m) * kMotorsPerLeg),
-        claw_base(legs),
-        arms(legs + 1),
-        tips(layout == NeuronLayout::kStandard ? legs + 2 : legs + 1) {}
-};
-
-// The output that holds a joint of range [lo, hi] at angle 0.
-double HoldAtZero(double lo, double hi) { return -lo / (hi - lo); }
+using scripted::HoldAtZero;
+using scripted::Neurons;
 
 // Grip, then swing the claw base to the top of its range.
 class ScriptedLift : public Controller {
@@ -42,28 +29,12 @@ class ScriptedLift : public Controller {
   Neurons n_;
 };
 
-// An open-loop sinusoidal gait; each knee follows its hip with a lag. The quadruped trots
-// (diagonal legs in phase); the hexapod moves its legs in rows, left and right together, the middle
-// row half a cycle from the front and back rows. The claw is raised out of the way. The numbers
-// come from a grid search over frequency, knee lag and phase pattern (docs/model.md).
+// The open-loop gait (scripted_parts.h) over the legs' whole range, the claw raised out of the way.
 class ScriptedWalk : public Controller {
  public:
-  ScriptedWalk(Morphology m, NeuronLayout layout) : n_(m, layout) {
-    const bool quadruped = m == Morphology::kQuadruped;
-    frequency_ = 1.0;                                                     // Hz
-    knee_lag_ = quadruped ? std::numbers::pi / 4 : std::numbers::pi / 2;  // radians
-    for (int leg = 0; leg < LegCount(m); ++leg) {
-      const int row = leg / 2, side = leg % 2;  // rows front to back; left, right
-      phase_.push_back((quadruped ? (row + side) % 2 : row % 2) * std::numbers::pi);
-    }
-  }
+  ScriptedWalk(Morphology m, NeuronLayout layout) : n_(m, layout), gait_(m, 1.0) {}
   void Act(int step, const SensorValues&, double dt, std::span<double> o) override {
-    const double t = step * dt;
-    for (std::size_t leg = 0; leg < phase_.size(); ++leg) {
-      const double a = 2 * std::numbers::pi * frequency_ * t + phase_[leg];
-      o[2 * leg] = 0.5 + 0.5 * std::sin(a);                  // hip, over its whole range
-      o[2 * leg + 1] = 0.5 + 0.5 * std::sin(a - knee_lag_);  // knee
-    }
+    gait_.LegOutputs(step * dt, 1.0, 1.0, o);
     o[n_.claw_base] = 1.0;
     o[n_.arms] = 1.0;
     o[n_.tips] = 1.0;
@@ -71,9 +42,7 @@ class ScriptedWalk : public Controller {
 
  private:
   Neurons n_;
-  double frequency_;
-  double knee_lag_;
-  std::vector<double> phase_;
+  scripted::OpenLoopGait gait_;
 };
 
 // MakeLiftOnceGripped (scripted.h).
@@ -109,7 +78,7 @@ std::unique_ptr<Controller> MakeLiftOnceGripped(Controller& inner, Morphology mo
 Result<ScriptedBehaviour> ParseScriptedBehaviour(std::string_view name) {
   if (name == "lift") return ScriptedBehaviour::kLift;
   if (name == "walk") return ScriptedBehaviour::kWalk;
-  return Status::InvalidArgument("unknown scripted controller '" + std::string(name) + "' (expected lift or walk)");
+  return Status::InvalidArgument("unknown scripted controller '" + std::string(name) + "' (expected lift or walk; fig1 is scripted_fig1.h's)");
 }
 
 std::string_view ScriptedBehaviourName(ScriptedBehaviour behaviour) {

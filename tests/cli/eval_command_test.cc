@@ -49,6 +49,28 @@ TEST(EvalCommand, ScriptedLiftPrintsOneJsonObjectWithSuccess) {
   EXPECT_GE(j["cpu_seconds"].get<double>(), 0.0);
 }
 
+TEST(EvalCommand, ScriptedFig1TakesProbeParametersAndReportsWhereItStoppedAndGripped) {
+  const RunResult r = RunChainlab({"eval", "--scripted", "fig1", "--distance", "2.8", "--probe", "near=0.62",
+                                   "--probe", "lower_steps=300", "--json"});
+  ASSERT_EQ(r.code(), 0) << r.err;
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["controller"], "scripted fig1");
+  EXPECT_EQ(j["steps_requested"], 3000);
+  EXPECT_EQ(j["success"], true);
+  const nlohmann::json& probe = j["probe"];
+  EXPECT_NE(probe["parameters"].get<std::string>().find("near=0.62"), std::string::npos);
+  EXPECT_NE(probe["parameters"].get<std::string>().find("lower_steps=300"), std::string::npos);
+  EXPECT_EQ(probe["final_phase"], "swing");
+  EXPECT_GT(probe["measures"]["first_grip_step"].get<int>(), probe["stop_step"].get<int>());
+  EXPECT_LT(probe["measures"]["target_tilt_before_grip"].get<double>(), 5.0);
+}
+
+TEST(EvalCommand, ProbeParametersAreRefusedByNameAndOnlyGoWithFig1) {
+  ExpectBadInput(RunChainlab({"eval", "--scripted", "lift", "--probe", "near=0.6"}), "--probe goes with --scripted fig1");
+  ExpectBadInput(RunChainlab({"eval", "--scripted", "fig1", "--probe", "neer=0.6"}), "neer");
+  ExpectBadInput(RunChainlab({"eval", "--scripted", "fig1", "--probe", "near=2"}), "near");
+}
+
 TEST(EvalCommand, SetGivesOneEvaluationAVariantsOpenChoices) {
   const RunResult plain = RunChainlab({"eval", "--scripted", "lift", "--json"});
   const RunResult moved = RunChainlab({"eval", "--scripted", "lift", "--json", "--set", "model.back_sensor_x=0.9"});

@@ -6,6 +6,7 @@ chainlab_test(robot_world_test SOURCES robot_world_test.cc LIBS chainlab_worker 
 chainlab_test(evaluate_test SOURCES evaluate_test.cc LIBS chainlab_worker LABELS integration)
 target_link_libraries(evaluate_test PRIVATE nlohmann_json::nlohmann_json)
 chainlab_test(scripted_test SOURCES scripted_test.cc LIBS chainlab_worker LABELS integration)
+chainlab_test(scripted_fig1_test SOURCES scripted_fig1_test.cc LIBS chainlab_worker LABELS integration)
 chainlab_test(null_evaluator_test SOURCES null_evaluator_test.cc LIBS chainlab_worker LABELS unit)
 
 # Thousands of random-genome evaluations (~30 s): apart from evaluate_test, so that
