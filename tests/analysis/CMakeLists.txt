@@ -20,3 +20,8 @@ add_test(NAME analysis.plateau
          COMMAND ${DEBIAN_PYTHON} -m unittest discover -s ${PROJECT_SOURCE_DIR}/analysis -p test_plateau.py -v)
 set_tests_properties(analysis.plateau PROPERTIES LABELS "integration"
                      ENVIRONMENT "CHAINLAB_BINARY=$<TARGET_FILE:chainlab>")
+# analysis/fig1_probe.py (issue 28): the plan's outcome rule, the grid file, one real probe evaluation.
+add_test(NAME analysis.fig1_probe
+         COMMAND ${DEBIAN_PYTHON} -m unittest discover -s ${PROJECT_SOURCE_DIR}/analysis -p test_fig1_probe.py -v)
+set_tests_properties(analysis.fig1_probe PROPERTIES LABELS "integration"
+                     ENVIRONMENT "CHAINLAB_BINARY=$<TARGET_FILE:chainlab>")
