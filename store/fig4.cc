@@ -14,8 +14,16 @@ double RealOrNaN(const Statement& q, int column) { return q.IsNull(column) ? kNa
 
 }  // namespace
 
-Result<Fig4> ReadFig4(Database& db, int regimes, int trials) {
+Result<Fig4> ReadFig4(Database& db, int regimes, int trials, std::optional<int> variant) {
   if (Status s = db.Exec(kFig4Sql); !s.ok()) return Status::Internal("creating Fig. 4's views: " + s.message());
+  if (variant) {  // the figure of one variant's runs: fig4.sql's views read fig4_runs
+    const std::string only =
+        "DROP VIEW temp.fig4_runs; CREATE TEMP VIEW fig4_runs AS SELECT * FROM runs WHERE variant = " +
+        std::to_string(*variant);
+    if (Status s = db.Exec(only); !s.ok()) {
+      return Status::Internal("restricting Fig. 4 to variant " + std::to_string(*variant) + ": " + s.message());
+    }
+  }
   {
     // A harden must belong to one of the runs.
     Statement q = db.Prepare(
@@ -53,6 +61,7 @@ Result<Fig4> ReadFig4(Database& db, int regimes, int trials) {
     for (int t = 0; t < trials; ++t) {
       Fig4Trial trial;
       trial.trial = t;
+      trial.variant = variant.value_or(0);
       trial.cells.assign(fig.labels.size(), Fig4Cell{kNaN, kNaN, 0, 0});
       groups.push_back(std::move(trial));
     }

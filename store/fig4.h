@@ -9,6 +9,7 @@
 // counts at a point only once it has spent that much.
 #pragma once
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -27,6 +28,7 @@ struct Fig4Cell {
 
 struct Fig4Trial {
   int trial = 0;
+  int variant = 0;              // the variant the figure was restricted to (0 for all runs)
   int runs = 0;                 // in the group
   std::vector<int> best_runs;   // best first
   std::vector<Fig4Cell> cells;  // one per label
@@ -43,8 +45,10 @@ struct Fig4 {
 // Fig. 4 of the campaign in `db`, whose config has `regimes` x `trials` groups (a group without
 // runs has no best runs and NaN cells; runs of a group outside them are left out). Creates
 // store/fig4.sql's TEMP views on `db` (allowed on a read-only connection) and reads them; call it
-// inside a read transaction for one consistent state. Errors: SQLite's, naming the view read, and
-// InvalidArgument for a harden of a run the runs table lacks (a damaged database).
-Result<Fig4> ReadFig4(Database& db, int regimes, int trials);
+// inside a read transaction for one consistent state. With `variant`, the figure of that variant's
+// runs alone (runs.variant, schema 6: fig4.sql's fig4_runs restricted to them), else of every run.
+// Errors: SQLite's, naming the view read, and InvalidArgument for a harden of a run the runs table
+// lacks (a damaged database).
+Result<Fig4> ReadFig4(Database& db, int regimes, int trials, std::optional<int> variant = std::nullopt);
 
 }  // namespace chainlab

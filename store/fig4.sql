@@ -16,12 +16,20 @@
 --   end, in the budget's unit ("0/18" ... "17/18"). A run counts at a point only once it has spent
 --   that much; its value there is its target distance after the last harden at or under that spend;
 -- - the end: each best run's current target distance (and how many of them are not done).
+--
+-- The runs it is made of are the view fig4_runs: every run. A reader may replace it by a subset of
+-- the runs table's rows (`chainlab dashboard` draws one variant's figure at a time:
+-- CREATE TEMP VIEW fig4_runs AS SELECT * FROM runs WHERE variant = V, after this file).
 
 DROP VIEW IF EXISTS temp.fig4_cells;
 DROP VIEW IF EXISTS temp.fig4_values;
 DROP VIEW IF EXISTS temp.fig4_best_runs;
 DROP VIEW IF EXISTS temp.fig4_points;
 DROP VIEW IF EXISTS temp.fig4_layout;
+DROP VIEW IF EXISTS temp.fig4_runs;
+
+-- The runs of the figure: every run (see above).
+CREATE TEMP VIEW fig4_runs AS SELECT * FROM runs;
 
 -- One row: the fraction of runs kept, whether the points are hourly, how many points lie before
 -- the end (the end is point `points`), and the budget they divide.
@@ -51,7 +59,7 @@ SELECT ranked.regime, ranked.trial, ranked.run_id, ranked.rank, ranked.group_run
 FROM (SELECT regime, trial, run_id, target_distance, status,
              ROW_NUMBER() OVER (PARTITION BY regime, trial ORDER BY target_distance DESC, run_id) AS rank,
              COUNT(*) OVER (PARTITION BY regime, trial) AS group_runs
-      FROM runs) ranked, fig4_layout l
+      FROM fig4_runs) ranked, fig4_layout l
 WHERE ranked.rank <= max(1, CAST(floor(l.best_fraction * ranked.group_runs + 0.5) AS INTEGER));
 
 -- Each best run's performance at each point it has reached, and at the end.
@@ -62,7 +70,7 @@ WHERE l.hourly AND p.hour < l.points
 UNION ALL
 SELECT b.regime, b.trial, b.run_id, b.rank, p.share AS point, p.target_distance AS value
 FROM fig4_best_runs b JOIN run_performance_by_share p ON p.run_id = b.run_id
-     JOIN runs r ON r.run_id = b.run_id, fig4_layout l
+     JOIN fig4_runs r ON r.run_id = b.run_id, fig4_layout l
 WHERE NOT l.hourly AND p.share < l.points
   AND p.share * l.budget_per_run / 18.0
       <= (CASE l.budget_unit WHEN 'steps' THEN r.steps_spent ELSE r.cpu_seconds_spent END) + 1e-9
@@ -78,7 +86,7 @@ FROM fig4_best_runs b, fig4_layout l;
 -- se = sqrt(((v1 - mean)^2 + ...) / (n - 1) / n).
 CREATE TEMP VIEW fig4_cells AS
 WITH grp AS (
-  SELECT regime, trial, count(*) AS runs FROM runs GROUP BY regime, trial
+  SELECT regime, trial, count(*) AS runs FROM fig4_runs GROUP BY regime, trial
 ), best AS (
   SELECT regime, trial, count(*) AS best_runs, coalesce(sum(status != 'done'), 0) AS not_done
   FROM fig4_best_runs GROUP BY regime, trial

@@ -8,6 +8,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -27,6 +28,7 @@ struct HardenPoint {
 struct Fig4Run {
   int run_id = 0;
   int regime = 0, trial = 0;
+  int variant = 0;  // runs.variant (schema 6)
   bool done = false;
   double initial_distance = 0, target_distance = 0;  // m
   std::int64_t steps_spent = 0;
@@ -80,7 +82,15 @@ Status InsertHarden(Database& db, int run_id, int seq, const HardenPoint& h) {
 // columns Fig. 4 reads carry meaning) and reads its Fig. 4.
 class Fig4Database {
  public:
-  Fig4 Read(const Fig4Input& in) {
+  Fig4 Read(const Fig4Input& in, std::optional<int> variant = std::nullopt) {
+    Database d = Write(in);
+    auto fig = ReadFig4(d, in.regimes, in.trials, variant);
+    EXPECT_TRUE(fig.ok()) << fig.status().message();
+    return fig.ok() ? std::move(fig).value() : Fig4{};
+  }
+
+  // A new database holding `in`.
+  Database Write(const Fig4Input& in) {
     const std::string path = dir_.File("fig4_" + std::to_string(count_++) + ".db");
     EXPECT_TRUE(Store::Open(path).ok());
     auto db = Database::Open(path, Database::Mode::kReadWrite);
@@ -91,10 +101,11 @@ class Fig4Database {
       Statement run = d.Prepare(
           "INSERT INTO runs (run_id, regime, morphology, trial, initial_distance, run_index, seed, status, "
           "parent_fitness, target_distance, evaluation_steps, generation, generations_since_event, evaluations, "
-          "steps_spent, cpu_seconds_spent, lineage_length, successes, easings, rng_state, updated_at) "
+          "steps_spent, cpu_seconds_spent, lineage_length, successes, easings, rng_state, updated_at, variant) "
           "VALUES (:id, :regime, 'quadruped', :trial, :initial, 0, 0, :status, 0, :target, 100, 0, 0, 0, :steps, "
-          ":cpu, 0, 0, 0, '', 0)");
+          ":cpu, 0, 0, 0, '', 0, :variant)");
       run.Bind(":id", r.run_id)
+          .Bind(":variant", r.variant)
           .Bind(":regime", r.regime)
           .Bind(":trial", r.trial)
           .Bind(":initial", r.initial_distance)
@@ -106,9 +117,7 @@ class Fig4Database {
       int seq = 0;
       for (const HardenPoint& h : r.hardens) EXPECT_TRUE(InsertHarden(d, r.run_id, seq++, h).ok());
     }
-    auto fig = ReadFig4(d, in.regimes, in.trials);
-    EXPECT_TRUE(fig.ok()) << fig.status().message();
-    return fig.ok() ? std::move(fig).value() : Fig4{};
+    return std::move(db).value();
   }
 
  private:
@@ -219,6 +228,45 @@ TEST(ReadFig4, GroupsAreSeparatedByRegimeAndTrial) {
   EXPECT_EQ(fig.regimes[0][1].best_runs, std::vector<int>{0});
   EXPECT_EQ(fig.regimes[1][0].best_runs, std::vector<int>{1});
   EXPECT_TRUE(std::isnan(fig.regimes[0][0].cells.back().mean));
+}
+
+// Two variants of one group, 5 runs each: the variant's figure ranks and averages its own runs
+// alone (the best 2 of 5), and the figure without a variant those of all 10 (the best 3).
+TEST(ReadFig4, AVariantsFigureIsMadeOfThatVariantsRunsAlone) {
+  Fig4Database db;
+  Fig4Input in;
+  in.budget_per_run = 1800;
+  in.regimes = 1;
+  in.trials = 1;
+  for (int id = 0; id < 10; ++id) {
+    const int variant = id / 5;  // run ids 0-4: variant 0 at 0.1 .. 0.5 m; 5-9: variant 1 at 1.1 .. 1.5 m
+    Fig4Run r = MakeRun(id, 0, variant + 0.1 * (id % 5 + 1), 1800);
+    r.variant = variant;
+    in.runs.push_back(r);
+  }
+  Database d = db.Write(in);
+  auto first = ReadFig4(d, 1, 1, 0);
+  auto second = ReadFig4(d, 1, 1, 1);
+  auto all = ReadFig4(d, 1, 1);  // fig4.sql again: every run
+  ASSERT_TRUE(first.ok() && second.ok() && all.ok());
+  const Fig4Trial& a = first.value().regimes[0][0];
+  EXPECT_EQ(a.variant, 0);
+  EXPECT_EQ(a.runs, 5);
+  EXPECT_EQ(a.best_runs, (std::vector<int>{4, 3}));
+  EXPECT_DOUBLE_EQ(a.cells.back().mean, (0.5 + 0.4) / 2);
+  const Fig4Trial& b = second.value().regimes[0][0];
+  EXPECT_EQ(b.variant, 1);
+  EXPECT_EQ(b.runs, 5);
+  EXPECT_EQ(b.best_runs, (std::vector<int>{9, 8}));
+  EXPECT_DOUBLE_EQ(b.cells.back().mean, (1.5 + 1.4) / 2);
+  const Fig4Trial& c = all.value().regimes[0][0];
+  EXPECT_EQ(c.runs, 10);
+  EXPECT_EQ(c.best_runs, (std::vector<int>{9, 8, 7}));
+  // A variant without runs: an empty figure.
+  auto none = ReadFig4(d, 1, 1, 2);
+  ASSERT_TRUE(none.ok());
+  EXPECT_TRUE(none.value().regimes[0][0].best_runs.empty());
+  EXPECT_TRUE(std::isnan(none.value().regimes[0][0].cells.back().mean));
 }
 
 TEST(ReadFig4, WorksOnAReadOnlyConnectionAndTwice) {
