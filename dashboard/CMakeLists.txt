@@ -16,6 +16,7 @@ add_library(chainlab_dashboard STATIC
   server.cc
   socket.cc
   trace_json.cc
+  variant_comparison.cc
 )
 target_link_libraries(chainlab_dashboard PUBLIC chainlab_store nlohmann_json::nlohmann_json PkgConfig::HTTPLIB)
 

@@ -4,6 +4,7 @@
 #include "common/clock.h"
 #include "dashboard/campaign_json.h"
 #include "dashboard/server_impl.h"
+#include "dashboard/variant_comparison.h"
 
 namespace chainlab {
 namespace {
@@ -70,19 +71,20 @@ void ReplayEndpoint(DashboardServer::Impl& impl, const httplib::Request& req, ht
   const auto number = ParseId(text);
   if (!number)
     return SendError(res, 400, std::string(success ? "success" : "lineage") + ": '" + text + "' is not a number >= 0");
-  if (*run >= impl.reader->config().total_runs()) {
-    return SendError(res, 404,
-                     "no run " + std::to_string(*run) + " (the campaign has runs 0 to " +
-                         std::to_string(impl.reader->config().total_runs() - 1) + ")");
-  }
   auto generation = impl.reader->GenerationOf(static_cast<int>(*run), success, *number);
   if (!generation.ok()) return SendError(res, 500, generation.status().message());
+  const auto layout = impl.reader->layout();  // as GenerationOf read it
+  if (*run >= layout->config.total_runs()) {
+    return SendError(res, 404,
+                     "no run " + std::to_string(*run) + " (the campaign has runs 0 to " +
+                         std::to_string(layout->config.total_runs() - 1) + ")");
+  }
   if (!generation.value()) {
     return SendError(res, 404,
                      "run " + std::to_string(*run) + " has no " + (success ? "success " : "lineage entry ") +
                          std::to_string(*number) + " (yet)");
   }
-  ReplayKey key{static_cast<int>(*run), success, *number, *generation.value()};
+  ReplayKey key{static_cast<int>(*run), success, *number, *generation.value(), layout->version};
   ReplayState state = impl.replays->Request(key);
   switch (state.phase) {
     case ReplayState::Phase::kDone: return SendJson(res, state.result->dump());
@@ -103,14 +105,22 @@ void AddApiRoutes(DashboardServer::Impl& impl) {
     const double now = UnixSeconds();  // before the read, as it was
     auto snapshot = impl.reader->Snapshot(kRateWindowSeconds);
     if (!snapshot.ok()) return SendError(res, 500, snapshot.status().message());
-    SendJson(res, CampaignJson(snapshot.value(), impl.reader->config(), impl.reader->schema_version(), now).dump());
+    SendJson(res, CampaignJson(snapshot.value(), now).dump());
   });
   http.Get("/api/fig4", [&impl](const httplib::Request& req, httplib::Response& res) {
     if (!OnlyParams(req, res, {})) return;
     CachedJson(impl, "fig4", res, [&impl]() -> Result<json> {
-      auto fig = impl.reader->Fig4Table();
-      if (!fig.ok()) return fig.status();
-      return Fig4Json(fig.value(), impl.reader->config());
+      auto figures = impl.reader->Fig4Tables();
+      if (!figures.ok()) return figures.status();
+      return Fig4Json(figures.value());
+    });
+  });
+  http.Get("/api/variants", [&impl](const httplib::Request& req, httplib::Response& res) {
+    if (!OnlyParams(req, res, {})) return;
+    CachedJson(impl, "variants", res, [&impl]() -> Result<json> {
+      auto data = impl.reader->Variants();
+      if (!data.ok()) return data.status();
+      return VariantComparisonJson(data.value());
     });
   });
   http.Get("/api/runs", [&impl](const httplib::Request& req, httplib::Response& res) {
@@ -131,7 +141,7 @@ void AddApiRoutes(DashboardServer::Impl& impl) {
     if (!run.value()) {
       return SendError(res, 404,
                        "no run " + text + " (the campaign has runs 0 to " +
-                           std::to_string(impl.reader->config().total_runs() - 1) + ")");
+                           std::to_string(impl.reader->layout()->config.total_runs() - 1) + ")");
     }
     SendJson(res, RunJson(*run.value()).dump());
   });

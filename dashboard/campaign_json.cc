@@ -17,8 +17,10 @@ json RunRecordJson(const RunRecord& r) {
           {"trial", r.trial},
           {"initial_distance", r.initial_distance},
           {"run_index", r.run_index},
+          {"variant", r.variant},
           {"status", r.status},
           {"target_distance", r.target_distance},
+          {"target_cm", r.target_cm},
           {"successes", r.successes},
           {"easings", r.easings},
           {"evaluations", r.evaluations},
@@ -30,9 +32,18 @@ json RunRecordJson(const RunRecord& r) {
           {"evaluation_steps", r.evaluation_steps}};
 }
 
+json VariantsJson(const std::vector<VariantRecord>& variants) {
+  json out = json::array();
+  for (const VariantRecord& v : variants) {
+    out.push_back({{"variant", v.variant}, {"name", v.name}, {"settings", v.settings}});
+  }
+  return out;
+}
+
 }  // namespace
 
-json CampaignJson(const CampaignSnapshot& s, const CampaignConfig& config, int schema_version, double now) {
+json CampaignJson(const CampaignSnapshot& s, double now) {
+  const CampaignConfig& config = s.layout->config;
   const CampaignRecord& o = s.campaign;
   json c = {{"name", o.name},
             {"seed", static_cast<std::int64_t>(o.seed)},  // as the column holds it
@@ -42,8 +53,10 @@ json CampaignJson(const CampaignSnapshot& s, const CampaignConfig& config, int s
             {"budget_unit", o.budget_unit},
             {"budget_per_run", o.budget_per_run},
             {"total_runs", o.total_runs}};
-  c["schema_version"] = schema_version;
+  c["schema_version"] = s.layout->schema_version;
+  c["layout_version"] = s.layout->version;
   c["now"] = now;
+  c["variants"] = VariantsJson(s.variants);
   json regimes = json::array();
   for (Morphology m : config.regimes) regimes.push_back(std::string(MorphologyName(m)));
   c["regimes"] = regimes;
@@ -171,28 +184,37 @@ json RunJson(const RunDetail& run) {
           {"events", std::move(events)}};
 }
 
-json Fig4Json(const Fig4& fig, const CampaignConfig& config) {
+json Fig4Json(const Fig4ByVariant& figures) {
+  const CampaignConfig& config = figures.layout->config;
   json regimes = json::array();
-  for (std::size_t g = 0; g < fig.regimes.size(); ++g) {
+  for (std::size_t g = 0; g < config.regimes.size(); ++g) {
     json trials = json::array();
-    for (const Fig4Trial& t : fig.regimes[g]) {
-      json cells = json::array();
-      for (const Fig4Cell& c : t.cells) {
-        cells.push_back({{"mean", Number(c.mean)}, {"se", Number(c.se)}, {"n", c.n}, {"not_done", c.not_done}});
+    for (int t = 0; t < config.trials(); ++t) {
+      for (const Fig4& fig : figures.figures) {
+        const Fig4Trial& trial = fig.regimes[g][static_cast<std::size_t>(t)];
+        json cells = json::array();
+        for (const Fig4Cell& c : trial.cells) {
+          cells.push_back({{"mean", Number(c.mean)}, {"se", Number(c.se)}, {"n", c.n}, {"not_done", c.not_done}});
+        }
+        trials.push_back({{"trial", trial.trial},
+                          {"variant", trial.variant},
+                          {"initial_distance", config.initial_distances[static_cast<std::size_t>(t)]},
+                          {"runs", trial.runs},
+                          {"best_runs", trial.best_runs},
+                          {"cells", std::move(cells)}});
       }
-      trials.push_back({{"trial", t.trial},
-                        {"initial_distance", config.initial_distances[t.trial]},
-                        {"runs", t.runs},
-                        {"best_runs", t.best_runs},
-                        {"cells", std::move(cells)}});
     }
     regimes.push_back(
         {{"regime", g}, {"morphology", std::string(MorphologyName(config.regimes[g]))}, {"trials", std::move(trials)}});
   }
-  return {{"labels", fig.labels},
-          {"x_label", fig.x_label},
-          {"hourly", fig.hourly},
-          {"best_fraction", fig.best_fraction},
+  // Every variant's figure has the same points (they depend on the budget alone).
+  const Fig4 none;
+  const Fig4& first = figures.figures.empty() ? none : figures.figures.front();
+  return {{"labels", first.labels},
+          {"x_label", first.x_label},
+          {"hourly", first.hourly},
+          {"best_fraction", first.best_fraction},
+          {"variants", VariantsJson(figures.variants)},
           {"regimes", std::move(regimes)}};
 }
 

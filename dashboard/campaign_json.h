@@ -19,16 +19,17 @@ inline constexpr double kRateWindowSeconds = 60.0;
 // A master that wrote no progress row for this long is taken as not running.
 inline constexpr double kMasterIdleSeconds = 20.0;
 
-// /api/campaign: name, seed, config, runs active/done, evaluations, the evaluation rate over the
-// last minute (snapshot read with kRateWindowSeconds), the workers seen (host, slots, last seen),
-// budget spent and ETA. `now`: Unix time.
-nlohmann::json CampaignJson(const CampaignSnapshot& snapshot, const CampaignConfig& config, int schema_version,
-                            double now);
-// /api/runs: every run's current state.
+// /api/campaign: name, seed, config, its variants (variant, name, settings), runs active/done,
+// evaluations, the evaluation rate over the last minute (snapshot read with kRateWindowSeconds), the
+// workers seen (host, slots, last seen), budget spent and ETA; layout_version (one more after each
+// growth the dashboard saw). The config's numbers are the snapshot's layout's. `now`: Unix time.
+nlohmann::json CampaignJson(const CampaignSnapshot& snapshot, double now);
+// /api/runs: every run's current state (with its variant and target_cm).
 nlohmann::json RunsJson(const std::vector<RunRecord>& runs);
 // /api/runs/ID: one run, its Fig. 3a curve, scaffold events and successes.
 nlohmann::json RunJson(const RunDetail& run);
-// /api/fig4: Fig. 4's table.
-nlohmann::json Fig4Json(const Fig4& fig, const CampaignConfig& config);
+// /api/fig4: Fig. 4's table per variant: regimes[g].trials holds one entry per trial and variant
+// (trial, then variant: the runs' order), each with its `variant`; `variants` names them.
+nlohmann::json Fig4Json(const Fig4ByVariant& figures);
 
 }  // namespace chainlab

@@ -36,14 +36,18 @@ struct ReplayServiceOptions {
   std::chrono::milliseconds timeout = std::chrono::seconds(120);
 };
 
-// One replay: a run's success seq, or a lineage entry (by the generation it was adopted at).
+// One replay: a run's success seq, or a lineage entry (by the generation it was adopted at), under
+// one layout of the campaign (CampaignLayout::version: a growth renumbers the runs, so that run id
+// R after it is another run than before).
 struct ReplayKey {
   int run_id = 0;
   bool success = false;
   std::int64_t number = 0;      // the success seq, or the lineage ordinal
   std::int64_t generation = 0;  // lineage entries: the generation `chainlab replay --generation` gets
+  std::int64_t layout = 0;      // the CampaignLayout version the run id belongs to
   auto operator<=>(const ReplayKey& other) const {
-    return std::tie(run_id, success, number) <=> std::tie(other.run_id, other.success, other.number);
+    return std::tie(layout, run_id, success, number) <=>
+           std::tie(other.layout, other.run_id, other.success, other.number);
   }
   bool operator==(const ReplayKey& other) const { return (*this <=> other) == 0; }
 };

@@ -5,11 +5,15 @@
 namespace chainlab {
 namespace {
 
-// The run columns every run listing reads (the run_state view).
-constexpr const char* kRunColumns =
-    "SELECT run_id, regime, morphology, trial, initial_distance, run_index, status, target_distance, successes, "
-    "easings, evaluations, generation, steps_spent, cpu_seconds_spent, parent_fitness, lineage_length, "
-    "evaluation_steps FROM run_state";
+// The run columns every run listing reads (the run_state view; before schema 6 it has no variant
+// and no target_cm: 0, and the rounding schema 6's view defines).
+std::string RunColumns(int schema_version) {
+  return "SELECT run_id, regime, morphology, trial, initial_distance, run_index, status, target_distance, successes, "
+         "easings, evaluations, generation, steps_spent, cpu_seconds_spent, parent_fitness, lineage_length, "
+         "evaluation_steps, " +
+         std::string(schema_version >= 6 ? "variant, target_cm" : "0, CAST(round(target_distance * 100) AS INTEGER)") +
+         " FROM run_state";
+}
 
 RunRecord ReadRun(const Statement& q) {
   RunRecord r;
@@ -30,6 +34,8 @@ RunRecord ReadRun(const Statement& q) {
   r.parent_fitness = q.Real(14);
   r.lineage_length = q.Int(15);
   r.evaluation_steps = q.Int(16);
+  r.variant = q.Int(17);
+  r.target_cm = q.Int(18);
   return r;
 }
 
@@ -49,20 +55,78 @@ Result<std::unique_ptr<CampaignReader>> CampaignReader::Open(const std::string& 
   // The checks of `chainlab status`/`report` (and the config, parsed), through the store.
   auto campaign = OpenExistingCampaign(path);
   if (!campaign.ok()) return campaign.status();
-  const int schema = campaign.value().store->schema_version();
+  auto record = campaign.value().store->ReadCampaign();
+  if (!record.ok()) return record.status();
+  auto layout = std::make_shared<CampaignLayout>();
+  layout->config = std::move(campaign.value().config);
+  layout->config_toml = record.value().config_toml;
+  layout->schema_version = campaign.value().store->schema_version();
   auto db = Database::Open(path, Database::Mode::kReadOnly);
   if (!db.ok()) return db.status();
-  return std::unique_ptr<CampaignReader>(
-      new CampaignReader(std::move(db).value(), std::move(campaign.value().config), schema));
+  return std::unique_ptr<CampaignReader>(new CampaignReader(std::move(db).value(), std::move(layout)));
+}
+
+std::shared_ptr<const CampaignLayout> CampaignReader::layout() {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return layout_;
 }
 
 template <typename T, typename Body>
 Result<T> CampaignReader::InRead(Body&& body) {
   std::lock_guard<std::mutex> lock(mutex_);
   if (Status s = db_.Exec("BEGIN"); !s.ok()) return s;
-  Result<T> result = body();
+  Status followed = Follow();
+  Result<T> result = followed.ok() ? body() : Result<T>(followed);
   db_.Exec(result.ok() ? "COMMIT" : "ROLLBACK");  // a read transaction: nothing to commit but its end
   return result;
+}
+
+Status CampaignReader::Follow() {
+  // One row each: what a growth (or a migration by a newer chainlab) would have changed.
+  Statement q = db_.Prepare("SELECT (SELECT version FROM schema_version), config_toml FROM campaign WHERE id = 1");
+  if (!q.ok()) return q.error();
+  if (!q.Step()) {
+    if (!q.error().ok()) return q.error();
+    return Status::NotFound("database '" + db_.path() + "' holds no campaign any more");
+  }
+  const int schema = static_cast<int>(q.Int(0));
+  std::string toml = q.Text(1);
+  if (schema == layout_->schema_version && toml == layout_->config_toml) return Status::Ok();
+  auto config = ParseCampaignConfig(toml, db_.path() + " (stored config)");
+  if (!config.ok()) return config.status();
+  auto next = std::make_shared<CampaignLayout>();
+  next->config = std::move(config).value();
+  next->config_toml = std::move(toml);
+  next->schema_version = schema;
+  next->version = layout_->version + 1;
+  layout_ = std::move(next);
+  return Status::Ok();
+}
+
+Result<std::vector<VariantRecord>> CampaignReader::ReadVariants() {
+  std::vector<VariantRecord> variants;
+  if (layout_->schema_version < 6) {  // the one variant of a campaign from before variants
+    auto campaign = ReadCampaignRecord(db_);
+    if (!campaign.ok()) return campaign.status();
+    variants.push_back({0, kDefaultVariantName, "", campaign.value().model_fingerprint});
+    return variants;
+  }
+  Statement q = db_.Prepare("SELECT variant, name, settings, model_fingerprint FROM variants ORDER BY variant");
+  if (Status s = ReadAll(q, variants,
+                         [](const Statement& r) {
+                           return VariantRecord{r.Int(0), r.Text(1), r.Text(2), r.Text(3)};
+                         });
+      !s.ok()) {
+    return s;
+  }
+  return variants;
+}
+
+Result<std::vector<RunRecord>> CampaignReader::ReadRuns() {
+  std::vector<RunRecord> runs;
+  Statement q = db_.Prepare(RunColumns(layout_->schema_version) + " ORDER BY run_id");
+  if (Status s = ReadAll(q, runs, ReadRun); !s.ok()) return s;
+  return runs;
 }
 
 Result<std::int64_t> CampaignReader::DataVersion() {
@@ -75,18 +139,24 @@ Result<std::int64_t> CampaignReader::DataVersion() {
 Result<CampaignSnapshot> CampaignReader::Snapshot(double window_seconds) {
   return InRead<CampaignSnapshot>([&]() -> Result<CampaignSnapshot> {
     CampaignSnapshot s;
+    s.layout = layout_;
+    const CampaignConfig& config = layout_->config;
+    const int schema_version = layout_->schema_version;
     auto campaign = ReadCampaignRecord(db_);
     if (!campaign.ok()) return campaign.status();
     s.campaign = std::move(campaign).value();
+    auto variants = ReadVariants();
+    if (!variants.ok()) return variants.status();
+    s.variants = std::move(variants).value();
     {
-      const bool steps = config_.budget_unit == BudgetUnit::kSteps;
+      const bool steps = config.budget_unit == BudgetUnit::kSteps;
       Statement q = db_.Prepare(
           "SELECT count(*), coalesce(sum(status = 'done'), 0), coalesce(sum(evaluations), 0), "
           "coalesce(sum(steps_spent), 0), coalesce(sum(cpu_seconds_spent), 0), coalesce(sum(successes), 0), "
           "coalesce(sum(easings), 0), coalesce(max(target_distance - initial_distance), 0), "
           "coalesce(sum(min(" +
           std::string(steps ? "steps_spent" : "cpu_seconds_spent") + ", :budget)), 0) FROM runs");
-      q.Bind(":budget", config_.budget_per_run);
+      q.Bind(":budget", config.budget_per_run);
       if (!q.ok() || !q.Step()) return db_.LastError("reading the runs");
       RunTotals& t = s.totals;
       t.runs = q.Int(0);
@@ -99,7 +169,7 @@ Result<CampaignSnapshot> CampaignReader::Snapshot(double window_seconds) {
       t.best_progress = q.Real(7);
       t.budget_used = q.Real(8);
     }
-    if (schema_version_ >= 3) {  // (the migration to 3 made master_progress)
+    if (schema_version >= 3) {  // (the migration to 3 made master_progress)
       constexpr const char* kColumns = "SELECT at, evaluations, steps_spent, cpu_seconds_spent FROM master_progress ";
       Statement last = db_.Prepare(std::string(kColumns) + "ORDER BY at DESC LIMIT 1");
       if (last.ok() && last.Step()) {
@@ -112,14 +182,14 @@ Result<CampaignSnapshot> CampaignReader::Snapshot(double window_seconds) {
     Statement q = db_.Prepare(
         "SELECT worker_id, host, pid, capacity, null_evaluator, first_seen, last_seen, "
         "evaluations, " +
-        std::string(schema_version_ >= 3 ? "status" : "'ok'") + " FROM workers ORDER BY last_seen DESC LIMIT :limit");
+        std::string(schema_version >= 3 ? "status" : "'ok'") + " FROM workers ORDER BY last_seen DESC LIMIT :limit");
     q.Bind(":limit", kMaxWorkerRows);
     Status read = ReadAll(q, s.workers, [](const Statement& r) {
       return WorkerSeen{r.Text(0), r.Text(1), r.Int(2), r.Int(3), r.Int(4) != 0,
                         r.Real(5), r.Real(6), r.Int(7), r.Text(8)};
     });
     if (!read.ok()) return read;
-    if (schema_version_ >= 4) {
+    if (schema_version >= 4) {
       auto changes = ReadCampaignChanges(db_);
       if (!changes.ok()) return changes.status();
       s.changes = std::move(changes).value();
@@ -129,11 +199,20 @@ Result<CampaignSnapshot> CampaignReader::Snapshot(double window_seconds) {
 }
 
 Result<std::vector<RunRecord>> CampaignReader::Runs() {
-  return InRead<std::vector<RunRecord>>([&]() -> Result<std::vector<RunRecord>> {
-    std::vector<RunRecord> runs;
-    Statement q = db_.Prepare(std::string(kRunColumns) + " ORDER BY run_id");
-    if (Status s = ReadAll(q, runs, ReadRun); !s.ok()) return s;
-    return runs;
+  return InRead<std::vector<RunRecord>>([&] { return ReadRuns(); });
+}
+
+Result<VariantRuns> CampaignReader::Variants() {
+  return InRead<VariantRuns>([&]() -> Result<VariantRuns> {
+    VariantRuns out;
+    out.layout = layout_;
+    auto variants = ReadVariants();
+    if (!variants.ok()) return variants.status();
+    out.variants = std::move(variants).value();
+    auto runs = ReadRuns();
+    if (!runs.ok()) return runs.status();
+    out.runs = std::move(runs).value();
+    return out;
   });
 }
 
@@ -141,7 +220,7 @@ Result<std::optional<RunDetail>> CampaignReader::Run(int run_id) {
   return InRead<std::optional<RunDetail>>([&]() -> Result<std::optional<RunDetail>> {
     RunDetail out;
     {
-      Statement q = db_.Prepare(std::string(kRunColumns) + " WHERE run_id = :id");
+      Statement q = db_.Prepare(RunColumns(layout_->schema_version) + " WHERE run_id = :id");
       q.Bind(":id", run_id);
       if (!q.Step()) {
         if (!q.error().ok()) return q.error();
@@ -152,9 +231,10 @@ Result<std::optional<RunDetail>> CampaignReader::Run(int run_id) {
     // Fig. 3a: the parent's fitness after every adoption and every re-evaluation, in evaluation order.
     {
       const std::string reevaluations =
-          schema_version_ >= 2 ? " UNION ALL SELECT 'reevaluation', ordinal, generation, fitness, target_distance, "
-                                 "steps_spent, cpu_seconds_spent FROM reevaluations WHERE run_id = :id"
-                               : "";
+          layout_->schema_version >= 2
+              ? " UNION ALL SELECT 'reevaluation', ordinal, generation, fitness, target_distance, "
+                "steps_spent, cpu_seconds_spent FROM reevaluations WHERE run_id = :id"
+              : "";
       Statement q = db_.Prepare(
           "SELECT 'adoption', ordinal, generation, fitness, target_distance, steps_spent, cpu_seconds_spent "
           "FROM lineage WHERE run_id = :id" +
@@ -190,9 +270,24 @@ Result<std::optional<RunDetail>> CampaignReader::Run(int run_id) {
   });
 }
 
-Result<Fig4> CampaignReader::Fig4Table() {
-  return InRead<Fig4>(
-      [&]() -> Result<Fig4> { return ReadFig4(db_, static_cast<int>(config_.regimes.size()), config_.trials()); });
+Result<Fig4ByVariant> CampaignReader::Fig4Tables() {
+  return InRead<Fig4ByVariant>([&]() -> Result<Fig4ByVariant> {
+    Fig4ByVariant out;
+    out.layout = layout_;
+    const CampaignConfig& config = layout_->config;
+    auto variants = ReadVariants();
+    if (!variants.ok()) return variants.status();
+    out.variants = std::move(variants).value();
+    for (const VariantRecord& v : out.variants) {
+      // Before schema 6 the runs have no variant column: the one variant's figure is every run's.
+      auto fig =
+          ReadFig4(db_, static_cast<int>(config.regimes.size()), config.trials(),
+                   layout_->schema_version >= 6 ? std::optional<int>(static_cast<int>(v.variant)) : std::nullopt);
+      if (!fig.ok()) return fig.status();
+      out.figures.push_back(std::move(fig).value());
+    }
+    return out;
+  });
 }
 
 Result<std::optional<std::int64_t>> CampaignReader::GenerationOf(int run_id, bool success, std::int64_t number) {

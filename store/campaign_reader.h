@@ -4,6 +4,11 @@
 // call is one short read transaction, so what it returns is one state the campaign passed through.
 // Nothing here ever writes.
 //
+// It follows a campaign that grows while it is read (`chainlab grow`: a larger budget, more runs per
+// trial, more variants, the runs renumbered): every call first re-reads the stored config (one
+// row) and the schema version, in the same transaction as the rest, and parses the config again
+// when its text changed; what a call returns was read under the layout it carries or names.
+//
 // Thread-safe: calls are serialised on one connection (each takes milliseconds).
 #pragma once
 
@@ -22,6 +27,23 @@
 #include "store/store.h"
 
 namespace chainlab {
+
+// The campaign as the stored config and schema describe it now.
+struct CampaignLayout {
+  CampaignConfig config;
+  std::string config_toml;  // as stored (the campaign row)
+  int schema_version = 0;
+  std::int64_t version = 0;  // 0 when opened; one more each time the stored config or schema changed
+};
+
+// One variants row (schema 6); before schema 6, the campaign's one variant: 0, "default", no
+// settings, the campaign's model fingerprint.
+struct VariantRecord {
+  std::int64_t variant = 0;
+  std::string name;
+  std::string settings;  // the open choices it sets, one `key = value` line each; "" for none
+  std::string model_fingerprint;
+};
 
 // Sums over every run.
 struct RunTotals {
@@ -52,7 +74,9 @@ struct WorkerSeen {
 
 // What a campaign overview is made of, read in one transaction.
 struct CampaignSnapshot {
+  std::shared_ptr<const CampaignLayout> layout;  // what it was read under
   CampaignRecord campaign;
+  std::vector<VariantRecord> variants;  // in variant order
   RunTotals totals;
   std::optional<ProgressPoint> last_progress;    // the newest master_progress row (none before schema 3)
   std::optional<ProgressPoint> window_progress;  // the oldest row at or after last - window, if any
@@ -67,8 +91,10 @@ struct RunRecord {
   std::int64_t trial = 0;
   double initial_distance = 0;
   std::int64_t run_index = 0;
+  std::int64_t variant = 0;  // runs.variant (0 before schema 6)
   std::string status;
   double target_distance = 0;
+  std::int64_t target_cm = 0;  // the target distance in whole centimetres (run_state.target_cm)
   std::int64_t successes = 0, easings = 0, evaluations = 0, generation = 0, steps_spent = 0;
   double cpu_seconds_spent = 0, parent_fitness = 0;
   std::int64_t lineage_length = 0, evaluation_steps = 0;
@@ -105,6 +131,21 @@ struct ScaffoldEventRecord {
   double cpu_seconds_spent = 0;
 };
 
+// Every variant and every run, read in one transaction: what the variants' comparison is made of.
+struct VariantRuns {
+  std::shared_ptr<const CampaignLayout> layout;
+  std::vector<VariantRecord> variants;  // in variant order
+  std::vector<RunRecord> runs;          // in run order
+};
+
+// Fig. 4 of each variant's runs (ReadFig4 restricted to the variant; before schema 6, of every run,
+// the one variant's), read in one transaction.
+struct Fig4ByVariant {
+  std::shared_ptr<const CampaignLayout> layout;
+  std::vector<VariantRecord> variants;  // in variant order
+  std::vector<Fig4> figures;            // one per variant, in variant order
+};
+
 // One run with its history.
 struct RunDetail {
   RunRecord run;
@@ -123,36 +164,44 @@ class CampaignReader {
   // database without a campaign is an error naming the file and the problem.
   static Result<std::unique_ptr<CampaignReader>> Open(const std::string& path);
 
-  const CampaignConfig& config() const { return config_; }
-  int schema_version() const { return schema_version_; }
+  // The layout as last read (refreshed by every call below, not by this one).
+  std::shared_ptr<const CampaignLayout> layout();
 
   // PRAGMA data_version: changes whenever another connection (the master) has committed.
   Result<std::int64_t> DataVersion();
 
-  // The campaign row, the runs' totals, the master's progress over the last `window_seconds` before
-  // its newest progress row, and the workers seen.
+  // The campaign row, its variants, the runs' totals, the master's progress over the last
+  // `window_seconds` before its newest progress row, and the workers seen.
   Result<CampaignSnapshot> Snapshot(double window_seconds);
   // Every run's current state, in run order.
   Result<std::vector<RunRecord>> Runs();
+  // Every variant and every run's current state.
+  Result<VariantRuns> Variants();
   // One run with its history; nullopt for a run the campaign does not have.
   Result<std::optional<RunDetail>> Run(int run_id);
-  // Fig. 4 (store/fig4.h), from the views of store/fig4.sql.
-  Result<Fig4> Fig4Table();
+  // Fig. 4 (store/fig4.h) of each variant's runs, from the views of store/fig4.sql.
+  Result<Fig4ByVariant> Fig4Tables();
   // The generation of a run's success `seq` (success) or lineage entry `ordinal` (when it succeeded,
   // or was adopted): what a replay re-evaluates; nullopt if there is none.
   Result<std::optional<std::int64_t>> GenerationOf(int run_id, bool success, std::int64_t number);
 
  private:
-  CampaignReader(Database db, CampaignConfig config, int schema_version)
-      : db_(std::move(db)), config_(std::move(config)), schema_version_(schema_version) {}
-  // Runs `body` inside one read transaction, serialised with the other calls.
+  CampaignReader(Database db, std::shared_ptr<const CampaignLayout> layout)
+      : db_(std::move(db)), layout_(std::move(layout)) {}
+  // Runs `body` inside one read transaction, serialised with the other calls, after Follow().
   template <typename T, typename Body>
   Result<T> InRead(Body&& body);
+  // Re-reads the stored config and schema version; a new layout_ if either changed. Errors: the
+  // campaign row or schema_version row missing, a stored config that does not parse.
+  Status Follow();
+  // The variants rows (inside a read transaction).
+  Result<std::vector<VariantRecord>> ReadVariants();
+  // Every run (inside a read transaction).
+  Result<std::vector<RunRecord>> ReadRuns();
 
   std::mutex mutex_;
   Database db_;
-  CampaignConfig config_;
-  int schema_version_ = 0;
+  std::shared_ptr<const CampaignLayout> layout_;
 };
 
 }  // namespace chainlab

@@ -5,6 +5,8 @@
 chainlab_test(dashboard_trace_json_test SOURCES trace_json_test.cc LIBS chainlab_dashboard LABELS unit)
 chainlab_test(dashboard_access_test SOURCES access_test.cc LIBS chainlab_dashboard LABELS unit)
 chainlab_test(dashboard_door_test SOURCES door_test.cc LIBS chainlab_dashboard LABELS unit)
+# The campaign JSON and the variants' comparison on real databases, against SQL.
+chainlab_test(dashboard_campaign_json_test SOURCES campaign_json_test.cc LIBS chainlab_dashboard LABELS unit)
 
 find_program(DASHBOARD_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
 # One small real campaign, every endpoint and bad request, the token, the report's Fig. 4: ~1 min.

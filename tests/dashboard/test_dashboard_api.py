@@ -115,6 +115,20 @@ class DashboardApi(unittest.TestCase):
                         "parent_fitness", "lineage_length", "evaluation_steps"):
                 self.assertEqual(api[key], row[key], f"run {row['run_id']} {key}")
 
+    def test_a_campaign_without_variants_has_one_default_variant(self):
+        c = self.get("/api/campaign")
+        self.assertEqual(c["variants"], [{"variant": 0, "name": "default", "settings": ""}])
+        self.assertEqual(c["layout_version"], 0)
+        comparison = self.get("/api/variants")
+        groups = self.sql.execute("SELECT regime, trial, group_concat(run_id, ' ') FROM "
+                                  "(SELECT * FROM runs ORDER BY run_index) GROUP BY regime, trial "
+                                  "ORDER BY regime, trial").fetchall()
+        self.assertEqual([(g["regime"], g["trial"], " ".join(str(i) for i in g["variants"][0]["run_ids"]))
+                          for g in comparison["groups"]], [tuple(g) for g in groups])
+        self.assertEqual({len(g["variants"]) for g in comparison["groups"]}, {1})
+        for g in self.get("/api/fig4")["regimes"]:
+            self.assertEqual([(t["trial"], t["variant"]) for t in g["trials"]], [(0, 0), (1, 0)])
+
     def test_one_run_has_its_curve_events_and_successes(self):
         run_id = self.sql.execute("SELECT run_id FROM runs ORDER BY successes DESC, run_id LIMIT 1").fetchone()[0]
         r = self.get(f"/api/runs/{run_id}")
@@ -217,6 +231,7 @@ class DashboardApi(unittest.TestCase):
         self.expect_error("/api/replay?run=0&success=99999", 404, "no success 99999")
         self.expect_error("/api/replay?run=0&lineage=99999", 404, "no lineage entry 99999")
         self.expect_error("/api/campaign?colour=red", 400, "unknown query parameter 'colour'")
+        self.expect_error("/api/variants?variant=0", 400, "unknown query parameter 'variant'")
         self.expect_error("/api/replay?run=0&run=1&success=0", 400, "more than once")
         self.expect_error("/api/model/octopus", 404, "no model 'octopus'")
         self.expect_error("/api/nothing", 404, "no endpoint")

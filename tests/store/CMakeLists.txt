@@ -6,3 +6,4 @@ chainlab_test(campaign_open_test SOURCES campaign_open_test.cc LIBS chainlab_sto
 chainlab_test(replay_test SOURCES replay_test.cc LIBS chainlab_store LABELS unit)
 chainlab_test(lineage_hash_test SOURCES lineage_hash_test.cc LIBS chainlab_store LABELS unit)
 chainlab_test(fig4_test SOURCES fig4_test.cc LIBS chainlab_store LABELS unit)
+chainlab_test(campaign_reader_test SOURCES campaign_reader_test.cc LIBS chainlab_store LABELS unit)

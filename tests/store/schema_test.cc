@@ -10,20 +10,7 @@ namespace {
 
 using namespace store_testing;
 
-// Turns a current database into the schema-2 database the previous chainlab wrote (schema 3 only
-// added the speculation columns of runs, the checks' columns of workers, and three tables).
-// Schema 6 added variants (the table and runs.variant), cut_off_lifts, and three columns of run_state.
-void DowngradeToSchema5(Store& store) {
-  ASSERT_TRUE(Raw(store)
-                  .Exec("DROP VIEW run_state; ALTER TABLE runs DROP COLUMN variant; DROP TABLE variants; "
-                        "DROP TABLE cut_off_lifts; "
-                        "CREATE VIEW run_state AS SELECT run_id, regime, morphology, trial, initial_distance, "
-                        "run_index, status, target_distance, target_distance - initial_distance AS progress, "
-                        "evaluation_steps, parent_fitness, generation, evaluations, steps_spent, cpu_seconds_spent, "
-                        "lineage_length, successes, easings FROM runs; UPDATE schema_version SET version = 5")
-                  .ok());
-}
-
+// Older schemas, one step down at a time from DowngradeToSchema5 (store_test_util.h).
 void DowngradeToSchema4(Store& store) {
   DowngradeToSchema5(store);
   ASSERT_TRUE(Raw(store)

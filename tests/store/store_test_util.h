@@ -65,6 +65,32 @@ record_evaluations = )" + (record_evaluations ? "true" : "false") +
   return config.ok() ? config.value() : CampaignConfig{};
 }
 
+// One regime (quadruped), two trials (d = 0 and 1 m), `runs` runs per trial and variant, and the
+// first `variants` (1 to 4) of: "default" (sets nothing), "sensor_back" (model.back_sensor_x = 0.9),
+// "eqn3" (model.fitness_form), "slow_ease" (scaffold.ease_steps = 100).
+inline CampaignConfig VariantsConfig(int runs, int variants) {
+  static constexpr const char* kVariants[] = {
+      "[[variants]]\nname = \"default\"\n",
+      "[[variants]]\nname = \"sensor_back\"\nmodel.back_sensor_x = 0.9\n",
+      "[[variants]]\nname = \"eqn3\"\nmodel.fitness_form = \"eqn3\"\n",
+      "[[variants]]\nname = \"slow_ease\"\nscaffold.ease_steps = 100\n",
+  };
+  std::string toml = "[campaign]\nname = \"variants\"\nseed = 1729\nregimes = [\"quadruped\"]\n"
+                     "initial_distances = [0.0, 1.0]\nruns_per_trial = " +
+                     std::to_string(runs) + "\n[budget]\nunit = \"steps\"\nper_run = 100000\n";
+  for (int v = 0; v < variants && v < 4; ++v) toml += kVariants[v];
+  auto config = ParseCampaignConfig(toml, "variants config");
+  EXPECT_TRUE(config.ok()) << config.status().message();
+  return config.ok() ? config.value() : CampaignConfig{};
+}
+
+// Made-up model fingerprints of `config`'s variants: "model-fp-V".
+inline std::vector<std::string> MadeUpVariantFingerprints(const CampaignConfig& config) {
+  std::vector<std::string> out;
+  for (int v = 0; v < config.variant_count(); ++v) out.push_back("model-fp-" + std::to_string(v));
+  return out;
+}
+
 inline std::vector<RunState> InitialRuns(const CampaignConfig& config) {
   std::vector<RunState> runs;
   for (int id = 0; id < config.total_runs(); ++id) runs.push_back(InitialRunState(config, id));
@@ -86,6 +112,16 @@ inline std::unique_ptr<Store> CreateStore(const std::string& path, const Campaig
   return store;
 }
 
+// A new store at `path` holding `config` (with variants: MadeUpVariantFingerprints).
+inline std::unique_ptr<Store> CreateVariantsStore(const std::string& path, const CampaignConfig& config) {
+  std::unique_ptr<Store> store = OpenStore(path);
+  if (!store) return nullptr;
+  Status s = store->CreateCampaign(config, {kFingerprint, kNumerics, MadeUpVariantFingerprints(config)}, "9.9.9",
+                                   static_cast<int>(kProtocolVersion), InitialRuns(config));
+  EXPECT_TRUE(s.ok()) << s.message();
+  return store;
+}
+
 // A second connection to the store's file, for the raw SQL of the tests (the store keeps its own
 // connection to itself).
 inline Database Raw(const Store& store) {
@@ -100,6 +136,19 @@ inline std::int64_t Count(Store& store, const std::string& sql) {
   EXPECT_TRUE(q.ok()) << q.error().message();
   if (!q.ok() || !q.Step()) return -1;
   return q.Int(0);
+}
+
+// Turns a current database into the schema-5 database the previous chainlab wrote: schema 6 added
+// variants (the table and runs.variant), cut_off_lifts, and three columns of run_state.
+inline void DowngradeToSchema5(Store& store) {
+  ASSERT_TRUE(Raw(store)
+                  .Exec("DROP VIEW run_state; ALTER TABLE runs DROP COLUMN variant; DROP TABLE variants; "
+                        "DROP TABLE cut_off_lifts; "
+                        "CREATE VIEW run_state AS SELECT run_id, regime, morphology, trial, initial_distance, "
+                        "run_index, status, target_distance, target_distance - initial_distance AS progress, "
+                        "evaluation_steps, parent_fitness, generation, evaluations, steps_spent, cpu_seconds_spent, "
+                        "lineage_length, successes, easings FROM runs; UPDATE schema_version SET version = 5")
+                  .ok());
 }
 
 inline void ExpectSameRunState(const RunState& a, const RunState& b) {
