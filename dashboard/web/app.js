@@ -1,6 +1,8 @@
 // The dashboard page: one view per part of the API (docs/dashboard.md), chosen by the URL's hash
-// (#campaign, #fig4, #runs, #run/ID, #replay/RUN/success/SEQ or #replay/RUN/lineage/ORDINAL), kept
-// up to date by polling while the campaign runs; no reload.
+// (#campaign, #fig4, #runs, #variants, #run/ID, #replay/RUN/success/SEQ or
+// #replay/RUN/lineage/ORDINAL), kept up to date by polling while the campaign runs; no reload. A
+// campaign of several variants gets a variant picker (Fig. 4, the runs) and the Variants view; it
+// follows a campaign that grows (more runs, more variants) while it is shown.
 "use strict";
 
 const POLL_MS = 1500;          // the campaign's numbers
@@ -10,7 +12,10 @@ const SENSORS = [["claw_rotation", "#1f5fbf", "claw base rotation"], ["distance_
                  ["distance_left", "#c0392b", "left tip distance"], ["distance_right", "#27ae60", "right tip distance"]];
 
 const page = { campaign: null, runs: [], sort: { key: "run_id", asc: true }, run: null, replayKey: null, models: {},
-               updates: 0, replay: null };
+               updates: 0, replay: null,
+               variant: "",       // the picker's choice: "" (all) or a variant's index
+               variantsKey: "",   // the variants the picker lists, to notice new ones
+               fig4: null, comparison: null };  // the last answers, drawn again when the picker changes
 window.dashboard = page;  // for the browser tests
 
 const $ = (id) => document.getElementById(id);
@@ -56,6 +61,51 @@ function card(parent, id, label, value) {
   parent.appendChild(div);
 }
 
+// ----- the variants ---------------------------------------------------------------------------------
+// The campaign's variants ([{variant, name, settings}]; one, "default", for a campaign without).
+const variants = () => (page.campaign && page.campaign.variants) || [];
+// The picker's variant (a number), or null for all.
+const chosenVariant = () => page.variant === "" ? null : Number(page.variant);
+function variantName(v, list = variants()) {
+  const found = list.find((w) => w.variant === v);
+  return found ? found.name : "variant " + v;
+}
+const VARIANT_COLOURS = ["#1f5fbf", "#c0392b", "#27ae60", "#8e44ad", "#e08a1e", "#16a085", "#7f8c8d", "#2c3e50"];
+const variantColour = (v) => VARIANT_COLOURS[v % VARIANT_COLOURS.length];
+
+// The picker and the Variants view's link: shown only for a campaign of several variants; the list
+// follows the campaign (a variant added by `chainlab grow` appears at the next poll).
+function renderVariantPicker() {
+  const list = variants();
+  const several = list.length > 1;
+  document.body.classList.toggle("single-variant", !several);
+  $("variant-picker").hidden = !several;
+  $("nav-variants").hidden = !several;
+  $("campaign-variants-box").hidden = !several;
+  const key = list.map((v) => v.variant + ":" + v.name).join("|");
+  if (key === page.variantsKey) return false;
+  page.variantsKey = key;
+  const select = $("variant-select");
+  select.replaceChildren(new Option("all", ""));
+  for (const v of list) select.add(new Option(v.name, String(v.variant)));
+  if (!list.some((v) => String(v.variant) === page.variant)) page.variant = "";
+  select.value = page.variant;
+  const body = $("campaign-variants").tBodies[0];
+  body.replaceChildren();
+  for (const v of list) {
+    const tr = body.insertRow();
+    cell(tr, String(v.variant)); cell(tr, v.name); cell(tr, v.settings || "(nothing: the model as it is)", "settings");
+  }
+  return true;
+}
+
+// Draws the current view again from the last answers (the picker changed).
+function redraw() {
+  if (page.view === "fig4" && page.fig4) renderFig4(page.fig4);
+  if (page.view === "runs") renderRuns();
+  if (page.view === "variants" && page.comparison) renderVariants(page.comparison);
+}
+
 // ----- the campaign --------------------------------------------------------------------------------
 function renderCampaign(c) {
   $("campaign-title").textContent = c.name;
@@ -98,6 +148,8 @@ function renderCampaign(c) {
     cell(tr, w.worker_id); cell(tr, w.host); cell(tr, String(w.slots));
     cell(tr, duration(w.seen_seconds_ago) + " ago"); cell(tr, String(w.evaluations)); cell(tr, w.status);
   }
+  // The variants (more of them after a growth: the current view is fetched again).
+  if (renderVariantPicker() && page.updates > 0) refreshView();
   // The filter choices follow the campaign.
   const regime = $("filter-regime"), trial = $("filter-trial");
   if (regime.options.length === 1) {
@@ -119,22 +171,28 @@ function trialNumber(t) {
   return numbers && numbers[t] !== undefined ? numbers[t] : t + 1;
 }
 
-// Beside the absolute performance: per trial of regime `g`, how many runs ever succeeded and the
-// distance the runs gained (target minus initial distance), from /api/runs.
-function gainTable(g) {
+// Beside the absolute performance: per trial of regime `g` (and per variant with `byVariant`), how
+// many runs ever succeeded and the distance the runs gained (target minus initial distance), from
+// /api/runs; only variant `v`'s runs unless it is null.
+function gainTable(g, v, byVariant, list) {
   const table = document.createElement("table");
   table.id = "fig4-gain-" + g;
   const head = table.createTHead().insertRow();
-  for (const h of ["trial", "d (m)", "runs", "ever succeeded", "mean gained (m)", "best gained (m)"]) {
+  for (const h of ["trial"].concat(byVariant ? ["variant"] : [],
+                                   ["d (m)", "runs", "ever succeeded", "mean gained (m)", "best gained (m)"])) {
     const th = document.createElement("th"); th.textContent = h; head.appendChild(th);
   }
   const body = table.createTBody();
-  const trials = [...new Set(page.runs.filter((r) => r.regime === g).map((r) => r.trial))].sort((a, b) => a - b);
-  for (const t of trials) {
-    const runs = page.runs.filter((r) => r.regime === g && r.trial === t);
+  const mine = page.runs.filter((r) => r.regime === g && (v === null || r.variant === v));
+  const groups = [...new Set(mine.map((r) => r.trial + "/" + (byVariant ? r.variant : 0)))]
+    .map((k) => k.split("/").map(Number)).sort((a, b) => a[0] - b[0] || a[1] - b[1]);
+  for (const [t, w] of groups) {
+    const runs = mine.filter((r) => r.trial === t && (!byVariant || r.variant === w));
     const gained = runs.map((r) => r.target_distance - r.initial_distance);
     const tr = body.insertRow();
-    cell(tr, String(trialNumber(t))); cell(tr, runs[0].initial_distance.toFixed(2)); cell(tr, String(runs.length));
+    cell(tr, String(trialNumber(t)));
+    if (byVariant) cell(tr, variantName(w, list));
+    cell(tr, runs[0].initial_distance.toFixed(2)); cell(tr, String(runs.length));
     cell(tr, String(runs.filter((r) => r.successes > 0).length));
     cell(tr, (gained.reduce((a, b) => a + b, 0) / gained.length).toFixed(2)); cell(tr, Math.max(...gained).toFixed(2));
   }
@@ -143,17 +201,27 @@ function gainTable(g) {
 
 // ----- Fig. 4 ---------------------------------------------------------------------------------------
 const TRIAL_COLOURS = ["#1f5fbf", "#c0392b", "#27ae60", "#8e44ad", "#e08a1e", "#16a085", "#7f8c8d", "#2c3e50"];
+const TRIAL_DASHES = [[], [7, 4], [2, 3], [9, 3, 2, 3], [4, 4], [12, 4]];
 
+// Fig. 4 per regime: of the picker's variant (the chart and table of a campaign without variants),
+// or with every variant (all, several variants): one line per trial and variant, a colour per
+// variant and a dash per trial; a variant's best runs are its own best 30 %.
 function renderFig4(f) {
+  page.fig4 = f;
+  const list = f.variants || [];
+  const several = list.length > 1, v = several ? chosenVariant() : null;
+  const byVariant = several && v === null;
   $("fig4-note").textContent = "Mean ± standard error of the best " + Math.round(100 * f.best_fraction) +
-    " % of the runs per regime and trial (target distance, m), at each point of the budget (" + f.x_label +
-    "), as in chainlab report's Fig. 4 table; (n=k) where fewer of those runs have reached the point.";
+    " % of the runs per regime and trial" + (several ? " and variant" : "") + " (target distance, m), at each point of the budget (" +
+    f.x_label + "), as in chainlab report's Fig. 4 table; (n=k) where fewer of those runs have reached the point." +
+    (several ? (v === null ? " Every variant: a colour per variant, a dash per trial." : " Variant " + variantName(v, list) + " alone.") : "");
   const root = $("fig4-regimes");
   root.replaceChildren();
   const regimes = page.campaign ? page.campaign.regimes : f.regimes.map((r) => r.morphology);
   for (const r of f.regimes) {
+    const entries = r.trials.filter((t) => v === null || t.variant === v);
     const h = document.createElement("h2");
-    h.textContent = regimeName(r.morphology, r.regime, regimes);
+    h.textContent = regimeName(r.morphology, r.regime, regimes) + (v !== null ? ", variant " + variantName(v, list) : "");
     root.appendChild(h);
     const box = document.createElement("div");
     box.className = "fig4";
@@ -163,14 +231,17 @@ function renderFig4(f) {
     const table = document.createElement("table");
     table.id = "fig4-table-" + r.regime;
     const head = table.createTHead().insertRow();
-    for (const h of ["trial", "d (m)", "best runs", "run ids"].concat(f.labels)) {
+    for (const h of ["trial"].concat(byVariant ? ["variant"] : [], ["d (m)", "best runs", "run ids"], f.labels)) {
       const th = document.createElement("th"); th.textContent = h; head.appendChild(th);
     }
     const body = table.createTBody();
     const series = [];
-    r.trials.forEach((t) => {
+    entries.forEach((t) => {
       const tr = body.insertRow();
-      cell(tr, String(trialNumber(t.trial))); cell(tr, t.initial_distance.toFixed(2));
+      tr.dataset.variant = t.variant;
+      cell(tr, String(trialNumber(t.trial)));
+      if (byVariant) cell(tr, variantName(t.variant, list));
+      cell(tr, t.initial_distance.toFixed(2));
       cell(tr, t.best_runs.length + " of " + t.runs); cell(tr, t.best_runs.join(" "));
       t.cells.forEach((c, k) => {
         let text = fmt(c.mean) + " ± " + fmt(c.se);
@@ -179,17 +250,19 @@ function renderFig4(f) {
         const td = cell(tr, text);
         td.dataset.regime = r.regime; td.dataset.trial = t.trial; td.dataset.point = k;
       });
-      const colour = TRIAL_COLOURS[t.trial % TRIAL_COLOURS.length];
+      const colour = byVariant ? variantColour(t.variant) : TRIAL_COLOURS[t.trial % TRIAL_COLOURS.length];
       series.push({ x: t.cells.map((_, k) => k), y: t.cells.map((c) => c.mean), color: colour, dots: true,
+                    dash: byVariant ? TRIAL_DASHES[t.trial % TRIAL_DASHES.length] : [],
                     lo: t.cells.map((c) => c.mean === null ? null : c.mean - (c.se || 0)),
                     hi: t.cells.map((c) => c.mean === null ? null : c.mean + (c.se || 0)) });
     });
     box.appendChild(table);
-    if (page.runs.length) box.appendChild(gainTable(r.regime));
+    if (page.runs.length) box.appendChild(gainTable(r.regime, v, byVariant, list));
     root.appendChild(box);
+    const trialLabel = (t) => "trial " + trialNumber(t.trial) + " (d = " + t.initial_distance.toFixed(1) + " m)";
     Charts.draw(canvas, { series, xTickLabels: f.labels, yLabel: "target distance (m)", xLabel: f.x_label,
-                          legend: r.trials.map((t) => ["trial " + trialNumber(t.trial) + " (d = " + t.initial_distance.toFixed(1) + " m)",
-                                                       TRIAL_COLOURS[t.trial % TRIAL_COLOURS.length]]) });
+                          legend: entries.map((t, k) => [byVariant ? trialLabel(t) + ", " + variantName(t.variant, list) : trialLabel(t),
+                                                         series[k].color, series[k].dash]) });
   }
 }
 
@@ -198,8 +271,9 @@ function renderRuns() {
   const regime = $("filter-regime").value, trial = $("filter-trial").value, status = $("filter-status").value;
   const distance = parseFloat($("filter-distance").value);
   const { key, asc } = page.sort;
+  const v = chosenVariant();
   const rows = page.runs.filter((r) => (regime === "" || r.regime === +regime) && (trial === "" || r.trial === +trial) &&
-                                       (status === "" || r.status === status) &&
+                                       (v === null || r.variant === v) && (status === "" || r.status === status) &&
                                        (Number.isNaN(distance) || r.target_distance >= distance));
   rows.sort((a, b) => (a[key] < b[key] ? -1 : a[key] > b[key] ? 1 : a.run_id - b.run_id) * (asc ? 1 : -1));
   const body = $("runs").tBodies[0];
@@ -210,21 +284,78 @@ function renderRuns() {
     tr.dataset.run = r.run_id;
     tr.onclick = () => { location.hash = "#run/" + r.run_id; };
     cell(tr, String(r.run_id)); cell(tr, r.morphology); cell(tr, String(trialNumber(r.trial)));
-    cell(tr, r.initial_distance.toFixed(2)); cell(tr, r.status); cell(tr, r.target_distance.toFixed(2));
+    cell(tr, variantName(r.variant), "variant-col"); cell(tr, r.initial_distance.toFixed(2)); cell(tr, r.status); cell(tr, r.target_distance.toFixed(2));
     cell(tr, String(r.successes)); cell(tr, String(r.easings)); cell(tr, String(r.evaluations));
     cell(tr, String(r.generation)); cell(tr, r.cpu_seconds_spent.toFixed(1));
   }
-  $("runs-count").textContent = rows.length + " of " + page.runs.length + " runs";
+  $("runs-count").textContent = rows.length + " of " + page.runs.length + " runs" +
+    (v === null ? "" : " (variant " + variantName(v) + ")");
   for (const th of $("runs").tHead.rows[0].cells) {
-    th.className = th.dataset.key === key ? (asc ? "sorted-asc" : "sorted-desc") : "";
+    th.classList.toggle("sorted-asc", th.dataset.key === key && asc);
+    th.classList.toggle("sorted-desc", th.dataset.key === key && !asc);
   }
+}
+
+// ----- the variants compared ------------------------------------------------------------------------------
+// Per regime and trial: each variant's runs' current distances, their median and the runs past each
+// threshold (a table), and the runs paired by place across the variants (a line per run index).
+function renderVariants(d) {
+  page.comparison = d;
+  const list = d.variants, v = chosenVariant();
+  const past = d.thresholds_m.map((m) => "≥ " + m.toFixed(1) + " m");
+  $("variants-note").textContent = "Per trial and variant: each run's current target distance (m; in run index order), " +
+    "their median, and how many runs are at or past " + d.thresholds_m.map((m) => m.toFixed(1) + " m").join(" and ") +
+    ". The runs at one place (regime, trial, run index) draw the same random numbers in every variant: " +
+    "the plot joins each place's runs across the variants, so a line's slope is the variants' difference.";
+  const root = $("variants-groups");
+  root.replaceChildren();
+  const regimes = page.campaign ? page.campaign.regimes : [];
+  d.groups.forEach((g, i) => {
+    const h = document.createElement("h2");
+    h.textContent = regimeName(g.morphology, g.regime, regimes.length ? regimes : [g.morphology]) + ", trial " +
+      trialNumber(g.trial) + " (d = " + g.initial_distance.toFixed(1) + " m)";
+    root.appendChild(h);
+    const box = document.createElement("div");
+    box.className = "variants-group";
+    const table = document.createElement("table");
+    table.id = "variants-table-" + i;
+    const head = table.createTHead().insertRow();
+    for (const t of ["variant", "sets", "runs", "done", "distances (m)", "median (m)"].concat(past)) {
+      const th = document.createElement("th"); th.textContent = t; head.appendChild(th);
+      if (t === "sets") th.className = "settings";
+    }
+    const body = table.createTBody();
+    for (const e of g.variants) {
+      const tr = body.insertRow();
+      tr.dataset.variant = e.variant;
+      if (e.variant === v) tr.className = "selected-variant";
+      const settings = (list.find((w) => w.variant === e.variant) || {}).settings;
+      cell(tr, variantName(e.variant, list)); cell(tr, settings || "(nothing)", "settings");
+      cell(tr, String(e.runs)); cell(tr, String(e.done));
+      cell(tr, e.distances.map((x) => x.toFixed(2)).join(" ")); cell(tr, fmt(e.median, 2));
+      e.past.forEach((n) => cell(tr, String(n)));
+    }
+    box.appendChild(table);
+    const canvas = document.createElement("canvas");
+    canvas.width = 480; canvas.height = 300; canvas.id = "variants-pairs-" + i;
+    canvas.dataset.pairs = String(g.pairs.length);
+    box.appendChild(canvas);
+    root.appendChild(box);
+    const names = g.variants.map((e) => variantName(e.variant, list));
+    Charts.draw(canvas, {
+      series: g.pairs.map((p, k) => ({ x: p.distances.map((_, w) => w), y: p.distances, dots: true, width: 1.5,
+                                       color: TRIAL_COLOURS[k % TRIAL_COLOURS.length], label: "index " + p.run_index })),
+      xTickLabels: names, xPad: 0.45, endLabels: g.pairs.length <= 12, yMin: 0,
+      yLabel: "target distance (m)", xLabel: "variant (a line: the runs at one run index)",
+      hlines: d.thresholds_m.map((m) => ({ y: m, label: m.toFixed(1) + " m" })), empty: "no runs yet" });
+  });
 }
 
 // ----- one run ----------------------------------------------------------------------------------------
 function renderRun(data) {
   const r = data.run;
   $("run-title").textContent = "Run " + r.run_id + ": " + r.morphology + ", trial " + trialNumber(r.trial) +
-    " (d₀ = " + r.initial_distance.toFixed(1) + " m)";
+    " (d₀ = " + r.initial_distance.toFixed(1) + " m)" + (variants().length > 1 ? ", variant " + variantName(r.variant) : "");
   const cards = $("run-cards");
   cards.replaceChildren();
   card(cards, "run-card-status", "status", r.status);
@@ -341,7 +472,7 @@ async function showReplay(key) {
 // ----- routing and polling -------------------------------------------------------------------------------
 function route() {
   const parts = (location.hash || "#campaign").slice(1).split("/");
-  let view = ["campaign", "fig4", "runs", "run", "replay"].includes(parts[0]) ? parts[0] : "campaign";
+  let view = ["campaign", "fig4", "runs", "variants", "run", "replay"].includes(parts[0]) ? parts[0] : "campaign";
   for (const v of document.querySelectorAll(".view")) v.hidden = v.id !== "view-" + view;
   for (const a of document.querySelectorAll("nav a")) a.classList.toggle("active", a.dataset.view === view);
   if (view === "run") { page.run = parseInt(parts[1] || "0", 10); $("nav-run").href = "#run/" + page.run; }
@@ -374,6 +505,7 @@ async function refreshView() {
       renderFig4(fig4.body);
     }
     if (page.view === "runs") { page.runs = (await api("/api/runs")).body; renderRuns(); }
+    if (page.view === "variants") renderVariants((await api("/api/variants")).body);
     if (page.view === "run" && !Number.isNaN(page.run)) renderRun((await api("/api/runs/" + page.run)).body);
     if (page.view !== "campaign") showError(null);
   } catch (e) { showError(e.message); }
@@ -387,6 +519,7 @@ window.addEventListener("DOMContentLoaded", () => {
     };
   }
   for (const id of ["filter-regime", "filter-trial", "filter-status", "filter-distance"]) $(id).oninput = renderRuns;
+  $("variant-select").onchange = () => { page.variant = $("variant-select").value; redraw(); };
   $("replay-play").onclick = () => { if (Replay3D.playing()) Replay3D.pause(); else Replay3D.play(); };
   $("replay-scrub").oninput = () => { Replay3D.pause(); Replay3D.seek(parseInt($("replay-scrub").value, 10)); };
   $("replay-speed").onchange = () => Replay3D.setSpeed(parseFloat($("replay-speed").value));

@@ -15,9 +15,13 @@ const Charts = (() => {
   }
 
   // Draws `opts` on `canvas`:
-  //   series: [{x: [..], y: [..], color, width, lo: [..], hi: [..] (an error band), dots, steps}],
+  //   series: [{x: [..], y: [..], color, width, lo: [..], hi: [..] (an error band), dots, steps,
+  //             dash: [on, off, ...] (a dashed line), label (written after its last point with endLabels)}],
   //   marks: [{x, color}] (vertical ticks), cursor: x (a vertical line), xLabel, yLabel,
-  //   xTickLabels: [names] (categorical x at 0, 1, ...), yMin, yMax, panels (split vertically).
+  //   xTickLabels: [names] (categorical x at 0, 1, ...), xPad (room beside the first and last, in x units),
+  //   yMin, yMax, panels (split vertically), endLabels,
+  //   hlines: [{y, label}] (dotted horizontal guides, drawn where they fall inside the y range),
+  //   legend: [[label, color, dash]] (top left).
   function draw(canvas, opts) {
     const ctx = canvas.getContext("2d");
     const W = canvas.width, H = canvas.height;
@@ -35,6 +39,7 @@ const Charts = (() => {
     }
     let x0 = Math.min(...xs), x1 = Math.max(...xs);
     if (opts.xTickLabels) { x0 = 0; x1 = Math.max(1, opts.xTickLabels.length - 1); }
+    if (opts.xPad) { x0 -= opts.xPad; x1 += opts.xPad; }
     let y0 = opts.yMin !== undefined ? opts.yMin : Math.min(...ys);
     let y1 = opts.yMax !== undefined ? opts.yMax : Math.max(...ys);
     if (!(x1 > x0)) x1 = x0 + 1;
@@ -71,7 +76,8 @@ const Charts = (() => {
       ctx.closePath(); ctx.fill(); ctx.globalAlpha = 1;
     }
     for (const s of opts.series) {
-      ctx.strokeStyle = s.color; ctx.fillStyle = s.color; ctx.lineWidth = s.width || 1.5; ctx.beginPath();
+      ctx.strokeStyle = s.color; ctx.fillStyle = s.color; ctx.lineWidth = s.width || 1.5; ctx.setLineDash(s.dash || []);
+      ctx.beginPath();
       let pen = false, last = null;
       s.x.forEach((x, i) => {
         const y = s.y[i];
@@ -82,6 +88,11 @@ const Charts = (() => {
         last = y;
       });
       ctx.stroke();
+      ctx.setLineDash([]);
+      if (opts.endLabels && s.label) {
+        const i = s.y.map((y) => y !== null && y !== undefined).lastIndexOf(true);
+        if (i >= 0) { ctx.textAlign = "left"; ctx.fillText(s.label, px(s.x[i]) + 6, py(s.y[i]) + 4); }
+      }
       if (s.dots) s.x.forEach((x, i) => { if (s.y[i] !== null) { ctx.beginPath(); ctx.arc(px(x), py(s.y[i]), 2.5, 0, 2 * Math.PI); ctx.fill(); } });
     }
     for (const m of opts.marks || []) {
@@ -95,12 +106,27 @@ const Charts = (() => {
       ctx.strokeStyle = "#555"; ctx.setLineDash([4, 3]); ctx.beginPath();
       ctx.moveTo(px(opts.cursor), PAD.top); ctx.lineTo(px(opts.cursor), H - PAD.bottom); ctx.stroke(); ctx.setLineDash([]);
     }
+    for (const h of opts.hlines || []) {
+      if (h.y < y0 || h.y > y1) continue;
+      ctx.strokeStyle = "#888"; ctx.lineWidth = 1; ctx.setLineDash([1, 3]); ctx.beginPath();
+      ctx.moveTo(PAD.left + 1, py(h.y)); ctx.lineTo(W - PAD.right, py(h.y)); ctx.stroke(); ctx.setLineDash([]);
+      if (h.label) { ctx.fillStyle = "#666"; ctx.textAlign = "right"; ctx.fillText(h.label, W - PAD.right - 2, py(h.y) - 3); }
+    }
     if (opts.legend) {
       // Top left, where rising curves leave room; over a white box so that no line crosses the text.
       ctx.textAlign = "left"; let y = PAD.top + 10;
-      const x = PAD.left + 10, width = 150;
+      const dashed = opts.legend.some(([, , dash]) => dash && dash.length);
+      const swatch = dashed ? 24 : 10, x = PAD.left + 10;
+      const width = Math.max(150, swatch + 8 + Math.max(...opts.legend.map(([label]) => ctx.measureText(label).width)));
       ctx.fillStyle = "rgba(255,255,255,0.85)"; ctx.fillRect(x - 4, PAD.top, width, 14 * opts.legend.length + 6);
-      for (const [label, color] of opts.legend) { ctx.fillStyle = color; ctx.fillRect(x, y - 8, 10, 10); ctx.fillStyle = "#333"; ctx.fillText(label, x + 14, y + 1); y += 14; }
+      for (const [label, color, dash] of opts.legend) {
+        ctx.fillStyle = color; ctx.strokeStyle = color;
+        if (dashed) {  // a piece of the line, dashed as it is
+          ctx.lineWidth = 2; ctx.setLineDash(dash || []); ctx.beginPath(); ctx.moveTo(x, y - 3); ctx.lineTo(x + swatch, y - 3);
+          ctx.stroke(); ctx.setLineDash([]);
+        } else ctx.fillRect(x, y - 8, 10, 10);
+        ctx.fillStyle = "#333"; ctx.fillText(label, x + swatch + 4, y + 1); y += 14;
+      }
     }
   }
 

@@ -25,3 +25,9 @@ add_test(NAME dashboard.browser
          COMMAND ${DASHBOARD_PYTHON} -m unittest discover -s ${CMAKE_CURRENT_SOURCE_DIR} -p test_dashboard_browser.py -v)
 set_tests_properties(dashboard.browser PROPERTIES LABELS "integration;slow" TIMEOUT 900
                      ENVIRONMENT "CHAINLAB_BINARY=$<TARGET_FILE:chainlab>")
+# A campaign of three variants (~35 s on 2 busy cores), the API and the page against SQL, then grown by a
+# fourth variant and more runs while the dashboard serves it, and resumed: ~75 s in all.
+add_test(NAME dashboard.variants
+         COMMAND ${DASHBOARD_PYTHON} -m unittest discover -s ${CMAKE_CURRENT_SOURCE_DIR} -p test_dashboard_variants.py -v)
+set_tests_properties(dashboard.variants PROPERTIES LABELS "integration;slow" TIMEOUT 900
+                     ENVIRONMENT "CHAINLAB_BINARY=$<TARGET_FILE:chainlab>")

@@ -135,12 +135,16 @@ class DashboardInBrowser(unittest.TestCase):
         self.assertEqual(b.evaluate("document.querySelectorAll('#runs tbody tr').length"), total)
         for _ in range(2):  # the second click sorts descending
             b.evaluate("document.querySelector('#runs th[data-key=\"target_distance\"]').click()")
-        column = b.evaluate("Array.from(document.querySelectorAll('#runs tbody tr')).map(r => parseFloat(r.cells[5].textContent))")
+        index = lambda key: b.evaluate(  # noqa: E731  a column by its key (the variant column is hidden here)
+            f"Array.from(document.querySelectorAll('#runs th')).findIndex(th => th.dataset.key === '{key}')")
+        target, trial = index("target_distance"), index("trial")
+        self.assertTrue(b.evaluate("document.getElementById('variant-picker').hidden"))  # one variant: no picker
+        column = b.evaluate(f"Array.from(document.querySelectorAll('#runs tbody tr')).map(r => parseFloat(r.cells[{target}].textContent))")
         self.assertEqual(column, sorted(column, reverse=True))
         self.assertEqual(len(column), total)
         last = self.sql("SELECT max(trial) FROM runs")[0][0]  # the last trial (0-based)
         b.evaluate(f"{{ const s = document.getElementById('filter-trial'); s.value = '{last}'; s.oninput(); }}")
-        trials = b.evaluate("Array.from(document.querySelectorAll('#runs tbody tr')).map(r => r.cells[2].textContent)")
+        trials = b.evaluate(f"Array.from(document.querySelectorAll('#runs tbody tr')).map(r => r.cells[{trial}].textContent)")
         self.assertEqual(set(trials), {"3"})  # the last trial, at 1.0 m: the paper's trial 3
         self.assertEqual(len(trials), self.sql("SELECT count(*) FROM runs WHERE trial = ?", (last,))[0][0])
         b.evaluate("{ const s = document.getElementById('filter-trial'); s.value = ''; s.oninput(); }")
