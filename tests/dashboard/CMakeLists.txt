@@ -5,6 +5,8 @@
 chainlab_test(dashboard_trace_json_test SOURCES trace_json_test.cc LIBS chainlab_dashboard LABELS unit)
 chainlab_test(dashboard_access_test SOURCES access_test.cc LIBS chainlab_dashboard LABELS unit)
 chainlab_test(dashboard_door_test SOURCES door_test.cc LIBS chainlab_dashboard LABELS unit)
+# The campaign JSON and the variants' comparison on real databases, against SQL.
+chainlab_test(dashboard_campaign_json_test SOURCES campaign_json_test.cc LIBS chainlab_dashboard LABELS unit)
 
 find_program(DASHBOARD_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
 # One small real campaign, every endpoint and bad request, the token, the report's Fig. 4: ~1 min.
@@ -22,4 +24,10 @@ set_tests_properties(dashboard.door PROPERTIES LABELS "integration;slow" TIMEOUT
 add_test(NAME dashboard.browser
          COMMAND ${DASHBOARD_PYTHON} -m unittest discover -s ${CMAKE_CURRENT_SOURCE_DIR} -p test_dashboard_browser.py -v)
 set_tests_properties(dashboard.browser PROPERTIES LABELS "integration;slow" TIMEOUT 900
+                     ENVIRONMENT "CHAINLAB_BINARY=$<TARGET_FILE:chainlab>")
+# A campaign of three variants (~35 s on 2 busy cores), the API and the page against SQL, then grown by a
+# fourth variant and more runs while the dashboard serves it, and resumed: ~75 s in all.
+add_test(NAME dashboard.variants
+         COMMAND ${DASHBOARD_PYTHON} -m unittest discover -s ${CMAKE_CURRENT_SOURCE_DIR} -p test_dashboard_variants.py -v)
+set_tests_properties(dashboard.variants PROPERTIES LABELS "integration;slow" TIMEOUT 900
                      ENVIRONMENT "CHAINLAB_BINARY=$<TARGET_FILE:chainlab>")
