@@ -20,7 +20,7 @@ TEST(StoreCampaign, CreateAndReadTheCampaign) {
   std::unique_ptr<Store> store = OpenStore(dir.File("c.db"));
   ASSERT_TRUE(store);
   EXPECT_FALSE(store->HasCampaign());
-  ASSERT_TRUE(store->CreateCampaign(config, {kFingerprint, kNumerics}, "9.9.9", 5, InitialRuns(config)).ok());
+  ASSERT_TRUE(store->CreateCampaign(config, {kFingerprint, kNumerics, {}}, "9.9.9", 5, InitialRuns(config)).ok());
   EXPECT_TRUE(store->HasCampaign());
   auto record = store->ReadCampaign();
   ASSERT_TRUE(record.ok()) << record.status().message();

@@ -107,7 +107,7 @@ inline std::unique_ptr<Store> CreateStore(const std::string& path, const Campaig
   std::unique_ptr<Store> store = OpenStore(path);
   if (!store) return nullptr;
   Status s =
-      store->CreateCampaign(config, {kFingerprint, kNumerics}, "9.9.9", static_cast<int>(kProtocolVersion), InitialRuns(config));
+      store->CreateCampaign(config, {kFingerprint, kNumerics, {}}, "9.9.9", static_cast<int>(kProtocolVersion), InitialRuns(config));
   EXPECT_TRUE(s.ok()) << s.message();
   return store;
 }
