@@ -79,7 +79,8 @@ Result<OpenCampaign> OpenOrCreateCampaign(const std::string& db_path, const std:
     if (requested && !SameCampaign(*requested, stored.value())) {
       return Status::FailedPrecondition("database '" + db_path + "' holds campaign '" + record.value().name +
                                         "' with another config than " + *config_arg +
-                                        ": omit --config to resume it, or use another --db");
+                                        ": resume it without --config, or with a --config that describes it (its stored config: "
+                                        "sqlite3 " + db_path + " 'SELECT config_toml FROM campaign'), or use another --db");
     }
     auto resumed = Resume(std::move(store), db_path);
     if (!resumed.ok() || !fingerprint_of) return resumed;
