@@ -6,7 +6,9 @@ chainlab campaign database (or is one of a newer schema than this script knows).
 
 Fig. 4's numbers are not computed here: store/fig4.sql defines them once, as TEMP views (the
 dashboard reads the same file), and the fig4_* functions read those views, creating them on the
-connection first (create_fig4_views).
+connection first (create_fig4_views). The views are made of the runs of the view fig4_runs, every
+run; fig4_cells and fig4_best_runs given a variant redefine it to that variant's runs (as
+`chainlab dashboard` does: store/fig4.h), so that a variant's Fig. 4 ranks and averages its own.
 """
 
 import math
@@ -95,8 +97,21 @@ def campaign(conn):
 
 
 def runs(conn):
-    """Every run's current state (the run_state view), in run order."""
-    return [dict(r) for r in conn.execute("SELECT * FROM run_state ORDER BY run_id")]
+    """Every run's current state (the run_state view), in run order; `variant` is 0 in a database
+    before schema 6 (which had no variants)."""
+    rows = [dict(r) for r in conn.execute("SELECT * FROM run_state ORDER BY run_id")]
+    for r in rows:
+        r.setdefault("variant", 0)
+    return rows
+
+
+def variants(conn):
+    """The campaign's variants (the variants table), in index order: dicts with variant (its index,
+    as runs.variant), name and settings (one `key = value` line per open choice it sets, '' for none).
+    A database before schema 6 has one: 0, 'default', ''."""
+    if schema_version(conn) < 6:
+        return [{"variant": 0, "name": "default", "settings": ""}]
+    return [dict(r) for r in conn.execute("SELECT variant, name, settings FROM variants ORDER BY variant")]
 
 
 def create_fig4_views(conn, path=FIG4_SQL):
@@ -116,11 +131,17 @@ def create_fig4_views(conn, path=FIG4_SQL):
         raise CampaignDbError(f"{path}: SQLite refused Fig. 4's views ({e})") from e
 
 
-def _fig4_views(conn):
-    """Creates Fig. 4's views on `conn` unless they are there already."""
+def _fig4_views(conn, variant=None):
+    """Creates Fig. 4's views on `conn` unless they are there already, made of every run (variant
+    None) or of variant `variant`'s runs (fig4.sql's fig4_runs redefined: runs.variant, schema 6;
+    before schema 6 every run is variant 0's)."""
     if conn.execute("SELECT count(*) FROM sqlite_temp_master WHERE type = 'view' AND name = 'fig4_cells'"
                     ).fetchone()[0] == 0:
         create_fig4_views(conn)
+    if variant is not None and schema_version(conn) < 6:
+        variant = None
+    runs = "SELECT * FROM runs" + ("" if variant is None else f" WHERE variant = {int(variant)}")
+    conn.executescript(f"DROP VIEW temp.fig4_runs; CREATE TEMP VIEW fig4_runs AS {runs};")
 
 
 def _nan(value):
@@ -141,14 +162,15 @@ def fig4_layout(conn):
             "labels": [r[0] for r in conn.execute("SELECT label FROM fig4_points ORDER BY point")]}
 
 
-def fig4_cells(conn):
-    """Fig. 4's table (the fig4_cells view): {(regime, trial): [cell, ...]}, one cell per point in
+def fig4_cells(conn, variant=None):
+    """Fig. 4's table (the fig4_cells view) of variant `variant`'s runs (None: of every run):
+    {(regime, trial): [cell, ...]}, one cell per point in
     point order (fig4_layout's labels), each a dict with label, n (how many of the group's best runs
     have reached the point), mean and se (their mean and the standard error of the mean; mean nan
     for n = 0, se nan for n < 2), runs (the group's runs), best_runs (how many of them are kept) and
     not_done (at the end, how many of the best runs are not done; 0 elsewhere). Only groups with
     runs appear."""
-    _fig4_views(conn)
+    _fig4_views(conn, variant)
     cells = {}
     for regime, trial, label, runs, best_runs, n, mean, se, not_done in conn.execute(
             "SELECT regime, trial, label, runs, best_runs, n, mean, se, not_done FROM fig4_cells "
@@ -159,12 +181,13 @@ def fig4_cells(conn):
     return cells
 
 
-def fig4_best_runs(conn):
-    """The best runs of each group (the fig4_best_runs view: 30 % of the group's runs, rounded half
-    up, at least one, by current target distance, ties by run id): {(regime, trial): [run, ...]},
+def fig4_best_runs(conn, variant=None):
+    """The best runs of each group of variant `variant`'s runs (None: of every run; the
+    fig4_best_runs view: 30 % of the group's runs, rounded half up, at least one, by current target
+    distance, ties by run id): {(regime, trial): [run, ...]},
     best first, each a dict with run_id, target_distance (its final performance, what the Welch
     t-tests compare) and status. Only groups with runs appear."""
-    _fig4_views(conn)
+    _fig4_views(conn, variant)
     best = {}
     for regime, trial, run_id, target_distance, status in conn.execute(
             "SELECT regime, trial, run_id, target_distance, status FROM fig4_best_runs ORDER BY regime, trial, rank"):
