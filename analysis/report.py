@@ -36,30 +36,13 @@ import campaign_db  # noqa: E402
 import campaign_stats  # noqa: E402
 import report_figures  # noqa: E402
 import trace_csv  # noqa: E402
+from report_markdown import fmt, fmt_p, table  # noqa: E402
 from render_robot import find_chainlab  # noqa: E402  (one lookup of the chainlab executable)
 
 PAPER_REGIMES = {"quadruped": "I", "hexapod": "II"}
 FILMSTRIP_FRAMES = 7  # the paper's Fig. 1a-g
 REPLAY_TIMEOUT_S = 900      # one re-evaluation: seconds even for thousands of steps; a hang is an error
 OUTPUTS = ("report.md", "fig4.png", "fig3ab.png", "fig3-sensors.png", "gait.png", "fig1.png")
-
-
-def fmt(value, digits=4):
-    return "n/a" if value is None or (isinstance(value, float) and math.isnan(value)) else f"{value:.{digits}f}"
-
-
-def fmt_p(p):
-    return "n/a" if p is None else f"{p:.4g}"
-
-
-def table(lines, table_id, header, rows):
-    """Appends a markdown table, preceded by an id comment (the tests find tables by it)."""
-    lines.append(f"<!-- table: {table_id} -->")
-    lines.append("| " + " | ".join(header) + " |")
-    lines.append("|" + "---|" * len(header))
-    for row in rows:
-        lines.append("| " + " | ".join(str(c) for c in row) + " |")
-    lines.append("")
 
 
 class Report:
