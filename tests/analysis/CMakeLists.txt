@@ -25,3 +25,8 @@ add_test(NAME analysis.fig1_probe
          COMMAND ${DEBIAN_PYTHON} -m unittest discover -s ${PROJECT_SOURCE_DIR}/analysis -p test_fig1_probe.py -v)
 set_tests_properties(analysis.fig1_probe PROPERTIES LABELS "integration"
                      ENVIRONMENT "CHAINLAB_BINARY=$<TARGET_FILE:chainlab>")
+# The comparison of variants' statistics (analysis/variant_stats.py) against
+# scipy and hand-computed values on fixture arrays: no campaign, about a second.
+add_test(NAME analysis.variant_stats
+         COMMAND ${DEBIAN_PYTHON} -m unittest discover -s ${PROJECT_SOURCE_DIR}/analysis -p test_variant_stats.py -v)
+set_tests_properties(analysis.variant_stats PROPERTIES LABELS "unit")

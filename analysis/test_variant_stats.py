@@ -1,0 +1,202 @@
+#!/usr/bin/python3
+"""The statistics of the report's comparison of variants (variant_stats.py)
+against scipy and against rules written out here, on fixture arrays of 8 to 12 runs per arm; no
+campaign needed (standard library unittest, Debian's python3 with numpy, scipy and matplotlib).
+
+  /usr/bin/python3 -m unittest discover -s analysis -p 'test_variant_stats.py' -v
+
+Tolerances: the bootstrap interval with the same seed equals scipy.stats.bootstrap's
+(method='percentile', the same 10,000 resamples) to 1e-12 m (the same draws, so any difference is a
+bug); with another seed it stays within BOOTSTRAP_TOLERANCE_M of it (Monte Carlo error). p-values
+equal scipy's (scipy.stats.wilcoxon; scipy.stats.permutation_test where the |differences| tie) and
+the enumeration of every sign pattern to 1e-12.
+"""
+
+import itertools
+import math
+import os
+import sys
+import unittest
+
+import numpy as np
+from scipy import stats
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import variant_stats as vs  # noqa: E402
+
+BOOTSTRAP_TOLERANCE_M = 0.02  # another seed's interval: within 2 cm (a grid step or two) of ours
+
+# Final distances in cm of three arms of 12 runs paired by index: B - A has one zero and no ties among
+# the |differences|; C - A has two zeros and ties.
+ARM_A = [212, 250, 187, 301, 275, 199, 260, 243, 230, 305, 221, 268]
+B_MINUS_A = [18, 0, 17, -5, 36, 27, -3, 11, 35, 7, 28, 10]
+C_MINUS_A = [10, 0, 10, 0, -10, 10, 10, 10, -4, 10, 10, -10]
+ARM_B = [a + d for a, d in zip(ARM_A, B_MINUS_A)]
+ARM_C = [a + d for a, d in zip(ARM_A, C_MINUS_A)]
+
+def scipy_interval(values, seed, resamples=vs.BOOTSTRAP_RESAMPLES):
+    result = stats.bootstrap((np.asarray(values, dtype=float),), np.median, n_resamples=resamples,
+                             confidence_level=vs.CONFIDENCE, method="percentile", vectorized=True,
+                             random_state=np.random.default_rng(seed))
+    return result.confidence_interval.low, result.confidence_interval.high
+
+
+def permutation_p(nonzero):
+    """scipy.stats.permutation_test's two-sided p of W+ over the pairs' sign flips (exhaustive: its
+    9,999 resamples exceed the 2^n patterns of n <= 13 pairs)."""
+    assert len(nonzero) <= 13
+
+    def w_plus(x, y, axis=-1):
+        d = x - y
+        return np.sum(stats.rankdata(np.abs(d), axis=-1) * (d > 0), axis=-1)
+
+    nonzero = np.asarray(nonzero, dtype=float)
+    return stats.permutation_test((nonzero, np.zeros_like(nonzero)), w_plus, permutation_type="samples",
+                                  vectorized=True, alternative="two-sided").pvalue
+
+
+def enumerated_p(differences):
+    """The exact two-sided p of the signed-rank statistic by enumerating all 2^n sign patterns of the
+    nonzero differences' ranks (mid-ranks for ties): the share of patterns whose W+ is at least as far
+    from its mean n(n+1)/4 as the observed one."""
+    d = [x for x in differences if x != 0]
+    ranks = stats.rankdata(np.abs(d))
+    mean = ranks.sum() / 2
+    observed = abs(sum(r for r, x in zip(ranks, d) if x > 0) - mean)
+    extreme = sum(1 for signs in itertools.product((0, 1), repeat=len(d))
+                  if abs(sum(r for r, s in zip(ranks, signs) if s) - mean) >= observed - 1e-9)
+    return extreme / 2 ** len(d)
+
+
+class BootstrapMedianInterval(unittest.TestCase):
+    def test_equals_scipy_percentile_bootstrap_with_the_same_draws(self):
+        for values in (ARM_A, ARM_B, ARM_C[:8], ARM_B[:9]):  # 8 to 12 runs, odd and even counts
+            metres = [v / 100 for v in values]
+            for seed in (vs.BOOTSTRAP_SEED, 1, 2008):
+                median, low, high = vs.median_interval(metres, np.random.default_rng(seed))
+                self.assertEqual(median, float(np.median(metres)))
+                want_low, want_high = scipy_interval(metres, seed)
+                self.assertAlmostEqual(low, want_low, delta=1e-12, msg=(values, seed))
+                self.assertAlmostEqual(high, want_high, delta=1e-12, msg=(values, seed))
+                self.assertLessEqual(low, median)
+                self.assertLessEqual(median, high)
+
+    def test_another_seed_stays_within_the_stated_tolerance(self):
+        for values in (ARM_A, ARM_B, ARM_C[:8], ARM_B[:9]):
+            metres = [v / 100 for v in values]
+            _, low, high = vs.median_interval(metres, vs.bootstrap_rng(0, 0, 0))
+            for seed in (11, 12, 13):
+                want_low, want_high = scipy_interval(metres, seed)
+                self.assertLessEqual(abs(low - want_low), BOOTSTRAP_TOLERANCE_M, (values, seed))
+                self.assertLessEqual(abs(high - want_high), BOOTSTRAP_TOLERANCE_M, (values, seed))
+
+    def test_the_seed_is_fixed_and_each_group_has_its_own_stream(self):
+        metres = [v / 100 for v in ARM_B[:10]]  # even: bootstrap medians between the data
+        first = vs.median_interval(metres, vs.bootstrap_rng(0, 1, 2))
+        self.assertEqual(first, vs.median_interval(metres, vs.bootstrap_rng(0, 1, 2)))
+        self.assertEqual(first[1:], scipy_interval(metres, [vs.BOOTSTRAP_SEED, 0, 1, 2]))
+        streams = {tuple(vs.bootstrap_rng(0, t, v).integers(0, 10**9, 4)) for t in range(3) for v in range(3)}
+        self.assertEqual(len(streams), 9)
+
+    def test_too_few_values(self):
+        self.assertEqual(vs.median_interval([], np.random.default_rng(0)), (None, None, None))
+        self.assertEqual(vs.median_interval([1.25], np.random.default_rng(0)), (1.25, None, None))
+
+    def test_count_at_least(self):
+        self.assertEqual(vs.count_at_least(ARM_A, 250), 6)
+        self.assertEqual(vs.count_at_least(ARM_A, 300), 2)
+        self.assertEqual(vs.count_at_least([249, 250, 299, 300], 250), 3)
+
+
+class PairedWilcoxon(unittest.TestCase):
+    def test_without_ties_exact_equals_scipy_and_the_enumeration(self):
+        t = vs.paired_wilcoxon(ARM_A, ARM_B)
+        d = np.subtract(ARM_B, ARM_A)
+        self.assertEqual((t.pairs, t.dropped, t.n, t.ties, t.method), (12, 1, 11, False, "exact"))
+        want = stats.wilcoxon(d[d != 0], method="exact")
+        self.assertAlmostEqual(t.p, want.pvalue, delta=1e-12)
+        self.assertAlmostEqual(t.p, enumerated_p(d), delta=1e-12)
+        self.assertEqual(t.statistic, want.statistic)
+        self.assertEqual(t.statistic, min(t.w_plus, t.w_minus))
+        self.assertEqual(t.w_plus + t.w_minus, 11 * 12 / 2)
+        self.assertEqual(t.median_difference, float(np.median(d)))
+        self.assertLess(t.p, 0.05)  # B is higher on 10 of the 11 pairs
+
+    def test_with_ties_the_exact_p_equals_the_permutation_test_and_the_enumeration(self):
+        t = vs.paired_wilcoxon(ARM_A, ARM_C)
+        d = np.subtract(ARM_C, ARM_A)
+        self.assertEqual((t.pairs, t.dropped, t.n, t.ties, t.method), (12, 2, 10, True, "exact, mid-ranks"))
+        self.assertAlmostEqual(t.p, permutation_p(d[d != 0]), delta=1e-12)
+        self.assertAlmostEqual(t.p, enumerated_p(d), delta=1e-12)
+        self.assertEqual(t.w_plus + t.w_minus, 10 * 11 / 2)
+
+    def test_the_exact_p_with_ties_is_scipys_exact_p_without(self):
+        rng = np.random.default_rng(26)
+        for _ in range(100):
+            n = int(rng.integers(1, 16))
+            d = rng.permutation(np.arange(1, 40))[:n] * rng.choice([-1, 1], n)  # distinct |d|
+            self.assertAlmostEqual(vs.exact_p_with_ties(d), stats.wilcoxon(d, method="exact").pvalue,
+                                   delta=1e-12, msg=d)
+
+    def test_zero_differences_are_dropped_before_an_exact_test(self):
+        # scipy.stats.wilcoxon itself would switch to the normal approximation on seeing the zeros.
+        a, b = ARM_A[:9], [x + dx for x, dx in zip(ARM_A[:9], [0, 0, 0, 3, -1, 7, 12, 5, 9])]
+        t = vs.paired_wilcoxon(a, b)
+        self.assertEqual((t.pairs, t.dropped, t.n, t.method), (9, 3, 6, "exact"))
+        self.assertAlmostEqual(t.p, stats.wilcoxon([3, -1, 7, 12, 5, 9], method="exact").pvalue, delta=1e-12)
+        self.assertAlmostEqual(t.p, enumerated_p(np.subtract(b, a)), delta=1e-12)
+
+    def test_more_than_50_pairs_use_the_normal_approximation(self):
+        rng = np.random.default_rng(4)
+        a = rng.integers(0, 300, 80)
+        b = a + rng.permutation(np.arange(1, 81)) * rng.choice([-1, 1], 80)  # 80 distinct |differences|
+        t = vs.paired_wilcoxon(a, b)
+        self.assertEqual((t.n, t.ties, t.method), (80, False, "approx"))
+        self.assertAlmostEqual(t.p, stats.wilcoxon(b - a, method="approx").pvalue, delta=1e-12)
+        # With ties: written out, z of min(W+, W-) with the tie-corrected variance, no continuity
+        # correction.
+        nonzero = (rng.integers(1, 12, 60) * rng.choice([-1, 1], 60)).astype(float)
+        t = vs.paired_wilcoxon(np.zeros(60), nonzero)
+        self.assertEqual((t.n, t.ties, t.method), (60, True, "approx"))
+        ranks = stats.rankdata(np.abs(nonzero))
+        n = len(nonzero)
+        _, counts = np.unique(ranks, return_counts=True)
+        variance = (n * (n + 1) * (2 * n + 1) - 0.5 * sum(c ** 3 - c for c in counts)) / 24
+        z = (min(ranks[nonzero > 0].sum(), ranks[nonzero < 0].sum()) - n * (n + 1) / 4) / math.sqrt(variance)
+        self.assertAlmostEqual(t.p, 2 * stats.norm.sf(abs(z)), delta=1e-12)
+        self.assertAlmostEqual(t.p, stats.wilcoxon(nonzero, method="approx").pvalue, delta=1e-12)
+
+    def test_all_pairs_equal_and_unequal_lengths(self):
+        t = vs.paired_wilcoxon(ARM_A, ARM_A)
+        self.assertEqual((t.pairs, t.dropped, t.n, t.method, t.p, t.median_difference), (12, 12, 0, None, None, 0.0))
+        with self.assertRaises(ValueError):
+            vs.paired_wilcoxon([1, 2], [1])
+
+
+class Holm(unittest.TestCase):
+    def test_a_hand_computed_family(self):
+        # Sorted: 0.005 x 4 = 0.02; 0.01 x 3 = 0.03; 0.03 x 2 = 0.06; 0.04 x 1 = 0.04, raised to 0.06.
+        for got, want in zip(vs.holm([0.01, 0.04, 0.03, 0.005]), [0.03, 0.06, 0.06, 0.02]):
+            self.assertAlmostEqual(got, want, places=15)
+
+    def test_capped_at_one_ties_and_small_families(self):
+        self.assertEqual(vs.holm([0.5, 0.6]), [1.0, 1.0])
+        self.assertEqual(vs.holm([0.02, 0.02]), [0.04, 0.04])
+        self.assertEqual(vs.holm([0.3]), [0.3])
+        self.assertEqual(vs.holm([]), [])
+
+
+class TooFewPairs(unittest.TestCase):
+    def test_the_smallest_exact_p_is_2_over_2_to_the_n(self):
+        for n in range(1, 9):
+            self.assertEqual(vs.smallest_exact_p(n), 2 / 2 ** n)
+            # Every difference of one sign: scipy's exact p is that bound.
+            self.assertAlmostEqual(stats.wilcoxon(np.arange(1, n + 1), method="exact").pvalue,
+                                   min(1.0, 2 / 2 ** n), delta=1e-12)
+        self.assertEqual(vs.smallest_exact_p(0), 1.0)
+        self.assertGreaterEqual(vs.smallest_exact_p(5), 0.05)
+        self.assertLess(vs.smallest_exact_p(6), 0.05)
+
+
+if __name__ == "__main__":
+    unittest.main()
