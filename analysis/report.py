@@ -13,6 +13,14 @@ forward positions, from the same traces) and fig1.png (a filmstrip of the
 run's furthest success, drawn by render_robot.py). The run of Figs. 1 and 3 is --run, by default
 the best run of regime I, trial 1.
 
+A campaign with variants (docs/config.md, "Variants") gets those per variant: variant 0's under the
+names above, variant k's as fig4-variant-k.png and so on (the best run of regime I, trial 1 of each
+variant for Figs. 1 and 3, unless --run), and a comparison section (report_comparison.py): per
+regime, trial and variant the runs' final distances, their median with a 95 % percentile-bootstrap
+interval (10,000 resamples, seeded: variant_stats.py), the runs past 2.5 m and 3.0 m, and each
+variant's paired Wilcoxon signed-rank test against variant 0 with Holm's correction; and
+comparison.png, the paired distributions.
+
 Reads the database only (read-only); the re-evaluations go through `chainlab replay` (--chainlab,
 default: `chainlab` on PATH). Needs Debian's python3-numpy, -scipy and -matplotlib (hence
 /usr/bin/python3). Exit status 0 when the report was written (also when parts of it could not be
@@ -25,6 +33,7 @@ import datetime
 import json
 import math
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -34,6 +43,7 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 
 import campaign_db  # noqa: E402
 import campaign_stats  # noqa: E402
+import report_comparison  # noqa: E402
 import report_figures  # noqa: E402
 import trace_csv  # noqa: E402
 from report_markdown import fmt, fmt_p, table  # noqa: E402
@@ -42,7 +52,27 @@ from render_robot import find_chainlab  # noqa: E402  (one lookup of the chainla
 PAPER_REGIMES = {"quadruped": "I", "hexapod": "II"}
 FILMSTRIP_FRAMES = 7  # the paper's Fig. 1a-g
 REPLAY_TIMEOUT_S = 900      # one re-evaluation: seconds even for thousands of steps; a hang is an error
-OUTPUTS = ("report.md", "fig4.png", "fig3ab.png", "fig3-sensors.png", "gait.png", "fig1.png")
+# The figures drawn once per variant: variant 0's under these names (a campaign without variants has
+# only it), variant k's as NAME-variant-k.png (variant_name).
+VARIANT_FIGURES = ("fig4.png", "fig3ab.png", "fig3-sensors.png", "gait.png", "fig1.png")
+OUTPUTS = ("report.md",) + VARIANT_FIGURES + (report_comparison.FIGURE,)
+VARIANT_OUTPUT = re.compile("(" + "|".join(re.escape(n.rsplit(".", 1)[0]) for n in VARIANT_FIGURES)
+                            + r")-variant-[0-9]+\.png")
+
+
+def variant_name(name, variant):
+    """A figure's file name or a table's id for `variant`: `name` for variant 0, else `name` with
+    -variant-k before its extension (fig4.png: fig4-variant-2.png; fig3-marks: fig3-marks-variant-2)."""
+    if variant == 0:
+        return name
+    stem, dot, extension = name.partition(".")
+    return f"{stem}-variant-{variant}{dot}{extension}"
+
+
+def settings_text(variant):
+    """A variant's settings (campaign_db.variants: one `key = value` line each) on one line, '; '
+    between them; '' for none."""
+    return "; ".join(line.strip() for line in variant["settings"].splitlines() if line.strip())
 
 
 class Report:
@@ -55,13 +85,23 @@ class Report:
         self.campaign = campaign_db.campaign(self.conn)
         self.runs = campaign_db.runs(self.conn)
         self.trial_no = campaign_db.trial_numbers(self.campaign["initial_distances"])  # the paper's numbers
-        # Fig. 4, as store/fig4.sql defines it: its points, its cells and the best runs of each group
-        # (also the default run of Figs. 1 and 3).
+        self.variants = campaign_db.variants(self.conn)  # one, "default", without variants
+        # Fig. 4, as store/fig4.sql defines it: its points, and per variant its cells and the best runs
+        # of each group (also the default run of Figs. 1 and 3).
         self.fig4_layout = campaign_db.fig4_layout(self.conn)
-        self.fig4_cells = campaign_db.fig4_cells(self.conn)
-        self.fig4_best = campaign_db.fig4_best_runs(self.conn)
+        self.fig4_cells = {v["variant"]: campaign_db.fig4_cells(self.conn, v["variant"]) for v in self.variants}
+        self.fig4_best = {v["variant"]: campaign_db.fig4_best_runs(self.conn, v["variant"]) for v in self.variants}
         self.lines = []
         self.figures = []  # PNG files written
+
+    def compares_variants(self):
+        """Whether the campaign has more than one variant (a comparison section, a Fig. 4 and Figs. 3
+        and 1 per variant)."""
+        return len(self.variants) > 1
+
+    def variant_title(self, v):
+        """'variant 1 (sensor_back: model.back_sensor_x = 0.9)', for headings and sentences."""
+        return f"variant {v} ({self.variants[v]['name']}: {settings_text(self.variants[v]) or 'sets nothing'})"
 
     # ----- the campaign table -------------------------------------------------------------------
     def campaign_section(self):
@@ -83,24 +123,28 @@ class Report:
                 sum(r["successes"] for r in runs), workers, confirmed, self_confirmed, unconfirmed,
                 campaign_db.schema_version(self.conn), c["created_at"]]])
         rows = []
-        for g, morphology in enumerate(c["regimes"]):
-            for t, d0 in enumerate(c["initial_distances"]):
-                group = [r for r in runs if r["regime"] == g and r["trial"] == t]
-                rows.append([f"{self.regime_label(g)} ({morphology})", self.trial_no[t], fmt(d0, 2), len(group),
-                             sum(1 for r in group if r["status"] == "done"), sum(r["evaluations"] for r in group),
-                             fmt(sum(r["cpu_seconds_spent"] for r in group) / 3600, 3),
-                             sum(r["steps_spent"] for r in group), sum(r["successes"] for r in group),
-                             fmt(max((r["target_distance"] for r in group), default=math.nan), 2),
-                             sum(1 for r in group if r["successes"] > 0),
-                             fmt(sum(r["target_distance"] - d0 for r in group) / len(group), 2) if group else "",
-                             fmt(max((r["target_distance"] - d0 for r in group), default=math.nan), 2)])
+        per_variant = self.compares_variants()
+        for g, morphology, t, d0, v in self.groups(per_variant):
+            group = [r for r in runs if r["regime"] == g and r["trial"] == t and (v is None or r["variant"] == v)]
+            rows.append([f"{self.regime_label(g)} ({morphology})", self.trial_no[t]]
+                        + ([f"{v} ({self.variants[v]['name']})"] if per_variant else [])
+                        + [fmt(d0, 2), len(group),
+                           sum(1 for r in group if r["status"] == "done"), sum(r["evaluations"] for r in group),
+                           fmt(sum(r["cpu_seconds_spent"] for r in group) / 3600, 3),
+                           sum(r["steps_spent"] for r in group), sum(r["successes"] for r in group),
+                           fmt(max((r["target_distance"] for r in group), default=math.nan), 2),
+                           sum(1 for r in group if r["successes"] > 0),
+                           fmt(sum(r["target_distance"] - d0 for r in group) / len(group), 2) if group else "",
+                           fmt(max((r["target_distance"] - d0 for r in group), default=math.nan), 2)])
         L.append("Trials are numbered as the paper numbers them where every initial distance is one of its seven "
                  "(trial k at d = 0.5 (k − 1) m). Beside the absolute performance (the furthest target), the runs "
                  "that ever succeeded and the distance the runs gained from their trial's start:")
         L.append("")
-        table(L, "trials", ["regime", "trial", "initial distance (m)", "runs", "done", "evaluations", "CPU hours",
-                            "simulated steps", "successes", "furthest target (m)", "runs that ever succeeded",
-                            "mean gained (m)", "best gained (m)"], rows)
+        table(L, "trials", ["regime", "trial"] + (["variant"] if per_variant else []) + [
+            "initial distance (m)", "runs", "done", "evaluations", "CPU hours", "simulated steps", "successes",
+            "furthest target (m)", "runs that ever succeeded", "mean gained (m)", "best gained (m)"], rows)
+        if per_variant:
+            self.variants_table()
         all_changes = campaign_db.campaign_changes(self.conn)
         changes = [c for c in all_changes if not campaign_db.is_setting_change(c)]
         for at, field, old, new in (c for c in all_changes if campaign_db.is_setting_change(c)):
@@ -128,6 +172,27 @@ class Report:
                      + " and ".join(notes) + ": those parts of the figures are absent.")
             L.append("")
 
+    def groups(self, per_variant):
+        """(regime, morphology, trial, initial distance, variant) of every group in campaign order:
+        regime x trial, and x variant if per_variant (else variant None: all of them)."""
+        c = self.campaign
+        return [(g, morphology, t, d0, v) for g, morphology in enumerate(c["regimes"])
+                for t, d0 in enumerate(c["initial_distances"])
+                for v in ([v["variant"] for v in self.variants] if per_variant else [None])]
+
+    def variants_table(self):
+        """The variants: what each sets (the variants table) and its runs."""
+        L = self.lines
+        L.append(f"The campaign compares {len(self.variants)} variants of the model's open choices "
+                 "(docs/config.md, \"Variants\"): the same runs, with the same random numbers, in each.")
+        L.append("")
+        rows = []
+        for v in self.variants:
+            own = [r for r in self.runs if r["variant"] == v["variant"]]
+            rows.append([v["variant"], v["name"], settings_text(v) or "nothing (the defaults)", len(own),
+                         sum(1 for r in own if r["status"] == "done")])
+        table(L, "variants", ["variant", "name", "sets", "runs", "done"], rows)
+
     # ----- Fig. 4 -----------------------------------------------------------------------------------
     def budget_points(self):
         """(x label, description) of Fig. 4's points (fig4_layout): the start and each CPU hour before
@@ -150,12 +215,10 @@ class Report:
         return next((t for t, x in enumerate(d) if abs(x) < 1e-9), 0)
 
     def fig4_section(self):
-        c = self.campaign
         L = self.lines
         L.append("## Fig. 4: performance of the best runs per trial")
         L.append("")
         x_label, description = self.budget_points()
-        labels = self.fig4_layout["labels"]
         L.append(description)
         L.append(f"Performance is the target distance (m). Per regime and trial, the best "
                  f"{self.fig4_layout['best_fraction']:.0%} of the runs by final performance (the paper's 30 of 100; "
@@ -163,45 +226,71 @@ class Report:
                  "fewer of those runs have reached the point. Trials are numbered in the campaign's order, with "
                  "their initial distance d.")
         L.append("")
-        # A group without runs has no cells in the view: no best runs, nothing at any point.
-        no_cells = [{"n": 0, "mean": math.nan, "se": math.nan, "runs": 0, "best_runs": 0, "not_done": 0}
-                    for _ in labels]
-        panels = []
-        for g, morphology in enumerate(c["regimes"]):
-            trials_plot, rows, finals, final_means = [], [], {}, {}
-            for t, d0 in enumerate(c["initial_distances"]):
-                group_cells = self.fig4_cells.get((g, t), no_cells)
-                best = self.fig4_best.get((g, t), [])
-                means, ses, cells = [], [], []
-                for cell in group_cells:
-                    means.append(cell["mean"])
-                    ses.append(0.0 if math.isnan(cell["se"]) else cell["se"])
-                    text = f"{fmt(cell['mean'])} ± {fmt(cell['se'])}"
-                    if cell["n"] != cell["best_runs"]:
-                        text += f" (n={cell['n']})"
-                    if cell["not_done"]:
-                        text += f" ({cell['not_done']} not done)"
-                    cells.append(text)
-                finals[t] = [r["target_distance"] for r in best]
-                final_means[t] = group_cells[-1]["mean"]
-                trials_plot.append((f"trial {self.trial_no[t]} (d = {d0:.1f} m)", means, ses))
-                rows.append([self.trial_no[t], fmt(d0, 2), f"{len(best)} of {group_cells[0]['runs']}",
-                             " ".join(str(r["run_id"]) for r in best)] + cells)
-            name = self.regime_label(g)
-            panels.append((f"{name}: {morphology}", trials_plot))
-            L.append(f"### {name[0].upper() + name[1:]} ({morphology})")
+        if self.compares_variants():
+            L.append("One Fig. 4 per variant: the best runs of a regime and trial are chosen among that variant's "
+                     "runs alone (store/fig4.sql's views made of them, as the dashboard draws a variant's Fig. 4), and "
+                     "the t-tests compare its trials. Variant 0's tables and figure have the names a campaign without variants has; variant "
+                     "k's end in -variant-k.")
             L.append("")
-            table(L, f"fig4-regime-{g}", ["trial", "d (m)", "best runs", "run ids"] + labels, rows)
-            self.welch_table(g, finals, final_means)
-        path = os.path.join(self.out, "fig4.png")
+        for v in self.variants:
+            self.fig4_variant(v["variant"], x_label)
+
+    def fig4_variant(self, v, x_label):
+        """Variant v's Fig. 4: per regime its table and t-tests, and the figure."""
+        L = self.lines
+        labels = self.fig4_layout["labels"]
+        level = "###"
+        if self.compares_variants():
+            L.append(f"### Fig. 4 of {self.variant_title(v)}")
+            L.append("")
+            level = "####"
+        panels = []
+        for g, morphology in enumerate(self.campaign["regimes"]):
+            trials_plot, rows, finals, final_means = self.fig4_rows(g, v)
+            name = self.regime_label(g)
+            panels.append((f"{name}: {morphology}" + (f", {self.variants[v]['name']}" if self.compares_variants()
+                                                      else ""), trials_plot))
+            L.append(f"{level} {name[0].upper() + name[1:]} ({morphology})")
+            L.append("")
+            table(L, variant_name(f"fig4-regime-{g}", v), ["trial", "d (m)", "best runs", "run ids"] + labels, rows)
+            self.welch_table(g, finals, final_means, v)
+        figure = variant_name("fig4.png", v)
+        path = os.path.join(self.out, figure)
         report_figures.fig4(path, panels, labels, x_label)
         self.figures.append(path)
-        L.append("![Fig. 4](fig4.png)")
+        L.append(f"![Fig. 4]({figure})")
         L.append("")
 
-    def welch_table(self, g, finals, final_means):
-        """Welch's t-tests of regime g's reference trial against each other: finals {trial: the best
-        runs' final performance}, final_means {trial: their mean, Fig. 4's end cell}."""
+    def fig4_rows(self, g, v):
+        """Regime g's Fig. 4 of variant v: (the figure's trials [(label, means, ses)], the table's rows,
+        {trial: the best runs' final performance}, {trial: their mean, the end cell})."""
+        # A group without runs has no cells in the view: no best runs, nothing at any point.
+        no_cells = [{"n": 0, "mean": math.nan, "se": math.nan, "runs": 0, "best_runs": 0, "not_done": 0}
+                    for _ in self.fig4_layout["labels"]]
+        trials_plot, rows, finals, final_means = [], [], {}, {}
+        for t, d0 in enumerate(self.campaign["initial_distances"]):
+            group_cells = self.fig4_cells[v].get((g, t), no_cells)
+            best = self.fig4_best[v].get((g, t), [])
+            means, ses, cells = [], [], []
+            for cell in group_cells:
+                means.append(cell["mean"])
+                ses.append(0.0 if math.isnan(cell["se"]) else cell["se"])
+                text = f"{fmt(cell['mean'])} ± {fmt(cell['se'])}"
+                if cell["n"] != cell["best_runs"]:
+                    text += f" (n={cell['n']})"
+                if cell["not_done"]:
+                    text += f" ({cell['not_done']} not done)"
+                cells.append(text)
+            finals[t] = [r["target_distance"] for r in best]
+            final_means[t] = group_cells[-1]["mean"]
+            trials_plot.append((f"trial {self.trial_no[t]} (d = {d0:.1f} m)", means, ses))
+            rows.append([self.trial_no[t], fmt(d0, 2), f"{len(best)} of {group_cells[0]['runs']}",
+                         " ".join(str(r["run_id"]) for r in best)] + cells)
+        return trials_plot, rows, finals, final_means
+
+    def welch_table(self, g, finals, final_means, v):
+        """Welch's t-tests of regime g's reference trial against each other, of variant v: finals
+        {trial: the best runs' final performance}, final_means {trial: their mean, Fig. 4's end cell}."""
         L = self.lines
         d = self.campaign["initial_distances"]
         if len(d) < 2:
@@ -225,7 +314,8 @@ class Report:
         L.append(f"Welch's t-test (two-sided) of {reference} against each other trial, final performance of the "
                  "best runs:")
         L.append("")
-        table(L, f"welch-regime-{g}", ["trials", "mean reference (m)", "mean other (m)", "t", "p", "verdict"], rows)
+        table(L, variant_name(f"welch-regime-{g}", v),
+              ["trials", "mean reference (m)", "mean other (m)", "t", "p", "verdict"], rows)
 
     def regime_label(self, g):
         """'regime I' for the quadruped and 'regime II' for the hexapod, as in the paper (whatever the
@@ -237,25 +327,32 @@ class Report:
         return f"regime {g + 1} of the campaign"
 
     # ----- Fig. 3 and Fig. 1 ------------------------------------------------------------------------
-    def chosen_run(self):
+    def chosen_runs(self):
+        """The runs of Figs. 1 and 3, each as (run, why): the --run, or the best run of regime I,
+        trial 1 of each variant."""
         if self.run_choice is not None:
             matches = [r for r in self.runs if r["run_id"] == self.run_choice]
             if not matches:
                 raise campaign_db.CampaignDbError(
                     f"{self.db_path}: no run {self.run_choice} (runs 0 to {len(self.runs) - 1})")
-            return matches[0], f"run {self.run_choice} (chosen with --run)"
-        # The paper's sample run: the best of regime I (quadruped), trial 1 (d = 0.0 m); where the
-        # campaign lacks either, its first regime or trial, said so.
+            variant = (f", of {self.variant_title(matches[0]['variant'])}" if self.compares_variants() else "")
+            return [(matches[0], f"run {self.run_choice} (chosen with --run){variant}")]
+        return [self.best_run(v["variant"]) for v in self.variants]
+
+    def best_run(self, v):
+        """(run, why): the paper's sample run, the best of regime I (quadruped), trial 1 (d = 0.0 m),
+        of variant v; where the campaign lacks either, its first regime or trial, said so."""
         regimes = self.campaign["regimes"]
         g = regimes.index("quadruped") if "quadruped" in regimes else 0
         t = self.reference_trial()
-        best_id = self.fig4_best[(g, t)][0]["run_id"]  # the group's best run in Fig. 4 (fig4_best_runs)
+        best_id = self.fig4_best[v][(g, t)][0]["run_id"]  # the group's best run in Fig. 4 (fig4_best_runs)
         best = next(r for r in self.runs if r["run_id"] == best_id)
         d0 = self.campaign["initial_distances"][t]
         paper = regimes[g] == "quadruped" and abs(d0) < 1e-9
-        where = ("the best run of regime I, trial 1" if paper else
-                 f"the best run of {self.regime_label(g)} ({regimes[g]}), trial {self.trial_no[t]} (d = {d0:.1f} m), "
-                 "this campaign having no quadruped trial at d = 0.0 m")
+        of = f" of {self.variant_title(v)}" if self.compares_variants() else ""
+        where = (f"the best run{of} of regime I, trial 1" if paper else
+                 f"the best run{of} of {self.regime_label(g)} ({regimes[g]}), trial {self.trial_no[t]} "
+                 f"(d = {d0:.1f} m), this campaign having no quadruped trial at d = 0.0 m")
         return best, f"run {best['run_id']}, {where} (final target distance {best['target_distance']:.2f} m)"
 
     def replay(self, run_id, seq, trace):
@@ -278,9 +375,14 @@ class Report:
         return result
 
     def fig3_and_fig1_sections(self, scratch):
+        """Figs. 3 and 1 (and the gait) of each chosen run: its figures and tables carry its variant's
+        names (variant_name)."""
+        for run, why in self.chosen_runs():
+            self.fig3_and_fig1_of(run, why, scratch)
+
+    def fig3_and_fig1_of(self, run, why, scratch):
         L = self.lines
-        run, why = self.chosen_run()
-        run_id = run["run_id"]
+        run_id, v = run["run_id"], run["variant"]
         L.append(f"## Fig. 3: the fitness progression of {why}")
         L.append("")
         lineage = campaign_db.lineage(self.conn, run_id)
@@ -288,7 +390,8 @@ class Report:
         successes = campaign_db.successes(self.conn, run_id)
         if not lineage:
             L.append(f"Run {run_id} has not been evaluated yet: Figs. 1 and 3 need a run that has. "
-                     "No fig3ab.png, fig3-sensors.png or fig1.png was written.")
+                     f"No {variant_name('fig3ab.png', v)}, {variant_name('fig3-sensors.png', v)} or "
+                     f"{variant_name('fig1.png', v)} was written.")
             L.append("")
             return
         max_cpu = max(e["cpu_seconds_spent"] for e in lineage + reevaluations)
@@ -317,15 +420,18 @@ class Report:
                  f"x: CPU time in {unit} (a) and cumulative mutations, the genes replaced along the lineage (b). "
                  f"The run reached {run['target_distance']:.2f} m with {len(successes)} successes.")
         L.append("")
-        path = os.path.join(self.out, "fig3ab.png")
+        figure = variant_name("fig3ab.png", v)
+        path = os.path.join(self.out, figure)
+        variant = f", {self.variants[v]['name']}" if self.compares_variants() else ""
         report_figures.fig3ab(path, f"run {run_id}: {run['morphology']}, trial {self.trial_no[run['trial']]} "
-                                    f"(d = {run['initial_distance']:.1f} m)", curve, plot_marks, unit)
+                                    f"(d = {run['initial_distance']:.1f} m){variant}", curve, plot_marks, unit)
         self.figures.append(path)
-        L.append("![Fig. 3a, b](fig3ab.png)")
+        L.append(f"![Fig. 3a, b]({figure})")
         L.append("")
         if not marks:
             L.append(f"Run {run_id} has no successes yet: nothing to mark, and no controller to re-evaluate for "
-                     "Figs. 3c–r or to draw for Fig. 1 (no fig3-sensors.png or fig1.png was written).")
+                     f"Figs. 3c–r or to draw for Fig. 1 (no {variant_name('fig3-sensors.png', v)} or "
+                     f"{variant_name('fig1.png', v)} was written).")
             L.append("")
             return
         gaps = [int(r[7]) for r in mark_rows if r[7] != ""]
@@ -337,18 +443,20 @@ class Report:
                  f"initial parent: rejected children do not count, as they leave no trace in the controller"
                  f"{mean_gap}.")
         L.append("")
-        table(L, "fig3-marks", ["panel", "target distance (m)", "success seq", "generation", "CPU s", "steps spent",
-                                "cumulative mutations", "since previous", "fitness"], mark_rows)
+        table(L, variant_name("fig3-marks", v), ["panel", "target distance (m)", "success seq", "generation", "CPU s",
+                                                 "steps spent", "cumulative mutations", "since previous", "fitness"],
+              mark_rows)
         self.fig3_sensors_section(run, marks, scratch)
         self.fig1_section(run, successes, scratch)
 
     def fig3_sensors_section(self, run, marks, scratch):
         L = self.lines
+        v = run["variant"]
         L.append("## Fig. 3c–r: the sensors of those controllers")
         L.append("")
         panels, rows, gaits = [], [], []
         for i, s in enumerate(marks):
-            trace = os.path.join(scratch, f"success-{s['seq']}.csv")
+            trace = os.path.join(scratch, f"run-{run['run_id']}-success-{s['seq']}.csv")
             result = self.replay(run["run_id"], s["seq"], trace)
             header, trace_rows = trace_csv.read_trace(trace)
             times, series = trace_csv.time_series(trace_rows, [c for c, _, _ in report_figures.SENSOR_SERIES])
@@ -359,30 +467,33 @@ class Report:
             rows.append([chr(ord("c") + i) if i < 24 else str(i), fmt(s["target_distance"], 2), s["seq"],
                          fmt(s["fitness"], 6), fmt(result["fitness"], 6), "yes" if result["reproduced"] else "NO",
                          result["first_success_step"], result["steps"]])
-        path = os.path.join(self.out, "fig3-sensors.png")
+        figure = variant_name("fig3-sensors.png", v)
+        path = os.path.join(self.out, figure)
         report_figures.fig3_sensors(path, panels)
         self.figures.append(path)
         L.append("Each controller re-evaluated from its genome in the database (`chainlab replay --success SEQ`), "
                  "in the environment it succeeded in. Blue: claw base rotation; black: distance sensor on the "
                  "back; red: left claw tip; green: right claw tip (touch sensors not shown).")
         L.append("")
-        table(L, "fig3-replays", ["panel", "target distance (m)", "success seq", "recorded fitness",
+        table(L, variant_name("fig3-replays", v), ["panel", "target distance (m)", "success seq", "recorded fitness",
                                   "re-evaluated fitness", "reproduced", "first success step", "steps"], rows)
-        L.append("![Fig. 3c-r](fig3-sensors.png)")
+        L.append(f"![Fig. 3c-r]({figure})")
         L.append("")
-        self.gait_section(gaits)
+        self.gait_section(gaits, v)
 
-    def gait_section(self, gaits):
-        """The footfall pattern of the same controllers: does a controller walk (the paper: rhythmic gaits
-        beyond ~1.4 m)?"""
+    def gait_section(self, gaits, v):
+        """The footfall pattern of the same controllers (of a run of variant v): does a controller walk
+        (the paper: rhythmic gaits beyond ~1.4 m)?"""
         L = self.lines
         L.append("## Gait: the footfall of those controllers")
         L.append("")
         if not gaits:
-            L.append("The replays' traces have no foot contacts (a chainlab before 0.2): no gait.png was written.")
+            L.append(f"The replays' traces have no foot contacts (a chainlab before 0.2): no "
+                     f"{variant_name('gait.png', v)} was written.")
             L.append("")
             return
-        path = os.path.join(self.out, "gait.png")
+        figure = variant_name("gait.png", v)
+        path = os.path.join(self.out, figure)
         report_figures.gait(path, gaits)
         self.figures.append(path)
         L.append("The same re-evaluations as Fig. 3c–r: a bar where a foot is on the ground (from the simulator's "
@@ -395,21 +506,23 @@ class Report:
                          ", ".join(f"{label.replace('_', ' ')} {100 * sum(down) / len(down):.0f}%" for label, down in feet),
                          sum(sum(1 for a, b in zip(down, down[1:]) if a and not b) for _, down in feet),
                          fmt(forward[-1] - forward[0], 3)])
-        table(L, "gait", ["panel", "target distance", "share of steps on the ground", "lift-offs (all feet)",
-                          "forward displacement (m)"], rows)
-        L.append("![Gait](gait.png)")
+        table(L, variant_name("gait", v), ["panel", "target distance", "share of steps on the ground",
+                                           "lift-offs (all feet)", "forward displacement (m)"], rows)
+        L.append(f"![Gait]({figure})")
         L.append("")
 
     def fig1_section(self, run, successes, scratch):
         L = self.lines
+        v = run["variant"]
         furthest = successes[-1]
         L.append(f"## Fig. 1: the furthest success of run {run['run_id']} ({furthest['target_distance']:.2f} m)")
         L.append("")
-        trace = os.path.join(scratch, "fig1.csv")
+        trace = os.path.join(scratch, f"run-{run['run_id']}-fig1.csv")
         result = self.replay(run["run_id"], furthest["seq"], trace)
         last = max(0, result["steps"] - 1)
         steps = sorted({round(last * k / (FILMSTRIP_FRAMES - 1)) for k in range(FILMSTRIP_FRAMES)})
-        path = os.path.join(self.out, "fig1.png")
+        figure = variant_name("fig1.png", v)
+        path = os.path.join(self.out, figure)
         render = os.path.join(os.path.dirname(os.path.abspath(__file__)), "render_robot.py")
         try:
             out = subprocess.run([sys.executable, render, "--trace", trace, "--steps", ",".join(map(str, steps)),
@@ -424,17 +537,18 @@ class Report:
                  f"{furthest['fitness']:.6f}; first success at step {result['first_success_step']}), frames at steps "
                  + ", ".join(map(str, steps)) + " (0.005 s each).")
         L.append("")
-        table(L, "fig1", ["run", "success seq", "target distance (m)", "frames (steps)", "first success step"],
+        table(L, variant_name("fig1", v),
+              ["run", "success seq", "target distance (m)", "frames (steps)", "first success step"],
               [[run["run_id"], furthest["seq"], fmt(furthest["target_distance"], 2), " ".join(map(str, steps)),
                 result["first_success_step"]]])
-        L.append("![Fig. 1](fig1.png)")
+        L.append(f"![Fig. 1]({figure})")
         L.append("")
 
     # ----- the whole report ---------------------------------------------------------------------------
     def write(self):
         os.makedirs(self.out, exist_ok=True)
-        for name in OUTPUTS:  # an earlier report's files must not pass for this one's
-            if os.path.exists(os.path.join(self.out, name)):
+        for name in os.listdir(self.out):  # an earlier report's files must not pass for this one's
+            if name in OUTPUTS or VARIANT_OUTPUT.fullmatch(name):
                 os.remove(os.path.join(self.out, name))
         c = self.campaign
         self.lines = [f"# Campaign report: {c['name']}", "",
@@ -444,6 +558,9 @@ class Report:
                       ""]
         self.campaign_section()
         self.fig4_section()
+        if self.compares_variants():
+            self.figures.append(report_comparison.section(self.lines, c, self.runs, self.variants, self.trial_no,
+                                                          self.regime_label, self.out))
         scratch = tempfile.mkdtemp(prefix="chainlab-report-")
         try:
             self.fig3_and_fig1_sections(scratch)

@@ -116,3 +116,39 @@ def fig3_sensors(path, panels):
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
+
+
+def comparison(path, panels):
+    """The variants' paired distributions, one panel per regime x trial: one column per variant, each
+    run a point, a grey line joining the runs of one index across the variants, and in black each
+    variant's median with its bootstrap interval.
+    panels: list of (title, [(variant name, run indices, distances, median, low, high)]); low and
+    high None where there is no interval, median None for no runs."""
+    columns = min(3, max(1, len(panels)))
+    rows = (len(panels) + columns - 1) // columns
+    arms_max = max((len(arms) for _, arms in panels), default=1)
+    fig, axes = plt.subplots(rows, columns, figsize=(max(4.0, 1.3 * arms_max + 1.5) * columns, 4.2 * rows),
+                             squeeze=False)
+    for ax in axes.flat[len(panels):]:
+        ax.axis("off")
+    for ax, (title, arms) in zip(axes.flat, panels):
+        by_index = {}
+        for x, (_, indices, distances, _, _, _) in enumerate(arms):
+            for i, d in zip(indices, distances):
+                by_index.setdefault(i, []).append((x, d))
+        for points in by_index.values():
+            ax.plot([p[0] for p in points], [p[1] for p in points], color="grey", linewidth=0.6, alpha=0.6, zorder=1)
+        for x, (_, indices, distances, median, low, high) in enumerate(arms):
+            ax.scatter([x] * len(distances), distances, s=14, color=f"C{x}", zorder=2)
+            if median is not None:
+                ax.errorbar([x + 0.18], [median], yerr=None if low is None else [[median - low], [high - median]],
+                            fmt="_", markersize=14, color="black", capsize=4, linewidth=1.2, zorder=3)
+        ax.set_xticks(range(len(arms)))
+        ax.set_xticklabels([a[0] for a in arms], rotation=30, fontsize=8)
+        ax.set_xlim(-0.5, len(arms) - 0.5)
+        ax.set_ylabel("final distance (m)")
+        ax.set_title(title, fontsize=9)
+        ax.grid(alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)

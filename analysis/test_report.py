@@ -151,6 +151,9 @@ class ReportOfASmallCampaign(unittest.TestCase):
                 self.assertEqual(f.read(8), PNG_MAGIC, name)
             self.assertGreater(os.path.getsize(path), 10000, name)
             self.assertIn(f"]({name})", self.markdown)
+        # Without variants: nothing to compare, and no figure of a variant.
+        self.assertNotIn("## Variants compared", self.markdown)
+        self.assertEqual([n for n in os.listdir(self.out) if "variant" in n or n == "comparison.png"], [])
 
     def test_campaign_tables_equal_sql(self):
         (row,) = self.tables["campaign"]

@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""The statistics of the report's comparison of variants (variant_stats.py)
+"""The statistics of the report's comparison of variants (variant_stats.py, report_comparison.py)
 against scipy and against rules written out here, on fixture arrays of 8 to 12 runs per arm; no
 campaign needed (standard library unittest, Debian's python3 with numpy, scipy and matplotlib).
 
@@ -22,7 +22,9 @@ import numpy as np
 from scipy import stats
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import report_comparison  # noqa: E402
 import variant_stats as vs  # noqa: E402
+from test_report import tables  # noqa: E402  (the report tests' reader of the report's tables)
 
 BOOTSTRAP_TOLERANCE_M = 0.02  # another seed's interval: within 2 cm (a grid step or two) of ours
 
@@ -196,6 +198,87 @@ class TooFewPairs(unittest.TestCase):
         self.assertEqual(vs.smallest_exact_p(0), 1.0)
         self.assertGreaterEqual(vs.smallest_exact_p(5), 0.05)
         self.assertLess(vs.smallest_exact_p(6), 0.05)
+
+    def test_the_verdict_says_when_n_is_too_small(self):
+        five = vs.paired_wilcoxon([0] * 8, [0, 0, 0, 1, 2, 3, 4, 5])  # 8 pairs, 3 equal: n = 5
+        self.assertEqual((five.n, five.dropped), (5, 3))
+        self.assertEqual(report_comparison.verdict(five, vs.holm([five.p])[0]),
+                         "n = 5 too small for any p below 0.05 (an exact test's smallest is 2/2^5 = 0.0625)")
+        six = vs.paired_wilcoxon([0] * 8, [0, 0, 1, 2, 3, 4, 5, 6])
+        self.assertAlmostEqual(six.p, 0.03125, delta=1e-12)
+        self.assertEqual(report_comparison.verdict(six, six.p), "higher, significant (Holm p < 0.05)")
+        self.assertEqual(report_comparison.verdict(six, 0.0625), "higher, not significant (Holm p ≥ 0.05)")
+        self.assertEqual(report_comparison.verdict(vs.paired_wilcoxon([3] * 8, [3] * 8), None),
+                         "every pair equal: no test")
+
+
+def fixture_runs(arms_cm, regime=0, trial=0):
+    """campaign_db.runs-like dicts of one regime x trial: arms_cm[variant][index] in cm."""
+    return [{"regime": regime, "trial": trial, "variant": v, "run_index": i, "target_cm": cm, "status": "done"}
+            for v, arm in enumerate(arms_cm) for i, cm in enumerate(arm)]
+
+
+class ComparisonTables(unittest.TestCase):
+    """report_comparison.group_tables on fixture runs: the numbers of the two tables."""
+
+    def test_the_tables_of_one_trial(self):
+        variants = [{"variant": v, "name": n, "settings": ""} for v, n in enumerate(["default", "b", "c"])]
+        lines = []
+        runs = fixture_runs([ARM_A, ARM_B, ARM_C])
+        report_comparison.group_tables(lines, 0, 0, report_comparison.arms(runs, 0, 0), variants, "regime I")
+        got = tables("\n".join(lines))
+        distances = got["variants-regime-0-trial-0"]
+        for v, arm in enumerate([ARM_A, ARM_B, ARM_C]):
+            row = distances[v]
+            self.assertEqual(row[4].split(), [f"{c / 100:.2f}" for c in arm])
+            median, low, high = vs.median_interval([c / 100 for c in arm], vs.bootstrap_rng(0, 0, v))
+            self.assertEqual(row[5], f"{median:.3f}")
+            self.assertEqual(row[6], f"{low:.2f} – {high:.2f}")
+            self.assertEqual([int(row[7]), int(row[8])], [vs.count_at_least(arm, 250), vs.count_at_least(arm, 300)])
+        tests = got["wilcoxon-regime-0-trial-0"]
+        p_b = stats.wilcoxon([d for d in np.subtract(ARM_B, ARM_A) if d], method="exact").pvalue
+        p_c = permutation_p([d for d in np.subtract(ARM_C, ARM_A) if d])
+        holm = vs.holm([p_b, p_c])
+        self.assertEqual(tests[0][2:5], ["12", "1", "11"])
+        self.assertEqual(tests[1][2:5], ["12", "2", "10"])
+        self.assertEqual(tests[0][5].split(), [f"{d / 100:+.2f}" for d in B_MINUS_A])
+        self.assertEqual(tests[1][5].split(), [f"{d / 100:+.2f}" for d in C_MINUS_A])
+        self.assertEqual([tests[0][9], tests[1][9]], ["exact", "exact, mid-ranks"])
+        self.assertEqual([float(tests[0][10]), float(tests[1][10])], [float(f"{p_b:.4g}"), float(f"{p_c:.4g}")])
+        self.assertEqual([float(tests[0][11]), float(tests[1][11])], [float(f"{h:.4g}") for h in holm])
+        self.assertEqual(tests[0][12], "higher, significant (Holm p < 0.05)")
+
+    def test_too_few_runs_say_so_in_the_table(self):
+        variants = [{"variant": v, "name": n, "settings": ""} for v, n in enumerate(["default", "b"])]
+        lines = []
+        runs = fixture_runs([[100, 120, 130, 150], [110, 125, 140, 150]])
+        report_comparison.group_tables(lines, 0, 0, report_comparison.arms(runs, 0, 0), variants, "regime I")
+        (row,) = tables("\n".join(lines))["wilcoxon-regime-0-trial-0"]
+        self.assertEqual(row[2:5], ["4", "1", "3"])
+        self.assertEqual(row[12], "n = 3 too small for any p below 0.05 (an exact test's smallest is 2/2^3 = 0.25)")
+
+    def test_holm_over_many_variants_of_few_pairs_says_none_can_reach_005(self):
+        # 4 variants against the default, 6 pairs each, every one higher: p = 2/2^6 = 0.03125 each, but
+        # Holm's smallest is 4 x 0.03125 = 0.125.
+        names = ["default", "b", "c", "d", "e"]
+        variants = [{"variant": v, "name": n, "settings": ""} for v, n in enumerate(names)]
+        base = [100, 120, 140, 160, 180, 200]
+        arms = [base] + [[x + k * (i + 1) for i, x in enumerate(base)] for k in (1, 2, 3, 5)]
+        lines = []
+        runs = fixture_runs(arms)
+        report_comparison.group_tables(lines, 0, 0, report_comparison.arms(runs, 0, 0), variants, "regime I")
+        text = "\n".join(lines)
+        self.assertIn("Holm over 4 tests (with at most n = 6 pairs no Holm p can be below 4 × 2/2^6 = 0.125: none "
+                      "can reach 0.05):", text)
+        rows = tables(text)["wilcoxon-regime-0-trial-0"]
+        self.assertEqual([r[10] for r in rows], ["0.03125"] * 4)
+        self.assertEqual([r[11] for r in rows], ["0.125"] * 4)
+        self.assertEqual({r[12] for r in rows}, {"higher, not significant (Holm p ≥ 0.05)"})
+        lines = []  # 8 pairs: 4 x 2/2^8 = 0.03125, so a Holm p below 0.05 is possible: no such sentence
+        runs = fixture_runs([base + [220, 240]] + [[x + k * (i + 1) for i, x in enumerate(base + [220, 240])]
+                                                   for k in (1, 2, 3, 5)])
+        report_comparison.group_tables(lines, 0, 0, report_comparison.arms(runs, 0, 0), variants, "regime I")
+        self.assertIn("Holm over 4 tests:", "\n".join(lines))
 
 
 if __name__ == "__main__":

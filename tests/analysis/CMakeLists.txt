@@ -25,8 +25,14 @@ add_test(NAME analysis.fig1_probe
          COMMAND ${DEBIAN_PYTHON} -m unittest discover -s ${PROJECT_SOURCE_DIR}/analysis -p test_fig1_probe.py -v)
 set_tests_properties(analysis.fig1_probe PROPERTIES LABELS "integration"
                      ENVIRONMENT "CHAINLAB_BINARY=$<TARGET_FILE:chainlab>")
-# The comparison of variants' statistics (analysis/variant_stats.py) against
+# The comparison of variants' statistics (analysis/variant_stats.py, report_comparison.py) against
 # scipy and hand-computed values on fixture arrays: no campaign, about a second.
 add_test(NAME analysis.variant_stats
          COMMAND ${DEBIAN_PYTHON} -m unittest discover -s ${PROJECT_SOURCE_DIR}/analysis -p test_variant_stats.py -v)
 set_tests_properties(analysis.variant_stats PROPERTIES LABELS "unit")
+# chainlab report of a real campaign of 3 variants x 2 trials x 8 runs: per-variant Fig. 4 and Fig. 3
+# and the comparison against SQL and scipy (about two minutes on 2 cores).
+add_test(NAME analysis.report_variants
+         COMMAND ${DEBIAN_PYTHON} -m unittest discover -s ${PROJECT_SOURCE_DIR}/analysis -p test_report_variants.py -v)
+set_tests_properties(analysis.report_variants PROPERTIES LABELS "integration;slow" TIMEOUT 900
+                     ENVIRONMENT "CHAINLAB_BINARY=$<TARGET_FILE:chainlab>")
