@@ -47,17 +47,43 @@ Head ReadHead(int fd, std::string& received) {
   }
 }
 
-// The answer to a head over kMaxRequestHeadBytes, in the dashboard's JSON error form.
-std::string TooLongAnswer() {
-  const std::string body = nlohmann::json{
-      {"error", "the request head is longer than " + std::to_string(kMaxRequestHeadBytes) + " bytes"},
-      {"status", 431}}.dump();
-  return "HTTP/1.1 431 Request Header Fields Too Large\r\nContent-Type: application/json\r\nCache-Control: "
-         "no-store\r\nConnection: close\r\nContent-Length: " +
-         std::to_string(body.size()) + "\r\n\r\n" + body;
+// A refused connection: answered and shut for sending, drained until the client closes, the drain's
+// bytes or time run out (then closed; its lease is given back).
+struct Draining {
+  UniqueFd socket;
+  ConnectionLimit::Lease lease;
+  Clock::time_point deadline;
+  std::size_t drained = 0;
+};
+
+// Reads and discards what the client sends; true while the drain should go on.
+bool Drain(Draining& d) {
+  char chunk[kReadChunk];
+  for (;;) {
+    const ssize_t n = ::recv(d.socket.get(), chunk, sizeof chunk, 0);
+    if (n > 0) {
+      d.drained += static_cast<std::size_t>(n);
+      if (d.drained >= kRefusalDrainBytes) return false;
+      continue;
+    }
+    if (n < 0 && errno == EINTR) continue;
+    return n < 0 && (errno == EAGAIN || errno == EWOULDBLOCK);  // 0: the client closed; else an error
+  }
 }
 
 }  // namespace
+
+std::string TooLongAnswer(const std::string& received) {
+  const bool line_ended = received.find("\r\n") != std::string::npos;
+  const int status = line_ended ? 431 : 414;
+  const std::string what = line_ended ? "the request head is longer than " : "the request line is longer than ";
+  const std::string body =
+      nlohmann::json{{"error", what + std::to_string(kMaxRequestHeadBytes) + " bytes"}, {"status", status}}.dump();
+  return "HTTP/1.1 " + std::to_string(status) +
+         (line_ended ? " Request Header Fields Too Large" : " URI Too Long") +
+         "\r\nContent-Type: application/json\r\nCache-Control: no-store\r\nConnection: close\r\nContent-Length: " +
+         std::to_string(body.size()) + "\r\n\r\n" + body;
+}
 
 std::size_t RequestHeadEnd(const std::string& received) {
   const std::size_t blank = received.find("\r\n\r\n");
@@ -76,6 +102,7 @@ Result<std::unique_ptr<Door>> Door::Listen(const BindAddress& bind) {
 
 Status Door::Serve(const std::function<bool()>& stopping, const std::function<void(AdmittedConnection)>& hand_on) {
   std::vector<Waiting> waiting;
+  std::vector<Draining> draining;
   std::vector<pollfd> polled;
   Clock::time_point accept_again = Clock::time_point::min();
   while (!stopping()) {
@@ -88,6 +115,10 @@ Status Door::Serve(const std::function<bool()>& stopping, const std::function<vo
       polled.push_back(pollfd{w.connection.socket.get(), POLLIN, 0});
       wake = std::min(wake, w.deadline);
     }
+    for (const Draining& d : draining) {
+      polled.push_back(pollfd{d.socket.get(), POLLIN, 0});
+      wake = std::min(wake, d.deadline);
+    }
     const auto wait = std::chrono::ceil<std::chrono::milliseconds>(wake - now).count();
     if (::poll(polled.data(), polled.size(), static_cast<int>(std::max<decltype(wait)>(0, wait))) < 0 &&
         errno != EINTR) {
@@ -96,8 +127,9 @@ Status Door::Serve(const std::function<bool()>& stopping, const std::function<vo
 
     // 2. Read what the waiting clients sent: hand on each complete head; close a head too long, a
     //    client gone, and one past its deadline. The kept ones move to the front, the rest are
-    //    destroyed (closed, their leases given back).
+    //    destroyed (closed, their leases given back). A head too long is answered and drained (4.).
     const Clock::time_point after = Clock::now();
+    std::vector<Draining> refused;
     std::size_t kept = 0;
     for (std::size_t i = 0; i < waiting.size(); ++i) {
       AdmittedConnection& c = waiting[i].connection;
@@ -106,14 +138,31 @@ Status Door::Serve(const std::function<bool()>& stopping, const std::function<vo
         hand_on(std::move(c));
         continue;
       }
-      if (head == Head::kTooLong) SendWithoutWaiting(c.socket.get(), TooLongAnswer());
+      if (head == Head::kTooLong) {
+        SendWithoutWaiting(c.socket.get(), TooLongAnswer(c.received));
+        ::shutdown(c.socket.get(), SHUT_WR);
+        refused.push_back(Draining{std::move(c.socket), std::move(c.lease), after + kRefusalDrainTime});
+        continue;
+      }
       if (head != Head::kIncomplete || after >= waiting[i].deadline) continue;
       if (kept != i) waiting[kept] = std::move(waiting[i]);
       ++kept;
     }
+    const std::size_t waited = waiting.size();
     waiting.erase(waiting.begin() + static_cast<std::ptrdiff_t>(kept), waiting.end());
 
-    // 3. Accept new connections: each takes a lease under the caps, or is closed at once.
+    // 4. Drain the refused connections; close each once its client closed or its drain ran out.
+    kept = 0;
+    for (std::size_t i = 0; i < draining.size(); ++i) {
+      const bool more = polled[1 + waited + i].revents == 0 || Drain(draining[i]);
+      if (!more || after >= draining[i].deadline) continue;
+      if (kept != i) draining[kept] = std::move(draining[i]);
+      ++kept;
+    }
+    draining.erase(draining.begin() + static_cast<std::ptrdiff_t>(kept), draining.end());
+    for (Draining& d : refused) draining.push_back(std::move(d));
+
+    // 5. Accept new connections: each takes a lease under the caps, or is closed at once.
     if ((polled[0].revents & POLLIN) == 0) continue;
     for (int n = 0; n < kAcceptsPerTurn; ++n) {
       auto accepted = AcceptOne(listener_.get());

@@ -3,7 +3,7 @@
 // hold the request threads (docs/dashboard.md, "The door: slow and greedy clients").
 //
 // One poll loop: accept -> refuse beyond the caps -> read heads -> hand on complete ones -> drop
-// those past their deadline. A connection that has not sent its complete head (the request line and
+// those past their deadline -> answer a head too long (414 or 431) and drain it before closing. A connection that has not sent its complete head (the request line and
 // every header up to the empty line: the token too, where the dashboard has one) within
 // kRequestHeadDeadline of being accepted is closed. One client address holds at most
 // kConnectionsPerAddress connections at once, all together at most kMaxOpenConnections (counted
@@ -33,9 +33,20 @@ inline constexpr std::chrono::milliseconds kRequestHeadDeadline{2500};
 inline constexpr int kConnectionsPerAddress = 8;
 // All addresses together: file descriptors (the usual soft limit is 1024 per process).
 inline constexpr int kMaxOpenConnections = 512;
-// A head longer than this is answered 431 and closed. cpp-httplib itself refuses a request line over
-// 8192 bytes (414) and a header line over 8192 (400): this is only a bound on what the door buffers.
+// A head longer than this is refused: 414 if its request line has not ended by then, else 431. The
+// door answers, shuts its sending side and drains what the client still sends (at most
+// kRefusalDrainBytes, for at most kRefusalDrainTime) before it closes, so that the client reads the
+// answer instead of a reset (a close with unread bytes makes the kernel reset the connection).
+// cpp-httplib itself refuses a request line over 8192 bytes (414) and a header line over 8192 (400):
+// this is only a bound on what the door buffers.
 inline constexpr std::size_t kMaxRequestHeadBytes = 64 * 1024;
+inline constexpr std::size_t kRefusalDrainBytes = 4 * 1024 * 1024;
+inline constexpr std::chrono::milliseconds kRefusalDrainTime{2000};
+
+// The door's answer to a head over kMaxRequestHeadBytes, given what it received: 414 (URI Too Long)
+// if the request line has no end in it, else 431 (Request Header Fields Too Large); a complete HTTP
+// response with a JSON body and "Connection: close".
+std::string TooLongAnswer(const std::string& received);
 
 // A connection the door let in: its socket (non-blocking), the address the door saw, and every byte
 // read from it so far (the complete head, perhaps followed by the start of a body). It keeps its

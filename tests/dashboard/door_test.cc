@@ -58,5 +58,19 @@ TEST(RequestHeadEnd, OnlyTheEmptyLineEndsAHead) {
   EXPECT_EQ(RequestHeadEnd(head + "body"), head.size());
 }
 
+TEST(TooLongAnswer, A414WhileTheRequestLineHasNotEndedElseA431) {
+  const std::string line = TooLongAnswer("GET /" + std::string(70000, 'a'));
+  EXPECT_EQ(line.rfind("HTTP/1.1 414 URI Too Long\r\n", 0), 0u) << line.substr(0, 60);
+  EXPECT_NE(line.find("\"status\":414"), std::string::npos);
+  const std::string head = TooLongAnswer("GET / HTTP/1.1\r\nX-Big: " + std::string(70000, 'b'));
+  EXPECT_EQ(head.rfind("HTTP/1.1 431 Request Header Fields Too Large\r\n", 0), 0u) << head.substr(0, 60);
+  for (const std::string& answer : {line, head}) {
+    EXPECT_NE(answer.find("\r\nConnection: close\r\n"), std::string::npos);
+    const std::size_t body = RequestHeadEnd(answer);
+    ASSERT_NE(body, std::string::npos);
+    EXPECT_NE(answer.find("Content-Length: " + std::to_string(answer.size() - body) + "\r\n"), std::string::npos);
+  }
+}
+
 }  // namespace
 }  // namespace chainlab

@@ -223,6 +223,38 @@ class DashboardDoor(unittest.TestCase):
         self.assertEqual(overdue, [])
         self.assertLess(longest, HEAD_DEADLINE_S + MARGIN_S)
 
+    def refused_answer(self, request):
+        """Writes `request` in one go (blocking until the server took it all), then reads the answer
+        to the end: (the answer's bytes, the error that ended reading or sending, if any)."""
+        answer = b""
+        with socket.create_connection(("127.0.0.1", self.dash.port), timeout=GOOD_TIMEOUT_S,
+                                      source_address=("127.0.0.3", 0)) as s:
+            try:
+                s.sendall(request)
+                while chunk := s.recv(65536):
+                    answer += chunk
+            except OSError as e:  # ECONNRESET: the server closed with the request unread
+                return answer, e
+        return answer, None
+
+    def test_an_overlong_request_line_is_answered_414_not_reset(self):
+        for size in (100_000, 1_000_000):
+            answer, error = self.refused_answer(b"GET /" + b"a" * size)
+            self.assertIsNone(error, f"{size} bytes: {error!r}")
+            self.assertTrue(answer.startswith(b"HTTP/1.1 414 URI Too Long\r\n"), answer[:100])
+            body = json.loads(answer.split(b"\r\n\r\n", 1)[1])
+            self.assertEqual(body["status"], 414)
+
+    def test_overlong_headers_are_answered_431_not_reset(self):
+        for size in (100_000, 1_000_000):
+            head = f"GET /api/runs HTTP/1.1\r\nHost: 127.0.0.1:{self.dash.port}\r\nX-Big: ".encode()
+            answer, error = self.refused_answer(head + b"b" * size)
+            self.assertIsNone(error, f"{size} bytes: {error!r}")
+            self.assertTrue(answer.startswith(b"HTTP/1.1 431 Request Header Fields Too Large\r\n"), answer[:100])
+        # The refused connections are closed and their places given back: good requests still pass.
+        self.check_good_answers(good_requests(self.dash.port, ["/api/campaign"] * 3, 0.05, GOOD_TIMEOUT_S,
+                                              until=time.monotonic() + 5))
+
     def test_an_answer_closes_its_connection(self):
         # A second request on the same connection would not pass the door's deadline: none is read.
         with socket.create_connection(("127.0.0.1", self.dash.port), timeout=GOOD_TIMEOUT_S,
