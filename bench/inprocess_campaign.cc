@@ -1,8 +1,10 @@
 // The same campaign as `chainlab run`, evaluated in-process on N threads: no sockets, no database,
 // no worker processes. bench/campaign_throughput.sh compares the two; since a campaign with a steps
 // budget makes the same evaluations however it is run, the ratio of wall times is the ratio of
-// throughputs.
-//   build/bench/inprocess_campaign CONFIG THREADS   ->  prints "evaluations steps seconds hash"
+// throughputs. Like every chainlab process it first pins glibc's libm choice (common/numerics_pin.h):
+// unpinned, a CPU with FMA would run other code than `chainlab run` does, and the two would not be
+// the same computation.
+//   build/bench/inprocess_campaign CONFIG THREADS   ->  prints "evaluations steps seconds"
 #include <atomic>
 #include <chrono>
 #include <cstdio>
@@ -13,11 +15,13 @@
 
 #include "campaign/campaign_config.h"
 #include "campaign/hill_climber.h"
+#include "common/numerics_pin.h"
 #include "worker/evaluate.h"
 #include "worker/ode_runtime.h"
 
 int main(int argc, char** argv) {
   using namespace chainlab;
+  if (Status pinned = PinNumerics(argv); !pinned.ok()) std::fprintf(stderr, "%s\n", pinned.message().c_str());
   if (argc != 3) {
     std::fprintf(stderr, "usage: %s CONFIG THREADS\n", argv[0]);
     return 2;
