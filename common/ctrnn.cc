@@ -9,16 +9,6 @@ Eigen::VectorXd Sigmoid(const Eigen::VectorXd& x) { return (1.0 + (-x.array()).e
 
 }  // namespace
 
-std::string_view IntegratorName(Integrator integrator) {
-  return integrator == Integrator::kRungeKutta4 ? "rk4" : "euler";
-}
-
-Result<Integrator> ParseIntegrator(std::string_view name) {
-  if (name == "rk4") return Integrator::kRungeKutta4;
-  if (name == "euler") return Integrator::kForwardEuler;
-  return Status::InvalidArgument("unknown integrator '" + std::string(name) + "' (expected rk4 or euler)");
-}
-
 Ctrnn::Ctrnn(const Genome& genome, Integrator integrator) : integrator_(integrator) {
   const int n = genome.shape().neurons;
   const int s = genome.shape().sensors;

@@ -7,13 +7,10 @@
 #include <Eigen/Dense>
 
 #include "common/genome.h"
+#include "common/integrator.h"
 #include "common/status.h"
 
 namespace chainlab {
-
-enum class Integrator { kRungeKutta4, kForwardEuler };
-std::string_view IntegratorName(Integrator integrator);  // "rk4", "euler"
-Result<Integrator> ParseIntegrator(std::string_view name);
 
 class Ctrnn {
  public:

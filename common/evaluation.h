@@ -8,8 +8,8 @@
 #include <string>
 #include <string_view>
 
-#include "common/ctrnn.h"
 #include "common/genome.h"
+#include "common/integrator.h"
 #include "common/model_parameters.h"
 #include "common/morphology.h"
 #include "common/status.h"
