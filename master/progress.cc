@@ -2,6 +2,8 @@
 
 #include <cstdio>
 
+#include "common/duration_text.h"
+
 namespace chainlab {
 
 std::string FormatProgressLine(const ProgressSnapshot& p) {
@@ -10,10 +12,7 @@ std::string FormatProgressLine(const ProgressSnapshot& p) {
   if (!p.waiting.empty()) {
     eta = "- (waiting)";
   } else if (p.eta_seconds >= 0) {
-    char buffer[32];
-    const long long s = static_cast<long long>(p.eta_seconds);
-    std::snprintf(buffer, sizeof buffer, "%lldm%02llds", s / 60, s % 60);
-    eta = buffer;
+    eta = FormatDuration(p.eta_seconds);
   }
   char line[320];
   std::snprintf(

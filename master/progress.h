@@ -1,7 +1,7 @@
 // The master's progress line on stderr (every 2 s unless -q), as a pure function of what the
 // scheduler counted, e.g.
 //   [master] runs: 1 active, 0 done | 8124 evaluations (40.1/s) | 1 workers, 2 slots | budget 41.2% |
-//   ETA 4m51s | speculation 2: 93% useful
+//   ETA 4 min 51 s | speculation 2: 93% useful
 #pragma once
 
 #include <cstdint>

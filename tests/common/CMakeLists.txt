@@ -1,4 +1,5 @@
 # tests/common: one test file per module of common/.
+chainlab_test(duration_text_test SOURCES duration_text_test.cc LIBS chainlab_common LABELS unit)
 chainlab_test(genome_test SOURCES genome_test.cc LIBS chainlab_common LABELS unit)
 chainlab_test(genome_format_test SOURCES genome_format_test.cc LIBS chainlab_common LABELS unit)
 chainlab_test(ctrnn_test SOURCES ctrnn_test.cc LIBS chainlab_common LABELS unit)

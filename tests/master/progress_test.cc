@@ -22,7 +22,7 @@ ProgressSnapshot Running() {
 TEST(FormatProgressLine, SaysRunsRateWorkersBudgetAndEta) {
   EXPECT_EQ(
       FormatProgressLine(Running()),
-      "[master] runs: 3 active, 1 done | 400 evaluations (40.0/s) | 2 workers, 2 slots | budget 41.2% | ETA 4m51s");
+      "[master] runs: 3 active, 1 done | 400 evaluations (40.0/s) | 2 workers, 2 slots | budget 41.2% | ETA 4 min 51 s");
 }
 
 TEST(FormatProgressLine, AnUnknownEtaIsAQuestionMark) {
@@ -35,7 +35,7 @@ TEST(FormatProgressLine, AWaitReplacesTheEtaAndSaysWhatItWaitsFor) {
   ProgressSnapshot p = Running();
   p.waiting = "1 run waits for a worker other than a:1/0 to confirm its answer (run 3, since 10:42:03)";
   const std::string line = FormatProgressLine(p);
-  EXPECT_EQ(line.find("ETA 4m51s"), std::string::npos) << line;
+  EXPECT_EQ(line.find("ETA 4 min 51 s"), std::string::npos) << line;
   EXPECT_NE(line.find("ETA - (waiting)"), std::string::npos) << line;
   EXPECT_NE(line.find(" | WAITING: 1 run waits for a worker other than a:1/0 to confirm its answer (run 3, since "
                       "10:42:03)"),
