@@ -1,8 +1,8 @@
 # cli/: the `chainlab` executable: main and one small file per subcommand, on top of the libraries,
 # and the commands' text output (the summary table, in its own library so that its test links it).
 # The only target that links both the master's library and the simulator (replay needs both).
-add_library(chainlab_cli_text STATIC summary.cc)
-target_link_libraries(chainlab_cli_text PUBLIC chainlab_store)
+add_library(chainlab_cli_text STATIC campaign_progress.cc status_json.cc summary.cc)
+target_link_libraries(chainlab_cli_text PUBLIC chainlab_store chainlab_dashboard nlohmann_json::nlohmann_json)
 
 add_executable(chainlab
   analysis_scripts.cc

@@ -1,14 +1,29 @@
-// `chainlab status --db FILE [--lineage-hash | --run-hashes]`: the summary of any campaign database,
-// running or not, opened read-only; --lineage-hash prints only the determinism hash
+// `chainlab status --db FILE [--lineage-hash | --run-hashes | --json | --watch [SECONDS]]`: the
+// summary of any campaign database, running or not, opened read-only: the per-trial table, then the
+// progress (cli/campaign_progress.h: budget spent, rate over the last minute, ETA, the master's last
+// progress record, the workers connected per host). --lineage-hash prints only the determinism hash
 // (store/lineage_hash.h); --run-hashes one line per run: its place, variant and its own lineage hash
-// (without its run id, so that the same run of two campaigns numbered differently compares equal).
+// (without its run id, so that the same run of two campaigns numbered differently compares equal);
+// --json one JSON object (cli/status_json.h); --watch prints the summary again every SECONDS
+// (default 2, 1..3600) until SIGINT or SIGTERM (exit 0), or --watch-count refreshes.
+#include <chrono>
 #include <iostream>
 #include <memory>
+#include <thread>
 
+#include <unistd.h>
+
+#include "cli/campaign_progress.h"
 #include "cli/commands.h"
 #include "cli/fail.h"
+#include "cli/status_json.h"
 #include "cli/summary.h"
+#include "common/clock.h"
+#include "common/duration_text.h"
+#include "common/stop_signal.h"
+#include "dashboard/campaign_json.h"
 #include "store/campaign.h"
+#include "store/campaign_reader.h"
 
 namespace chainlab {
 namespace {
@@ -26,30 +41,99 @@ Result<std::string> RunHashes(const OpenCampaign& campaign) {
   return out;
 }
 
+// The summary table and the progress lines, read now.
+Result<std::string> HumanStatus(Store& store, const std::string& db) {
+  auto table = FormatSummary(store);
+  if (!table.ok()) return table.status();
+  auto reader = CampaignReader::Open(db);
+  if (!reader.ok()) return reader.status();
+  auto snapshot = reader.value()->Snapshot(kRateWindowSeconds);
+  if (!snapshot.ok()) return snapshot.status();
+  const double now = UnixSeconds();
+  return table.value() + FormatProgressLines(ProgressOf(snapshot.value(), now), now);
+}
+
+struct StatusOptions {
+  std::string db;
+  bool hash = false, run_hashes = false, json = false;
+  std::vector<double> watch;  // given: watch; its one value, if any: the interval
+  int watch_count = 0;        // 0: until a signal
+};
+
+constexpr double kDefaultWatchSeconds = 2.0;
+
+// One status of the options' kind: the text to print, or the error.
+Result<std::string> StatusText(const StatusOptions& o) {
+  auto campaign = OpenExistingCampaign(o.db);
+  if (!campaign.ok()) return campaign.status();
+  Store& store = *campaign.value().store;
+  if (o.run_hashes) return RunHashes(campaign.value());
+  if (o.hash) {
+    auto hash = store.LineageHash();
+    if (!hash.ok()) return hash.status();
+    return hash.value() + "\n";
+  }
+  if (o.json) {
+    auto reader = CampaignReader::Open(o.db);
+    if (!reader.ok()) return reader.status();
+    auto json = StatusJson(store, *reader.value(), UnixSeconds());
+    if (!json.ok()) return json.status();
+    return json.value().dump() + "\n";
+  }
+  return HumanStatus(store, o.db);
+}
+
+// Prints the human status every `seconds` until a stop signal or `count` refreshes; the exit code.
+int Watch(const StatusOptions& o, double seconds) {
+  const std::atomic<bool>& stop = InstallStopSignalHandlers();
+  for (int shown = 0; !stop.load() && (o.watch_count == 0 || shown < o.watch_count); ++shown) {
+    if (shown > 0) {
+      const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+      while (!stop.load() && std::chrono::steady_clock::now() < until) {
+        std::this_thread::sleep_for(std::chrono::milliseconds(50));
+      }
+      if (stop.load()) break;
+    }
+    auto text = StatusText(o);
+    if (!text.ok()) return Fail("status", text.status().message());
+    // On a terminal, clear it first; then the whole status at once.
+    std::cout << (isatty(STDOUT_FILENO) ? "\033[H\033[2J" : "") << "chainlab status --watch: every " << FormatDuration(seconds) << ", "
+              << LocalTime(UnixSeconds(), "%Y-%m-%d %H:%M:%S") << " (Ctrl-C to stop)\n"
+              << text.value() << std::flush;
+  }
+  return 0;
+}
+
 }  // namespace
 
 void AddStatusCommand(CLI::App& app, int* exit_code) {
-  auto db = std::make_shared<std::string>();
-  auto hash = std::make_shared<bool>(false);
-  auto run_hashes = std::make_shared<bool>(false);
+  auto o = std::make_shared<StatusOptions>();
   CLI::App* cmd = app.add_subcommand("status", "Print the summary of a campaign database");
-  cmd->add_option("--db", *db, "The campaign database")->required();
-  cmd->add_flag("--lineage-hash", *hash, "Print only the hash of the lineage, scaffold and success tables");
-  cmd->add_flag("--run-hashes", *run_hashes,
-                "Print each run's place (regime, trial, variant, index) and the hash of its own lineage");
-  cmd->callback([db, hash, run_hashes, exit_code] {
-    auto campaign = OpenExistingCampaign(*db);
-    if (!campaign.ok()) {
-      *exit_code = Fail("status", campaign.status().message());
+  cmd->add_option("--db", o->db, "The campaign database")->required();
+  auto* hash = cmd->add_flag("--lineage-hash", o->hash, "Print only the hash of the lineage, scaffold and success tables");
+  auto* runs = cmd->add_flag("--run-hashes", o->run_hashes,
+                             "Print each run's place (regime, trial, variant, index) and the hash of its own lineage");
+  auto* json = cmd->add_flag("--json", o->json, "Print one JSON object (for scripts): progress, workers, verification");
+  auto* watch = cmd->add_option("--watch", o->watch,
+                                "Print the summary again every SECONDS (default 2, 1 to 3600) until interrupted")
+                    ->expected(0, 1)
+                    ->check(CLI::Range(1.0, 3600.0));
+  cmd->add_option("--watch-count", o->watch_count, "With --watch: stop after this many refreshes")
+      ->check(CLI::PositiveNumber)
+      ->needs(watch);
+  watch->excludes(hash)->excludes(runs)->excludes(json);
+  json->excludes(hash)->excludes(runs);
+  cmd->callback([o, watch, exit_code] {
+    if (watch->count() > 0) {
+      *exit_code = Watch(*o, o->watch.empty() ? kDefaultWatchSeconds : o->watch.front());
       return;
     }
-    Store& store = *campaign.value().store;
-    auto text = *run_hashes ? RunHashes(campaign.value()) : *hash ? store.LineageHash() : FormatSummary(store);
+    auto text = StatusText(*o);
     if (!text.ok()) {
       *exit_code = Fail("status", text.status().message());
       return;
     }
-    std::cout << text.value() << (*hash && !*run_hashes ? "\n" : "");
+    std::cout << text.value();
     *exit_code = 0;
   });
 }

@@ -1,12 +1,18 @@
 #include "cli/summary.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 
 #include "common/clock.h"
 #include "common/net_address.h"
 
 namespace chainlab {
+
+const char* RegimeName(int regime) {
+  static const char* roman[] = {"I", "II", "III", "IV", "V", "VI"};
+  return regime >= 0 && regime < 6 ? roman[regime] : "?";
+}
 
 Result<std::string> FormatSummary(Store& store) {
   auto campaign = store.ReadCampaign();
@@ -33,20 +39,20 @@ Result<std::string> FormatSummary(Store& store) {
   auto variant_cell = [&](const std::string& text) {
     return variants ? text + std::string(width + 1 - std::min(width, text.size()), ' ') : std::string();
   };
-  std::snprintf(line, sizeof line, "%-7s %-9s %-5s %s%6s %5s %5s %9s %9s %9s %11s %9s\n", "regime", "robot", "trial",
-                variant_cell("variant").c_str(), "d0(m)", "runs", "done", "best d", "mean d", "successes",
+  std::snprintf(line, sizeof line, "%-7s %-9s %-5s %s%6s %5s %5s %9s %7s %9s %9s %11s %9s\n", "regime", "robot", "trial",
+                variant_cell("variant").c_str(), "d0(m)", "runs", "done", "best d", "best cm", "mean d", "successes",
                 "evaluations", "cpu h");
   out += line;
-  static const char* roman[] = {"I", "II", "III", "IV", "V", "VI"};
   std::int64_t runs = 0, done = 0, evaluations = 0;
   for (const TrialSummary& t : trials.value()) {
     const std::string variant =
         t.variant < config.value().variant_count() ? VariantName(config.value(), t.variant) : std::to_string(t.variant);
-    std::snprintf(line, sizeof line, "%-7s %-9s %-5d %s%6.2f %5lld %5lld %9.2f %9.3f %9lld %11lld %9.3f\n",
-                  t.regime < 6 ? roman[t.regime] : "?", t.morphology.c_str(),
+    std::snprintf(line, sizeof line, "%-7s %-9s %-5d %s%6.2f %5lld %5lld %9.2f %7lld %9.3f %9lld %11lld %9.3f\n",
+                  RegimeName(t.regime), t.morphology.c_str(),
                   t.trial < static_cast<int>(trial_numbers.size()) ? trial_numbers[t.trial] : t.trial + 1,
                   variant_cell(variant).c_str(), t.initial_distance,
-                  static_cast<long long>(t.runs), static_cast<long long>(t.done), t.best_distance, t.mean_distance,
+                  static_cast<long long>(t.runs), static_cast<long long>(t.done), t.best_distance,
+                  static_cast<long long>(std::llround(t.best_distance * 100)), t.mean_distance,
                   static_cast<long long>(t.successes), static_cast<long long>(t.evaluations), t.cpu_seconds / 3600.0);
     out += line;
     runs += t.runs;

@@ -1,6 +1,6 @@
 // The campaign summary that `chainlab run` prints at the end and `chainlab status` prints for any
 // campaign database: per regime and trial, the runs, how many are done, the best and mean target
-// distance, and the successes; and what speculative evaluation cost. Read through the run_state view
+// distance (the best also in whole centimetres, round(d * 100): the scaffold's 0.01 m grid), and the successes; and what speculative evaluation cost. Read through the run_state view
 // (docs/schema.md).
 #pragma once
 
@@ -12,5 +12,8 @@
 namespace chainlab {
 
 Result<std::string> FormatSummary(Store& store);
+
+// A regime's name as the table prints it: "I", "II", ... by its index (0-based); "?" past VI.
+const char* RegimeName(int regime);
 
 }  // namespace chainlab

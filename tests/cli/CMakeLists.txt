@@ -2,3 +2,6 @@
 chainlab_test(eval_command_test SOURCES eval_command_test.cc LIBS chainlab_sim nlohmann_json::nlohmann_json LABELS integration)
 chainlab_test(keygen_command_test SOURCES keygen_command_test.cc LIBS chainlab_curve LABELS integration)
 chainlab_test(summary_test SOURCES summary_test.cc LIBS chainlab_cli_text LABELS unit)
+chainlab_test(campaign_progress_test SOURCES campaign_progress_test.cc LIBS chainlab_cli_text LABELS unit)
+# status --json and --watch beside a running campaign, and on a finished one: ~60 s.
+chainlab_test(status_command_test SOURCES status_command_test.cc LIBS chainlab_master chainlab_worker nlohmann_json::nlohmann_json LABELS integration slow)
