@@ -6,6 +6,7 @@ target_link_libraries(chainlab_cli_text PUBLIC chainlab_store chainlab_dashboard
 
 add_executable(chainlab
   analysis_scripts.cc
+  backup_command.cc
   campaign_session.cc
   children_command.cc
   curve_options.cc

@@ -10,6 +10,7 @@ set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS fig4.sql)
 install(FILES fig4.sql DESTINATION share/chainlab/store)
 
 add_library(chainlab_store STATIC
+  backup.cc
   campaign.cc
   campaign_lock.cc
   campaign_reader.cc

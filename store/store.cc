@@ -1,9 +1,11 @@
 #include "store/store.h"
 
 #include <cstring>
+#include <filesystem>
 #include <ctime>
 
 #include "common/clock.h"
+#include "store/backup.h"
 
 namespace chainlab {
 namespace {
@@ -57,6 +59,16 @@ Result<std::unique_ptr<Store>> Store::Open(const std::string& path, Access acces
   if (read_only) return store;  // an older schema is read as it is (see schema_version())
   if (Status s = db.Exec("PRAGMA journal_mode = WAL; PRAGMA synchronous = NORMAL;"); !s.ok()) return s;
   if (version < kSchemaVersion) {
+    // A copy of the file as it was, beside it, before anything changes (a file there already is
+    // kept: an earlier attempt's, of the same schema; anything else there is refused).
+    const std::string backup = MigrationBackupPath(path, version);
+    std::error_code ec;
+    if (!std::filesystem::is_regular_file(backup, ec)) {
+      if (Status s = BackupDatabaseTo(db, backup, false); !s.ok()) {
+        return Status::IoError("'" + path + "': not migrating from schema version " + std::to_string(version) +
+                               " without a backup, the file is unchanged: " + s.message());
+      }
+    }
     if (Status s = MigrateSchema(db, version); !s.ok()) {
       return Status::IoError("'" + path + "': migrating from schema version " + std::to_string(version) +
                              " failed, the file is unchanged: " + s.message());

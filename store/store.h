@@ -197,7 +197,9 @@ class Store {
   // Opens or creates the database at `path`. Refuses, with an error naming the file and the
   // problem, a file that is not an SQLite database, an SQLite database of another application, and
   // a chainlab database of a newer schema. A new or empty file gets the schema; a database of an
-  // older schema is migrated in place, in one transaction (unchanged if that fails).
+  // older schema is migrated in place, in one transaction (unchanged if that fails), after a backup
+  // of it beside it (MigrationBackupPath: PATH.schema-N.bak, store/backup.h; kept if one is there;
+  // no migration if the backup fails).
   // kReadOnly (status, replay): never writes, creates or migrates; a missing or empty file is an
   // error and an older schema is read as it is (schema_version() says which).
   static Result<std::unique_ptr<Store>> Open(const std::string& path, Access access = Access::kReadWrite);

@@ -5,3 +5,5 @@ chainlab_test(summary_test SOURCES summary_test.cc LIBS chainlab_cli_text LABELS
 chainlab_test(campaign_progress_test SOURCES campaign_progress_test.cc LIBS chainlab_cli_text LABELS unit)
 # status --json and --watch beside a running campaign, and on a finished one: ~60 s.
 chainlab_test(status_command_test SOURCES status_command_test.cc LIBS chainlab_master chainlab_worker nlohmann_json::nlohmann_json LABELS integration slow)
+# backup of a live campaign; the copy and the original resumed to the same lineage: ~60-90 s.
+chainlab_test(backup_command_test SOURCES backup_command_test.cc LIBS chainlab_master chainlab_worker LABELS integration slow)
