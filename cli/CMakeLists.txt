@@ -12,6 +12,7 @@ add_executable(chainlab
   curve_options.cc
   dashboard_command.cc
   eval_command.cc
+  export_command.cc
   fail.cc
   grow_command.cc
   keygen_command.cc

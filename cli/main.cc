@@ -27,6 +27,7 @@ int main(int argc, char** argv) {
   chainlab::AddWorkerCommand(app, &exit_code);
   chainlab::AddStatusCommand(app, &exit_code);
   chainlab::AddBackupCommand(app, &exit_code);
+  chainlab::AddExportCommand(app, &exit_code);
   chainlab::AddGrowCommand(app, &exit_code);
   chainlab::AddEvalCommand(app, &exit_code);
   chainlab::AddModelCommand(app, &exit_code);

@@ -2,6 +2,7 @@
 # CTRNN, the random generator and the run's seeds, errors, and process plumbing (logging, host facts,
 # child processes, the stop signal, the pinning of glibc's libm choice). No ODE, no ZeroMQ, no SQLite.
 add_library(chainlab_common STATIC
+  csv.cc
   ctrnn.cc
   duration_text.cc
   evaluation.cc

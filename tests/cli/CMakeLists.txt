@@ -7,3 +7,5 @@ chainlab_test(campaign_progress_test SOURCES campaign_progress_test.cc LIBS chai
 chainlab_test(status_command_test SOURCES status_command_test.cc LIBS chainlab_master chainlab_worker nlohmann_json::nlohmann_json LABELS integration slow)
 # backup of a live campaign; the copy and the original resumed to the same lineage: ~60-90 s.
 chainlab_test(backup_command_test SOURCES backup_command_test.cc LIBS chainlab_master chainlab_worker LABELS integration slow)
+# export (every table and view, --genomes) of a finished small campaign, against SQL: ~30 s.
+chainlab_test(export_command_test SOURCES export_command_test.cc LIBS chainlab_store LABELS integration slow)
