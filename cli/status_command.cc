@@ -125,7 +125,8 @@ void AddStatusCommand(CLI::App& app, int* exit_code) {
   json->excludes(hash)->excludes(runs);
   cmd->callback([o, watch, exit_code] {
     if (watch->count() > 0) {
-      *exit_code = Watch(*o, o->watch.empty() ? kDefaultWatchSeconds : o->watch.front());
+      // (a bare --watch leaves CLI11's empty value, 0, which the range check does not see)
+      *exit_code = Watch(*o, o->watch.empty() || o->watch.front() < 1 ? kDefaultWatchSeconds : o->watch.front());
       return;
     }
     auto text = StatusText(*o);

@@ -90,6 +90,9 @@ TEST_F(StatusCommandTest, JsonAndWatchBesideAQuietMaster) {
   EXPECT_EQ(counted.code(), 0) << counted.Describe();
   EXPECT_EQ(CountOccurrences(counted.out, "chainlab status --watch"), 2) << counted.out;
   EXPECT_NE(RunChainlab({"status", "--db", db, "--watch", "0"}, 20s).code(), 0);  // out of 1..3600
+  RunResult bare = RunChainlab({"status", "--db", db, "--watch", "--watch-count", "1"}, 20s);  // the default, 2 s
+  EXPECT_EQ(bare.code(), 0) << bare.Describe();
+  EXPECT_NE(bare.out.find("chainlab status --watch: every 2 s,"), std::string::npos) << bare.out;
 
   run.Signal(SIGTERM);
   ASSERT_TRUE(run.Wait(60s)) << "the run did not stop on SIGTERM";
