@@ -2,11 +2,13 @@
 # CTRNN, the random generator and the run's seeds, errors, and process plumbing (logging, host facts,
 # child processes, the stop signal, the pinning of glibc's libm choice). No ODE, no ZeroMQ, no SQLite.
 add_library(chainlab_common STATIC
+  csv.cc
   ctrnn.cc
-  integrator.cc
+  duration_text.cc
   evaluation.cc
   genome.cc
   host.cc
+  integrator.cc
   logging.cc
   model_parameters.cc
   morphology.cc

@@ -2,3 +2,10 @@
 chainlab_test(eval_command_test SOURCES eval_command_test.cc LIBS chainlab_sim nlohmann_json::nlohmann_json LABELS integration)
 chainlab_test(keygen_command_test SOURCES keygen_command_test.cc LIBS chainlab_curve LABELS integration)
 chainlab_test(summary_test SOURCES summary_test.cc LIBS chainlab_cli_text LABELS unit)
+chainlab_test(campaign_progress_test SOURCES campaign_progress_test.cc LIBS chainlab_cli_text LABELS unit)
+# status --json and --watch beside a running campaign, and on a finished one: ~60 s.
+chainlab_test(status_command_test SOURCES status_command_test.cc LIBS chainlab_master chainlab_worker nlohmann_json::nlohmann_json LABELS integration slow)
+# backup of a live campaign; the copy and the original resumed to the same lineage: ~60-90 s.
+chainlab_test(backup_command_test SOURCES backup_command_test.cc LIBS chainlab_master chainlab_worker LABELS integration slow)
+# export (every table and view, --genomes) of a finished small campaign, against SQL: ~30 s.
+chainlab_test(export_command_test SOURCES export_command_test.cc LIBS chainlab_store LABELS integration slow)
