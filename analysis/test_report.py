@@ -79,6 +79,25 @@ def report(db, out, *extra):
                           timeout=300)
 
 
+def open_report(cls, prefix, make_db):
+    """Fixture of a report test class: a temporary folder (cls.dir), the database make_db(cls.dir)
+    returns (cls.db, also opened as cls.sql), its report written (cls.out, cls.result) and read
+    (cls.markdown, its tables by id as cls.tables). close_report(cls) undoes it."""
+    cls.dir = tempfile.mkdtemp(prefix=prefix)
+    cls.db = make_db(cls.dir)
+    cls.out = os.path.join(cls.dir, "report")
+    cls.result = report(cls.db, cls.out)
+    cls.sql = sqlite3.connect(cls.db)
+    with open(os.path.join(cls.out, "report.md")) as f:
+        cls.markdown = f.read()
+    cls.tables = tables(cls.markdown)
+
+
+def close_report(cls):
+    cls.sql.close()
+    shutil.rmtree(cls.dir, ignore_errors=True)
+
+
 def tables(markdown):
     """{table id: [row cells]} of the report's tables (each follows a '<!-- table: ID -->' line)."""
     result, current, lines = {}, None, markdown.splitlines()
@@ -126,19 +145,11 @@ def parse_mean_se(cell):
 class ReportOfASmallCampaign(unittest.TestCase):
     @classmethod
     def setUpClass(cls):
-        cls.dir = tempfile.mkdtemp(prefix="chainlab-report-test-")
-        cls.db = run_campaign(cls.dir, "small", CAMPAIGN)
-        cls.out = os.path.join(cls.dir, "report")
-        cls.result = report(cls.db, cls.out)
-        cls.sql = sqlite3.connect(cls.db)
-        with open(os.path.join(cls.out, "report.md")) as f:
-            cls.markdown = f.read()
-        cls.tables = tables(cls.markdown)
+        open_report(cls, "chainlab-report-test-", lambda d: run_campaign(d, "small", CAMPAIGN))
 
     @classmethod
     def tearDownClass(cls):
-        cls.sql.close()
-        shutil.rmtree(cls.dir, ignore_errors=True)
+        close_report(cls)
 
     def q(self, query, *args):
         return self.sql.execute(query, args).fetchall()

@@ -26,8 +26,8 @@ from scipy import stats
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, HERE)
 import variant_stats as vs  # noqa: E402
-from test_report import (PNG_MAGIC, SHARES, mean_se_formula, parse_mean_se, report, run_campaign,  # noqa: E402
-                         tables)
+from test_report import (PNG_MAGIC, SHARES, close_report, mean_se_formula, open_report,  # noqa: E402
+                         parse_mean_se, report, run_campaign)
 from test_variant_stats import permutation_p  # noqa: E402
 
 # Trial 1 succeeds within the budget for the default and eqn3 variants, the back sensor moved back
@@ -204,19 +204,11 @@ class VariantsReport:
 class ReportOfAVariantsCampaign(VariantsReport, unittest.TestCase):
     @classmethod
     def setUpClass(cls):
-        cls.dir = tempfile.mkdtemp(prefix="chainlab-report-variants-")
-        cls.db = campaign_db()
-        cls.out = os.path.join(cls.dir, "report")
-        cls.result = report(cls.db, cls.out)
-        cls.sql = sqlite3.connect(cls.db)
-        with open(os.path.join(cls.out, "report.md")) as f:
-            cls.markdown = f.read()
-        cls.tables = tables(cls.markdown)
+        open_report(cls, "chainlab-report-variants-", lambda d: campaign_db())
 
     @classmethod
     def tearDownClass(cls):
-        cls.sql.close()
-        shutil.rmtree(cls.dir, ignore_errors=True)
+        close_report(cls)
 
     def test_the_variants_table_and_the_trials_per_variant(self):
         rows = self.tables["variants"]
@@ -260,19 +252,12 @@ class ReportOfMovedDistances(VariantsReport, unittest.TestCase):
 
     @classmethod
     def setUpClass(cls):
-        cls.dir = tempfile.mkdtemp(prefix="chainlab-report-variants-moved-")
-        cls.db = moved_copy(campaign_db(), os.path.join(cls.dir, "moved.db"))
-        cls.out = os.path.join(cls.dir, "report")
-        cls.result = report(cls.db, cls.out)
-        cls.sql = sqlite3.connect(cls.db)
-        with open(os.path.join(cls.out, "report.md")) as f:
-            cls.markdown = f.read()
-        cls.tables = tables(cls.markdown)
+        open_report(cls, "chainlab-report-variants-moved-",
+                    lambda d: moved_copy(campaign_db(), os.path.join(d, "moved.db")))
 
     @classmethod
     def tearDownClass(cls):
-        cls.sql.close()
-        shutil.rmtree(cls.dir, ignore_errors=True)
+        close_report(cls)
 
     def test_both_methods_occur(self):
         methods = {r[9] for t in range(TRIALS) for r in self.tables[f"wilcoxon-regime-0-trial-{t}"]}
