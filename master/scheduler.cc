@@ -35,7 +35,7 @@ Result<MasterSummary> Scheduler::Run(const std::atomic<bool>& stop,
   no_workers_since_ = UnixSeconds();
   start_steps_ = TotalSteps();
 
-  while (!stop.load() && !AllDone() && fatal_.ok()) {
+  while (!stop.load() && !AllDone()) {
     // The ZAP handler first: a handshake waiting on it holds up a worker's hello.
     const std::vector<bool> readable = WaitReadable({&socket_, zap_ ? &zap_->socket() : nullptr},
                                                     std::chrono::milliseconds(std::max(10, options_.heartbeat_ms / 4)));
@@ -73,7 +73,6 @@ Result<MasterSummary> Scheduler::Run(const std::atomic<bool>& stop,
     SendTo(identity, bye);
   }
   if (options_.progress) PrintProgress(Clock::now());
-  if (!fatal_.ok()) return fatal_;
   spdlog::info("{}: {} evaluations in {:.1f} s; database committed", summary.complete ? "campaign complete" : "stopped",
                applied_, summary.wall_seconds);
   return summary;

@@ -119,7 +119,7 @@ std::string Scheduler::Waiting() const {
 }
 
 void Scheduler::Dispatch() {
-  if (!fatal_.ok() || pool_.size() == 0) return;
+  if (pool_.size() == 0) return;
   // Prefetch only while there are runs enough for every slot to hold that many: near the end of a
   // campaign, items queued at one worker would wait there while another worker idles.
   const int slots = pool_.TotalSlots();

@@ -190,8 +190,13 @@ class Scheduler {
   // Returns the worker's leases to the queue and forgets it.
   void DropWorker(const std::string& identity, const std::string& why);
 
-  // Stops a worker for good (docs/verification.md): told so, its leases requeued, its answers not
-  // yet applied forgotten, its id and key refused from then on, the reason recorded. Logged once.
+  // Stops a culprit for good (docs/verification.md), connected or gone (the one cut-off path): its key
+  // denied on its machine, and each of its connections (its worker id, or with a key every connection
+  // of that key from that machine) told so, its leases requeued, dropped; its answers not yet applied
+  // forgotten, its id and key refused from then on, the reason recorded. `culprit`: who answered, with
+  // which key, from which machine (an Answer's worker, key and machine; its result is not used).
+  void CutOff(const Answer& culprit, const std::string& reason);
+  // The same for the connected worker `identity` (nothing if it is not connected).
   void CutOff(const std::string& identity, const std::string& reason);
 
   // ---------------------------------------------------------------------------------------------
@@ -221,7 +226,6 @@ class Scheduler {
 
   // The counts of a worker by id: the connected one's, or a record of their own (it left).
   WorkerCounts& CountFor(const std::string& worker_id);
-  std::string IdentityOf(const std::string& worker_id);
   // The connected worker with this worker id, or nullptr.
   Worker* ConnectedById(const std::string& worker_id);
 
@@ -316,7 +320,6 @@ class Scheduler {
   CpuBound cpu_bound_;
   std::int64_t confirmed_ = 0, self_confirmed_ = 0;  // results applied, in this session
   std::int64_t start_steps_ = 0;
-  Status fatal_;
   Clock::time_point start_, last_commit_, last_progress_, last_record_, last_allow_poll_;
 };
 

@@ -47,19 +47,21 @@ void Scheduler::DropWorker(const std::string& identity, const std::string& why) 
 }
 
 void Scheduler::CutOff(const std::string& identity, const std::string& reason) {
-  Worker* worker = pool_.Find(identity);
-  if (worker == nullptr) return;
+  if (Worker* worker = pool_.Find(identity)) CutOff(SourceOf(*worker), reason);
+}
+
+void Scheduler::CutOff(const Answer& culprit, const std::string& reason) {
   // With a key, every connection of that key from that machine goes with it.
-  const std::vector<std::string> connections = pool_.SameCulprit(*worker);
-  const std::string key = worker->record.public_key, machine = worker->machine;
-  const std::string name = worker->record.worker_id;  // (worker is gone once its connection is dropped)
-  if (zap_ && !key.empty()) zap_->Deny(key, machine);
-  for (const std::string& each : connections) {
+  if (zap_ && !culprit.key.empty()) zap_->Deny(culprit.key, culprit.machine);
+  bool connected = false;
+  for (const std::string& each : pool_.SameCulprit(culprit)) {
     Worker* w = pool_.Find(each);
     if (w == nullptr) continue;
     const std::string worker_id = w->record.worker_id;
-    const std::string why =
-        each == identity ? reason : "the same CURVE key from the same machine as " + name + ", which was cut off: " + reason;
+    connected = connected || worker_id == culprit.worker;
+    const std::string why = worker_id == culprit.worker ? reason
+                                                        : "the same CURVE key from the same machine as " +
+                                                              culprit.worker + ", which was cut off: " + reason;
     spdlog::warn("cut off worker {} (machine {}{}): {}", worker_id, w->machine,
                  w->record.public_key.empty() ? "" : ", CURVE key " + w->record.public_key, why);
     Reject(each, wire::REJECT_CUT_OFF, "cut off: " + why, true);
@@ -68,6 +70,11 @@ void Scheduler::CutOff(const std::string& identity, const std::string& reason) {
     for (const auto& wanting : queue_.ForgetAnswersOf(worker_id)) wanted_.push_back(wanting);
     DropWorker(each, "cut off");
     ++cut_off_;
+  }
+  if (!connected) {  // gone already: recorded, refused if it comes back, and its answers forgotten
+    store_.RecordCutOff(culprit.worker, reason);
+    pool_.MarkCutOff(culprit.worker, culprit.key, culprit.machine);
+    for (const auto& wanting : queue_.ForgetAnswersOf(culprit.worker)) wanted_.push_back(wanting);
   }
 }
 
@@ -214,18 +221,13 @@ void Scheduler::Verified(int run_id, const RunPipeline::Verified& v) {
                                          " agreed on"
                                    : "its answers to run " + std::to_string(run_id) + ", evaluation " +
                                          std::to_string(v.ordinal) + " differ from each other";
-    if (const std::string identity = IdentityOf(loser); !identity.empty()) {
-      CutOff(identity, why);
-    } else {  // gone already: recorded, refused if it comes back, and its answers forgotten
-      store_.RecordCutOff(loser, why);
-      std::string key, machine;
-      for (const Answer& a : v.answers) {
-        if (a.worker == loser) key = a.key, machine = a.machine;
-      }
-      pool_.MarkCutOff(loser, key, machine);
-      if (zap_ && !key.empty()) zap_->Deny(key, machine);
-      for (const auto& wanting : queue_.ForgetAnswersOf(loser)) wanted_.push_back(wanting);
+    // The culprit as it answered (its key and machine then), connected or gone.
+    Answer culprit;
+    for (const Answer& a : v.answers) {
+      if (a.worker == loser) culprit = a;
     }
+    if (culprit.worker.empty()) culprit.worker = loser;
+    CutOff(culprit, why);
   }
 }
 
@@ -256,11 +258,6 @@ Worker* Scheduler::ConnectedById(const std::string& worker_id) {
 WorkerCounts& Scheduler::CountFor(const std::string& worker_id) {
   Worker* w = ConnectedById(worker_id);
   return w ? w->counts : departed_counts_[worker_id];
-}
-
-std::string Scheduler::IdentityOf(const std::string& worker_id) {
-  Worker* w = ConnectedById(worker_id);
-  return w ? w->identity : "";
 }
 
 void Scheduler::CancelAll(int run_id, std::uint64_t id) {

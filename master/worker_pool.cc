@@ -103,8 +103,8 @@ bool WorkerPool::CanVerify(const std::vector<Answer>& answered, bool disputed, c
   return Pick(answered, disputed, rules, 0, false, &lone) != nullptr;
 }
 
-std::vector<std::string> WorkerPool::SameCulprit(const Worker& worker) const {
-  const std::string culprit = SourceOf(worker).Culprit();
+std::vector<std::string> WorkerPool::SameCulprit(const Answer& source) const {
+  const std::string culprit = source.Culprit();
   std::vector<std::string> out;
   for (const auto& [identity, w] : connected_) {
     if (SourceOf(w).Culprit() == culprit) out.push_back(identity);

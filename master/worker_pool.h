@@ -81,9 +81,10 @@ class WorkerPool {
   // without the room): false means the evaluation waits for a worker, or a machine, to connect.
   bool CanVerify(const std::vector<Answer>& answered, bool disputed, const ConfirmRules& rules) const;
 
-  // The connected workers (routing ids) that are cut off with `worker` for the same answer: with a
-  // CURVE key every connection of that key from that machine, without one the worker alone.
-  std::vector<std::string> SameCulprit(const Worker& worker) const;
+  // The connected workers (routing ids) that are cut off with `culprit` (an Answer's worker, key and
+  // machine) for the same answer: with a CURVE key every connection of that key from that machine,
+  // without one the worker alone.
+  std::vector<std::string> SameCulprit(const Answer& culprit) const;
 
   // Cut-off workers: their worker ids and routing ids are refused from then on, and with CURVE the
   // pair (key, machine): the same key from other machines is still let in.

@@ -99,12 +99,12 @@ TEST(WorkerPoolCutOff, AKeyIsCutOffFromItsMachineOnlyWithEveryConnectionOfIt) {
   pool.Join("h2", Record("rack4-node31", "10.0.0.9", "K"), {});
   pool.Join("x", Record("other", "10.0.0.2", "K"), {});  // the same cluster key, another machine
   pool.Join("p", Record("plain", "10.0.0.9"), {});
-  std::vector<std::string> same = pool.SameCulprit(pool.connected().at("h1"));
+  std::vector<std::string> same = pool.SameCulprit(SourceOf(pool.connected().at("h1")));
   EXPECT_EQ(same, (std::vector<std::string>{"h1", "h2"}));
   pool.MarkCutOff(pool.connected().at("h1"));
   EXPECT_TRUE(pool.IsCutOffKey("K", "10.0.0.9"));
   EXPECT_FALSE(pool.IsCutOffKey("K", "10.0.0.2"));
-  EXPECT_EQ(pool.SameCulprit(pool.connected().at("p")), (std::vector<std::string>{"p"}))
+  EXPECT_EQ(pool.SameCulprit(SourceOf(pool.connected().at("p"))), (std::vector<std::string>{"p"}))
       << "without a key a worker is cut off alone";
 }
 
