@@ -124,7 +124,12 @@ function renderCampaign(c) {
   card(cards, "campaign-runs-active", "runs active", String(c.runs_active));
   card(cards, "campaign-runs-done", "runs done", String(c.runs_done));
   card(cards, "campaign-evaluations", "evaluations", String(c.evaluations));
-  card(cards, "campaign-rate", "evaluations/s (last minute)", c.rate ? c.rate.evaluations_per_second.toFixed(1) : "n/a");
+  // A rate only while the master runs: a stopped or finished campaign's last minute is history.
+  const rate = !c.rate ? "n/a"
+             : running && c.runs_active > 0 ? c.rate.evaluations_per_second.toFixed(1)
+             : "none (" + (c.runs_active === 0 ? "finished" : "master not running") + "; last seen " +
+               duration(c.master_seen_seconds_ago) + " ago)";
+  card(cards, "campaign-rate", "evaluations/s (last minute)", rate);
   card(cards, "campaign-budget-spent", "budget spent", (100 * c.budget_spent).toFixed(1) + " %");
   card(cards, "campaign-eta", "ETA", c.runs_active === 0 ? "done" : duration(c.eta_seconds));
   card(cards, "campaign-successes", "successes", String(c.successes));

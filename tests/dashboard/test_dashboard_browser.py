@@ -170,6 +170,11 @@ class DashboardInBrowser(unittest.TestCase):
                                          "avg(target_distance - initial_distance), max(target_distance - initial_distance) "
                                          "FROM runs WHERE regime = 0 GROUP BY trial ORDER BY trial"))]
         self.assertEqual(gain, expected)
+        # A finished campaign shows no rate: its last minute is history, not a speed.
+        self.browser.evaluate("location.hash = '#campaign'")
+        self.browser.wait_for("document.getElementById('campaign-rate') && "
+                              "document.getElementById('campaign-rate').textContent.startsWith('none (finished; last seen')",
+                              timeout=30)
 
     def test_4_a_replayed_success_draws_the_robot_and_shows_its_recorded_fitness(self):
         self.wait_for_campaign_end()
