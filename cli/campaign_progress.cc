@@ -6,8 +6,7 @@
 
 #include "common/clock.h"
 #include "common/duration_text.h"
-
-#include "dashboard/campaign_json.h"
+#include "store/progress_rate.h"
 
 namespace chainlab {
 
@@ -23,23 +22,12 @@ CampaignProgress ProgressOf(const CampaignSnapshot& s, double now) {
   p.budget_used = t.budget_used;
   p.budget_share = p.budget_total > 0 ? std::min(1.0, t.budget_used / p.budget_total) : 0.0;
   if (p.finished) p.eta_seconds = 0.0;
-  if (s.last_progress) {
-    const ProgressPoint& last = *s.last_progress;
-    p.last_progress_at = last.at;
-    p.master_running = now - last.at <= kMasterIdleSeconds;
-    if (p.master_running && !p.finished && s.window_progress && last.at > s.window_progress->at) {
-      const ProgressPoint& first = *s.window_progress;
-      const double span = last.at - first.at;
-      CampaignProgress::Rate r;
-      r.window_seconds = span;
-      r.evaluations_per_second = static_cast<double>(last.evaluations - first.evaluations) / span;
-      r.budget_per_second = config.budget_unit == BudgetUnit::kSteps
-                                ? static_cast<double>(last.steps_spent - first.steps_spent) / span
-                                : (last.cpu_seconds_spent - first.cpu_seconds_spent) / span;
-      p.rate = r;
-      if (r.budget_per_second > 0) {
-        p.eta_seconds = std::max(0.0, p.budget_total - p.budget_used) / r.budget_per_second;
-      }
+  if (s.last_progress) p.last_progress_at = s.last_progress->at;
+  p.master_running = MasterRunning(s, now);
+  if (const std::optional<ProgressRate> r = RateOf(s); r && p.master_running && !p.finished) {
+    p.rate = CampaignProgress::Rate{r->evaluations_per_second, r->budget_per_second, r->window_seconds};
+    if (r->budget_per_second > 0) {
+      p.eta_seconds = std::max(0.0, p.budget_total - p.budget_used) / r->budget_per_second;
     }
   }
   std::map<std::string, HostWorkers> hosts;

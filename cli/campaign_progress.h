@@ -2,7 +2,8 @@
 // a script: the budget spent, the evaluation rate over the last minute of the master's progress rows,
 // the ETA, whether the master is running and when it was last heard of, and the connected workers per
 // host. A pure function of the snapshot and the time: everything comes from the database, so it works
-// beside a quiet (-q) master. The windows and thresholds are the dashboard's (dashboard/campaign_json.h).
+// beside a quiet (-q) master. The windows and thresholds, and the rate itself, are every
+// snapshot reader's (store/progress_rate.h), the dashboard's too.
 #pragma once
 
 #include <cstdint>

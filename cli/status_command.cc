@@ -21,9 +21,9 @@
 #include "common/clock.h"
 #include "common/duration_text.h"
 #include "common/stop_signal.h"
-#include "dashboard/campaign_json.h"
 #include "store/campaign.h"
 #include "store/campaign_reader.h"
+#include "store/progress_rate.h"
 
 namespace chainlab {
 namespace {

@@ -5,7 +5,7 @@
 #include "cli/campaign_progress.h"
 #include "cli/summary.h"
 #include "common/duration_text.h"
-#include "dashboard/campaign_json.h"
+#include "store/progress_rate.h"
 
 namespace chainlab {
 

@@ -72,7 +72,6 @@ json CampaignJson(const CampaignSnapshot& s, double now) {
 
   // Totals over the runs; the budget spent counts each run up to its budget.
   const RunTotals& t = s.totals;
-  const bool steps = config.budget_unit == BudgetUnit::kSteps;
   const double budget = config.budget_per_run;
   c["runs_done"] = t.done;
   c["runs_active"] = t.runs - t.done;
@@ -91,22 +90,16 @@ json CampaignJson(const CampaignSnapshot& s, double now) {
   c["rate"] = nullptr;
   c["eta_seconds"] = active ? json(nullptr) : json(0.0);
   c["master_seen_seconds_ago"] = nullptr;
-  if (s.last_progress) {
-    const ProgressPoint& last = *s.last_progress;
-    c["master_seen_seconds_ago"] = now - last.at;
-    if (s.window_progress && last.at > s.window_progress->at) {
-      const ProgressPoint& first = *s.window_progress;
-      const double span = last.at - first.at;
-      const double eval_rate = static_cast<double>(last.evaluations - first.evaluations) / span;
-      const double budget_rate = steps ? static_cast<double>(last.steps_spent - first.steps_spent) / span
-                                       : (last.cpu_seconds_spent - first.cpu_seconds_spent) / span;
-      const bool running = now - last.at <= kMasterIdleSeconds;
-      c["rate"] = {{"evaluations_per_second", eval_rate},
-                   {"budget_per_second", budget_rate},
-                   {"window_seconds", span},
-                   {"as_of", last.at},
-                   {"master_running", running}};
-      if (running && budget_rate > 0 && active) c["eta_seconds"] = c["budget_remaining"].get<double>() / budget_rate;
+  if (s.last_progress) c["master_seen_seconds_ago"] = now - s.last_progress->at;
+  if (const std::optional<ProgressRate> r = RateOf(s)) {
+    const bool running = MasterRunning(s, now);
+    c["rate"] = {{"evaluations_per_second", r->evaluations_per_second},
+                 {"budget_per_second", r->budget_per_second},
+                 {"window_seconds", r->window_seconds},
+                 {"as_of", r->as_of},
+                 {"master_running", running}};
+    if (running && r->budget_per_second > 0 && active) {
+      c["eta_seconds"] = c["budget_remaining"].get<double>() / r->budget_per_second;
     }
   }
 

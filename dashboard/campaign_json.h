@@ -9,15 +9,9 @@
 #include "campaign/campaign_config.h"
 #include "store/campaign_reader.h"
 #include "store/fig4.h"
+#include "store/progress_rate.h"  // the windows and thresholds (kRateWindowSeconds, ...)
 
 namespace chainlab {
-
-// Workers whose last-seen time is this recent count as connected (the master refreshes it every 5 s).
-inline constexpr double kWorkerRecentSeconds = 30.0;
-// The window of the campaign's evaluation rate.
-inline constexpr double kRateWindowSeconds = 60.0;
-// A master that wrote no progress row for this long is taken as not running.
-inline constexpr double kMasterIdleSeconds = 20.0;
 
 // /api/campaign: name, seed, config, its variants (variant, name, settings), runs active/done,
 // evaluations, the evaluation rate over the last minute (snapshot read with kRateWindowSeconds), the

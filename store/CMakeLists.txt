@@ -14,6 +14,7 @@ add_library(chainlab_store STATIC
   campaign.cc
   campaign_lock.cc
   campaign_reader.cc
+  progress_rate.cc
   export.cc
   fig4.cc
   lineage_hash.cc
