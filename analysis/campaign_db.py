@@ -19,6 +19,10 @@ import urllib.parse
 
 APPLICATION_ID = 0x43484C42  # "CHLB", store/store.h kApplicationId
 NEWEST_SCHEMA = 6            # store/schema.h kSchemaVersion
+# A success: both tips touch and D_back > this at one step (common/evaluation.h kSuccessBackDistance);
+# its fitness is then above SUCCESS_FITNESS (kSuccessFitness).
+SUCCESS_BACK_DISTANCE = 0.825
+SUCCESS_FITNESS = 1.0 + SUCCESS_BACK_DISTANCE
 # Fig. 4's views: store/fig4.sql. `chainlab report` says where it found them ($CHAINLAB_FIG4_SQL);
 # run by hand, the file next to analysis/ in the source tree and when installed
 # (PREFIX/share/chainlab/analysis and PREFIX/share/chainlab/store/fig4.sql).

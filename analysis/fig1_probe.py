@@ -31,12 +31,11 @@ import tempfile
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 
-from render_robot import find_chainlab  # noqa: E402
+import campaign_db  # noqa: E402
+from render_robot import filmstrip_steps, find_chainlab  # noqa: E402
 
 FIG1_DISTANCE = 2.8          # the paper's Fig. 1a-g
 OTHER_DISTANCES_NEEDED = 4   # of the other six distances (the plan)
-SUCCESS_BACK_DISTANCE = 0.825
-FILMSTRIP_FRAMES = 7
 
 
 def load_grid(path):
@@ -103,7 +102,7 @@ def evaluate(chainlab, db, arm, params, distance, steps, seed):
             "stop_step": j["probe"]["stop_step"], "final_phase": j["probe"]["final_phase"],
             "first_grip_step": m["first_grip_step"], "walked_before_grip": m["walked_before_grip"],
             "max_back_gripping": m["max_back_gripping"],
-            "margin": m["max_back_gripping"] - SUCCESS_BACK_DISTANCE,
+            "margin": m["max_back_gripping"] - campaign_db.SUCCESS_BACK_DISTANCE,
             "target_tilt_before_grip": m["target_tilt_before_grip"],
             "target_moved_before_grip": m["target_moved_before_grip"],
             "model_fingerprint": j["model_fingerprint"]}
@@ -190,7 +189,7 @@ def filmstrip(chainlab, db, arm, settings, params, steps, seed, out_png):
             raise RuntimeError(f"filmstrip of {arm}: {r.stderr.strip()}")
         j = json.loads(r.stdout)
         last = j["first_success_step"] if j["success"] else j["steps"] - 1
-        frames = [round(i * last / (FILMSTRIP_FRAMES - 1)) for i in range(FILMSTRIP_FRAMES)]
+        frames = filmstrip_steps(last)
         render = os.path.join(os.path.dirname(os.path.abspath(__file__)), "render_robot.py")
         r = subprocess.run([sys.executable, render, "--trace", trace, "--steps", ",".join(map(str, frames)),
                             "--out", out_png, "--model", model], capture_output=True, text=True)

@@ -26,7 +26,7 @@ import sys
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import campaign_db  # noqa: E402
 
-SUCCESS_FITNESS = 1.825  # common/evaluation.h kSuccessFitness: both tips touch and D_back > 0.825
+SUCCESS_FITNESS = campaign_db.SUCCESS_FITNESS
 
 
 def history(conn, run_id):
@@ -132,7 +132,7 @@ def write(out_dir, run_id, h, stretch):
 
 PUSHED_M = 0.05
 TIPPED_DEG = 20.0
-SUCCESS_BACK = 0.825   # common/evaluation.h kSuccessBackDistance
+SUCCESS_BACK = campaign_db.SUCCESS_BACK_DISTANCE
 
 
 def run_children(chainlab, db, run_id, count, generation, path):

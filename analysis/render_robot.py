@@ -75,6 +75,14 @@ def parse_steps(text):
     return out
 
 
+FIG1_FRAMES = 7  # the paper's Fig. 1a-g
+
+
+def filmstrip_steps(last, frames=FIG1_FRAMES):
+    """`frames` steps from 0 to `last` (>= 0), evenly spaced, distinct and in order: a filmstrip's."""
+    return sorted({round(last * k / (frames - 1)) for k in range(frames)})
+
+
 def find_chainlab(explicit):
     """The chainlab executable: `explicit` if given, else `chainlab` on PATH,
     else ../build/cli/chainlab next to this script (which may not exist)."""

@@ -47,10 +47,9 @@ import report_comparison  # noqa: E402
 import report_figures  # noqa: E402
 import trace_csv  # noqa: E402
 from report_markdown import fmt, fmt_p, table  # noqa: E402
-from render_robot import find_chainlab  # noqa: E402  (one lookup of the chainlab executable)
+from render_robot import filmstrip_steps, find_chainlab  # noqa: E402  (one lookup of chainlab, one filmstrip)
 
 PAPER_REGIMES = {"quadruped": "I", "hexapod": "II"}
-FILMSTRIP_FRAMES = 7  # the paper's Fig. 1a-g
 REPLAY_TIMEOUT_S = 900      # one re-evaluation: seconds even for thousands of steps; a hang is an error
 # The figures drawn once per variant: variant 0's under these names (a campaign without variants has
 # only it), variant k's as NAME-variant-k.png (variant_name).
@@ -520,7 +519,7 @@ class Report:
         trace = os.path.join(scratch, f"run-{run['run_id']}-fig1.csv")
         result = self.replay(run["run_id"], furthest["seq"], trace)
         last = max(0, result["steps"] - 1)
-        steps = sorted({round(last * k / (FILMSTRIP_FRAMES - 1)) for k in range(FILMSTRIP_FRAMES)})
+        steps = filmstrip_steps(last)
         figure = variant_name("fig1.png", v)
         path = os.path.join(self.out, figure)
         render = os.path.join(os.path.dirname(os.path.abspath(__file__)), "render_robot.py")

@@ -48,10 +48,6 @@ struct EvalOptions {
   std::vector<std::string> probe;  // NAME=VALUE: a parameter of the Fig. 1 probe (worker/scripted_fig1.h)
 };
 
-// The scripted Fig. 1 manoeuvre's steps when --steps is not given: 15 s, time to walk 3 m (about 750 steps),
-// lower the claw, grip and lift.
-constexpr int kFig1DefaultSteps = 3000;
-
 // The model's open choices for this evaluation: the defaults, a campaign variant's (--db, --variant),
 // then each --set NAME=VALUE of a model.* choice on top. Errors name the variant or the key.
 Result<ModelParameters> ChosenModel(const EvalOptions& o) {
@@ -137,35 +133,40 @@ int Run(const EvalOptions& o) {
   EvaluationResult result;
   int steps = 0;
   nlohmann::json probe;  // --scripted fig1: its parameters, where it stopped, and the trace's measures
-  if (o.scripted == "fig1") {
+  if (!o.scripted.empty()) {
+    // The Fig. 1 probe (its parameters, where it stopped, the trace's measures), or lift or walk.
+    const bool fig1 = o.scripted == "fig1";
     Fig1Parameters parameters;
-    for (const std::string& p : o.probe) {
-      if (Status s = SetFig1Parameter(parameters, p); !s.ok()) return FailEval(s.message());
+    std::unique_ptr<Controller> controller;
+    Fig1Controller* probe_controller = nullptr;
+    if (fig1) {
+      for (const std::string& p : o.probe) {
+        if (Status s = SetFig1Parameter(parameters, p); !s.ok()) return FailEval(s.message());
+      }
+      auto made = std::make_unique<Fig1Controller>(input.morphology, input.rules.layout, parameters);
+      probe_controller = made.get();
+      controller = std::move(made);
+      steps = o.steps.value_or(kFig1DefaultSteps);
+    } else {
+      auto behaviour = ParseScriptedBehaviour(o.scripted);
+      if (!behaviour.ok()) {
+        return FailEval("unknown scripted controller '" + o.scripted + "' (expected lift, walk or fig1)");
+      }
+      controller = MakeScriptedController(behaviour.value(), input.morphology, input.rules.layout);
+      steps = o.steps.value_or(DefaultScriptedSteps(behaviour.value()));
     }
-    steps = o.steps.value_or(kFig1DefaultSteps);
     if (steps < 1) return FailEval("--steps must be >= 1, got " + std::to_string(steps));
     if (!std::isfinite(o.distance) || o.distance < 0) return FailEval("--distance must be >= 0");
-    Fig1Controller controller(input.morphology, input.rules.layout, parameters);
-    what = "scripted fig1";
-    Trace probe_trace;
-    SimulationOptions probe_sim = sim;
-    if (probe_sim.trace == nullptr) probe_sim.trace = &probe_trace;
-    const RobotModel robot = BuildRobotModel(input.morphology, input.model);
-    result = Simulate(robot, input.rules.layout, controller, o.distance, steps, o.ode_seed, input.rules.touch, probe_sim);
-    probe = {{"parameters", DescribeFig1Parameters(parameters)},
-             {"stop_step", controller.stop_step()},
-             {"final_phase", std::string(Fig1PhaseName(controller.phase()))},
-             {"measures", MeasureTrace(*probe_sim.trace, result)}};
-  } else if (!o.scripted.empty()) {
-    auto behaviour = ParseScriptedBehaviour(o.scripted);
-    if (!behaviour.ok()) return FailEval("unknown scripted controller '" + o.scripted + "' (expected lift, walk or fig1)");
-    steps = o.steps.value_or(DefaultScriptedSteps(behaviour.value()));
-    if (steps < 1) return FailEval("--steps must be >= 1, got " + std::to_string(steps));
-    if (!std::isfinite(o.distance) || o.distance < 0) return FailEval("--distance must be >= 0");
-    auto controller = MakeScriptedController(behaviour.value(), input.morphology, input.rules.layout);
     what = "scripted " + o.scripted;
+    if (fig1) sim.trace = &trace;  // the probe measures its trace, asked for (--trace) or not
     const RobotModel robot = BuildRobotModel(input.morphology, input.model);
     result = Simulate(robot, input.rules.layout, *controller, o.distance, steps, o.ode_seed, input.rules.touch, sim);
+    if (fig1) {
+      probe = {{"parameters", DescribeFig1Parameters(parameters)},
+               {"stop_step", probe_controller->stop_step()},
+               {"final_phase", std::string(Fig1PhaseName(probe_controller->phase()))},
+               {"measures", MeasureTrace(*sim.trace, result)}};
+    }
   } else {
     if (o.random_seed) {
       Rng rng(*o.random_seed);
@@ -191,7 +192,7 @@ int Run(const EvalOptions& o) {
     result = evaluated.value();
   }
 
-  if (sim.trace) {
+  if (!o.trace_file.empty()) {
     if (Status written = WriteTraceCsv(trace, o.trace_file); !written.ok()) {
       std::cerr << "chainlab eval: error: " << written.message() << "\n";
       return 1;

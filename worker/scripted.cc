@@ -3,6 +3,7 @@
 #include <string>
 #include <vector>
 
+#include "worker/fitness.h"
 #include "worker/scripted_parts.h"
 
 namespace chainlab {
@@ -50,7 +51,7 @@ class LiftOnceGripped : public Controller {
  public:
   LiftOnceGripped(Controller& inner, Morphology m, NeuronLayout layout) : inner_(inner), n_(m, layout) {}
   void Act(int step, const SensorValues& sensors, double dt, std::span<double> o) override {
-    if (!gripped_ && sensors[kTouchLeft] > 0.5 && sensors[kTouchRight] > 0.5) {
+    if (!gripped_ && BothTipsTouch(sensors)) {
       gripped_ = true;
       inner_.Act(step, sensors, dt, o);
       legs_.assign(o.begin(), o.begin() + n_.legs);

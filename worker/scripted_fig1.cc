@@ -2,7 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
+#include <limits>
 #include <string>
 
 #include "worker/scripted_parts.h"
@@ -22,60 +24,76 @@ double RotationAt(double o) {
   const double angle = world_constants::kTargetMargin * (kClawLo + o * (kClawHi - kClawLo));
   return (angle - kClawLo) / (kClawHi - kClawLo);
 }
-constexpr int kMaxSteps = 100000;
+constexpr double kMaxSteps = 100000;
+
+// One probe parameter: its name, where it lives (a real or a step count) and its range: [lo, hi],
+// or (lo, hi] with lo_open; hi infinite for none.
+struct Field {
+  const char* name;
+  double Fig1Parameters::*real;
+  int Fig1Parameters::*count;
+  double lo, hi;
+  bool lo_open;
+};
+
+constexpr double kNone = std::numeric_limits<double>::infinity();
+const Field kFields[] = {
+    {"gait_hz", &Fig1Parameters::gait_hz, nullptr, 0, kNone, true},
+    {"gait_amplitude", &Fig1Parameters::gait_amplitude, nullptr, 0, 1, false},
+    {"steer", &Fig1Parameters::steer, nullptr, 0, kNone, false},
+    {"claw_up", &Fig1Parameters::claw_up, nullptr, 0, 1, false},
+    {"near", &Fig1Parameters::near, nullptr, 0, 1, false},
+    {"settle_steps", nullptr, &Fig1Parameters::settle_steps, 0, kMaxSteps, false},
+    {"lower_steps", nullptr, &Fig1Parameters::lower_steps, 0, kMaxSteps, false},
+    {"close_steps", nullptr, &Fig1Parameters::close_steps, 0, kMaxSteps, false},
+};
+
+bool InRange(const Field& f, double v) {
+  return (f.lo_open ? v > f.lo : v >= f.lo) && v <= f.hi && (f.count == nullptr || v == std::floor(v));
+}
+
+std::string RangeText(const Field& f) {
+  char text[64];
+  if (f.count != nullptr) {
+    std::snprintf(text, sizeof text, "a step count from %g to %g", f.lo, f.hi);
+  } else if (f.hi < kNone) {
+    std::snprintf(text, sizeof text, "%g to %g", f.lo, f.hi);
+  } else {
+    std::snprintf(text, sizeof text, "%s %g", f.lo_open ? ">" : ">=", f.lo);
+  }
+  return text;
+}
 
 }  // namespace
 
-const std::vector<Fig1ParameterField>& Fig1ParameterFields() {
-  static const std::vector<Fig1ParameterField> fields = {
-      {"gait_hz", &Fig1Parameters::gait_hz},
-      {"gait_amplitude", &Fig1Parameters::gait_amplitude},
-      {"steer", &Fig1Parameters::steer},
-      {"claw_up", &Fig1Parameters::claw_up},
-      {"near", &Fig1Parameters::near},
-      {"settle_steps", nullptr, &Fig1Parameters::settle_steps},
-      {"lower_steps", nullptr, &Fig1Parameters::lower_steps},
-      {"close_steps", nullptr, &Fig1Parameters::close_steps},
-  };
-  return fields;
-}
-
 Status SetFig1Parameter(Fig1Parameters& p, std::string_view assignment) {
   const std::size_t eq = assignment.find('=');
-  const std::string text(assignment);
-  if (eq == std::string_view::npos) return Status::InvalidArgument("--probe '" + text + "': expected NAME=VALUE");
+  if (eq == std::string_view::npos) {
+    return Status::InvalidArgument("--probe '" + std::string(assignment) + "': expected NAME=VALUE");
+  }
   const std::string name(assignment.substr(0, eq)), value(assignment.substr(eq + 1));
-  for (const Fig1ParameterField& f : Fig1ParameterFields()) {
+  for (const Field& f : kFields) {
     if (name != f.name) continue;
     char* end = nullptr;
     const double v = std::strtod(value.c_str(), &end);
     if (value.empty() || *end != '\0' || !std::isfinite(v)) {
       return Status::InvalidArgument("--probe " + name + ": '" + value + "' is not a number");
     }
-    if (f.count != nullptr) {
-      if (v != std::floor(v) || v < 0 || v > kMaxSteps) {
-        return Status::InvalidArgument("--probe " + name + ": " + value + " is not a step count from 0 to " +
-                                       std::to_string(kMaxSteps));
-      }
-      p.*f.count = static_cast<int>(v);
-      return Status::Ok();
+    if (!InRange(f, v)) {
+      return Status::InvalidArgument("--probe " + name + ": " + value + " is out of range (" + RangeText(f) + ")");
     }
-    const bool fraction = name == "gait_amplitude" || name == "claw_up" || name == "near";
-    if (fraction ? (v < 0 || v > 1) : (name == "steer" ? v < 0 : v <= 0)) {
-      return Status::InvalidArgument("--probe " + name + ": " + value + " is out of range (" +
-                                     (fraction ? "0 to 1" : name == "steer" ? ">= 0" : "> 0") + ")");
-    }
-    p.*f.real = v;
+    if (f.count != nullptr) p.*f.count = static_cast<int>(v);
+    else p.*f.real = v;
     return Status::Ok();
   }
   std::string names;
-  for (const Fig1ParameterField& f : Fig1ParameterFields()) names += std::string(names.empty() ? "" : ", ") + f.name;
+  for (const Field& f : kFields) names += std::string(names.empty() ? "" : ", ") + f.name;
   return Status::InvalidArgument("--probe: unknown parameter '" + name + "' (the probe's are: " + names + ")");
 }
 
 std::string DescribeFig1Parameters(const Fig1Parameters& p) {
   std::string out;
-  for (const Fig1ParameterField& f : Fig1ParameterFields()) {
+  for (const Field& f : kFields) {
     if (!out.empty()) out += ",";
     char value[32];
     if (f.count != nullptr) {
@@ -100,11 +118,14 @@ std::string_view Fig1PhaseName(Fig1Phase phase) {
 }
 
 Fig1Controller::Fig1Controller(Morphology morphology, NeuronLayout layout, Fig1Parameters parameters)
-    : n_(morphology, layout), p_(parameters), gait_(morphology, parameters.gait_hz) {}
+    : n_(morphology, layout),
+      p_(parameters),
+      raised_reading_(RotationAt(parameters.claw_up)),
+      gait_(morphology, parameters.gait_hz) {}
 
 void Fig1Controller::Act(int step, const SensorValues& s, double dt, std::span<double> o) {
   const double near = 0.5 * (s[kDistanceLeft] + s[kDistanceRight]);
-  const bool raised = std::fabs(s[kClawRotation] - RotationAt(p_.claw_up)) < kRaisedTolerance;
+  const bool raised = std::fabs(s[kClawRotation] - raised_reading_) < kRaisedTolerance;
   if (phase_ == Fig1Phase::kWalk && raised && near >= p_.near) {
     phase_ = Fig1Phase::kSettle;
     stop_step_ = step;

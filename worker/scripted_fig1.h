@@ -6,10 +6,8 @@
 // `chainlab eval --scripted fig1 --probe NAME=VALUE` sets them (docs/results.md, "The Fig. 1 probe").
 #pragma once
 
-#include <memory>
 #include <string>
 #include <string_view>
-#include <vector>
 
 #include "common/morphology.h"
 #include "common/status.h"
@@ -17,6 +15,10 @@
 #include "worker/scripted_parts.h"
 
 namespace chainlab {
+
+// The steps that show the manoeuvre (as DefaultScriptedSteps for lift and walk, scripted.h): 15 s,
+// time to walk 3 m (about 750 steps), lower the claw, grip and lift.
+inline constexpr int kFig1DefaultSteps = 3000;
 
 struct Fig1Parameters {
   // The walk: ScriptedWalk's trot (scripted.cc) at this frequency, hips and knees over this fraction
@@ -41,18 +43,11 @@ struct Fig1Parameters {
   int close_steps = 60;
 };
 
-// One probe parameter: its name and where it lives (for --probe NAME=VALUE and the probe's tables).
-struct Fig1ParameterField {
-  const char* name;
-  double Fig1Parameters::*real = nullptr;
-  int Fig1Parameters::*count = nullptr;
-};
-const std::vector<Fig1ParameterField>& Fig1ParameterFields();
-
 // Sets one parameter from "NAME=VALUE"; an unknown name, a malformed or out-of-range value is an
-// error naming it (frequencies and thresholds > 0, amplitudes in [0, 1], steps >= 0 and <= 100000).
+// error naming it (gait_hz > 0; steer >= 0; gait_amplitude, claw_up, near from 0 to 1; steps from 0
+// to 100000).
 Status SetFig1Parameter(Fig1Parameters& parameters, std::string_view assignment);
-// "name=value,..." of every parameter, in Fig1ParameterFields() order (for tables and JSON).
+// "name=value,..." of every parameter, in Fig1Parameters' order (for tables and JSON).
 std::string DescribeFig1Parameters(const Fig1Parameters& parameters);
 
 // The probe's phases, in order; Fig1Controller::phase() says where it is.
@@ -70,6 +65,7 @@ class Fig1Controller : public Controller {
  private:
   scripted::Neurons n_;
   Fig1Parameters p_;
+  double raised_reading_;  // the rotation sensor's reading with the claw at claw_up's angle
   scripted::OpenLoopGait gait_;
   Fig1Phase phase_ = Fig1Phase::kWalk;
   int stop_step_ = -1;

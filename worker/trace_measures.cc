@@ -4,6 +4,7 @@
 #include <cmath>
 #include <optional>
 
+#include "worker/fitness.h"
 #include "worker/sensors.h"
 
 namespace chainlab {
@@ -35,17 +36,18 @@ nlohmann::json MeasureTrace(const Trace& trace, const EvaluationResult& r) {
     const SensorValues& s = row.sensors;
     const BodyPose& target = row.poses.back();
     const BodyPose& body = row.poses.front();
-    const bool gripping = s[kTouchLeft] > 0.5 && s[kTouchRight] > 0.5;
+    const bool gripping = BothTipsTouch(s);
     touch_steps += s[kTouchLeft] > 0.5 || s[kTouchRight] > 0.5;
     max_reach = std::max(max_reach, std::max(s[kDistanceLeft], s[kDistanceRight]));
     max_back = std::max(max_back, s[kDistanceBack]);
-    target_moved = std::max(target_moved, std::hypot(target.position[0] - target0.position[0],
-                                                     target.position[1] - target0.position[1]));
-    target_tilt = std::max(target_tilt, TiltDegrees(target));
-    body_tilt = std::max(body_tilt, TiltDegrees(body));
+    // How far the target is pushed over the ground and how far it tips, at this step.
     const double moved = std::hypot(target.position[0] - target0.position[0], target.position[1] - target0.position[1]);
+    const double tilt = TiltDegrees(target);
+    target_moved = std::max(target_moved, moved);
+    target_tilt = std::max(target_tilt, tilt);
+    body_tilt = std::max(body_tilt, TiltDegrees(body));
     if (first_grip < 0) {
-      tilt_before_grip = std::max(tilt_before_grip, TiltDegrees(target));
+      tilt_before_grip = std::max(tilt_before_grip, tilt);
       moved_before_grip = std::max(moved_before_grip, moved);
     }
     if (!gripping) continue;
@@ -53,7 +55,7 @@ nlohmann::json MeasureTrace(const Trace& trace, const EvaluationResult& r) {
     if (first_grip < 0) {
       first_grip = row.step;
       walked_before_grip = body.position[0] - body0.position[0];
-      tilt_at_grip = TiltDegrees(target);
+      tilt_at_grip = tilt;
       moved_at_grip = moved;
     }
     if (s[kDistanceBack] > max_back_gripping) {
