@@ -73,6 +73,15 @@ def trial_numbers(initial_distances):
     return paper if len(paper) == len(initial_distances) else list(range(1, len(initial_distances) + 1))
 
 
+def regime_names(regimes):
+    """The regimes' names as the paper names them when each regime is a robot of its own ("I" the
+    quadruped, "II" the hexapod, whatever the campaign's order), else "1", "2", ... in config order;
+    the rule of campaign/campaign_config.h RegimeNames, which the dashboard and `chainlab status` use."""
+    paper = {"quadruped": "I", "hexapod": "II"}
+    named = [paper[m] for m in regimes if regimes.count(m) == 1 and m in paper]
+    return named if len(named) == len(regimes) else [str(g + 1) for g in range(len(regimes))]
+
+
 def campaign_changes(conn):
     """How the campaign changed after its creation: [(at, field, old value, new value)], oldest
     first; [] before schema 4. Growths (`chainlab grow`) and settings the master changed while it

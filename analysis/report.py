@@ -49,7 +49,6 @@ import trace_csv  # noqa: E402
 from report_markdown import fmt, fmt_p, table  # noqa: E402
 from render_robot import filmstrip_steps, find_chainlab  # noqa: E402  (one lookup of chainlab, one filmstrip)
 
-PAPER_REGIMES = {"quadruped": "I", "hexapod": "II"}
 REPLAY_TIMEOUT_S = 900      # one re-evaluation: seconds even for thousands of steps; a hang is an error
 # The figures drawn once per variant: variant 0's under these names (a campaign without variants has
 # only it), variant k's as NAME-variant-k.png (variant_name).
@@ -318,12 +317,8 @@ class Report:
 
     def regime_label(self, g):
         """'regime I' for the quadruped and 'regime II' for the hexapod, as in the paper (whatever the
-        campaign's order); the campaign's position for a morphology listed twice."""
-        regimes = self.campaign["regimes"]
-        morphology = regimes[g]
-        if regimes.count(morphology) == 1 and morphology in PAPER_REGIMES:
-            return f"regime {PAPER_REGIMES[morphology]}"
-        return f"regime {g + 1} of the campaign"
+        campaign's order), else 'regime 1', 'regime 2', ... (campaign_db.regime_names)."""
+        return f"regime {campaign_db.regime_names(self.campaign['regimes'])[g]}"
 
     # ----- Fig. 3 and Fig. 1 ------------------------------------------------------------------------
     def chosen_runs(self):

@@ -1,5 +1,6 @@
 #include "campaign/campaign_config.h"
 
+#include <algorithm>
 #include <cctype>
 #include <cmath>
 #include <fstream>
@@ -410,6 +411,18 @@ std::vector<int> TrialNumbers(const CampaignConfig& config) {
     const double k = config.initial_distances[t] / 0.5;
     plain.push_back(static_cast<int>(t) + 1);
     if (k == std::floor(k) && k >= 0 && k <= 6) paper.push_back(static_cast<int>(k) + 1);
+  }
+  return paper.size() == plain.size() ? paper : plain;
+}
+
+std::vector<std::string> RegimeNames(const CampaignConfig& config) {
+  std::vector<std::string> paper, plain;
+  for (std::size_t g = 0; g < config.regimes.size(); ++g) {
+    const Morphology m = config.regimes[g];
+    plain.push_back(std::to_string(g + 1));
+    if (std::count(config.regimes.begin(), config.regimes.end(), m) == 1) {
+      paper.push_back(m == Morphology::kQuadruped ? "I" : "II");
+    }
   }
   return paper.size() == plain.size() ? paper : plain;
 }

@@ -116,6 +116,12 @@ std::string FormatCampaignConfig(const CampaignConfig& config);
 // name trials by it.
 std::vector<int> TrialNumbers(const CampaignConfig& config);
 
+// The regimes' names as the paper names them when each regime is a robot of its own (regime I the
+// quadruped, regime II the hexapod, in whatever order the campaign lists them), else "1", "2", ... in
+// config order (a robot listed twice has no paper name). `chainlab status`, the dashboard
+// (/api/campaign regime_names) and the report (analysis/campaign_db.py regime_names) name regimes by it.
+std::vector<std::string> RegimeNames(const CampaignConfig& config);
+
 // True if the two configs describe the same campaign: equal but for their scheduler settings.
 bool SameCampaign(const CampaignConfig& a, const CampaignConfig& b);
 

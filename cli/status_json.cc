@@ -38,10 +38,11 @@ Result<json> StatusJson(Store& store, CampaignReader& reader, double now) {
   auto trials = store.TrialSummaries();
   if (!trials.ok()) return trials.status();
   const std::vector<int> numbers = TrialNumbers(config);
+  const std::vector<std::string> regime_names = RegimeNames(config);
   json rows = json::array();
   for (const TrialSummary& t : trials.value()) {
     rows.push_back({{"regime", t.regime},
-                    {"regime_name", RegimeName(t.regime)},
+                    {"regime_name", t.regime < static_cast<int>(regime_names.size()) ? regime_names[t.regime] : "?"},
                     {"morphology", t.morphology},
                     {"trial", t.trial < static_cast<int>(numbers.size()) ? numbers[t.trial] : t.trial + 1},
                     {"variant", t.variant < config.variant_count() ? VariantName(config, t.variant)

@@ -9,11 +9,6 @@
 
 namespace chainlab {
 
-const char* RegimeName(int regime) {
-  static const char* roman[] = {"I", "II", "III", "IV", "V", "VI"};
-  return regime >= 0 && regime < 6 ? roman[regime] : "?";
-}
-
 Result<std::string> FormatSummary(Store& store) {
   auto campaign = store.ReadCampaign();
   if (!campaign.ok()) return campaign.status();
@@ -23,6 +18,7 @@ Result<std::string> FormatSummary(Store& store) {
   auto config = ParseCampaignConfig(c.config_toml, store.path() + " (stored config)");
   if (!config.ok()) return config.status();
   const std::vector<int> trial_numbers = TrialNumbers(config.value());  // the paper's, where it can
+  const std::vector<std::string> regime_names = RegimeNames(config.value());
   std::string out = "campaign '" + c.name + "' (seed " + std::to_string(c.seed) + ", created " + c.created_at +
                     " by chainlab " + c.chainlab_version + ", protocol " + std::to_string(c.protocol_version) + ")\n";
   out += "model " + c.model_fingerprint + ", numerics " +
@@ -48,7 +44,8 @@ Result<std::string> FormatSummary(Store& store) {
     const std::string variant =
         t.variant < config.value().variant_count() ? VariantName(config.value(), t.variant) : std::to_string(t.variant);
     std::snprintf(line, sizeof line, "%-7s %-9s %-5d %s%6.2f %5lld %5lld %9.2f %7lld %9.3f %9lld %11lld %9.3f\n",
-                  RegimeName(t.regime), t.morphology.c_str(),
+                  t.regime < static_cast<int>(regime_names.size()) ? regime_names[t.regime].c_str() : "?",
+                  t.morphology.c_str(),
                   t.trial < static_cast<int>(trial_numbers.size()) ? trial_numbers[t.trial] : t.trial + 1,
                   variant_cell(variant).c_str(), t.initial_distance,
                   static_cast<long long>(t.runs), static_cast<long long>(t.done), t.best_distance,

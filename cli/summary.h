@@ -13,7 +13,5 @@ namespace chainlab {
 
 Result<std::string> FormatSummary(Store& store);
 
-// A regime's name as the table prints it: "I", "II", ... by its index (0-based); "?" past VI.
-const char* RegimeName(int regime);
 
 }  // namespace chainlab

@@ -63,6 +63,7 @@ json CampaignJson(const CampaignSnapshot& s, double now) {
   c["initial_distances"] = config.initial_distances;
   c["runs_per_trial"] = config.runs_per_trial;
   c["trial_numbers"] = TrialNumbers(config);  // the paper's numbers where every distance is one of its seven
+  c["regime_names"] = RegimeNames(config);    // the paper's numerals where each regime is a robot of its own
   json changes = json::array();  // how it was grown (`chainlab grow`)
   for (const auto& [at, change] : s.changes) {
     changes.push_back({{"at", at}, {"field", change.field}, {"old_value", change.old_value},

@@ -158,15 +158,16 @@ function renderCampaign(c) {
   // The filter choices follow the campaign.
   const regime = $("filter-regime"), trial = $("filter-trial");
   if (regime.options.length === 1) {
-    c.regimes.forEach((m, g) => regime.add(new Option(regimeName(m, g, c.regimes), String(g))));
+    c.regimes.forEach((m, g) => regime.add(new Option(regimeName(g, m), String(g))));
     c.initial_distances.forEach((d, t) => trial.add(new Option(trialNumber(t) + " (d = " + d.toFixed(1) + " m)", String(t))));
   }
 }
 
-function regimeName(morphology, g, regimes) {
-  const paper = { quadruped: "I", hexapod: "II" };
-  return (regimes.filter((m) => m === morphology).length === 1 && paper[morphology]
-    ? "regime " + paper[morphology] : "regime " + (g + 1)) + " (" + morphology + ")";
+// A regime's name as the paper names it (campaign/campaign_config.h RegimeNames, /api/campaign
+// regime_names: "regime I (quadruped)"), else by its place in the campaign.
+function regimeName(g, morphology) {
+  const names = page.campaign && page.campaign.regime_names;
+  return "regime " + (names && names[g] !== undefined ? names[g] : String(g + 1)) + " (" + morphology + ")";
 }
 
 // A trial's number as the paper names it (campaign/campaign_config.h TrialNumbers): trial k at
@@ -222,11 +223,10 @@ function renderFig4(f) {
     (several ? (v === null ? " Every variant: a colour per variant, a dash per trial." : " Variant " + variantName(v, list) + " alone.") : "");
   const root = $("fig4-regimes");
   root.replaceChildren();
-  const regimes = page.campaign ? page.campaign.regimes : f.regimes.map((r) => r.morphology);
   for (const r of f.regimes) {
     const entries = r.trials.filter((t) => v === null || t.variant === v);
     const h = document.createElement("h2");
-    h.textContent = regimeName(r.morphology, r.regime, regimes) + (v !== null ? ", variant " + variantName(v, list) : "");
+    h.textContent = regimeName(r.regime, r.morphology) + (v !== null ? ", variant " + variantName(v, list) : "");
     root.appendChild(h);
     const box = document.createElement("div");
     box.className = "fig4";
@@ -314,10 +314,9 @@ function renderVariants(d) {
     "the plot joins each place's runs across the variants, so a line's slope is the variants' difference.";
   const root = $("variants-groups");
   root.replaceChildren();
-  const regimes = page.campaign ? page.campaign.regimes : [];
   d.groups.forEach((g, i) => {
     const h = document.createElement("h2");
-    h.textContent = regimeName(g.morphology, g.regime, regimes.length ? regimes : [g.morphology]) + ", trial " +
+    h.textContent = regimeName(g.regime, g.morphology) + ", trial " +
       trialNumber(g.trial) + " (d = " + g.initial_distance.toFixed(1) + " m)";
     root.appendChild(h);
     const box = document.createElement("div");

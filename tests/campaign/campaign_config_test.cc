@@ -462,5 +462,20 @@ TEST(TrialNumbers, ThePapersDistancesGetThePapersNumbersOthersTheirOrder) {
   EXPECT_EQ(TrialNumbers(c), (std::vector<int>{1}));
 }
 
+TEST(RegimeNames, EachRobotOfItsOwnGetsThePapersNumeralWhateverTheOrder) {
+  using V = std::vector<std::string>;
+  CampaignConfig c;
+  c.regimes = {Morphology::kHexapod};  // a hexapod-only campaign is the paper's regime II, not "I"
+  EXPECT_EQ(RegimeNames(c), (V{"II"}));
+  c.regimes = {Morphology::kHexapod, Morphology::kQuadruped};
+  EXPECT_EQ(RegimeNames(c), (V{"II", "I"}));
+  c.regimes = {Morphology::kQuadruped, Morphology::kHexapod};
+  EXPECT_EQ(RegimeNames(c), (V{"I", "II"}));
+  c.regimes = {Morphology::kQuadruped, Morphology::kQuadruped};  // a robot listed twice: by place
+  EXPECT_EQ(RegimeNames(c), (V{"1", "2"}));
+  c.regimes = {Morphology::kQuadruped, Morphology::kHexapod, Morphology::kHexapod};
+  EXPECT_EQ(RegimeNames(c), (V{"1", "2", "3"}));
+}
+
 }  // namespace
 }  // namespace chainlab

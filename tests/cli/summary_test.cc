@@ -51,6 +51,24 @@ TEST(Summary, FreshTrialsCampaignHasOneLinePerRegimeAndTrial) {
   EXPECT_TRUE(Contains(lines[17], "0 of 28 runs done, 0 evaluations"));
 }
 
+TEST(Summary, AHexapodOnlyCampaignCallsItsRegimeIIAsThePaperDoes) {
+  ScratchDir dir;
+  const std::string toml = dir.File("hex.toml");
+  std::FILE* f = std::fopen(toml.c_str(), "w");
+  ASSERT_NE(f, nullptr);
+  std::fputs("[campaign]\nname = \"hex\"\nseed = 3\nregimes = [\"hexapod\"]\ninitial_distances = [0.0]\n"
+             "runs_per_trial = 1\n[budget]\nunit = \"steps\"\nper_run = 1000\n",
+             f);
+  std::fclose(f);
+  auto open = OpenOrCreateCampaign(dir.File("s.db"), toml, {"model", "numerics"});
+  ASSERT_TRUE(open.ok()) << open.status().message();
+  auto summary = FormatSummary(*open.value().store);
+  ASSERT_TRUE(summary.ok()) << summary.status().message();
+  const std::vector<std::string> lines = Lines(summary.value());
+  ASSERT_GE(lines.size(), 4u) << summary.value();
+  EXPECT_TRUE(std::regex_search(lines[3], std::regex("^II\\s+hexapod\\s+1\\s"))) << lines[3];
+}
+
 TEST(Summary, CountsDoneRunsAndEvaluations) {
   ScratchDir dir;
   auto open = OpenOrCreateCampaign(dir.File("s.db"), std::string("trials"), {"model", "numerics"});
