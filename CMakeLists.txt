@@ -39,6 +39,7 @@ add_subdirectory(store)
 add_subdirectory(master)
 add_subdirectory(dashboard)
 add_subdirectory(cli)
+add_subdirectory(deploy/bundle)
 
 if(CHAINLAB_BUILD_TESTS)
   enable_testing()

@@ -12,6 +12,7 @@ set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS presets/demo.toml
 
 add_library(chainlab_campaign STATIC
   campaign_config.cc
+  campaign_cost.cc
   growth.cc
   hill_climber.cc
   open_choices.cc

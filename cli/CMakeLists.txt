@@ -9,6 +9,7 @@ add_executable(chainlab
   backup_command.cc
   campaign_session.cc
   children_command.cc
+  cost_command.cc
   curve_options.cc
   dashboard_command.cc
   eval_command.cc

@@ -17,12 +17,6 @@ std::string EnvOr(const char* name, const std::string& fallback) {
 
 }  // namespace
 
-std::string SelfExecutable() {
-  std::error_code ec;
-  const auto path = std::filesystem::read_symlink("/proc/self/exe", ec);
-  return ec ? "chainlab" : path.string();
-}
-
 namespace {
 
 // The first of $`env`, <exe>/../share/chainlab/`share`, `source_dir` that holds file `name`: the

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "common/self_executable.h"  // SelfExecutable: the chainlab the scripts call back
 #include "common/status.h"
 
 namespace chainlab {
@@ -25,9 +26,6 @@ Result<std::string> FindFig4Sql();
 // $CHAINLAB_DASHBOARD_DIR; <this executable's directory>/../share/chainlab/dashboard; the source
 // tree's dashboard/web. NotFound, naming every place tried, if none has index.html.
 Result<std::string> FindDashboardWebDir();
-
-// The path of the running chainlab executable (/proc/self/exe), for scripts that call it back.
-std::string SelfExecutable();
 
 // Runs `python script args...` (python: $CHAINLAB_PYTHON, else /usr/bin/python3) in the foreground
 // with stdin/stdout/stderr inherited (common/subprocess.h: it dies with chainlab), and returns its

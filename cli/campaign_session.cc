@@ -11,7 +11,9 @@
 #include "cli/fail.h"
 #include "cli/summary.h"
 #include "common/host.h"
+#include "common/logging.h"
 #include "common/net_address.h"
+#include "common/self_executable.h"
 #include "common/stop_signal.h"
 #include "common/subprocess.h"
 #include "master/scheduler.h"
@@ -81,10 +83,15 @@ void AddCampaignOptions(CLI::App* cmd, CampaignOptions& o, bool need_db) {
   cmd->add_option("--confirm-machines", o.confirm_machines,
                   "Machines that must give a result that changes a lineage: 1, 2 or auto (2 once a worker connects "
                   "from another machine; default: the config's scheduler.confirm_machines; docs/verification.md)");
+  cmd->add_option("--log-file", o.log_file,
+                  "Also append the log (and errors) to this file; `run` passes it to its workers (docs/logs.md)");
 }
 
 int RunCampaignSession(const std::string& command, const CampaignOptions& o, bool local_workers) {
   InstallStopSignalHandlers();
+  if (!o.log_file.empty()) {
+    if (Status logging = LogToFile(o.log_file); !logging.ok()) return Fail(command, logging.message());
+  }
   auto speculation = ParseSpeculation(o.speculation);
   if (!speculation.ok()) return Fail(command, speculation.status().message());
   std::optional<VerifyPolicy> verify;
@@ -138,7 +145,9 @@ int RunCampaignSession(const std::string& command, const CampaignOptions& o, boo
     if (!o.endpoint_file.empty()) WriteEndpointFile(o.endpoint_file, endpoint);
     if (!local_workers) return;
     const std::string processes = std::to_string(o.processes > 0 ? o.processes : DefaultProcessCount());
-    auto pid = SpawnProgram("/proc/self/exe", {"chainlab", "worker", "--connect", endpoint, "-j", processes});
+    std::vector<std::string> argv = {"chainlab", "worker", "--connect", endpoint, "-j", processes};
+    if (!o.log_file.empty()) argv.insert(argv.end(), {"--log-file", o.log_file});
+    auto pid = SpawnProgram(SelfExecutable(), argv);
     if (pid.ok()) workers = pid.value();
     else spdlog::error("cannot start the local workers: {}", pid.status().message());
   };

@@ -30,14 +30,17 @@ struct CampaignOptions {
   std::string speculation;   // "" (the config's), "auto" or 1..64
   std::string verify;        // "" (the config's), "none", "adopted" or "all"
   std::string confirm_machines;  // "" (the config's), "1", "2" or "auto"
+  std::string log_file;          // also append the log here (common/logging.h LogToFile), or ""
 };
 
 // The flags both commands take (--db, --config, -q, --prefetch, --heartbeat-ms,
-// --worker-timeout-ms, --speculation, --verify, --confirm-machines); --db is required when need_db.
+// --worker-timeout-ms, --speculation, --verify, --confirm-machines, --log-file); --db is required
+// when need_db.
 void AddCampaignOptions(CLI::App* cmd, CampaignOptions& options, bool need_db);
 
 // Runs one session of the campaign in options.db. With local_workers, starts `chainlab worker`
-// with options.processes evaluators against the bound endpoint and stops it at the end. Exit
+// with options.processes evaluators against the bound endpoint (and the same --log-file) and stops
+// it at the end. Exit
 // status: 0 when every run is done, 130 when stopped by a signal, 1 when stopped otherwise,
 // kExitUsage for bad input.
 int RunCampaignSession(const std::string& command, const CampaignOptions& options, bool local_workers);

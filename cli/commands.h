@@ -1,7 +1,7 @@
 // The subcommands of the `chainlab` executable, one file each in cli/ on top of the libraries:
 //   run, master (campaigns: master/), status, backup, export and grow (store/), worker (worker/supervisor.h), eval, model (the
 //   simulation: worker/), replay, children (the plateau analysis), report (analysis), keygen (proto/curve_keys.h), dashboard
-//   (dashboard/).
+//   (dashboard/), cost (this machine's speed and a campaign's CPU hours).
 // Each Add*Command registers its subcommand on `app`; when it runs, it sets *exit_code: 0 on
 // success, kExitUsage (2) for bad input (flags, files, databases), other codes as each says.
 #pragma once
@@ -24,5 +24,6 @@ void AddChildrenCommand(CLI::App& app, int* exit_code);
 void AddReportCommand(CLI::App& app, int* exit_code);
 void AddKeygenCommand(CLI::App& app, int* exit_code);
 void AddDashboardCommand(CLI::App& app, int* exit_code);
+void AddCostCommand(CLI::App& app, int* exit_code);
 
 }  // namespace chainlab

@@ -14,6 +14,7 @@
 #include "cli/commands.h"
 #include "cli/fail.h"
 #include "common/net_address.h"
+#include "common/self_executable.h"
 #include "common/stop_signal.h"
 #include "dashboard/server.h"
 #include "worker/model_description.h"
@@ -24,6 +25,17 @@ namespace {
 
 // Where Debian's libjs-three puts three.js (three.min.js, examples/js/controls/OrbitControls.js).
 constexpr const char* kDefaultThreeDir = "/usr/share/javascript/three";
+
+// three.js's folder: $CHAINLAB_THREE_DIR; a bundle's own copy (<bundle>/share/javascript/three,
+// deploy/bundle/make-bundle.sh); Debian's.
+std::string ThreeDir() {
+  const char* three = std::getenv("CHAINLAB_THREE_DIR");
+  if (three != nullptr && *three != '\0') return three;
+  const std::filesystem::path bundled =
+      std::filesystem::path(SelfExecutable()).parent_path() / ".." / "share" / "javascript" / "three";
+  if (!BundleName().empty() && std::filesystem::exists(bundled / "three.min.js")) return bundled.string();
+  return kDefaultThreeDir;
+}
 
 struct DashboardCommandOptions {
   std::string db;
@@ -64,8 +76,7 @@ int Dashboard(const DashboardCommandOptions& o) {
   auto web = FindDashboardWebDir();
   if (!web.ok()) return Fail("dashboard", web.status().message());
   options.web_dir = web.value();
-  const char* three = std::getenv("CHAINLAB_THREE_DIR");
-  options.three_dir = three != nullptr && *three != '\0' ? three : kDefaultThreeDir;
+  options.three_dir = ThreeDir();
   if (!std::filesystem::exists(options.three_dir + "/three.min.js")) {
     return Fail("dashboard", "three.js is missing: no " + options.three_dir +
                                  "/three.min.js (install Debian's libjs-three, e.g. deploy/install-deps.sh, or set "

@@ -8,7 +8,7 @@ namespace chainlab {
 
 inline constexpr int kExitUsage = 2;  // bad flags, files, keys, configs or databases
 
-// Prints the error line and returns kExitUsage.
+// Prints the error line (also to the --log-file, common/logging.h LogToFileOnly) and returns kExitUsage.
 int Fail(std::string_view command, std::string_view message);
 
 }  // namespace chainlab

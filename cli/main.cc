@@ -36,6 +36,7 @@ int main(int argc, char** argv) {
   chainlab::AddReportCommand(app, &exit_code);
   chainlab::AddKeygenCommand(app, &exit_code);
   chainlab::AddDashboardCommand(app, &exit_code);
+  chainlab::AddCostCommand(app, &exit_code);
   CLI11_PARSE(app, argc, argv);
   return exit_code;
 }

@@ -4,6 +4,7 @@
 
 #include "common/host.h"
 #include "common/numerics_pin.h"
+#include "common/self_executable.h"
 #include "common/version.h"
 #include "store/schema.h"
 #include "worker/model_description.h"
@@ -20,6 +21,9 @@ std::string VersionText(const Result<std::string>& numerics) {
          (NumericsPinned() ? std::string("pinned to the baseline code (GLIBC_TUNABLES=") + tunables + ")"
                            : std::string("NOT pinned (") + kNativeLibmVariable + " set or the re-exec failed)") +
          "\n";
+  const std::string bundle = BundleName();
+  out += bundle.empty() ? std::string("not a bundle: the machine's own libraries\n")
+                        : "bundle " + bundle + ": its own loader and libraries (deploy/bundle/README.md)\n";
   return out;
 }
 

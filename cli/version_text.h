@@ -1,7 +1,7 @@
 // What `chainlab --version` and `chainlab worker --check` print about this chainlab and this machine:
 // the release, the build type, the protocol and schema versions, the model fingerprint, and the
 // numerics fingerprint this process computes (README, "Determinism") with the CPU and whether glibc's
-// libm choice is pinned.
+// libm choice is pinned, and the bundle it runs from, if any (common/self_executable.h).
 #pragma once
 
 #include <string>

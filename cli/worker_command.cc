@@ -1,5 +1,5 @@
 // `chainlab worker --connect tcp://HOST:PORT [-j N] [--null] [--curve-key FILE.key --server-public
-// MASTER.pub]`: N evaluator processes (default: one per core) under a supervisor
+// MASTER.pub] [--log-file FILE]`: N evaluator processes (default: one per core) under a supervisor
 // (worker/supervisor.h). With keys (both or neither; read once here, inherited by the evaluators)
 // the connection is CurveZMQ and the master is authenticated by its public key; a key error exits 2
 // at once, and a master that refuses the key ends every evaluator with exit 3 (kEvaluatorRefused).
@@ -11,6 +11,7 @@
 #include "cli/fail.h"
 #include "cli/version_text.h"
 #include "common/host.h"
+#include "common/logging.h"
 #include "worker/numerics_fingerprint.h"
 #include "worker/supervisor.h"
 
@@ -41,6 +42,7 @@ void AddWorkerCommand(CLI::App& app, int* exit_code) {
     std::string server_public;  // the master's .pub, or ""
     bool check = false;         // print the fingerprints and exit
     std::string expect;         // with --check: the numerics fingerprint expected
+    std::string log_file;       // also append the log here, or ""
   };
   auto o = std::make_shared<Options>();
   o->supervisor.processes = 0;
@@ -63,7 +65,18 @@ void AddWorkerCommand(CLI::App& app, int* exit_code) {
   cmd->add_option("--curve-key", o->curve_key,
                   "This worker's key pair (FILE.key from chainlab keygen); needs --server-public");
   cmd->add_option("--server-public", o->server_public, "The master's public key file (MASTER.pub); needs --curve-key");
+  cmd->add_flag("--exit-when-complete", o->supervisor.exit_when_complete,
+                "Exit (status 0) when the master says the campaign is complete, instead of waiting for it to "
+                "come back (a workers-only batch job: deploy/slurm/chainlab-workers.sbatch)");
+  cmd->add_option("--log-file", o->log_file,
+                  "Also append the log of the supervisor and its evaluators (and errors) to this file (docs/logs.md)");
   cmd->callback([o, exit_code] {
+    if (!o->log_file.empty()) {
+      if (Status logging = LogToFile(o->log_file); !logging.ok()) {
+        *exit_code = Fail("worker", logging.message());
+        return;
+      }
+    }
     if (o->check) {
       *exit_code = CheckNumerics(o->expect);
       return;

@@ -19,6 +19,7 @@ add_library(chainlab_common STATIC
   result_rules.cc
   rng.cc
   run_seeds.cc
+  self_executable.cc
   stop_signal.cc
   subprocess.cc
 )

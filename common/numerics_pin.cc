@@ -6,7 +6,10 @@
 #include <cerrno>
 #include <cstdlib>
 #include <cstring>
+#include <string>
 #include <vector>
+
+#include "common/self_executable.h"
 
 namespace chainlab {
 namespace {
@@ -98,10 +101,11 @@ Status PinNumerics(char** argv) {
   if (setenv("GLIBC_TUNABLES", merged.c_str(), 1) != 0 || setenv(kReexecGuard, "1", 1) != 0) {
     return Status::Internal(std::string("cannot set GLIBC_TUNABLES: ") + std::strerror(errno));
   }
-  execv("/proc/self/exe", argv);
+  const std::string self = SelfExecutable();  // in a bundle, its launcher (common/self_executable.h)
+  execv(self.c_str(), argv);
   const int error = errno;
   unsetenv(kReexecGuard);
-  return Status::Internal(std::string("cannot re-execute /proc/self/exe to pin glibc's libm choice: ") +
+  return Status::Internal("cannot re-execute " + self + " to pin glibc's libm choice: " +
                           std::strerror(error));
 }
 

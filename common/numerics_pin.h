@@ -42,7 +42,7 @@ std::string MergeNumericsTunables(const std::optional<std::string_view>& tunable
 bool NumericsPinned();
 
 // Call first in main(). If this process is not pinned (and CHAINLAB_NATIVE_LIBM is not 1), sets
-// GLIBC_TUNABLES to the merged value and re-executes /proc/self/exe with `argv`: it returns only if it
+// GLIBC_TUNABLES to the merged value and re-executes itself (SelfExecutable()) with `argv`: it returns only if it
 // need not, or if the exec failed (the error, naming why; the process then runs unpinned, and its
 // numerics fingerprint says so). A process that was re-executed and is still not pinned (a glibc
 // that drops the variable) is not re-executed again.

@@ -70,6 +70,7 @@ Result<MasterSummary> Scheduler::Run(const std::atomic<bool>& stop,
   for (auto& [identity, worker] : pool_.connected()) {
     wire::Envelope bye;
     bye.mutable_shutdown()->set_reason(summary.complete ? "campaign complete" : "master stopping");
+    bye.mutable_shutdown()->set_campaign_complete(summary.complete);
     SendTo(identity, bye);
   }
   if (options_.progress) PrintProgress(Clock::now());

@@ -12,6 +12,7 @@ add_library(chainlab_sim STATIC
   robot_world.cc
   scripted.cc
   scripted_fig1.cc
+  step_speed.cc
   trace_measures.cc
 )
 target_link_libraries(chainlab_sim PUBLIC chainlab_common PkgConfig::ODE nlohmann_json::nlohmann_json)

@@ -38,7 +38,7 @@ bool Send(zmq::socket_t& socket, wire::Envelope& envelope) {
 }
 
 // One connection's life: returns when the master is gone (reconnect), refused us, or we stop.
-enum class SessionEnd { kMasterGone, kRefused, kStopped };
+enum class SessionEnd { kMasterGone, kRefused, kStopped, kCampaignComplete };
 
 class Session {
  public:
@@ -159,8 +159,12 @@ class Session {
         case wire::Envelope::kHeartbeat: break;
         case wire::Envelope::kDrain: spdlog::info("master asks to drain: {}", envelope.drain().reason()); break;
         case wire::Envelope::kShutdown:
-          spdlog::info("master is shutting down ({}); will reconnect", envelope.shutdown().reason());
           work_.clear();
+          if (envelope.shutdown().campaign_complete() && options_.exit_when_complete) {
+            spdlog::info("master is shutting down ({}); exiting (--exit-when-complete)", envelope.shutdown().reason());
+            return SessionEnd::kCampaignComplete;
+          }
+          spdlog::info("master is shutting down ({}); will reconnect", envelope.shutdown().reason());
           return SessionEnd::kMasterGone;
         case wire::Envelope::kReject:
           if (envelope.reject().fatal()) {
@@ -287,6 +291,7 @@ int RunEvaluator(const EvaluatorOptions& options, const std::atomic<bool>& stop)
     }
     if (end == SessionEnd::kStopped) return kEvaluatorStopped;
     if (end == SessionEnd::kRefused) return kEvaluatorRefused;
+    if (end == SessionEnd::kCampaignComplete) return kEvaluatorDone;
     if (welcomed) backoff_ms = options.backoff_initial_ms;
     // Back off before reconnecting, waking early to stop.
     for (int waited = 0; waited < backoff_ms && !stop.load(); waited += 50) {

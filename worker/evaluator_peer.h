@@ -24,12 +24,14 @@ struct EvaluatorOptions {
   int backoff_initial_ms = 250;   // first reconnection delay, doubled up to backoff_max_ms
   int backoff_max_ms = 8000;
   std::optional<CurveClientKeys> curve;  // CurveZMQ (docs/security.md); unset: plaintext
+  bool exit_when_complete = false;       // a Shutdown saying the campaign is complete ends it (kEvaluatorDone)
 };
 
 // Exit codes of RunEvaluator (and of the evaluator process).
 inline constexpr int kEvaluatorStopped = 0;  // asked to stop (SIGTERM) and did
 inline constexpr int kEvaluatorRefused = 3;  // the master refused this worker for good (fingerprint, version, key)
 inline constexpr int kEvaluatorFailed = 4;   // could not start (ODE not usable, bad endpoint)
+inline constexpr int kEvaluatorDone = 5;     // with exit_when_complete: the master said the campaign is complete
 
 // Runs until *stop becomes true (checked between evaluations and at least every heartbeat) or the
 // master refuses the worker (a fatal Reject, or its ZAP handler refusing this worker's CURVE key).

@@ -36,6 +36,7 @@ Result<pid_t> StartEvaluator(const SupervisorOptions& o, int index) {
     e.heartbeat_ms = o.heartbeat_ms;
     e.master_timeout_ms = o.master_timeout_ms;
     e.curve = o.curve;
+    e.exit_when_complete = o.exit_when_complete;
     SetLogRole("worker " + std::to_string(getpid()));
     return RunEvaluator(e, StopRequested());
   });
@@ -78,6 +79,10 @@ int Supervise(const SupervisorOptions& o) {
     children.erase(it);
     const int code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
     if (StopRequested().load()) continue;
+    if (code == kEvaluatorDone) {
+      spdlog::info("evaluator {}: the campaign is complete", index);
+      continue;
+    }
     if (code == kEvaluatorRefused || code == kEvaluatorFailed) {
       spdlog::error("evaluator {} exited with code {}: not restarting it", index, code);
       if (code == kEvaluatorRefused) ++refused;

@@ -1,7 +1,8 @@
 // `chainlab worker`'s supervisor: N evaluator processes (worker/evaluator_peer.h), each forked from
 // this one (so they inherit keys already read) and dying with it. An evaluator that dies is
 // restarted, with back-off if it keeps dying; one refused by the master (exit kEvaluatorRefused)
-// or unable to start (kEvaluatorFailed) is not. SIGTERM or SIGINT is passed on to every evaluator,
+// or unable to start (kEvaluatorFailed) is not, nor one that ended because the campaign is complete
+// (kEvaluatorDone, with exit_when_complete). SIGTERM or SIGINT is passed on to every evaluator,
 // which finishes the evaluation in hand and leaves; then Supervise returns.
 #pragma once
 
@@ -20,6 +21,7 @@ struct SupervisorOptions {
   int heartbeat_ms = 1000;
   int master_timeout_ms = 10000;
   std::optional<CurveClientKeys> curve;  // unset: plaintext
+  bool exit_when_complete = false;       // evaluators end when the master says the campaign is complete
 };
 
 // Runs the evaluators until a stop signal (common/stop_signal.h) or until none is left. Returns

@@ -9,3 +9,7 @@ chainlab_test(status_command_test SOURCES status_command_test.cc LIBS chainlab_m
 chainlab_test(backup_command_test SOURCES backup_command_test.cc LIBS chainlab_master chainlab_worker LABELS integration slow)
 # export (every table and view, --genomes) of a finished small campaign, against SQL: ~30 s.
 chainlab_test(export_command_test SOURCES export_command_test.cc LIBS chainlab_store LABELS integration slow)
+# cost: a real measurement of a fraction of a second per robot, and the arithmetic on it: ~5 s.
+chainlab_test(cost_command_test SOURCES cost_command_test.cc LIBS chainlab_common LABELS integration)
+# --log-file on run (master and its workers), a closing error in the file, appending: ~20 s.
+chainlab_test(log_file_test SOURCES log_file_test.cc LIBS chainlab_common LABELS integration)

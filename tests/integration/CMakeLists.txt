@@ -9,6 +9,7 @@ chainlab_test(master_protocol_test SOURCES master_protocol_test.cc LIBS chainlab
 chainlab_test(worker_lifecycle_test SOURCES worker_lifecycle_test.cc LIBS chainlab_master chainlab_worker LABELS integration slow)
 # CurveZMQ: a listed worker's campaign (~20 s) and three refused workers (~5 s each).
 chainlab_test(curve_auth_test SOURCES curve_auth_test.cc LIBS chainlab_master chainlab_worker LABELS integration slow)
+add_subdirectory(bundle)
 add_subdirectory(netns)
 add_subdirectory(slurm)
 add_subdirectory(ssh)

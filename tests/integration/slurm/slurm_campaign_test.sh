@@ -26,7 +26,11 @@
 #   5. checks "8 of 8 runs done", the lineage hash equals the reference, workers of both nodes are
 #      in the workers table, and no process of the job outlives it;
 #   6. (keyed) submits a job on a fresh database whose workers' key is not on the allow-list: every
-#      worker exits 3, and the job must stop its master and FAIL saying so, not idle to its limit.
+#      worker exits 3, and the job must stop its master and FAIL saying so, not idle to its limit;
+#   7. the other way round: a master outside the cluster (in the controller's namespace, 10.78.0.254,
+#      as on a lab machine) and deploy/slurm/chainlab-workers.sbatch's workers-only job on n1+n2: the
+#      job must end COMPLETED by itself when the campaign completes (--exit-when-complete), the master
+#      exit 0, with the reference's lineage hash and workers of both nodes.
 # Every daemon is stopped by PID, any job process left over (found by the SLURM_CONF of this test in
 # its environment, which nothing else has) is killed by PID, the namespaces and the temp dir are
 # removed on any exit (CL_SLURM_KEEP=1 keeps the temp dir). Needs root and the packages of
@@ -41,7 +45,9 @@ export PATH=$PATH:/usr/sbin:/sbin
 CHAINLAB=$(readlink -f "$1")
 [ -x "$CHAINLAB" ] || { echo "$0: $1 is not an executable" >&2; exit 2; }
 SBATCH_SCRIPT=$(readlink -f "$(dirname "$0")/../../../deploy/slurm/chainlab.sbatch")
+WORKERS_SCRIPT=$(readlink -f "$(dirname "$0")/../../../deploy/slurm/chainlab-workers.sbatch")
 [ -r "$SBATCH_SCRIPT" ] || fail "no $SBATCH_SCRIPT"
+[ -r "$WORKERS_SCRIPT" ] || fail "no $WORKERS_SCRIPT"
 require_root "network namespaces and Slurm's daemons"
 # --help (answered before the script looks for Slurm): the header's usage block, and only it.
 help_out=$(bash "$SBATCH_SCRIPT" --help 2>&1) || fail "chainlab.sbatch --help exited non-zero"
@@ -57,7 +63,7 @@ readonly CTLD_IP=10.78.0.254
 readonly REFERENCE_DEADLINE_S=150 CLUSTER_UP_S=30 FIRST_JOB_PROGRESS_S=120 JOB_END_S=60 SECOND_JOB_S=240
 readonly JOB_NAME="cl-test-$$"
 
-TMP="" MUNGED_PID="" CTLD_PID="" N1_PID="" N2_PID=""
+TMP="" MUNGED_PID="" CTLD_PID="" N1_PID="" N2_PID="" OUTSIDE_MASTER_PID=""
 CREATED_NS=()
 
 # ---------------------------------------------------------------------------------------------
@@ -98,7 +104,7 @@ teardown() {
       sleep 0.1
     done
   fi
-  for pid in $N1_PID $N2_PID $CTLD_PID; do stop_pid "$pid" 10; done
+  for pid in $OUTSIDE_MASTER_PID $N1_PID $N2_PID $CTLD_PID; do stop_pid "$pid" 10; done
   # Step daemons and job processes are not the slurmds' children: whatever is left, by PID.
   for pid in $(marked_pids); do
     [ "$pid" = "$MUNGED_PID" ] && continue
@@ -409,6 +415,53 @@ if [ "$KEYED" = 1 ]; then
   grep -q 'the master refused' "$OUT3" || fail "job $JOB3's message does not name the refusal"
   if grep -q 'did not stop within' "$OUT3"; then fail "job $JOB3's master had to be killed"; fi
 fi
+
+# ---------------------------------------------------------------------------------------------
+# A master outside the cluster, workers-only job inside it: the master in the controller's namespace
+# (10.78.0.254, reached from the nodes' namespaces only), the job connects to it.
+ODB="$TMP/outside.db"
+outside_keys=()
+worker_keys=()
+if [ "$KEYED" = 1 ]; then
+  outside_keys=(--curve-secret "$TMP/keys/master.key" --allow "$TMP/keys/workers")
+  worker_keys=(--curve-key "$TMP/keys/worker.key" --server-public "$TMP/keys/master.pub")
+else
+  outside_keys=(--insecure)
+fi
+nsenter --net="/run/netns/$NS_BR" "$CHAINLAB" master --db "$ODB" --config "$TMP/small.toml" \
+  --bind "tcp://$CTLD_IP:*" --endpoint-file "$TMP/outside.endpoint" "${outside_keys[@]}" -q \
+  --log-file "$TMP/outside-master.log" >"$TMP/outside-master.out" 2>&1 &
+OUTSIDE_MASTER_PID=$!
+deadline=$(($(date +%s) + 30))
+until [ -s "$TMP/outside.endpoint" ]; do
+  alive "$OUTSIDE_MASTER_PID" || fail "the outside master ended: $(tail -n 5 "$TMP/outside-master.out")"
+  [ "$(date +%s)" -lt "$deadline" ] || fail "the outside master did not bind within 30 s"
+  sleep 0.1
+done
+OUTSIDE_ENDPOINT=$(cat "$TMP/outside.endpoint")
+log "master outside the cluster (pid $OUTSIDE_MASTER_PID) bound $OUTSIDE_ENDPOINT"
+JOB4=$(in_ctl sbatch --parsable -J "$JOB_NAME-workers" -D "$TMP" -o "$TMP/job-%j.out" --ntasks=4 --mem-per-cpu=100M \
+  --time=30 "$WORKERS_SCRIPT" --connect "$OUTSIDE_ENDPOINT" --chainlab "$CHAINLAB" "${worker_keys[@]}") ||
+  fail "sbatch (workers-only job) failed"
+OUT4="$TMP/job-$JOB4.out"
+workers_start=$(date +%s.%N)
+log "job $JOB4 submitted (sbatch $(basename "$WORKERS_SCRIPT") --connect $OUTSIDE_ENDPOINT)"
+wait_job_end "$JOB4" "$SECOND_JOB_S"
+log "job $JOB4 ended $(elapsed "$workers_start") s after submission: $FINAL_STATE"
+[ "$FINAL_STATE" = COMPLETED ] || fail "the workers-only job $JOB4 ended $FINAL_STATE, not COMPLETED"
+grep -q 'campaign complete: every worker exited' "$OUT4" || fail "job $JOB4 did not say the campaign completed"
+for _ in $(seq 1 100); do alive "$OUTSIDE_MASTER_PID" || break; sleep 0.1; done
+if alive "$OUTSIDE_MASTER_PID"; then fail "the outside master still runs after its workers' job ended"; fi
+outside_rc=0
+wait "$OUTSIDE_MASTER_PID" || outside_rc=$?
+OUTSIDE_MASTER_PID=""
+[ "$outside_rc" = 0 ] || fail "the outside master exited $outside_rc, not 0: $(tail -n 5 "$TMP/outside-master.out")"
+grep -q 'campaign complete' "$TMP/outside-master.log" || fail "the master's --log-file lacks 'campaign complete'"
+OHASH=$("$CHAINLAB" status --db "$ODB" --lineage-hash)
+log "lineage hash: master outside + workers-only job $OHASH, reference $REF_HASH"
+[ "$OHASH" = "$REF_HASH" ] || fail "the workers-only job's lineage hash differs from the local reference"
+ohosts=$(sql "$ODB" "select distinct substr(worker_id, 1, instr(worker_id, ':') - 1) from workers where evaluations > 0 order by 1" | tr '\n' ' ')
+[ "$ohosts" = "n1 n2 " ] || fail "the outside master's evaluations are not from workers on both nodes: $ohosts"
 
 teardown
 [ ${#LEFT[@]} -eq 0 ] || fail "cleanup left behind: ${LEFT[*]}"
