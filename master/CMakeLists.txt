@@ -14,6 +14,7 @@ add_library(chainlab_master STATIC
   scheduler_results.cc
   verification.cc
   worker_conduct.cc
+  worker_counts.cc
   worker_pool.cc
   zap_handler.cc
 )

@@ -3,6 +3,7 @@
 #include "master/scheduler_impl.h"
 
 #include "common/net_address.h"
+#include "master/worker_counts.h"
 
 namespace chainlab::scheduling {
 
@@ -128,8 +129,8 @@ void Scheduler::HandleResult(const std::string& identity, const wire::Evaluation
         if (a.speculative) ++speculative_applied_;
         switch (a.confirmation) {
           case Confirmation::kUnconfirmed:  // (mostly the answering worker's own: no search for it)
-            (a.worker == worker->record.worker_id ? worker->counts : CountFor(a.worker))
-                .AddUnconfirmed(run_id, a.pending.ordinal);
+            AddUnconfirmed(a.worker == worker->record.worker_id ? worker->counts : CountFor(a.worker), run_id,
+                           a.pending.ordinal);
             break;
           case Confirmation::kConfirmed: ++confirmed_; break;
           case Confirmation::kSelfConfirmed: ++self_confirmed_; break;

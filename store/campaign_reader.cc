@@ -5,41 +5,135 @@
 namespace chainlab {
 namespace {
 
-// The run columns every run listing reads (the run_state view; before schema 6 it has no variant
-// and no target_cm: 0, and the rounding schema 6's view defines).
-std::string RunColumns(int schema_version) {
+// The run_state columns RunRecordFrom reads, for every run listing (before schema 6 the view has
+// no variant and no target_cm: 0, and the rounding schema 6's view defines).
+std::string RunRecordColumns(int schema_version) {
   return "SELECT run_id, regime, morphology, trial, initial_distance, run_index, status, target_distance, successes, "
          "easings, evaluations, generation, steps_spent, cpu_seconds_spent, parent_fitness, lineage_length, "
          "evaluation_steps, " +
-         std::string(schema_version >= 6 ? "variant, target_cm" : "0, CAST(round(target_distance * 100) AS INTEGER)") +
+         std::string(schema_version >= 6 ? "variant, target_cm"
+                                         : "0 AS variant, CAST(round(target_distance * 100) AS INTEGER) AS target_cm") +
          " FROM run_state";
 }
 
-RunRecord ReadRun(const Statement& q) {
+RunRecord RunRecordFrom(const Statement& q) {
   RunRecord r;
-  r.run_id = q.Int(0);
-  r.regime = q.Int(1);
-  r.morphology = q.Text(2);
-  r.trial = q.Int(3);
-  r.initial_distance = q.Real(4);
-  r.run_index = q.Int(5);
-  r.status = q.Text(6);
-  r.target_distance = q.Real(7);
-  r.successes = q.Int(8);
-  r.easings = q.Int(9);
-  r.evaluations = q.Int(10);
-  r.generation = q.Int(11);
-  r.steps_spent = q.Int(12);
-  r.cpu_seconds_spent = q.Real(13);
-  r.parent_fitness = q.Real(14);
-  r.lineage_length = q.Int(15);
-  r.evaluation_steps = q.Int(16);
-  r.variant = q.Int(17);
-  r.target_cm = q.Int(18);
+  r.run_id = q.Int("run_id");
+  r.regime = q.Int("regime");
+  r.morphology = q.Text("morphology");
+  r.trial = q.Int("trial");
+  r.initial_distance = q.Real("initial_distance");
+  r.run_index = q.Int("run_index");
+  r.status = q.Text("status");
+  r.target_distance = q.Real("target_distance");
+  r.successes = q.Int("successes");
+  r.easings = q.Int("easings");
+  r.evaluations = q.Int("evaluations");
+  r.generation = q.Int("generation");
+  r.steps_spent = q.Int("steps_spent");
+  r.cpu_seconds_spent = q.Real("cpu_seconds_spent");
+  r.parent_fitness = q.Real("parent_fitness");
+  r.lineage_length = q.Int("lineage_length");
+  r.evaluation_steps = q.Int("evaluation_steps");
+  r.variant = q.Int("variant");
+  r.target_cm = q.Int("target_cm");
   return r;
 }
 
-ProgressPoint ReadProgress(const Statement& q) { return ProgressPoint{q.Real(0), q.Int(1), q.Int(2), q.Real(3)}; }
+// The master_progress columns ProgressPointFrom reads.
+constexpr const char* kProgressPointColumns =
+    "SELECT at, evaluations, steps_spent, cpu_seconds_spent FROM master_progress ";
+
+ProgressPoint ProgressPointFrom(const Statement& q) {
+  ProgressPoint p;
+  p.at = q.Real("at");
+  p.evaluations = q.Int("evaluations");
+  p.steps_spent = q.Int("steps_spent");
+  p.cpu_seconds_spent = q.Real("cpu_seconds_spent");
+  return p;
+}
+
+// A variants row (all its columns: variant, name, settings, model_fingerprint).
+VariantRecord VariantRecordFrom(const Statement& q) {
+  VariantRecord v;
+  v.variant = q.Int("variant");
+  v.name = q.Text("name");
+  v.settings = q.Text("settings");
+  v.model_fingerprint = q.Text("model_fingerprint");
+  return v;
+}
+
+// The workers columns WorkerSeenFrom reads (status "ok" before schema 3).
+std::string WorkerSeenColumns(int schema_version) {
+  return "SELECT worker_id, host, pid, capacity, null_evaluator, first_seen, last_seen, evaluations, " +
+         std::string(schema_version >= 3 ? "status" : "'ok' AS status") + " FROM workers";
+}
+
+WorkerSeen WorkerSeenFrom(const Statement& q) {
+  WorkerSeen w;
+  w.worker_id = q.Text("worker_id");
+  w.host = q.Text("host");
+  w.pid = q.Int("pid");
+  w.slots = q.Int("capacity");
+  w.null_evaluator = q.Int("null_evaluator") != 0;
+  w.first_seen = q.Real("first_seen");
+  w.last_seen = q.Real("last_seen");
+  w.evaluations = q.Int("evaluations");
+  w.status = q.Text("status");
+  return w;
+}
+
+// A lineage or reevaluations row as Fig. 3a's point (Run() selects kind, ordinal, generation,
+// fitness, target_distance, steps_spent and cpu_seconds_spent of both).
+FitnessPoint FitnessPointFrom(const Statement& q) {
+  FitnessPoint p;
+  p.kind = q.Text("kind");
+  p.ordinal = q.Int("ordinal");
+  p.generation = q.Int("generation");
+  p.fitness = q.Real("fitness");
+  p.target_distance = q.Real("target_distance");
+  p.steps_spent = q.Int("steps_spent");
+  p.cpu_seconds_spent = q.Real("cpu_seconds_spent");
+  return p;
+}
+
+// The successes columns SuccessRecordFrom reads (all but run_id, genome and evaluation_ordinal).
+constexpr const char* kSuccessRecordColumns =
+    "SELECT seq, target_distance, generation, evaluation_steps, fitness, first_success_step, steps_spent, "
+    "cpu_seconds_spent FROM successes ";
+
+SuccessRecord SuccessRecordFrom(const Statement& q) {
+  SuccessRecord r;
+  r.seq = q.Int("seq");
+  r.target_distance = q.Real("target_distance");
+  r.generation = q.Int("generation");
+  r.evaluation_steps = q.Int("evaluation_steps");
+  r.fitness = q.Real("fitness");
+  r.first_success_step = q.Int("first_success_step");
+  r.steps_spent = q.Int("steps_spent");
+  r.cpu_seconds_spent = q.Real("cpu_seconds_spent");
+  return r;
+}
+
+// The scaffold_events columns ScaffoldEventRecordFrom reads (all but run_id).
+constexpr const char* kScaffoldEventColumns =
+    "SELECT seq, kind, generation, distance_before, distance_after, steps_before, steps_after, parent_fitness, "
+    "steps_spent, cpu_seconds_spent FROM scaffold_events ";
+
+ScaffoldEventRecord ScaffoldEventRecordFrom(const Statement& q) {
+  ScaffoldEventRecord e;
+  e.seq = q.Int("seq");
+  e.kind = q.Text("kind");
+  e.generation = q.Int("generation");
+  e.distance_before = q.Real("distance_before");
+  e.distance_after = q.Real("distance_after");
+  e.steps_before = q.Int("steps_before");
+  e.steps_after = q.Int("steps_after");
+  e.parent_fitness = q.Real("parent_fitness");
+  e.steps_spent = q.Int("steps_spent");
+  e.cpu_seconds_spent = q.Real("cpu_seconds_spent");
+  return e;
+}
 
 // Reads every row of `q` with `read`, appending to `out`; the statement's error, if any.
 template <typename Row, typename Read>
@@ -83,14 +177,16 @@ Result<T> CampaignReader::InRead(Body&& body) {
 
 Status CampaignReader::Follow() {
   // One row each: what a growth (or a migration by a newer chainlab) would have changed.
-  Statement q = db_.Prepare("SELECT (SELECT version FROM schema_version), config_toml FROM campaign WHERE id = 1");
+  Statement q = db_.Prepare(
+      "SELECT (SELECT version FROM schema_version) AS schema_version, config_toml FROM campaign WHERE id = 1");
   if (!q.ok()) return q.error();
   if (!q.Step()) {
     if (!q.error().ok()) return q.error();
     return Status::NotFound("database '" + db_.path() + "' holds no campaign any more");
   }
-  const int schema = static_cast<int>(q.Int(0));
-  std::string toml = q.Text(1);
+  const int schema = static_cast<int>(q.Int("schema_version"));
+  std::string toml = q.Text("config_toml");
+  if (!q.error().ok()) return q.error();
   if (schema == layout_->schema_version && toml == layout_->config_toml) return Status::Ok();
   auto config = ParseCampaignConfig(toml, db_.path() + " (stored config)");
   if (!config.ok()) return config.status();
@@ -112,20 +208,14 @@ Result<std::vector<VariantRecord>> CampaignReader::ReadVariants() {
     return variants;
   }
   Statement q = db_.Prepare("SELECT variant, name, settings, model_fingerprint FROM variants ORDER BY variant");
-  if (Status s = ReadAll(q, variants,
-                         [](const Statement& r) {
-                           return VariantRecord{r.Int(0), r.Text(1), r.Text(2), r.Text(3)};
-                         });
-      !s.ok()) {
-    return s;
-  }
+  if (Status s = ReadAll(q, variants, VariantRecordFrom); !s.ok()) return s;
   return variants;
 }
 
 Result<std::vector<RunRecord>> CampaignReader::ReadRuns() {
   std::vector<RunRecord> runs;
-  Statement q = db_.Prepare(RunColumns(layout_->schema_version) + " ORDER BY run_id");
-  if (Status s = ReadAll(q, runs, ReadRun); !s.ok()) return s;
+  Statement q = db_.Prepare(RunRecordColumns(layout_->schema_version) + " ORDER BY run_id");
+  if (Status s = ReadAll(q, runs, RunRecordFrom); !s.ok()) return s;
   return runs;
 }
 
@@ -133,7 +223,7 @@ Result<std::int64_t> CampaignReader::DataVersion() {
   std::lock_guard<std::mutex> lock(mutex_);
   Statement q = db_.Prepare("PRAGMA data_version");
   if (!q.ok() || !q.Step()) return db_.LastError("reading data_version");
-  return q.Int(0);
+  return q.Int(0);  // (the pragma's one value)
 }
 
 Result<CampaignSnapshot> CampaignReader::Snapshot(double window_seconds) {
@@ -151,43 +241,37 @@ Result<CampaignSnapshot> CampaignReader::Snapshot(double window_seconds) {
     {
       const bool steps = config.budget_unit == BudgetUnit::kSteps;
       Statement q = db_.Prepare(
-          "SELECT count(*), coalesce(sum(status = 'done'), 0), coalesce(sum(evaluations), 0), "
-          "coalesce(sum(steps_spent), 0), coalesce(sum(cpu_seconds_spent), 0), coalesce(sum(successes), 0), "
-          "coalesce(sum(easings), 0), coalesce(max(target_distance - initial_distance), 0), "
-          "coalesce(sum(min(" +
-          std::string(steps ? "steps_spent" : "cpu_seconds_spent") + ", :budget)), 0) FROM runs");
+          "SELECT count(*) AS runs, coalesce(sum(status = 'done'), 0) AS done, coalesce(sum(evaluations), 0) AS "
+          "evaluations, coalesce(sum(steps_spent), 0) AS steps_spent, coalesce(sum(cpu_seconds_spent), 0) AS "
+          "cpu_seconds_spent, coalesce(sum(successes), 0) AS successes, coalesce(sum(easings), 0) AS easings, "
+          "coalesce(max(target_distance - initial_distance), 0) AS best_progress, coalesce(sum(min(" +
+          std::string(steps ? "steps_spent" : "cpu_seconds_spent") + ", :budget)), 0) AS budget_used FROM runs");
       q.Bind(":budget", config.budget_per_run);
       if (!q.ok() || !q.Step()) return db_.LastError("reading the runs");
       RunTotals& t = s.totals;
-      t.runs = q.Int(0);
-      t.done = q.Int(1);
-      t.evaluations = q.Int(2);
-      t.steps_spent = q.Int(3);
-      t.cpu_seconds_spent = q.Real(4);
-      t.successes = q.Int(5);
-      t.easings = q.Int(6);
-      t.best_progress = q.Real(7);
-      t.budget_used = q.Real(8);
+      t.runs = q.Int("runs");
+      t.done = q.Int("done");
+      t.evaluations = q.Int("evaluations");
+      t.steps_spent = q.Int("steps_spent");
+      t.cpu_seconds_spent = q.Real("cpu_seconds_spent");
+      t.successes = q.Int("successes");
+      t.easings = q.Int("easings");
+      t.best_progress = q.Real("best_progress");
+      t.budget_used = q.Real("budget_used");
+      if (!q.error().ok()) return q.error();
     }
     if (schema_version >= 3) {  // (the migration to 3 made master_progress)
-      constexpr const char* kColumns = "SELECT at, evaluations, steps_spent, cpu_seconds_spent FROM master_progress ";
-      Statement last = db_.Prepare(std::string(kColumns) + "ORDER BY at DESC LIMIT 1");
+      Statement last = db_.Prepare(std::string(kProgressPointColumns) + "ORDER BY at DESC LIMIT 1");
       if (last.ok() && last.Step()) {
-        s.last_progress = ReadProgress(last);
-        Statement first = db_.Prepare(std::string(kColumns) + "WHERE at >= :from ORDER BY at LIMIT 1");
+        s.last_progress = ProgressPointFrom(last);
+        Statement first = db_.Prepare(std::string(kProgressPointColumns) + "WHERE at >= :from ORDER BY at LIMIT 1");
         first.Bind(":from", s.last_progress->at - window_seconds);
-        if (first.ok() && first.Step()) s.window_progress = ReadProgress(first);
+        if (first.ok() && first.Step()) s.window_progress = ProgressPointFrom(first);
       }
     }
-    Statement q = db_.Prepare(
-        "SELECT worker_id, host, pid, capacity, null_evaluator, first_seen, last_seen, "
-        "evaluations, " +
-        std::string(schema_version >= 3 ? "status" : "'ok'") + " FROM workers ORDER BY last_seen DESC LIMIT :limit");
+    Statement q = db_.Prepare(WorkerSeenColumns(schema_version) + " ORDER BY last_seen DESC LIMIT :limit");
     q.Bind(":limit", kMaxWorkerRows);
-    Status read = ReadAll(q, s.workers, [](const Statement& r) {
-      return WorkerSeen{r.Text(0), r.Text(1), r.Int(2), r.Int(3), r.Int(4) != 0,
-                        r.Real(5), r.Real(6), r.Int(7), r.Text(8)};
-    });
+    Status read = ReadAll(q, s.workers, WorkerSeenFrom);
     if (!read.ok()) return read;
     if (schema_version >= 4) {
       auto changes = ReadCampaignChanges(db_);
@@ -220,13 +304,14 @@ Result<std::optional<RunDetail>> CampaignReader::Run(int run_id) {
   return InRead<std::optional<RunDetail>>([&]() -> Result<std::optional<RunDetail>> {
     RunDetail out;
     {
-      Statement q = db_.Prepare(RunColumns(layout_->schema_version) + " WHERE run_id = :id");
+      Statement q = db_.Prepare(RunRecordColumns(layout_->schema_version) + " WHERE run_id = :id");
       q.Bind(":id", run_id);
       if (!q.Step()) {
         if (!q.error().ok()) return q.error();
         return std::optional<RunDetail>();
       }
-      out.run = ReadRun(q);
+      out.run = RunRecordFrom(q);
+      if (!q.error().ok()) return q.error();
     }
     // Fig. 3a: the parent's fitness after every adoption and every re-evaluation, in evaluation order.
     {
@@ -236,34 +321,23 @@ Result<std::optional<RunDetail>> CampaignReader::Run(int run_id) {
                 "steps_spent, cpu_seconds_spent FROM reevaluations WHERE run_id = :id"
               : "";
       Statement q = db_.Prepare(
-          "SELECT 'adoption', ordinal, generation, fitness, target_distance, steps_spent, cpu_seconds_spent "
+          "SELECT 'adoption' AS kind, ordinal, generation, fitness, target_distance, steps_spent, cpu_seconds_spent "
           "FROM lineage WHERE run_id = :id" +
           reevaluations + " ORDER BY 6, 1");
       q.Bind(":id", run_id);
-      Status s = ReadAll(q, out.curve, [](const Statement& r) {
-        return FitnessPoint{r.Text(0), r.Int(1), r.Int(2), r.Real(3), r.Real(4), r.Int(5), r.Real(6)};
-      });
+      Status s = ReadAll(q, out.curve, FitnessPointFrom);
       if (!s.ok()) return s;
     }
     {
-      Statement q = db_.Prepare(
-          "SELECT seq, target_distance, generation, evaluation_steps, fitness, first_success_step, steps_spent, "
-          "cpu_seconds_spent FROM successes WHERE run_id = :id ORDER BY seq");
+      Statement q = db_.Prepare(std::string(kSuccessRecordColumns) + "WHERE run_id = :id ORDER BY seq");
       q.Bind(":id", run_id);
-      Status s = ReadAll(q, out.successes, [](const Statement& r) {
-        return SuccessRecord{r.Int(0), r.Real(1), r.Int(2), r.Int(3), r.Real(4), r.Int(5), r.Int(6), r.Real(7)};
-      });
+      Status s = ReadAll(q, out.successes, SuccessRecordFrom);
       if (!s.ok()) return s;
     }
     {
-      Statement q = db_.Prepare(
-          "SELECT seq, kind, generation, distance_before, distance_after, steps_before, steps_after, parent_fitness, "
-          "steps_spent, cpu_seconds_spent FROM scaffold_events WHERE run_id = :id ORDER BY seq");
+      Statement q = db_.Prepare(std::string(kScaffoldEventColumns) + "WHERE run_id = :id ORDER BY seq");
       q.Bind(":id", run_id);
-      Status s = ReadAll(q, out.events, [](const Statement& r) {
-        return ScaffoldEventRecord{r.Int(0), r.Text(1), r.Int(2),  r.Real(3), r.Real(4),
-                                   r.Int(5), r.Int(6),  r.Real(7), r.Int(8),  r.Real(9)};
-      });
+      Status s = ReadAll(q, out.events, ScaffoldEventRecordFrom);
       if (!s.ok()) return s;
     }
     return std::optional<RunDetail>(std::move(out));
@@ -299,7 +373,7 @@ Result<std::optional<std::int64_t>> CampaignReader::GenerationOf(int run_id, boo
       if (!q.error().ok()) return q.error();
       return std::optional<std::int64_t>();
     }
-    return std::optional<std::int64_t>(q.Int(0));
+    return std::optional<std::int64_t>(q.Int("generation"));
   });
 }
 

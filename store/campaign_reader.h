@@ -1,8 +1,8 @@
 // A read-only view of a campaign database for a reader beside a running master (`chainlab
 // dashboard`): its own read-only connection (WAL: readers never block the master's commits, nor it
-// them), typed rows, and every statement here in store/ with the rest of the product's SQL. Each
-// call is one short read transaction, so what it returns is one state the campaign passed through.
-// Nothing here ever writes.
+// them), typed rows (store/records.h), and every statement here in store/ with the rest of the
+// product's SQL. Each call is one short read transaction, so what it returns is one state the
+// campaign passed through. Nothing here ever writes.
 //
 // It follows a campaign that grows while it is read (`chainlab grow`: a larger budget, more runs per
 // trial, more variants, the runs renumbered): every call first re-reads the stored config (one
@@ -23,6 +23,7 @@
 #include "campaign/growth.h"
 #include "common/status.h"
 #include "store/fig4.h"
+#include "store/records.h"
 #include "store/sqlite_util.h"
 #include "store/store.h"
 
@@ -36,15 +37,6 @@ struct CampaignLayout {
   std::int64_t version = 0;  // 0 when opened; one more each time the stored config or schema changed
 };
 
-// One variants row (schema 6); before schema 6, the campaign's one variant: 0, "default", no
-// settings, the campaign's model fingerprint.
-struct VariantRecord {
-  std::int64_t variant = 0;
-  std::string name;
-  std::string settings;  // the open choices it sets, one `key = value` line each; "" for none
-  std::string model_fingerprint;
-};
-
 // Sums over every run.
 struct RunTotals {
   std::int64_t runs = 0, done = 0;
@@ -53,23 +45,6 @@ struct RunTotals {
   std::int64_t successes = 0, easings = 0;
   double best_progress = 0;  // m: the largest target_distance - initial_distance (0 for none)
   double budget_used = 0;    // each run's spend in the budget's unit, counted up to the budget
-};
-
-// One master_progress row (schema 3).
-struct ProgressPoint {
-  double at = 0;  // Unix time
-  std::int64_t evaluations = 0, steps_spent = 0;
-  double cpu_seconds_spent = 0;
-};
-
-// One workers row.
-struct WorkerSeen {
-  std::string worker_id, host;
-  std::int64_t pid = 0, slots = 0;
-  bool null_evaluator = false;
-  double first_seen = 0, last_seen = 0;  // Unix time
-  std::int64_t evaluations = 0;
-  std::string status;  // "ok" before schema 3
 };
 
 // What a campaign overview is made of, read in one transaction.
@@ -82,53 +57,6 @@ struct CampaignSnapshot {
   std::optional<ProgressPoint> window_progress;  // the oldest row at or after last - window, if any
   std::vector<WorkerSeen> workers;               // most recently seen first, at most kMaxWorkerRows
   std::vector<std::pair<std::string, ConfigChange>> changes;  // (at, change): how it was grown (schema 4)
-};
-
-// One run's current state (the run_state view).
-struct RunRecord {
-  std::int64_t run_id = 0, regime = 0;
-  std::string morphology;
-  std::int64_t trial = 0;
-  double initial_distance = 0;
-  std::int64_t run_index = 0;
-  std::int64_t variant = 0;  // runs.variant (0 before schema 6)
-  std::string status;
-  double target_distance = 0;
-  std::int64_t target_cm = 0;  // the target distance in whole centimetres (run_state.target_cm)
-  std::int64_t successes = 0, easings = 0, evaluations = 0, generation = 0, steps_spent = 0;
-  double cpu_seconds_spent = 0, parent_fitness = 0;
-  std::int64_t lineage_length = 0, evaluation_steps = 0;
-};
-
-// One point of a run's Fig. 3a: the parent's fitness after an adoption or a re-evaluation.
-struct FitnessPoint {
-  std::string kind;  // "adoption" (a lineage entry) or "reevaluation" (schema 2)
-  std::int64_t ordinal = 0, generation = 0;
-  double fitness = 0, target_distance = 0;
-  std::int64_t steps_spent = 0;
-  double cpu_seconds_spent = 0;
-};
-
-// One successes row, without its genome.
-struct SuccessRecord {
-  std::int64_t seq = 0;
-  double target_distance = 0;
-  std::int64_t generation = 0, evaluation_steps = 0;
-  double fitness = 0;
-  std::int64_t first_success_step = 0, steps_spent = 0;
-  double cpu_seconds_spent = 0;
-};
-
-// One scaffold_events row.
-struct ScaffoldEventRecord {
-  std::int64_t seq = 0;
-  std::string kind;  // "harden" or "ease"
-  std::int64_t generation = 0;
-  double distance_before = 0, distance_after = 0;
-  std::int64_t steps_before = 0, steps_after = 0;
-  double parent_fitness = 0;
-  std::int64_t steps_spent = 0;
-  double cpu_seconds_spent = 0;
 };
 
 // Every variant and every run, read in one transaction: what the variants' comparison is made of.

@@ -10,7 +10,7 @@ namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-double RealOrNaN(const Statement& q, int column) { return q.IsNull(column) ? kNaN : q.Real(column); }
+double RealOrNaN(const Statement& q, std::string_view column) { return q.IsNull(column) ? kNaN : q.Real(column); }
 
 }  // namespace
 
@@ -31,7 +31,7 @@ Result<Fig4> ReadFig4(Database& db, int regimes, int trials, std::optional<int> 
         "LIMIT 1");
     if (!q.ok()) return q.error();
     if (q.Step()) {
-      return Status::InvalidArgument("scaffold event of run " + std::to_string(q.Int(0)) +
+      return Status::InvalidArgument("scaffold event of run " + std::to_string(q.Int("run_id")) +
                                      ", which the runs table lacks");
     }
     if (!q.error().ok()) return q.error();
@@ -41,14 +41,15 @@ Result<Fig4> ReadFig4(Database& db, int regimes, int trials, std::optional<int> 
   {
     Statement q = db.Prepare("SELECT best_fraction, hourly, budget_unit FROM fig4_layout");
     if (!q.ok() || !q.Step()) return db.LastError("reading fig4_layout");
-    fig.best_fraction = q.Real(0);
-    fig.hourly = q.Int(1) != 0;
-    budget_unit = q.Text(2);
+    fig.best_fraction = q.Real("best_fraction");
+    fig.hourly = q.Int("hourly") != 0;
+    budget_unit = q.Text("budget_unit");
+    if (!q.error().ok()) return q.error();
   }
   {
     Statement q = db.Prepare("SELECT label FROM fig4_points ORDER BY point");
     if (!q.ok()) return q.error();
-    while (q.Step()) fig.labels.push_back(q.Text(0));
+    while (q.Step()) fig.labels.push_back(q.Text("label"));
     if (!q.error().ok()) return q.error();
   }
   fig.x_label = fig.hourly               ? "CPU hours"
@@ -74,22 +75,23 @@ Result<Fig4> ReadFig4(Database& db, int regimes, int trials, std::optional<int> 
     Statement q = db.Prepare("SELECT regime, trial, run_id FROM fig4_best_runs ORDER BY regime, trial, rank");
     if (!q.ok()) return q.error();
     while (q.Step()) {
-      if (Fig4Trial* t = group(q.Int(0), q.Int(1))) t->best_runs.push_back(static_cast<int>(q.Int(2)));
+      Fig4Trial* t = group(q.Int("regime"), q.Int("trial"));
+      if (t) t->best_runs.push_back(static_cast<int>(q.Int("run_id")));
     }
     if (!q.error().ok()) return q.error();
   }
   Statement q = db.Prepare("SELECT regime, trial, point, runs, n, mean, se, not_done FROM fig4_cells");
   if (!q.ok()) return q.error();
   while (q.Step()) {
-    Fig4Trial* t = group(q.Int(0), q.Int(1));
+    Fig4Trial* t = group(q.Int("regime"), q.Int("trial"));
     if (!t) continue;  // a group the config does not have: not part of the figure
-    const std::int64_t point = q.Int(2);
+    const std::int64_t point = q.Int("point");
     if (point < 0 || point >= static_cast<std::int64_t>(fig.labels.size())) {
       return Status::Internal("fig4_cells: a point outside fig4_points");
     }
-    t->runs = static_cast<int>(q.Int(3));
-    t->cells[point] =
-        Fig4Cell{RealOrNaN(q, 5), RealOrNaN(q, 6), static_cast<int>(q.Int(4)), static_cast<int>(q.Int(7))};
+    t->runs = static_cast<int>(q.Int("runs"));
+    t->cells[point] = Fig4Cell{RealOrNaN(q, "mean"), RealOrNaN(q, "se"), static_cast<int>(q.Int("n")),
+                               static_cast<int>(q.Int("not_done"))};
   }
   if (!q.error().ok()) return q.error();
   return fig;

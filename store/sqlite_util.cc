@@ -19,7 +19,10 @@ Statement::Statement(Statement&& other) noexcept
       error_(std::move(other.error_)),
       bind_error_(std::move(other.bind_error_)),
       names_(std::move(other.names_)),
-      next_name_(other.next_name_) {
+      next_name_(other.next_name_),
+      columns_(std::move(other.columns_)),
+      next_column_(other.next_column_),
+      column_error_(std::move(other.column_error_)) {
   other.stmt_ = nullptr;
 }
 
@@ -32,6 +35,9 @@ Statement& Statement::operator=(Statement&& other) noexcept {
     bind_error_ = std::move(other.bind_error_);
     names_ = std::move(other.names_);
     next_name_ = other.next_name_;
+    columns_ = std::move(other.columns_);
+    next_column_ = other.next_column_;
+    column_error_ = std::move(other.column_error_);
     other.stmt_ = nullptr;
   }
   return *this;
@@ -82,11 +88,55 @@ int Statement::Index(std::string_view name) {
   return index;
 }
 
+int Statement::Column(std::string_view name) const {
+  if (stmt_ == nullptr) return -1;  // error_ already says why it was not prepared
+  if (columns_.empty()) {
+    const int count = sqlite3_column_count(stmt_);
+    for (int i = 0; i < count; ++i) {
+      const char* n = sqlite3_column_name(stmt_, i);
+      columns_.push_back(n != nullptr ? n : "");
+    }
+  }
+  for (std::size_t tried = 0; tried < columns_.size(); ++tried) {
+    const std::size_t i = (next_column_ + tried) % columns_.size();
+    if (columns_[i] == name) {
+      next_column_ = i + 1;
+      return static_cast<int>(i);
+    }
+  }
+  if (column_error_.ok()) {
+    column_error_ = Status::Internal("SQL error: no result column " + std::string(name) + " in: " + sqlite3_sql(stmt_));
+  }
+  return -1;
+}
+
+std::int64_t Statement::Int(std::string_view column) const {
+  const int i = Column(column);
+  return i < 0 ? 0 : Int(i);
+}
+double Statement::Real(std::string_view column) const {
+  const int i = Column(column);
+  return i < 0 ? 0.0 : Real(i);
+}
+std::string Statement::Text(std::string_view column) const {
+  const int i = Column(column);
+  return i < 0 ? std::string() : Text(i);
+}
+std::vector<std::uint8_t> Statement::Blob(std::string_view column) const {
+  const int i = Column(column);
+  return i < 0 ? std::vector<std::uint8_t>() : Blob(i);
+}
+bool Statement::IsNull(std::string_view column) const {
+  const int i = Column(column);
+  return i < 0 || IsNull(i);
+}
+
 bool Statement::Step() {
   if (!bind_error_.ok()) {
     error_ = bind_error_;
     return false;
   }
+  if (!column_error_.ok()) return false;  // error() reports it
   const int rc = sqlite3_step(stmt_);
   if (rc == SQLITE_ROW) return true;
   if (rc != SQLITE_DONE) error_ = Status::IoError(std::string("SQLite: ") + sqlite3_errmsg(db_));
@@ -97,7 +147,7 @@ Status Statement::Run() {
   error_ = Status::Ok();
   while (Step()) {
   }
-  Status result = error_;
+  Status result = error();
   Reset();
   return result;
 }

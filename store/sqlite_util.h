@@ -45,15 +45,26 @@ class Statement {
   Status Run();
   void Reset();
 
+  // The current row's value in result column `column` (0-based).
   std::int64_t Int(int column) const { return sqlite3_column_int64(stmt_, column); }
   double Real(int column) const { return sqlite3_column_double(stmt_, column); }
   std::string Text(int column) const;
   std::vector<std::uint8_t> Blob(int column) const;
   bool IsNull(int column) const { return sqlite3_column_type(stmt_, column) == SQLITE_NULL; }
-  const Status& error() const { return error_; }
+  // The same by result column name: a table's or view's column by its own name, an expression by
+  // the name its `AS` gives it. An unknown name reads as NULL (0, "", no bytes) and is an error that
+  // error() reports and that ends the next Step() (a misspelt column is never silently read as 0).
+  std::int64_t Int(std::string_view column) const;
+  double Real(std::string_view column) const;
+  std::string Text(std::string_view column) const;
+  std::vector<std::uint8_t> Blob(std::string_view column) const;
+  bool IsNull(std::string_view column) const;
+  // A Step() or Run() failure, else the first unknown column name read (else Ok).
+  const Status& error() const { return error_.ok() ? column_error_ : error_; }
 
  private:
   int Index(std::string_view name);  // sets bind_error_ for an unknown name
+  int Column(std::string_view name) const;  // -1 (and column_error_ set) for an unknown name
   sqlite3* db_ = nullptr;
   sqlite3_stmt* stmt_ = nullptr;
   Status error_;
@@ -62,6 +73,11 @@ class Statement {
   // lookup starts where the last one ended (sqlite3_bind_parameter_index compares every name).
   std::vector<std::string> names_;
   std::size_t next_name_ = 0;
+  // The result column names, read on the first lookup by name, and where the next lookup starts
+  // (rows are usually read in column order); the first unknown name read.
+  mutable std::vector<std::string> columns_;
+  mutable std::size_t next_column_ = 0;
+  mutable Status column_error_;
 };
 
 // "INSERT [OR conflict] INTO table (a, b, ...) VALUES (:a, :b, ...)": every column named, bound by

@@ -120,80 +120,114 @@ Status Store::CreateCampaign(const CampaignConfig& config, const CampaignFingerp
   return s;
 }
 
-Result<CampaignRecord> ReadCampaignRecord(Database& db) {
-  Statement q = db.Prepare(
-      "SELECT name, config_toml, model_fingerprint, chainlab_version, protocol_version, seed, total_runs, "
-      "created_at, budget_unit, budget_per_run, " +
-      std::string(HasColumn(db, "campaign", "numerics_fingerprint") ? "coalesce(numerics_fingerprint, '')" : "''") +
-      " FROM campaign WHERE id = 1");
-  if (!q.ok() || !q.Step()) return Status::NotFound("database '" + db.path() + "' holds no campaign");
+namespace {
+
+// The campaign row's columns CampaignRecordFrom reads (numerics_fingerprint "" before schema 4).
+std::string CampaignColumns(Database& db) {
+  return "name, config_toml, model_fingerprint, chainlab_version, protocol_version, seed, total_runs, created_at, "
+         "budget_unit, budget_per_run, " +
+         std::string(HasColumn(db, "campaign", "numerics_fingerprint") ? "coalesce(numerics_fingerprint, '')"
+                                                                       : "''") +
+         " AS numerics_fingerprint";
+}
+
+CampaignRecord CampaignRecordFrom(const Statement& q) {
   CampaignRecord c;
-  c.name = q.Text(0);
-  c.config_toml = q.Text(1);
-  c.model_fingerprint = q.Text(2);
-  c.chainlab_version = q.Text(3);
-  c.protocol_version = static_cast<int>(q.Int(4));
-  c.seed = static_cast<std::uint64_t>(q.Int(5));
-  c.total_runs = static_cast<int>(q.Int(6));
-  c.created_at = q.Text(7);
-  c.budget_unit = q.Text(8);
-  c.budget_per_run = q.Real(9);
-  c.numerics_fingerprint = q.Text(10);
+  c.name = q.Text("name");
+  c.config_toml = q.Text("config_toml");
+  c.model_fingerprint = q.Text("model_fingerprint");
+  c.chainlab_version = q.Text("chainlab_version");
+  c.protocol_version = static_cast<int>(q.Int("protocol_version"));
+  c.seed = static_cast<std::uint64_t>(q.Int("seed"));
+  c.total_runs = static_cast<int>(q.Int("total_runs"));
+  c.created_at = q.Text("created_at");
+  c.budget_unit = q.Text("budget_unit");
+  c.budget_per_run = q.Real("budget_per_run");
+  c.numerics_fingerprint = q.Text("numerics_fingerprint");
   return c;
 }
 
+}  // namespace
+
+Result<CampaignRecord> ReadCampaignRecord(Database& db) {
+  Statement q = db.Prepare("SELECT " + CampaignColumns(db) + " FROM campaign WHERE id = 1");
+  if (!q.ok() || !q.Step()) return Status::NotFound("database '" + db.path() + "' holds no campaign");
+  CampaignRecord c = CampaignRecordFrom(q);
+  if (!q.error().ok()) return q.error();
+  return c;
+}
+
+namespace {
+
+// The runs columns RunStateFrom reads. A schema-2 file opened read-only has no speculation columns
+// (zeros); a run done before schema 4 kept no phase (NULL, read as "initial": it cannot be grown
+// exactly); before schema 6 every run is of the one variant.
+std::string RunStateColumns(int schema_version) {
+  return "run_id, status, parent_genome, parent_fitness, target_distance, evaluation_steps, generation, "
+         "generations_since_event, evaluations, steps_spent, cpu_seconds_spent, lineage_length, successes, "
+         "easings, " +
+         std::string(schema_version >= 3 ? "speculative_dispatched, speculative_applied, speculative_wasted, "
+                                           "wasted_steps, wasted_cpu_seconds"
+                                         : "0 AS speculative_dispatched, 0 AS speculative_applied, 0 AS "
+                                           "speculative_wasted, 0 AS wasted_steps, 0.0 AS wasted_cpu_seconds") +
+         ", " +
+         std::string(schema_version >= 4 ? "coalesce(resume_status, 'initial')" : "'initial'") +
+         " AS resume_status, " + std::string(schema_version >= 6 ? "variant" : "0 AS variant");
+}
+
+// Run `run_id`'s state from its runs row (RunStateColumns), over its initial state under `config`.
+// Errors name the file and the run: an unknown status, a parent genome of the wrong size, another
+// variant than the config numbers it as.
+Result<RunState> RunStateFrom(const Statement& q, const CampaignConfig& config, int run_id, const std::string& path) {
+  RunState s = InitialRunState(config, run_id);
+  auto phase = ParseRunPhase(q.Text("status"));
+  if (!phase.ok()) return Status::InvalidArgument(RunError(path, run_id, phase.status().message()));
+  s.phase = phase.value();
+  if (s.phase != RunPhase::kInitial) {
+    auto genome = GenomeFromBlob(q.Blob("parent_genome"), s.parent.shape());
+    if (!genome.ok()) return Status::InvalidArgument(RunError(path, run_id, genome.status().message()));
+    s.parent = std::move(genome).value();
+  }
+  s.parent_fitness = q.Real("parent_fitness");
+  s.target_distance = q.Real("target_distance");
+  s.evaluation_steps = static_cast<int>(q.Int("evaluation_steps"));
+  s.generation = q.Int("generation");
+  s.generations_since_event = static_cast<int>(q.Int("generations_since_event"));
+  s.evaluations = q.Int("evaluations");
+  s.steps_spent = q.Int("steps_spent");
+  s.cpu_seconds_spent = q.Real("cpu_seconds_spent");
+  s.lineage_length = q.Int("lineage_length");
+  s.successes = static_cast<int>(q.Int("successes"));
+  s.easings = static_cast<int>(q.Int("easings"));
+  s.speculation = {q.Int("speculative_dispatched"), q.Int("speculative_applied"), q.Int("speculative_wasted"),
+                   q.Int("wasted_steps"), q.Real("wasted_cpu_seconds")};
+  auto resume = ParseRunPhase(q.Text("resume_status"));
+  if (!resume.ok()) return Status::InvalidArgument(RunError(path, run_id, resume.status().message()));
+  s.resume_phase = resume.value();
+  if (const std::int64_t variant = q.Int("variant"); variant != s.variant) {
+    return Status::InvalidArgument(RunError(path, run_id, "is of variant " + std::to_string(variant) +
+                                                              ", its config numbers it as variant " +
+                                                              std::to_string(s.variant)));
+  }
+  if (!q.error().ok()) return q.error();
+  return s;
+}
+
+}  // namespace
+
 Result<std::vector<RunState>> Store::LoadRuns(const CampaignConfig& config) {
-  // A schema-2 file opened read-only has no speculation columns: zeros.
-  const std::string speculation = schema_version_ >= 3 ? "speculative_dispatched, speculative_applied, "
-                                                         "speculative_wasted, wasted_steps, wasted_cpu_seconds"
-                                                       : "0, 0, 0, 0, 0.0";
-  // A run done before schema 4 kept no phase: NULL, read as "initial" (it cannot be grown exactly).
-  const std::string resume = schema_version_ >= 4 ? "coalesce(resume_status, 'initial')" : "'initial'";
-  // Before schema 6 every run is of the one variant.
-  const std::string variant = schema_version_ >= 6 ? "variant" : "0";
-  Statement q = db_.Prepare(
-      "SELECT run_id, status, parent_genome, parent_fitness, target_distance, evaluation_steps, generation, "
-      "generations_since_event, evaluations, steps_spent, cpu_seconds_spent, lineage_length, successes, "
-      "easings, " +
-      speculation + ", " + resume + ", " + variant + " FROM runs ORDER BY run_id");
+  Statement q = db_.Prepare("SELECT " + RunStateColumns(schema_version_) + " FROM runs ORDER BY run_id");
   if (!q.ok()) return q.error();
   std::vector<RunState> runs;
   while (q.Step()) {
-    const int run_id = static_cast<int>(q.Int(0));
+    const int run_id = static_cast<int>(q.Int("run_id"));
     if (run_id != static_cast<int>(runs.size()) || run_id >= config.total_runs()) {
       return Status::InvalidArgument("database '" + db_.path() + "': run " + std::to_string(run_id) +
                                      " does not fit the campaign's config");
     }
-    RunState s = InitialRunState(config, run_id);
-    auto phase = ParseRunPhase(q.Text(1));
-    if (!phase.ok()) return Status::InvalidArgument(RunError(db_.path(), run_id, phase.status().message()));
-    s.phase = phase.value();
-    if (s.phase != RunPhase::kInitial) {
-      auto genome = GenomeFromBlob(q.Blob(2), s.parent.shape());
-      if (!genome.ok()) return Status::InvalidArgument(RunError(db_.path(), run_id, genome.status().message()));
-      s.parent = std::move(genome).value();
-    }
-    s.parent_fitness = q.Real(3);
-    s.target_distance = q.Real(4);
-    s.evaluation_steps = static_cast<int>(q.Int(5));
-    s.generation = q.Int(6);
-    s.generations_since_event = static_cast<int>(q.Int(7));
-    s.evaluations = q.Int(8);
-    s.steps_spent = q.Int(9);
-    s.cpu_seconds_spent = q.Real(10);
-    s.lineage_length = q.Int(11);
-    s.successes = static_cast<int>(q.Int(12));
-    s.easings = static_cast<int>(q.Int(13));
-    s.speculation = {q.Int(14), q.Int(15), q.Int(16), q.Int(17), q.Real(18)};
-    auto resume = ParseRunPhase(q.Text(19));
-    if (!resume.ok()) return Status::InvalidArgument(RunError(db_.path(), run_id, resume.status().message()));
-    s.resume_phase = resume.value();
-    if (q.Int(20) != s.variant) {
-      return Status::InvalidArgument(RunError(db_.path(), run_id, "is of variant " + std::to_string(q.Int(20)) +
-                                                                     ", its config numbers it as variant " +
-                                                                     std::to_string(s.variant)));
-    }
-    runs.push_back(std::move(s));
+    auto run = RunStateFrom(q, config, run_id, db_.path());
+    if (!run.ok()) return run.status();
+    runs.push_back(std::move(run).value());
   }
   if (!q.error().ok()) return q.error();
   if (static_cast<int>(runs.size()) != config.total_runs()) {
@@ -506,7 +540,7 @@ Result<std::vector<std::string>> Store::RecordedVariantFingerprints() {
   }
   Statement q = db_.Prepare("SELECT model_fingerprint FROM variants ORDER BY variant");
   if (!q.ok()) return q.error();
-  while (q.Step()) out.push_back(q.Text(0));
+  while (q.Step()) out.push_back(q.Text("model_fingerprint"));
   if (!q.error().ok()) return q.error();
   return out;
 }

@@ -3,19 +3,17 @@
 // master's side of store/, the folder that holds every SQL statement of chainlab's C++: the DDL and
 // migrations in schema.h, the writes in store.cc, the reads of `status` and `replay` in
 // store_queries.cc and store_workers.cc, the determinism hash in lineage_hash.cc, the dashboard's
-// read-only view in campaign_reader.h and Fig. 4's views in fig4.sql.
-// docs/schema.md documents every table and column.
+// read-only view in campaign_reader.h and Fig. 4's views in fig4.sql. The tables' row types are in
+// records.h; docs/schema.md documents every table and column.
 //
 // Writes are buffered and committed together in one transaction (Commit), so the database always
 // holds a state the master actually passed through: killing the master loses only the uncommitted
 // results, which it recomputes, deterministically, on resume.
 #pragma once
 
-#include <array>
 #include <cstdint>
 #include <functional>
 #include <memory>
-#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -25,25 +23,11 @@
 #include "campaign/hill_climber.h"
 #include "common/result_rules.h"
 #include "common/status.h"
+#include "store/records.h"
 #include "store/schema.h"
 #include "store/sqlite_util.h"
 
 namespace chainlab {
-
-// The campaign row (docs/schema.md, campaign).
-struct CampaignRecord {
-  std::string name;
-  std::string config_toml;
-  std::string model_fingerprint;
-  std::string chainlab_version;
-  int protocol_version = 0;
-  std::uint64_t seed = 0;
-  int total_runs = 0;
-  std::string created_at;
-  std::string budget_unit;  // "steps" or "cpu_seconds"
-  double budget_per_run = 0;
-  std::string numerics_fingerprint;  // computed by the command that created it; "" before schema 4
-};
 
 // What a campaign is checked against: the robot model and rules its workers must simulate
 // (worker/model_description.h) and the bits they must compute them to (worker/numerics_fingerprint.h).
@@ -76,76 +60,6 @@ inline bool IsSettingChange(const ConfigChange& change) { return change.field.rf
 // The campaign_changes rows of `db` (schema 4 or newer), oldest first: (at, change).
 Result<std::vector<std::pair<std::string, ConfigChange>>> ReadCampaignChanges(Database& db);
 
-struct WorkerRecord {
-  std::string worker_id;
-  std::string host;
-  int pid = 0;
-  int capacity = 0;
-  bool null_evaluator = false;
-  std::string group;       // the `chainlab worker` that started it ("host:pid"), or ""
-  std::string public_key;  // its CURVE key (Z85), or "" (plaintext)
-  std::string numerics_fingerprint;  // from its Hello
-  std::string cpu;                   // from its Hello, e.g. "AMD EPYC (fma avx avx2 avx512f)"
-  std::string peer_address;          // the address its connection came from (the socket's, not its word)
-};
-
-// Why a worker was refused at the door (its Hello): the door_refusals table's reason column.
-enum class DoorRefusal { kNumerics, kModel, kProtocol, kNullEvaluator, kBadHello };
-std::string_view DoorRefusalName(DoorRefusal reason);  // "numerics", "model", ...
-
-struct DoorRefusalRecord {
-  std::string worker_id;
-  DoorRefusal reason = DoorRefusal::kNumerics;
-  std::string host, cpu;
-  std::string detail;  // e.g. "numerics fingerprint 0123... (the campaign's: 4567...)"
-  std::int64_t count = 1;
-  double last_at = 0;  // as read back; ignored when recording (now)
-};
-
-// How a worker's results fared since its counts were last recorded (docs/verification.md).
-// The SET clause that rewrites workers.unconfirmed_runs (schema 5) from unconfirmed_results: the
-// runs, ascending, comma-separated, where the worker's results were applied unconfirmed.
-inline constexpr const char* kUnconfirmedRunsSql =
-    "unconfirmed_runs = (SELECT group_concat(run_id, ',') FROM (SELECT run_id FROM unconfirmed_results u "
-    "WHERE u.worker_id = workers.worker_id ORDER BY run_id))";
-
-struct WorkerCounts {
-  std::int64_t accepted = 0;                              // results that kept the result rules
-  std::array<std::int64_t, kResultRuleCount> rejected{};  // by the rule they broke
-  std::int64_t verified = 0;                              // results another machine confirmed
-  std::int64_t self_confirmed = 0;                        // results confirmed by its lone machine only
-  std::int64_t disagreements = 0;                         // results that differed from the agreed answer
-  // Results applied without a confirmation (verify did not ask), per run: how many, and the first and
-  // last evaluation ordinals (a worker found lying later names the runs it may have moved).
-  struct Unconfirmed {
-    std::int64_t results = 0, first_ordinal = 0, last_ordinal = 0;
-  };
-  std::map<int, Unconfirmed> unconfirmed;
-  // Counts one more unconfirmed result of run `run_id`, evaluation `ordinal`.
-  void AddUnconfirmed(int run_id, std::int64_t ordinal);
-};
-
-// One answer that differed from the agreed answer of a verified evaluation.
-struct DisagreementRecord {
-  int run_id = 0;
-  std::int64_t ordinal = 0;  // the run's evaluation
-  std::string worker_id;     // who gave the differing answer
-  EvaluationResult answer;
-  std::optional<EvaluationResult> agreed;  // unset: no decision (set aside), or the worker contradicted itself
-  std::string agreed_by;                   // the agreeing workers, comma-separated
-  std::string outcome;                     // "" : "outvoted" with `agreed`, else "no agreement"; or
-                                           // "contradicted itself"
-};
-
-// A worker the master cut off, as the workers table holds it.
-struct CutOffWorker {
-  std::string worker_id;
-  std::string public_key;  // "" for plaintext
-  std::string reason;
-  std::string peer_address;     // where its connection came from ("" before schema 4)
-  std::string unconfirmed_runs;  // the runs its results were applied to unconfirmed ("" if none; schema 5)
-};
-
 // The workers table, summed (for `chainlab status`).
 struct WorkerSummary {
   std::int64_t seen = 0, accepted = 0, rejected = 0, verified = 0, disagreements = 0;
@@ -154,16 +68,6 @@ struct WorkerSummary {
   std::vector<CutOffWorker> cut_off;
   // Evaluations set aside (answers and no decision): "run R, evaluation E: worker, worker, ...".
   std::vector<std::string> set_aside;
-};
-
-// The master's progress at one moment (a master_progress row; `chainlab dashboard` reads them).
-struct ProgressRecord {
-  std::int64_t evaluations = 0;  // over every run, applied
-  std::int64_t steps_spent = 0;
-  double cpu_seconds_spent = 0;
-  int runs_done = 0;
-  int workers = 0, slots = 0;  // connected now
-  std::string waiting;         // what runs wait for and since when, "" if none (master/progress.h)
 };
 
 // One regime x trial group of runs, as `chainlab status` summarises it (from the run_state view).
@@ -177,18 +81,6 @@ struct TrialSummary {  // of one variant's runs of a trial
   double best_distance = 0, mean_distance = 0;  // m: the runs' target distances
   std::int64_t successes = 0, evaluations = 0, steps = 0;
   double cpu_seconds = 0;
-};
-
-// What the campaign recorded about one evaluated controller (a lineage entry or a success): the
-// evaluation's environment and result, and the controller itself.
-struct RecordedController {
-  std::int64_t number = 0;      // the lineage ordinal, or the success seq
-  std::int64_t generation = 0;  // when it was adopted, or when it succeeded
-  double fitness = 0;
-  double target_distance = 0;
-  int evaluation_steps = 0;
-  std::optional<std::int64_t> evaluation_ordinal;  // the run's evaluation number; unset before schema 2
-  Genome genome{GenomeShape{}};
 };
 
 class Store {
@@ -301,6 +193,10 @@ class Store {
   Result<std::string> HashLineage(std::optional<int> run_id);  // of one run, or of all
   Status WriteBuffer();                // inside a transaction the caller opened
   Status WriteWorkerRows(double now);  // the workers' part of it (store_workers.cc)
+  // The SET clause that rewrites workers.unconfirmed_runs (schema 5) from unconfirmed_results: the
+  // runs, ascending, comma-separated, where the worker's results were applied unconfirmed
+  // (store_workers.cc; also after a growth renumbers the runs).
+  static const char* UnconfirmedRunsSet();
   void ClearBuffer();
 
   struct LineageRow {

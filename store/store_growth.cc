@@ -17,10 +17,12 @@ Status Store::GrowCampaign(const CampaignConfig& current, const CampaignConfig& 
                            const std::vector<ConfigChange>& changes, const std::vector<std::string>& fingerprints) {
   if (buffered() > 0) return Status::FailedPrecondition("grow: the store has uncommitted records");
   {
-    Statement unresumable = db_.Prepare("SELECT min(run_id) FROM runs WHERE status = 'done' AND resume_status IS NULL");
+    Statement unresumable = db_.Prepare(
+        "SELECT min(run_id) AS first_run FROM runs WHERE status = 'done' AND resume_status IS NULL");
     if (!unresumable.ok() || !unresumable.Step()) return db_.LastError("reading the runs");
-    if (!unresumable.IsNull(0) && grown.budget_per_run > current.budget_per_run) {
-      return Status::FailedPrecondition("database '" + db_.path() + "': run " + std::to_string(unresumable.Int(0)) +
+    if (!unresumable.IsNull("first_run") && grown.budget_per_run > current.budget_per_run) {
+      return Status::FailedPrecondition("database '" + db_.path() + "': run " +
+                                        std::to_string(unresumable.Int("first_run")) +
                                         " finished before schema 4 and kept no phase to continue from: its "
                                         "budget cannot be grown exactly");
     }
@@ -45,7 +47,7 @@ Status Store::GrowCampaign(const CampaignConfig& current, const CampaignConfig& 
       check(db_.Exec(std::string("UPDATE ") + table + " SET run_id = -1 - (" + grown_id + ")"));
       check(db_.Exec(std::string("UPDATE ") + table + " SET run_id = -1 - run_id"));
     }
-    check(db_.Exec(std::string("UPDATE workers SET ") + kUnconfirmedRunsSql + " WHERE unconfirmed_runs IS NOT NULL"));
+    check(db_.Exec(std::string("UPDATE workers SET ") + UnconfirmedRunsSet() + " WHERE unconfirmed_runs IS NOT NULL"));
     for (int old_id = 0, next = 0; status.ok() && next < grown.total_runs(); ++next) {
       if (old_id < current.total_runs() && GrownRunId(current, grown, old_id) == next) {
         ++old_id;
@@ -100,7 +102,9 @@ Result<std::vector<std::pair<std::string, ConfigChange>>> ReadCampaignChanges(Da
   std::vector<std::pair<std::string, ConfigChange>> out;
   Statement q = db.Prepare("SELECT at, field, old_value, new_value FROM campaign_changes ORDER BY id");
   if (!q.ok()) return q.error();
-  while (q.Step()) out.push_back({q.Text(0), ConfigChange{q.Text(1), q.Text(2), q.Text(3)}});
+  while (q.Step()) {
+    out.push_back({q.Text("at"), ConfigChange{q.Text("field"), q.Text("old_value"), q.Text("new_value")}});
+  }
   if (!q.error().ok()) return q.error();
   return out;
 }

@@ -8,49 +8,61 @@
 namespace chainlab {
 namespace {
 
-// The evaluation_ordinal column, or NULL in a schema-1 database (opened read-only, not migrated).
-std::string OrdinalColumn(int schema_version) { return schema_version >= 2 ? "evaluation_ordinal" : "NULL"; }
+// The columns RecordedControllerFrom reads of a lineage or successes row: the entry's `number` (its
+// ordinal or seq: `number_column`), generation, fitness, target_distance, evaluation_steps and
+// evaluation_ordinal (NULL in a schema-1 database, opened read-only, not migrated).
+std::string RecordedControllerColumns(std::string_view number_column, int schema_version) {
+  return std::string(number_column) + " AS number, generation, fitness, target_distance, evaluation_steps, " +
+         (schema_version >= 2 ? "evaluation_ordinal" : "NULL AS evaluation_ordinal");
+}
 
-// Columns 0 to 5 of both controller queries: number, generation, fitness, target_distance,
-// evaluation_steps and evaluation_ordinal (NULL in a schema-1 row).
-RecordedController FromRow(const Statement& row) {
+// A lineage or successes row (RecordedControllerColumns), without its genome.
+RecordedController RecordedControllerFrom(const Statement& row) {
   RecordedController c;
-  c.number = row.Int(0);
-  c.generation = row.Int(1);
-  c.fitness = row.Real(2);
-  c.target_distance = row.Real(3);
-  c.evaluation_steps = static_cast<int>(row.Int(4));
-  if (!row.IsNull(5)) c.evaluation_ordinal = row.Int(5);
+  c.number = row.Int("number");
+  c.generation = row.Int("generation");
+  c.fitness = row.Real("fitness");
+  c.target_distance = row.Real("target_distance");
+  c.evaluation_steps = static_cast<int>(row.Int("evaluation_steps"));
+  if (!row.IsNull("evaluation_ordinal")) c.evaluation_ordinal = row.Int("evaluation_ordinal");
   return c;
+}
+
+// The run_state columns TrialSummaryFrom reads, each group of runs summed (before schema 6 every
+// run is of the one variant).
+std::string TrialSummaryColumns(int schema_version) {
+  return "regime, morphology, trial, initial_distance, count(*) AS runs, sum(status = 'done') AS done, "
+         "max(target_distance) AS best_distance, avg(target_distance) AS mean_distance, sum(successes) AS successes, "
+         "sum(evaluations) AS evaluations, sum(steps_spent) AS steps, sum(cpu_seconds_spent) AS cpu_seconds, " +
+         std::string(schema_version >= 6 ? "variant" : "0") + " AS v";
+}
+
+TrialSummary TrialSummaryFrom(const Statement& q) {
+  TrialSummary t;
+  t.regime = static_cast<int>(q.Int("regime"));
+  t.morphology = q.Text("morphology");
+  t.trial = static_cast<int>(q.Int("trial"));
+  t.initial_distance = q.Real("initial_distance");
+  t.runs = q.Int("runs");
+  t.done = q.Int("done");
+  t.best_distance = q.Real("best_distance");
+  t.mean_distance = q.Real("mean_distance");
+  t.successes = q.Int("successes");
+  t.evaluations = q.Int("evaluations");
+  t.steps = q.Int("steps");
+  t.cpu_seconds = q.Real("cpu_seconds");
+  t.variant = static_cast<int>(q.Int("v"));
+  return t;
 }
 
 }  // namespace
 
 Result<std::vector<TrialSummary>> Store::TrialSummaries() {
-  const std::string variant = schema_version_ >= 6 ? "variant" : "0";  // (one variant before schema 6)
-  Statement q = db_.Prepare(
-      "SELECT regime, morphology, trial, initial_distance, count(*), sum(status = 'done'), max(target_distance), "
-      "avg(target_distance), sum(successes), sum(evaluations), sum(steps_spent), sum(cpu_seconds_spent), " +
-      variant + " AS v FROM run_state GROUP BY regime, trial, v ORDER BY regime, trial, v");
+  Statement q = db_.Prepare("SELECT " + TrialSummaryColumns(schema_version_) +
+                            " FROM run_state GROUP BY regime, trial, v ORDER BY regime, trial, v");
   if (!q.ok()) return q.error();
   std::vector<TrialSummary> trials;
-  while (q.Step()) {
-    TrialSummary t;
-    t.regime = static_cast<int>(q.Int(0));
-    t.morphology = q.Text(1);
-    t.trial = static_cast<int>(q.Int(2));
-    t.initial_distance = q.Real(3);
-    t.runs = q.Int(4);
-    t.done = q.Int(5);
-    t.best_distance = q.Real(6);
-    t.mean_distance = q.Real(7);
-    t.successes = q.Int(8);
-    t.evaluations = q.Int(9);
-    t.steps = q.Int(10);
-    t.cpu_seconds = q.Real(11);
-    t.variant = static_cast<int>(q.Int(12));
-    trials.push_back(std::move(t));
-  }
+  while (q.Step()) trials.push_back(TrialSummaryFrom(q));
   if (!q.error().ok()) return q.error();
   return trials;
 }
@@ -59,20 +71,22 @@ Result<SpeculationStats> Store::SpeculationTotals() {
   SpeculationStats total;
   if (schema_version_ < 3) return total;
   Statement q = db_.Prepare(
-      "SELECT total(speculative_dispatched), total(speculative_applied), total(speculative_wasted), "
-      "total(wasted_steps), total(wasted_cpu_seconds) FROM runs");
+      "SELECT total(speculative_dispatched) AS dispatched, total(speculative_applied) AS applied, "
+      "total(speculative_wasted) AS wasted, total(wasted_steps) AS wasted_steps, total(wasted_cpu_seconds) AS "
+      "wasted_cpu_seconds FROM runs");
   if (!q.ok()) return q.error();
   if (!q.Step()) return q.error();
-  total = {static_cast<std::int64_t>(q.Real(0)), static_cast<std::int64_t>(q.Real(1)),
-           static_cast<std::int64_t>(q.Real(2)), static_cast<std::int64_t>(q.Real(3)), q.Real(4)};
+  total = {static_cast<std::int64_t>(q.Real("dispatched")), static_cast<std::int64_t>(q.Real("applied")),
+           static_cast<std::int64_t>(q.Real("wasted")), static_cast<std::int64_t>(q.Real("wasted_steps")),
+           q.Real("wasted_cpu_seconds")};
+  if (!q.error().ok()) return q.error();
   return total;
 }
 
 Result<std::optional<RecordedController>> Store::ParentAfterGeneration(const CampaignConfig& config, int run_id,
                                                                        std::optional<std::int64_t> generation) {
   // The parent after generation G: the last entry adopted at or before G (ordinal 0 at generation 0).
-  Statement q = db_.Prepare("SELECT ordinal, generation, fitness, target_distance, evaluation_steps, " +
-                            OrdinalColumn(schema_version_) +
+  Statement q = db_.Prepare("SELECT " + RecordedControllerColumns("ordinal", schema_version_) +
                             " FROM lineage WHERE run_id = :run_id AND generation <= :generation "
                             "ORDER BY ordinal DESC LIMIT 1");
   q.Bind(":run_id", run_id).Bind(":generation", generation.value_or(std::numeric_limits<std::int64_t>::max()));
@@ -80,7 +94,8 @@ Result<std::optional<RecordedController>> Store::ParentAfterGeneration(const Cam
     if (!q.error().ok()) return q.error();
     return std::optional<RecordedController>();
   }
-  RecordedController c = FromRow(q);
+  RecordedController c = RecordedControllerFrom(q);
+  if (!q.error().ok()) return q.error();
   auto genome = LineageGenome(config, run_id, c.number);
   if (!genome.ok()) return genome.status();
   c.genome = std::move(genome).value();
@@ -88,8 +103,8 @@ Result<std::optional<RecordedController>> Store::ParentAfterGeneration(const Cam
 }
 
 Result<std::optional<RecordedController>> Store::Success(const CampaignConfig& config, int run_id, int seq) {
-  Statement q = db_.Prepare("SELECT seq, generation, fitness, target_distance, evaluation_steps, " +
-                            OrdinalColumn(schema_version_) + ", genome FROM successes WHERE run_id = :run_id " +
+  Statement q = db_.Prepare("SELECT " + RecordedControllerColumns("seq", schema_version_) +
+                            ", genome FROM successes WHERE run_id = :run_id " +
                             (seq < 0 ? "ORDER BY seq DESC LIMIT 1" : "AND seq = :seq"));
   q.Bind(":run_id", run_id);
   if (seq >= 0) q.Bind(":seq", seq);
@@ -97,8 +112,9 @@ Result<std::optional<RecordedController>> Store::Success(const CampaignConfig& c
     if (!q.error().ok()) return q.error();
     return std::optional<RecordedController>();
   }
-  RecordedController c = FromRow(q);
-  auto genome = GenomeFromBlob(q.Blob(6), InitialRunState(config, run_id).parent.shape());
+  RecordedController c = RecordedControllerFrom(q);
+  auto genome = GenomeFromBlob(q.Blob("genome"), InitialRunState(config, run_id).parent.shape());
+  if (!q.error().ok()) return q.error();
   if (!genome.ok()) {
     return Status::InvalidArgument("run " + std::to_string(run_id) + ", success " + std::to_string(c.number) + ": " +
                                    genome.status().message());
@@ -118,21 +134,21 @@ Result<Genome> Store::LineageGenome(const CampaignConfig& config, int run_id, st
   }
   const RunState initial = InitialRunState(config, run_id);
   const CampaignConfig variant = VariantConfig(config, initial.variant);  // its mutation's ranges and rate
-  auto genome = GenomeFromBlob(checkpoint.Blob(1), initial.parent.shape());
+  auto genome = GenomeFromBlob(checkpoint.Blob("genome"), initial.parent.shape());
   if (!genome.ok()) return genome.status();
   Genome current = std::move(genome).value();
   Statement steps = db_.Prepare(
       "SELECT ordinal, generation FROM lineage WHERE run_id = :run_id AND ordinal > :from AND ordinal <= :to "
       "ORDER BY ordinal");
-  steps.Bind(":run_id", run_id).Bind(":from", checkpoint.Int(0)).Bind(":to", ordinal);
-  std::int64_t reached = checkpoint.Int(0);
+  steps.Bind(":run_id", run_id).Bind(":from", checkpoint.Int("ordinal")).Bind(":to", ordinal);
+  std::int64_t reached = checkpoint.Int("ordinal");
   while (steps.Step()) {
     // Entry k was the child of generation g: the mutation of entry k-1 that generation drew.
     current =
-        ChildOfGeneration(variant.seed, initial.seed_key(), steps.Int(1), current, variant.rules.ranges,
+        ChildOfGeneration(variant.seed, initial.seed_key(), steps.Int("generation"), current, variant.rules.ranges,
                           variant.expected_replacements)
             .child;
-    reached = steps.Int(0);
+    reached = steps.Int("ordinal");
   }
   if (!steps.error().ok()) return steps.error();
   if (reached != ordinal) {

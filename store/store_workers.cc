@@ -9,10 +9,9 @@ namespace chainlab {
 
 void Store::RecordWorker(const WorkerRecord& worker) { workers_.push_back(worker); }
 
-void WorkerCounts::AddUnconfirmed(int run_id, std::int64_t ordinal) {
-  Unconfirmed& u = unconfirmed[run_id];
-  if (u.results++ == 0) u.first_ordinal = ordinal;
-  u.last_ordinal = ordinal;
+const char* Store::UnconfirmedRunsSet() {
+  return "unconfirmed_runs = (SELECT group_concat(run_id, ',') FROM (SELECT run_id FROM unconfirmed_results u "
+         "WHERE u.worker_id = workers.worker_id ORDER BY run_id))";
 }
 
 void Store::RecordWorkerCounts(std::string_view worker_id, const WorkerCounts& counts) {
@@ -78,7 +77,7 @@ Status Store::WriteWorkerRows(double now) {
       "first_ordinal = min(first_ordinal, excluded.first_ordinal), "
       "last_ordinal = max(last_ordinal, excluded.last_ordinal)");
   Statement unconfirmed_total = db_.Prepare(
-      "UPDATE workers SET results_unconfirmed = results_unconfirmed + :results, " + std::string(kUnconfirmedRunsSql) +
+      "UPDATE workers SET results_unconfirmed = results_unconfirmed + :results, " + std::string(UnconfirmedRunsSet()) +
       " WHERE worker_id = :worker_id");
   Statement by_rule = db_.Prepare(
       InsertSql("worker_rejections", {"worker_id", "rule", "count", "last_at"}) +
@@ -160,39 +159,73 @@ Status Store::WriteWorkerRows(double now) {
   return status;
 }
 
+namespace {
+
+// A workers row of a cut-off worker (what WorkerTotals selects: peer_address "" before schema 4,
+// unconfirmed_runs "" before schema 5).
+CutOffWorker CutOffWorkerFrom(const Statement& q) {
+  return {q.Text("worker_id"), q.Text("public_key"), q.Text("cut_off_reason"), q.Text("peer_address"),
+          q.Text("unconfirmed_runs")};
+}
+
+// The door_refusals columns DoorRefusalFrom reads.
+constexpr const char* kDoorRefusalColumns = "worker_id, reason, host, cpu, detail, count, last_at";
+
+DoorRefusalRecord DoorRefusalFrom(const Statement& q) {
+  DoorRefusalRecord r;
+  r.worker_id = q.Text("worker_id");
+  const std::string reason = q.Text("reason");
+  for (DoorRefusal known : {DoorRefusal::kNumerics, DoorRefusal::kModel, DoorRefusal::kProtocol,
+                            DoorRefusal::kNullEvaluator, DoorRefusal::kBadHello}) {
+    if (reason == DoorRefusalName(known)) r.reason = known;
+  }
+  r.host = q.Text("host");
+  r.cpu = q.Text("cpu");
+  r.detail = q.Text("detail");
+  r.count = q.Int("count");
+  r.last_at = q.Real("last_at");
+  return r;
+}
+
+}  // namespace
+
 Result<WorkerSummary> Store::WorkerTotals() {
   WorkerSummary summary;
   if (schema_version_ < 3) return summary;
   const bool five = schema_version_ >= 5;
   Statement totals = db_.Prepare(
-      "SELECT count(*), total(evaluations), total(results_rejected), total(results_verified), total(disagreements), " +
-      std::string(five ? "total(results_self_confirmed), total(results_unconfirmed)" : "0, 0") +
-      ", count(public_key) FROM workers");
+      "SELECT count(*) AS seen, total(evaluations) AS accepted, total(results_rejected) AS rejected, "
+      "total(results_verified) AS verified, total(disagreements) AS disagreements, " +
+      std::string(five ? "total(results_self_confirmed) AS self_confirmed, total(results_unconfirmed) AS unconfirmed"
+                       : "0 AS self_confirmed, 0 AS unconfirmed") +
+      ", count(public_key) AS keyed FROM workers");
   if (!totals.ok()) return totals.error();
   if (!totals.Step()) return totals.error();
-  summary.seen = totals.Int(0);
-  summary.accepted = static_cast<std::int64_t>(totals.Real(1));
-  summary.rejected = static_cast<std::int64_t>(totals.Real(2));
-  summary.verified = static_cast<std::int64_t>(totals.Real(3));
-  summary.disagreements = static_cast<std::int64_t>(totals.Real(4));
-  summary.self_confirmed = static_cast<std::int64_t>(totals.Real(5));
-  summary.unconfirmed = static_cast<std::int64_t>(totals.Real(6));
-  summary.keyed = totals.Int(7);
+  summary.seen = totals.Int("seen");
+  summary.accepted = static_cast<std::int64_t>(totals.Real("accepted"));
+  summary.rejected = static_cast<std::int64_t>(totals.Real("rejected"));
+  summary.verified = static_cast<std::int64_t>(totals.Real("verified"));
+  summary.disagreements = static_cast<std::int64_t>(totals.Real("disagreements"));
+  summary.self_confirmed = static_cast<std::int64_t>(totals.Real("self_confirmed"));
+  summary.unconfirmed = static_cast<std::int64_t>(totals.Real("unconfirmed"));
+  summary.keyed = totals.Int("keyed");
+  if (!totals.error().ok()) return totals.error();
   Statement cut = db_.Prepare(
-      "SELECT worker_id, coalesce(public_key, ''), coalesce(cut_off_reason, ''), " +
-      std::string(schema_version_ >= 4 ? "coalesce(peer_address, '')" : "''") + ", " +
+      "SELECT worker_id, coalesce(public_key, '') AS public_key, coalesce(cut_off_reason, '') AS cut_off_reason, " +
+      std::string(schema_version_ >= 4 ? "coalesce(peer_address, '')" : "''") + " AS peer_address, " +
       std::string(five ? "coalesce(unconfirmed_runs, '')" : "''") +
-      " FROM workers WHERE status = 'cut_off' ORDER BY cut_off_at, worker_id");
+      " AS unconfirmed_runs FROM workers WHERE status = 'cut_off' ORDER BY cut_off_at, worker_id");
   if (!cut.ok()) return cut.error();
-  while (cut.Step()) summary.cut_off.push_back({cut.Text(0), cut.Text(1), cut.Text(2), cut.Text(3), cut.Text(4)});
+  while (cut.Step()) summary.cut_off.push_back(CutOffWorkerFrom(cut));
   if (!cut.error().ok()) return cut.error();
   Statement aside = db_.Prepare(
       "SELECT run_id, ordinal, group_concat(worker_id || ' (fitness ' || printf('%.17g', fitness) || ')', ', ') "
-      "FROM disagreements WHERE outcome = 'no agreement' GROUP BY run_id, ordinal ORDER BY run_id, ordinal");
+      "AS answers FROM disagreements WHERE outcome = 'no agreement' GROUP BY run_id, ordinal ORDER BY run_id, "
+      "ordinal");
   if (!aside.ok()) return aside.error();
   while (aside.Step()) {
-    summary.set_aside.push_back("run " + std::to_string(aside.Int(0)) + ", evaluation " + std::to_string(aside.Int(1)) +
-                                ": " + aside.Text(2));
+    summary.set_aside.push_back("run " + std::to_string(aside.Int("run_id")) + ", evaluation " +
+                                std::to_string(aside.Int("ordinal")) + ": " + aside.Text("answers"));
   }
   if (!aside.error().ok()) return aside.error();
   return summary;
@@ -201,37 +234,26 @@ Result<WorkerSummary> Store::WorkerTotals() {
 Result<std::vector<DoorRefusalRecord>> Store::DoorRefusals() {
   std::vector<DoorRefusalRecord> out;
   if (schema_version_ < 4) return out;
-  Statement q = db_.Prepare(
-      "SELECT worker_id, reason, host, cpu, detail, count, last_at FROM door_refusals ORDER BY last_at DESC, "
-      "worker_id");
+  Statement q = db_.Prepare("SELECT " + std::string(kDoorRefusalColumns) +
+                            " FROM door_refusals ORDER BY last_at DESC, worker_id");
   if (!q.ok()) return q.error();
-  while (q.Step()) {
-    DoorRefusalRecord r;
-    r.worker_id = q.Text(0);
-    for (DoorRefusal reason : {DoorRefusal::kNumerics, DoorRefusal::kModel, DoorRefusal::kProtocol,
-                               DoorRefusal::kNullEvaluator, DoorRefusal::kBadHello}) {
-      if (q.Text(1) == DoorRefusalName(reason)) r.reason = reason;
-    }
-    r.host = q.Text(2);
-    r.cpu = q.Text(3);
-    r.detail = q.Text(4);
-    r.count = q.Int(5);
-    r.last_at = q.Real(6);
-    out.push_back(std::move(r));
-  }
+  while (q.Step()) out.push_back(DoorRefusalFrom(q));
   if (!q.error().ok()) return q.error();
   return out;
 }
 
 Result<std::optional<Store::LastProgress>> Store::LatestProgress() {
   if (schema_version_ < 4) return std::optional<LastProgress>();
-  Statement q = db_.Prepare("SELECT at, coalesce(waiting, '') FROM master_progress ORDER BY at DESC LIMIT 1");
+  Statement q =
+      db_.Prepare("SELECT at, coalesce(waiting, '') AS waiting FROM master_progress ORDER BY at DESC LIMIT 1");
   if (!q.ok()) return q.error();
   if (!q.Step()) {
     if (!q.error().ok()) return q.error();
     return std::optional<LastProgress>();
   }
-  return std::optional<LastProgress>(LastProgress{q.Real(0), q.Text(1)});
+  LastProgress last{q.Real("at"), q.Text("waiting")};
+  if (!q.error().ok()) return q.error();
+  return std::optional<LastProgress>(std::move(last));
 }
 
 }  // namespace chainlab
