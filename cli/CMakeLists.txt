@@ -35,4 +35,4 @@ target_compile_definitions(chainlab PRIVATE CHAINLAB_SOURCE_ANALYSIS_DIR="${PROJ
                            CHAINLAB_BUILD_TYPE="$<IF:$<BOOL:${CMAKE_BUILD_TYPE}>,${CMAKE_BUILD_TYPE},default>")
 install(TARGETS chainlab RUNTIME DESTINATION bin)
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/analysis/ DESTINATION share/chainlab/analysis
-        USE_SOURCE_PERMISSIONS FILES_MATCHING PATTERN "*.py" PATTERN "test_*" EXCLUDE PATTERN "__pycache__" EXCLUDE)
+        USE_SOURCE_PERMISSIONS FILES_MATCHING PATTERN "*.py" PATTERN "__pycache__" EXCLUDE)

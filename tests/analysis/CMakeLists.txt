@@ -1,38 +1,39 @@
-# tests/analysis: the Python analysis scripts' own unittest files, run with Debian's Python (which
-# has numpy and matplotlib; a python3 earlier on the PATH may not).
+# tests/analysis: the unittest files of the Python analysis scripts (analysis/), run with Debian's
+# Python (which has numpy and matplotlib; a python3 earlier on the PATH may not). Each imports
+# analysis_path.py, which puts analysis/ on sys.path.
 find_program(DEBIAN_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
 add_test(NAME analysis.render_robot
-         COMMAND ${DEBIAN_PYTHON} -m unittest discover -s ${PROJECT_SOURCE_DIR}/analysis -p test_render_robot.py -v)
+         COMMAND ${DEBIAN_PYTHON} -m unittest discover -s ${CMAKE_CURRENT_SOURCE_DIR} -p test_render_robot.py -v)
 set_tests_properties(analysis.render_robot PROPERTIES
                      LABELS "integration" ENVIRONMENT "CHAINLAB_BINARY=$<TARGET_FILE:chainlab>")
 # chainlab report and chainlab replay end to end: two small real campaigns (about a minute on 2 cores).
 add_test(NAME analysis.report
-         COMMAND ${DEBIAN_PYTHON} -m unittest discover -s ${PROJECT_SOURCE_DIR}/analysis -p test_report.py -v)
+         COMMAND ${DEBIAN_PYTHON} -m unittest discover -s ${CMAKE_CURRENT_SOURCE_DIR} -p test_report.py -v)
 set_tests_properties(analysis.report PROPERTIES LABELS "integration;slow" TIMEOUT 900
                      ENVIRONMENT "CHAINLAB_BINARY=$<TARGET_FILE:chainlab>")
 # analysis/speculation_speedup.py: the window rule on hand-made events, and one small real run.
 add_test(NAME analysis.speculation_speedup
-         COMMAND ${DEBIAN_PYTHON} -m unittest discover -s ${PROJECT_SOURCE_DIR}/analysis -p test_speculation_speedup.py -v)
+         COMMAND ${DEBIAN_PYTHON} -m unittest discover -s ${CMAKE_CURRENT_SOURCE_DIR} -p test_speculation_speedup.py -v)
 set_tests_properties(analysis.speculation_speedup PROPERTIES LABELS "integration"
                      ENVIRONMENT "CHAINLAB_BINARY=$<TARGET_FILE:chainlab>")
 # analysis/plateau.py (issue 19): a real one-run campaign's stretch without successes against SQL.
 add_test(NAME analysis.plateau
-         COMMAND ${DEBIAN_PYTHON} -m unittest discover -s ${PROJECT_SOURCE_DIR}/analysis -p test_plateau.py -v)
+         COMMAND ${DEBIAN_PYTHON} -m unittest discover -s ${CMAKE_CURRENT_SOURCE_DIR} -p test_plateau.py -v)
 set_tests_properties(analysis.plateau PROPERTIES LABELS "integration"
                      ENVIRONMENT "CHAINLAB_BINARY=$<TARGET_FILE:chainlab>")
 # analysis/fig1_probe.py (issue 28): the plan's outcome rule, the grid file, one real probe evaluation.
 add_test(NAME analysis.fig1_probe
-         COMMAND ${DEBIAN_PYTHON} -m unittest discover -s ${PROJECT_SOURCE_DIR}/analysis -p test_fig1_probe.py -v)
+         COMMAND ${DEBIAN_PYTHON} -m unittest discover -s ${CMAKE_CURRENT_SOURCE_DIR} -p test_fig1_probe.py -v)
 set_tests_properties(analysis.fig1_probe PROPERTIES LABELS "integration"
                      ENVIRONMENT "CHAINLAB_BINARY=$<TARGET_FILE:chainlab>")
 # The comparison of variants' statistics (analysis/variant_stats.py, report_comparison.py) against
 # scipy and hand-computed values on fixture arrays: no campaign, about a second.
 add_test(NAME analysis.variant_stats
-         COMMAND ${DEBIAN_PYTHON} -m unittest discover -s ${PROJECT_SOURCE_DIR}/analysis -p test_variant_stats.py -v)
+         COMMAND ${DEBIAN_PYTHON} -m unittest discover -s ${CMAKE_CURRENT_SOURCE_DIR} -p test_variant_stats.py -v)
 set_tests_properties(analysis.variant_stats PROPERTIES LABELS "unit")
 # chainlab report of a real campaign of 3 variants x 2 trials x 8 runs: per-variant Fig. 4 and Fig. 3
 # and the comparison against SQL and scipy (about two minutes on 2 cores).
 add_test(NAME analysis.report_variants
-         COMMAND ${DEBIAN_PYTHON} -m unittest discover -s ${PROJECT_SOURCE_DIR}/analysis -p test_report_variants.py -v)
+         COMMAND ${DEBIAN_PYTHON} -m unittest discover -s ${CMAKE_CURRENT_SOURCE_DIR} -p test_report_variants.py -v)
 set_tests_properties(analysis.report_variants PROPERTIES LABELS "integration;slow" TIMEOUT 900
                      ENVIRONMENT "CHAINLAB_BINARY=$<TARGET_FILE:chainlab>")

@@ -1,6 +1,6 @@
 // FindReplayTarget: which recorded controller `chainlab replay` re-evaluates, with which
 // environment and ODE seed (the end-to-end replay against real evaluations is in
-// analysis/test_report.py).
+// tests/analysis/test_report.py).
 #include "store/replay.h"
 
 #include <gtest/gtest.h>

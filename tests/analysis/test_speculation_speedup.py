@@ -1,7 +1,7 @@
 """Tests of analysis/speculation_speedup.py: the replay of the window rule on hand-made event lists,
 and the events read from a real campaign (made with CHAINLAB_BINARY).
 
-  CHAINLAB_BINARY=build/cli/chainlab /usr/bin/python3 -m unittest discover -s analysis -p 'test_speculation_speedup.py' -v
+  CHAINLAB_BINARY=build/cli/chainlab /usr/bin/python3 -m unittest discover -s tests/analysis -p 'test_speculation_speedup.py' -v
 """
 
 import os
@@ -11,7 +11,7 @@ import sys
 import tempfile
 import unittest
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from analysis_path import ANALYSIS  # noqa: E402  (and analysis/ on sys.path)
 import speculation_speedup  # noqa: E402
 
 
@@ -66,14 +66,14 @@ class FromARealCampaign(unittest.TestCase):
         self.assertEqual(sum(1 for kind in events.values() if kind == "void"), adoptions + repeated)
 
     def test_the_table_prints_every_window(self):
-        out = subprocess.run([sys.executable, os.path.join(os.path.dirname(__file__), "speculation_speedup.py"),
+        out = subprocess.run([sys.executable, os.path.join(ANALYSIS, "speculation_speedup.py"),
                               "--db", self.db, "--k", "2,8"], check=True, capture_output=True, text=True).stdout
         self.assertIn("K=2", out)
         self.assertIn("K=8", out)
         self.assertIn("mean over 1 run(s)", out)
 
     def test_a_missing_database_is_a_clear_error(self):
-        r = subprocess.run([sys.executable, os.path.join(os.path.dirname(__file__), "speculation_speedup.py"),
+        r = subprocess.run([sys.executable, os.path.join(ANALYSIS, "speculation_speedup.py"),
                             "--db", os.path.join(self.dir.name, "none.db")], capture_output=True, text=True)
         self.assertEqual(r.returncode, 2)
         self.assertIn("no such file", r.stderr)

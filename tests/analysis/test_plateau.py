@@ -2,7 +2,7 @@
 stretch without a success, its easings and the successes per 0.5 m equal what SQL says; a run the
 campaign lacks is a clear error.
 
-  CHAINLAB_BINARY=build/cli/chainlab /usr/bin/python3 -m unittest discover -s analysis -p 'test_plateau.py' -v
+  CHAINLAB_BINARY=build/cli/chainlab /usr/bin/python3 -m unittest discover -s tests/analysis -p 'test_plateau.py' -v
 """
 
 import os
@@ -12,7 +12,7 @@ import sys
 import tempfile
 import unittest
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import analysis_path  # noqa: F401  (puts analysis/ on sys.path)
 import plateau  # noqa: E402
 
 # One quadruped run from d = 0 (the demo's seed), 60,000 steps: a few dozen successes, then easings.

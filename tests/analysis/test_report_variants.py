@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """End-to-end test of `chainlab report` on a real campaign with variants (standard library unittest).
 
-  CHAINLAB_BINARY=build/cli/chainlab /usr/bin/python3 -m unittest discover -s analysis -p 'test_report_variants.py' -v
+  CHAINLAB_BINARY=build/cli/chainlab /usr/bin/python3 -m unittest discover -s tests/analysis -p 'test_report_variants.py' -v
 
 Runs one small real campaign of 3 variants x 2 trials x 8 runs with `chainlab run`, writes its report
 and checks the per-variant Fig. 4 and Fig. 3 tables and the comparison section against direct SQL on
@@ -16,15 +16,13 @@ import math
 import os
 import shutil
 import sqlite3
-import sys
 import tempfile
 import unittest
 
 import numpy as np
 from scipy import stats
 
-HERE = os.path.dirname(os.path.abspath(__file__))
-sys.path.insert(0, HERE)
+import analysis_path  # noqa: F401  (puts analysis/ on sys.path)
 import variant_stats as vs  # noqa: E402
 from test_report import (PNG_MAGIC, SHARES, close_report, mean_se_formula, open_report,  # noqa: E402
                          parse_mean_se, report, run_campaign)

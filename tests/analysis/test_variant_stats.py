@@ -3,7 +3,7 @@
 against scipy and against rules written out here, on fixture arrays of 8 to 12 runs per arm; no
 campaign needed (standard library unittest, Debian's python3 with numpy, scipy and matplotlib).
 
-  /usr/bin/python3 -m unittest discover -s analysis -p 'test_variant_stats.py' -v
+  /usr/bin/python3 -m unittest discover -s tests/analysis -p 'test_variant_stats.py' -v
 
 Tolerances: the bootstrap interval with the same seed equals scipy.stats.bootstrap's
 (method='percentile', the same 10,000 resamples) to 1e-12 m (the same draws, so any difference is a
@@ -14,14 +14,12 @@ the enumeration of every sign pattern to 1e-12.
 
 import itertools
 import math
-import os
-import sys
 import unittest
 
 import numpy as np
 from scipy import stats
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import analysis_path  # noqa: F401  (puts analysis/ on sys.path)
 import report_comparison  # noqa: E402
 import variant_stats as vs  # noqa: E402
 from test_report import tables  # noqa: E402  (the report tests' reader of the report's tables)

@@ -2,7 +2,7 @@
 """Self-test of analysis/render_robot.py and the modules it uses,
 robot_geometry.py and trace_csv.py (standard library unittest).
 
-  CHAINLAB_BINARY=build/cli/chainlab python3 -m unittest discover -s analysis -p 'test_render_robot.py' -v
+  CHAINLAB_BINARY=build/cli/chainlab python3 -m unittest discover -s tests/analysis -p 'test_render_robot.py' -v
 
 The geometry and parsing tests run under any Python 3 (robot_geometry
 imports numpy lazily, render_robot imports robot_drawing only to draw).  The
@@ -19,12 +19,11 @@ import sys
 import tempfile
 import unittest
 
-HERE = os.path.dirname(os.path.abspath(__file__))
-SCRIPT = os.path.join(HERE, "render_robot.py")
+from analysis_path import ANALYSIS  # (and analysis/ on sys.path)
+
+SCRIPT = os.path.join(ANALYSIS, "render_robot.py")
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
 
-
-sys.path.insert(0, HERE)
 
 import render_robot  # noqa: E402
 import robot_geometry  # noqa: E402

@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """End-to-end test of `chainlab report` and `chainlab replay` (standard library unittest).
 
-  CHAINLAB_BINARY=build/cli/chainlab /usr/bin/python3 -m unittest discover -s analysis -p 'test_report.py' -v
+  CHAINLAB_BINARY=build/cli/chainlab /usr/bin/python3 -m unittest discover -s tests/analysis -p 'test_report.py' -v
 
 Runs two small real campaigns with `chainlab run` (master and two local workers), writes their
 reports, and checks every number in the report's tables against the same quantity computed here
@@ -18,12 +18,10 @@ import re
 import shutil
 import sqlite3
 import subprocess
-import sys
 import tempfile
 import unittest
 
-HERE = os.path.dirname(os.path.abspath(__file__))
-sys.path.insert(0, HERE)
+from analysis_path import ROOT  # (and analysis/ on sys.path)
 import campaign_db  # noqa: E402
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
 SHARES = 18
@@ -464,7 +462,7 @@ class ReportRefusesWhatIsNotACampaign(unittest.TestCase):
 # and the two run_performance_* views have not changed since), read from store/schema.cc's
 # kSchemaV1 so that the schema is written once.
 def schema_v1_ddl():
-    source = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "store", "schema.cc")
+    source = os.path.join(ROOT, "store", "schema.cc")
     with open(source, encoding="utf-8") as f:
         match = re.search(r'kSchemaV1 = R"sql\((.*?)\)sql"', f.read(), re.S)
     if match is None:

@@ -9,8 +9,7 @@ import sys
 import tempfile
 import unittest
 
-HERE = os.path.dirname(os.path.abspath(__file__))
-sys.path.insert(0, HERE)
+from analysis_path import ANALYSIS, ROOT  # (and analysis/ on sys.path)
 import fig1_probe  # noqa: E402
 
 DISTANCES = [0.5, 1.0, 1.5, 2.0, 2.5, 2.8, 3.0]
@@ -57,7 +56,7 @@ class GridFile(unittest.TestCase):
 
     def test_the_studys_grid_has_51_sets_and_the_fig1_distance(self):
         distances, steps, seed, sets = fig1_probe.load_grid(
-            os.path.join(HERE, "..", "science", "sensitivity", "fig1-probe-grid.json"))
+            os.path.join(ROOT, "science", "sensitivity", "fig1-probe-grid.json"))
         self.assertEqual(len(sets), 51)
         self.assertIn(2.8, distances)
         self.assertEqual(steps, 3000)
@@ -82,7 +81,7 @@ class EndToEnd(unittest.TestCase):
             path = os.path.join(tmp, "grid.json")
             with open(path, "w") as f:
                 json.dump(grid, f)
-            r = subprocess.run([sys.executable, os.path.join(HERE, "fig1_probe.py"), "--grid", path,
+            r = subprocess.run([sys.executable, os.path.join(ANALYSIS, "fig1_probe.py"), "--grid", path,
                                 "--out", tmp, "--chainlab", chainlab, "-j", "1"], capture_output=True, text=True)
             self.assertEqual(r.returncode, 0, r.stderr)
             with open(os.path.join(tmp, "evaluations.jsonl")) as f:
