@@ -1,16 +1,26 @@
 # tests/analysis: the unittest files of the Python analysis scripts (analysis/), run with Debian's
 # Python (which has numpy and matplotlib; a python3 earlier on the PATH may not). Each imports
-# analysis_path.py, which puts analysis/ on sys.path.
+# analysis_path.py, which puts analysis/ on sys.path; report_fixture.py is the report tests' fixture.
 find_program(DEBIAN_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
 add_test(NAME analysis.render_robot
          COMMAND ${DEBIAN_PYTHON} -m unittest discover -s ${CMAKE_CURRENT_SOURCE_DIR} -p test_render_robot.py -v)
 set_tests_properties(analysis.render_robot PROPERTIES
                      LABELS "integration" ENVIRONMENT "CHAINLAB_BINARY=$<TARGET_FILE:chainlab>")
-# chainlab report and chainlab replay end to end: two small real campaigns (about a minute on 2 cores).
+# chainlab report and chainlab replay end to end: a small real campaign (2.5 minutes on 2 busy cores).
 add_test(NAME analysis.report
          COMMAND ${DEBIAN_PYTHON} -m unittest discover -s ${CMAKE_CURRENT_SOURCE_DIR} -p test_report.py -v)
 set_tests_properties(analysis.report PROPERTIES LABELS "integration;slow" TIMEOUT 900
                      ENVIRONMENT "CHAINLAB_BINARY=$<TARGET_FILE:chainlab>")
+# chainlab report of a tiny campaign without successes, and its errors (an unwritable --out, files
+# that are not campaigns): about 15 s.
+add_test(NAME analysis.report_errors
+         COMMAND ${DEBIAN_PYTHON} -m unittest discover -s ${CMAKE_CURRENT_SOURCE_DIR} -p test_report_errors.py -v)
+set_tests_properties(analysis.report_errors PROPERTIES LABELS "integration" TIMEOUT 300
+                     ENVIRONMENT "CHAINLAB_BINARY=$<TARGET_FILE:chainlab>")
+# analysis/campaign_db.py: Fig. 4's views and the trial numbers on databases made in the test.
+add_test(NAME analysis.campaign_db
+         COMMAND ${DEBIAN_PYTHON} -m unittest discover -s ${CMAKE_CURRENT_SOURCE_DIR} -p test_campaign_db.py -v)
+set_tests_properties(analysis.campaign_db PROPERTIES LABELS "unit")
 # analysis/speculation_speedup.py: the window rule on hand-made events, and one small real run.
 add_test(NAME analysis.speculation_speedup
          COMMAND ${DEBIAN_PYTHON} -m unittest discover -s ${CMAKE_CURRENT_SOURCE_DIR} -p test_speculation_speedup.py -v)

@@ -24,7 +24,7 @@ from scipy import stats
 
 import analysis_path  # noqa: F401  (puts analysis/ on sys.path)
 import variant_stats as vs  # noqa: E402
-from test_report import (PNG_MAGIC, SHARES, close_report, mean_se_formula, open_report,  # noqa: E402
+from report_fixture import (PNG_MAGIC, SHARES, close_report, mean_se_formula, open_report,  # noqa: E402
                          parse_mean_se, report, run_campaign)
 from test_variant_stats import permutation_p  # noqa: E402
 

@@ -22,7 +22,7 @@ from scipy import stats
 import analysis_path  # noqa: F401  (puts analysis/ on sys.path)
 import report_comparison  # noqa: E402
 import variant_stats as vs  # noqa: E402
-from test_report import tables  # noqa: E402  (the report tests' reader of the report's tables)
+from report_fixture import tables  # noqa: E402  (the report tests' reader of the report's tables)
 
 BOOTSTRAP_TOLERANCE_M = 0.02  # another seed's interval: within 2 cm (a grid step or two) of ours
 
