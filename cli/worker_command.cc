@@ -5,12 +5,14 @@
 // at once, and a master that refuses the key ends every evaluator with exit 3 (kEvaluatorRefused).
 #include <iostream>
 #include <memory>
+#include <string>
 
 #include "cli/commands.h"
 #include "cli/curve_options.h"
 #include "cli/fail.h"
 #include "cli/version_text.h"
 #include "common/host.h"
+#include "proto/wire.h"
 #include "worker/numerics_fingerprint.h"
 #include "worker/supervisor.h"
 
@@ -53,8 +55,9 @@ void AddWorkerCommand(CLI::App& app, int* exit_code) {
   cmd->add_option("-j,--processes", o->supervisor.processes, "Evaluator processes (default: one per core)");
   cmd->add_flag("--null", o->supervisor.null_evaluator, "Answer instantly with synthetic results (benchmarks only)");
   cmd->add_option("--null-capacity", o->supervisor.null_capacity,
-                  "Slots each null evaluator announces, 1 to 4096 (benchmarks: one process stands in for many cores)")
-      ->check(CLI::Range(1, 4096))
+                  "Slots each null evaluator announces, 1 to " + std::to_string(kMaxHelloCapacity) +
+                      " (benchmarks: one process stands in for many cores)")
+      ->check(CLI::Range(1, static_cast<int>(kMaxHelloCapacity)))
       ->capture_default_str();
   cmd->add_option("--heartbeat-ms", o->supervisor.heartbeat_ms, "Heartbeat interval")->capture_default_str();
   cmd->add_option("--master-timeout-ms", o->supervisor.master_timeout_ms,

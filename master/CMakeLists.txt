@@ -4,6 +4,7 @@
 # shares only the evaluation contract with the worker (common/, proto/): it never simulates, so it
 # neither includes worker/ nor links ODE (checked below and by tests/architecture_test.sh).
 add_library(chainlab_master STATIC
+  admission.cc
   cpu_bound.cc
   progress.cc
   run_pipeline.cc

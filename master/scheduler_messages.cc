@@ -4,6 +4,7 @@
 
 #include "common/host.h"
 #include "common/net_address.h"
+#include "master/admission.h"
 
 namespace chainlab::scheduling {
 
@@ -175,9 +176,9 @@ void Scheduler::ReceiveAll() {
 
 void Scheduler::RefuseProtocol(const std::string& identity, const DecodedEnvelope& decoded, const void* data,
                                std::size_t size) {
-  const std::string why = decoded.message() + ": every machine needs the same chainlab build (protocol " +
-                          std::to_string(kProtocolVersion) + ", chainlab " + kChainlabVersion + ")";
-  wire::Envelope reject = MakeReject(wire::REJECT_PROTOCOL_VERSION, why, true);
+  const Admission refusal = OtherProtocol(decoded.message());
+  const std::string& why = refusal.message;
+  wire::Envelope reject = MakeReject(refusal.code, why, true);
   // In the peer's own version where its Reject reads as ours, so that it can say why it stops.
   const std::uint32_t peer = decoded.peer_version();
   const std::uint32_t version = peer >= kOldestReadableReject && peer < kProtocolVersion ? peer : kProtocolVersion;
@@ -187,7 +188,7 @@ void Scheduler::RefuseProtocol(const std::string& identity, const DecodedEnvelop
   // An older worker's Hello still parses (its fields are ours): recorded as a refusal at the door.
   wire::Envelope older;
   if (older.ParseFromArray(data, static_cast<int>(size)) && older.has_hello()) {
-    NoteDoorRefusal(older.hello(), DoorRefusal::kProtocol, why);
+    NoteDoorRefusal(older.hello(), refusal.door, why);
   } else if (const int count = door_log_.Occurred(Hex(identity))) {
     spdlog::warn("peer {}: {}; refused{}", Hex(identity), why,
                  count > 1 ? " (" + std::to_string(count) + " since the last report)" : "");
@@ -248,37 +249,19 @@ void Scheduler::NoteDoorRefusal(const wire::Hello& hello, DoorRefusal reason, co
 void Scheduler::HandleHello(const std::string& identity, const wire::Hello& hello, const std::string& key,
                             const std::string& peer) {
   NoteMachine(hello, peer);  // (whether or not it is let in: the master serves other machines)
-  if (hello.model_fingerprint() != fingerprint_) {
-    return RefuseAtDoor(identity, hello, wire::REJECT_MODEL_FINGERPRINT, DoorRefusal::kModel,
-                        "model fingerprint " + hello.model_fingerprint() + " differs from the master's " +
-                            fingerprint_ + ": this worker simulates another robot model or rules");
-  }
-  if (!hello.null_evaluator() && hello.numerics_fingerprint() != numerics_) {
-    return RefuseAtDoor(
-        identity, hello, wire::REJECT_NUMERICS_FINGERPRINT, DoorRefusal::kNumerics,
-        "numerics fingerprint " + (hello.numerics_fingerprint().empty() ? "(none)" : hello.numerics_fingerprint()) +
-            " differs from the campaign's " + numerics_ + ": this machine (" +
-            (hello.cpu().empty() ? "CPU not said" : hello.cpu()) +
-            ") computes other bits than the campaign was created with. Run `chainlab worker --check` there: a "
-            "chainlab of the same build and Debian libraries prints " + numerics_ +
-            " (is CHAINLAB_NATIVE_LIBM set, or GLIBC_TUNABLES dropped, or another libode or libm installed?); "
-            "README, \"Determinism\"");
-  }
-  if (hello.null_evaluator() && !options_.allow_null_evaluators) {
-    return RefuseAtDoor(identity, hello, wire::REJECT_NULL_EVALUATOR, DoorRefusal::kNullEvaluator,
-                        "null evaluators are not allowed by this master");
-  }
-  if (hello.capacity() < 1 || hello.capacity() > 4096 || hello.worker_id().empty()) {
-    return RefuseAtDoor(identity, hello, wire::REJECT_BAD_HELLO, DoorRefusal::kBadHello,
-                        "hello with capacity " + std::to_string(hello.capacity()) + " or an empty worker id");
-  }
-  if (pool_.IsCutOffWorker(hello.worker_id()) || pool_.IsCutOffKey(key, pool_.MachineOf(peer))) {
-    if (const int count = cut_off_log_.Occurred(hello.worker_id())) {
-      spdlog::warn("refused worker {} ({}): it was cut off{}", hello.worker_id(), hello.host(),
-                   count > 1 ? " (" + std::to_string(count) + " attempts since the last report)" : "");
-    }
-    Reject(identity, wire::REJECT_CUT_OFF, "this worker was cut off by the master (chainlab status says why)", true);
-    return;
+  const Admission admission =
+      CheckHello(hello, key, pool_.MachineOf(peer), {fingerprint_, numerics_, options_.allow_null_evaluators},
+                 {pool_.cut_off_ids(), pool_.cut_off_keys()});
+  switch (admission.verdict) {
+    case Admission::Verdict::kAdmitted: break;
+    case Admission::Verdict::kRefusedAtDoor:
+      return RefuseAtDoor(identity, hello, admission.code, admission.door, admission.message);
+    case Admission::Verdict::kCutOff:
+      if (const int count = cut_off_log_.Occurred(hello.worker_id())) {
+        spdlog::warn("refused worker {} ({}): it was cut off{}", hello.worker_id(), hello.host(),
+                     count > 1 ? " (" + std::to_string(count) + " attempts since the last report)" : "");
+      }
+      return Reject(identity, admission.code, admission.message, true);
   }
   // A repeated hello on the same connection (the same routing id) is the same worker session: its
   // leases stay; the record is refreshed and the worker welcomed again.

@@ -87,15 +87,13 @@ class WorkerPool {
   std::vector<std::string> SameCulprit(const Answer& culprit) const;
 
   // Cut-off workers: their worker ids and routing ids are refused from then on, and with CURVE the
-  // pair (key, machine): the same key from other machines is still let in.
+  // pair (key, machine): the same key from other machines is still let in (CheckHello,
+  // master/admission.h, reads the two lists).
   void MarkCutOff(const Worker& worker);
   // `machine`: MachineOfAddress of its connection (for a worker read back from the database, or gone).
   void MarkCutOff(const std::string& worker_id, const std::string& public_key, const std::string& machine);
   bool IsCutOffIdentity(const std::string& identity) const { return cut_identities_.count(identity) > 0; }
-  bool IsCutOffWorker(const std::string& worker_id) const { return cut_ids_.count(worker_id) > 0; }
-  bool IsCutOffKey(const std::string& key, const std::string& machine) const {
-    return !key.empty() && cut_keys_.count({key, machine}) > 0;
-  }
+  const std::set<std::string>& cut_off_ids() const { return cut_ids_; }  // worker ids
   const std::set<std::pair<std::string, std::string>>& cut_off_keys() const { return cut_keys_; }  // (key, machine)
 
  private:

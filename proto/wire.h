@@ -16,6 +16,10 @@ namespace chainlab {
 // The largest message either side accepts (a batch of evaluations is a few hundred kB at most).
 inline constexpr std::size_t kMaxMessageBytes = 16u << 20;
 
+// The most evaluations a worker may announce it runs at once (Hello.capacity): a Hello outside 1 to
+// this is refused (REJECT_BAD_HELLO); `chainlab worker --null-capacity` stays within it.
+inline constexpr std::uint32_t kMaxHelloCapacity = 4096;
+
 // Serializes `envelope` after setting its protocol version: this chainlab's, or `version` (a Reject
 // answering a peer of another version in its own, so that it can read why it is refused).
 std::string EncodeEnvelope(wire::Envelope& envelope, std::uint32_t version = kProtocolVersion);

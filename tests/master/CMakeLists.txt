@@ -3,6 +3,7 @@
 # Real CURVE sockets on 127.0.0.1 in one process, then crafted ZAP requests over inproc: ~8 s (each
 # refusal test waits 1.5 s).
 chainlab_test(zap_handler_test SOURCES zap_handler_test.cc LIBS chainlab_master LABELS integration)
+chainlab_test(admission_test SOURCES admission_test.cc LIBS chainlab_master LABELS unit)
 chainlab_test(run_pipeline_test SOURCES run_pipeline_test.cc LIBS chainlab_master LABELS unit)
 chainlab_test(run_queue_test SOURCES run_queue_test.cc LIBS chainlab_master LABELS unit)
 chainlab_test(verification_test SOURCES verification_test.cc LIBS chainlab_master LABELS unit)

@@ -3,6 +3,10 @@
 
 #include <gtest/gtest.h>
 
+#include <set>
+#include <string>
+#include <utility>
+
 namespace chainlab {
 namespace {
 
@@ -102,8 +106,8 @@ TEST(WorkerPoolCutOff, AKeyIsCutOffFromItsMachineOnlyWithEveryConnectionOfIt) {
   std::vector<std::string> same = pool.SameCulprit(SourceOf(pool.connected().at("h1")));
   EXPECT_EQ(same, (std::vector<std::string>{"h1", "h2"}));
   pool.MarkCutOff(pool.connected().at("h1"));
-  EXPECT_TRUE(pool.IsCutOffKey("K", "10.0.0.9"));
-  EXPECT_FALSE(pool.IsCutOffKey("K", "10.0.0.2"));
+  EXPECT_EQ(pool.cut_off_keys(), (std::set<std::pair<std::string, std::string>>{{"K", "10.0.0.9"}}));
+  EXPECT_EQ(pool.cut_off_ids(), (std::set<std::string>{"rack1-node07"}));
   EXPECT_EQ(pool.SameCulprit(SourceOf(pool.connected().at("p"))), (std::vector<std::string>{"p"}))
       << "without a key a worker is cut off alone";
 }
