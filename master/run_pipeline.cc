@@ -1,6 +1,8 @@
 #include "master/run_pipeline.h"
 
 #include <algorithm>
+#include <cstdio>
+#include <cstdlib>
 #include <cstring>
 
 #include "common/rng.h"
@@ -31,6 +33,48 @@ bool SameInput(const PendingEvaluation& a, const PendingEvaluation& b) {
 }
 
 }  // namespace
+
+std::string_view SlotStageName(SlotStage stage) {
+  switch (stage) {
+    case SlotStage::kWaiting: return "waiting";
+    case SlotStage::kComputing: return "computing";
+    case SlotStage::kAnswered: return "answered";
+    case SlotStage::kWantsAnswer: return "wants an answer";
+    case SlotStage::kSetAside: return "set aside";
+    case SlotStage::kAccepted: return "accepted";
+    case SlotStage::kVerified: return "verified";
+  }
+  return "?";
+}
+
+bool SlotMoveAllowed(SlotStage from, SlotStage to) {
+  using S = SlotStage;
+  switch (to) {
+    case S::kWaiting:  // released, or every answer forgotten
+      return from == S::kComputing || from == S::kAnswered || from == S::kWantsAnswer || from == S::kSetAside ||
+             from == S::kAccepted;
+    case S::kComputing: return from == S::kWaiting;  // dispatched
+    case S::kAnswered:                               // an answer came, or decided again at the head
+      return from == S::kWaiting || from == S::kComputing || from == S::kAnswered || from == S::kWantsAnswer ||
+             from == S::kAccepted;
+    case S::kWantsAnswer:  // verification asks for one more, or answers forgotten and some left
+      return from == S::kAnswered || from == S::kWantsAnswer || from == S::kSetAside || from == S::kAccepted;
+    case S::kSetAside:
+    case S::kAccepted:
+    case S::kVerified: return from == S::kAnswered;  // decided (or set aside) on its answers
+  }
+  return false;
+}
+
+void RunPipeline::Slot::MoveTo(SlotStage to) {
+  if (!SlotMoveAllowed(stage_, to)) {
+    std::fprintf(stderr, "chainlab: a bug: evaluation %#llx moved from %s to %s (master/run_pipeline.h)\n",
+                 static_cast<unsigned long long>(id), std::string(SlotStageName(stage_)).c_str(),
+                 std::string(SlotStageName(to)).c_str());
+    std::abort();
+  }
+  stage_ = to;
+}
 
 std::uint64_t EvaluationId(int run_id, std::int64_t ordinal, const RunState& state_at_prediction,
                            std::uint64_t hypothesis) {
@@ -151,7 +195,7 @@ void RunPipeline::DiscardFrom(std::size_t from, Outcome& outcome) {
 
 int RunPipeline::Computing() const {
   int n = 0;
-  for (const Slot& slot : slots_) n += slot.answers.empty() && !slot.result;
+  for (const Slot& slot : slots_) n += slot.stage() == SlotStage::kWaiting || slot.stage() == SlotStage::kComputing;
   return n;
 }
 
@@ -168,17 +212,19 @@ RunPipeline::Slot* RunPipeline::Find(std::uint64_t id) {
 }
 
 void RunPipeline::Release(std::uint64_t id) {
-  if (Slot* slot = Find(id)) slot->dispatched = false;
+  Slot* slot = Find(id);
+  if (slot != nullptr && slot->stage() == SlotStage::kComputing) slot->MoveTo(SlotStage::kWaiting);
 }
 
 void RunPipeline::DecideSlot(Slot& slot, const RunState& before, Outcome& outcome, const ConfirmRules& rules) {
-  if (slot.result || slot.answers.empty() || slot.set_aside) return;
+  if (slot.stage() != SlotStage::kAnswered) return;
   if (slot.answers.size() == 1) {
     if (NeedsVerification(policy_, before, slot.answers.front().result, slot.sampled)) {
-      if (!slot.wants_answer) outcome.wants_answer.push_back(slot.id);
-      slot.wants_answer = true;
+      outcome.wants_answer.push_back(slot.id);
+      slot.MoveTo(SlotStage::kWantsAnswer);
     } else {
       slot.result = slot.answers.front().result;
+      slot.MoveTo(SlotStage::kAccepted);
     }
     return;
   }
@@ -188,16 +234,14 @@ void RunPipeline::DecideSlot(Slot& slot, const RunState& before, Outcome& outcom
   }
   if (verdict.decided()) {
     slot.result = AgreedResult(slot.answers, verdict);  // (the agreeing answers' smallest CPU time counts)
-    slot.verified = true;
     slot.self_confirmed = verdict.kind == Verdict::Kind::kSelfConfirmed;
-    slot.wants_answer = false;
+    slot.MoveTo(SlotStage::kVerified);
   } else if (verdict.kind == Verdict::Kind::kSetAside) {
-    slot.set_aside = true;
-    slot.wants_answer = false;
+    slot.MoveTo(SlotStage::kSetAside);
     outcome.set_aside = slot.id;
   } else if (verdict.disagreeing.empty()) {  // (a worker contradicting itself: asked again once it is forgotten)
-    if (!slot.wants_answer) outcome.wants_answer.push_back(slot.id);
-    slot.wants_answer = true;
+    outcome.wants_answer.push_back(slot.id);
+    slot.MoveTo(SlotStage::kWantsAnswer);
   }
 }
 
@@ -205,14 +249,13 @@ RunPipeline::Outcome RunPipeline::Offer(std::uint64_t id, const Answer& answer, 
                                         const ConfirmRules& rules) {
   Outcome outcome;
   const std::optional<std::size_t> index = IndexOf(id);
-  if (!index || slots_[*index].result) {  // voided, unknown, or already decided
+  if (!index || slots_[*index].Decided()) {  // voided, unknown, or already decided
     outcome.stale = true;
     return outcome;
   }
   Slot* slot = &slots_[*index];
-  if (slot->answers.empty()) slot->dispatched = false;
   slot->answers.push_back(answer);
-  slot->wants_answer = false;
+  if (slot->stage() != SlotStage::kSetAside) slot->MoveTo(SlotStage::kAnswered);  // (set aside, it stays)
   const bool first_answer = slot->answers.size() == 1;
   // Decided ahead of time if it is not the head (against the state it will be applied to, as far as
   // the window tells), and again when it is.
@@ -220,12 +263,13 @@ RunPipeline::Outcome RunPipeline::Offer(std::uint64_t id, const Answer& answer, 
   DecideSlot(*slot, before.state ? *before.state : state_, outcome, rules);
   // Apply the head while it is decided; after a result that changes the run, or one a prediction
   // assumed, keep only the slots whose input is still the sequential climber's.
-  while (!slots_.empty() && slots_.front().result) {
+  while (!slots_.empty() && slots_.front().Decided()) {
     Slot& front = slots_.front();
-    if (!front.verified) {  // decided ahead of time (one answer): decided again against this state
+    if (front.stage() == SlotStage::kAccepted) {  // decided ahead of time (one answer): again against this state
       front.result.reset();
+      front.MoveTo(SlotStage::kAnswered);
       DecideSlot(front, state_, outcome, rules);
-      if (!front.result) break;  // this state asks for a confirmation
+      if (!front.Decided()) break;  // this state asks for a confirmation
     }
     Slot head = std::move(front);
     slots_.pop_front();
@@ -254,9 +298,9 @@ RunPipeline::Outcome RunPipeline::Offer(std::uint64_t id, const Answer& answer, 
         break;
       }
     }
-    const Confirmation confirmation = !head.verified        ? Confirmation::kUnconfirmed
-                                      : head.self_confirmed ? Confirmation::kSelfConfirmed
-                                                            : Confirmation::kConfirmed;
+    const Confirmation confirmation = head.stage() != SlotStage::kVerified ? Confirmation::kUnconfirmed
+                                      : head.self_confirmed                ? Confirmation::kSelfConfirmed
+                                                                           : Confirmation::kConfirmed;
     if (on_applied) {
       on_applied(Applied{std::move(head.pending), *head.result, t, head.speculative, worker, confirmation}, state_);
     }
@@ -275,15 +319,15 @@ RunPipeline::Outcome RunPipeline::Offer(std::uint64_t id, const Answer& answer, 
 std::vector<std::uint64_t> RunPipeline::ForgetAnswersOf(const std::string& worker) {
   std::vector<std::uint64_t> wanting;
   for (Slot& slot : slots_) {
-    if (slot.verified) continue;
+    if (slot.stage() == SlotStage::kVerified) continue;
     const std::size_t before = slot.answers.size();
     std::erase_if(slot.answers, [&](const Answer& a) { return a.worker == worker; });
     if (slot.answers.size() == before) continue;
     slot.result.reset();
-    slot.wants_answer = false;
-    slot.set_aside = false;
-    if (!slot.answers.empty()) {
-      slot.wants_answer = true;
+    if (slot.answers.empty()) {
+      slot.MoveTo(SlotStage::kWaiting);
+    } else {
+      slot.MoveTo(SlotStage::kWantsAnswer);
       wanting.push_back(slot.id);
     }
   }

@@ -18,9 +18,9 @@
 //
 // Verification (master/verification.h): a slot's first answer is applied only if the policy does
 // not ask for a confirmation (and the spot check did not pick the slot); otherwise the slot wants
-// another answer, from another machine, and is applied once Decide decides it (the slot is then
-// `verified`); a slot Decide sets aside holds its run until the master is restarted. Verification is
-// decided again when a slot reaches the head, against the state it is applied to.
+// another answer, from another machine, and is applied once Decide decides it (kVerified); a slot
+// Decide sets aside holds its run until the master is restarted. Verification is decided again when
+// a slot reaches the head, against the state it is applied to. A slot's stages: SlotStage, below.
 // No I/O and no clocks: the scheduler leases slots to workers and records what Offer returns.
 #pragma once
 
@@ -29,6 +29,7 @@
 #include <functional>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "campaign/campaign_config.h"
@@ -51,25 +52,64 @@ enum class Confirmation { kUnconfirmed, kConfirmed, kSelfConfirmed };
 std::uint64_t EvaluationId(int run_id, std::int64_t ordinal, const RunState& state_at_prediction,
                            std::uint64_t hypothesis = 0);
 
+// Where a slot of the window is in its life (RunPipeline::Slot::stage). A slot is made kWaiting; it
+// leaves the window applied (from kAccepted or kVerified, at the head) or discarded (from any stage).
+// The moves, and what makes each (SlotMoveAllowed permits exactly these):
+//   kWaiting     -> kComputing    dispatched: a worker computes its first answer (RunQueue::Next)
+//   kComputing   -> kWaiting      released: that lease was lost (Release)
+//   kWaiting, kComputing, kAnswered, kWantsAnswer
+//                -> kAnswered     an answer came (Offer; for a kWaiting slot, one more answer asked
+//                                 before its answers were forgotten)
+//   kAnswered    -> kAccepted     one answer, and verification asks for no other (DecideSlot)
+//                -> kVerified     agreeing answers decided it (Decide)
+//                -> kWantsAnswer  verification asks for one more answer, from another worker
+//                -> kSetAside     kMaxAnswers answers and no decision
+//   kAccepted    -> kAnswered     it reached the head: decided again against the state it is applied to
+//   kAnswered, kWantsAnswer, kSetAside, kAccepted
+//                -> kWantsAnswer  answers of a cut-off worker forgotten (ForgetAnswersOf), some left
+//                -> kWaiting      ... none left
+// A kAnswered slot that no move leaves at once holds a verdict naming a worker that contradicts
+// itself: the scheduler cuts it off, which forgets its answers. An answer for a kSetAside slot is
+// kept, and the slot stays set aside.
+enum class SlotStage {
+  kWaiting,      // needs a worker for its first answer: new, its lease lost, or its answers forgotten
+  kComputing,    // its first answer is being computed by a worker
+  kAnswered,     // it has answers, not decided yet
+  kWantsAnswer,  // verification asks for one more answer, from another worker than those that answered
+  kSetAside,     // kMaxAnswers answers and no decision: the run waits (until the master is restarted)
+  kAccepted,     // decided on one answer that needs no confirmation (`result`); decided again at the head
+  kVerified,     // decided by agreeing answers (`result`): final
+};
+std::string_view SlotStageName(SlotStage stage);  // "waiting", "computing", ...
+// Whether a slot may move from `from` to `to` (the table above). Staying is a move too, allowed only
+// where the table lists it (kAnswered, kWantsAnswer): a slot dispatched twice, say, is a bug.
+bool SlotMoveAllowed(SlotStage from, SlotStage to);
+
 class RunPipeline {
  public:
   struct Slot {
     PendingEvaluation pending;
     std::uint64_t id = 0;
     bool speculative = false;  // predicted: not the run's next evaluation when it was made
-    bool dispatched = false;   // its first answer is being computed by a worker
     std::vector<Answer> answers;
-    std::optional<EvaluationResult> result;  // the answer to apply, once decided
-    bool verified = false;                   // decided by agreeing answers (Decide)
-    bool self_confirmed = false;             // ... of one lone machine only
+    std::optional<EvaluationResult> result;  // the answer to apply: with kAccepted and kVerified only
+    bool self_confirmed = false;             // kVerified by one lone machine only
     bool sampled = false;                    // picked by the spot check (scheduler.verify_sample)
-    bool set_aside = false;                  // kMaxAnswers answers and no decision: the run waits
-    bool wants_answer = false;               // verification asks for one more answer, from another worker
     // The slots before it whose answers its prediction assumed (the basis) and that are not applied
     // yet: it is checked again (ValidPrefix) as each of them is applied.
     int assumes = 0;
+
+    SlotStage stage() const { return stage_; }
+    // Moves the slot to `to`. REQUIRES: SlotMoveAllowed(stage(), to); an illegal move is a bug of
+    // the pipeline, and aborts the process, naming both stages (whatever the build type).
+    void MoveTo(SlotStage to);
     // Needs its first answer dispatched (again, after a lost lease or a forgotten answer).
-    bool NeedsWorker() const { return !dispatched && answers.empty() && !result; }
+    bool NeedsWorker() const { return stage_ == SlotStage::kWaiting; }
+    // It holds the answer to apply (kAccepted or kVerified).
+    bool Decided() const { return stage_ == SlotStage::kAccepted || stage_ == SlotStage::kVerified; }
+
+   private:
+    SlotStage stage_ = SlotStage::kWaiting;
   };
 
   // A result that reached the run, in order.
@@ -123,7 +163,8 @@ class RunPipeline {
   // The slot with this id, or nullptr.
   Slot* Find(std::uint64_t id);
 
-  // The first answer of slot `id` is no longer being computed (its lease expired, its worker left).
+  // The first answer of slot `id` is no longer being computed (its lease expired, its worker left):
+  // a kComputing slot is kWaiting again; any other is left as it is.
   void Release(std::uint64_t id);
   // Records `answer` for slot `id`, decides what it can, and applies what can be applied (above).
   // `rules`: who may confirm, as for Decide.

@@ -47,7 +47,7 @@ std::optional<RunQueue::Item> RunQueue::Next(int limit) {
       continue;
     }
     if (slot == nullptr) continue;  // already held by a worker
-    slot->dispatched = true;
+    slot->MoveTo(SlotStage::kComputing);
     return Item{run_id, slot};
   }
   if (limit <= 1 || runs_.empty()) return std::nullopt;
@@ -59,7 +59,7 @@ std::optional<RunQueue::Item> RunQueue::Next(int limit) {
     RunPipeline::Slot* slot = run.Undispatched();
     if (slot == nullptr) slot = run.Speculate(limit);
     if (slot == nullptr) continue;
-    slot->dispatched = true;
+    slot->MoveTo(SlotStage::kComputing);
     return Item{run.run_id(), slot};
   }
   return std::nullopt;

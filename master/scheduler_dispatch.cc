@@ -44,8 +44,8 @@ void Scheduler::DispatchReplicas(int prefetch, std::map<std::string, wire::Envel
     const auto [run_id, id] = wanted_.front();
     wanted_.pop_front();
     const RunPipeline::Slot* slot = queue_.run(run_id).Find(id);
-    if (slot == nullptr || slot->result || !slot->wants_answer) {  // voided or decided since (or set aside)
-      if (slot == nullptr || !slot->set_aside) waits_.erase(id);
+    if (slot == nullptr || slot->stage() != SlotStage::kWantsAnswer) {  // voided or decided since (or set aside)
+      if (slot == nullptr || slot->stage() != SlotStage::kSetAside) waits_.erase(id);
       continue;
     }
     // Who answered it, and who holds it now: the next answer must come from someone else.

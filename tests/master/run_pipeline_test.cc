@@ -43,7 +43,7 @@ RunPipeline ChildPhase(const CampaignConfig& config, VerifyPolicy policy = Verif
   RunPipeline run(config, policy, InitialRunState(config, 0));
   RunPipeline::Slot* initial = run.Mandatory();
   EXPECT_NE(initial, nullptr);
-  initial->dispatched = true;
+  initial->MoveTo(SlotStage::kComputing);
   const std::uint64_t id = initial->id;
   if (!run.Offer(id, Answer{"w", Outcome(0.5)}, {}).wants_answer.empty()) run.Offer(id, Answer{"v", Outcome(0.5)}, {});
   EXPECT_EQ(run.state().phase, RunPhase::kChild);
@@ -63,15 +63,23 @@ PendingEvaluation SequentialAfter(const CampaignConfig& config, RunState s,
   return *next;
 }
 
+// Whether a slot's data agree with its stage: answers exactly when it is past kComputing, a result
+// to apply exactly when it is decided, self-confirmed only when verified.
+bool Consistent(const RunPipeline::Slot& slot) {
+  const bool unanswered = slot.stage() == SlotStage::kWaiting || slot.stage() == SlotStage::kComputing;
+  return slot.answers.empty() == unanswered && slot.result.has_value() == slot.Decided() &&
+         (!slot.self_confirmed || slot.stage() == SlotStage::kVerified);
+}
+
 // Fills the window to `k` slots (mandatory first) and marks them dispatched; their ids.
 std::vector<std::uint64_t> Fill(RunPipeline& run, int k) {
   std::vector<std::uint64_t> ids;
   if (RunPipeline::Slot* head = run.Mandatory()) {
-    head->dispatched = true;
+    head->MoveTo(SlotStage::kComputing);
     ids.push_back(head->id);
   }
   while (RunPipeline::Slot* slot = run.Speculate(k)) {
-    slot->dispatched = true;
+    slot->MoveTo(SlotStage::kComputing);
     ids.push_back(slot->id);
   }
   return ids;
@@ -144,8 +152,8 @@ TEST(RunPipeline, AnAdoptionVoidsEveryLaterEvaluation) {
   const RunPipeline::Outcome outcome = run.Offer(ids[0], Answer{"w", Outcome(0.7)}, {});  // adopted
   EXPECT_EQ(outcome.applied, 1);
   ASSERT_EQ(outcome.discarded.size(), 2u);
-  EXPECT_TRUE(outcome.discarded[0].dispatched);   // slot 1: to cancel
-  EXPECT_FALSE(outcome.discarded[1].dispatched);  // slot 2: its result came, wasted work
+  EXPECT_EQ(outcome.discarded[0].stage(), SlotStage::kComputing);  // slot 1: to cancel
+  EXPECT_EQ(outcome.discarded[1].stage(), SlotStage::kAccepted);   // slot 2: its result came, wasted work
   EXPECT_EQ(run.state().parent_fitness, 0.7);
   EXPECT_EQ(run.state().lineage_length, 2);
   EXPECT_EQ(run.state().speculation.wasted, 3);
@@ -238,20 +246,20 @@ TEST(RunPipeline, PredictionsGoOnFromAnAdoptionWaitingForItsConfirmation) {
   RunPipeline run = ChildPhase(config, VerifyPolicy::kAdopted);
   RunPipeline::Slot* head = run.Mandatory();
   ASSERT_NE(head, nullptr);
-  head->dispatched = true;
+  head->MoveTo(SlotStage::kComputing);
   const std::uint64_t adopted = head->id;
   EXPECT_EQ(run.Offer(adopted, Answer{"a", Outcome(0.7)}, {}).wants_answer, std::vector<std::uint64_t>{adopted});
   // While a second worker confirms it, the window goes on from the adoption it claims.
   RunPipeline::Slot* ahead = run.Speculate(2);
   ASSERT_NE(ahead, nullptr);
-  ahead->dispatched = true;
+  ahead->MoveTo(SlotStage::kComputing);
   const std::uint64_t ahead_id = ahead->id;
   const PendingEvaluation expected = SequentialAfter(config, InitialRunState(config, 0), {Outcome(0.5), Outcome(0.7)});
   EXPECT_EQ(ahead->pending.ordinal, expected.ordinal);
   EXPECT_TRUE(SameGenome(ahead->pending.genome, expected.genome)) << "the child of the adopted child";
   RunPipeline::Slot* second = run.Speculate(2);
   ASSERT_NE(second, nullptr) << "a slot waiting for its confirmation is not being computed";
-  second->dispatched = true;
+  second->MoveTo(SlotStage::kComputing);
   EXPECT_EQ(run.Speculate(2), nullptr) << "two are being computed: the limit";
   // Confirmed: applied, and the prediction stands and is applied next.
   const RunPipeline::Outcome confirmed = run.Offer(adopted, Answer{"b", Outcome(0.7)}, {});
@@ -269,12 +277,12 @@ TEST(RunPipeline, AnAnswerAheadIsDecidedAgainstTheStateItWillBeAppliedTo) {
   RunPipeline run = ChildPhase(config, VerifyPolicy::kAdopted);  // parent fitness 0.5
   RunPipeline::Slot* head = run.Mandatory();
   ASSERT_NE(head, nullptr);
-  head->dispatched = true;
+  head->MoveTo(SlotStage::kComputing);
   const std::uint64_t adopted = head->id;
   run.Offer(adopted, Answer{"a", Outcome(0.9)}, {});  // an adoption, to be confirmed
   RunPipeline::Slot* ahead = run.Speculate(2);
   ASSERT_NE(ahead, nullptr);
-  ahead->dispatched = true;
+  ahead->MoveTo(SlotStage::kComputing);
   // 0.7 would be adopted against the current parent (0.5), but it is applied after the adoption of
   // 0.9: a rejection, which needs no confirmation.
   EXPECT_TRUE(run.Offer(ahead->id, Answer{"a", Outcome(0.7)}, {}).wants_answer.empty());
@@ -289,12 +297,12 @@ TEST(RunPipeline, AConfirmationThatDisagreesDiscardsWhatWasPredictedFromTheFirst
   RunPipeline run = ChildPhase(config, VerifyPolicy::kAdopted);
   RunPipeline::Slot* head = run.Mandatory();
   ASSERT_NE(head, nullptr);
-  head->dispatched = true;
+  head->MoveTo(SlotStage::kComputing);
   const std::uint64_t claimed = head->id;
   run.Offer(claimed, Answer{"liar", Outcome(0.9)}, {});  // claims an adoption
   RunPipeline::Slot* ahead = run.Speculate(2);
   ASSERT_NE(ahead, nullptr);
-  ahead->dispatched = true;
+  ahead->MoveTo(SlotStage::kComputing);
   const std::uint64_t ahead_id = ahead->id;
   EXPECT_FALSE(run.Offer(claimed, Answer{"b", Outcome(0.3)}, {}).wants_answer.empty()) << "no two agree yet";
   const RunPipeline::Outcome decided = run.Offer(claimed, Answer{"c", Outcome(0.3)}, {});  // rejected
@@ -417,7 +425,7 @@ TEST(RunPipeline, AnyWindowAndAnyOrderGiveTheSequentialTransitions) {
         std::vector<Record> records;
         std::vector<Item> in_flight;
         std::map<std::uint64_t, int> confirmations;  // per id: confirming workers w1, w2, ... so far
-        int lies = 0;
+        int lies = 0, inconsistent = 0;
         auto record = [&](const RunPipeline::Applied& a, const RunState&) {
           records.push_back({a.pending.ordinal, a.result.fitness, a.transition.adopted.has_value(),
                              a.transition.success.has_value(), a.transition.scaffold.size()});
@@ -427,13 +435,17 @@ TEST(RunPipeline, AnyWindowAndAnyOrderGiveTheSequentialTransitions) {
           for (std::uint64_t wanting : outcome.wants_answer) {
             if (const RunPipeline::Slot* slot = run.Find(wanting)) in_flight.push_back({wanting, slot->pending, true});
           }
+          for (const Item& each : in_flight) {
+            if (const RunPipeline::Slot* slot = run.Find(each.id)) inconsistent += !Consistent(*slot);
+          }
+          for (const RunPipeline::Slot& voided : outcome.discarded) inconsistent += !Consistent(voided);
         };
         for (int turn = 0; turn < 200000 && !run.done(); ++turn) {
           RunPipeline::Slot* slot = run.Mandatory();
           if (slot == nullptr) slot = run.Undispatched();
           if (slot == nullptr) slot = run.Speculate(k);
           if (slot != nullptr) {
-            slot->dispatched = true;
+            slot->MoveTo(SlotStage::kComputing);
             in_flight.push_back({slot->id, slot->pending, false});
           }
           if (in_flight.empty() || (slot != nullptr && random() % 2 == 0)) continue;
@@ -457,6 +469,7 @@ TEST(RunPipeline, AnyWindowAndAnyOrderGiveTheSequentialTransitions) {
           }
         }
         ASSERT_TRUE(run.done()) << what;
+        EXPECT_EQ(inconsistent, 0) << what << ": slots whose data disagree with their stage";
         EXPECT_TRUE(records == expected) << what << ": " << FirstDifference(records, expected);
         if (k > 1) {
           EXPECT_GT(run.state().speculation.applied, 0) << what;
@@ -469,6 +482,133 @@ TEST(RunPipeline, AnyWindowAndAnyOrderGiveTheSequentialTransitions) {
       }
     }
   }
+}
+
+// The slot's lifecycle (SlotStage): each move the pipeline makes, the data consistent after each.
+
+// An answer from worker `worker`, each worker its own machine (Answer.machine "").
+Answer By(const std::string& worker, double fitness) { return Answer{worker, Outcome(fitness)}; }
+
+TEST(SlotStage, ASlotIsDispatchedReleasedDispatchedAgainAndAccepted) {
+  const CampaignConfig config = PipelineConfig(50);
+  RunPipeline run = ChildPhase(config);
+  const std::vector<std::uint64_t> ids = Fill(run, 2);
+  RunPipeline::Slot* ahead = run.Find(ids[1]);
+  ASSERT_NE(ahead, nullptr);
+  EXPECT_EQ(ahead->stage(), SlotStage::kComputing);
+  run.Release(ids[1]);
+  EXPECT_EQ(ahead->stage(), SlotStage::kWaiting);
+  EXPECT_TRUE(ahead->NeedsWorker());
+  EXPECT_EQ(run.Undispatched(), ahead);
+  ahead->MoveTo(SlotStage::kComputing);
+  EXPECT_EQ(run.Computing(), 2);
+  run.Offer(ids[1], By("w", 0.1), {});  // a rejection, ahead of its turn: accepted, not applied
+  EXPECT_EQ(ahead->stage(), SlotStage::kAccepted);
+  EXPECT_TRUE(Consistent(*ahead));
+  EXPECT_EQ(run.Computing(), 1);
+  run.Release(ids[1]);  // (a lease that ended after its answer came: nothing to do)
+  EXPECT_EQ(ahead->stage(), SlotStage::kAccepted);
+  EXPECT_EQ(run.Offer(ids[0], By("w", 0.1), {}).applied, 2) << "decided again at the head, and applied";
+  EXPECT_EQ(run.window(), 0);
+}
+
+TEST(SlotStage, AnAnswerThatNeedsAConfirmationWantsOneAndIsVerifiedByIt) {
+  const CampaignConfig config = PipelineConfig(50);
+  RunPipeline run = ChildPhase(config, VerifyPolicy::kAll);
+  const std::vector<std::uint64_t> ids = Fill(run, 2);
+  RunPipeline::Slot* ahead = run.Find(ids[1]);
+  ASSERT_NE(ahead, nullptr);
+  EXPECT_EQ(run.Offer(ids[1], By("a", 0.1), {}).wants_answer, std::vector<std::uint64_t>{ids[1]});
+  EXPECT_EQ(ahead->stage(), SlotStage::kWantsAnswer);
+  EXPECT_TRUE(run.Offer(ids[1], By("b", 0.1), {}).wants_answer.empty());
+  EXPECT_EQ(ahead->stage(), SlotStage::kVerified);
+  EXPECT_TRUE(Consistent(*ahead));
+  EXPECT_TRUE(run.Offer(ids[1], By("c", 0.1), {}).stale) << "a verified slot takes no more answers";
+  EXPECT_TRUE(run.ForgetAnswersOf("a").empty());
+  EXPECT_EQ(ahead->stage(), SlotStage::kVerified) << "a verdict stands when one of its workers is cut off";
+  EXPECT_EQ(ahead->answers.size(), 2u);
+}
+
+TEST(SlotStage, ForgettingAnAnswerAsksForAnotherOrAWorkerAgain) {
+  const CampaignConfig config = PipelineConfig(50);
+  RunPipeline run = ChildPhase(config, VerifyPolicy::kAll);
+  const std::vector<std::uint64_t> ids = Fill(run, 3);
+  ASSERT_EQ(ids.size(), 3u);
+  RunPipeline::Slot* one = run.Find(ids[1]);
+  RunPipeline::Slot* two = run.Find(ids[2]);
+  run.Offer(ids[1], By("liar", 0.2), {});                 // wants a confirmation
+  run.Offer(ids[2], By("liar", 0.2), {});
+  run.Offer(ids[2], By("b", 0.1), {});                    // disputed: wants a third answer
+  ASSERT_EQ(two->stage(), SlotStage::kWantsAnswer);
+  EXPECT_EQ(run.ForgetAnswersOf("liar"), std::vector<std::uint64_t>{ids[2]});
+  EXPECT_EQ(one->stage(), SlotStage::kWaiting) << "no answer left: a worker again";
+  EXPECT_TRUE(one->NeedsWorker());
+  EXPECT_EQ(two->stage(), SlotStage::kWantsAnswer) << "b's answer left: one more, from another worker";
+  EXPECT_EQ(two->answers.size(), 1u);
+  EXPECT_TRUE(Consistent(*one));
+  EXPECT_TRUE(Consistent(*two));
+}
+
+TEST(SlotStage, AWorkerContradictingItselfLeavesTheSlotAnsweredUntilItIsForgotten) {
+  const CampaignConfig config = PipelineConfig(50);
+  RunPipeline run = ChildPhase(config, VerifyPolicy::kAll);
+  const std::vector<std::uint64_t> ids = Fill(run, 2);
+  RunPipeline::Slot* ahead = run.Find(ids[1]);
+  run.Offer(ids[1], By("a", 0.1), {});
+  const RunPipeline::Outcome outcome = run.Offer(ids[1], By("a", 0.2), {});
+  ASSERT_EQ(outcome.verified.size(), 1u);
+  EXPECT_EQ(outcome.verified[0].verdict.disagreeing, std::vector<std::string>{"a"});
+  EXPECT_TRUE(outcome.wants_answer.empty()) << "nothing is asked before the culprit is cut off";
+  EXPECT_EQ(ahead->stage(), SlotStage::kAnswered);
+  EXPECT_TRUE(run.ForgetAnswersOf("a").empty());
+  EXPECT_EQ(ahead->stage(), SlotStage::kWaiting);
+}
+
+TEST(SlotStage, AnswersThatNeverAgreeSetTheSlotAsideAndItStaysAside) {
+  const CampaignConfig config = PipelineConfig(50);
+  RunPipeline run = ChildPhase(config, VerifyPolicy::kAll);
+  const std::vector<std::uint64_t> ids = Fill(run, 1);
+  ASSERT_EQ(ids.size(), 1u);
+  RunPipeline::Slot* head = run.Find(ids[0]);
+  for (const char* worker : {"a", "b", "c"}) run.Offer(ids[0], By(worker, 0.1 * (1 + (*worker - 'a'))), {});
+  EXPECT_EQ(head->stage(), SlotStage::kWantsAnswer);
+  EXPECT_EQ(run.Offer(ids[0], By("d", 0.4), {}).set_aside, ids[0]);
+  EXPECT_EQ(head->stage(), SlotStage::kSetAside);
+  const RunPipeline::Outcome late = run.Offer(ids[0], By("e", 0.1), {});
+  EXPECT_FALSE(late.stale);
+  EXPECT_EQ(late.applied, 0);
+  EXPECT_EQ(head->stage(), SlotStage::kSetAside) << "an answer for a set-aside slot is kept; it stays aside";
+  EXPECT_EQ(head->answers.size(), 5u);
+  EXPECT_EQ(run.ForgetAnswersOf("d"), std::vector<std::uint64_t>{ids[0]});
+  EXPECT_EQ(head->stage(), SlotStage::kWantsAnswer) << "the master asks again once an answer is forgotten";
+  EXPECT_TRUE(Consistent(*head));
+}
+
+TEST(SlotMoveAllowed, PermitsExactlyTheLifecyclesMoves) {
+  using S = SlotStage;
+  const std::set<std::pair<S, S>> lifecycle = {
+      {S::kWaiting, S::kComputing},      {S::kComputing, S::kWaiting},      {S::kWaiting, S::kAnswered},
+      {S::kComputing, S::kAnswered},     {S::kAnswered, S::kAnswered},      {S::kWantsAnswer, S::kAnswered},
+      {S::kAccepted, S::kAnswered},      {S::kAnswered, S::kAccepted},      {S::kAnswered, S::kVerified},
+      {S::kAnswered, S::kWantsAnswer},   {S::kAnswered, S::kSetAside},      {S::kWantsAnswer, S::kWantsAnswer},
+      {S::kSetAside, S::kWantsAnswer},   {S::kAccepted, S::kWantsAnswer},   {S::kAnswered, S::kWaiting},
+      {S::kWantsAnswer, S::kWaiting},    {S::kSetAside, S::kWaiting},       {S::kAccepted, S::kWaiting},
+  };
+  const std::vector<S> all = {S::kWaiting,  S::kComputing, S::kAnswered, S::kWantsAnswer,
+                              S::kSetAside, S::kAccepted,  S::kVerified};
+  for (S from : all) {
+    for (S to : all) {
+      EXPECT_EQ(SlotMoveAllowed(from, to), lifecycle.count({from, to}) > 0)
+          << SlotStageName(from) << " -> " << SlotStageName(to);
+    }
+    EXPECT_FALSE(SlotMoveAllowed(S::kVerified, from)) << "a verdict is final: " << SlotStageName(from);
+  }
+}
+
+TEST(SlotStageDeathTest, DispatchingASlotTwiceIsABugThatStopsTheProcess) {
+  RunPipeline::Slot slot;
+  slot.MoveTo(SlotStage::kComputing);
+  EXPECT_DEATH(slot.MoveTo(SlotStage::kComputing), "moved from computing to computing");
 }
 
 }  // namespace

@@ -204,7 +204,7 @@ TEST(RunPipelineVerification, TheInitialParentWaitsForASecondAnswer) {
   RunPipeline::Slot* initial = run.Mandatory();
   ASSERT_NE(initial, nullptr);
   const std::uint64_t id = initial->id;
-  initial->dispatched = true;
+  initial->MoveTo(SlotStage::kComputing);
   RunPipeline::Outcome first = run.Offer(id, {"a", Outcome(0.5)}, {});
   EXPECT_EQ(first.applied, 0);
   EXPECT_EQ(first.wants_answer, (std::vector<std::uint64_t>{id}));
@@ -290,7 +290,7 @@ TEST(RunPipelineVerification, ALiarAmongHonestWorkersChangesNothing) {
       RunPipeline::Slot* slot = run.Mandatory();
       ASSERT_NE(slot, nullptr) << "the head is always answered to a decision before the next";
       const std::uint64_t id = slot->id;
-      slot->dispatched = true;
+      slot->MoveTo(SlotStage::kComputing);
       const std::string first = workers[turn++ % workers.size()];
       RunPipeline::Outcome outcome = run.Offer(id, {first, answer_of(first, slot->pending)}, record);
       // More answers while the slot wants them, each from a worker that has not answered it.
