@@ -30,7 +30,8 @@ Admission CheckHello(const wire::Hello& hello, const std::string& key, const std
         "numerics fingerprint " + (hello.numerics_fingerprint().empty() ? "(none)" : hello.numerics_fingerprint()) +
             " differs from the campaign's " + numerics + ": this machine (" + CpuOf(hello) +
             ") computes other bits than the campaign was created with. Run `chainlab worker --check` there: a "
-            "chainlab of the same build and Debian libraries prints " + numerics +
+            "chainlab of the same build and Debian libraries prints " +
+            numerics +
             " (is CHAINLAB_NATIVE_LIBM set, or GLIBC_TUNABLES dropped, or another libode or libm installed?); "
             "README, \"Determinism\"");
   }

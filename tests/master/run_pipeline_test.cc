@@ -536,9 +536,9 @@ TEST(SlotStage, ForgettingAnAnswerAsksForAnotherOrAWorkerAgain) {
   ASSERT_EQ(ids.size(), 3u);
   RunPipeline::Slot* one = run.Find(ids[1]);
   RunPipeline::Slot* two = run.Find(ids[2]);
-  run.Offer(ids[1], By("liar", 0.2), {});                 // wants a confirmation
+  run.Offer(ids[1], By("liar", 0.2), {});  // wants a confirmation
   run.Offer(ids[2], By("liar", 0.2), {});
-  run.Offer(ids[2], By("b", 0.1), {});                    // disputed: wants a third answer
+  run.Offer(ids[2], By("b", 0.1), {});  // disputed: wants a third answer
   ASSERT_EQ(two->stage(), SlotStage::kWantsAnswer);
   EXPECT_EQ(run.ForgetAnswersOf("liar"), std::vector<std::uint64_t>{ids[2]});
   EXPECT_EQ(one->stage(), SlotStage::kWaiting) << "no answer left: a worker again";
@@ -587,12 +587,12 @@ TEST(SlotStage, AnswersThatNeverAgreeSetTheSlotAsideAndItStaysAside) {
 TEST(SlotMoveAllowed, PermitsExactlyTheLifecyclesMoves) {
   using S = SlotStage;
   const std::set<std::pair<S, S>> lifecycle = {
-      {S::kWaiting, S::kComputing},      {S::kComputing, S::kWaiting},      {S::kWaiting, S::kAnswered},
-      {S::kComputing, S::kAnswered},     {S::kAnswered, S::kAnswered},      {S::kWantsAnswer, S::kAnswered},
-      {S::kAccepted, S::kAnswered},      {S::kAnswered, S::kAccepted},      {S::kAnswered, S::kVerified},
-      {S::kAnswered, S::kWantsAnswer},   {S::kAnswered, S::kSetAside},      {S::kWantsAnswer, S::kWantsAnswer},
-      {S::kSetAside, S::kWantsAnswer},   {S::kAccepted, S::kWantsAnswer},   {S::kAnswered, S::kWaiting},
-      {S::kWantsAnswer, S::kWaiting},    {S::kSetAside, S::kWaiting},       {S::kAccepted, S::kWaiting},
+      {S::kWaiting, S::kComputing},    {S::kComputing, S::kWaiting},    {S::kWaiting, S::kAnswered},
+      {S::kComputing, S::kAnswered},   {S::kAnswered, S::kAnswered},    {S::kWantsAnswer, S::kAnswered},
+      {S::kAccepted, S::kAnswered},    {S::kAnswered, S::kAccepted},    {S::kAnswered, S::kVerified},
+      {S::kAnswered, S::kWantsAnswer}, {S::kAnswered, S::kSetAside},    {S::kWantsAnswer, S::kWantsAnswer},
+      {S::kSetAside, S::kWantsAnswer}, {S::kAccepted, S::kWantsAnswer}, {S::kAnswered, S::kWaiting},
+      {S::kWantsAnswer, S::kWaiting},  {S::kSetAside, S::kWaiting},     {S::kAccepted, S::kWaiting},
   };
   const std::vector<S> all = {S::kWaiting,  S::kComputing, S::kAnswered, S::kWantsAnswer,
                               S::kSetAside, S::kAccepted,  S::kVerified};
