@@ -5,6 +5,7 @@
 # neither includes worker/ nor links ODE (checked below and by tests/architecture_test.sh).
 add_library(chainlab_master STATIC
   cpu_bound.cc
+  lease_book.cc
   progress.cc
   run_pipeline.cc
   run_queue.cc

@@ -101,17 +101,12 @@ void Scheduler::PurgeWorkers(Clock::time_point now) {
 }
 
 void Scheduler::ExpireLeases(Clock::time_point now) {
-  for (auto it = leases_.begin(); it != leases_.end();) {
-    if (now >= it->second.deadline) {
-      spdlog::warn("lease of evaluation {:#x} (run {}) expired; requeued", it->first, it->second.run_id);
-      auto expired = it++;
-      Unlease(expired);
-    } else {
-      ++it;
-    }
+  const std::vector<LeaseBook::Lease> expired = book_.Expire(now);
+  for (const LeaseBook::Lease& lease : expired) {
+    spdlog::warn("lease of evaluation {:#x} (run {}) expired; requeued", lease.id, lease.run_id);
   }
-  std::erase_if(voided_, [&](const auto& entry) { return now >= entry.second.forget_at; });
-  std::erase_if(former_, [&](const auto& entry) { return now >= entry.second.forget_at; });
+  GiveBack(expired);
+  book_.ForgetOld(now);
 }
 
 void Scheduler::FlushCounts(Worker& worker) {

@@ -1,5 +1,5 @@
 // The scheduler (scheduler_impl.h): what goes to which worker: confirmations first, then the run queue (mandatory, then
-// speculative).
+// speculative); each item given is a lease in the book (master/lease_book.h).
 #include "master/scheduler_impl.h"
 
 namespace chainlab::scheduling {
@@ -25,7 +25,7 @@ Clock::time_point Scheduler::LeaseDeadline(const RunPipeline::Slot& slot) const 
   return Clock::now() + FromSeconds(options_.lease_base_seconds + options_.lease_per_step_seconds * slot.pending.steps);
 }
 
-void Scheduler::DispatchReplicas(int prefetch, std::map<std::string, wire::Envelope>& requests) {
+void Scheduler::DispatchConfirmations(int prefetch, std::map<std::string, wire::Envelope>& requests) {
   // The machines in an undecided dispute with another (or in an evaluation set aside) may not
   // confirm themselves meanwhile.
   std::set<std::string> disputed_machines;
@@ -36,13 +36,11 @@ void Scheduler::DispatchReplicas(int prefetch, std::map<std::string, wire::Envel
     for (const Answer& a : slot->answers) machines.insert(a.machine);
     if (machines.size() >= 2 && Disputed(slot->answers)) disputed_machines.insert(machines.begin(), machines.end());
   };
-  for (const auto& [run_id, id] : wanted_) note_disputed(run_id, id);
+  for (const auto& [run_id, id] : book_.wanted()) note_disputed(run_id, id);
   for (const auto& [id, wait] : waits_) note_disputed(wait.run_id, id);
   pool_.SetDisputedMachines(std::move(disputed_machines));
-  std::deque<std::pair<int, std::uint64_t>> waiting;
-  while (!wanted_.empty()) {
-    const auto [run_id, id] = wanted_.front();
-    wanted_.pop_front();
+  // Each wanted entry is taken out of the book; those still waiting for a worker go back in line.
+  for (const auto& [run_id, id] : book_.TakeWanted()) {
     const RunPipeline::Slot* slot = queue_.run(run_id).Find(id);
     if (slot == nullptr || slot->result || !slot->wants_answer) {  // voided or decided since (or set aside)
       if (slot == nullptr || !slot->set_aside) waits_.erase(id);
@@ -51,29 +49,25 @@ void Scheduler::DispatchReplicas(int prefetch, std::map<std::string, wire::Envel
     // Who answered it, and who holds it now: the next answer must come from someone else.
     std::vector<Answer> answered = slot->answers;
     const bool disputed = Disputed(slot->answers);
-    bool outstanding = false;
-    auto [begin, end] = leases_.equal_range(id);
-    for (auto it = begin; it != end; ++it) {
-      outstanding = outstanding || it->second.replica;
-      if (Worker* w = pool_.Find(it->second.worker)) answered.push_back(SourceOf(*w));
+    for (const std::string& holder : book_.Holders(id)) {
+      if (Worker* w = pool_.Find(holder)) answered.push_back(SourceOf(*w));
     }
-    if (outstanding) continue;  // one more answer is on its way already
+    if (book_.ConfirmationLeased(id)) continue;  // one more answer is on its way already
     bool lone = false;
-    Worker* verifier = pool_.ChooseVerifier(answered, disputed, confirm_rules_, prefetch, &lone);
-    if (verifier == nullptr) {
-      waiting.push_back({run_id, id});
-      if (!pool_.CanVerify(answered, disputed, confirm_rules_)) NoteWait(run_id, id, *slot);
+    Worker* confirmer = pool_.ChooseConfirmer(answered, disputed, confirm_rules_, book_, prefetch, &lone);
+    if (confirmer == nullptr) {
+      book_.WantConfirmation(run_id, id);
+      if (!pool_.CanConfirm(answered, disputed, confirm_rules_)) NoteWait(run_id, id, *slot);
       else waits_.erase(id);  // an eligible worker is busy: a queue, not a wait
       continue;
     }
     waits_.erase(id);
-    wire::EvaluationRequest* request = requests[verifier->identity].mutable_request();
+    wire::EvaluationRequest* request = requests[confirmer->identity].mutable_request();
     // A confirmation holds its run up: the worker evaluates it before the items it holds ahead.
     AddItem(request, run_id, *slot, /*speculative=*/false);
-    leases_.emplace(id, Lease{run_id, verifier->identity, LeaseDeadline(*slot), /*replica=*/true, lone});
-    ++verifier->in_flight;
+    book_.Dispatch(id, run_id, confirmer->identity, confirmer->record.worker_id, LeaseDeadline(*slot),
+                   LeaseBook::Kind::kConfirmation, lone);
   }
-  wanted_ = std::move(waiting);
 }
 
 void Scheduler::NoteWait(int run_id, std::uint64_t id, const RunPipeline::Slot& slot) {
@@ -127,11 +121,11 @@ void Scheduler::Dispatch() {
   const int limit = SpeculationLimit(slots * (1 + prefetch));
   limit_ = limit;
   std::map<std::string, wire::Envelope> requests;
-  if (!wanted_.empty()) DispatchReplicas(prefetch, requests);
+  if (!book_.wanted().empty()) DispatchConfirmations(prefetch, requests);
   bool exhausted = false;
   for (auto& [identity, worker] : pool_.connected()) {
     wire::EvaluationRequest* request = requests[identity].mutable_request();
-    const int room = std::min(worker.slots() * (1 + prefetch) - worker.in_flight, options_.max_batch);
+    const int room = std::min(worker.slots() * (1 + prefetch) - book_.InFlight(identity), options_.max_batch);
     for (int added = 0; added < room && !exhausted; ++added) {
       std::optional<RunQueue::Item> item = queue_.Next(limit);
       if (!item) {
@@ -139,8 +133,8 @@ void Scheduler::Dispatch() {
         break;
       }
       AddItem(request, item->run_id, *item->slot, item->slot->speculative);
-      leases_.emplace(item->slot->id, Lease{item->run_id, identity, LeaseDeadline(*item->slot)});
-      ++worker.in_flight;
+      book_.Dispatch(item->slot->id, item->run_id, identity, worker.record.worker_id, LeaseDeadline(*item->slot),
+                     LeaseBook::Kind::kFirst);
     }
   }
   for (auto& [identity, envelope] : requests) {

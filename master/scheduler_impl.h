@@ -1,7 +1,17 @@
 // The scheduler's parts, for the files that define them (not a public interface: master/scheduler.h
 // is). One class, one poll loop (scheduler.cc: the loop, its timers and records), and its work split
-// by concern: scheduler_messages.cc (set-up, the socket, hello), scheduler_results.cc (leases,
-// results, verification, cutting workers off), scheduler_dispatch.cc (what goes to which worker).
+// by concern: scheduler_messages.cc (set-up, the socket, hello), scheduler_results.cc (results,
+// verification, cutting workers off), scheduler_dispatch.cc (what goes to which worker).
+//
+// Where every lease lives: in `book_` (master/lease_book.h), and nowhere else. An evaluation given
+// to a worker is a lease there (Dispatch, DispatchConfirmations) until its answer comes
+// (HandleResult: AnswerReceived), its result is refused (Refuse: Release), it expires (ExpireLeases:
+// Expire), its worker goes (DropWorker: WorkerGone) or a verdict voids it (HandleResult: Void, then
+// SendCancels). A lease that ends unanswered leaves its holder a former holder for a while (a late
+// answer is not a lie), and gives its evaluation back: a first answer to the run queue (GiveBack:
+// RunQueue::Release), a confirmation to the book's wanted line. The book also holds what each worker
+// has in flight, the evaluations voided lately and the cancels owed. The run pipelines (queue_) hold
+// the answers and what is decided; the pool (pool_) who is connected.
 #pragma once
 
 #include <zmq.h>
@@ -25,6 +35,7 @@
 #include "common/result_rules.h"
 #include "common/clock.h"
 #include "master/cpu_bound.h"
+#include "master/lease_book.h"
 #include "master/progress.h"
 #include "master/run_queue.h"
 #include "master/scheduler.h"
@@ -48,8 +59,6 @@ inline Clock::duration FromSeconds(double s) {
 // often. The allow-list file is looked at this often too.
 inline constexpr double kRecordSeconds = 5.0;
 inline constexpr double kAllowListPollSeconds = 2.0;
-// How long a lost lease's former holder may still answer it without being taken for a liar.
-inline constexpr double kFormerHolderSeconds = 600.0;
 
 inline std::string Hex(const std::string& bytes) {
   static const char* digits = "0123456789abcdef";
@@ -61,15 +70,6 @@ inline std::string Hex(const std::string& bytes) {
   return out;
 }
 
-// An evaluation handed to a worker: its first answer, or one more for verification (`replica`).
-struct Lease {
-  int run_id;
-  std::string worker;  // identity
-  Clock::time_point deadline;
-  bool replica = false;
-  bool lone = false;  // a replica asked of the machine that answered already (no other connected)
-};
-
 // An evaluation that no connected worker can confirm (see Scheduler::Waiting).
 struct Wait {
   int run_id;
@@ -79,19 +79,6 @@ struct Wait {
 
 // "10:42:03", local time, from Unix seconds.
 inline std::string ClockTime(double unix_seconds) { return LocalTime(unix_seconds, "%H:%M:%S"); }
-
-// A dispatched evaluation that an earlier result voided: its late result is wasted work of its run.
-struct Voided {
-  int run_id;
-  Clock::time_point forget_at;
-};
-
-// Workers that held a lease of an evaluation before (it expired, they left): their late answer is
-// not a lie.
-struct Former {
-  std::vector<std::string> workers;  // worker ids
-  Clock::time_point forget_at;
-};
 
 class Scheduler {
  public:
@@ -106,7 +93,8 @@ class Scheduler {
         confirm_machines_(options.confirm_machines.value_or(config.scheduler.confirm_machines)),
         speculation_(options.speculation.value_or(config.scheduler.speculation)),
         queue_(config, verify_, std::move(runs)),
-        socket_(context_, zmq::socket_type::router) {
+        socket_(context_, zmq::socket_type::router),
+        book_(FromSeconds(options.lease_base_seconds), FromSeconds(kFormerHolderSeconds)) {
     for (int v = 0; v < config.variant_count(); ++v) {
       wire_rules_.push_back(RulesToWire(queue_.variant_config(v).rules));
       wire_models_.push_back(ModelToWire(queue_.variant_config(v).model));
@@ -177,15 +165,11 @@ class Scheduler {
                       std::size_t size);
 
   // ---------------------------------------------------------------------------------------------
-  // Leases
+  // Leases (the book's transitions are master/lease_book.h's)
 
-  using LeaseMap = std::unordered_multimap<std::uint64_t, Lease>;
-
-  LeaseMap::iterator FindLease(std::uint64_t id, const std::string& identity);
-
-  // Ends a lease that will not be answered: the evaluation is dispatched again (its first answer
-  // through the run queue, a replica through the wanted list), and the holder may still answer late.
-  void Unlease(LeaseMap::iterator lease);
+  // Leases that ended unanswered (the book has put confirmations back in its wanted line): each
+  // first answer goes back to its run (RunQueue::Release), to be dispatched again.
+  void GiveBack(const std::vector<LeaseBook::Lease>& ended);
 
   // Returns the worker's leases to the queue and forgets it.
   void DropWorker(const std::string& identity, const std::string& why);
@@ -202,16 +186,17 @@ class Scheduler {
   // ---------------------------------------------------------------------------------------------
   // Results
 
-  // A result that broke a rule: refused, its evaluation dispatched again, and counted against the
-  // worker (perhaps cutting it off).
-  void Refuse(const std::string& identity, LeaseMap::iterator lease, const ResultViolation& violation,
-              std::uint64_t id);
+  // A result that broke a rule: refused, its evaluation (if `held`: leased to this worker) dispatched
+  // again, and counted against the worker (perhaps cutting it off).
+  void Refuse(const std::string& identity, bool held, const ResultViolation& violation, std::uint64_t id);
 
   void HandleResult(const std::string& identity, const wire::EvaluationResult& wire_result);
 
-  // A result for an evaluation not leased to this worker: voided work (counted as waste), a late
-  // answer of a former holder (ignored), or one it was never given (refused: not_leased).
-  void HandleUnleased(const std::string& identity, const wire::EvaluationResult& wire_result);
+  // A result for an evaluation not leased to this worker (`standing`, as the book says): voided work
+  // (counted as waste), a late answer of a former holder (ignored), or one it was never given
+  // (refused: not_leased).
+  void HandleUnleased(const std::string& identity, const wire::EvaluationResult& wire_result,
+                      LeaseBook::Standing standing);
 
   // A verdict: the agreeing workers are counted confirmed (or self-confirmed); each disagreeing
   // one (outvoted, or contradicting itself) is recorded and cut off, and its answers forgotten.
@@ -229,10 +214,7 @@ class Scheduler {
   // The connected worker with this worker id, or nullptr.
   Worker* ConnectedById(const std::string& worker_id);
 
-  // Evaluation `id` (voided) is no longer needed: every lease of it ends now and its holders are
-  // asked to drop it (SendCancels); a result that comes anyway is counted as waste.
-  void CancelAll(int run_id, std::uint64_t id);
-
+  // Tells each worker the ids the book says it must cancel (evaluations voided: LeaseBook::Void).
   void SendCancels();
 
   // ---------------------------------------------------------------------------------------------
@@ -247,9 +229,10 @@ class Scheduler {
 
   Clock::time_point LeaseDeadline(const RunPipeline::Slot& slot) const;
 
-  // The answers verification asks for, each from a worker other than those that answered (the most
-  // different one with room); one that no connected worker can give waits for one that can.
-  void DispatchReplicas(int prefetch, std::map<std::string, wire::Envelope>& requests);
+  // The confirmations the book's wanted line asks for, each from a worker other than those that
+  // answered (the most different one with room); one that no connected worker can give waits for one
+  // that can (back in line).
+  void DispatchConfirmations(int prefetch, std::map<std::string, wire::Envelope>& requests);
 
   void Dispatch();
 
@@ -302,11 +285,9 @@ class Scheduler {
   RepeatLimiter cut_off_log_{kHandshakeReportInterval};
   RepeatLimiter door_log_{kHandshakeReportInterval};
   WorkerPool pool_;
-  LeaseMap leases_;                                            // evaluation id -> its leases
-  std::deque<std::pair<int, std::uint64_t>> wanted_;           // (run, evaluation) wanting one more answer
-  std::unordered_map<std::uint64_t, Voided> voided_;           // cancelled evaluation id -> its run
-  std::unordered_map<std::uint64_t, Former> former_;           // evaluation id -> workers that held it
-  std::map<std::string, std::vector<std::uint64_t>> cancels_;  // worker identity -> ids to cancel
+  // Every lease, what each worker has in flight, voided evaluations, former holders, cancels owed,
+  // the confirmations wanted (see the top of this file).
+  LeaseBook book_;
   std::map<std::string, WorkerCounts> departed_counts_;        // worker id -> counts, for workers gone
   std::map<std::uint64_t, Wait> waits_;                        // evaluation id -> what it waits for
   double no_workers_since_ = 0;                                // Unix seconds; when the pool last became empty

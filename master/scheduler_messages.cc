@@ -293,6 +293,7 @@ void Scheduler::HandleHello(const std::string& identity, const wire::Hello& hell
                       hello.cpu(),
                       peer};
   const bool joined = pool_.Join(identity, record, Clock::now());
+  book_.RenameHolder(identity, record.worker_id);
   store_.RecordWorker(record);
   if (joined) {
     spdlog::info("worker {} joined ({} slot{}), {} connected", hello.worker_id(), hello.capacity(),

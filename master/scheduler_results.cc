@@ -1,48 +1,24 @@
-// The scheduler (scheduler_impl.h): leases, results (the rules, verification, the run pipelines), cutting workers off,
-// cancelling voided work.
+// The scheduler (scheduler_impl.h): results (the rules, verification, the run pipelines) and the leases they end
+// (master/lease_book.h), cutting workers off, cancelling voided work.
 #include "master/scheduler_impl.h"
 
 #include "common/net_address.h"
 
 namespace chainlab::scheduling {
 
-Scheduler::LeaseMap::iterator Scheduler::FindLease(std::uint64_t id, const std::string& identity) {
-  auto [begin, end] = leases_.equal_range(id);
-  for (auto it = begin; it != end; ++it) {
-    if (it->second.worker == identity) return it;
+void Scheduler::GiveBack(const std::vector<LeaseBook::Lease>& ended) {
+  for (const LeaseBook::Lease& lease : ended) {
+    if (lease.kind == LeaseBook::Kind::kFirst) queue_.Release(lease.run_id, lease.id);
   }
-  return leases_.end();
-}
-
-void Scheduler::Unlease(LeaseMap::iterator lease) {
-  const std::uint64_t id = lease->first;
-  Worker* w = pool_.Find(lease->second.worker);
-  if (w != nullptr) {
-    --w->in_flight;
-    Former& former = former_[id];
-    former.workers.push_back(w->record.worker_id);
-    former.forget_at = Clock::now() + FromSeconds(kFormerHolderSeconds);
-  }
-  if (lease->second.replica) wanted_.push_front({lease->second.run_id, id});
-  else queue_.Release(lease->second.run_id, id);
-  leases_.erase(lease);
 }
 
 void Scheduler::DropWorker(const std::string& identity, const std::string& why) {
   Worker* worker = pool_.Find(identity);
   if (worker == nullptr) return;
-  int requeued = 0;
-  for (auto lease = leases_.begin(); lease != leases_.end();) {
-    if (lease->second.worker == identity) {
-      auto gone = lease++;
-      Unlease(gone);
-      ++requeued;
-    } else {
-      ++lease;
-    }
-  }
+  const std::vector<LeaseBook::Lease> ended = book_.WorkerGone(identity, Clock::now());
+  GiveBack(ended);
   FlushCounts(*worker);
-  spdlog::info("worker {} {}: {} evaluation(s) back in the queue", worker->record.worker_id, why, requeued);
+  spdlog::info("worker {} {}: {} evaluation(s) back in the queue", worker->record.worker_id, why, ended.size());
   pool_.Remove(identity);
 }
 
@@ -67,19 +43,18 @@ void Scheduler::CutOff(const Answer& culprit, const std::string& reason) {
     Reject(each, wire::REJECT_CUT_OFF, "cut off: " + why, true);
     store_.RecordCutOff(worker_id, why);
     pool_.MarkCutOff(*w);
-    for (const auto& wanting : queue_.ForgetAnswersOf(worker_id)) wanted_.push_back(wanting);
+    for (const auto& [run_id, id] : queue_.ForgetAnswersOf(worker_id)) book_.WantConfirmation(run_id, id);
     DropWorker(each, "cut off");
     ++cut_off_;
   }
   if (!connected) {  // gone already: recorded, refused if it comes back, and its answers forgotten
     store_.RecordCutOff(culprit.worker, reason);
     pool_.MarkCutOff(culprit.worker, culprit.key, culprit.machine);
-    for (const auto& wanting : queue_.ForgetAnswersOf(culprit.worker)) wanted_.push_back(wanting);
+    for (const auto& [run_id, id] : queue_.ForgetAnswersOf(culprit.worker)) book_.WantConfirmation(run_id, id);
   }
 }
 
-void Scheduler::Refuse(const std::string& identity, LeaseMap::iterator lease, const ResultViolation& violation,
-                       std::uint64_t id) {
+void Scheduler::Refuse(const std::string& identity, bool held, const ResultViolation& violation, std::uint64_t id) {
   Worker* worker = pool_.Find(identity);
   spdlog::debug("worker {} sent an invalid result for evaluation {:#x}: {}: {}", worker->record.worker_id, id,
                 ResultRuleName(violation.rule), violation.detail);
@@ -89,7 +64,7 @@ void Scheduler::Refuse(const std::string& identity, LeaseMap::iterator lease, co
   }
   Reject(identity, wire::REJECT_INVALID_RESULT,
          "invalid result: " + std::string(ResultRuleName(violation.rule)) + ": " + violation.detail, false);
-  if (lease != leases_.end()) Unlease(lease);
+  if (held) GiveBack({book_.Release(id, identity, Clock::now())});
   ++worker->counts.rejected[static_cast<std::size_t>(violation.rule)];
   if (auto reason = worker->conduct.Invalid(violation, Seconds(Clock::now() - start_))) CutOff(identity, *reason);
 }
@@ -97,29 +72,28 @@ void Scheduler::Refuse(const std::string& identity, LeaseMap::iterator lease, co
 void Scheduler::HandleResult(const std::string& identity, const wire::EvaluationResult& wire_result) {
   Worker* worker = pool_.Find(identity);
   const std::uint64_t id = wire_result.evaluation_id();
-  auto lease = FindLease(id, identity);
-  if (lease == leases_.end()) return HandleUnleased(identity, wire_result);
-  const int run_id = lease->second.run_id;
+  const LeaseBook::Standing standing = book_.StandingOf(id, identity, worker->record.worker_id);
+  if (standing != LeaseBook::Standing::kHeld) return HandleUnleased(identity, wire_result, standing);
+  const LeaseBook::Lease lease = *book_.Held(id, identity);
+  const int run_id = lease.run_id;
   const RunPipeline::Slot* slot = queue_.run(run_id).Find(id);
   if (slot == nullptr) {  // cannot happen: a voided slot's leases end when it is voided
     spdlog::error("evaluation {:#x} of run {} is leased but not in its run's window; dropped", id, run_id);
-    --worker->in_flight;
-    leases_.erase(lease);
+    book_.AnswerReceived(id, identity);
     return;
   }
   if (!wire_result.error().empty()) {
-    return Refuse(identity, lease, {ResultRule::kRefused, "refused the item: " + wire_result.error()}, id);
+    return Refuse(identity, true, {ResultRule::kRefused, "refused the item: " + wire_result.error()}, id);
   }
   const EvaluationResult result = FromWire(wire_result);
   const CampaignConfig& variant = queue_.variant_config(queue_.run(run_id).state().variant);
   if (auto violation = CheckResult(result, slot->pending.steps, variant.model)) {
-    return Refuse(identity, lease, *violation, id);
+    return Refuse(identity, true, *violation, id);
   }
   worker->conduct.Valid();
   ++worker->counts.accepted;
-  --worker->in_flight;
-  const Answer answer = AnswerOf(*worker, result, lease->second.lone);
-  leases_.erase(lease);
+  book_.AnswerReceived(id, identity);
+  const Answer answer = AnswerOf(*worker, result, lease.lone);
   const RunPipeline::Outcome outcome = queue_.Offer(
       run_id, id, answer,
       [&](const RunPipeline::Applied& a, const RunState& after) {
@@ -139,10 +113,10 @@ void Scheduler::HandleResult(const std::string& identity, const wire::Evaluation
   if (outcome.stale) return;
   for (const RunPipeline::Slot& voided : outcome.discarded) {
     ++speculative_wasted_;
-    CancelAll(run_id, voided.id);
+    book_.Void(run_id, voided.id, Clock::now());
   }
   if (!outcome.discarded.empty()) store_.RecordRunState(queue_.run(run_id).state());
-  for (std::uint64_t wanting : outcome.wants_answer) wanted_.push_back({run_id, wanting});
+  for (std::uint64_t wanting : outcome.wants_answer) book_.WantConfirmation(run_id, wanting);
   for (const RunPipeline::Verified& v : outcome.verified) Verified(run_id, v);
   if (outcome.set_aside) SetAside(run_id, *outcome.set_aside);
   SendCancels();
@@ -156,27 +130,27 @@ Answer Scheduler::AnswerOf(const Worker& worker, const EvaluationResult& result,
   return answer;
 }
 
-void Scheduler::HandleUnleased(const std::string& identity, const wire::EvaluationResult& wire_result) {
-  Worker* worker = pool_.Find(identity);
+void Scheduler::HandleUnleased(const std::string& identity, const wire::EvaluationResult& wire_result,
+                               LeaseBook::Standing standing) {
   const std::uint64_t id = wire_result.evaluation_id();
-  if (auto voided = voided_.find(id); voided != voided_.end()) {
-    if (wire_result.error().empty()) {
-      RunPipeline& run = queue_.run(voided->second.run_id);
-      EvaluationResult wasted = FromWire(wire_result);
-      wasted.cpu_seconds = cpu_bound_.Clamp(wasted.cpu_seconds, wasted.steps_simulated);
-      run.RecordWaste(wasted);
-      store_.RecordRunState(run.state());
-    }
-    return;
-  }
-  if (auto former = former_.find(id); former != former_.end()) {
-    const auto& ids = former->second.workers;
-    if (std::find(ids.begin(), ids.end(), worker->record.worker_id) != ids.end()) return;  // a late answer
+  switch (standing) {
+    case LeaseBook::Standing::kHeld: return;  // (HandleResult's)
+    case LeaseBook::Standing::kVoided:
+      if (wire_result.error().empty()) {
+        RunPipeline& run = queue_.run(book_.VoidedRun(id));
+        EvaluationResult wasted = FromWire(wire_result);
+        wasted.cpu_seconds = cpu_bound_.Clamp(wasted.cpu_seconds, wasted.steps_simulated);
+        run.RecordWaste(wasted);
+        store_.RecordRunState(run.state());
+      }
+      return;
+    case LeaseBook::Standing::kFormerlyHeld: return;  // a late answer
+    case LeaseBook::Standing::kNeverGiven: break;
   }
   char what[96];
   std::snprintf(what, sizeof what, "a result for evaluation %#llx, which it was not given",
                 static_cast<unsigned long long>(id));
-  Refuse(identity, leases_.end(), {ResultRule::kNotLeased, what}, id);
+  Refuse(identity, false, {ResultRule::kNotLeased, what}, id);
 }
 
 void Scheduler::Verified(int run_id, const RunPipeline::Verified& v) {
@@ -260,24 +234,12 @@ WorkerCounts& Scheduler::CountFor(const std::string& worker_id) {
   return w ? w->counts : departed_counts_[worker_id];
 }
 
-void Scheduler::CancelAll(int run_id, std::uint64_t id) {
-  auto [begin, end] = leases_.equal_range(id);
-  for (auto it = begin; it != end; ++it) {
-    cancels_[it->second.worker].push_back(id);
-    if (Worker* w = pool_.Find(it->second.worker)) --w->in_flight;
-  }
-  if (begin != end) voided_[id] = Voided{run_id, Clock::now() + FromSeconds(options_.lease_base_seconds)};
-  leases_.erase(id);
-}
-
 void Scheduler::SendCancels() {
-  for (auto& [identity, ids] : cancels_) {
-    if (ids.empty() || pool_.Find(identity) == nullptr) continue;
+  for (const auto& [identity, ids] : book_.TakeCancels()) {
     wire::Envelope cancel;
     for (std::uint64_t id : ids) cancel.mutable_cancel()->add_evaluation_ids(id);
     SendTo(identity, cancel);
   }
-  cancels_.clear();
 }
 
 }  // namespace chainlab::scheduling

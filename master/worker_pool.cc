@@ -42,7 +42,7 @@ Answer SourceOf(const Worker& worker) {
 }
 
 const Worker* WorkerPool::Pick(const std::vector<Answer>& answered, bool disputed, const ConfirmRules& rules,
-                               int prefetch, bool need_room, bool* lone) const {
+                               const LeaseBook* leases, int prefetch, bool* lone) const {
   *lone = false;
   const bool keys_name_machines = rules.keys_name_machines;
   auto other_machine = [&](const Worker& w) {
@@ -73,7 +73,7 @@ const Worker* WorkerPool::Pick(const std::vector<Answer>& answered, bool dispute
   const Worker* best = nullptr;
   int best_score = -1;
   for (const auto& [identity, w] : connected_) {
-    if (need_room && w.in_flight > w.slots() * (1 + prefetch)) continue;
+    if (leases != nullptr && leases->InFlight(identity) > w.slots() * (1 + prefetch)) continue;
     const bool worker_answered = std::any_of(answered.begin(), answered.end(),
                                              [&](const Answer& a) { return a.worker == w.record.worker_id; });
     int score;
@@ -93,14 +93,14 @@ const Worker* WorkerPool::Pick(const std::vector<Answer>& answered, bool dispute
   return best;
 }
 
-Worker* WorkerPool::ChooseVerifier(const std::vector<Answer>& answered, bool disputed, const ConfirmRules& rules,
-                                   int prefetch, bool* lone) {
-  return const_cast<Worker*>(Pick(answered, disputed, rules, prefetch, true, lone));
+Worker* WorkerPool::ChooseConfirmer(const std::vector<Answer>& answered, bool disputed, const ConfirmRules& rules,
+                                    const LeaseBook& leases, int prefetch, bool* lone) {
+  return const_cast<Worker*>(Pick(answered, disputed, rules, &leases, prefetch, lone));
 }
 
-bool WorkerPool::CanVerify(const std::vector<Answer>& answered, bool disputed, const ConfirmRules& rules) const {
+bool WorkerPool::CanConfirm(const std::vector<Answer>& answered, bool disputed, const ConfirmRules& rules) const {
   bool lone = false;
-  return Pick(answered, disputed, rules, 0, false, &lone) != nullptr;
+  return Pick(answered, disputed, rules, nullptr, 0, &lone) != nullptr;
 }
 
 std::vector<std::string> WorkerPool::SameCulprit(const Answer& source) const {

@@ -1,5 +1,6 @@
-// The workers the scheduler knows: the connected ones (by ZeroMQ routing id), what each holds and
-// how it behaved since the last record, and the ones it cut off (docs/verification.md). A worker's
+// The workers the scheduler knows: the connected ones (by ZeroMQ routing id) and how each behaved
+// since the last record, and the ones it cut off (docs/verification.md). What each holds is in the
+// lease book (master/lease_book.h). A worker's
 // machine is the address its connection came from, not the host it names itself. No sockets
 // and no clocks of its own: the scheduler passes the time in.
 #pragma once
@@ -13,6 +14,7 @@
 #include <vector>
 
 #include "common/result_rules.h"
+#include "master/lease_book.h"
 #include "master/verification.h"
 #include "master/worker_conduct.h"
 #include "store/store.h"
@@ -25,7 +27,6 @@ struct Worker {
   WorkerRecord record;   // id, host, group, pid, capacity, null evaluator, CURVE key
   std::string machine;   // WorkerPool::MachineOf its connection's address
   Clock::time_point last_seen, last_sent;
-  int in_flight = 0;
   WorkerConduct conduct;
   WorkerCounts counts;  // since the last record (store.h)
   int slots() const { return record.capacity; }
@@ -56,7 +57,7 @@ class WorkerPool {
   int size() const { return static_cast<int>(connected_.size()); }
   int TotalSlots() const;
 
-  // The connected worker, with room for one more item, to give the next answer of an evaluation
+  // The connected worker, with room for one more item, to give a confirmation of an evaluation
   // that the workers of `answered` (Answers without results: SourceOf) answered or hold, under the
   // rules of master/verification.h:
   //   - a worker of another machine than every one of them, whenever one is connected (if all such
@@ -67,19 +68,19 @@ class WorkerPool {
   //     first, then another evaluator process; if all such are busy: nullptr), or, for an undisputed
   //     answer and only when every connected worker has answered, one that has (asked again);
   //   - a disputed answer (`disputed`: two answers differ) from two machines waits for a third one.
-  // `rules`: as for Decide. A confirmation may be queued one item beyond a worker's
-  // room (in_flight <= slots * (1 + prefetch)): the worker evaluates it before the speculative items
-  // it holds, so the run waits one evaluation at most.
-  Worker* ChooseVerifier(const std::vector<Answer>& answered, bool disputed, const ConfirmRules& rules, int prefetch,
-                         bool* lone);
+  // `rules`: as for Decide. A confirmation may be queued one item beyond a worker's room (what it
+  // holds in `leases` at most slots * (1 + prefetch)): the worker evaluates it before the
+  // speculative items it holds, so the run waits one evaluation at most.
+  Worker* ChooseConfirmer(const std::vector<Answer>& answered, bool disputed, const ConfirmRules& rules,
+                          const LeaseBook& leases, int prefetch, bool* lone);
   // The machines (MachineOfAddress) in an undecided dispute with another machine, or in an
-  // evaluation set aside: ChooseVerifier never lets one of them confirm itself (a lone machine's
+  // evaluation set aside: ChooseConfirmer never lets one of them confirm itself (a lone machine's
   // self-confirmation is for a machine nobody has contradicted). The scheduler sets it before it
   // dispatches confirmations.
   void SetDisputedMachines(std::set<std::string> machines) { disputed_machines_ = std::move(machines); }
-  // Whether any connected worker could give that answer once it has room (ChooseVerifier's choice
-  // without the room): false means the evaluation waits for a worker, or a machine, to connect.
-  bool CanVerify(const std::vector<Answer>& answered, bool disputed, const ConfirmRules& rules) const;
+  // Whether any connected worker could give that confirmation once it has room (ChooseConfirmer's
+  // choice without the room): false means the evaluation waits for a worker, or a machine, to connect.
+  bool CanConfirm(const std::vector<Answer>& answered, bool disputed, const ConfirmRules& rules) const;
 
   // The connected workers (routing ids) that are cut off with `culprit` (an Answer's worker, key and
   // machine) for the same answer: with a CURVE key every connection of that key from that machine,
@@ -100,9 +101,10 @@ class WorkerPool {
 
  private:
   std::map<std::string, Worker> connected_;  // routing id -> worker
-  // Picks ChooseVerifier's worker; with `need_room` false, any connected one (CanVerify).
-  const Worker* Pick(const std::vector<Answer>& answered, bool disputed, const ConfirmRules& rules, int prefetch,
-                     bool need_room, bool* lone) const;
+  // Picks ChooseConfirmer's worker, one with room by `leases`; with `leases` null, any connected one
+  // (CanConfirm).
+  const Worker* Pick(const std::vector<Answer>& answered, bool disputed, const ConfirmRules& rules,
+                     const LeaseBook* leases, int prefetch, bool* lone) const;
 
   std::set<std::string> own_addresses_;  // SetOwnAddresses
   std::set<std::string> cut_identities_, cut_ids_;

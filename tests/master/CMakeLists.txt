@@ -9,3 +9,4 @@ chainlab_test(verification_test SOURCES verification_test.cc LIBS chainlab_maste
 chainlab_test(progress_test SOURCES progress_test.cc LIBS chainlab_master LABELS unit)
 chainlab_test(cpu_bound_test SOURCES cpu_bound_test.cc LIBS chainlab_master LABELS unit)
 chainlab_test(worker_pool_test SOURCES worker_pool_test.cc LIBS chainlab_master LABELS unit)
+chainlab_test(lease_book_test SOURCES lease_book_test.cc LIBS chainlab_master LABELS unit)

@@ -22,43 +22,54 @@ Answer AnswerBy(const WorkerPool& pool, const std::string& identity) {
   return SourceOf(pool.connected().at(identity));
 }
 
-TEST(WorkerPoolChooseVerifier, AnotherMachineIsChosenWheneverOneIsConnected) {
+// A lease book in which nobody holds anything (every connected worker has room).
+LeaseBook NoLeases() { return LeaseBook(std::chrono::seconds(60), std::chrono::seconds(600)); }
+
+// A lease book in which `identity` holds `count` first answers (more than a 1-slot worker has room for).
+LeaseBook Holding(const std::string& identity, int count) {
+  LeaseBook book = NoLeases();
+  for (int i = 1; i <= count; ++i) book.Dispatch(i, 0, identity, identity, {}, LeaseBook::Kind::kFirst);
+  return book;
+}
+
+TEST(WorkerPoolChooseConfirmer, AnotherMachineIsChosenWheneverOneIsConnected) {
   WorkerPool pool;
   pool.Join("a", Record("a", "10.0.0.1"), {});
   pool.Join("a2", Record("a2", "10.0.0.1", "", "g"), {});
   pool.Join("b", Record("b", "10.0.0.2"), {});
   bool lone = true;
-  Worker* w = pool.ChooseVerifier({AnswerBy(pool, "a")}, false, {}, 0, &lone);
+  Worker* w = pool.ChooseConfirmer({AnswerBy(pool, "a")}, false, {}, NoLeases(), 0, &lone);
   ASSERT_NE(w, nullptr);
   EXPECT_EQ(w->identity, "b");
   EXPECT_FALSE(lone);
+  // A confirmation may go one item beyond a worker's room (it is evaluated first).
+  w = pool.ChooseConfirmer({AnswerBy(pool, "a")}, false, {}, Holding("b", 1), 0, &lone);
+  ASSERT_NE(w, nullptr);
+  EXPECT_EQ(w->identity, "b");
   // The other machine busy: the evaluation queues for it rather than asking a's neighbour.
-  pool.connected().at("b").in_flight = 5;
-  EXPECT_EQ(pool.ChooseVerifier({AnswerBy(pool, "a")}, false, {}, 0, &lone), nullptr);
-  EXPECT_TRUE(pool.CanVerify({AnswerBy(pool, "a")}, false, {}));
+  EXPECT_EQ(pool.ChooseConfirmer({AnswerBy(pool, "a")}, false, {}, Holding("b", 2), 0, &lone), nullptr);
+  EXPECT_TRUE(pool.CanConfirm({AnswerBy(pool, "a")}, false, {}));
 }
 
-TEST(WorkerPoolChooseVerifier, ALoneMachineAsksAnotherProcessThenItselfButNeverForADispute) {
+TEST(WorkerPoolChooseConfirmer, ALoneMachineAsksAnotherProcessThenItselfButNeverForADispute) {
   WorkerPool pool;
   pool.Join("a", Record("a", "127.0.0.1"), {});
   pool.Join("b", Record("b", "::1"), {});
   bool lone = false;
-  Worker* w = pool.ChooseVerifier({AnswerBy(pool, "a")}, false, {}, 0, &lone);
+  Worker* w = pool.ChooseConfirmer({AnswerBy(pool, "a")}, false, {}, NoLeases(), 0, &lone);
   ASSERT_NE(w, nullptr);
   EXPECT_EQ(w->identity, "b") << "another process of this machine first";
   EXPECT_TRUE(lone);
   // b busy: the evaluation waits for it rather than asking a again (a would confirm only itself).
-  pool.connected().at("b").in_flight = 5;
-  EXPECT_EQ(pool.ChooseVerifier({AnswerBy(pool, "a")}, false, {}, 0, &lone), nullptr);
-  pool.connected().at("b").in_flight = 0;
+  EXPECT_EQ(pool.ChooseConfirmer({AnswerBy(pool, "a")}, false, {}, Holding("b", 5), 0, &lone), nullptr);
   // Both answered and agree: nobody left but them; undisputed, one of them again.
-  EXPECT_NE(pool.ChooseVerifier({AnswerBy(pool, "a"), AnswerBy(pool, "b")}, false, {}, 0, &lone), nullptr);
+  EXPECT_NE(pool.ChooseConfirmer({AnswerBy(pool, "a"), AnswerBy(pool, "b")}, false, {}, NoLeases(), 0, &lone), nullptr);
   // Disputed between the two: a third worker is needed.
-  EXPECT_EQ(pool.ChooseVerifier({AnswerBy(pool, "a"), AnswerBy(pool, "b")}, true, {}, 0, &lone), nullptr);
-  EXPECT_FALSE(pool.CanVerify({AnswerBy(pool, "a"), AnswerBy(pool, "b")}, true, {}));
+  EXPECT_EQ(pool.ChooseConfirmer({AnswerBy(pool, "a"), AnswerBy(pool, "b")}, true, {}, NoLeases(), 0, &lone), nullptr);
+  EXPECT_FALSE(pool.CanConfirm({AnswerBy(pool, "a"), AnswerBy(pool, "b")}, true, {}));
 }
 
-TEST(WorkerPoolChooseVerifier, ADisputeBetweenTwoMachinesWaitsForAThird) {
+TEST(WorkerPoolChooseConfirmer, ADisputeBetweenTwoMachinesWaitsForAThird) {
   WorkerPool pool;
   pool.Join("liar", Record("liar", "10.0.0.9"), {});
   pool.Join("liar-2", Record("liar-2", "10.0.0.9"), {});
@@ -67,28 +78,28 @@ TEST(WorkerPoolChooseVerifier, ADisputeBetweenTwoMachinesWaitsForAThird) {
   gone.record = Record("honest", "10.0.0.1");
   Answer honest = SourceOf(gone);
   bool lone = false;
-  EXPECT_EQ(pool.ChooseVerifier({AnswerBy(pool, "liar"), honest}, true, {}, 0, &lone), nullptr)
+  EXPECT_EQ(pool.ChooseConfirmer({AnswerBy(pool, "liar"), honest}, true, {}, NoLeases(), 0, &lone), nullptr)
       << "the liar's machine decided its own dispute";
-  EXPECT_FALSE(pool.CanVerify({AnswerBy(pool, "liar"), honest}, true, {}));
+  EXPECT_FALSE(pool.CanConfirm({AnswerBy(pool, "liar"), honest}, true, {}));
   pool.Join("third", Record("third", "10.0.0.3"), {});
-  Worker* w = pool.ChooseVerifier({AnswerBy(pool, "liar"), honest}, true, {}, 0, &lone);
+  Worker* w = pool.ChooseConfirmer({AnswerBy(pool, "liar"), honest}, true, {}, NoLeases(), 0, &lone);
   ASSERT_NE(w, nullptr);
   EXPECT_EQ(w->identity, "third");
 }
 
 // The lone-liar sequence: a machine in an undecided dispute with another, once alone, does not
 // confirm its new answers itself either (it would confirm its lies while the other is away).
-TEST(WorkerPoolChooseVerifier, AMachineInADisputeDoesNotConfirmItselfWhenAlone) {
+TEST(WorkerPoolChooseConfirmer, AMachineInADisputeDoesNotConfirmItselfWhenAlone) {
   WorkerPool pool;
   pool.Join("liar", Record("liar", "10.0.0.9", "K"), {});
   pool.Join("liar-2", Record("liar-2", "10.0.0.9", "L"), {});
   bool lone = false;
-  ASSERT_NE(pool.ChooseVerifier({AnswerBy(pool, "liar")}, false, {}, 0, &lone), nullptr);
+  ASSERT_NE(pool.ChooseConfirmer({AnswerBy(pool, "liar")}, false, {}, NoLeases(), 0, &lone), nullptr);
   pool.SetDisputedMachines({"10.0.0.9"});
-  EXPECT_EQ(pool.ChooseVerifier({AnswerBy(pool, "liar")}, false, {}, 0, &lone), nullptr);
-  EXPECT_FALSE(pool.CanVerify({AnswerBy(pool, "liar")}, false, {}));
+  EXPECT_EQ(pool.ChooseConfirmer({AnswerBy(pool, "liar")}, false, {}, NoLeases(), 0, &lone), nullptr);
+  EXPECT_FALSE(pool.CanConfirm({AnswerBy(pool, "liar")}, false, {}));
   pool.Join("third", Record("third", "10.0.0.3"), {});
-  Worker* w = pool.ChooseVerifier({AnswerBy(pool, "liar")}, false, {}, 0, &lone);
+  Worker* w = pool.ChooseConfirmer({AnswerBy(pool, "liar")}, false, {}, NoLeases(), 0, &lone);
   ASSERT_NE(w, nullptr);
   EXPECT_EQ(w->identity, "third");
 }
@@ -108,18 +119,18 @@ TEST(WorkerPoolCutOff, AKeyIsCutOffFromItsMachineOnlyWithEveryConnectionOfIt) {
       << "without a key a worker is cut off alone";
 }
 
-TEST(WorkerPoolChooseVerifier, WhereTwoMachinesMustConfirmALoneMachineWaitsForAnother) {
+TEST(WorkerPoolChooseConfirmer, WhereTwoMachinesMustConfirmALoneMachineWaitsForAnother) {
   const ConfirmRules two{.keys_name_machines = false, .lone_machine_confirms = false};
   WorkerPool pool;
   pool.Join("a", Record("a", "10.0.0.9", "K"), {});
   pool.Join("a2", Record("a2", "10.0.0.9", "K"), {});  // the same key on a second connection
   bool lone = true;
-  EXPECT_EQ(pool.ChooseVerifier({AnswerBy(pool, "a")}, false, two, 0, &lone), nullptr)
+  EXPECT_EQ(pool.ChooseConfirmer({AnswerBy(pool, "a")}, false, two, NoLeases(), 0, &lone), nullptr)
       << "a second connection of the lone machine was asked to confirm";
-  EXPECT_FALSE(pool.CanVerify({AnswerBy(pool, "a")}, false, two)) << "the evaluation must wait for a machine";
-  EXPECT_NE(pool.ChooseVerifier({AnswerBy(pool, "a")}, false, {}, 0, &lone), nullptr) << "under 1 it may";
+  EXPECT_FALSE(pool.CanConfirm({AnswerBy(pool, "a")}, false, two)) << "the evaluation must wait for a machine";
+  EXPECT_NE(pool.ChooseConfirmer({AnswerBy(pool, "a")}, false, {}, NoLeases(), 0, &lone), nullptr) << "under 1 it may";
   pool.Join("b", Record("b", "10.0.0.2"), {});
-  Worker* w = pool.ChooseVerifier({AnswerBy(pool, "a")}, false, two, 0, &lone);
+  Worker* w = pool.ChooseConfirmer({AnswerBy(pool, "a")}, false, two, NoLeases(), 0, &lone);
   ASSERT_NE(w, nullptr);
   EXPECT_EQ(w->identity, "b");
   EXPECT_FALSE(lone);
