@@ -248,8 +248,11 @@ class Scheduler {
 
   void SendHeartbeats(Clock::time_point now);
 
+  // Drops the workers silent for worker_timeout_ms (DropWorker: their leases given back).
   void PurgeWorkers(Clock::time_point now);
 
+  // Leases past their deadline end (LeaseBook::Expire, logged, given back); voided evaluations and
+  // former holders past their time are forgotten (LeaseBook::ForgetOld).
   void ExpireLeases(Clock::time_point now);
 
   void FlushCounts(Worker& worker);
