@@ -6,6 +6,7 @@
 add_library(chainlab_master STATIC
   admission.cc
   cpu_bound.cc
+  lease_book.cc
   progress.cc
   run_pipeline.cc
   run_queue.cc
