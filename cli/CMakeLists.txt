@@ -1,7 +1,7 @@
 # cli/: the `chainlab` executable: main and one small file per subcommand, on top of the libraries,
 # and the commands' text output (the summary table, in its own library so that its test links it).
 # The only target that links both the master's library and the simulator (replay needs both).
-add_library(chainlab_cli_text STATIC campaign_progress.cc status_json.cc summary.cc)
+add_library(chainlab_cli_text STATIC campaign_progress.cc status_checks.cc status_json.cc summary.cc)
 target_link_libraries(chainlab_cli_text PUBLIC chainlab_store chainlab_dashboard nlohmann_json::nlohmann_json)
 
 add_executable(chainlab
@@ -14,6 +14,7 @@ add_executable(chainlab
   eval_command.cc
   export_command.cc
   fail.cc
+  forgive_command.cc
   grow_command.cc
   keygen_command.cc
   main.cc

@@ -1,5 +1,5 @@
 // The subcommands of the `chainlab` executable, one file each in cli/ on top of the libraries:
-//   run, master (campaigns: master/), status, backup, export and grow (store/), worker (worker/supervisor.h), eval, model (the
+//   run, master (campaigns: master/), status, backup, export, grow and forgive (store/), worker (worker/supervisor.h), eval, model (the
 //   simulation: worker/), replay, children (the plateau analysis), report (analysis), keygen (proto/curve_keys.h), dashboard
 //   (dashboard/).
 // Each Add*Command registers its subcommand on `app`; when it runs, it sets *exit_code: 0 on
@@ -16,6 +16,7 @@ void AddStatusCommand(CLI::App& app, int* exit_code);
 void AddBackupCommand(CLI::App& app, int* exit_code);
 void AddExportCommand(CLI::App& app, int* exit_code);
 void AddGrowCommand(CLI::App& app, int* exit_code);
+void AddForgiveCommand(CLI::App& app, int* exit_code);
 void AddWorkerCommand(CLI::App& app, int* exit_code);
 void AddEvalCommand(CLI::App& app, int* exit_code);
 void AddModelCommand(CLI::App& app, int* exit_code);

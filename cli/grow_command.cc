@@ -3,6 +3,7 @@
 // "Growing a campaign"), so that it becomes exactly the campaign created with the larger numbers.
 // --per-run and --runs-per-trial change the stored config; --config gives the whole new config
 // (only those two fields may differ, and variants may be added after the campaign's own). Then resume it with `chainlab run --db FILE` or `chainlab master`.
+// A damaged database (store/integrity.h) is refused before anything is read from it or written.
 #include <iostream>
 #include <memory>
 #include <optional>
@@ -12,6 +13,7 @@
 #include "cli/fail.h"
 #include "store/campaign.h"
 #include "store/campaign_lock.h"
+#include "store/integrity.h"
 #include "worker/model_description.h"
 
 namespace chainlab {
@@ -33,6 +35,12 @@ int Grow(const GrowOptions& o) {
   }
   auto lock = CampaignLock::Acquire(o.db);
   if (!lock.ok()) return Fail("grow", lock.status().message());
+  // A damaged file first, before its reads fail obscurely (or not at all): refused, nothing written.
+  // (No file, or not a database: OpenExistingCampaign says so in its words.)
+  auto integrity = QuickCheckFile(o.db);
+  if (integrity.ok() && !integrity.value().intact) {
+    return Fail("grow", DamagedDatabase(o.db, integrity.value()).message());
+  }
   auto opened = OpenExistingCampaign(o.db);  // read-only: checks it is a campaign before any write
   if (!opened.ok()) return Fail("grow", opened.status().message());
   // A campaign of another model cannot be resumed by this chainlab: growing it would only migrate it.

@@ -29,6 +29,7 @@ int main(int argc, char** argv) {
   chainlab::AddBackupCommand(app, &exit_code);
   chainlab::AddExportCommand(app, &exit_code);
   chainlab::AddGrowCommand(app, &exit_code);
+  chainlab::AddForgiveCommand(app, &exit_code);
   chainlab::AddEvalCommand(app, &exit_code);
   chainlab::AddModelCommand(app, &exit_code);
   chainlab::AddReplayCommand(app, &exit_code);

@@ -6,6 +6,10 @@
 // (without its run id, so that the same run of two campaigns numbered differently compares equal);
 // --json one JSON object (cli/status_json.h); --watch prints the summary again every SECONDS
 // (default 2, 1..3600) until SIGINT or SIGTERM (exit 0), or --watch-count refreshes.
+// Every kind first runs SQLite's quick_check on the file (store/integrity.h; --watch once, at its
+// first refresh; --no-check: never): a damaged database is named at the top ("DAMAGED: ...", and
+// `integrity` in --json; exit 1 after the status), and its hashes are refused. The summary ends
+// with whether this chainlab can resume the database (cli/status_checks.h; `resume` in --json).
 #include <chrono>
 #include <iostream>
 #include <memory>
@@ -16,17 +20,24 @@
 #include "cli/campaign_progress.h"
 #include "cli/commands.h"
 #include "cli/fail.h"
+#include "cli/status_checks.h"
 #include "cli/status_json.h"
 #include "cli/summary.h"
 #include "common/clock.h"
 #include "common/duration_text.h"
 #include "common/stop_signal.h"
+#include "common/version.h"
 #include "store/campaign.h"
 #include "store/campaign_reader.h"
+#include "store/integrity.h"
 #include "store/progress_rate.h"
+#include "worker/model_description.h"
+#include "worker/numerics_fingerprint.h"
 
 namespace chainlab {
 namespace {
+
+constexpr int kExitDamaged = 1;  // the status was printed, and the database is damaged
 
 // "regime R trial T variant NAME index I HASH" per run, in run order.
 Result<std::string> RunHashes(const OpenCampaign& campaign) {
@@ -56,36 +67,102 @@ Result<std::string> HumanStatus(Store& store, const std::string& db) {
 struct StatusOptions {
   std::string db;
   bool hash = false, run_hashes = false, json = false;
+  bool no_check = false;      // --no-check: no quick_check
   std::vector<double> watch;  // given: watch; its one value, if any: the interval
   int watch_count = 0;        // 0: until a signal
 };
 
 constexpr double kDefaultWatchSeconds = 2.0;
 
-// One status of the options' kind: the text to print, or the error.
-Result<std::string> StatusText(const StatusOptions& o) {
+// This machine's numerics fingerprint, computed once per process ("" if it cannot be).
+const std::string& ThisMachineNumerics() {
+  static const std::string numerics = [] {
+    auto n = NumericsFingerprint();
+    return n.ok() ? n.value() : std::string();
+  }();
+  return numerics;
+}
+
+// Whether this chainlab can resume `campaign` (CheckResumable, the decision `run` and `master` take).
+void CheckResume(const OpenCampaign& campaign, const std::string& db, StatusChecks& checks) {
+  auto record = campaign.store->ReadCampaign();
+  if (!record.ok()) return;
+  checks.made_by_version = record.value().chainlab_version;
+  checks.made_with_model = record.value().model_fingerprint;
+  checks.campaign_numerics = record.value().numerics_fingerprint;
+  checks.chainlab_version = kChainlabVersion;
+  checks.model = ModelFingerprint();
+  checks.schema_version = campaign.store->schema_version();
+  checks.numerics = ThisMachineNumerics();
+  checks.resume = CheckResumable(record.value(), campaign.fingerprints.variants, checks.model,
+                                 [](const ModelParameters& m) { return ModelFingerprint(m); }, db);
+}
+
+struct StatusOutput {
+  std::string text;
+  bool damaged = false;  // quick_check found damage (the text says so)
+};
+
+// One status of the options' kind: the text to print, or the error. `integrity`: quick_check's
+// report, computed here when unset (and kept: --watch checks once) unless --no-check.
+Result<StatusOutput> StatusText(const StatusOptions& o, std::optional<IntegrityReport>& integrity) {
+  StatusChecks checks;
+  checks.path = o.db;
+  if (!o.no_check && !integrity) {
+    auto report = QuickCheckFile(o.db);  // (no file, not a database: OpenExistingCampaign says so)
+    if (report.ok()) integrity = report.value();
+  }
+  checks.integrity = integrity;
+  const bool damaged = integrity && !integrity->intact;
+  // A damaged database whose status cannot be read (all of it, or the JSON object): the damage, and
+  // what failed.
+  auto damaged_and = [&](const Status& failed) -> Result<StatusOutput> {
+    if (!damaged) return failed;
+    if (!o.json || o.hash || o.run_hashes) {
+      return Status::FailedPrecondition(DamagedDatabase(o.db, *integrity).message() +
+                                        "; the status cannot be read: " + failed.message());
+    }
+    nlohmann::json out = StatusChecksJson(checks);
+    out["error"] = failed.message();
+    return StatusOutput{out.dump() + "\n", true};
+  };
   auto campaign = OpenExistingCampaign(o.db);
-  if (!campaign.ok()) return campaign.status();
+  if (!campaign.ok()) return damaged_and(campaign.status());
+  // A hash of a damaged lineage names nothing: the damage instead.
+  if (damaged && (o.hash || o.run_hashes)) return DamagedDatabase(o.db, *integrity);
   Store& store = *campaign.value().store;
-  if (o.run_hashes) return RunHashes(campaign.value());
+  if (o.run_hashes) {
+    auto hashes = RunHashes(campaign.value());
+    if (!hashes.ok()) return hashes.status();
+    return StatusOutput{hashes.value()};
+  }
   if (o.hash) {
     auto hash = store.LineageHash();
     if (!hash.ok()) return hash.status();
-    return hash.value() + "\n";
+    return StatusOutput{hash.value() + "\n"};
   }
+  CheckResume(campaign.value(), o.db, checks);
   if (o.json) {
     auto reader = CampaignReader::Open(o.db);
-    if (!reader.ok()) return reader.status();
+    if (!reader.ok()) return damaged_and(reader.status());
     auto json = StatusJson(store, *reader.value(), UnixSeconds());
-    if (!json.ok()) return json.status();
-    return json.value().dump() + "\n";
+    if (!json.ok()) return damaged_and(json.status());
+    json.value().update(StatusChecksJson(checks));
+    return StatusOutput{json.value().dump() + "\n", damaged};
   }
-  return HumanStatus(store, o.db);
+  auto text = HumanStatus(store, o.db);
+  if (!text.ok()) {
+    if (!damaged) return text.status();
+    return StatusOutput{FormatIntegrityLine(checks) + "(the rest cannot be read: " + text.status().message() + ")\n",
+                        true};
+  }
+  return StatusOutput{FormatIntegrityLine(checks) + text.value() + FormatResumeLines(checks), damaged};
 }
 
 // Prints the human status every `seconds` until a stop signal or `count` refreshes; the exit code.
 int Watch(const StatusOptions& o, double seconds) {
   const std::atomic<bool>& stop = InstallStopSignalHandlers();
+  std::optional<IntegrityReport> integrity;  // checked once, at the first refresh
   for (int shown = 0; !stop.load() && (o.watch_count == 0 || shown < o.watch_count); ++shown) {
     if (shown > 0) {
       const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
@@ -94,12 +171,12 @@ int Watch(const StatusOptions& o, double seconds) {
       }
       if (stop.load()) break;
     }
-    auto text = StatusText(o);
+    auto text = StatusText(o, integrity);
     if (!text.ok()) return Fail("status", text.status().message());
     // On a terminal, clear it first; then the whole status at once.
     std::cout << (isatty(STDOUT_FILENO) ? "\033[H\033[2J" : "") << "chainlab status --watch: every " << FormatDuration(seconds) << ", "
               << LocalTime(UnixSeconds(), "%Y-%m-%d %H:%M:%S") << " (Ctrl-C to stop)\n"
-              << text.value() << std::flush;
+              << text.value().text << std::flush;
   }
   return 0;
 }
@@ -121,6 +198,8 @@ void AddStatusCommand(CLI::App& app, int* exit_code) {
   cmd->add_option("--watch-count", o->watch_count, "With --watch: stop after this many refreshes")
       ->check(CLI::PositiveNumber)
       ->needs(watch);
+  cmd->add_flag("--no-check", o->no_check,
+                "Do not run SQLite's quick_check first (a read of the whole file, ~1 CPU s per GB; docs/cluster.md, 5a)");
   watch->excludes(hash)->excludes(runs)->excludes(json);
   json->excludes(hash)->excludes(runs);
   cmd->callback([o, watch, exit_code] {
@@ -129,13 +208,14 @@ void AddStatusCommand(CLI::App& app, int* exit_code) {
       *exit_code = Watch(*o, o->watch.empty() || o->watch.front() < 1 ? kDefaultWatchSeconds : o->watch.front());
       return;
     }
-    auto text = StatusText(*o);
+    std::optional<IntegrityReport> integrity;
+    auto text = StatusText(*o, integrity);
     if (!text.ok()) {
       *exit_code = Fail("status", text.status().message());
       return;
     }
-    std::cout << text.value();
-    *exit_code = 0;
+    std::cout << text.value().text;
+    *exit_code = text.value().damaged ? kExitDamaged : 0;
   });
 }
 

@@ -97,6 +97,17 @@ Result<json> StatusJson(Store& store, CampaignReader& reader, double now) {
                          {"unconfirmed", w.unconfirmed},   {"accepted", w.accepted},
                          {"rejected", w.rejected},         {"disagreements", w.disagreements},
                          {"cut_off", w.cut_off.size()}};
+  auto lifts = store.CutOffLifts();
+  if (!lifts.ok()) return lifts.status();
+  json lifted = json::array();
+  for (const CutOffLift& l : lifts.value()) {
+    lifted.push_back({{"at", l.at},
+                      {"worker_id", l.worker_id},
+                      {"machine", l.machine},
+                      {"public_key", l.public_key.empty() ? json(nullptr) : json(l.public_key)},
+                      {"note", l.note}});
+  }
+  out["cut_off_lifts"] = std::move(lifted);
   // Asked for by issue 27 and not in the database: evaluations in flight (the master holds them in
   // memory only; "active" counts the runs not done).
   out["not_recorded"] = json::array({"evaluations_in_flight"});

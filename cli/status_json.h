@@ -14,6 +14,9 @@
 //   waiting (the master's last progress record's: string, or null when nothing waits)
 //   set_aside [strings]: evaluations with answers and no decision
 //   verification {confirmed, self_confirmed, unconfirmed, accepted, rejected, disagreements, cut_off}
+//   cut_off_lifts [{at, worker_id, machine, public_key (null: plaintext), note}]  (chainlab forgive)
+//   and, added by the status command (cli/status_checks.h): integrity {checked, intact, quick_check},
+//   resume {possible, reason, made_by, this, migrates_from_schema, numerics} or null
 //   not_recorded [strings]: what a script may ask for that the database does not hold
 #pragma once
 

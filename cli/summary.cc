@@ -110,6 +110,12 @@ Result<std::string> FormatSummary(Store& store) {
     }
     for (const std::string& a : w.set_aside) out += "  set aside (no decision; the run waits): " + a + "\n";
   }
+  auto lifts = store.CutOffLifts();
+  if (!lifts.ok()) return lifts.status();
+  for (const CutOffLift& l : lifts.value()) {
+    out += "  cut-off lifted " + l.at + ": " + l.worker_id + " (machine " + l.machine +
+           (l.public_key.empty() ? "" : ", key " + l.public_key) + ")" + (l.note.empty() ? "" : ": " + l.note) + "\n";
+  }
   if (w.seen > 0 && w.keyed == 0) {
     out += "identities: unverified (no worker connected with a CURVE key): a worker's id and host are its own word, "
            "and the workers of one address (every loopback worker: this machine) count as one machine "

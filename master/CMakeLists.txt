@@ -10,6 +10,7 @@ add_library(chainlab_master STATIC
   run_queue.cc
   scheduler.cc
   scheduler_dispatch.cc
+  scheduler_lifts.cc
   scheduler_messages.cc
   scheduler_results.cc
   verification.cc

@@ -12,6 +12,7 @@ Result<MasterSummary> Scheduler::Run(const std::atomic<bool>& stop,
   socket_.set(zmq::sockopt::router_handover, 1);
   if (Status s = SetUpMachines(); !s.ok()) return s;
   if (Status s = LoadCutOffWorkers(); !s.ok()) return s;
+  if (Status s = LoadCutOffLifts(); !s.ok()) return s;
   if (Status s = SetUpCurve(); !s.ok()) return s;
   try {
     socket_.bind(options_.bind);
@@ -49,7 +50,10 @@ Result<MasterSummary> Scheduler::Run(const std::atomic<bool>& stop,
     if (pool_.size() > 0) no_workers_since_ = 0;
     else if (no_workers_since_ == 0) no_workers_since_ = UnixSeconds();
     ExpireLeases(now);
-    if (Seconds(now - last_allow_poll_) >= kAllowListPollSeconds) WatchAllowList(now);
+    if (Seconds(now - last_allow_poll_) >= kAllowListPollSeconds) {
+      WatchAllowList(now);
+      WatchCutOffLifts();
+    }
     if (Seconds(now - last_record_) >= kRecordSeconds) RecordProgress(now);
     if (Seconds(now - last_commit_) >= options_.commit_interval_seconds) {
       if (Status s = Commit(); !s.ok()) return s;

@@ -144,6 +144,12 @@ class Scheduler {
   // key left it are cut off (a listed key banned without restarting the master).
   void WatchAllowList(Clock::time_point now);
 
+  // Cut-offs an operator lifted (`chainlab forgive`, cut_off_lifts; scheduler_lifts.cc). At start
+  // only the newest lift's id is noted (LoadCutOffWorkers already leaves lifted workers out); then,
+  // polled as the allow-list is, each new lift lets its worker id, and its key from its machine, in.
+  Status LoadCutOffLifts();
+  void WatchCutOffLifts();
+
   // ---------------------------------------------------------------------------------------------
   // Messages
 
@@ -297,6 +303,7 @@ class Scheduler {
   std::unique_ptr<ZapHandler> zap_;            // with CURVE keys only; destroyed before socket_
   std::unique_ptr<HandshakeMonitor> monitor_;  // with CURVE keys only
   std::string allow_signature_;                // of --allow as last read
+  std::int64_t lifts_seen_ = 0;                // the newest cut_off_lifts id acted on
   RepeatLimiter handshake_log_{kHandshakeReportInterval};
   RepeatLimiter invalid_log_{kHandshakeReportInterval};
   RepeatLimiter cut_off_log_{kHandshakeReportInterval};

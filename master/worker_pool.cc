@@ -122,4 +122,9 @@ void WorkerPool::MarkCutOff(const std::string& worker_id, const std::string& pub
   if (!public_key.empty()) cut_keys_.insert({public_key, machine});
 }
 
+void WorkerPool::LiftCutOff(const std::string& worker_id, const std::string& public_key, const std::string& machine) {
+  cut_ids_.erase(worker_id);
+  if (!public_key.empty()) cut_keys_.erase({public_key, machine});
+}
+
 }  // namespace chainlab

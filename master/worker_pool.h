@@ -91,6 +91,10 @@ class WorkerPool {
   void MarkCutOff(const Worker& worker);
   // `machine`: MachineOfAddress of its connection (for a worker read back from the database, or gone).
   void MarkCutOff(const std::string& worker_id, const std::string& public_key, const std::string& machine);
+  // Lifts a cut-off (an operator's: `chainlab forgive`): `worker_id` and, with a key, the pair
+  // (public_key, machine) are let in again. Connections refused before stay refused (a worker
+  // reconnects with a new routing id).
+  void LiftCutOff(const std::string& worker_id, const std::string& public_key, const std::string& machine);
   bool IsCutOffIdentity(const std::string& identity) const { return cut_identities_.count(identity) > 0; }
   bool IsCutOffWorker(const std::string& worker_id) const { return cut_ids_.count(worker_id) > 0; }
   bool IsCutOffKey(const std::string& key, const std::string& machine) const {

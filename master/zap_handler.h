@@ -59,6 +59,9 @@ class ZapHandler {
   // whatever the allow-list says: a worker the master cut off. The same key from other machines (a
   // key shared by a cluster) is still let in.
   void Deny(const std::string& key, const std::string& machine) { denied_.insert(key + "@" + machine); }
+  // Undoes Deny (an operator lifted the cut-off): `key` from `machine` is decided by the allow-list
+  // again. No effect if it was not denied.
+  void Undeny(const std::string& key, const std::string& machine) { denied_.erase(key + "@" + machine); }
   bool Denied(const std::string& key, const std::string& machine) const {
     return denied_.count(key + "@" + machine) > 0;
   }

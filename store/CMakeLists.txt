@@ -17,12 +17,14 @@ add_library(chainlab_store STATIC
   progress_rate.cc
   export.cc
   fig4.cc
+  integrity.cc
   lineage_hash.cc
   replay.cc
   schema.cc
   sqlite_util.cc
   store.cc
   store_growth.cc
+  store_lifts.cc
   store_queries.cc
   store_workers.cc
 )

@@ -32,6 +32,30 @@ Result<OpenCampaign> Resume(std::unique_ptr<Store> store, const std::string& db_
 
 }  // namespace
 
+Status CheckResumable(const CampaignRecord& record, const std::vector<std::string>& recorded_variants,
+                      std::string_view model, const ModelFingerprinter& fingerprint_of, const std::string& db_path) {
+  if (record.model_fingerprint != model) {
+    return Status::FailedPrecondition("database '" + db_path + "' was made with robot model " +
+                                      record.model_fingerprint + "; this chainlab simulates " + std::string(model) +
+                                      ": resuming would mix two models");
+  }
+  if (!fingerprint_of) return Status::Ok();
+  auto config = ParseCampaignConfig(record.config_toml, db_path + " (stored config)");
+  if (!config.ok()) return config.status();
+  const CampaignConfig& c = config.value();
+  // (a count that differs from the config's is Resume's error to name)
+  for (int v = 0; v < c.variant_count() && v < static_cast<int>(recorded_variants.size()); ++v) {
+    const std::string now = fingerprint_of(VariantConfig(c, v).model);
+    const std::string& then = recorded_variants[static_cast<std::size_t>(v)];
+    if (now != then) {
+      return Status::FailedPrecondition("database '" + db_path + "': variant '" + VariantName(c, v) +
+                                        "' was made with robot model " + then + "; this chainlab simulates it as " +
+                                        now + ": resuming would mix two models");
+    }
+  }
+  return Status::Ok();
+}
+
 Status RequireModel(const OpenCampaign& campaign, std::string_view fingerprint, const std::string& db_path,
                     std::string_view consequence) {
   if (campaign.fingerprints.model == fingerprint) return Status::Ok();
@@ -69,10 +93,11 @@ Result<OpenCampaign> OpenOrCreateCampaign(const std::string& db_path, const std:
   if (store->HasCampaign()) {
     auto record = store->ReadCampaign();
     if (!record.ok()) return record.status();
-    if (record.value().model_fingerprint != fingerprints.model) {
-      return Status::FailedPrecondition("database '" + db_path + "' was made with robot model " +
-                                        record.value().model_fingerprint + "; this chainlab simulates " +
-                                        fingerprints.model + ": resuming would mix two models");
+    auto recorded = store->RecordedVariantFingerprints();
+    if (!recorded.ok()) return recorded.status();
+    if (Status s = CheckResumable(record.value(), recorded.value(), fingerprints.model, fingerprint_of, db_path);
+        !s.ok()) {
+      return s;
     }
     auto stored = ParseCampaignConfig(record.value().config_toml, db_path + " (stored config)");
     if (!stored.ok()) return stored.status();
@@ -82,19 +107,7 @@ Result<OpenCampaign> OpenOrCreateCampaign(const std::string& db_path, const std:
                                         ": resume it without --config, or with a --config that describes it (its stored config: "
                                         "sqlite3 " + db_path + " 'SELECT config_toml FROM campaign'), or use another --db");
     }
-    auto resumed = Resume(std::move(store), db_path);
-    if (!resumed.ok() || !fingerprint_of) return resumed;
-    const CampaignConfig& c = resumed.value().config;
-    for (int v = 0; v < c.variant_count(); ++v) {
-      const std::string now = fingerprint_of(VariantConfig(c, v).model);
-      const std::string& then = resumed.value().fingerprints.variants[static_cast<std::size_t>(v)];
-      if (now != then) {
-        return Status::FailedPrecondition("database '" + db_path + "': variant '" + VariantName(c, v) +
-                                          "' was made with robot model " + then + "; this chainlab simulates it as " +
-                                          now + ": resuming would mix two models");
-      }
-    }
-    return resumed;
+    return Resume(std::move(store), db_path);
   }
   if (!requested) {
     return Status::InvalidArgument("database '" + db_path + "' holds no campaign yet: give --config demo|trials|variants|paper|FILE");

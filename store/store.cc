@@ -6,6 +6,7 @@
 
 #include "common/clock.h"
 #include "store/backup.h"
+#include "store/integrity.h"
 
 namespace chainlab {
 namespace {
@@ -46,6 +47,11 @@ Result<std::unique_ptr<Store>> Store::Open(const std::string& path, Access acces
   if (!opened.ok()) return opened.status();
   std::unique_ptr<Store> store(new Store(std::move(opened).value()));
   Database& db = store->db_;
+  // A damaged file is refused before anything is written to it (store/integrity.h): no WAL switch,
+  // no backup, no migration, no campaign.
+  if (!read_only && HasSqliteHeader(path)) {
+    if (Status s = RequireIntact(db, path); !s.ok()) return s;
+  }
   auto schema = InspectSchema(db, path);
   if (!schema.ok()) return schema.status();
   if (schema.value().empty) {

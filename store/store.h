@@ -146,6 +146,16 @@ struct CutOffWorker {
   std::string unconfirmed_runs;  // the runs its results were applied to unconfirmed ("" if none; schema 5)
 };
 
+// A cut-off an operator lifted (`chainlab forgive`): a cut_off_lifts row (docs/schema.md).
+struct CutOffLift {
+  std::int64_t id = 0;     // set by the database
+  std::string at;          // UTC ISO 8601, set when recorded
+  std::string worker_id;   // the worker whose cut-off is lifted: let in again by its id
+  std::string public_key;  // its CURVE key ("" for plaintext): let in again from `machine`
+  std::string machine;     // MachineOfAddress of its connection ("local": the master's machine)
+  std::string note;        // why, in the operator's words ("" if none given)
+};
+
 // The workers table, summed (for `chainlab status`).
 struct WorkerSummary {
   std::int64_t seen = 0, accepted = 0, rejected = 0, verified = 0, disagreements = 0;
@@ -199,7 +209,8 @@ class Store {
   // a chainlab database of a newer schema. A new or empty file gets the schema; a database of an
   // older schema is migrated in place, in one transaction (unchanged if that fails), after a backup
   // of it beside it (MigrationBackupPath: PATH.schema-N.bak, store/backup.h; kept if one is there;
-  // no migration if the backup fails).
+  // no migration if the backup fails). Before any of that (before any write), it refuses a damaged
+  // file (SQLite's quick_check, store/integrity.h: the error says so and how to restore a copy).
   // kReadOnly (status, replay): never writes, creates or migrates; a missing or empty file is an
   // error and an older schema is read as it is (schema_version() says which).
   static Result<std::unique_ptr<Store>> Open(const std::string& path, Access access = Access::kReadWrite);
@@ -268,6 +279,13 @@ class Store {
   Result<SpeculationStats> SpeculationTotals();
   // The workers table summed over every worker, and the workers cut off (none before schema 3).
   Result<WorkerSummary> WorkerTotals();
+  // Lifts cut-offs (store_lifts.cc), written at once in one transaction (not buffered; also beside
+  // a running master, which reads them back with CutOffLifts): one cut_off_lifts row each, stamped
+  // now, and each worker's row from status 'cut_off' to 'lifted' (a master started later does not
+  // load it as cut off). REQUIRES: schema 6 or newer.
+  Status RecordCutOffLifts(const std::vector<CutOffLift>& lifts);
+  // The cut_off_lifts rows with an id above `after_id`, oldest first (none before schema 6).
+  Result<std::vector<CutOffLift>> CutOffLifts(std::int64_t after_id = 0);
   // The workers refused at the door, the latest first (none before schema 4).
   Result<std::vector<DoorRefusalRecord>> DoorRefusals();
   // The latest master_progress row's time and what it said the runs wait for ("" if nothing; none

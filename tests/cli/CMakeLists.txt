@@ -9,3 +9,6 @@ chainlab_test(status_command_test SOURCES status_command_test.cc LIBS chainlab_m
 chainlab_test(backup_command_test SOURCES backup_command_test.cc LIBS chainlab_master chainlab_worker LABELS integration slow)
 # export (every table and view, --genomes) of a finished small campaign, against SQL: ~30 s.
 chainlab_test(export_command_test SOURCES export_command_test.cc LIBS chainlab_store LABELS integration slow)
+# A damaged database refused by run, master and grow, named by status; status's resume verdict: two
+# finished small campaigns, ~60-90 s.
+chainlab_test(damaged_database_test SOURCES damaged_database_test.cc LIBS chainlab_store nlohmann_json::nlohmann_json LABELS integration slow)

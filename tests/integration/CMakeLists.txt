@@ -35,3 +35,8 @@ chainlab_test(growth_test SOURCES growth_test.cc LIBS chainlab_master chainlab_w
 # against the campaign created with four; a variant alone, and a campaign without variants, against
 # the same runs of the four: ~60 s.
 chainlab_test(variants_test SOURCES variants_test.cc LIBS chainlab_master chainlab_worker LABELS integration slow)
+# Lifting a cut-off (chainlab forgive): a key let in again by a running master, one small campaign
+# and its reference (~90 s); a lift honoured at a master's start, by worker id (~20 s).
+chainlab_test(cut_off_lift_test SOURCES cut_off_lift_test.cc LIBS chainlab_master chainlab_worker nlohmann_json::nlohmann_json LABELS integration slow)
+target_compile_definitions(cut_off_lift_test PRIVATE CHAINLAB_HOSTILE_WORKER="$<TARGET_FILE:hostile_worker>")
+add_dependencies(cut_off_lift_test hostile_worker)

@@ -8,3 +8,4 @@ chainlab_test(lineage_hash_test SOURCES lineage_hash_test.cc LIBS chainlab_store
 chainlab_test(fig4_test SOURCES fig4_test.cc LIBS chainlab_store LABELS unit)
 chainlab_test(campaign_reader_test SOURCES campaign_reader_test.cc LIBS chainlab_store LABELS unit)
 chainlab_test(backup_test SOURCES backup_test.cc LIBS chainlab_store LABELS unit)
+chainlab_test(integrity_test SOURCES integrity_test.cc LIBS chainlab_store LABELS unit)

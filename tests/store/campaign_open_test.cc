@@ -147,6 +147,42 @@ TEST(OpenOrCreateCampaign, AnotherRobotModelIsRefused) {
   }
 }
 
+// A fingerprint of the open choices the variants preset sets (enough to tell its variants apart).
+std::string TestFingerprint(const ModelParameters& m) {
+  return "fp " + std::to_string(m.back_sensor_x) + " " + std::to_string(m.claw_base_x) + " " +
+         std::to_string(m.claw_base_z) + " " + std::to_string(m.claw_friction) + " " +
+         std::to_string(m.ground_friction) + " " + std::to_string(m.servo_gain) + " " +
+         std::to_string(static_cast<int>(m.fitness_form)) + " " + std::to_string(m.still_window_steps);
+}
+
+TEST(CheckResumable, TheModelAndEachVariantMustBeThisChainlabs) {
+  auto config = LoadCampaignConfig("variants");
+  ASSERT_TRUE(config.ok()) << config.status().message();
+  CampaignRecord record;
+  record.model_fingerprint = "model-aaaa";
+  record.config_toml = FormatCampaignConfig(config.value());
+  std::vector<std::string> recorded;
+  for (int v = 0; v < config.value().variant_count(); ++v) {
+    recorded.push_back(TestFingerprint(VariantConfig(config.value(), v).model));
+  }
+  ASSERT_GE(recorded.size(), 2u);
+  ASSERT_NE(recorded[0], recorded[1]) << "the test's fingerprint does not tell the variants apart";
+  EXPECT_TRUE(CheckResumable(record, recorded, "model-aaaa", TestFingerprint, "c.db").ok());
+
+  const Status model = CheckResumable(record, recorded, "model-bbbb", TestFingerprint, "c.db");
+  ASSERT_FALSE(model.ok());
+  EXPECT_TRUE(Contains(model.message(), "database 'c.db' was made with robot model model-aaaa"));
+  EXPECT_TRUE(Contains(model.message(), "this chainlab simulates model-bbbb"));
+
+  recorded[1] = "fp older";
+  const Status variant = CheckResumable(record, recorded, "model-aaaa", TestFingerprint, "c.db");
+  ASSERT_FALSE(variant.ok());
+  EXPECT_TRUE(Contains(variant.message(), "variant '" + VariantName(config.value(), 1) + "'"));
+  EXPECT_TRUE(Contains(variant.message(), "fp older"));
+  // Without a fingerprinter the variants are not checked (the commands that only read a campaign).
+  EXPECT_TRUE(CheckResumable(record, recorded, "model-aaaa", {}, "c.db").ok());
+}
+
 TEST(OpenOrCreateCampaign, BadConfigIsReportedBeforeTouchingTheDatabase) {
   ScratchDir dir;
   const std::string db = dir.File("c.db");
