@@ -325,9 +325,17 @@ Result<SchemaInfo> InspectSchema(Database& db, const std::string& path) {
     version = row.Int(0);
   }
   if (version > kSchemaVersion) {
+    // Who made it, if its campaign row says (every schema has these two columns).
+    std::string made_by;
+    {
+      Statement campaign = db.Prepare("SELECT chainlab_version, model_fingerprint FROM campaign");
+      if (campaign.ok() && campaign.Step()) {
+        made_by = ", by chainlab " + campaign.Text(0) + " with robot model " + campaign.Text(1);
+      }
+    }
     return Status::FailedPrecondition("'" + path + "' was made by a newer chainlab (schema version " +
-                                      std::to_string(version) + "; this one reads up to " +
-                                      std::to_string(kSchemaVersion) + ")");
+                                      std::to_string(version) + made_by + "; this one reads up to " +
+                                      std::to_string(kSchemaVersion) + "): open and resume it with that chainlab");
   }
   if (version < 1) {
     return Status::InvalidArgument("'" + path + "' has schema version " + std::to_string(version) +

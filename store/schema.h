@@ -23,7 +23,8 @@ struct SchemaInfo {
 
 // Reads the header and schema_version of `db` (opened from `path`). Errors, naming the file: not an
 // SQLite database (or corrupt), an SQLite database of another application, a chainlab database
-// without a version row, of version < 1 (no chainlab wrote it) or newer than kSchemaVersion.
+// without a version row, of version < 1 (no chainlab wrote it) or newer than kSchemaVersion (naming
+// the chainlab version and robot model its campaign row records, if it has one).
 // Leaves no transaction open.
 Result<SchemaInfo> InspectSchema(Database& db, const std::string& path);
 

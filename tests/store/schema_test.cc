@@ -147,6 +147,11 @@ TEST(StoreRefusal, DatabaseOfANewerSchema) {
   EXPECT_TRUE(Contains(store.status().message(), path));
   EXPECT_TRUE(Contains(store.status().message(), "newer"));
   EXPECT_TRUE(Contains(store.status().message(), std::to_string(kSchemaVersion + 1)));
+  // Who made it (what `chainlab status` then says instead of a summary).
+  EXPECT_TRUE(Contains(store.status().message(), "by chainlab 9.9.9 with robot model " + std::string(kFingerprint)));
+  auto read_only = Store::Open(path, Store::Access::kReadOnly);
+  ASSERT_FALSE(read_only.ok());
+  EXPECT_TRUE(Contains(read_only.status().message(), "by chainlab 9.9.9"));
 }
 
 TEST(StoreMigration, SchemaFiveDatabaseIsMigratedToOneVariantAndCentimetres) {
