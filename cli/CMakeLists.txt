@@ -9,6 +9,7 @@ add_executable(chainlab
   backup_command.cc
   campaign_session.cc
   children_command.cc
+  cost_command.cc
   curve_options.cc
   dashboard_command.cc
   eval_command.cc
@@ -36,4 +37,4 @@ target_compile_definitions(chainlab PRIVATE CHAINLAB_SOURCE_ANALYSIS_DIR="${PROJ
                            CHAINLAB_BUILD_TYPE="$<IF:$<BOOL:${CMAKE_BUILD_TYPE}>,${CMAKE_BUILD_TYPE},default>")
 install(TARGETS chainlab RUNTIME DESTINATION bin)
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/analysis/ DESTINATION share/chainlab/analysis
-        USE_SOURCE_PERMISSIONS FILES_MATCHING PATTERN "*.py" PATTERN "test_*" EXCLUDE PATTERN "__pycache__" EXCLUDE)
+        USE_SOURCE_PERMISSIONS FILES_MATCHING PATTERN "*.py" PATTERN "__pycache__" EXCLUDE)

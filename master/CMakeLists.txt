@@ -4,7 +4,9 @@
 # shares only the evaluation contract with the worker (common/, proto/): it never simulates, so it
 # neither includes worker/ nor links ODE (checked below and by tests/architecture_test.sh).
 add_library(chainlab_master STATIC
+  admission.cc
   cpu_bound.cc
+  lease_book.cc
   progress.cc
   run_pipeline.cc
   run_queue.cc
@@ -15,6 +17,7 @@ add_library(chainlab_master STATIC
   scheduler_results.cc
   verification.cc
   worker_conduct.cc
+  worker_counts.cc
   worker_pool.cc
   zap_handler.cc
 )

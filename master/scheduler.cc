@@ -74,6 +74,7 @@ Result<MasterSummary> Scheduler::Run(const std::atomic<bool>& stop,
   for (auto& [identity, worker] : pool_.connected()) {
     wire::Envelope bye;
     bye.mutable_shutdown()->set_reason(summary.complete ? "campaign complete" : "master stopping");
+    bye.mutable_shutdown()->set_campaign_complete(summary.complete);
     SendTo(identity, bye);
   }
   if (options_.progress) PrintProgress(Clock::now());
@@ -105,17 +106,12 @@ void Scheduler::PurgeWorkers(Clock::time_point now) {
 }
 
 void Scheduler::ExpireLeases(Clock::time_point now) {
-  for (auto it = leases_.begin(); it != leases_.end();) {
-    if (now >= it->second.deadline) {
-      spdlog::warn("lease of evaluation {:#x} (run {}) expired; requeued", it->first, it->second.run_id);
-      auto expired = it++;
-      Unlease(expired);
-    } else {
-      ++it;
-    }
+  const std::vector<LeaseBook::Lease> expired = book_.Expire(now);
+  for (const LeaseBook::Lease& lease : expired) {
+    spdlog::warn("lease of evaluation {:#x} (run {}) expired; requeued", lease.id, lease.run_id);
   }
-  std::erase_if(voided_, [&](const auto& entry) { return now >= entry.second.forget_at; });
-  std::erase_if(former_, [&](const auto& entry) { return now >= entry.second.forget_at; });
+  GiveBack(expired);
+  book_.ForgetOld(now);
 }
 
 void Scheduler::FlushCounts(Worker& worker) {
