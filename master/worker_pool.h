@@ -93,6 +93,10 @@ class WorkerPool {
   void MarkCutOff(const Worker& worker);
   // `machine`: MachineOfAddress of its connection (for a worker read back from the database, or gone).
   void MarkCutOff(const std::string& worker_id, const std::string& public_key, const std::string& machine);
+  // Lifts a cut-off (an operator's: `chainlab forgive`): `worker_id` and, with a key, the pair
+  // (public_key, machine) are let in again. Connections refused before stay refused (a worker
+  // reconnects with a new routing id).
+  void LiftCutOff(const std::string& worker_id, const std::string& public_key, const std::string& machine);
   bool IsCutOffIdentity(const std::string& identity) const { return cut_identities_.count(identity) > 0; }
   const std::set<std::string>& cut_off_ids() const { return cut_ids_; }  // worker ids
   const std::set<std::pair<std::string, std::string>>& cut_off_keys() const { return cut_keys_; }  // (key, machine)

@@ -147,6 +147,16 @@ struct CutOffWorker {
   std::string unconfirmed_runs;  // the runs its results were applied to unconfirmed ("" if none; schema 5)
 };
 
+// A cut-off an operator lifted (`chainlab forgive`): a cut_off_lifts row (docs/schema.md).
+struct CutOffLift {
+  std::int64_t id = 0;     // set by the database
+  std::string at;          // UTC ISO 8601, set when recorded
+  std::string worker_id;   // the worker whose cut-off is lifted: let in again by its id
+  std::string public_key;  // its CURVE key ("" for plaintext): let in again from `machine`
+  std::string machine;     // MachineOfAddress of its connection ("local": the master's machine)
+  std::string note;        // why, in the operator's words ("" if none given)
+};
+
 // workers: one row as the dashboard lists it.
 struct WorkerSeen {
   std::string worker_id, host;

@@ -91,7 +91,8 @@ class Store {
   // a chainlab database of a newer schema. A new or empty file gets the schema; a database of an
   // older schema is migrated in place, in one transaction (unchanged if that fails), after a backup
   // of it beside it (MigrationBackupPath: PATH.schema-N.bak, store/backup.h; kept if one is there;
-  // no migration if the backup fails).
+  // no migration if the backup fails). Before any of that (before any write), it refuses a damaged
+  // file (SQLite's quick_check, store/integrity.h: the error says so and how to restore a copy).
   // kReadOnly (status, replay): never writes, creates or migrates; a missing or empty file is an
   // error and an older schema is read as it is (schema_version() says which).
   static Result<std::unique_ptr<Store>> Open(const std::string& path, Access access = Access::kReadWrite);
@@ -160,6 +161,13 @@ class Store {
   Result<SpeculationStats> SpeculationTotals();
   // The workers table summed over every worker, and the workers cut off (none before schema 3).
   Result<WorkerSummary> WorkerTotals();
+  // Lifts cut-offs (store_lifts.cc), written at once in one transaction (not buffered; also beside
+  // a running master, which reads them back with CutOffLifts): one cut_off_lifts row each, stamped
+  // now, and each worker's row from status 'cut_off' to 'lifted' (a master started later does not
+  // load it as cut off). REQUIRES: schema 6 or newer.
+  Status RecordCutOffLifts(const std::vector<CutOffLift>& lifts);
+  // The cut_off_lifts rows with an id above `after_id`, oldest first (none before schema 6).
+  Result<std::vector<CutOffLift>> CutOffLifts(std::int64_t after_id = 0);
   // The workers refused at the door, the latest first (none before schema 4).
   Result<std::vector<DoorRefusalRecord>> DoorRefusals();
   // The latest master_progress row's time and what it said the runs wait for ("" if nothing; none
