@@ -5,7 +5,7 @@
 # Guide: deploy/slurm/README.md.
 #
 # usage:
-#   sbatch [SBATCH OPTIONS] deploy/slurm/chainlab.sbatch --db /shared/PATH.db [--config demo|trials|paper|FILE.toml]
+#   sbatch [SBATCH OPTIONS] deploy/slurm/chainlab.sbatch --db /shared/PATH.db [--config demo|trials|variants|paper|FILE.toml]
 #          [--port P] [--master-addr ADDR] [--chainlab BIN] [--requeue-at-timeout]
 #          [--curve-secret MASTER.key --allow DIR_OR_FILE --curve-key WORKER.key --server-public MASTER.pub]
 # usage.
