@@ -13,6 +13,7 @@
 #include <string>
 #include <utility>
 
+#include "master/identities.h"
 #include "proto/wire.h"
 #include "store/store.h"
 
@@ -28,8 +29,8 @@ struct DoorPolicy {
 // The workers cut off (WorkerPool's lists; they must outlive the call): by worker id, and with CURVE
 // by the pair (key, machine), so that the same key from another machine is still let in.
 struct CutOffLists {
-  const std::set<std::string>& worker_ids;
-  const std::set<std::pair<std::string, std::string>>& keys;  // (CURVE key, machine)
+  const std::set<WorkerId>& worker_ids;
+  const std::set<std::pair<PublicKey, Machine>>& keys;
 };
 
 // The answer to a Hello.
@@ -47,13 +48,13 @@ struct Admission {
   bool admitted() const { return verdict == Verdict::kAdmitted; }
 };
 
-// The verdict on `hello`, which came with CURVE key `key` ("" in plaintext) from machine `machine`
+// The verdict on `hello`, which came with CURVE key `key` (empty in plaintext) from machine `machine`
 // (WorkerPool::MachineOf its connection's peer address). The checks, in this order, the first that
 // fails deciding: the model fingerprint; the numerics fingerprint (not for a null evaluator); a null
 // evaluator where `policy` allows none; the capacity (1 to kMaxHelloCapacity) and a non-empty worker
 // id; then the worker id, or the pair (key, machine) with a key, among `cut_off`. Nothing else is
 // asked: a repeated hello, on the same connection or another, is admitted like a first one.
-Admission CheckHello(const wire::Hello& hello, const std::string& key, const std::string& machine,
+Admission CheckHello(const wire::Hello& hello, const PublicKey& key, const Machine& machine,
                      const DoorPolicy& policy, const CutOffLists& cut_off);
 
 // The refusal of a message of another protocol version (REJECT_PROTOCOL_VERSION, DoorRefusal::kProtocol):

@@ -11,7 +11,7 @@ LeaseBook::LeaseBook(Clock::duration voided_memory, Clock::duration former_memor
 // -------------------------------------------------------------------------------------------------
 // Transitions
 
-void LeaseBook::Dispatch(std::uint64_t id, int run_id, const std::string& holder, const std::string& holder_id,
+void LeaseBook::Dispatch(std::uint64_t id, int run_id, const RoutingId& holder, const WorkerId& holder_id,
                          Clock::time_point deadline, Kind kind, bool lone) {
   leases_.emplace(id, Lease{id, run_id, holder, deadline, kind, lone});
   Holder& h = holders_[holder];
@@ -19,9 +19,9 @@ void LeaseBook::Dispatch(std::uint64_t id, int run_id, const std::string& holder
   ++h.in_flight;
 }
 
-void LeaseBook::AnswerReceived(std::uint64_t id, const std::string& holder) { Erase(Find(id, holder)); }
+void LeaseBook::AnswerReceived(std::uint64_t id, const RoutingId& holder) { Erase(Find(id, holder)); }
 
-LeaseBook::Lease LeaseBook::Release(std::uint64_t id, const std::string& holder, Clock::time_point now) {
+LeaseBook::Lease LeaseBook::Release(std::uint64_t id, const RoutingId& holder, Clock::time_point now) {
   return Unlease(Find(id, holder), now);
 }
 
@@ -34,7 +34,7 @@ std::vector<LeaseBook::Lease> LeaseBook::Expire(Clock::time_point now) {
   return ended;
 }
 
-std::vector<LeaseBook::Lease> LeaseBook::WorkerGone(const std::string& holder, Clock::time_point now) {
+std::vector<LeaseBook::Lease> LeaseBook::WorkerGone(const RoutingId& holder, Clock::time_point now) {
   std::vector<Lease> ended;
   for (auto it = leases_.begin(); it != leases_.end();) {
     if (it->second.holder == holder) ended.push_back(Unlease(it++, now));
@@ -56,7 +56,7 @@ int LeaseBook::Void(int run_id, std::uint64_t id, Clock::time_point now) {
   return ended;
 }
 
-std::map<std::string, std::vector<std::uint64_t>> LeaseBook::TakeCancels() { return std::exchange(cancels_, {}); }
+std::map<RoutingId, std::vector<std::uint64_t>> LeaseBook::TakeCancels() { return std::exchange(cancels_, {}); }
 
 void LeaseBook::WantConfirmation(int run_id, std::uint64_t id) { wanted_.push_back({run_id, id}); }
 
@@ -67,11 +67,11 @@ void LeaseBook::ForgetOld(Clock::time_point now) {
   std::erase_if(former_, [&](const auto& entry) { return now >= entry.second.forget_at; });
 }
 
-void LeaseBook::RenameHolder(const std::string& holder, const std::string& holder_id) {
+void LeaseBook::RenameHolder(const RoutingId& holder, const WorkerId& holder_id) {
   if (auto it = holders_.find(holder); it != holders_.end()) it->second.worker_id = holder_id;
 }
 
-LeaseBook::LeaseMap::iterator LeaseBook::Find(std::uint64_t id, const std::string& holder) {
+LeaseBook::LeaseMap::iterator LeaseBook::Find(std::uint64_t id, const RoutingId& holder) {
   auto [begin, end] = leases_.equal_range(id);
   for (auto it = begin; it != end; ++it) {
     if (it->second.holder == holder) return it;
@@ -98,7 +98,7 @@ void LeaseBook::Erase(LeaseMap::iterator lease) {
 // -------------------------------------------------------------------------------------------------
 // Queries
 
-const LeaseBook::Lease* LeaseBook::Held(std::uint64_t id, const std::string& holder) const {
+const LeaseBook::Lease* LeaseBook::Held(std::uint64_t id, const RoutingId& holder) const {
   auto [begin, end] = leases_.equal_range(id);
   for (auto it = begin; it != end; ++it) {
     if (it->second.holder == holder) return &it->second;
@@ -106,24 +106,24 @@ const LeaseBook::Lease* LeaseBook::Held(std::uint64_t id, const std::string& hol
   return nullptr;
 }
 
-LeaseBook::Standing LeaseBook::StandingOf(std::uint64_t id, const std::string& holder,
-                                          const std::string& holder_id) const {
+LeaseBook::Standing LeaseBook::StandingOf(std::uint64_t id, const RoutingId& holder,
+                                          const WorkerId& holder_id) const {
   if (Held(id, holder) != nullptr) return Standing::kHeld;
   if (voided_.count(id) > 0) return Standing::kVoided;
   if (auto former = former_.find(id); former != former_.end()) {
-    const std::vector<std::string>& ids = former->second.worker_ids;
+    const std::vector<WorkerId>& ids = former->second.worker_ids;
     if (std::find(ids.begin(), ids.end(), holder_id) != ids.end()) return Standing::kFormerlyHeld;
   }
   return Standing::kNeverGiven;
 }
 
-int LeaseBook::InFlight(const std::string& holder) const {
+int LeaseBook::InFlight(const RoutingId& holder) const {
   auto it = holders_.find(holder);
   return it == holders_.end() ? 0 : it->second.in_flight;
 }
 
-std::vector<std::string> LeaseBook::Holders(std::uint64_t id) const {
-  std::vector<std::string> out;
+std::vector<RoutingId> LeaseBook::Holders(std::uint64_t id) const {
+  std::vector<RoutingId> out;
   auto [begin, end] = leases_.equal_range(id);
   for (auto it = begin; it != end; ++it) out.push_back(it->second.holder);
   return out;
@@ -135,7 +135,7 @@ bool LeaseBook::ConfirmationLeased(std::uint64_t id) const {
 }
 
 std::string LeaseBook::CheckInvariants() const {
-  std::map<std::string, int> held;
+  std::map<RoutingId, int> held;
   std::map<std::uint64_t, int> run_of;
   auto one_run = [&](std::uint64_t id, int run_id) { return run_of.emplace(id, run_id).first->second == run_id; };
   for (const auto& [id, lease] : leases_) {

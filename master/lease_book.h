@@ -23,6 +23,8 @@
 #include <unordered_map>
 #include <vector>
 
+#include "master/identities.h"
+
 namespace chainlab {
 
 // How long a lost lease's former holder may still answer it without being taken for a liar.
@@ -38,7 +40,7 @@ class LeaseBook {
   struct Lease {
     std::uint64_t id;  // the evaluation (EvaluationId)
     int run_id;
-    std::string holder;          // routing id
+    RoutingId holder;            // routing id
     Clock::time_point deadline;  // after it the lease expires (Expire)
     Kind kind = Kind::kFirst;
     bool lone = false;  // a confirmation asked of the machine that answered already (no other connected)
@@ -68,17 +70,17 @@ class LeaseBook {
   // Dispatch: evaluation `id` of run `run_id` is given to `holder` (worker id `holder_id`) until
   // `deadline`, for its first answer or a confirmation (`lone`: see Lease).
   // REQUIRES: `id` is not voided (a voided evaluation's id is never dispatched again: EvaluationId).
-  void Dispatch(std::uint64_t id, int run_id, const std::string& holder, const std::string& holder_id,
+  void Dispatch(std::uint64_t id, int run_id, const RoutingId& holder, const WorkerId& holder_id,
                 Clock::time_point deadline, Kind kind, bool lone = false);
 
   // Answer received: the lease of `id` held by `holder` ends with its answer. REQUIRES: held.
-  void AnswerReceived(std::uint64_t id, const std::string& holder);
+  void AnswerReceived(std::uint64_t id, const RoutingId& holder);
 
   // The lease of `id` held by `holder` ends unanswered (its result was refused): the holder becomes
   // a former holder of `id` until `now` + former memory, and a confirmation is wanted again, first
   // in line. Returns the lease: the caller gives a first answer back to its run (RunQueue::Release).
   // REQUIRES: held.
-  Lease Release(std::uint64_t id, const std::string& holder, Clock::time_point now);
+  Lease Release(std::uint64_t id, const RoutingId& holder, Clock::time_point now);
 
   // Expiry: every lease whose deadline is at or before `now` ends as Release ends one. Returns them,
   // in the book's order.
@@ -86,7 +88,7 @@ class LeaseBook {
 
   // Worker gone: every lease `holder` holds ends as Release ends one, and the cancels owed to it are
   // dropped. Returns its leases, in the book's order.
-  std::vector<Lease> WorkerGone(const std::string& holder, Clock::time_point now);
+  std::vector<Lease> WorkerGone(const RoutingId& holder, Clock::time_point now);
 
   // Void (a verdict made evaluation `id` of run `run_id` useless): every lease of it ends now, each
   // holder is owed a cancel of it (TakeCancels), and, if it was leased, a result that comes anyway
@@ -94,7 +96,7 @@ class LeaseBook {
   int Void(int run_id, std::uint64_t id, Clock::time_point now);
 
   // The ids each worker (routing id) must be told to cancel, owed since the last call; forgets them.
-  std::map<std::string, std::vector<std::uint64_t>> TakeCancels();
+  std::map<RoutingId, std::vector<std::uint64_t>> TakeCancels();
 
   // Confirmation wanted: evaluation `id` of run `run_id` wants one more answer, last in line. An
   // entry whose evaluation is decided or voided meanwhile stays until its dispatcher skips it.
@@ -109,25 +111,25 @@ class LeaseBook {
 
   // The worker of routing id `holder` now calls itself `holder_id` (a repeated hello): it is a
   // former holder under that name from now on.
-  void RenameHolder(const std::string& holder, const std::string& holder_id);
+  void RenameHolder(const RoutingId& holder, const WorkerId& holder_id);
 
   // ---------------------------------------------------------------------------------------------
   // Queries
 
   // The lease of `id` held by `holder`, or nullptr; valid until the book's next transition.
-  const Lease* Held(std::uint64_t id, const std::string& holder) const;
+  const Lease* Held(std::uint64_t id, const RoutingId& holder) const;
 
   // Where a result for `id` from `holder` (worker id `holder_id`) stands.
-  Standing StandingOf(std::uint64_t id, const std::string& holder, const std::string& holder_id) const;
+  Standing StandingOf(std::uint64_t id, const RoutingId& holder, const WorkerId& holder_id) const;
 
   // The run of voided evaluation `id`. REQUIRES: StandingOf(id, ...) is kVoided.
   int VoidedRun(std::uint64_t id) const { return voided_.at(id).run_id; }
 
   // How many leases `holder` holds (0 for one the book does not know).
-  int InFlight(const std::string& holder) const;
+  int InFlight(const RoutingId& holder) const;
 
   // The holders (routing ids) of `id`'s leases, in the book's order.
-  std::vector<std::string> Holders(std::uint64_t id) const;
+  std::vector<RoutingId> Holders(std::uint64_t id) const;
 
   // Whether a confirmation of `id` is leased (one more answer is on its way).
   bool ConfirmationLeased(std::uint64_t id) const;
@@ -146,7 +148,7 @@ class LeaseBook {
   using LeaseMap = std::unordered_multimap<std::uint64_t, Lease>;  // evaluation id -> its leases
 
   struct Holder {
-    std::string worker_id;
+    WorkerId worker_id;
     int in_flight = 0;  // leases held (an entry goes when it reaches 0)
   };
   struct Voided {
@@ -154,11 +156,11 @@ class LeaseBook {
     Clock::time_point forget_at;
   };
   struct Former {
-    std::vector<std::string> worker_ids;
+    std::vector<WorkerId> worker_ids;
     Clock::time_point forget_at;
   };
 
-  LeaseMap::iterator Find(std::uint64_t id, const std::string& holder);
+  LeaseMap::iterator Find(std::uint64_t id, const RoutingId& holder);
   // Ends `lease` unanswered (Release's effects) and returns it.
   Lease Unlease(LeaseMap::iterator lease, Clock::time_point now);
   // Ends `lease` without a trace (an answer, or a void): the holder's count goes down.
@@ -166,11 +168,11 @@ class LeaseBook {
 
   const Clock::duration voided_memory_, former_memory_;
   LeaseMap leases_;
-  std::map<std::string, Holder> holders_;                      // routing id -> who it is, what it holds
+  std::map<RoutingId, Holder> holders_;                        // routing id -> who it is, what it holds
   std::deque<Wanted> wanted_;                                  // evaluations wanting a confirmation, in line
   std::unordered_map<std::uint64_t, Voided> voided_;           // voided evaluation id -> its run
   std::unordered_map<std::uint64_t, Former> former_;           // evaluation id -> workers that held it
-  std::map<std::string, std::vector<std::uint64_t>> cancels_;  // routing id -> ids to cancel
+  std::map<RoutingId, std::vector<std::uint64_t>> cancels_;    // routing id -> ids to cancel
 };
 
 }  // namespace chainlab

@@ -291,7 +291,7 @@ RunPipeline::Outcome RunPipeline::Offer(std::uint64_t id, const Answer& answer, 
     } else if (recheck) {
       keep = ValidPrefix();
     }
-    std::string worker = head.answers.empty() ? std::string() : head.answers.front().worker;
+    WorkerId worker = head.answers.empty() ? WorkerId() : head.answers.front().worker;
     for (const Answer& a : head.answers) {
       if (SameAnswer(a.result, *head.result)) {
         worker = a.worker;
@@ -316,7 +316,7 @@ RunPipeline::Outcome RunPipeline::Offer(std::uint64_t id, const Answer& answer, 
   return outcome;
 }
 
-std::vector<std::uint64_t> RunPipeline::ForgetAnswersOf(const std::string& worker) {
+std::vector<std::uint64_t> RunPipeline::ForgetAnswersOf(const WorkerId& worker) {
   std::vector<std::uint64_t> wanting;
   for (Slot& slot : slots_) {
     if (slot.stage() == SlotStage::kVerified) continue;

@@ -118,7 +118,7 @@ class RunPipeline {
     EvaluationResult result;
     Transition transition;
     bool speculative = false;  // it had been evaluated ahead
-    std::string worker;        // who computed it (the first agreeing worker when verified)
+    WorkerId worker;           // who computed it (the first agreeing worker when verified)
     Confirmation confirmation = Confirmation::kUnconfirmed;
   };
   // Called for each applied result, in order, with the run's state right after it.
@@ -171,7 +171,7 @@ class RunPipeline {
   Outcome Offer(std::uint64_t id, const Answer& answer, const OnApplied& on_applied, const ConfirmRules& rules = {});
   // Drops the answers `worker` gave that are not applied yet (it was cut off). Returns the slots
   // that want one more answer now; slots left with no answer need a worker again (NeedsWorker).
-  std::vector<std::uint64_t> ForgetAnswersOf(const std::string& worker);
+  std::vector<std::uint64_t> ForgetAnswersOf(const WorkerId& worker);
   // Counts a late result of a voided slot as wasted work.
   void RecordWaste(const EvaluationResult& result);
   // Moves the run to kDone if its budget is spent; true if it did now.

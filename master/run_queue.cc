@@ -75,7 +75,7 @@ RunPipeline::Outcome RunQueue::Offer(int run_id, std::uint64_t id, const Answer&
   return outcome;
 }
 
-std::vector<std::pair<int, std::uint64_t>> RunQueue::ForgetAnswersOf(const std::string& worker) {
+std::vector<std::pair<int, std::uint64_t>> RunQueue::ForgetAnswersOf(const WorkerId& worker) {
   std::vector<std::pair<int, std::uint64_t>> wanting;
   for (RunPipeline& run : runs_) {
     if (run.done()) continue;

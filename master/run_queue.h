@@ -44,7 +44,7 @@ class RunQueue {
                              const RunPipeline::OnApplied& on_applied, const ConfirmRules& rules = {});
   // Drops the unapplied answers of a cut-off worker in every run (RunPipeline::ForgetAnswersOf);
   // returns (run, slot) pairs that want one more answer. Runs left needing a worker are queued.
-  std::vector<std::pair<int, std::uint64_t>> ForgetAnswersOf(const std::string& worker);
+  std::vector<std::pair<int, std::uint64_t>> ForgetAnswersOf(const WorkerId& worker);
   // Evaluation `id` of run `run_id` is no longer held by a worker: it is dispatched again (first,
   // if it is the run's next one).
   void Release(int run_id, std::uint64_t id);

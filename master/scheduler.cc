@@ -91,14 +91,14 @@ void Scheduler::SendHeartbeats(Clock::time_point now) {
 }
 
 void Scheduler::PurgeWorkers(Clock::time_point now) {
-  std::vector<std::string> silent;
+  std::vector<RoutingId> silent;
   for (const auto& [identity, worker] : pool_.connected()) {
     if (std::chrono::duration_cast<std::chrono::milliseconds>(now - worker.last_seen).count() >=
         options_.worker_timeout_ms) {
       silent.push_back(identity);
     }
   }
-  for (const std::string& identity : silent) DropWorker(identity, "went silent");
+  for (const RoutingId& identity : silent) DropWorker(identity, "went silent");
 }
 
 void Scheduler::ExpireLeases(Clock::time_point now) {
@@ -124,11 +124,11 @@ void Scheduler::RecordProgress(Clock::time_point now) {
   }
   p.runs_done = queue_.done();
   p.workers = pool_.size();
-  p.slots = pool_.TotalSlots();
+  p.slots = pool_.TotalCapacity();
   p.waiting = Waiting();
   store_.RecordProgress(p);
   for (auto& [identity, worker] : pool_.connected()) FlushCounts(worker);
-  for (auto& [worker_id, counts] : departed_counts_) store_.RecordWorkerCounts(worker_id, counts);
+  for (auto& [worker_id, counts] : departed_counts_) store_.RecordWorkerCounts(worker_id.str(), counts);
   departed_counts_.clear();
   last_record_ = now;
 }
@@ -157,7 +157,7 @@ void Scheduler::PrintProgress(Clock::time_point now) {
   p.applied = applied_;
   p.elapsed_seconds = Seconds(now - start_);
   p.workers = pool_.size();
-  p.slots = pool_.TotalSlots();
+  p.slots = pool_.TotalCapacity();
   p.budget_share = budget > 0 ? spent / budget : 1;
   const double spent_now =
       config_.budget_unit == BudgetUnit::kSteps ? static_cast<double>(TotalSteps() - start_steps_) : 0;

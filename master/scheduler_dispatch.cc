@@ -25,14 +25,14 @@ Clock::time_point Scheduler::LeaseDeadline(const RunPipeline::Slot& slot) const 
   return Clock::now() + FromSeconds(options_.lease_base_seconds + options_.lease_per_step_seconds * slot.pending.steps);
 }
 
-void Scheduler::DispatchConfirmations(int prefetch, std::map<std::string, wire::Envelope>& requests) {
+void Scheduler::DispatchConfirmations(int prefetch, std::map<RoutingId, wire::Envelope>& requests) {
   // The machines in an undecided dispute with another (or in an evaluation set aside) may not
   // confirm themselves meanwhile.
-  std::set<std::string> disputed_machines;
+  std::set<Machine> disputed_machines;
   auto note_disputed = [&](int run_id, std::uint64_t id) {
     const RunPipeline::Slot* slot = queue_.run(run_id).Find(id);
     if (slot == nullptr || slot->result || slot->answers.size() < 2) return;
-    std::set<std::string> machines;
+    std::set<Machine> machines;
     for (const Answer& a : slot->answers) machines.insert(a.machine);
     if (machines.size() >= 2 && Disputed(slot->answers)) disputed_machines.insert(machines.begin(), machines.end());
   };
@@ -49,7 +49,7 @@ void Scheduler::DispatchConfirmations(int prefetch, std::map<std::string, wire::
     // Who answered it, and who holds it now: the next answer must come from someone else.
     std::vector<Answer> answered = slot->answers;
     const bool disputed = Disputed(slot->answers);
-    for (const std::string& holder : book_.Holders(id)) {
+    for (const RoutingId& holder : book_.Holders(id)) {
       if (Worker* w = pool_.Find(holder)) answered.push_back(SourceOf(*w));
     }
     if (book_.ConfirmationLeased(id)) continue;  // one more answer is on its way already
@@ -62,10 +62,10 @@ void Scheduler::DispatchConfirmations(int prefetch, std::map<std::string, wire::
       continue;
     }
     waits_.erase(id);
-    wire::EvaluationRequest* request = requests[confirmer->identity].mutable_request();
+    wire::EvaluationRequest* request = requests[confirmer->routing_id].mutable_request();
     // A confirmation holds its run up: the worker evaluates it before the items it holds ahead.
     AddItem(request, run_id, *slot, /*speculative=*/false);
-    book_.Dispatch(id, run_id, confirmer->identity, confirmer->record.worker_id, LeaseDeadline(*slot),
+    book_.Dispatch(id, run_id, confirmer->routing_id, confirmer->id(), LeaseDeadline(*slot),
                    LeaseBook::Kind::kConfirmation, lone);
   }
 }
@@ -75,7 +75,7 @@ void Scheduler::NoteWait(int run_id, std::uint64_t id, const RunPipeline::Slot& 
   std::vector<std::string> machines;
   const bool disputed = Disputed(slot.answers);
   for (const Answer& a : slot.answers) {
-    const std::string name = a.machine + (a.key.empty() ? "" : " (key " + a.key.substr(0, 8) + "...)");
+    const std::string name = a.machine.str() + (a.key.empty() ? "" : " (key " + a.key.str().substr(0, 8) + "...)");
     if (std::find(machines.begin(), machines.end(), name) == machines.end()) machines.push_back(name);
   }
   std::string names;
@@ -114,18 +114,18 @@ std::string Scheduler::Waiting() const {
 
 void Scheduler::Dispatch() {
   if (pool_.size() == 0) return;
-  // Prefetch only while there are runs enough for every slot to hold that many: near the end of a
-  // campaign, items queued at one worker would wait there while another worker idles.
-  const int slots = pool_.TotalSlots();
-  const int prefetch = std::clamp(queue_.active() / std::max(1, slots) - 1, 0, options_.prefetch);
-  const int limit = SpeculationLimit(slots * (1 + prefetch));
+  // Prefetch only while there are runs enough for the workers' whole capacity to hold that many:
+  // near the end of a campaign, items queued at one worker would wait there while another idles.
+  const int capacity = pool_.TotalCapacity();
+  const int prefetch = std::clamp(queue_.active() / std::max(1, capacity) - 1, 0, options_.prefetch);
+  const int limit = SpeculationLimit(capacity * (1 + prefetch));
   limit_ = limit;
-  std::map<std::string, wire::Envelope> requests;
+  std::map<RoutingId, wire::Envelope> requests;
   if (!book_.wanted().empty()) DispatchConfirmations(prefetch, requests);
   bool exhausted = false;
   for (auto& [identity, worker] : pool_.connected()) {
     wire::EvaluationRequest* request = requests[identity].mutable_request();
-    const int room = std::min(worker.slots() * (1 + prefetch) - book_.InFlight(identity), options_.max_batch);
+    const int room = std::min(worker.capacity() * (1 + prefetch) - book_.InFlight(identity), options_.max_batch);
     for (int added = 0; added < room && !exhausted; ++added) {
       std::optional<RunQueue::Item> item = queue_.Next(limit);
       if (!item) {
@@ -133,7 +133,7 @@ void Scheduler::Dispatch() {
         break;
       }
       AddItem(request, item->run_id, *item->slot, item->slot->speculative);
-      book_.Dispatch(item->slot->id, item->run_id, identity, worker.record.worker_id, LeaseDeadline(*item->slot),
+      book_.Dispatch(item->slot->id, item->run_id, identity, worker.id(), LeaseDeadline(*item->slot),
                      LeaseBook::Kind::kFirst);
     }
   }

@@ -35,6 +35,7 @@
 #include "common/result_rules.h"
 #include "common/clock.h"
 #include "master/cpu_bound.h"
+#include "master/identities.h"
 #include "master/lease_book.h"
 #include "master/progress.h"
 #include "master/run_queue.h"
@@ -138,30 +139,30 @@ class Scheduler {
   bool AllDone() const { return queue_.done() == queue_.size(); }
   std::int64_t TotalSteps() const;
 
-  void SendTo(const std::string& identity, wire::Envelope& envelope);
+  void SendTo(const RoutingId& identity, wire::Envelope& envelope);
 
-  void Reject(const std::string& identity, wire::RejectCode code, const std::string& reason, bool fatal);
+  void Reject(const RoutingId& identity, wire::RejectCode code, const std::string& reason, bool fatal);
 
   void ReceiveAll();
 
-  // `key`: the CURVE key the ZAP handler let in ("" in plaintext); `peer`: the address the
-  // connection came from, as the socket reports it ("" if it cannot say).
-  void Handle(const std::string& identity, const wire::Envelope& envelope, const std::string& key,
+  // `identity`: the connection; `key`: the CURVE key the ZAP handler let in (empty in plaintext);
+  // `peer`: the address the connection came from, as the socket reports it ("" if it cannot say).
+  void Handle(const RoutingId& identity, const wire::Envelope& envelope, const PublicKey& key,
               const std::string& peer);
 
-  void HandleHello(const std::string& identity, const wire::Hello& hello, const std::string& key,
+  void HandleHello(const RoutingId& identity, const wire::Hello& hello, const PublicKey& key,
                    const std::string& peer);
 
   // Refuses a Hello for good (a fatal Reject with `code`), logs it once per worker and reason, and
   // records it in door_refusals: not a cut-off, nothing of the worker's is counted.
-  void RefuseAtDoor(const std::string& identity, const wire::Hello& hello, wire::RejectCode code,
+  void RefuseAtDoor(const RoutingId& identity, const wire::Hello& hello, wire::RejectCode code,
                     DoorRefusal reason, const std::string& message);
   // The log line (once per worker and reason) and the door_refusals record of a refused Hello.
   void NoteDoorRefusal(const wire::Hello& hello, DoorRefusal reason, const std::string& message);
 
   // A message of another protocol version: refused for good with a Reject the peer can read (in its
   // own version where that reads as ours), recorded at the door if it was a Hello, and forgotten.
-  void RefuseProtocol(const std::string& identity, const DecodedEnvelope& decoded, const void* data,
+  void RefuseProtocol(const RoutingId& identity, const DecodedEnvelope& decoded, const void* data,
                       std::size_t size);
 
   // ---------------------------------------------------------------------------------------------
@@ -172,7 +173,7 @@ class Scheduler {
   void GiveBack(const std::vector<LeaseBook::Lease>& ended);
 
   // Returns the worker's leases to the queue and forgets it.
-  void DropWorker(const std::string& identity, const std::string& why);
+  void DropWorker(const RoutingId& identity, const std::string& why);
 
   // Stops a culprit for good (docs/verification.md), connected or gone (the one cut-off path): its key
   // denied on its machine, and each of its connections (its worker id, or with a key every connection
@@ -181,21 +182,21 @@ class Scheduler {
   // which key, from which machine (an Answer's worker, key and machine; its result is not used).
   void CutOff(const Answer& culprit, const std::string& reason);
   // The same for the connected worker `identity` (nothing if it is not connected).
-  void CutOff(const std::string& identity, const std::string& reason);
+  void CutOff(const RoutingId& identity, const std::string& reason);
 
   // ---------------------------------------------------------------------------------------------
   // Results
 
   // A result that broke a rule: refused, its evaluation (if `held`: leased to this worker) dispatched
   // again, and counted against the worker (perhaps cutting it off).
-  void Refuse(const std::string& identity, bool held, const ResultViolation& violation, std::uint64_t id);
+  void Refuse(const RoutingId& identity, bool held, const ResultViolation& violation, std::uint64_t id);
 
-  void HandleResult(const std::string& identity, const wire::EvaluationResult& wire_result);
+  void HandleResult(const RoutingId& identity, const wire::EvaluationResult& wire_result);
 
   // A result for an evaluation not leased to this worker (`standing`, as the book says): voided work
   // (counted as waste), a late answer of a former holder (ignored), or one it was never given
   // (refused: not_leased).
-  void HandleUnleased(const std::string& identity, const wire::EvaluationResult& wire_result,
+  void HandleUnleased(const RoutingId& identity, const wire::EvaluationResult& wire_result,
                       LeaseBook::Standing standing);
 
   // A verdict: the agreeing workers are counted confirmed (or self-confirmed); each disagreeing
@@ -210,9 +211,9 @@ class Scheduler {
   Answer AnswerOf(const Worker& worker, const EvaluationResult& result, bool lone) const;
 
   // The counts of a worker by id: the connected one's, or a record of their own (it left).
-  WorkerCounts& CountFor(const std::string& worker_id);
+  WorkerCounts& CountFor(const WorkerId& worker_id);
   // The connected worker with this worker id, or nullptr.
-  Worker* ConnectedById(const std::string& worker_id);
+  Worker* ConnectedById(const WorkerId& worker_id);
 
   // Tells each worker the ids the book says it must cancel (evaluations voided: LeaseBook::Void).
   void SendCancels();
@@ -220,11 +221,12 @@ class Scheduler {
   // ---------------------------------------------------------------------------------------------
   // Dispatch
 
-  // How many evaluations each run may have in flight now: the setting, or with "auto" the slots
-  // (with their prefetch) shared among the runs not done.
+  // How many evaluations each run may have in flight now: the setting, or with "auto" the workers'
+  // capacity (with their prefetch) shared among the runs not done.
   int SpeculationLimit(int room) const;
 
-  // `speculative`: what the worker is told (a confirmation is not, whatever its slot: it holds its run up).
+  // `speculative`: what the worker is told (a confirmation is not, whatever its slot says: it holds
+  // its run up).
   void AddItem(wire::EvaluationRequest* request, int run_id, const RunPipeline::Slot& slot, bool speculative);
 
   Clock::time_point LeaseDeadline(const RunPipeline::Slot& slot) const;
@@ -232,7 +234,7 @@ class Scheduler {
   // The confirmations the book's wanted line asks for, each from a worker other than those that
   // answered (the most different one with room); one that no connected worker can give waits for one
   // that can (back in line).
-  void DispatchConfirmations(int prefetch, std::map<std::string, wire::Envelope>& requests);
+  void DispatchConfirmations(int prefetch, std::map<RoutingId, wire::Envelope>& requests);
 
   void Dispatch();
 
@@ -291,7 +293,7 @@ class Scheduler {
   // Every lease, what each worker has in flight, voided evaluations, former holders, cancels owed,
   // the confirmations wanted (see the top of this file).
   LeaseBook book_;
-  std::map<std::string, WorkerCounts> departed_counts_;        // worker id -> counts, for workers gone
+  std::map<WorkerId, WorkerCounts> departed_counts_;           // counts of workers gone
   std::map<std::uint64_t, Wait> waits_;                        // evaluation id -> what it waits for
   double no_workers_since_ = 0;                                // Unix seconds; when the pool last became empty
   std::int64_t applied_ = 0, speculative_applied_ = 0, speculative_wasted_ = 0;

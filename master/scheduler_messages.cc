@@ -51,7 +51,7 @@ void Scheduler::NoteMachine(const wire::Hello& hello, const std::string& peer) {
 Status Scheduler::LoadCutOffWorkers() {
   auto workers = store_.WorkerTotals();
   if (!workers.ok()) return workers.status();
-  for (const CutOffWorker& w : workers.value().cut_off) pool_.MarkCutOff(w.worker_id, w.public_key, pool_.MachineOf(w.peer_address));
+  for (const CutOffWorker& w : workers.value().cut_off) pool_.MarkCutOff(WorkerId(w.worker_id), PublicKey(w.public_key), pool_.MachineOf(w.peer_address));
   if (!workers.value().cut_off.empty()) {
     spdlog::info("{} worker(s) cut off in earlier sessions stay cut off", workers.value().cut_off.size());
   }
@@ -107,14 +107,11 @@ void Scheduler::WatchAllowList(Clock::time_point now) {
   zap_->SetAllowed(allowed.value());
   confirm_rules_.keys_name_machines = allowed.value().size() > 1;
   spdlog::info("--allow {} changed: {} worker key(s) allowed now", options_.curve->allow_path, allowed.value().size());
-  std::vector<std::string> removed;
+  std::vector<RoutingId> removed;
   for (const auto& [identity, worker] : pool_.connected()) {
-    if (!worker.record.public_key.empty() &&
-        !zap_->Allowed(worker.record.public_key, worker.machine)) {
-      removed.push_back(identity);
-    }
+    if (!worker.key().empty() && !zap_->Allowed(worker.key(), worker.machine)) removed.push_back(identity);
   }
-  for (const std::string& identity : removed) CutOff(identity, "its CURVE key was removed from the allow-list");
+  for (const RoutingId& identity : removed) CutOff(identity, "its CURVE key was removed from the allow-list");
 }
 
 std::int64_t Scheduler::TotalSteps() const {
@@ -123,14 +120,14 @@ std::int64_t Scheduler::TotalSteps() const {
   return n;
 }
 
-void Scheduler::SendTo(const std::string& identity, wire::Envelope& envelope) {
+void Scheduler::SendTo(const RoutingId& identity, wire::Envelope& envelope) {
   const std::string bytes = EncodeEnvelope(envelope);
-  socket_.send(zmq::buffer(identity), zmq::send_flags::sndmore | zmq::send_flags::dontwait);
+  socket_.send(zmq::buffer(identity.str()), zmq::send_flags::sndmore | zmq::send_flags::dontwait);
   socket_.send(zmq::buffer(bytes), zmq::send_flags::dontwait);
   if (Worker* w = pool_.Find(identity)) w->last_sent = Clock::now();
 }
 
-void Scheduler::Reject(const std::string& identity, wire::RejectCode code, const std::string& reason, bool fatal) {
+void Scheduler::Reject(const RoutingId& identity, wire::RejectCode code, const std::string& reason, bool fatal) {
   wire::Envelope reject = MakeReject(code, reason, fatal);
   SendTo(identity, reject);
 }
@@ -142,7 +139,7 @@ void Scheduler::ReceiveAll() {
     if (!identity_frame.more()) continue;  // not from a DEALER: ignore
     // The frames of one message arrive together: reading them never blocks.
     (void)socket_.recv(body, zmq::recv_flags::dontwait);
-    const std::string identity = identity_frame.to_string();
+    const RoutingId identity(identity_frame.to_string());
     if (pool_.IsCutOffIdentity(identity)) {  // ignored from then on, whatever it sends
       while (body.more()) (void)socket_.recv(body, zmq::recv_flags::dontwait);
       continue;
@@ -153,13 +150,13 @@ void Scheduler::ReceiveAll() {
         (void)socket_.recv(extra, zmq::recv_flags::dontwait);
       }
       const std::string why = "message of " + std::to_string(frames) + " frames (a chainlab message is one frame)";
-      spdlog::warn("peer {}: {}; message refused", Hex(identity), why);
+      spdlog::warn("peer {}: {}; message refused", Hex(identity.str()), why);
       Reject(identity, wire::REJECT_MALFORMED, why, false);
       continue;
     }
     auto decoded = DecodeEnvelope(body.data(), body.size());
     if (!decoded.ok()) {
-      spdlog::warn("peer {}: {}; message refused", Hex(identity), decoded.message());
+      spdlog::warn("peer {}: {}; message refused", Hex(identity.str()), decoded.message());
       if (decoded.error() == DecodeError::kProtocolVersion) {
         RefuseProtocol(identity, decoded, body.data(), body.size());
         continue;
@@ -170,11 +167,11 @@ void Scheduler::ReceiveAll() {
     // The CURVE key the ZAP handler let in (its user id), or "" in plaintext; the peer's address.
     const char* key = zap_ ? zmq_msg_gets(body.handle(), "User-Id") : nullptr;
     const char* peer = zmq_msg_gets(body.handle(), "Peer-Address");
-    Handle(identity, decoded.value(), key != nullptr ? key : "", peer != nullptr ? peer : "");
+    Handle(identity, decoded.value(), PublicKey(key != nullptr ? key : ""), peer != nullptr ? peer : "");
   }
 }
 
-void Scheduler::RefuseProtocol(const std::string& identity, const DecodedEnvelope& decoded, const void* data,
+void Scheduler::RefuseProtocol(const RoutingId& identity, const DecodedEnvelope& decoded, const void* data,
                                std::size_t size) {
   const Admission refusal = OtherProtocol(decoded.message());
   const std::string& why = refusal.message;
@@ -183,20 +180,20 @@ void Scheduler::RefuseProtocol(const std::string& identity, const DecodedEnvelop
   const std::uint32_t peer = decoded.peer_version();
   const std::uint32_t version = peer >= kOldestReadableReject && peer < kProtocolVersion ? peer : kProtocolVersion;
   const std::string bytes = EncodeEnvelope(reject, version);
-  socket_.send(zmq::buffer(identity), zmq::send_flags::sndmore | zmq::send_flags::dontwait);
+  socket_.send(zmq::buffer(identity.str()), zmq::send_flags::sndmore | zmq::send_flags::dontwait);
   socket_.send(zmq::buffer(bytes), zmq::send_flags::dontwait);
   // An older worker's Hello still parses (its fields are ours): recorded as a refusal at the door.
   wire::Envelope older;
   if (older.ParseFromArray(data, static_cast<int>(size)) && older.has_hello()) {
     NoteDoorRefusal(older.hello(), refusal.door, why);
-  } else if (const int count = door_log_.Occurred(Hex(identity))) {
-    spdlog::warn("peer {}: {}; refused{}", Hex(identity), why,
+  } else if (const int count = door_log_.Occurred(Hex(identity.str()))) {
+    spdlog::warn("peer {}: {}; refused{}", Hex(identity.str()), why,
                  count > 1 ? " (" + std::to_string(count) + " since the last report)" : "");
   }
   DropWorker(identity, "speaks another protocol version");
 }
 
-void Scheduler::Handle(const std::string& identity, const wire::Envelope& envelope, const std::string& key,
+void Scheduler::Handle(const RoutingId& identity, const wire::Envelope& envelope, const PublicKey& key,
                        const std::string& peer) {
   if (envelope.body_case() == wire::Envelope::kHello) return HandleHello(identity, envelope.hello(), key, peer);
   Worker* worker = pool_.Find(identity);
@@ -225,7 +222,7 @@ void Scheduler::Handle(const std::string& identity, const wire::Envelope& envelo
   }
 }
 
-void Scheduler::RefuseAtDoor(const std::string& identity, const wire::Hello& hello, wire::RejectCode code,
+void Scheduler::RefuseAtDoor(const RoutingId& identity, const wire::Hello& hello, wire::RejectCode code,
                              DoorRefusal reason, const std::string& message) {
   NoteDoorRefusal(hello, reason, message);
   Reject(identity, code, message, true);
@@ -246,7 +243,7 @@ void Scheduler::NoteDoorRefusal(const wire::Hello& hello, DoorRefusal reason, co
   store_.RecordDoorRefusal(record);
 }
 
-void Scheduler::HandleHello(const std::string& identity, const wire::Hello& hello, const std::string& key,
+void Scheduler::HandleHello(const RoutingId& identity, const wire::Hello& hello, const PublicKey& key,
                             const std::string& peer) {
   NoteMachine(hello, peer);  // (whether or not it is let in: the master serves other machines)
   const Admission admission =
@@ -271,12 +268,12 @@ void Scheduler::HandleHello(const std::string& identity, const wire::Hello& hell
                       static_cast<int>(hello.capacity()),
                       hello.null_evaluator(),
                       hello.group(),
-                      key,
+                      key.str(),
                       hello.numerics_fingerprint(),
                       hello.cpu(),
                       peer};
   const bool joined = pool_.Join(identity, record, Clock::now());
-  book_.RenameHolder(identity, record.worker_id);
+  book_.RenameHolder(identity, WorkerId(record.worker_id));
   store_.RecordWorker(record);
   if (joined) {
     spdlog::info("worker {} joined ({} slot{}), {} connected", hello.worker_id(), hello.capacity(),

@@ -13,7 +13,7 @@ void Scheduler::GiveBack(const std::vector<LeaseBook::Lease>& ended) {
   }
 }
 
-void Scheduler::DropWorker(const std::string& identity, const std::string& why) {
+void Scheduler::DropWorker(const RoutingId& identity, const std::string& why) {
   Worker* worker = pool_.Find(identity);
   if (worker == nullptr) return;
   const std::vector<LeaseBook::Lease> ended = book_.WorkerGone(identity, Clock::now());
@@ -23,7 +23,7 @@ void Scheduler::DropWorker(const std::string& identity, const std::string& why) 
   pool_.Remove(identity);
 }
 
-void Scheduler::CutOff(const std::string& identity, const std::string& reason) {
+void Scheduler::CutOff(const RoutingId& identity, const std::string& reason) {
   if (Worker* worker = pool_.Find(identity)) CutOff(SourceOf(*worker), reason);
 }
 
@@ -31,31 +31,31 @@ void Scheduler::CutOff(const Answer& culprit, const std::string& reason) {
   // With a key, every connection of that key from that machine goes with it.
   if (zap_ && !culprit.key.empty()) zap_->Deny(culprit.key, culprit.machine);
   bool connected = false;
-  for (const std::string& each : pool_.SameCulprit(culprit)) {
+  for (const RoutingId& each : pool_.SameCulprit(culprit)) {
     Worker* w = pool_.Find(each);
     if (w == nullptr) continue;
-    const std::string worker_id = w->record.worker_id;
+    const WorkerId worker_id = w->id();
     connected = connected || worker_id == culprit.worker;
     const std::string why = worker_id == culprit.worker ? reason
                                                         : "the same CURVE key from the same machine as " +
-                                                              culprit.worker + ", which was cut off: " + reason;
-    spdlog::warn("cut off worker {} (machine {}{}): {}", worker_id, w->machine,
+                                                              culprit.worker.str() + ", which was cut off: " + reason;
+    spdlog::warn("cut off worker {} (machine {}{}): {}", worker_id.str(), w->machine.str(),
                  w->record.public_key.empty() ? "" : ", CURVE key " + w->record.public_key, why);
     Reject(each, wire::REJECT_CUT_OFF, "cut off: " + why, true);
-    store_.RecordCutOff(worker_id, why);
+    store_.RecordCutOff(worker_id.str(), why);
     pool_.MarkCutOff(*w);
     for (const auto& [run_id, id] : queue_.ForgetAnswersOf(worker_id)) book_.WantConfirmation(run_id, id);
     DropWorker(each, "cut off");
     ++cut_off_;
   }
   if (!connected) {  // gone already: recorded, refused if it comes back, and its answers forgotten
-    store_.RecordCutOff(culprit.worker, reason);
+    store_.RecordCutOff(culprit.worker.str(), reason);
     pool_.MarkCutOff(culprit.worker, culprit.key, culprit.machine);
     for (const auto& [run_id, id] : queue_.ForgetAnswersOf(culprit.worker)) book_.WantConfirmation(run_id, id);
   }
 }
 
-void Scheduler::Refuse(const std::string& identity, bool held, const ResultViolation& violation, std::uint64_t id) {
+void Scheduler::Refuse(const RoutingId& identity, bool held, const ResultViolation& violation, std::uint64_t id) {
   Worker* worker = pool_.Find(identity);
   spdlog::debug("worker {} sent an invalid result for evaluation {:#x}: {}: {}", worker->record.worker_id, id,
                 ResultRuleName(violation.rule), violation.detail);
@@ -70,10 +70,10 @@ void Scheduler::Refuse(const std::string& identity, bool held, const ResultViola
   if (auto reason = worker->conduct.Invalid(violation, Seconds(Clock::now() - start_))) CutOff(identity, *reason);
 }
 
-void Scheduler::HandleResult(const std::string& identity, const wire::EvaluationResult& wire_result) {
+void Scheduler::HandleResult(const RoutingId& identity, const wire::EvaluationResult& wire_result) {
   Worker* worker = pool_.Find(identity);
   const std::uint64_t id = wire_result.evaluation_id();
-  const LeaseBook::Standing standing = book_.StandingOf(id, identity, worker->record.worker_id);
+  const LeaseBook::Standing standing = book_.StandingOf(id, identity, worker->id());
   if (standing != LeaseBook::Standing::kHeld) return HandleUnleased(identity, wire_result, standing);
   const LeaseBook::Lease lease = *book_.Held(id, identity);
   const int run_id = lease.run_id;
@@ -98,12 +98,12 @@ void Scheduler::HandleResult(const std::string& identity, const wire::Evaluation
   const RunPipeline::Outcome outcome = queue_.Offer(
       run_id, id, answer,
       [&](const RunPipeline::Applied& a, const RunState& after) {
-        store_.RecordTransition(config_, after, a.pending, a.result, a.transition, a.worker);
+        store_.RecordTransition(config_, after, a.pending, a.result, a.transition, a.worker.str());
         ++applied_;
         if (a.speculative) ++speculative_applied_;
         switch (a.confirmation) {
           case Confirmation::kUnconfirmed:  // (mostly the answering worker's own: no search for it)
-            AddUnconfirmed(a.worker == worker->record.worker_id ? worker->counts : CountFor(a.worker), run_id,
+            AddUnconfirmed(a.worker == worker->id() ? worker->counts : CountFor(a.worker), run_id,
                            a.pending.ordinal);
             break;
           case Confirmation::kConfirmed: ++confirmed_; break;
@@ -131,7 +131,7 @@ Answer Scheduler::AnswerOf(const Worker& worker, const EvaluationResult& result,
   return answer;
 }
 
-void Scheduler::HandleUnleased(const std::string& identity, const wire::EvaluationResult& wire_result,
+void Scheduler::HandleUnleased(const RoutingId& identity, const wire::EvaluationResult& wire_result,
                                LeaseBook::Standing standing) {
   const std::uint64_t id = wire_result.evaluation_id();
   switch (standing) {
@@ -157,8 +157,8 @@ void Scheduler::HandleUnleased(const std::string& identity, const wire::Evaluati
 void Scheduler::Verified(int run_id, const RunPipeline::Verified& v) {
   const Verdict& verdict = v.verdict;
   std::string agreed_by;
-  for (const std::string& w : verdict.agreeing) agreed_by += (agreed_by.empty() ? "" : ",") + w;
-  for (const std::string& w : verdict.agreeing) {
+  for (const WorkerId& w : verdict.agreeing) agreed_by += (agreed_by.empty() ? "" : ",") + w.str();
+  for (const WorkerId& w : verdict.agreeing) {
     if (verdict.kind == Verdict::Kind::kSelfConfirmed) CountFor(w).self_confirmed += 1;
     else CountFor(w).verified += 1;
   }
@@ -172,11 +172,11 @@ void Scheduler::Verified(int run_id, const RunPipeline::Verified& v) {
         "results confirmed by one machine only (self-confirmed): no other machine is connected; this catches a "
         "flaky process, not a lie or a broken build (docs/verification.md)");
   }
-  for (const std::string& loser : verdict.disagreeing) {
+  for (const WorkerId& loser : verdict.disagreeing) {
     std::string answered;
     for (const Answer& a : v.answers) {
       if (a.worker != loser || (agreed && SameAnswer(a.result, *agreed))) continue;
-      DisagreementRecord record{run_id, v.ordinal, loser, a.result, agreed, agreed_by, ""};
+      DisagreementRecord record{run_id, v.ordinal, loser.str(), a.result, agreed, agreed_by, ""};
       if (!agreed) record.outcome = "contradicted itself";
       store_.RecordDisagreement(record);
       char line[160];
@@ -184,7 +184,7 @@ void Scheduler::Verified(int run_id, const RunPipeline::Verified& v) {
                     a.result.fitness, a.result.success ? 1 : 0, a.result.first_success_step, a.result.steps_simulated);
       answered += line;
     }
-    spdlog::warn("run {}, evaluation {}: worker {} answered {}; {}", run_id, v.ordinal, loser, answered,
+    spdlog::warn("run {}, evaluation {}: worker {} answered {}; {}", run_id, v.ordinal, loser.str(), answered,
                  agreed ? fmt::format("{} agreed on fitness {:.17g} (success {}, step {}, {} steps)", agreed_by,
                                       agreed->fitness, agreed->success, agreed->first_success_step,
                                       agreed->steps_simulated)
@@ -212,9 +212,9 @@ void Scheduler::SetAside(int run_id, std::uint64_t id) {
   for (const Answer& a : slot->answers) {
     char line[200];
     std::snprintf(line, sizeof line, "%s%s (machine %s): fitness %.17g, %d steps", answers.empty() ? "" : "; ",
-                  a.worker.c_str(), a.machine.c_str(), a.result.fitness, a.result.steps_simulated);
+                  a.worker.str().c_str(), a.machine.str().c_str(), a.result.fitness, a.result.steps_simulated);
     answers += line;
-    store_.RecordDisagreement({run_id, slot->pending.ordinal, a.worker, a.result, std::nullopt, "", ""});
+    store_.RecordDisagreement({run_id, slot->pending.ordinal, a.worker.str(), a.result, std::nullopt, "", ""});
   }
   const std::string what = "nothing: evaluation " + std::to_string(slot->pending.ordinal) + " was set aside, " +
                            std::to_string(slot->answers.size()) + " answers and no decision (" + answers +
@@ -223,14 +223,14 @@ void Scheduler::SetAside(int run_id, std::uint64_t id) {
   spdlog::error("run {} waits for {}", run_id, what);
 }
 
-Worker* Scheduler::ConnectedById(const std::string& worker_id) {
+Worker* Scheduler::ConnectedById(const WorkerId& worker_id) {
   for (auto& [identity, w] : pool_.connected()) {
-    if (w.record.worker_id == worker_id) return &w;
+    if (w.id() == worker_id) return &w;
   }
   return nullptr;
 }
 
-WorkerCounts& Scheduler::CountFor(const std::string& worker_id) {
+WorkerCounts& Scheduler::CountFor(const WorkerId& worker_id) {
   Worker* w = ConnectedById(worker_id);
   return w ? w->counts : departed_counts_[worker_id];
 }

@@ -9,11 +9,11 @@
 namespace chainlab {
 namespace {
 
-void AddOnce(std::vector<std::string>& list, const std::string& worker) {
+void AddOnce(std::vector<WorkerId>& list, const WorkerId& worker) {
   if (std::find(list.begin(), list.end(), worker) == list.end()) list.push_back(worker);
 }
 
-std::string MachineOf(const Answer& a) { return a.machine.empty() ? "worker " + a.worker : a.machine; }
+Machine MachineOf(const Answer& a) { return a.machine.empty() ? Machine("worker " + a.worker.str()) : a.machine; }
 
 }  // namespace
 
@@ -39,7 +39,10 @@ bool SameAnswer(const EvaluationResult& a, const EvaluationResult& b) {
          a.first_success_step == b.first_success_step && a.steps_simulated == b.steps_simulated;
 }
 
-std::string Answer::Culprit() const { return key.empty() ? "worker " + worker : key + "@" + MachineOf(*this); }
+Culprit Answer::Culprit() const {
+  return key.empty() ? chainlab::Culprit("worker " + worker.str())
+                     : chainlab::Culprit(key.str() + "@" + MachineOf(*this).str());
+}
 
 bool OtherMachines(const Answer& a, const Answer& b, bool keys_name_machines) {
   if (MachineOf(a) == MachineOf(b)) return false;
@@ -65,7 +68,7 @@ Verdict Decide(const std::vector<Answer>& answers, const ConfirmRules& rules) {
   // A worker (a key from a machine) that contradicts itself is not deterministic, whatever the
   // others say: it is cut off, and its answers count for nothing.
   verdict.disputed = Disputed(answers);
-  std::set<std::string> contradicting;
+  std::set<Culprit> contradicting;
   for (std::size_t i = 0; i < answers.size(); ++i) {
     for (std::size_t j = i + 1; j < answers.size(); ++j) {
       if (answers[i].Culprit() == answers[j].Culprit() && !SameAnswer(answers[i].result, answers[j].result)) {
@@ -113,7 +116,7 @@ Verdict Decide(const std::vector<Answer>& answers, const ConfirmRules& rules) {
       std::optional<std::size_t> majority;
       bool singles = true;
       for (std::size_t v : values) {
-        std::set<std::string> culprits;
+        std::set<Culprit> culprits;
         for (std::size_t i : live) {
           if (SameAnswer(answers[i].result, answers[v].result)) culprits.insert(answers[i].Culprit());
         }
@@ -135,7 +138,7 @@ Verdict Decide(const std::vector<Answer>& answers, const ConfirmRules& rules) {
       else AddOnce(verdict.disagreeing, answers[i].worker);
     }
     // A worker id both agreeing and contradicting itself counts as disagreeing only.
-    std::erase_if(verdict.agreeing, [&](const std::string& w) {
+    std::erase_if(verdict.agreeing, [&](const WorkerId& w) {
       return std::find(verdict.disagreeing.begin(), verdict.disagreeing.end(), w) != verdict.disagreeing.end();
     });
   } else if (answers.size() >= kMaxAnswers) {

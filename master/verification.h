@@ -42,6 +42,7 @@
 #include "campaign/verify_policy.h"
 #include "common/evaluation.h"
 #include "common/status.h"
+#include "master/identities.h"
 
 namespace chainlab {
 
@@ -65,16 +66,16 @@ bool SpotChecked(std::uint64_t seed, std::uint64_t evaluation_id, double fractio
 bool SameAnswer(const EvaluationResult& a, const EvaluationResult& b);
 
 struct Answer {
-  std::string worker;  // the worker id that computed it (its Hello's: for records only)
+  WorkerId worker;  // the worker id that computed it (its Hello's: for records only)
   EvaluationResult result;
-  bool lone = false;    // asked while no other machine could answer it
-  std::string machine{};  // MachineOfAddress (common/net_address.h) of its connection; "" only where none is known (tests of
-                        // the pipeline alone): then each worker counts as a machine of its own
-  std::string key{};      // the CURVE key it connected with, "" in plaintext
+  bool lone = false;  // asked while no other machine could answer it
+  Machine machine{};  // MachineOfAddress (common/net_address.h) of its connection; empty only where none is known
+                      // (tests of the pipeline alone): then each worker counts as a machine of its own
+  PublicKey key{};    // the CURVE key it connected with, empty in plaintext
 
   // Who is cut off for it: with a key, that key from that machine (every connection of it); without,
   // the worker.
-  std::string Culprit() const;
+  chainlab::Culprit Culprit() const;
 };
 
 // Whether `a` and `b` come from other machines (above). `keys_name_machines`: the allow-list has
@@ -98,8 +99,8 @@ struct Verdict {
   };
   Kind kind = Kind::kUndecided;
   std::optional<std::size_t> agreed;     // an answer of the deciding group, if decided
-  std::vector<std::string> agreeing;     // its workers (each once)
-  std::vector<std::string> disagreeing;  // workers to cut off: outvoted, or contradicting themselves
+  std::vector<WorkerId> agreeing;     // its workers (each once)
+  std::vector<WorkerId> disagreeing;  // workers to cut off: outvoted, or contradicting themselves
   bool disputed = false;                 // two answers differ (then no lone machine may decide it)
   bool decided() const { return kind == Kind::kConfirmed || kind == Kind::kSelfConfirmed; }
 };

@@ -6,38 +6,38 @@
 
 namespace chainlab {
 
-Worker* WorkerPool::Find(const std::string& identity) {
-  auto it = connected_.find(identity);
+Worker* WorkerPool::Find(const RoutingId& routing_id) {
+  auto it = connected_.find(routing_id);
   return it == connected_.end() ? nullptr : &it->second;
 }
 
-bool WorkerPool::Join(const std::string& identity, const WorkerRecord& record, Worker::Clock::time_point now) {
-  const bool known = connected_.count(identity) > 0;
-  Worker& worker = connected_[identity];
-  worker.identity = identity;
+bool WorkerPool::Join(const RoutingId& routing_id, const WorkerRecord& record, Worker::Clock::time_point now) {
+  const bool known = connected_.count(routing_id) > 0;
+  Worker& worker = connected_[routing_id];
+  worker.routing_id = routing_id;
   worker.record = record;
   worker.machine = MachineOf(record.peer_address);
   worker.last_seen = now;
   return !known;
 }
 
-std::string WorkerPool::MachineOf(const std::string& peer_address) const {
-  return MachineOfAddress(peer_address, own_addresses_);
+Machine WorkerPool::MachineOf(const std::string& peer_address) const {
+  return Machine(MachineOfAddress(peer_address, own_addresses_));
 }
 
-void WorkerPool::Remove(const std::string& identity) { connected_.erase(identity); }
+void WorkerPool::Remove(const RoutingId& routing_id) { connected_.erase(routing_id); }
 
-int WorkerPool::TotalSlots() const {
-  int slots = 0;
-  for (const auto& [identity, worker] : connected_) slots += worker.slots();
-  return slots;
+int WorkerPool::TotalCapacity() const {
+  int capacity = 0;
+  for (const auto& [routing_id, worker] : connected_) capacity += worker.capacity();
+  return capacity;
 }
 
 Answer SourceOf(const Worker& worker) {
   Answer a;
-  a.worker = worker.record.worker_id;
+  a.worker = worker.id();
   a.machine = worker.machine;
-  a.key = worker.record.public_key;
+  a.key = worker.key();
   return a;
 }
 
@@ -57,7 +57,7 @@ const Worker* WorkerPool::Pick(const std::vector<Answer>& answered, bool dispute
     for (const Answer& b : answered) one_machine = one_machine && !OtherMachines(a, b, keys_name_machines);
   }
   auto culprit_answered = [&](const Worker& w) {
-    const std::string culprit = SourceOf(w).Culprit();
+    const Culprit culprit = SourceOf(w).Culprit();
     return std::any_of(answered.begin(), answered.end(), [&](const Answer& a) { return a.Culprit() == culprit; });
   };
   // Another worker of this machine that has not answered: the evaluation waits for it (if it is
@@ -65,17 +65,17 @@ const Worker* WorkerPool::Pick(const std::vector<Answer>& answered, bool dispute
   const bool fresh_connected = std::any_of(connected_.begin(), connected_.end(),
                                            [&](const auto& entry) { return !culprit_answered(entry.second); });
   std::set<std::string> groups;
-  for (const auto& [identity, w] : connected_) {
+  for (const auto& [routing_id, w] : connected_) {
     for (const Answer& a : answered) {
-      if (a.worker == w.record.worker_id) groups.insert(w.record.group);
+      if (a.worker == w.id()) groups.insert(w.record.group);
     }
   }
   const Worker* best = nullptr;
   int best_score = -1;
-  for (const auto& [identity, w] : connected_) {
-    if (leases != nullptr && leases->InFlight(identity) > w.slots() * (1 + prefetch)) continue;
+  for (const auto& [routing_id, w] : connected_) {
+    if (leases != nullptr && leases->InFlight(routing_id) > w.capacity() * (1 + prefetch)) continue;
     const bool worker_answered = std::any_of(answered.begin(), answered.end(),
-                                             [&](const Answer& a) { return a.worker == w.record.worker_id; });
+                                             [&](const Answer& a) { return a.worker == w.id(); });
     int score;
     if (other_machine(w)) score = 5;                     // another machine: it confirms
     else if (another_connected || !one_machine) continue;  // wait for one (a third, if disputed)
@@ -103,21 +103,21 @@ bool WorkerPool::CanConfirm(const std::vector<Answer>& answered, bool disputed, 
   return Pick(answered, disputed, rules, nullptr, 0, &lone) != nullptr;
 }
 
-std::vector<std::string> WorkerPool::SameCulprit(const Answer& source) const {
-  const std::string culprit = source.Culprit();
-  std::vector<std::string> out;
-  for (const auto& [identity, w] : connected_) {
-    if (SourceOf(w).Culprit() == culprit) out.push_back(identity);
+std::vector<RoutingId> WorkerPool::SameCulprit(const Answer& source) const {
+  const Culprit culprit = source.Culprit();
+  std::vector<RoutingId> out;
+  for (const auto& [routing_id, w] : connected_) {
+    if (SourceOf(w).Culprit() == culprit) out.push_back(routing_id);
   }
   return out;
 }
 
 void WorkerPool::MarkCutOff(const Worker& worker) {
-  cut_identities_.insert(worker.identity);
-  MarkCutOff(worker.record.worker_id, worker.record.public_key, worker.machine);
+  cut_identities_.insert(worker.routing_id);
+  MarkCutOff(worker.id(), worker.key(), worker.machine);
 }
 
-void WorkerPool::MarkCutOff(const std::string& worker_id, const std::string& public_key, const std::string& machine) {
+void WorkerPool::MarkCutOff(const WorkerId& worker_id, const PublicKey& public_key, const Machine& machine) {
   cut_ids_.insert(worker_id);
   if (!public_key.empty()) cut_keys_.insert({public_key, machine});
 }

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "common/result_rules.h"
+#include "master/identities.h"
 #include "master/lease_book.h"
 #include "master/verification.h"
 #include "master/worker_conduct.h"
@@ -23,13 +24,15 @@ namespace chainlab {
 
 struct Worker {
   using Clock = std::chrono::steady_clock;
-  std::string identity;  // ZeroMQ routing id
-  WorkerRecord record;   // id, host, group, pid, capacity, null evaluator, CURVE key
-  std::string machine;   // WorkerPool::MachineOf its connection's address
+  RoutingId routing_id;  // its connection
+  WorkerRecord record;   // id, host, group, pid, capacity, null evaluator, CURVE key (the store's strings)
+  Machine machine;       // WorkerPool::MachineOf its connection's address
   Clock::time_point last_seen, last_sent;
   WorkerConduct conduct;
   WorkerCounts counts;  // since the last record (store.h)
-  int slots() const { return record.capacity; }
+  WorkerId id() const { return WorkerId(record.worker_id); }
+  PublicKey key() const { return PublicKey(record.public_key); }  // empty in plaintext
+  int capacity() const { return record.capacity; }  // evaluations it computes at once (its Hello's)
 };
 
 // Who `worker` is, as verification counts it: an Answer without a result (worker id, machine, key).
@@ -38,24 +41,24 @@ Answer SourceOf(const Worker& worker);
 class WorkerPool {
  public:
   // The connected worker with this routing id, or nullptr.
-  Worker* Find(const std::string& identity);
+  Worker* Find(const RoutingId& routing_id);
   // The addresses of the master's own interfaces (OwnAddresses, common/host.h): a worker connecting
   // from one of them is of the master's machine, as a loopback one is. Set before the first Join.
   void SetOwnAddresses(std::set<std::string> addresses) { own_addresses_ = std::move(addresses); }
   // The machine a connection from `peer_address` is of (MachineOfAddress with the own addresses).
-  std::string MachineOf(const std::string& peer_address) const;
+  Machine MachineOf(const std::string& peer_address) const;
   // Whether a connection from `peer_address` comes from the master's own machine.
-  bool IsOwnMachine(const std::string& peer_address) const { return MachineOf(peer_address) == "local"; }
+  bool IsOwnMachine(const std::string& peer_address) const { return MachineOf(peer_address).str() == "local"; }
 
-  // Adds or refreshes the worker of `identity` (a repeated hello keeps what it holds); true if new.
-  bool Join(const std::string& identity, const WorkerRecord& record, Worker::Clock::time_point now);
+  // Adds or refreshes the worker of `routing_id` (a repeated hello keeps what it holds); true if new.
+  bool Join(const RoutingId& routing_id, const WorkerRecord& record, Worker::Clock::time_point now);
   // Forgets a connected worker (the caller has taken its leases back).
-  void Remove(const std::string& identity);
+  void Remove(const RoutingId& routing_id);
 
-  std::map<std::string, Worker>& connected() { return connected_; }
-  const std::map<std::string, Worker>& connected() const { return connected_; }
+  std::map<RoutingId, Worker>& connected() { return connected_; }
+  const std::map<RoutingId, Worker>& connected() const { return connected_; }
   int size() const { return static_cast<int>(connected_.size()); }
-  int TotalSlots() const;
+  int TotalCapacity() const;  // the connected workers' capacities, summed
 
   // The connected worker, with room for one more item, to give a confirmation of an evaluation
   // that the workers of `answered` (Answers without results: SourceOf) answered or hold, under the
@@ -69,7 +72,7 @@ class WorkerPool {
   //     answer and only when every connected worker has answered, one that has (asked again);
   //   - a disputed answer (`disputed`: two answers differ) from two machines waits for a third one.
   // `rules`: as for Decide. A confirmation may be queued one item beyond a worker's room (what it
-  // holds in `leases` at most slots * (1 + prefetch)): the worker evaluates it before the
+  // holds in `leases` at most capacity * (1 + prefetch)): the worker evaluates it before the
   // speculative items it holds, so the run waits one evaluation at most.
   Worker* ChooseConfirmer(const std::vector<Answer>& answered, bool disputed, const ConfirmRules& rules,
                           const LeaseBook& leases, int prefetch, bool* lone);
@@ -77,7 +80,7 @@ class WorkerPool {
   // evaluation set aside: ChooseConfirmer never lets one of them confirm itself (a lone machine's
   // self-confirmation is for a machine nobody has contradicted). The scheduler sets it before it
   // dispatches confirmations.
-  void SetDisputedMachines(std::set<std::string> machines) { disputed_machines_ = std::move(machines); }
+  void SetDisputedMachines(std::set<Machine> machines) { disputed_machines_ = std::move(machines); }
   // Whether any connected worker could give that confirmation once it has room (ChooseConfirmer's
   // choice without the room): false means the evaluation waits for a worker, or a machine, to connect.
   bool CanConfirm(const std::vector<Answer>& answered, bool disputed, const ConfirmRules& rules) const;
@@ -85,29 +88,30 @@ class WorkerPool {
   // The connected workers (routing ids) that are cut off with `culprit` (an Answer's worker, key and
   // machine) for the same answer: with a CURVE key every connection of that key from that machine,
   // without one the worker alone.
-  std::vector<std::string> SameCulprit(const Answer& culprit) const;
+  std::vector<RoutingId> SameCulprit(const Answer& culprit) const;
 
   // Cut-off workers: their worker ids and routing ids are refused from then on, and with CURVE the
   // pair (key, machine): the same key from other machines is still let in (CheckHello,
   // master/admission.h, reads the two lists).
   void MarkCutOff(const Worker& worker);
   // `machine`: MachineOfAddress of its connection (for a worker read back from the database, or gone).
-  void MarkCutOff(const std::string& worker_id, const std::string& public_key, const std::string& machine);
-  bool IsCutOffIdentity(const std::string& identity) const { return cut_identities_.count(identity) > 0; }
-  const std::set<std::string>& cut_off_ids() const { return cut_ids_; }  // worker ids
-  const std::set<std::pair<std::string, std::string>>& cut_off_keys() const { return cut_keys_; }  // (key, machine)
+  void MarkCutOff(const WorkerId& worker_id, const PublicKey& public_key, const Machine& machine);
+  bool IsCutOffIdentity(const RoutingId& routing_id) const { return cut_identities_.count(routing_id) > 0; }
+  const std::set<WorkerId>& cut_off_ids() const { return cut_ids_; }
+  const std::set<std::pair<PublicKey, Machine>>& cut_off_keys() const { return cut_keys_; }
 
  private:
-  std::map<std::string, Worker> connected_;  // routing id -> worker
+  std::map<RoutingId, Worker> connected_;
   // Picks ChooseConfirmer's worker, one with room by `leases`; with `leases` null, any connected one
   // (CanConfirm).
   const Worker* Pick(const std::vector<Answer>& answered, bool disputed, const ConfirmRules& rules,
                      const LeaseBook* leases, int prefetch, bool* lone) const;
 
   std::set<std::string> own_addresses_;  // SetOwnAddresses
-  std::set<std::string> cut_identities_, cut_ids_;
-  std::set<std::string> disputed_machines_;  // SetDisputedMachines
-  std::set<std::pair<std::string, std::string>> cut_keys_;
+  std::set<RoutingId> cut_identities_;
+  std::set<WorkerId> cut_ids_;
+  std::set<Machine> disputed_machines_;  // SetDisputedMachines
+  std::set<std::pair<PublicKey, Machine>> cut_keys_;
 };
 
 }  // namespace chainlab

@@ -21,14 +21,15 @@ std::vector<std::string> Reply(const std::string& request_id, const std::string&
 ZapHandler::ZapHandler(zmq::context_t& context, const std::vector<std::string>& allowed,
                        std::set<std::string> own_addresses)
     : socket_(context, zmq::socket_type::rep),
-      allowed_(allowed.begin(), allowed.end()),
       own_addresses_(std::move(own_addresses)),
       refusal_log_(kHandshakeReportInterval) {
   socket_.set(zmq::sockopt::linger, 0);
+  SetAllowed(allowed);
 }
 
 void ZapHandler::SetAllowed(const std::vector<std::string>& allowed) {
-  allowed_ = std::set<std::string>(allowed.begin(), allowed.end());
+  allowed_.clear();
+  for (const std::string& key : allowed) allowed_.insert(PublicKey(key));
 }
 
 Status ZapHandler::Bind() {
@@ -77,10 +78,11 @@ std::vector<std::string> ZapHandler::Decide(const std::vector<std::string>& requ
   if (mechanism == "CURVE" && request.size() > kCredentials && request[kCredentials].size() == kCurveKeyBytes) {
     key = Z85EncodeKey(request[kCredentials]);
   }
-  const std::string machine = MachineOfAddress(address, own_addresses_);
-  if (request[kDomain] == kZapDomain && !key.empty() && Allowed(key, machine)) {
+  const PublicKey public_key(key);
+  const Machine machine(MachineOfAddress(address, own_addresses_));
+  if (request[kDomain] == kZapDomain && !key.empty() && Allowed(public_key, machine)) {
     ++accepted_;
-    if (announced_.insert(key).second) spdlog::info("accepted CURVE key {} (first seen from {})", key, address);
+    if (announced_.insert(public_key).second) spdlog::info("accepted CURVE key {} (first seen from {})", key, address);
     else spdlog::debug("accepted CURVE key {} from {}", key, address);
     return Reply(request_id, "200", "OK", key);
   }
@@ -88,7 +90,7 @@ std::vector<std::string> ZapHandler::Decide(const std::vector<std::string>& requ
   const std::string why = mechanism != "CURVE"             ? "mechanism " + mechanism + ", not CURVE"
                           : key.empty()                    ? "no CURVE key"
                           : request[kDomain] != kZapDomain ? "ZAP domain '" + request[kDomain] + "'"
-                          : Denied(key, machine)           ? "key cut off by the master from this address"
+                          : Denied(public_key, machine)    ? "key cut off by the master from this address"
                                                            : "key not on the allow-list";
   if (const int count = refusal_log_.Occurred(address + " " + key + " " + why)) {
     spdlog::warn("refused a worker from {} with CURVE key {}: {}{}", address, key.empty() ? "(none)" : key, why,

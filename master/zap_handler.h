@@ -21,6 +21,7 @@
 #include <zmq.hpp>
 
 #include "common/status.h"
+#include "master/identities.h"
 #include "proto/repeat_limiter.h"
 
 namespace chainlab {
@@ -58,11 +59,9 @@ class ZapHandler {
   // Refuses `key` from `machine` (MachineOfAddress of the connection's address) from now on,
   // whatever the allow-list says: a worker the master cut off. The same key from other machines (a
   // key shared by a cluster) is still let in.
-  void Deny(const std::string& key, const std::string& machine) { denied_.insert(key + "@" + machine); }
-  bool Denied(const std::string& key, const std::string& machine) const {
-    return denied_.count(key + "@" + machine) > 0;
-  }
-  bool Allowed(const std::string& key, const std::string& machine) const {
+  void Deny(const PublicKey& key, const Machine& machine) { denied_.insert({key, machine}); }
+  bool Denied(const PublicKey& key, const Machine& machine) const { return denied_.count({key, machine}) > 0; }
+  bool Allowed(const PublicKey& key, const Machine& machine) const {
     return allowed_.count(key) > 0 && !Denied(key, machine);
   }
 
@@ -75,11 +74,11 @@ class ZapHandler {
   std::vector<std::string> Decide(const std::vector<std::string>& request);
 
   zmq::socket_t socket_;
-  std::set<std::string> allowed_;
-  std::set<std::string> denied_;  // "key@machine": cut off by the master
+  std::set<PublicKey> allowed_;
+  std::set<std::pair<PublicKey, Machine>> denied_;  // cut off by the master
   std::set<std::string> own_addresses_;
 
-  std::set<std::string> announced_;  // keys whose acceptance was logged
+  std::set<PublicKey> announced_;  // keys whose acceptance was logged
   RepeatLimiter refusal_log_;
   std::int64_t accepted_ = 0, refused_ = 0;
 };
