@@ -16,8 +16,8 @@ std::string CpuOf(const wire::Hello& hello) { return hello.cpu().empty() ? "CPU 
 
 }  // namespace
 
-Admission CheckHello(const wire::Hello& hello, const PublicKey& key, const Machine& machine,
-                     const DoorPolicy& policy, const CutOffLists& cut_off) {
+Admission CheckHello(const wire::Hello& hello, const PublicKey& key, const Machine& machine, const DoorPolicy& policy,
+                     const CutOffLists& cut_off) {
   if (hello.model_fingerprint() != policy.model_fingerprint) {
     return RefusedAtDoor(wire::REJECT_MODEL_FINGERPRINT, DoorRefusal::kModel,
                          "model fingerprint " + hello.model_fingerprint() + " differs from the master's " +
@@ -43,7 +43,8 @@ Admission CheckHello(const wire::Hello& hello, const PublicKey& key, const Machi
     return RefusedAtDoor(wire::REJECT_BAD_HELLO, DoorRefusal::kBadHello,
                          "hello with capacity " + std::to_string(hello.capacity()) + " or an empty worker id");
   }
-  if (cut_off.worker_ids.count(WorkerId(hello.worker_id())) > 0 || (!key.empty() && cut_off.keys.count({key, machine}) > 0)) {
+  if (cut_off.worker_ids.count(WorkerId(hello.worker_id())) > 0 ||
+      (!key.empty() && cut_off.keys.count({key, machine}) > 0)) {
     Admission a;
     a.verdict = Admission::Verdict::kCutOff;
     a.code = wire::REJECT_CUT_OFF;

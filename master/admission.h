@@ -54,8 +54,8 @@ struct Admission {
 // evaluator where `policy` allows none; the capacity (1 to kMaxHelloCapacity) and a non-empty worker
 // id; then the worker id, or the pair (key, machine) with a key, among `cut_off`. Nothing else is
 // asked: a repeated hello, on the same connection or another, is admitted like a first one.
-Admission CheckHello(const wire::Hello& hello, const PublicKey& key, const Machine& machine,
-                     const DoorPolicy& policy, const CutOffLists& cut_off);
+Admission CheckHello(const wire::Hello& hello, const PublicKey& key, const Machine& machine, const DoorPolicy& policy,
+                     const CutOffLists& cut_off);
 
 // The refusal of a message of another protocol version (REJECT_PROTOCOL_VERSION, DoorRefusal::kProtocol):
 // `decode_message` is DecodeEnvelope's account of it; `protocol` and `chainlab_version` are this

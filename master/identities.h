@@ -55,5 +55,7 @@ using Culprit = Identity<struct CulpritTag>;
 
 template <class Tag>
 struct std::hash<chainlab::Identity<Tag>> {
-  std::size_t operator()(const chainlab::Identity<Tag>& id) const noexcept { return std::hash<std::string>{}(id.str()); }
+  std::size_t operator()(const chainlab::Identity<Tag>& id) const noexcept {
+    return std::hash<std::string>{}(id.str());
+  }
 };

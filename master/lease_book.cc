@@ -106,8 +106,7 @@ const LeaseBook::Lease* LeaseBook::Held(std::uint64_t id, const RoutingId& holde
   return nullptr;
 }
 
-LeaseBook::Standing LeaseBook::StandingOf(std::uint64_t id, const RoutingId& holder,
-                                          const WorkerId& holder_id) const {
+LeaseBook::Standing LeaseBook::StandingOf(std::uint64_t id, const RoutingId& holder, const WorkerId& holder_id) const {
   if (Held(id, holder) != nullptr) return Standing::kHeld;
   if (voided_.count(id) > 0) return Standing::kVoided;
   if (auto former = former_.find(id); former != former_.end()) {

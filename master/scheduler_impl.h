@@ -147,23 +147,20 @@ class Scheduler {
 
   // `identity`: the connection; `key`: the CURVE key the ZAP handler let in (empty in plaintext);
   // `peer`: the address the connection came from, as the socket reports it ("" if it cannot say).
-  void Handle(const RoutingId& identity, const wire::Envelope& envelope, const PublicKey& key,
-              const std::string& peer);
+  void Handle(const RoutingId& identity, const wire::Envelope& envelope, const PublicKey& key, const std::string& peer);
 
-  void HandleHello(const RoutingId& identity, const wire::Hello& hello, const PublicKey& key,
-                   const std::string& peer);
+  void HandleHello(const RoutingId& identity, const wire::Hello& hello, const PublicKey& key, const std::string& peer);
 
   // Refuses a Hello for good (a fatal Reject with `code`), logs it once per worker and reason, and
   // records it in door_refusals: not a cut-off, nothing of the worker's is counted.
-  void RefuseAtDoor(const RoutingId& identity, const wire::Hello& hello, wire::RejectCode code,
-                    DoorRefusal reason, const std::string& message);
+  void RefuseAtDoor(const RoutingId& identity, const wire::Hello& hello, wire::RejectCode code, DoorRefusal reason,
+                    const std::string& message);
   // The log line (once per worker and reason) and the door_refusals record of a refused Hello.
   void NoteDoorRefusal(const wire::Hello& hello, DoorRefusal reason, const std::string& message);
 
   // A message of another protocol version: refused for good with a Reject the peer can read (in its
   // own version where that reads as ours), recorded at the door if it was a Hello, and forgotten.
-  void RefuseProtocol(const RoutingId& identity, const DecodedEnvelope& decoded, const void* data,
-                      std::size_t size);
+  void RefuseProtocol(const RoutingId& identity, const DecodedEnvelope& decoded, const void* data, std::size_t size);
 
   // ---------------------------------------------------------------------------------------------
   // Leases (the book's transitions are master/lease_book.h's)

@@ -51,7 +51,8 @@ void Scheduler::NoteMachine(const wire::Hello& hello, const std::string& peer) {
 Status Scheduler::LoadCutOffWorkers() {
   auto workers = store_.WorkerTotals();
   if (!workers.ok()) return workers.status();
-  for (const CutOffWorker& w : workers.value().cut_off) pool_.MarkCutOff(WorkerId(w.worker_id), PublicKey(w.public_key), pool_.MachineOf(w.peer_address));
+  for (const CutOffWorker& w : workers.value().cut_off)
+    pool_.MarkCutOff(WorkerId(w.worker_id), PublicKey(w.public_key), pool_.MachineOf(w.peer_address));
   if (!workers.value().cut_off.empty()) {
     spdlog::info("{} worker(s) cut off in earlier sessions stay cut off", workers.value().cut_off.size());
   }
@@ -140,7 +141,7 @@ void Scheduler::ReceiveAll() {
     // The frames of one message arrive together: reading them never blocks.
     (void)socket_.recv(body, zmq::recv_flags::dontwait);
     const RoutingId identity(identity_frame.to_string());
-    if (pool_.IsCutOffIdentity(identity)) {  // ignored from then on, whatever it sends
+    if (pool_.IsCutOffRoutingId(identity)) {  // ignored from then on, whatever it sends
       while (body.more()) (void)socket_.recv(body, zmq::recv_flags::dontwait);
       continue;
     }

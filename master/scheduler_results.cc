@@ -103,8 +103,7 @@ void Scheduler::HandleResult(const RoutingId& identity, const wire::EvaluationRe
         if (a.speculative) ++speculative_applied_;
         switch (a.confirmation) {
           case Confirmation::kUnconfirmed:  // (mostly the answering worker's own: no search for it)
-            AddUnconfirmed(a.worker == worker->id() ? worker->counts : CountFor(a.worker), run_id,
-                           a.pending.ordinal);
+            AddUnconfirmed(a.worker == worker->id() ? worker->counts : CountFor(a.worker), run_id, a.pending.ordinal);
             break;
           case Confirmation::kConfirmed: ++confirmed_; break;
           case Confirmation::kSelfConfirmed: ++self_confirmed_; break;

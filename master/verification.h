@@ -99,8 +99,8 @@ struct Verdict {
   };
   Kind kind = Kind::kUndecided;
   std::optional<std::size_t> agreed;     // an answer of the deciding group, if decided
-  std::vector<WorkerId> agreeing;     // its workers (each once)
-  std::vector<WorkerId> disagreeing;  // workers to cut off: outvoted, or contradicting themselves
+  std::vector<WorkerId> agreeing;        // its workers (each once)
+  std::vector<WorkerId> disagreeing;     // workers to cut off: outvoted, or contradicting themselves
   bool disputed = false;                 // two answers differ (then no lone machine may decide it)
   bool decided() const { return kind == Kind::kConfirmed || kind == Kind::kSelfConfirmed; }
 };

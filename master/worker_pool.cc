@@ -74,8 +74,8 @@ const Worker* WorkerPool::Pick(const std::vector<Answer>& answered, bool dispute
   int best_score = -1;
   for (const auto& [routing_id, w] : connected_) {
     if (leases != nullptr && leases->InFlight(routing_id) > w.capacity() * (1 + prefetch)) continue;
-    const bool worker_answered = std::any_of(answered.begin(), answered.end(),
-                                             [&](const Answer& a) { return a.worker == w.id(); });
+    const bool worker_answered =
+        std::any_of(answered.begin(), answered.end(), [&](const Answer& a) { return a.worker == w.id(); });
     int score;
     if (other_machine(w)) score = 5;                     // another machine: it confirms
     else if (another_connected || !one_machine) continue;  // wait for one (a third, if disputed)
@@ -113,7 +113,7 @@ std::vector<RoutingId> WorkerPool::SameCulprit(const Answer& source) const {
 }
 
 void WorkerPool::MarkCutOff(const Worker& worker) {
-  cut_identities_.insert(worker.routing_id);
+  cut_routing_ids_.insert(worker.routing_id);
   MarkCutOff(worker.id(), worker.key(), worker.machine);
 }
 

@@ -32,7 +32,7 @@ struct Worker {
   WorkerCounts counts;  // since the last record (store.h)
   WorkerId id() const { return WorkerId(record.worker_id); }
   PublicKey key() const { return PublicKey(record.public_key); }  // empty in plaintext
-  int capacity() const { return record.capacity; }  // evaluations it computes at once (its Hello's)
+  int capacity() const { return record.capacity; }                // evaluations it computes at once (its Hello's)
 };
 
 // Who `worker` is, as verification counts it: an Answer without a result (worker id, machine, key).
@@ -96,7 +96,7 @@ class WorkerPool {
   void MarkCutOff(const Worker& worker);
   // `machine`: MachineOfAddress of its connection (for a worker read back from the database, or gone).
   void MarkCutOff(const WorkerId& worker_id, const PublicKey& public_key, const Machine& machine);
-  bool IsCutOffIdentity(const RoutingId& routing_id) const { return cut_identities_.count(routing_id) > 0; }
+  bool IsCutOffRoutingId(const RoutingId& routing_id) const { return cut_routing_ids_.count(routing_id) > 0; }
   const std::set<WorkerId>& cut_off_ids() const { return cut_ids_; }
   const std::set<std::pair<PublicKey, Machine>>& cut_off_keys() const { return cut_keys_; }
 
@@ -108,7 +108,7 @@ class WorkerPool {
                      const LeaseBook* leases, int prefetch, bool* lone) const;
 
   std::set<std::string> own_addresses_;  // SetOwnAddresses
-  std::set<RoutingId> cut_identities_;
+  std::set<RoutingId> cut_routing_ids_;
   std::set<WorkerId> cut_ids_;
   std::set<Machine> disputed_machines_;  // SetDisputedMachines
   std::set<std::pair<PublicKey, Machine>> cut_keys_;

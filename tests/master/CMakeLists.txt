@@ -12,3 +12,4 @@ chainlab_test(cpu_bound_test SOURCES cpu_bound_test.cc LIBS chainlab_master LABE
 chainlab_test(worker_pool_test SOURCES worker_pool_test.cc LIBS chainlab_master LABELS unit)
 chainlab_test(worker_counts_test SOURCES worker_counts_test.cc LIBS chainlab_master LABELS unit)
 chainlab_test(lease_book_test SOURCES lease_book_test.cc LIBS chainlab_master LABELS unit)
+chainlab_test(identities_test SOURCES identities_test.cc LIBS chainlab_master LABELS unit)

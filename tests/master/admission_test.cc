@@ -31,14 +31,14 @@ wire::Hello GoodHello(const std::string& worker_id = "node7:412") {
 }
 
 struct Lists {
-  std::set<std::string> ids;
-  std::set<std::pair<std::string, std::string>> keys;
+  std::set<WorkerId> ids;
+  std::set<std::pair<PublicKey, Machine>> keys;
   CutOffLists view() const { return {ids, keys}; }
 };
 
 Admission Check(const wire::Hello& hello, const DoorPolicy& policy = Policy(), const Lists& cut_off = {},
                 const std::string& key = "", const std::string& machine = "local") {
-  return CheckHello(hello, key, machine, policy, cut_off.view());
+  return CheckHello(hello, PublicKey(key), Machine(machine), policy, cut_off.view());
 }
 
 void ExpectRefusedAtDoor(const Admission& a, wire::RejectCode code, DoorRefusal door) {
@@ -136,7 +136,7 @@ TEST(CheckHello, RefusesAnEmptyWorkerId) {
 
 TEST(CheckHello, RefusesACutOffWorkerIdWithoutRecordingItAtTheDoor) {
   Lists cut_off;
-  cut_off.ids.insert("node7:412");
+  cut_off.ids.insert(WorkerId("node7:412"));
   const Admission a = Check(GoodHello(), Policy(), cut_off);
   EXPECT_FALSE(a.admitted());
   EXPECT_EQ(a.verdict, Admission::Verdict::kCutOff);
@@ -147,7 +147,7 @@ TEST(CheckHello, RefusesACutOffWorkerIdWithoutRecordingItAtTheDoor) {
 
 TEST(CheckHello, RefusesACutOffKeyFromItsMachineOnly) {
   Lists cut_off;
-  cut_off.keys.insert({"KEY", "10.0.0.9"});
+  cut_off.keys.insert({PublicKey("KEY"), Machine("10.0.0.9")});
   EXPECT_EQ(Check(GoodHello("fresh:1"), Policy(), cut_off, "KEY", "10.0.0.9").verdict, Admission::Verdict::kCutOff)
       << "a new worker id does not get the key back in";
   EXPECT_TRUE(Check(GoodHello("fresh:1"), Policy(), cut_off, "KEY", "10.0.0.2").admitted()) << "another machine";
@@ -156,7 +156,7 @@ TEST(CheckHello, RefusesACutOffKeyFromItsMachineOnly) {
 
 TEST(CheckHello, APlaintextWorkerIsNeverRefusedForAKey) {
   Lists cut_off;
-  cut_off.keys.insert({"", "local"});  // (cannot be recorded: MarkCutOff skips an empty key)
+  cut_off.keys.insert({PublicKey(""), Machine("local")});  // (cannot be recorded: MarkCutOff skips an empty key)
   EXPECT_TRUE(Check(GoodHello(), Policy(), cut_off, "", "local").admitted());
 }
 
@@ -180,7 +180,7 @@ TEST(CheckHello, TheNumericsComeBeforeTheNullEvaluatorAndTheBadHello) {
 
 TEST(CheckHello, ADoorRefusalComesBeforeTheCutOff) {
   Lists cut_off;
-  cut_off.ids.insert("node7:412");
+  cut_off.ids.insert(WorkerId("node7:412"));
   wire::Hello hello = GoodHello();
   hello.set_capacity(0);
   EXPECT_EQ(Check(hello, Policy(), cut_off).code, wire::REJECT_BAD_HELLO);

@@ -48,49 +48,51 @@ class LeaseBookTest : public ::testing::Test {
 };
 
 TEST_F(LeaseBookTest, DispatchLeasesAnEvaluationToItsHolderAlone) {
-  book()->Dispatch(7, 1, "conn-a", "a", At(10), Kind::kFirst);
-  const LeaseBook::Lease* lease = book()->Held(7, "conn-a");
+  book()->Dispatch(7, 1, RoutingId("conn-a"), WorkerId("a"), At(10), Kind::kFirst);
+  const LeaseBook::Lease* lease = book()->Held(7, RoutingId("conn-a"));
   ASSERT_NE(lease, nullptr);
   EXPECT_EQ(lease->run_id, 1);
   EXPECT_EQ(lease->kind, Kind::kFirst);
-  EXPECT_EQ(book()->InFlight("conn-a"), 1);
-  EXPECT_EQ(book()->InFlight("conn-b"), 0);
-  EXPECT_EQ(book()->Holders(7), std::vector<std::string>{"conn-a"});
-  EXPECT_EQ(book()->StandingOf(7, "conn-a", "a"), Standing::kHeld);
-  EXPECT_EQ(book()->StandingOf(7, "conn-b", "b"), Standing::kNeverGiven) << "another worker was never given it";
+  EXPECT_EQ(book()->InFlight(RoutingId("conn-a")), 1);
+  EXPECT_EQ(book()->InFlight(RoutingId("conn-b")), 0);
+  EXPECT_EQ(book()->Holders(7), std::vector<RoutingId>{RoutingId("conn-a")});
+  EXPECT_EQ(book()->StandingOf(7, RoutingId("conn-a"), WorkerId("a")), Standing::kHeld);
+  EXPECT_EQ(book()->StandingOf(7, RoutingId("conn-b"), WorkerId("b")), Standing::kNeverGiven)
+      << "another worker was never given it";
   EXPECT_FALSE(book()->ConfirmationLeased(7));
 }
 
 TEST_F(LeaseBookTest, AnAnswerReceivedEndsTheLeaseWithoutATrace) {
-  book()->Dispatch(7, 1, "conn-a", "a", At(10), Kind::kFirst);
-  book()->Dispatch(8, 1, "conn-a", "a", At(10), Kind::kFirst);
-  book()->AnswerReceived(7, "conn-a");
-  EXPECT_EQ(book()->Held(7, "conn-a"), nullptr);
-  EXPECT_EQ(book()->InFlight("conn-a"), 1);
-  EXPECT_EQ(book()->StandingOf(7, "conn-a", "a"), Standing::kNeverGiven) << "a second answer of it is not a late one";
+  book()->Dispatch(7, 1, RoutingId("conn-a"), WorkerId("a"), At(10), Kind::kFirst);
+  book()->Dispatch(8, 1, RoutingId("conn-a"), WorkerId("a"), At(10), Kind::kFirst);
+  book()->AnswerReceived(7, RoutingId("conn-a"));
+  EXPECT_EQ(book()->Held(7, RoutingId("conn-a")), nullptr);
+  EXPECT_EQ(book()->InFlight(RoutingId("conn-a")), 1);
+  EXPECT_EQ(book()->StandingOf(7, RoutingId("conn-a"), WorkerId("a")), Standing::kNeverGiven)
+      << "a second answer of it is not a late one";
   EXPECT_TRUE(book()->wanted().empty());
   EXPECT_TRUE(book()->Expire(At(100)).size() == 1) << "only the lease of 8 was left to expire";
 }
 
 TEST_F(LeaseBookTest, AnExpiredLeaseIsGivenBackAndItsHolderMayStillAnswerLate) {
-  book()->Dispatch(7, 1, "conn-a", "a", At(10), Kind::kFirst);
-  book()->Dispatch(8, 2, "conn-b", "b", At(20), Kind::kFirst);
+  book()->Dispatch(7, 1, RoutingId("conn-a"), WorkerId("a"), At(10), Kind::kFirst);
+  book()->Dispatch(8, 2, RoutingId("conn-b"), WorkerId("b"), At(20), Kind::kFirst);
   EXPECT_TRUE(book()->Expire(At(9)).empty());
   const std::vector<LeaseBook::Lease> expired = book()->Expire(At(10));  // the deadline itself expires it
   ASSERT_EQ(expired.size(), 1u);
   EXPECT_EQ(expired[0].id, 7u);
   EXPECT_EQ(expired[0].run_id, 1);
-  EXPECT_EQ(book()->InFlight("conn-a"), 0);
-  EXPECT_EQ(book()->InFlight("conn-b"), 1);
+  EXPECT_EQ(book()->InFlight(RoutingId("conn-a")), 0);
+  EXPECT_EQ(book()->InFlight(RoutingId("conn-b")), 1);
   EXPECT_TRUE(book()->wanted().empty()) << "a first answer goes back to its run, not to the wanted line";
   // Its holder, reconnected (another routing id, the same worker id), answers late: not a lie.
-  EXPECT_EQ(book()->StandingOf(7, "conn-a2", "a"), Standing::kFormerlyHeld);
-  EXPECT_EQ(book()->StandingOf(7, "conn-b", "b"), Standing::kNeverGiven);
+  EXPECT_EQ(book()->StandingOf(7, RoutingId("conn-a2"), WorkerId("a")), Standing::kFormerlyHeld);
+  EXPECT_EQ(book()->StandingOf(7, RoutingId("conn-b"), WorkerId("b")), Standing::kNeverGiven);
 }
 
 TEST_F(LeaseBookTest, AnExpiredConfirmationIsWantedAgainFirstInLine) {
   book()->WantConfirmation(3, 30);
-  book()->Dispatch(7, 1, "conn-a", "a", At(10), Kind::kConfirmation);
+  book()->Dispatch(7, 1, RoutingId("conn-a"), WorkerId("a"), At(10), Kind::kConfirmation);
   EXPECT_TRUE(book()->ConfirmationLeased(7));
   EXPECT_EQ(Ids(book()->Expire(At(10))), std::vector<std::uint64_t>{7});
   EXPECT_FALSE(book()->ConfirmationLeased(7));
@@ -98,56 +100,57 @@ TEST_F(LeaseBookTest, AnExpiredConfirmationIsWantedAgainFirstInLine) {
 }
 
 TEST_F(LeaseBookTest, ARefusedResultReleasesItsLease) {
-  book()->Dispatch(7, 1, "conn-a", "a", At(10), Kind::kFirst);
-  const LeaseBook::Lease released = book()->Release(7, "conn-a", At(1));
+  book()->Dispatch(7, 1, RoutingId("conn-a"), WorkerId("a"), At(10), Kind::kFirst);
+  const LeaseBook::Lease released = book()->Release(7, RoutingId("conn-a"), At(1));
   EXPECT_EQ(released.id, 7u);
   EXPECT_EQ(released.kind, Kind::kFirst);
   EXPECT_EQ(book()->size(), 0u);
-  EXPECT_EQ(book()->InFlight("conn-a"), 0);
-  EXPECT_EQ(book()->StandingOf(7, "conn-a", "a"), Standing::kFormerlyHeld);
+  EXPECT_EQ(book()->InFlight(RoutingId("conn-a")), 0);
+  EXPECT_EQ(book()->StandingOf(7, RoutingId("conn-a"), WorkerId("a")), Standing::kFormerlyHeld);
   EXPECT_TRUE(book()->Expire(At(100)).empty()) << "a released lease does not expire again";
 }
 
 TEST_F(LeaseBookTest, AWorkerGoneGivesBackEveryLeaseItHeldAndIsOwedNoCancel) {
-  book()->Dispatch(7, 1, "conn-a", "a", At(10), Kind::kFirst);
-  book()->Dispatch(8, 1, "conn-a", "a", At(10), Kind::kConfirmation);
-  book()->Dispatch(9, 2, "conn-a", "a", At(10), Kind::kFirst);
-  book()->Dispatch(9, 2, "conn-b", "b", At(10), Kind::kConfirmation);
-  book()->Dispatch(5, 3, "conn-b", "b", At(10), Kind::kFirst);
+  book()->Dispatch(7, 1, RoutingId("conn-a"), WorkerId("a"), At(10), Kind::kFirst);
+  book()->Dispatch(8, 1, RoutingId("conn-a"), WorkerId("a"), At(10), Kind::kConfirmation);
+  book()->Dispatch(9, 2, RoutingId("conn-a"), WorkerId("a"), At(10), Kind::kFirst);
+  book()->Dispatch(9, 2, RoutingId("conn-b"), WorkerId("b"), At(10), Kind::kConfirmation);
+  book()->Dispatch(5, 3, RoutingId("conn-b"), WorkerId("b"), At(10), Kind::kFirst);
   EXPECT_EQ(book()->Void(3, 5, At(0)), 1);  // b is owed a cancel of 5
-  book()->Dispatch(6, 3, "conn-a", "a", At(10), Kind::kFirst);
+  book()->Dispatch(6, 3, RoutingId("conn-a"), WorkerId("a"), At(10), Kind::kFirst);
   EXPECT_EQ(book()->Void(3, 6, At(0)), 1);  // a is owed a cancel of 6
-  const std::vector<LeaseBook::Lease> gone = book()->WorkerGone("conn-a", At(1));
+  const std::vector<LeaseBook::Lease> gone = book()->WorkerGone(RoutingId("conn-a"), At(1));
   EXPECT_EQ(Ids(gone), (std::vector<std::uint64_t>{7, 8, 9}));
-  EXPECT_EQ(book()->InFlight("conn-a"), 0);
-  EXPECT_EQ(book()->InFlight("conn-b"), 1) << "the other holder of 9 keeps its lease";
+  EXPECT_EQ(book()->InFlight(RoutingId("conn-a")), 0);
+  EXPECT_EQ(book()->InFlight(RoutingId("conn-b")), 1) << "the other holder of 9 keeps its lease";
   EXPECT_EQ(Line(book()->wanted()), (std::vector<std::pair<int, std::uint64_t>>{{1, 8}}));
-  EXPECT_EQ(book()->StandingOf(9, "conn-a2", "a"), Standing::kFormerlyHeld);
+  EXPECT_EQ(book()->StandingOf(9, RoutingId("conn-a2"), WorkerId("a")), Standing::kFormerlyHeld);
   const auto cancels = book()->TakeCancels();
-  EXPECT_EQ(cancels.count("conn-a"), 0u) << "a worker gone is told nothing";
-  EXPECT_EQ(cancels.at("conn-b"), std::vector<std::uint64_t>{5});
+  EXPECT_EQ(cancels.count(RoutingId("conn-a")), 0u) << "a worker gone is told nothing";
+  EXPECT_EQ(cancels.at(RoutingId("conn-b")), std::vector<std::uint64_t>{5});
 }
 
 TEST_F(LeaseBookTest, VoidingAnEvaluationEndsItsLeasesAndOwesEachHolderACancel) {
-  book()->Dispatch(7, 1, "conn-a", "a", At(10), Kind::kFirst);
-  book()->Dispatch(7, 1, "conn-b", "b", At(10), Kind::kConfirmation);
-  book()->Dispatch(8, 1, "conn-a", "a", At(10), Kind::kFirst);
+  book()->Dispatch(7, 1, RoutingId("conn-a"), WorkerId("a"), At(10), Kind::kFirst);
+  book()->Dispatch(7, 1, RoutingId("conn-b"), WorkerId("b"), At(10), Kind::kConfirmation);
+  book()->Dispatch(8, 1, RoutingId("conn-a"), WorkerId("a"), At(10), Kind::kFirst);
   EXPECT_EQ(book()->Void(1, 7, At(1)), 2);
-  EXPECT_EQ(book()->InFlight("conn-a"), 1);
-  EXPECT_EQ(book()->InFlight("conn-b"), 0);
+  EXPECT_EQ(book()->InFlight(RoutingId("conn-a")), 1);
+  EXPECT_EQ(book()->InFlight(RoutingId("conn-b")), 0);
   EXPECT_TRUE(book()->wanted().empty()) << "a voided confirmation is not wanted again";
   // A result that comes anyway, from a holder or anyone, is wasted work of run 1.
-  EXPECT_EQ(book()->StandingOf(7, "conn-a", "a"), Standing::kVoided);
-  EXPECT_EQ(book()->StandingOf(7, "conn-c", "c"), Standing::kVoided);
+  EXPECT_EQ(book()->StandingOf(7, RoutingId("conn-a"), WorkerId("a")), Standing::kVoided);
+  EXPECT_EQ(book()->StandingOf(7, RoutingId("conn-c"), WorkerId("c")), Standing::kVoided);
   EXPECT_EQ(book()->VoidedRun(7), 1);
   const auto cancels = book()->TakeCancels();
-  EXPECT_EQ(cancels, (std::map<std::string, std::vector<std::uint64_t>>{{"conn-a", {7}}, {"conn-b", {7}}}));
+  EXPECT_EQ(cancels,
+            (std::map<RoutingId, std::vector<std::uint64_t>>{{RoutingId("conn-a"), {7}}, {RoutingId("conn-b"), {7}}}));
   EXPECT_TRUE(book()->TakeCancels().empty()) << "each cancel is owed once";
 }
 
 TEST_F(LeaseBookTest, VoidingAnEvaluationNobodyHoldsRemembersNothing) {
   EXPECT_EQ(book()->Void(1, 7, At(1)), 0);
-  EXPECT_EQ(book()->StandingOf(7, "conn-a", "a"), Standing::kNeverGiven);
+  EXPECT_EQ(book()->StandingOf(7, RoutingId("conn-a"), WorkerId("a")), Standing::kNeverGiven);
   EXPECT_TRUE(book()->TakeCancels().empty());
 }
 
@@ -161,72 +164,74 @@ TEST_F(LeaseBookTest, AConfirmationWantedWaitsInLineUntilTaken) {
 }
 
 TEST_F(LeaseBookTest, AConfirmationGivenIsALeaseOfItsOwnKind) {
-  book()->Dispatch(7, 1, "conn-a", "a", At(10), Kind::kFirst);
-  book()->AnswerReceived(7, "conn-a");
+  book()->Dispatch(7, 1, RoutingId("conn-a"), WorkerId("a"), At(10), Kind::kFirst);
+  book()->AnswerReceived(7, RoutingId("conn-a"));
   book()->WantConfirmation(1, 7);
   for (const LeaseBook::Wanted& w : book()->TakeWanted()) {
-    book()->Dispatch(w.id, w.run_id, "conn-b", "b", At(20), Kind::kConfirmation, /*lone=*/true);
+    book()->Dispatch(w.id, w.run_id, RoutingId("conn-b"), WorkerId("b"), At(20), Kind::kConfirmation, /*lone=*/true);
   }
-  const LeaseBook::Lease* lease = book()->Held(7, "conn-b");
+  const LeaseBook::Lease* lease = book()->Held(7, RoutingId("conn-b"));
   ASSERT_NE(lease, nullptr);
   EXPECT_EQ(lease->kind, Kind::kConfirmation);
   EXPECT_TRUE(lease->lone);
   EXPECT_TRUE(book()->ConfirmationLeased(7));
-  EXPECT_EQ(book()->InFlight("conn-b"), 1);
-  book()->AnswerReceived(7, "conn-b");  // the confirmation given
+  EXPECT_EQ(book()->InFlight(RoutingId("conn-b")), 1);
+  book()->AnswerReceived(7, RoutingId("conn-b"));  // the confirmation given
   EXPECT_FALSE(book()->ConfirmationLeased(7));
   EXPECT_TRUE(book()->wanted().empty());
   EXPECT_EQ(book()->size(), 0u);
 }
 
 TEST_F(LeaseBookTest, VoidedAndFormerEntriesAreForgottenAfterTheirTime) {
-  book()->Dispatch(7, 1, "conn-a", "a", At(10), Kind::kFirst);
-  book()->Dispatch(8, 1, "conn-a", "a", At(1000), Kind::kFirst);
+  book()->Dispatch(7, 1, RoutingId("conn-a"), WorkerId("a"), At(10), Kind::kFirst);
+  book()->Dispatch(8, 1, RoutingId("conn-a"), WorkerId("a"), At(1000), Kind::kFirst);
   EXPECT_EQ(book()->Expire(At(10)).size(), 1u);  // a formerly held 7 from 10 s on, for 600 s
   EXPECT_EQ(book()->Void(1, 8, At(20)), 1);      // 8 voided from 20 s on, for 30 s
   book()->ForgetOld(At(49));
-  EXPECT_EQ(book()->StandingOf(8, "conn-a", "a"), Standing::kVoided);
+  EXPECT_EQ(book()->StandingOf(8, RoutingId("conn-a"), WorkerId("a")), Standing::kVoided);
   book()->ForgetOld(At(50));
-  EXPECT_EQ(book()->StandingOf(8, "conn-a", "a"), Standing::kNeverGiven);
-  EXPECT_EQ(book()->StandingOf(7, "conn-a", "a"), Standing::kFormerlyHeld);
+  EXPECT_EQ(book()->StandingOf(8, RoutingId("conn-a"), WorkerId("a")), Standing::kNeverGiven);
+  EXPECT_EQ(book()->StandingOf(7, RoutingId("conn-a"), WorkerId("a")), Standing::kFormerlyHeld);
   book()->ForgetOld(At(610));
-  EXPECT_EQ(book()->StandingOf(7, "conn-a", "a"), Standing::kNeverGiven);
+  EXPECT_EQ(book()->StandingOf(7, RoutingId("conn-a"), WorkerId("a")), Standing::kNeverGiven);
 }
 
 TEST_F(LeaseBookTest, AFormerHolderIsNamedAsItLastCalledItself) {
-  book()->Dispatch(7, 1, "conn-a", "a", At(10), Kind::kFirst);
-  book()->RenameHolder("conn-a", "a-renamed");
-  book()->RenameHolder("conn-x", "x");  // holds nothing: nothing to rename
+  book()->Dispatch(7, 1, RoutingId("conn-a"), WorkerId("a"), At(10), Kind::kFirst);
+  book()->RenameHolder(RoutingId("conn-a"), WorkerId("a-renamed"));
+  book()->RenameHolder(RoutingId("conn-x"), WorkerId("x"));  // holds nothing: nothing to rename
   book()->Expire(At(10));
-  EXPECT_EQ(book()->StandingOf(7, "conn-2", "a-renamed"), Standing::kFormerlyHeld);
-  EXPECT_EQ(book()->StandingOf(7, "conn-2", "a"), Standing::kNeverGiven);
+  EXPECT_EQ(book()->StandingOf(7, RoutingId("conn-2"), WorkerId("a-renamed")), Standing::kFormerlyHeld);
+  EXPECT_EQ(book()->StandingOf(7, RoutingId("conn-2"), WorkerId("a")), Standing::kNeverGiven);
 }
 
 // A first answer, its confirmation from another worker, and a verdict that voids the run's
 // speculative next evaluation, held elsewhere: the sequence the scheduler goes through.
 TEST_F(LeaseBookTest, AVerdictThatVoidsSpeculativeWorkCancelsItAtItsHolder) {
-  book()->Dispatch(7, 1, "conn-a", "a", At(10), Kind::kFirst);
-  book()->Dispatch(8, 1, "conn-c", "c", At(10), Kind::kFirst);  // speculative, ahead of 7's decision
-  book()->AnswerReceived(7, "conn-a");
+  book()->Dispatch(7, 1, RoutingId("conn-a"), WorkerId("a"), At(10), Kind::kFirst);
+  book()->Dispatch(8, 1, RoutingId("conn-c"), WorkerId("c"), At(10),
+                   Kind::kFirst);  // speculative, ahead of 7's decision
+  book()->AnswerReceived(7, RoutingId("conn-a"));
   book()->WantConfirmation(1, 7);
   for (const LeaseBook::Wanted& w : book()->TakeWanted()) {
-    book()->Dispatch(w.id, w.run_id, "conn-b", "b", At(20), Kind::kConfirmation);
+    book()->Dispatch(w.id, w.run_id, RoutingId("conn-b"), WorkerId("b"), At(20), Kind::kConfirmation);
   }
-  book()->AnswerReceived(7, "conn-b");
+  book()->AnswerReceived(7, RoutingId("conn-b"));
   EXPECT_EQ(book()->Void(1, 8, At(5)), 1);  // the verdict on 7 makes 8 useless
-  EXPECT_EQ(book()->TakeCancels(), (std::map<std::string, std::vector<std::uint64_t>>{{"conn-c", {8}}}));
-  EXPECT_EQ(book()->StandingOf(8, "conn-c", "c"), Standing::kVoided) << "c's answer anyway is wasted work";
+  EXPECT_EQ(book()->TakeCancels(), (std::map<RoutingId, std::vector<std::uint64_t>>{{RoutingId("conn-c"), {8}}}));
+  EXPECT_EQ(book()->StandingOf(8, RoutingId("conn-c"), WorkerId("c")), Standing::kVoided)
+      << "c's answer anyway is wasted work";
   EXPECT_EQ(book()->size(), 0u);
-  EXPECT_EQ(book()->InFlight("conn-c"), 0);
+  EXPECT_EQ(book()->InFlight(RoutingId("conn-c")), 0);
 }
 
 // The check can fail: an id voided and then (against Dispatch's REQUIRES) leased again.
 TEST_F(LeaseBookTest, TheInvariantCheckSeesAVoidedEvaluationLeasedAgain) {
-  book()->Dispatch(7, 1, "conn-a", "a", At(10), Kind::kFirst);
+  book()->Dispatch(7, 1, RoutingId("conn-a"), WorkerId("a"), At(10), Kind::kFirst);
   book()->Void(1, 7, At(1));
-  book_.Dispatch(7, 1, "conn-a", "a", At(10), Kind::kFirst);
+  book_.Dispatch(7, 1, RoutingId("conn-a"), WorkerId("a"), At(10), Kind::kFirst);
   EXPECT_EQ(book_.CheckInvariants(), "an evaluation both leased and voided");
-  book_.AnswerReceived(7, "conn-a");
+  book_.AnswerReceived(7, RoutingId("conn-a"));
   EXPECT_EQ(book_.CheckInvariants(), "");
 }
 
@@ -234,14 +239,14 @@ TEST_F(LeaseBookTest, TheInvariantCheckSeesAVoidedEvaluationLeasedAgain) {
 // worker's in-flight count is what a plain count of its dispatches and endings says.
 TEST_F(LeaseBookTest, RandomTransitionsKeepTheBookConsistent) {
   std::mt19937 random(29);
-  const std::vector<std::string> holders{"conn-a", "conn-b", "conn-c"};
-  std::map<std::string, int> expected;  // holder -> leases held, counted here
-  std::map<std::pair<std::uint64_t, std::string>, Kind> held;
+  const std::vector<RoutingId> holders{RoutingId("conn-a"), RoutingId("conn-b"), RoutingId("conn-c")};
+  std::map<RoutingId, int> expected;  // holder -> leases held, counted here
+  std::map<std::pair<std::uint64_t, RoutingId>, Kind> held;
   std::set<std::uint64_t> voided;
   std::uint64_t next_id = 1;
   for (int step = 0; step < 2000; ++step) {
     const Clock::time_point now = At(step);
-    const std::string& holder = holders[random() % holders.size()];
+    const RoutingId& holder = holders[random() % holders.size()];
     switch (random() % 6) {
       case 0:
       case 1: {  // a new evaluation, or a confirmation of one held elsewhere
@@ -253,7 +258,8 @@ TEST_F(LeaseBookTest, RandomTransitionsKeepTheBookConsistent) {
         }
         if (id == next_id) ++next_id;
         if (held.count({id, holder}) > 0) break;
-        book()->Dispatch(id, static_cast<int>(id % 4), holder, holder, now + std::chrono::seconds(random() % 50), kind);
+        book()->Dispatch(id, static_cast<int>(id % 4), holder, WorkerId(holder.str()),
+                         now + std::chrono::seconds(random() % 50), kind);
         held[{id, holder}] = kind;
         ++expected[holder];
         break;
@@ -293,7 +299,7 @@ TEST_F(LeaseBookTest, RandomTransitionsKeepTheBookConsistent) {
         book()->ForgetOld(now);
         if (random() % 3 == 0) book()->TakeWanted();
     }
-    for (const std::string& h : holders) ASSERT_EQ(book()->InFlight(h), expected[h]) << "step " << step;
+    for (const RoutingId& h : holders) ASSERT_EQ(book()->InFlight(h), expected[h]) << "step " << step;
     ASSERT_EQ(book()->size(), held.size());
   }
 }

@@ -45,7 +45,8 @@ RunPipeline ChildPhase(const CampaignConfig& config, VerifyPolicy policy = Verif
   EXPECT_NE(initial, nullptr);
   initial->MoveTo(SlotStage::kComputing);
   const std::uint64_t id = initial->id;
-  if (!run.Offer(id, Answer{"w", Outcome(0.5)}, {}).wants_answer.empty()) run.Offer(id, Answer{"v", Outcome(0.5)}, {});
+  if (!run.Offer(id, Answer{WorkerId("w"), Outcome(0.5)}, {}).wants_answer.empty())
+    run.Offer(id, Answer{WorkerId("v"), Outcome(0.5)}, {});
   EXPECT_EQ(run.state().phase, RunPhase::kChild);
   return run;
 }
@@ -129,10 +130,10 @@ TEST(RunPipeline, ResultsOutOfOrderAreAppliedInOrder) {
   ASSERT_EQ(ids.size(), 4u);
   std::vector<std::int64_t> order;
   auto record = [&](const RunPipeline::Applied& a, const RunState&) { order.push_back(a.pending.ordinal); };
-  EXPECT_EQ(run.Offer(ids[2], Answer{"w", Outcome(0.1)}, record).applied, 0);
-  EXPECT_EQ(run.Offer(ids[1], Answer{"w", Outcome(0.1)}, record).applied, 0);
-  EXPECT_EQ(run.Offer(ids[0], Answer{"w", Outcome(0.1)}, record).applied, 3);
-  EXPECT_EQ(run.Offer(ids[3], Answer{"w", Outcome(0.1)}, record).applied, 1);
+  EXPECT_EQ(run.Offer(ids[2], Answer{WorkerId("w"), Outcome(0.1)}, record).applied, 0);
+  EXPECT_EQ(run.Offer(ids[1], Answer{WorkerId("w"), Outcome(0.1)}, record).applied, 0);
+  EXPECT_EQ(run.Offer(ids[0], Answer{WorkerId("w"), Outcome(0.1)}, record).applied, 3);
+  EXPECT_EQ(run.Offer(ids[3], Answer{WorkerId("w"), Outcome(0.1)}, record).applied, 1);
   EXPECT_EQ(order, (std::vector<std::int64_t>{1, 2, 3, 4}));
   EXPECT_EQ(run.state().generation, 4);
   EXPECT_EQ(run.state().speculation.applied, 3);
@@ -144,12 +145,12 @@ TEST(RunPipeline, AnAdoptionVoidsEveryLaterEvaluation) {
   RunPipeline run = ChildPhase(config);
   const std::vector<std::uint64_t> ids = Fill(run, 4);
   // Slot 2 answers an adoption ahead of its turn: slot 3, predicted assuming it would not, goes at once.
-  const RunPipeline::Outcome early = run.Offer(ids[2], Answer{"w", Outcome(0.9)}, {});
+  const RunPipeline::Outcome early = run.Offer(ids[2], Answer{WorkerId("w"), Outcome(0.9)}, {});
   EXPECT_EQ(early.applied, 0);
   ASSERT_EQ(early.discarded.size(), 1u);
   EXPECT_EQ(early.discarded[0].id, ids[3]);
   EXPECT_EQ(run.Speculate(4), nullptr) << "nothing is predicted behind it while slot 0 and 1 are out";
-  const RunPipeline::Outcome outcome = run.Offer(ids[0], Answer{"w", Outcome(0.7)}, {});  // adopted
+  const RunPipeline::Outcome outcome = run.Offer(ids[0], Answer{WorkerId("w"), Outcome(0.7)}, {});  // adopted
   EXPECT_EQ(outcome.applied, 1);
   ASSERT_EQ(outcome.discarded.size(), 2u);
   EXPECT_EQ(outcome.discarded[0].stage(), SlotStage::kComputing);  // slot 1: to cancel
@@ -159,8 +160,8 @@ TEST(RunPipeline, AnAdoptionVoidsEveryLaterEvaluation) {
   EXPECT_EQ(run.state().speculation.wasted, 3);
   EXPECT_EQ(run.state().speculation.wasted_steps, 100);
   // Late results of voided evaluations change nothing.
-  EXPECT_TRUE(run.Offer(ids[1], Answer{"w", Outcome(1.0)}, {}).stale);
-  EXPECT_TRUE(run.Offer(ids[3], Answer{"w", Outcome(1.0)}, {}).stale);
+  EXPECT_TRUE(run.Offer(ids[1], Answer{WorkerId("w"), Outcome(1.0)}, {}).stale);
+  EXPECT_TRUE(run.Offer(ids[3], Answer{WorkerId("w"), Outcome(1.0)}, {}).stale);
   EXPECT_EQ(run.state().generation, 1);
   // The next evaluation is the child of the new parent, with an id no voided evaluation had.
   RunPipeline::Slot* next = run.Mandatory();
@@ -173,7 +174,7 @@ TEST(RunPipeline, ASuccessAndItsHardenVoidLaterEvaluations) {
   const CampaignConfig config = PipelineConfig(50);
   RunPipeline run = ChildPhase(config);
   const std::vector<std::uint64_t> ids = Fill(run, 3);
-  const RunPipeline::Outcome outcome = run.Offer(ids[0], Answer{"w", Outcome(1.9, true)}, {});
+  const RunPipeline::Outcome outcome = run.Offer(ids[0], Answer{WorkerId("w"), Outcome(1.9, true)}, {});
   EXPECT_EQ(outcome.discarded.size(), 2u);
   EXPECT_EQ(run.state().phase, RunPhase::kReevaluate);
   EXPECT_EQ(run.state().successes, 1);
@@ -185,7 +186,7 @@ TEST(RunPipeline, FailureAndItsEaseEndTheWindowExactlyThere) {
   RunPipeline run = ChildPhase(config);
   const std::vector<std::uint64_t> ids = Fill(run, 8);
   ASSERT_EQ(ids.size(), 3u) << "the window stops at the child that fails";
-  for (std::uint64_t id : ids) run.Offer(id, Answer{"w", Outcome(0.1)}, {});
+  for (std::uint64_t id : ids) run.Offer(id, Answer{WorkerId("w"), Outcome(0.1)}, {});
   EXPECT_EQ(run.state().easings, 1);
   EXPECT_EQ(run.state().phase, RunPhase::kReevaluate);
   EXPECT_EQ(run.state().evaluation_steps, 110);
@@ -195,12 +196,12 @@ TEST(RunPipeline, FailureAndItsEaseEndTheWindowExactlyThere) {
 TEST(RunPipeline, AReevaluationThatDoesNotSucceedKeepsThePredictionsAfterIt) {
   const CampaignConfig config = PipelineConfig(/*failure_generations=*/2);
   RunPipeline run = ChildPhase(config);
-  for (std::uint64_t id : Fill(run, 2)) run.Offer(id, Answer{"w", Outcome(0.1)}, {});  // Failure(): ease
+  for (std::uint64_t id : Fill(run, 2)) run.Offer(id, Answer{WorkerId("w"), Outcome(0.1)}, {});  // Failure(): ease
   ASSERT_EQ(run.state().phase, RunPhase::kReevaluate);
   const std::vector<std::uint64_t> ids = Fill(run, 3);  // re-evaluation, then two children
   ASSERT_EQ(ids.size(), 3u);
-  run.Offer(ids[1], Answer{"w", Outcome(0.2)}, {});
-  const RunPipeline::Outcome outcome = run.Offer(ids[0], Answer{"w", Outcome(0.3)}, {});  // not a success
+  run.Offer(ids[1], Answer{WorkerId("w"), Outcome(0.2)}, {});
+  const RunPipeline::Outcome outcome = run.Offer(ids[0], Answer{WorkerId("w"), Outcome(0.3)}, {});  // not a success
   EXPECT_EQ(outcome.applied, 2);
   EXPECT_TRUE(outcome.discarded.empty());
   EXPECT_EQ(run.state().parent_fitness, 0.3);
@@ -210,9 +211,9 @@ TEST(RunPipeline, AReevaluationThatDoesNotSucceedKeepsThePredictionsAfterIt) {
 TEST(RunPipeline, AReevaluationThatSucceedsVoidsThePredictionsAfterIt) {
   const CampaignConfig config = PipelineConfig(/*failure_generations=*/2);
   RunPipeline run = ChildPhase(config);
-  for (std::uint64_t id : Fill(run, 2)) run.Offer(id, Answer{"w", Outcome(0.1)}, {});
+  for (std::uint64_t id : Fill(run, 2)) run.Offer(id, Answer{WorkerId("w"), Outcome(0.1)}, {});
   const std::vector<std::uint64_t> ids = Fill(run, 3);
-  const RunPipeline::Outcome outcome = run.Offer(ids[0], Answer{"w", Outcome(1.9, true)}, {});
+  const RunPipeline::Outcome outcome = run.Offer(ids[0], Answer{WorkerId("w"), Outcome(1.9, true)}, {});
   EXPECT_EQ(outcome.discarded.size(), 2u);
   EXPECT_EQ(run.state().phase, RunPhase::kReevaluate);  // re-evaluated again at the new distance
 }
@@ -221,10 +222,11 @@ TEST(RunPipeline, ADuplicateResultIsStale) {
   const CampaignConfig config = PipelineConfig(50);
   RunPipeline run = ChildPhase(config);
   const std::vector<std::uint64_t> ids = Fill(run, 2);
-  EXPECT_FALSE(run.Offer(ids[1], Answer{"w", Outcome(0.1)}, {}).stale);
-  EXPECT_TRUE(run.Offer(ids[1], Answer{"w", Outcome(0.4)}, {}).stale) << "a second answer for an answered slot";
-  EXPECT_EQ(run.Offer(ids[0], Answer{"w", Outcome(0.1)}, {}).applied, 2);
-  EXPECT_TRUE(run.Offer(ids[0], Answer{"w", Outcome(0.1)}, {}).stale) << "an answer for an applied slot";
+  EXPECT_FALSE(run.Offer(ids[1], Answer{WorkerId("w"), Outcome(0.1)}, {}).stale);
+  EXPECT_TRUE(run.Offer(ids[1], Answer{WorkerId("w"), Outcome(0.4)}, {}).stale)
+      << "a second answer for an answered slot";
+  EXPECT_EQ(run.Offer(ids[0], Answer{WorkerId("w"), Outcome(0.1)}, {}).applied, 2);
+  EXPECT_TRUE(run.Offer(ids[0], Answer{WorkerId("w"), Outcome(0.1)}, {}).stale) << "an answer for an applied slot";
   EXPECT_EQ(run.state().evaluations, 3);
 }
 
@@ -232,8 +234,8 @@ TEST(RunPipeline, TheBudgetEndsTheRunAndVoidsWhatIsAhead) {
   const CampaignConfig config = PipelineConfig(50, /*budget=*/250);
   RunPipeline run = ChildPhase(config);  // 100 steps spent
   const std::vector<std::uint64_t> ids = Fill(run, 4);
-  run.Offer(ids[0], Answer{"w", Outcome(0.1)}, {});                                       // 200
-  const RunPipeline::Outcome outcome = run.Offer(ids[1], Answer{"w", Outcome(0.1)}, {});  // 300: spent
+  run.Offer(ids[0], Answer{WorkerId("w"), Outcome(0.1)}, {});                                       // 200
+  const RunPipeline::Outcome outcome = run.Offer(ids[1], Answer{WorkerId("w"), Outcome(0.1)}, {});  // 300: spent
   EXPECT_TRUE(outcome.finished);
   EXPECT_EQ(outcome.discarded.size(), 2u);
   EXPECT_TRUE(run.done());
@@ -248,7 +250,8 @@ TEST(RunPipeline, PredictionsGoOnFromAnAdoptionWaitingForItsConfirmation) {
   ASSERT_NE(head, nullptr);
   head->MoveTo(SlotStage::kComputing);
   const std::uint64_t adopted = head->id;
-  EXPECT_EQ(run.Offer(adopted, Answer{"a", Outcome(0.7)}, {}).wants_answer, std::vector<std::uint64_t>{adopted});
+  EXPECT_EQ(run.Offer(adopted, Answer{WorkerId("a"), Outcome(0.7)}, {}).wants_answer,
+            std::vector<std::uint64_t>{adopted});
   // While a second worker confirms it, the window goes on from the adoption it claims.
   RunPipeline::Slot* ahead = run.Speculate(2);
   ASSERT_NE(ahead, nullptr);
@@ -262,10 +265,10 @@ TEST(RunPipeline, PredictionsGoOnFromAnAdoptionWaitingForItsConfirmation) {
   second->MoveTo(SlotStage::kComputing);
   EXPECT_EQ(run.Speculate(2), nullptr) << "two are being computed: the limit";
   // Confirmed: applied, and the prediction stands and is applied next.
-  const RunPipeline::Outcome confirmed = run.Offer(adopted, Answer{"b", Outcome(0.7)}, {});
+  const RunPipeline::Outcome confirmed = run.Offer(adopted, Answer{WorkerId("b"), Outcome(0.7)}, {});
   EXPECT_EQ(confirmed.applied, 1);
   EXPECT_TRUE(confirmed.discarded.empty());
-  EXPECT_EQ(run.Offer(ahead_id, Answer{"a", Outcome(0.2)}, {}).applied, 1);
+  EXPECT_EQ(run.Offer(ahead_id, Answer{WorkerId("a"), Outcome(0.2)}, {}).applied, 1);
   EXPECT_EQ(run.state().lineage_length, 2);
   EXPECT_EQ(run.state().generation, 2);
   EXPECT_EQ(run.state().speculation.applied, 1);
@@ -279,14 +282,14 @@ TEST(RunPipeline, AnAnswerAheadIsDecidedAgainstTheStateItWillBeAppliedTo) {
   ASSERT_NE(head, nullptr);
   head->MoveTo(SlotStage::kComputing);
   const std::uint64_t adopted = head->id;
-  run.Offer(adopted, Answer{"a", Outcome(0.9)}, {});  // an adoption, to be confirmed
+  run.Offer(adopted, Answer{WorkerId("a"), Outcome(0.9)}, {});  // an adoption, to be confirmed
   RunPipeline::Slot* ahead = run.Speculate(2);
   ASSERT_NE(ahead, nullptr);
   ahead->MoveTo(SlotStage::kComputing);
   // 0.7 would be adopted against the current parent (0.5), but it is applied after the adoption of
   // 0.9: a rejection, which needs no confirmation.
-  EXPECT_TRUE(run.Offer(ahead->id, Answer{"a", Outcome(0.7)}, {}).wants_answer.empty());
-  const RunPipeline::Outcome confirmed = run.Offer(adopted, Answer{"b", Outcome(0.9)}, {});
+  EXPECT_TRUE(run.Offer(ahead->id, Answer{WorkerId("a"), Outcome(0.7)}, {}).wants_answer.empty());
+  const RunPipeline::Outcome confirmed = run.Offer(adopted, Answer{WorkerId("b"), Outcome(0.9)}, {});
   EXPECT_EQ(confirmed.applied, 2);
   EXPECT_EQ(run.state().parent_fitness, 0.9);
   EXPECT_EQ(run.state().lineage_length, 2);
@@ -299,13 +302,13 @@ TEST(RunPipeline, AConfirmationThatDisagreesDiscardsWhatWasPredictedFromTheFirst
   ASSERT_NE(head, nullptr);
   head->MoveTo(SlotStage::kComputing);
   const std::uint64_t claimed = head->id;
-  run.Offer(claimed, Answer{"liar", Outcome(0.9)}, {});  // claims an adoption
+  run.Offer(claimed, Answer{WorkerId("liar"), Outcome(0.9)}, {});  // claims an adoption
   RunPipeline::Slot* ahead = run.Speculate(2);
   ASSERT_NE(ahead, nullptr);
   ahead->MoveTo(SlotStage::kComputing);
   const std::uint64_t ahead_id = ahead->id;
-  EXPECT_FALSE(run.Offer(claimed, Answer{"b", Outcome(0.3)}, {}).wants_answer.empty()) << "no two agree yet";
-  const RunPipeline::Outcome decided = run.Offer(claimed, Answer{"c", Outcome(0.3)}, {});  // rejected
+  EXPECT_FALSE(run.Offer(claimed, Answer{WorkerId("b"), Outcome(0.3)}, {}).wants_answer.empty()) << "no two agree yet";
+  const RunPipeline::Outcome decided = run.Offer(claimed, Answer{WorkerId("c"), Outcome(0.3)}, {});  // rejected
   EXPECT_EQ(decided.applied, 1);
   ASSERT_EQ(decided.discarded.size(), 1u);
   EXPECT_EQ(decided.discarded[0].id, ahead_id);
@@ -318,7 +321,7 @@ TEST(RunPipeline, AConfirmationThatDisagreesDiscardsWhatWasPredictedFromTheFirst
   EXPECT_TRUE(SameGenome(next->pending.genome, expected.genome));
   EXPECT_EQ(next->pending.ordinal, expected.ordinal);
   EXPECT_NE(next->id, ahead_id);
-  EXPECT_TRUE(run.Offer(ahead_id, Answer{"a", Outcome(0.2)}, {}).stale);
+  EXPECT_TRUE(run.Offer(ahead_id, Answer{WorkerId("a"), Outcome(0.2)}, {}).stale);
 }
 
 TEST(RunPipeline, AReleasedSlotIsDispatchedAgainWithTheSameId) {
@@ -455,16 +458,16 @@ TEST(RunPipeline, AnyWindowAndAnyOrderGiveTheSequentialTransitions) {
           if (item.confirmation) {
             std::string worker = "w";  // (not "w" + ...: GCC 12 warns falsely on it, -Wrestrict)
             worker += std::to_string(++confirmations[item.id]);
-            offer(item.id, Answer{worker, Synthetic(item.pending)});
+            offer(item.id, Answer{WorkerId(worker), Synthetic(item.pending)});
           } else if (random() % 20 == 0) {
             run.Release(item.id);  // the lease was lost: dispatched again later
           } else if (policy != VerifyPolicy::kNone && random() % 8 == 0) {
             ++lies;
-            offer(item.id, Answer{"liar", Lie(item.pending)});
+            offer(item.id, Answer{WorkerId("liar"), Lie(item.pending)});
           } else {
-            offer(item.id, Answer{"w0", Synthetic(item.pending)});
+            offer(item.id, Answer{WorkerId("w0"), Synthetic(item.pending)});
             if (policy == VerifyPolicy::kNone && random() % 10 == 0) {
-              offer(item.id, Answer{"w0", Synthetic(item.pending)});  // a duplicate
+              offer(item.id, Answer{WorkerId("w0"), Synthetic(item.pending)});  // a duplicate
             }
           }
         }
@@ -487,7 +490,7 @@ TEST(RunPipeline, AnyWindowAndAnyOrderGiveTheSequentialTransitions) {
 // The slot's lifecycle (SlotStage): each move the pipeline makes, the data consistent after each.
 
 // An answer from worker `worker`, each worker its own machine (Answer.machine "").
-Answer By(const std::string& worker, double fitness) { return Answer{worker, Outcome(fitness)}; }
+Answer By(const std::string& worker, double fitness) { return Answer{WorkerId(worker), Outcome(fitness)}; }
 
 TEST(SlotStage, ASlotIsDispatchedReleasedDispatchedAgainAndAccepted) {
   const CampaignConfig config = PipelineConfig(50);
@@ -524,7 +527,7 @@ TEST(SlotStage, AnAnswerThatNeedsAConfirmationWantsOneAndIsVerifiedByIt) {
   EXPECT_EQ(ahead->stage(), SlotStage::kVerified);
   EXPECT_TRUE(Consistent(*ahead));
   EXPECT_TRUE(run.Offer(ids[1], By("c", 0.1), {}).stale) << "a verified slot takes no more answers";
-  EXPECT_TRUE(run.ForgetAnswersOf("a").empty());
+  EXPECT_TRUE(run.ForgetAnswersOf(WorkerId("a")).empty());
   EXPECT_EQ(ahead->stage(), SlotStage::kVerified) << "a verdict stands when one of its workers is cut off";
   EXPECT_EQ(ahead->answers.size(), 2u);
 }
@@ -540,7 +543,7 @@ TEST(SlotStage, ForgettingAnAnswerAsksForAnotherOrAWorkerAgain) {
   run.Offer(ids[2], By("liar", 0.2), {});
   run.Offer(ids[2], By("b", 0.1), {});  // disputed: wants a third answer
   ASSERT_EQ(two->stage(), SlotStage::kWantsAnswer);
-  EXPECT_EQ(run.ForgetAnswersOf("liar"), std::vector<std::uint64_t>{ids[2]});
+  EXPECT_EQ(run.ForgetAnswersOf(WorkerId("liar")), std::vector<std::uint64_t>{ids[2]});
   EXPECT_EQ(one->stage(), SlotStage::kWaiting) << "no answer left: a worker again";
   EXPECT_TRUE(one->NeedsWorker());
   EXPECT_EQ(two->stage(), SlotStage::kWantsAnswer) << "b's answer left: one more, from another worker";
@@ -557,10 +560,10 @@ TEST(SlotStage, AWorkerContradictingItselfLeavesTheSlotAnsweredUntilItIsForgotte
   run.Offer(ids[1], By("a", 0.1), {});
   const RunPipeline::Outcome outcome = run.Offer(ids[1], By("a", 0.2), {});
   ASSERT_EQ(outcome.verified.size(), 1u);
-  EXPECT_EQ(outcome.verified[0].verdict.disagreeing, std::vector<std::string>{"a"});
+  EXPECT_EQ(outcome.verified[0].verdict.disagreeing, std::vector<WorkerId>{WorkerId("a")});
   EXPECT_TRUE(outcome.wants_answer.empty()) << "nothing is asked before the culprit is cut off";
   EXPECT_EQ(ahead->stage(), SlotStage::kAnswered);
-  EXPECT_TRUE(run.ForgetAnswersOf("a").empty());
+  EXPECT_TRUE(run.ForgetAnswersOf(WorkerId("a")).empty());
   EXPECT_EQ(ahead->stage(), SlotStage::kWaiting);
 }
 
@@ -579,7 +582,7 @@ TEST(SlotStage, AnswersThatNeverAgreeSetTheSlotAsideAndItStaysAside) {
   EXPECT_EQ(late.applied, 0);
   EXPECT_EQ(head->stage(), SlotStage::kSetAside) << "an answer for a set-aside slot is kept; it stays aside";
   EXPECT_EQ(head->answers.size(), 5u);
-  EXPECT_EQ(run.ForgetAnswersOf("d"), std::vector<std::uint64_t>{ids[0]});
+  EXPECT_EQ(run.ForgetAnswersOf(WorkerId("d")), std::vector<std::uint64_t>{ids[0]});
   EXPECT_EQ(head->stage(), SlotStage::kWantsAnswer) << "the master asks again once an answer is forgotten";
   EXPECT_TRUE(Consistent(*head));
 }

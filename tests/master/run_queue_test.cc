@@ -34,7 +34,8 @@ void PastTheInitialParents(RunQueue& queue) {
   std::vector<RunQueue::Item> initial;
   while (auto item = queue.Next(1)) initial.push_back(*item);
   ASSERT_EQ(static_cast<int>(initial.size()), queue.size());
-  for (const RunQueue::Item& item : initial) queue.Offer(item.run_id, item.slot->id, Answer{"w", Outcome(0.5)}, {});
+  for (const RunQueue::Item& item : initial)
+    queue.Offer(item.run_id, item.slot->id, Answer{WorkerId("w"), Outcome(0.5)}, {});
 }
 
 TEST(RunQueue, MandatoryWorkOfEveryRunComesBeforeAnySpeculation) {
@@ -50,7 +51,7 @@ TEST(RunQueue, MandatoryWorkOfEveryRunComesBeforeAnySpeculation) {
   EXPECT_EQ(runs.size(), 3u);
   // A result makes that run's next evaluation mandatory work again: it comes before more speculation.
   const RunQueue::Item first = items[0];
-  queue.Offer(first.run_id, first.slot->id, Answer{"w", Low()}, {});
+  queue.Offer(first.run_id, first.slot->id, Answer{WorkerId("w"), Low()}, {});
   // Its next evaluation (the predicted one) is already dispatched; the next item is speculative.
   auto next = queue.Next(8);
   ASSERT_TRUE(next);

@@ -55,32 +55,33 @@ TEST(SameAnswer, IsBitIdenticalInWhatTheRunReads) {
 }
 
 TEST(Decide, TwoWorkersAgreeingDecideAndTheOtherDisagreed) {
-  const Verdict one = Decide({{"a", Outcome(0.3)}});
+  const Verdict one = Decide({{WorkerId("a"), Outcome(0.3)}});
   EXPECT_FALSE(one.agreed);
-  const Verdict mismatch = Decide({{"a", Outcome(0.3)}, {"b", Outcome(0.9)}});
+  const Verdict mismatch = Decide({{WorkerId("a"), Outcome(0.3)}, {WorkerId("b"), Outcome(0.9)}});
   EXPECT_FALSE(mismatch.agreed) << "one against one decides nothing";
-  const Verdict third = Decide({{"a", Outcome(0.3)}, {"b", Outcome(0.9)}, {"c", Outcome(0.3)}});
+  const Verdict third =
+      Decide({{WorkerId("a"), Outcome(0.3)}, {WorkerId("b"), Outcome(0.9)}, {WorkerId("c"), Outcome(0.3)}});
   ASSERT_TRUE(third.agreed);
   EXPECT_EQ(*third.agreed, 0u);
-  EXPECT_EQ(third.agreeing, (std::vector<std::string>{"a", "c"}));
-  EXPECT_EQ(third.disagreeing, (std::vector<std::string>{"b"}));
+  EXPECT_EQ(third.agreeing, (std::vector<WorkerId>{WorkerId("a"), WorkerId("c")}));
+  EXPECT_EQ(third.disagreeing, (std::vector<WorkerId>{WorkerId("b")}));
 }
 
 TEST(Decide, OneWorkerTwiceDecidesOnlyWhenItIsAlone) {
-  EXPECT_FALSE(Decide({{"a", Outcome(0.3)}, {"a", Outcome(0.3)}}).decided());
-  const Verdict alone = Decide({{"a", Outcome(0.3)}, {"a", Outcome(0.3), true}});
+  EXPECT_FALSE(Decide({{WorkerId("a"), Outcome(0.3)}, {WorkerId("a"), Outcome(0.3)}}).decided());
+  const Verdict alone = Decide({{WorkerId("a"), Outcome(0.3)}, {WorkerId("a"), Outcome(0.3), true}});
   ASSERT_TRUE(alone.agreed);
   EXPECT_EQ(alone.kind, Verdict::Kind::kSelfConfirmed);
   EXPECT_TRUE(alone.disagreeing.empty());
-  const Verdict flaky = Decide({{"a", Outcome(0.3)}, {"a", Outcome(0.4), true}});
+  const Verdict flaky = Decide({{WorkerId("a"), Outcome(0.3)}, {WorkerId("a"), Outcome(0.4), true}});
   EXPECT_FALSE(flaky.agreed);
-  EXPECT_EQ(flaky.disagreeing, (std::vector<std::string>{"a"})) << "a worker contradicting itself";
+  EXPECT_EQ(flaky.disagreeing, (std::vector<WorkerId>{WorkerId("a")})) << "a worker contradicting itself";
 }
 
 // An answer as the scheduler makes it: who, from which machine, with which key.
 Answer From(const std::string& worker, const std::string& machine, const std::string& key, double fitness,
             bool lone = false) {
-  Answer a{worker, Outcome(fitness), lone, machine, key};
+  Answer a{WorkerId(worker), Outcome(fitness), lone, Machine(machine), PublicKey(key)};
   return a;
 }
 
@@ -119,22 +120,22 @@ TEST(Decide, AOneToOneSplitDecidesNothingAndCutsNobodyOff) {
   const Verdict third = Decide(
       {From("liar", "10.0.0.9", "", 1.9), From("honest", "10.0.0.1", "", 0.3), From("other", "10.0.0.2", "", 0.3)});
   EXPECT_EQ(third.kind, Verdict::Kind::kConfirmed);
-  EXPECT_EQ(third.disagreeing, (std::vector<std::string>{"liar"}));
-  EXPECT_EQ(third.agreeing, (std::vector<std::string>{"honest", "other"}));
+  EXPECT_EQ(third.disagreeing, (std::vector<WorkerId>{WorkerId("liar")}));
+  EXPECT_EQ(third.agreeing, (std::vector<WorkerId>{WorkerId("honest"), WorkerId("other")}));
 }
 
 TEST(Decide, AKeyFromOneMachineThatContradictsItselfIsCutOffUnderAnyName) {
   const Verdict v = Decide({From("rack1", "10.0.0.9", "K", 0.31), From("rack4", "10.0.0.9", "K", 0.32),
                             From("honest", "10.0.0.1", "L", 0.5)});
   EXPECT_FALSE(v.decided());
-  EXPECT_EQ(v.disagreeing, (std::vector<std::string>{"rack1", "rack4"}));
+  EXPECT_EQ(v.disagreeing, (std::vector<WorkerId>{WorkerId("rack1"), WorkerId("rack4")}));
 }
 
 TEST(Decide, ALoneMachinesProcessesOutvoteOneBadLocalEvaluator) {
   const Verdict v = Decide({From("bad", "local", "", 0.9), From("good-1", "local", "", 0.3, true),
                             From("good-2", "local", "", 0.3, true)});
   EXPECT_EQ(v.kind, Verdict::Kind::kSelfConfirmed);
-  EXPECT_EQ(v.disagreeing, (std::vector<std::string>{"bad"}));
+  EXPECT_EQ(v.disagreeing, (std::vector<WorkerId>{WorkerId("bad")}));
   // Not when another machine took part: then only machines decide.
   EXPECT_FALSE(Decide({From("bad", "10.0.0.9", "", 0.9), From("good-1", "10.0.0.1", "", 0.3),
                        From("good-2", "10.0.0.1", "", 0.3, true)})
@@ -174,14 +175,15 @@ TEST(RunPipelineVerification, ASpotCheckedRejectedChildWaitsForAConfirmation) {
   config.scheduler.verify_sample = 1.0;
   RunPipeline run(config, VerifyPolicy::kAdopted, InitialRunState(config, 0));
   const std::uint64_t initial = run.Mandatory()->id;
-  run.Offer(initial, {"a", Outcome(0.5)}, {});
-  run.Offer(initial, {"b", Outcome(0.5)}, {});
+  run.Offer(initial, {WorkerId("a"), Outcome(0.5)}, {});
+  run.Offer(initial, {WorkerId("b"), Outcome(0.5)}, {});
   const std::uint64_t child = run.Mandatory()->id;
-  const RunPipeline::Outcome first = run.Offer(child, {"a", Outcome(0.2)}, {});
+  const RunPipeline::Outcome first = run.Offer(child, {WorkerId("a"), Outcome(0.2)}, {});
   EXPECT_EQ(first.applied, 0);
   EXPECT_EQ(first.wants_answer, (std::vector<std::uint64_t>{child}));
   std::vector<Confirmation> how;
-  run.Offer(child, {"b", Outcome(0.2)}, [&](const RunPipeline::Applied& a, const RunState&) { how.push_back(a.confirmation); });
+  run.Offer(child, {WorkerId("b"), Outcome(0.2)},
+            [&](const RunPipeline::Applied& a, const RunState&) { how.push_back(a.confirmation); });
   EXPECT_EQ(how, (std::vector<Confirmation>{Confirmation::kConfirmed}));
 }
 
@@ -189,7 +191,7 @@ TEST(RunPipelineVerification, AConfirmedResultCountsTheSmallerCpuTime) {
   const CampaignConfig config = Config();
   RunPipeline run(config, VerifyPolicy::kAdopted, InitialRunState(config, 0));
   const std::uint64_t initial = run.Mandatory()->id;
-  Answer a{"a", Outcome(0.5)}, b{"b", Outcome(0.5)};
+  Answer a{WorkerId("a"), Outcome(0.5)}, b{WorkerId("b"), Outcome(0.5)};
   a.result.cpu_seconds = 900;
   b.result.cpu_seconds = 0.25;
   run.Offer(initial, a, {});
@@ -205,16 +207,16 @@ TEST(RunPipelineVerification, TheInitialParentWaitsForASecondAnswer) {
   ASSERT_NE(initial, nullptr);
   const std::uint64_t id = initial->id;
   initial->MoveTo(SlotStage::kComputing);
-  RunPipeline::Outcome first = run.Offer(id, {"a", Outcome(0.5)}, {});
+  RunPipeline::Outcome first = run.Offer(id, {WorkerId("a"), Outcome(0.5)}, {});
   EXPECT_EQ(first.applied, 0);
   EXPECT_EQ(first.wants_answer, (std::vector<std::uint64_t>{id}));
-  RunPipeline::Outcome liar = run.Offer(id, {"b", Outcome(0.9)}, {});
+  RunPipeline::Outcome liar = run.Offer(id, {WorkerId("b"), Outcome(0.9)}, {});
   EXPECT_EQ(liar.applied, 0);
   EXPECT_EQ(liar.wants_answer, (std::vector<std::uint64_t>{id})) << "a mismatch asks a third worker";
-  RunPipeline::Outcome third = run.Offer(id, {"c", Outcome(0.5)}, {});
+  RunPipeline::Outcome third = run.Offer(id, {WorkerId("c"), Outcome(0.5)}, {});
   EXPECT_EQ(third.applied, 1);
   ASSERT_EQ(third.verified.size(), 1u);
-  EXPECT_EQ(third.verified[0].verdict.disagreeing, (std::vector<std::string>{"b"}));
+  EXPECT_EQ(third.verified[0].verdict.disagreeing, (std::vector<WorkerId>{WorkerId("b")}));
   EXPECT_EQ(run.state().parent_fitness, 0.5);
 }
 
@@ -223,19 +225,19 @@ TEST(RunPipelineVerification, ARejectedChildIsAppliedOnItsOwnWord) {
   config.scheduler.verify_sample = 0;  // (no spot check)
   RunPipeline run(config, VerifyPolicy::kAdopted, InitialRunState(config, 0));
   const std::uint64_t initial = run.Mandatory()->id;
-  run.Offer(initial, {"a", Outcome(0.5)}, {});
-  run.Offer(initial, {"b", Outcome(0.5)}, {});
+  run.Offer(initial, {WorkerId("a"), Outcome(0.5)}, {});
+  run.Offer(initial, {WorkerId("b"), Outcome(0.5)}, {});
   ASSERT_EQ(run.state().phase, RunPhase::kChild);
   const std::uint64_t child = run.Mandatory()->id;
-  EXPECT_EQ(run.Offer(child, {"a", Outcome(0.2)}, {}).applied, 1);
+  EXPECT_EQ(run.Offer(child, {WorkerId("a"), Outcome(0.2)}, {}).applied, 1);
 }
 
 TEST(RunPipelineVerification, AForgottenAnswerIsAskedForAgain) {
   const CampaignConfig config = Config();
   RunPipeline run(config, VerifyPolicy::kAdopted, InitialRunState(config, 0));
   const std::uint64_t initial = run.Mandatory()->id;
-  run.Offer(initial, {"liar", Outcome(0.9)}, {});
-  EXPECT_TRUE(run.ForgetAnswersOf("liar").empty());
+  run.Offer(initial, {WorkerId("liar"), Outcome(0.9)}, {});
+  EXPECT_TRUE(run.ForgetAnswersOf(WorkerId("liar")).empty());
   ASSERT_NE(run.Mandatory(), nullptr) << "with its only answer forgotten, the slot needs a worker again";
   EXPECT_EQ(run.Mandatory()->id, initial);
 }
@@ -281,7 +283,7 @@ TEST(RunPipelineVerification, ALiarAmongHonestWorkersChangesNothing) {
   for (VerifyPolicy policy : {VerifyPolicy::kAdopted, VerifyPolicy::kAll}) {
     RunPipeline run(config, policy, InitialRunState(config, 0));
     std::vector<Step> steps;
-    std::set<std::string> disagreeing;
+    std::set<WorkerId> disagreeing;
     auto record = [&](const RunPipeline::Applied& a, const RunState&) {
       steps.push_back({a.pending.ordinal, a.result.fitness, a.transition.adopted.has_value()});
     };
@@ -292,7 +294,7 @@ TEST(RunPipelineVerification, ALiarAmongHonestWorkersChangesNothing) {
       const std::uint64_t id = slot->id;
       slot->MoveTo(SlotStage::kComputing);
       const std::string first = workers[turn++ % workers.size()];
-      RunPipeline::Outcome outcome = run.Offer(id, {first, answer_of(first, slot->pending)}, record);
+      RunPipeline::Outcome outcome = run.Offer(id, {WorkerId(first), answer_of(first, slot->pending)}, record);
       // More answers while the slot wants them, each from a worker that has not answered it.
       for (int round = 0; !outcome.wants_answer.empty(); ++round) {
         ASSERT_LT(round, 3) << "three workers and still undecided";
@@ -301,20 +303,20 @@ TEST(RunPipelineVerification, ALiarAmongHonestWorkersChangesNothing) {
         std::string next;
         for (const std::string& candidate : workers) {
           bool answered = false;
-          for (const Answer& a : wanting->answers) answered = answered || a.worker == candidate;
+          for (const Answer& a : wanting->answers) answered = answered || a.worker == WorkerId(candidate);
           if (!answered && next.empty()) next = candidate;
         }
         ASSERT_FALSE(next.empty());
         for (const auto& v : outcome.verified)
           disagreeing.insert(v.verdict.disagreeing.begin(), v.verdict.disagreeing.end());
-        outcome = run.Offer(wanting->id, {next, answer_of(next, wanting->pending)}, record);
+        outcome = run.Offer(wanting->id, {WorkerId(next), answer_of(next, wanting->pending)}, record);
       }
       for (const auto& v : outcome.verified)
         disagreeing.insert(v.verdict.disagreeing.begin(), v.verdict.disagreeing.end());
     }
     ASSERT_TRUE(run.done()) << VerifyPolicyName(policy);
     EXPECT_EQ(steps, expected) << VerifyPolicyName(policy);
-    EXPECT_EQ(disagreeing, (std::set<std::string>{"liar"})) << VerifyPolicyName(policy);
+    EXPECT_EQ(disagreeing, (std::set<WorkerId>{WorkerId("liar")})) << VerifyPolicyName(policy);
   }
 }
 
@@ -325,7 +327,7 @@ TEST(RunPipelineVerification, WithoutVerificationTheLiarGetsIn) {
   for (int guard = 0; guard < 1000 && !run.done() && run.state().successes == 0; ++guard) {
     RunPipeline::Slot* slot = run.Mandatory();
     ASSERT_NE(slot, nullptr);
-    run.Offer(slot->id, {"liar", Outcome(1.9, true, slot->pending.steps)}, {});
+    run.Offer(slot->id, {WorkerId("liar"), Outcome(1.9, true, slot->pending.steps)}, {});
   }
   EXPECT_GT(run.state().successes, 0);
   EXPECT_NE(Sequential(config).front().fitness, 1.9);
@@ -359,16 +361,17 @@ SelectiveLiar RunWithSelectiveLiar(double sample) {
     const PendingEvaluation pending = slot->pending;
     const RunState before = run.state();
     auto record = [&](const RunPipeline::Applied& a, const RunState&) {
-      if (a.worker == "liar" && a.result.steps_simulated != Honest(a.pending).steps_simulated) ++out.lies_applied;
+      if (a.worker == WorkerId("liar") && a.result.steps_simulated != Honest(a.pending).steps_simulated)
+        ++out.lies_applied;
     };
-    RunPipeline::Outcome o = run.Offer(id, {"liar", lie_about(pending, before)}, record);
+    RunPipeline::Outcome o = run.Offer(id, {WorkerId("liar"), lie_about(pending, before)}, record);
     for (const char* next : {"honest-1", "honest-2"}) {
       if (o.wants_answer.empty()) break;
       for (const auto& v : o.verified) out.caught = out.caught || !v.verdict.disagreeing.empty();
-      o = run.Offer(id, {next, Honest(pending)}, record);
+      o = run.Offer(id, {WorkerId(next), Honest(pending)}, record);
     }
     for (const auto& v : o.verified) {
-      for (const std::string& w : v.verdict.disagreeing) out.caught = out.caught || w == "liar";
+      for (const WorkerId& w : v.verdict.disagreeing) out.caught = out.caught || w == WorkerId("liar");
     }
   }
   return out;
