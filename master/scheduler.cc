@@ -67,11 +67,11 @@ Result<MasterSummary> Scheduler::Run(const std::atomic<bool>& stop,
   RecordProgress(Clock::now());
   if (Status s = store_.Commit(); !s.ok()) return s;
   // Tell every worker we are going away, so that it reconnects later rather than waiting.
-  for (auto& [identity, worker] : pool_.connected()) {
+  for (auto& [routing_id, worker] : pool_.connected()) {
     wire::Envelope bye;
     bye.mutable_shutdown()->set_reason(summary.complete ? "campaign complete" : "master stopping");
     bye.mutable_shutdown()->set_campaign_complete(summary.complete);
-    SendTo(identity, bye);
+    SendTo(routing_id, bye);
   }
   if (options_.progress) PrintProgress(Clock::now());
   spdlog::info("{}: {} evaluations in {:.1f} s; database committed", summary.complete ? "campaign complete" : "stopped",
@@ -80,25 +80,25 @@ Result<MasterSummary> Scheduler::Run(const std::atomic<bool>& stop,
 }
 
 void Scheduler::SendHeartbeats(Clock::time_point now) {
-  for (auto& [identity, worker] : pool_.connected()) {
+  for (auto& [routing_id, worker] : pool_.connected()) {
     if (std::chrono::duration_cast<std::chrono::milliseconds>(now - worker.last_sent).count() >=
         options_.heartbeat_ms) {
       wire::Envelope heartbeat;
       heartbeat.mutable_heartbeat();
-      SendTo(identity, heartbeat);
+      SendTo(routing_id, heartbeat);
     }
   }
 }
 
 void Scheduler::PurgeWorkers(Clock::time_point now) {
   std::vector<RoutingId> silent;
-  for (const auto& [identity, worker] : pool_.connected()) {
+  for (const auto& [routing_id, worker] : pool_.connected()) {
     if (std::chrono::duration_cast<std::chrono::milliseconds>(now - worker.last_seen).count() >=
         options_.worker_timeout_ms) {
-      silent.push_back(identity);
+      silent.push_back(routing_id);
     }
   }
-  for (const RoutingId& identity : silent) DropWorker(identity, "went silent");
+  for (const RoutingId& routing_id : silent) DropWorker(routing_id, "went silent");
 }
 
 void Scheduler::ExpireLeases(Clock::time_point now) {
@@ -127,7 +127,7 @@ void Scheduler::RecordProgress(Clock::time_point now) {
   p.slots = pool_.TotalCapacity();
   p.waiting = Waiting();
   store_.RecordProgress(p);
-  for (auto& [identity, worker] : pool_.connected()) FlushCounts(worker);
+  for (auto& [routing_id, worker] : pool_.connected()) FlushCounts(worker);
   for (auto& [worker_id, counts] : departed_counts_) store_.RecordWorkerCounts(worker_id.str(), counts);
   departed_counts_.clear();
   last_record_ = now;

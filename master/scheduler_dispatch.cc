@@ -123,9 +123,9 @@ void Scheduler::Dispatch() {
   std::map<RoutingId, wire::Envelope> requests;
   if (!book_.wanted().empty()) DispatchConfirmations(prefetch, requests);
   bool exhausted = false;
-  for (auto& [identity, worker] : pool_.connected()) {
-    wire::EvaluationRequest* request = requests[identity].mutable_request();
-    const int room = std::min(worker.capacity() * (1 + prefetch) - book_.InFlight(identity), options_.max_batch);
+  for (auto& [routing_id, worker] : pool_.connected()) {
+    wire::EvaluationRequest* request = requests[routing_id].mutable_request();
+    const int room = std::min(worker.capacity() * (1 + prefetch) - book_.InFlight(routing_id), options_.max_batch);
     for (int added = 0; added < room && !exhausted; ++added) {
       std::optional<RunQueue::Item> item = queue_.Next(limit);
       if (!item) {
@@ -133,12 +133,12 @@ void Scheduler::Dispatch() {
         break;
       }
       AddItem(request, item->run_id, *item->slot, item->slot->speculative);
-      book_.Dispatch(item->slot->id, item->run_id, identity, worker.id(), LeaseDeadline(*item->slot),
+      book_.Dispatch(item->slot->id, item->run_id, routing_id, worker.id(), LeaseDeadline(*item->slot),
                      LeaseBook::Kind::kFirst);
     }
   }
-  for (auto& [identity, envelope] : requests) {
-    if (envelope.request().items_size() > 0) SendTo(identity, envelope);
+  for (auto& [routing_id, envelope] : requests) {
+    if (envelope.request().items_size() > 0) SendTo(routing_id, envelope);
   }
 }
 

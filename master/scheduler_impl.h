@@ -139,28 +139,30 @@ class Scheduler {
   bool AllDone() const { return queue_.done() == queue_.size(); }
   std::int64_t TotalSteps() const;
 
-  void SendTo(const RoutingId& identity, wire::Envelope& envelope);
+  void SendTo(const RoutingId& routing_id, wire::Envelope& envelope);
 
-  void Reject(const RoutingId& identity, wire::RejectCode code, const std::string& reason, bool fatal);
+  void Reject(const RoutingId& routing_id, wire::RejectCode code, const std::string& reason, bool fatal);
 
   void ReceiveAll();
 
-  // `identity`: the connection; `key`: the CURVE key the ZAP handler let in (empty in plaintext);
+  // `routing_id`: the connection; `key`: the CURVE key the ZAP handler let in (empty in plaintext);
   // `peer`: the address the connection came from, as the socket reports it ("" if it cannot say).
-  void Handle(const RoutingId& identity, const wire::Envelope& envelope, const PublicKey& key, const std::string& peer);
+  void Handle(const RoutingId& routing_id, const wire::Envelope& envelope, const PublicKey& key,
+              const std::string& peer);
 
-  void HandleHello(const RoutingId& identity, const wire::Hello& hello, const PublicKey& key, const std::string& peer);
+  void HandleHello(const RoutingId& routing_id, const wire::Hello& hello, const PublicKey& key,
+                   const std::string& peer);
 
   // Refuses a Hello for good (a fatal Reject with `code`), logs it once per worker and reason, and
   // records it in door_refusals: not a cut-off, nothing of the worker's is counted.
-  void RefuseAtDoor(const RoutingId& identity, const wire::Hello& hello, wire::RejectCode code, DoorRefusal reason,
+  void RefuseAtDoor(const RoutingId& routing_id, const wire::Hello& hello, wire::RejectCode code, DoorRefusal reason,
                     const std::string& message);
   // The log line (once per worker and reason) and the door_refusals record of a refused Hello.
   void NoteDoorRefusal(const wire::Hello& hello, DoorRefusal reason, const std::string& message);
 
   // A message of another protocol version: refused for good with a Reject the peer can read (in its
   // own version where that reads as ours), recorded at the door if it was a Hello, and forgotten.
-  void RefuseProtocol(const RoutingId& identity, const DecodedEnvelope& decoded, const void* data, std::size_t size);
+  void RefuseProtocol(const RoutingId& routing_id, const DecodedEnvelope& decoded, const void* data, std::size_t size);
 
   // ---------------------------------------------------------------------------------------------
   // Leases (the book's transitions are master/lease_book.h's)
@@ -170,7 +172,7 @@ class Scheduler {
   void GiveBack(const std::vector<LeaseBook::Lease>& ended);
 
   // Returns the worker's leases to the queue and forgets it.
-  void DropWorker(const RoutingId& identity, const std::string& why);
+  void DropWorker(const RoutingId& routing_id, const std::string& why);
 
   // Stops a culprit for good (docs/verification.md), connected or gone (the one cut-off path): its key
   // denied on its machine, and each of its connections (its worker id, or with a key every connection
@@ -178,22 +180,22 @@ class Scheduler {
   // forgotten, its id and key refused from then on, the reason recorded. `culprit`: who answered, with
   // which key, from which machine (an Answer's worker, key and machine; its result is not used).
   void CutOff(const Answer& culprit, const std::string& reason);
-  // The same for the connected worker `identity` (nothing if it is not connected).
-  void CutOff(const RoutingId& identity, const std::string& reason);
+  // The same for the connected worker `routing_id` (nothing if it is not connected).
+  void CutOff(const RoutingId& routing_id, const std::string& reason);
 
   // ---------------------------------------------------------------------------------------------
   // Results
 
   // A result that broke a rule: refused, its evaluation (if `held`: leased to this worker) dispatched
   // again, and counted against the worker (perhaps cutting it off).
-  void Refuse(const RoutingId& identity, bool held, const ResultViolation& violation, std::uint64_t id);
+  void Refuse(const RoutingId& routing_id, bool held, const ResultViolation& violation, std::uint64_t id);
 
-  void HandleResult(const RoutingId& identity, const wire::EvaluationResult& wire_result);
+  void HandleResult(const RoutingId& routing_id, const wire::EvaluationResult& wire_result);
 
   // A result for an evaluation not leased to this worker (`standing`, as the book says): voided work
   // (counted as waste), a late answer of a former holder (ignored), or one it was never given
   // (refused: not_leased).
-  void HandleUnleased(const RoutingId& identity, const wire::EvaluationResult& wire_result,
+  void HandleUnleased(const RoutingId& routing_id, const wire::EvaluationResult& wire_result,
                       LeaseBook::Standing standing);
 
   // A verdict: the agreeing workers are counted confirmed (or self-confirmed); each disagreeing

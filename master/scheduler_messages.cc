@@ -109,10 +109,10 @@ void Scheduler::WatchAllowList(Clock::time_point now) {
   confirm_rules_.keys_name_machines = allowed.value().size() > 1;
   spdlog::info("--allow {} changed: {} worker key(s) allowed now", options_.curve->allow_path, allowed.value().size());
   std::vector<RoutingId> removed;
-  for (const auto& [identity, worker] : pool_.connected()) {
-    if (!worker.key().empty() && !zap_->Allowed(worker.key(), worker.machine)) removed.push_back(identity);
+  for (const auto& [routing_id, worker] : pool_.connected()) {
+    if (!worker.key().empty() && !zap_->Allowed(worker.key(), worker.machine)) removed.push_back(routing_id);
   }
-  for (const RoutingId& identity : removed) CutOff(identity, "its CURVE key was removed from the allow-list");
+  for (const RoutingId& routing_id : removed) CutOff(routing_id, "its CURVE key was removed from the allow-list");
 }
 
 std::int64_t Scheduler::TotalSteps() const {
@@ -121,16 +121,16 @@ std::int64_t Scheduler::TotalSteps() const {
   return n;
 }
 
-void Scheduler::SendTo(const RoutingId& identity, wire::Envelope& envelope) {
+void Scheduler::SendTo(const RoutingId& routing_id, wire::Envelope& envelope) {
   const std::string bytes = EncodeEnvelope(envelope);
-  socket_.send(zmq::buffer(identity.str()), zmq::send_flags::sndmore | zmq::send_flags::dontwait);
+  socket_.send(zmq::buffer(routing_id.str()), zmq::send_flags::sndmore | zmq::send_flags::dontwait);
   socket_.send(zmq::buffer(bytes), zmq::send_flags::dontwait);
-  if (Worker* w = pool_.Find(identity)) w->last_sent = Clock::now();
+  if (Worker* w = pool_.Find(routing_id)) w->last_sent = Clock::now();
 }
 
-void Scheduler::Reject(const RoutingId& identity, wire::RejectCode code, const std::string& reason, bool fatal) {
+void Scheduler::Reject(const RoutingId& routing_id, wire::RejectCode code, const std::string& reason, bool fatal) {
   wire::Envelope reject = MakeReject(code, reason, fatal);
-  SendTo(identity, reject);
+  SendTo(routing_id, reject);
 }
 
 void Scheduler::ReceiveAll() {
@@ -140,8 +140,8 @@ void Scheduler::ReceiveAll() {
     if (!identity_frame.more()) continue;  // not from a DEALER: ignore
     // The frames of one message arrive together: reading them never blocks.
     (void)socket_.recv(body, zmq::recv_flags::dontwait);
-    const RoutingId identity(identity_frame.to_string());
-    if (pool_.IsCutOffRoutingId(identity)) {  // ignored from then on, whatever it sends
+    const RoutingId routing_id(identity_frame.to_string());
+    if (pool_.IsCutOffRoutingId(routing_id)) {  // ignored from then on, whatever it sends
       while (body.more()) (void)socket_.recv(body, zmq::recv_flags::dontwait);
       continue;
     }
@@ -151,28 +151,28 @@ void Scheduler::ReceiveAll() {
         (void)socket_.recv(extra, zmq::recv_flags::dontwait);
       }
       const std::string why = "message of " + std::to_string(frames) + " frames (a chainlab message is one frame)";
-      spdlog::warn("peer {}: {}; message refused", Hex(identity.str()), why);
-      Reject(identity, wire::REJECT_MALFORMED, why, false);
+      spdlog::warn("peer {}: {}; message refused", Hex(routing_id.str()), why);
+      Reject(routing_id, wire::REJECT_MALFORMED, why, false);
       continue;
     }
     auto decoded = DecodeEnvelope(body.data(), body.size());
     if (!decoded.ok()) {
-      spdlog::warn("peer {}: {}; message refused", Hex(identity.str()), decoded.message());
+      spdlog::warn("peer {}: {}; message refused", Hex(routing_id.str()), decoded.message());
       if (decoded.error() == DecodeError::kProtocolVersion) {
-        RefuseProtocol(identity, decoded, body.data(), body.size());
+        RefuseProtocol(routing_id, decoded, body.data(), body.size());
         continue;
       }
-      Reject(identity, decoded.reject_code(), decoded.message(), decoded.fatal());
+      Reject(routing_id, decoded.reject_code(), decoded.message(), decoded.fatal());
       continue;
     }
     // The CURVE key the ZAP handler let in (its user id), or "" in plaintext; the peer's address.
     const char* key = zap_ ? zmq_msg_gets(body.handle(), "User-Id") : nullptr;
     const char* peer = zmq_msg_gets(body.handle(), "Peer-Address");
-    Handle(identity, decoded.value(), PublicKey(key != nullptr ? key : ""), peer != nullptr ? peer : "");
+    Handle(routing_id, decoded.value(), PublicKey(key != nullptr ? key : ""), peer != nullptr ? peer : "");
   }
 }
 
-void Scheduler::RefuseProtocol(const RoutingId& identity, const DecodedEnvelope& decoded, const void* data,
+void Scheduler::RefuseProtocol(const RoutingId& routing_id, const DecodedEnvelope& decoded, const void* data,
                                std::size_t size) {
   const Admission refusal = OtherProtocol(decoded.message());
   const std::string& why = refusal.message;
@@ -181,26 +181,26 @@ void Scheduler::RefuseProtocol(const RoutingId& identity, const DecodedEnvelope&
   const std::uint32_t peer = decoded.peer_version();
   const std::uint32_t version = peer >= kOldestReadableReject && peer < kProtocolVersion ? peer : kProtocolVersion;
   const std::string bytes = EncodeEnvelope(reject, version);
-  socket_.send(zmq::buffer(identity.str()), zmq::send_flags::sndmore | zmq::send_flags::dontwait);
+  socket_.send(zmq::buffer(routing_id.str()), zmq::send_flags::sndmore | zmq::send_flags::dontwait);
   socket_.send(zmq::buffer(bytes), zmq::send_flags::dontwait);
   // An older worker's Hello still parses (its fields are ours): recorded as a refusal at the door.
   wire::Envelope older;
   if (older.ParseFromArray(data, static_cast<int>(size)) && older.has_hello()) {
     NoteDoorRefusal(older.hello(), refusal.door, why);
-  } else if (const int count = door_log_.Occurred(Hex(identity.str()))) {
-    spdlog::warn("peer {}: {}; refused{}", Hex(identity.str()), why,
+  } else if (const int count = door_log_.Occurred(Hex(routing_id.str()))) {
+    spdlog::warn("peer {}: {}; refused{}", Hex(routing_id.str()), why,
                  count > 1 ? " (" + std::to_string(count) + " since the last report)" : "");
   }
-  DropWorker(identity, "speaks another protocol version");
+  DropWorker(routing_id, "speaks another protocol version");
 }
 
-void Scheduler::Handle(const RoutingId& identity, const wire::Envelope& envelope, const PublicKey& key,
+void Scheduler::Handle(const RoutingId& routing_id, const wire::Envelope& envelope, const PublicKey& key,
                        const std::string& peer) {
-  if (envelope.body_case() == wire::Envelope::kHello) return HandleHello(identity, envelope.hello(), key, peer);
-  Worker* worker = pool_.Find(identity);
+  if (envelope.body_case() == wire::Envelope::kHello) return HandleHello(routing_id, envelope.hello(), key, peer);
+  Worker* worker = pool_.Find(routing_id);
   if (worker == nullptr) {
     if (envelope.body_case() != wire::Envelope::kDrain) {
-      Reject(identity, wire::REJECT_UNKNOWN_WORKER, "unknown worker: send hello first", false);
+      Reject(routing_id, wire::REJECT_UNKNOWN_WORKER, "unknown worker: send hello first", false);
     }
     return;
   }
@@ -208,25 +208,25 @@ void Scheduler::Handle(const RoutingId& identity, const wire::Envelope& envelope
   switch (envelope.body_case()) {
     case wire::Envelope::kResults:
       for (const wire::EvaluationResult& result : envelope.results().results()) {
-        HandleResult(identity, result);
-        if (pool_.Find(identity) == nullptr) break;  // cut off by this result
+        HandleResult(routing_id, result);
+        if (pool_.Find(routing_id) == nullptr) break;  // cut off by this result
       }
       break;
     case wire::Envelope::kHeartbeat: break;
     case wire::Envelope::kDrain:
       spdlog::info("worker {} is leaving: {}", worker->record.worker_id, envelope.drain().reason());
-      DropWorker(identity, "left");
+      DropWorker(routing_id, "left");
       break;
     default:
       spdlog::warn("worker {}: unexpected {}", worker->record.worker_id, BodyName(envelope));
-      Reject(identity, wire::REJECT_UNEXPECTED_MESSAGE, "unexpected " + BodyName(envelope), false);
+      Reject(routing_id, wire::REJECT_UNEXPECTED_MESSAGE, "unexpected " + BodyName(envelope), false);
   }
 }
 
-void Scheduler::RefuseAtDoor(const RoutingId& identity, const wire::Hello& hello, wire::RejectCode code,
+void Scheduler::RefuseAtDoor(const RoutingId& routing_id, const wire::Hello& hello, wire::RejectCode code,
                              DoorRefusal reason, const std::string& message) {
   NoteDoorRefusal(hello, reason, message);
-  Reject(identity, code, message, true);
+  Reject(routing_id, code, message, true);
 }
 
 void Scheduler::NoteDoorRefusal(const wire::Hello& hello, DoorRefusal reason, const std::string& message) {
@@ -244,7 +244,7 @@ void Scheduler::NoteDoorRefusal(const wire::Hello& hello, DoorRefusal reason, co
   store_.RecordDoorRefusal(record);
 }
 
-void Scheduler::HandleHello(const RoutingId& identity, const wire::Hello& hello, const PublicKey& key,
+void Scheduler::HandleHello(const RoutingId& routing_id, const wire::Hello& hello, const PublicKey& key,
                             const std::string& peer) {
   NoteMachine(hello, peer);  // (whether or not it is let in: the master serves other machines)
   const Admission admission =
@@ -253,13 +253,13 @@ void Scheduler::HandleHello(const RoutingId& identity, const wire::Hello& hello,
   switch (admission.verdict) {
     case Admission::Verdict::kAdmitted: break;
     case Admission::Verdict::kRefusedAtDoor:
-      return RefuseAtDoor(identity, hello, admission.code, admission.door, admission.message);
+      return RefuseAtDoor(routing_id, hello, admission.code, admission.door, admission.message);
     case Admission::Verdict::kCutOff:
       if (const int count = cut_off_log_.Occurred(hello.worker_id())) {
         spdlog::warn("refused worker {} ({}): it was cut off{}", hello.worker_id(), hello.host(),
                      count > 1 ? " (" + std::to_string(count) + " attempts since the last report)" : "");
       }
-      return Reject(identity, admission.code, admission.message, true);
+      return Reject(routing_id, admission.code, admission.message, true);
   }
   // A repeated hello on the same connection (the same routing id) is the same worker session: its
   // leases stay; the record is refreshed and the worker welcomed again.
@@ -273,8 +273,8 @@ void Scheduler::HandleHello(const RoutingId& identity, const wire::Hello& hello,
                       hello.numerics_fingerprint(),
                       hello.cpu(),
                       peer};
-  const bool joined = pool_.Join(identity, record, Clock::now());
-  book_.RenameHolder(identity, WorkerId(record.worker_id));
+  const bool joined = pool_.Join(routing_id, record, Clock::now());
+  book_.RenameHolder(routing_id, WorkerId(record.worker_id));
   store_.RecordWorker(record);
   if (joined) {
     spdlog::info("worker {} joined ({} slot{}), {} connected", hello.worker_id(), hello.capacity(),
@@ -283,7 +283,7 @@ void Scheduler::HandleHello(const RoutingId& identity, const wire::Hello& hello,
   wire::Envelope welcome;
   welcome.mutable_welcome()->set_campaign(config_.name);
   welcome.mutable_welcome()->set_heartbeat_ms(static_cast<std::uint32_t>(options_.heartbeat_ms));
-  SendTo(identity, welcome);
+  SendTo(routing_id, welcome);
 }
 
 }  // namespace chainlab::scheduling

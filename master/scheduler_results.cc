@@ -13,18 +13,18 @@ void Scheduler::GiveBack(const std::vector<LeaseBook::Lease>& ended) {
   }
 }
 
-void Scheduler::DropWorker(const RoutingId& identity, const std::string& why) {
-  Worker* worker = pool_.Find(identity);
+void Scheduler::DropWorker(const RoutingId& routing_id, const std::string& why) {
+  Worker* worker = pool_.Find(routing_id);
   if (worker == nullptr) return;
-  const std::vector<LeaseBook::Lease> ended = book_.WorkerGone(identity, Clock::now());
+  const std::vector<LeaseBook::Lease> ended = book_.WorkerGone(routing_id, Clock::now());
   GiveBack(ended);
   FlushCounts(*worker);
   spdlog::info("worker {} {}: {} evaluation(s) back in the queue", worker->record.worker_id, why, ended.size());
-  pool_.Remove(identity);
+  pool_.Remove(routing_id);
 }
 
-void Scheduler::CutOff(const RoutingId& identity, const std::string& reason) {
-  if (Worker* worker = pool_.Find(identity)) CutOff(SourceOf(*worker), reason);
+void Scheduler::CutOff(const RoutingId& routing_id, const std::string& reason) {
+  if (Worker* worker = pool_.Find(routing_id)) CutOff(SourceOf(*worker), reason);
 }
 
 void Scheduler::CutOff(const Answer& culprit, const std::string& reason) {
@@ -55,45 +55,45 @@ void Scheduler::CutOff(const Answer& culprit, const std::string& reason) {
   }
 }
 
-void Scheduler::Refuse(const RoutingId& identity, bool held, const ResultViolation& violation, std::uint64_t id) {
-  Worker* worker = pool_.Find(identity);
+void Scheduler::Refuse(const RoutingId& routing_id, bool held, const ResultViolation& violation, std::uint64_t id) {
+  Worker* worker = pool_.Find(routing_id);
   spdlog::debug("worker {} sent an invalid result for evaluation {:#x}: {}: {}", worker->record.worker_id, id,
                 ResultRuleName(violation.rule), violation.detail);
   if (const int count = invalid_log_.Occurred(worker->record.worker_id)) {
     spdlog::warn("worker {} sent an invalid result for evaluation {:#x}: {}{}", worker->record.worker_id, id,
                  violation.detail, count > 1 ? " (" + std::to_string(count) + " since the last report)" : "");
   }
-  Reject(identity, wire::REJECT_INVALID_RESULT,
+  Reject(routing_id, wire::REJECT_INVALID_RESULT,
          "invalid result: " + std::string(ResultRuleName(violation.rule)) + ": " + violation.detail, false);
-  if (held) GiveBack({book_.Release(id, identity, Clock::now())});
+  if (held) GiveBack({book_.Release(id, routing_id, Clock::now())});
   ++worker->counts.rejected[static_cast<std::size_t>(violation.rule)];
-  if (auto reason = worker->conduct.Invalid(violation, Seconds(Clock::now() - start_))) CutOff(identity, *reason);
+  if (auto reason = worker->conduct.Invalid(violation, Seconds(Clock::now() - start_))) CutOff(routing_id, *reason);
 }
 
-void Scheduler::HandleResult(const RoutingId& identity, const wire::EvaluationResult& wire_result) {
-  Worker* worker = pool_.Find(identity);
+void Scheduler::HandleResult(const RoutingId& routing_id, const wire::EvaluationResult& wire_result) {
+  Worker* worker = pool_.Find(routing_id);
   const std::uint64_t id = wire_result.evaluation_id();
-  const LeaseBook::Standing standing = book_.StandingOf(id, identity, worker->id());
-  if (standing != LeaseBook::Standing::kHeld) return HandleUnleased(identity, wire_result, standing);
-  const LeaseBook::Lease lease = *book_.Held(id, identity);
+  const LeaseBook::Standing standing = book_.StandingOf(id, routing_id, worker->id());
+  if (standing != LeaseBook::Standing::kHeld) return HandleUnleased(routing_id, wire_result, standing);
+  const LeaseBook::Lease lease = *book_.Held(id, routing_id);
   const int run_id = lease.run_id;
   const RunPipeline::Slot* slot = queue_.run(run_id).Find(id);
   if (slot == nullptr) {  // cannot happen: a voided slot's leases end when it is voided
     spdlog::error("evaluation {:#x} of run {} is leased but not in its run's window; dropped", id, run_id);
-    book_.AnswerReceived(id, identity);
+    book_.AnswerReceived(id, routing_id);
     return;
   }
   if (!wire_result.error().empty()) {
-    return Refuse(identity, true, {ResultRule::kRefused, "refused the item: " + wire_result.error()}, id);
+    return Refuse(routing_id, true, {ResultRule::kRefused, "refused the item: " + wire_result.error()}, id);
   }
   const EvaluationResult result = FromWire(wire_result);
   const CampaignConfig& variant = queue_.variant_config(queue_.run(run_id).state().variant);
   if (auto violation = CheckResult(result, slot->pending.steps, variant.model)) {
-    return Refuse(identity, true, *violation, id);
+    return Refuse(routing_id, true, *violation, id);
   }
   worker->conduct.Valid();
   ++worker->counts.accepted;
-  book_.AnswerReceived(id, identity);
+  book_.AnswerReceived(id, routing_id);
   const Answer answer = AnswerOf(*worker, result, lease.lone);
   const RunPipeline::Outcome outcome = queue_.Offer(
       run_id, id, answer,
@@ -130,7 +130,7 @@ Answer Scheduler::AnswerOf(const Worker& worker, const EvaluationResult& result,
   return answer;
 }
 
-void Scheduler::HandleUnleased(const RoutingId& identity, const wire::EvaluationResult& wire_result,
+void Scheduler::HandleUnleased(const RoutingId& routing_id, const wire::EvaluationResult& wire_result,
                                LeaseBook::Standing standing) {
   const std::uint64_t id = wire_result.evaluation_id();
   switch (standing) {
@@ -150,7 +150,7 @@ void Scheduler::HandleUnleased(const RoutingId& identity, const wire::Evaluation
   char what[96];
   std::snprintf(what, sizeof what, "a result for evaluation %#llx, which it was not given",
                 static_cast<unsigned long long>(id));
-  Refuse(identity, false, {ResultRule::kNotLeased, what}, id);
+  Refuse(routing_id, false, {ResultRule::kNotLeased, what}, id);
 }
 
 void Scheduler::Verified(int run_id, const RunPipeline::Verified& v) {
@@ -223,7 +223,7 @@ void Scheduler::SetAside(int run_id, std::uint64_t id) {
 }
 
 Worker* Scheduler::ConnectedById(const WorkerId& worker_id) {
-  for (auto& [identity, w] : pool_.connected()) {
+  for (auto& [routing_id, w] : pool_.connected()) {
     if (w.id() == worker_id) return &w;
   }
   return nullptr;
@@ -235,10 +235,10 @@ WorkerCounts& Scheduler::CountFor(const WorkerId& worker_id) {
 }
 
 void Scheduler::SendCancels() {
-  for (const auto& [identity, ids] : book_.TakeCancels()) {
+  for (const auto& [routing_id, ids] : book_.TakeCancels()) {
     wire::Envelope cancel;
     for (std::uint64_t id : ids) cancel.mutable_cancel()->add_evaluation_ids(id);
-    SendTo(identity, cancel);
+    SendTo(routing_id, cancel);
   }
 }
 
