@@ -71,11 +71,11 @@ Result<MasterSummary> Scheduler::Run(const std::atomic<bool>& stop,
   RecordProgress(Clock::now());
   if (Status s = store_.Commit(); !s.ok()) return s;
   // Tell every worker we are going away, so that it reconnects later rather than waiting.
-  for (auto& [identity, worker] : pool_.connected()) {
+  for (auto& [routing_id, worker] : pool_.connected()) {
     wire::Envelope bye;
     bye.mutable_shutdown()->set_reason(summary.complete ? "campaign complete" : "master stopping");
     bye.mutable_shutdown()->set_campaign_complete(summary.complete);
-    SendTo(identity, bye);
+    SendTo(routing_id, bye);
   }
   if (options_.progress) PrintProgress(Clock::now());
   spdlog::info("{}: {} evaluations in {:.1f} s; database committed", summary.complete ? "campaign complete" : "stopped",
@@ -84,25 +84,25 @@ Result<MasterSummary> Scheduler::Run(const std::atomic<bool>& stop,
 }
 
 void Scheduler::SendHeartbeats(Clock::time_point now) {
-  for (auto& [identity, worker] : pool_.connected()) {
+  for (auto& [routing_id, worker] : pool_.connected()) {
     if (std::chrono::duration_cast<std::chrono::milliseconds>(now - worker.last_sent).count() >=
         options_.heartbeat_ms) {
       wire::Envelope heartbeat;
       heartbeat.mutable_heartbeat();
-      SendTo(identity, heartbeat);
+      SendTo(routing_id, heartbeat);
     }
   }
 }
 
 void Scheduler::PurgeWorkers(Clock::time_point now) {
-  std::vector<std::string> silent;
-  for (const auto& [identity, worker] : pool_.connected()) {
+  std::vector<RoutingId> silent;
+  for (const auto& [routing_id, worker] : pool_.connected()) {
     if (std::chrono::duration_cast<std::chrono::milliseconds>(now - worker.last_seen).count() >=
         options_.worker_timeout_ms) {
-      silent.push_back(identity);
+      silent.push_back(routing_id);
     }
   }
-  for (const std::string& identity : silent) DropWorker(identity, "went silent");
+  for (const RoutingId& routing_id : silent) DropWorker(routing_id, "went silent");
 }
 
 void Scheduler::ExpireLeases(Clock::time_point now) {
@@ -128,11 +128,11 @@ void Scheduler::RecordProgress(Clock::time_point now) {
   }
   p.runs_done = queue_.done();
   p.workers = pool_.size();
-  p.slots = pool_.TotalSlots();
+  p.slots = pool_.TotalCapacity();
   p.waiting = Waiting();
   store_.RecordProgress(p);
-  for (auto& [identity, worker] : pool_.connected()) FlushCounts(worker);
-  for (auto& [worker_id, counts] : departed_counts_) store_.RecordWorkerCounts(worker_id, counts);
+  for (auto& [routing_id, worker] : pool_.connected()) FlushCounts(worker);
+  for (auto& [worker_id, counts] : departed_counts_) store_.RecordWorkerCounts(worker_id.str(), counts);
   departed_counts_.clear();
   last_record_ = now;
 }
@@ -161,7 +161,7 @@ void Scheduler::PrintProgress(Clock::time_point now) {
   p.applied = applied_;
   p.elapsed_seconds = Seconds(now - start_);
   p.workers = pool_.size();
-  p.slots = pool_.TotalSlots();
+  p.slots = pool_.TotalCapacity();
   p.budget_share = budget > 0 ? spent / budget : 1;
   const double spent_now =
       config_.budget_unit == BudgetUnit::kSteps ? static_cast<double>(TotalSteps() - start_steps_) : 0;

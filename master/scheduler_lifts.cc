@@ -23,8 +23,8 @@ void Scheduler::WatchCutOffLifts() {
   }
   for (const CutOffLift& lift : lifts.value()) {
     lifts_seen_ = lift.id;
-    pool_.LiftCutOff(lift.worker_id, lift.public_key, lift.machine);
-    if (zap_ && !lift.public_key.empty()) zap_->Undeny(lift.public_key, lift.machine);
+    pool_.LiftCutOff(WorkerId(lift.worker_id), PublicKey(lift.public_key), Machine(lift.machine));
+    if (zap_ && !lift.public_key.empty()) zap_->Undeny(PublicKey(lift.public_key), Machine(lift.machine));
     spdlog::warn("cut-off of worker {} lifted by the operator ({}{}){}: it is let in again", lift.worker_id,
                  "machine " + lift.machine, lift.public_key.empty() ? "" : ", key " + lift.public_key,
                  lift.note.empty() ? "" : ": " + lift.note);

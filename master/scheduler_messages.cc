@@ -51,7 +51,8 @@ void Scheduler::NoteMachine(const wire::Hello& hello, const std::string& peer) {
 Status Scheduler::LoadCutOffWorkers() {
   auto workers = store_.WorkerTotals();
   if (!workers.ok()) return workers.status();
-  for (const CutOffWorker& w : workers.value().cut_off) pool_.MarkCutOff(w.worker_id, w.public_key, pool_.MachineOf(w.peer_address));
+  for (const CutOffWorker& w : workers.value().cut_off)
+    pool_.MarkCutOff(WorkerId(w.worker_id), PublicKey(w.public_key), pool_.MachineOf(w.peer_address));
   if (!workers.value().cut_off.empty()) {
     spdlog::info("{} worker(s) cut off in earlier sessions stay cut off", workers.value().cut_off.size());
   }
@@ -107,14 +108,11 @@ void Scheduler::WatchAllowList(Clock::time_point now) {
   zap_->SetAllowed(allowed.value());
   confirm_rules_.keys_name_machines = allowed.value().size() > 1;
   spdlog::info("--allow {} changed: {} worker key(s) allowed now", options_.curve->allow_path, allowed.value().size());
-  std::vector<std::string> removed;
-  for (const auto& [identity, worker] : pool_.connected()) {
-    if (!worker.record.public_key.empty() &&
-        !zap_->Allowed(worker.record.public_key, worker.machine)) {
-      removed.push_back(identity);
-    }
+  std::vector<RoutingId> removed;
+  for (const auto& [routing_id, worker] : pool_.connected()) {
+    if (!worker.key().empty() && !zap_->Allowed(worker.key(), worker.machine)) removed.push_back(routing_id);
   }
-  for (const std::string& identity : removed) CutOff(identity, "its CURVE key was removed from the allow-list");
+  for (const RoutingId& routing_id : removed) CutOff(routing_id, "its CURVE key was removed from the allow-list");
 }
 
 std::int64_t Scheduler::TotalSteps() const {
@@ -123,16 +121,16 @@ std::int64_t Scheduler::TotalSteps() const {
   return n;
 }
 
-void Scheduler::SendTo(const std::string& identity, wire::Envelope& envelope) {
+void Scheduler::SendTo(const RoutingId& routing_id, wire::Envelope& envelope) {
   const std::string bytes = EncodeEnvelope(envelope);
-  socket_.send(zmq::buffer(identity), zmq::send_flags::sndmore | zmq::send_flags::dontwait);
+  socket_.send(zmq::buffer(routing_id.str()), zmq::send_flags::sndmore | zmq::send_flags::dontwait);
   socket_.send(zmq::buffer(bytes), zmq::send_flags::dontwait);
-  if (Worker* w = pool_.Find(identity)) w->last_sent = Clock::now();
+  if (Worker* w = pool_.Find(routing_id)) w->last_sent = Clock::now();
 }
 
-void Scheduler::Reject(const std::string& identity, wire::RejectCode code, const std::string& reason, bool fatal) {
+void Scheduler::Reject(const RoutingId& routing_id, wire::RejectCode code, const std::string& reason, bool fatal) {
   wire::Envelope reject = MakeReject(code, reason, fatal);
-  SendTo(identity, reject);
+  SendTo(routing_id, reject);
 }
 
 void Scheduler::ReceiveAll() {
@@ -142,8 +140,8 @@ void Scheduler::ReceiveAll() {
     if (!identity_frame.more()) continue;  // not from a DEALER: ignore
     // The frames of one message arrive together: reading them never blocks.
     (void)socket_.recv(body, zmq::recv_flags::dontwait);
-    const std::string identity = identity_frame.to_string();
-    if (pool_.IsCutOffIdentity(identity)) {  // ignored from then on, whatever it sends
+    const RoutingId routing_id(identity_frame.to_string());
+    if (pool_.IsCutOffRoutingId(routing_id)) {  // ignored from then on, whatever it sends
       while (body.more()) (void)socket_.recv(body, zmq::recv_flags::dontwait);
       continue;
     }
@@ -153,28 +151,28 @@ void Scheduler::ReceiveAll() {
         (void)socket_.recv(extra, zmq::recv_flags::dontwait);
       }
       const std::string why = "message of " + std::to_string(frames) + " frames (a chainlab message is one frame)";
-      spdlog::warn("peer {}: {}; message refused", Hex(identity), why);
-      Reject(identity, wire::REJECT_MALFORMED, why, false);
+      spdlog::warn("peer {}: {}; message refused", Hex(routing_id.str()), why);
+      Reject(routing_id, wire::REJECT_MALFORMED, why, false);
       continue;
     }
     auto decoded = DecodeEnvelope(body.data(), body.size());
     if (!decoded.ok()) {
-      spdlog::warn("peer {}: {}; message refused", Hex(identity), decoded.message());
+      spdlog::warn("peer {}: {}; message refused", Hex(routing_id.str()), decoded.message());
       if (decoded.error() == DecodeError::kProtocolVersion) {
-        RefuseProtocol(identity, decoded, body.data(), body.size());
+        RefuseProtocol(routing_id, decoded, body.data(), body.size());
         continue;
       }
-      Reject(identity, decoded.reject_code(), decoded.message(), decoded.fatal());
+      Reject(routing_id, decoded.reject_code(), decoded.message(), decoded.fatal());
       continue;
     }
     // The CURVE key the ZAP handler let in (its user id), or "" in plaintext; the peer's address.
     const char* key = zap_ ? zmq_msg_gets(body.handle(), "User-Id") : nullptr;
     const char* peer = zmq_msg_gets(body.handle(), "Peer-Address");
-    Handle(identity, decoded.value(), key != nullptr ? key : "", peer != nullptr ? peer : "");
+    Handle(routing_id, decoded.value(), PublicKey(key != nullptr ? key : ""), peer != nullptr ? peer : "");
   }
 }
 
-void Scheduler::RefuseProtocol(const std::string& identity, const DecodedEnvelope& decoded, const void* data,
+void Scheduler::RefuseProtocol(const RoutingId& routing_id, const DecodedEnvelope& decoded, const void* data,
                                std::size_t size) {
   const Admission refusal = OtherProtocol(decoded.message());
   const std::string& why = refusal.message;
@@ -183,26 +181,26 @@ void Scheduler::RefuseProtocol(const std::string& identity, const DecodedEnvelop
   const std::uint32_t peer = decoded.peer_version();
   const std::uint32_t version = peer >= kOldestReadableReject && peer < kProtocolVersion ? peer : kProtocolVersion;
   const std::string bytes = EncodeEnvelope(reject, version);
-  socket_.send(zmq::buffer(identity), zmq::send_flags::sndmore | zmq::send_flags::dontwait);
+  socket_.send(zmq::buffer(routing_id.str()), zmq::send_flags::sndmore | zmq::send_flags::dontwait);
   socket_.send(zmq::buffer(bytes), zmq::send_flags::dontwait);
   // An older worker's Hello still parses (its fields are ours): recorded as a refusal at the door.
   wire::Envelope older;
   if (older.ParseFromArray(data, static_cast<int>(size)) && older.has_hello()) {
     NoteDoorRefusal(older.hello(), refusal.door, why);
-  } else if (const int count = door_log_.Occurred(Hex(identity))) {
-    spdlog::warn("peer {}: {}; refused{}", Hex(identity), why,
+  } else if (const int count = door_log_.Occurred(Hex(routing_id.str()))) {
+    spdlog::warn("peer {}: {}; refused{}", Hex(routing_id.str()), why,
                  count > 1 ? " (" + std::to_string(count) + " since the last report)" : "");
   }
-  DropWorker(identity, "speaks another protocol version");
+  DropWorker(routing_id, "speaks another protocol version");
 }
 
-void Scheduler::Handle(const std::string& identity, const wire::Envelope& envelope, const std::string& key,
+void Scheduler::Handle(const RoutingId& routing_id, const wire::Envelope& envelope, const PublicKey& key,
                        const std::string& peer) {
-  if (envelope.body_case() == wire::Envelope::kHello) return HandleHello(identity, envelope.hello(), key, peer);
-  Worker* worker = pool_.Find(identity);
+  if (envelope.body_case() == wire::Envelope::kHello) return HandleHello(routing_id, envelope.hello(), key, peer);
+  Worker* worker = pool_.Find(routing_id);
   if (worker == nullptr) {
     if (envelope.body_case() != wire::Envelope::kDrain) {
-      Reject(identity, wire::REJECT_UNKNOWN_WORKER, "unknown worker: send hello first", false);
+      Reject(routing_id, wire::REJECT_UNKNOWN_WORKER, "unknown worker: send hello first", false);
     }
     return;
   }
@@ -210,25 +208,25 @@ void Scheduler::Handle(const std::string& identity, const wire::Envelope& envelo
   switch (envelope.body_case()) {
     case wire::Envelope::kResults:
       for (const wire::EvaluationResult& result : envelope.results().results()) {
-        HandleResult(identity, result);
-        if (pool_.Find(identity) == nullptr) break;  // cut off by this result
+        HandleResult(routing_id, result);
+        if (pool_.Find(routing_id) == nullptr) break;  // cut off by this result
       }
       break;
     case wire::Envelope::kHeartbeat: break;
     case wire::Envelope::kDrain:
       spdlog::info("worker {} is leaving: {}", worker->record.worker_id, envelope.drain().reason());
-      DropWorker(identity, "left");
+      DropWorker(routing_id, "left");
       break;
     default:
       spdlog::warn("worker {}: unexpected {}", worker->record.worker_id, BodyName(envelope));
-      Reject(identity, wire::REJECT_UNEXPECTED_MESSAGE, "unexpected " + BodyName(envelope), false);
+      Reject(routing_id, wire::REJECT_UNEXPECTED_MESSAGE, "unexpected " + BodyName(envelope), false);
   }
 }
 
-void Scheduler::RefuseAtDoor(const std::string& identity, const wire::Hello& hello, wire::RejectCode code,
+void Scheduler::RefuseAtDoor(const RoutingId& routing_id, const wire::Hello& hello, wire::RejectCode code,
                              DoorRefusal reason, const std::string& message) {
   NoteDoorRefusal(hello, reason, message);
-  Reject(identity, code, message, true);
+  Reject(routing_id, code, message, true);
 }
 
 void Scheduler::NoteDoorRefusal(const wire::Hello& hello, DoorRefusal reason, const std::string& message) {
@@ -246,7 +244,7 @@ void Scheduler::NoteDoorRefusal(const wire::Hello& hello, DoorRefusal reason, co
   store_.RecordDoorRefusal(record);
 }
 
-void Scheduler::HandleHello(const std::string& identity, const wire::Hello& hello, const std::string& key,
+void Scheduler::HandleHello(const RoutingId& routing_id, const wire::Hello& hello, const PublicKey& key,
                             const std::string& peer) {
   NoteMachine(hello, peer);  // (whether or not it is let in: the master serves other machines)
   const Admission admission =
@@ -255,13 +253,13 @@ void Scheduler::HandleHello(const std::string& identity, const wire::Hello& hell
   switch (admission.verdict) {
     case Admission::Verdict::kAdmitted: break;
     case Admission::Verdict::kRefusedAtDoor:
-      return RefuseAtDoor(identity, hello, admission.code, admission.door, admission.message);
+      return RefuseAtDoor(routing_id, hello, admission.code, admission.door, admission.message);
     case Admission::Verdict::kCutOff:
       if (const int count = cut_off_log_.Occurred(hello.worker_id())) {
         spdlog::warn("refused worker {} ({}): it was cut off{}", hello.worker_id(), hello.host(),
                      count > 1 ? " (" + std::to_string(count) + " attempts since the last report)" : "");
       }
-      return Reject(identity, admission.code, admission.message, true);
+      return Reject(routing_id, admission.code, admission.message, true);
   }
   // A repeated hello on the same connection (the same routing id) is the same worker session: its
   // leases stay; the record is refreshed and the worker welcomed again.
@@ -271,12 +269,12 @@ void Scheduler::HandleHello(const std::string& identity, const wire::Hello& hell
                       static_cast<int>(hello.capacity()),
                       hello.null_evaluator(),
                       hello.group(),
-                      key,
+                      key.str(),
                       hello.numerics_fingerprint(),
                       hello.cpu(),
                       peer};
-  const bool joined = pool_.Join(identity, record, Clock::now());
-  book_.RenameHolder(identity, record.worker_id);
+  const bool joined = pool_.Join(routing_id, record, Clock::now());
+  book_.RenameHolder(routing_id, WorkerId(record.worker_id));
   store_.RecordWorker(record);
   if (joined) {
     spdlog::info("worker {} joined ({} slot{}), {} connected", hello.worker_id(), hello.capacity(),
@@ -285,7 +283,7 @@ void Scheduler::HandleHello(const std::string& identity, const wire::Hello& hell
   wire::Envelope welcome;
   welcome.mutable_welcome()->set_campaign(config_.name);
   welcome.mutable_welcome()->set_heartbeat_ms(static_cast<std::uint32_t>(options_.heartbeat_ms));
-  SendTo(identity, welcome);
+  SendTo(routing_id, welcome);
 }
 
 }  // namespace chainlab::scheduling
