@@ -43,8 +43,8 @@ std::string BracketedHost(std::string_view host) {
 }
 
 std::string MachineOfAddress(std::string_view peer_address, const std::set<std::string>& own_addresses) {
-  if (peer_address.empty() || IsLoopbackHost(peer_address)) return "local";
-  if (!own_addresses.empty() && own_addresses.count(CanonicalAddress(peer_address)) > 0) return "local";
+  if (peer_address.empty() || IsLoopbackHost(peer_address)) return kOwnMachine;
+  if (!own_addresses.empty() && own_addresses.count(CanonicalAddress(peer_address)) > 0) return kOwnMachine;
   return std::string(peer_address);
 }
 

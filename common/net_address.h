@@ -29,6 +29,9 @@ std::string BracketedHost(std::string_view host);
 // True for 127.0.0.0/8, ::1 and "localhost": addresses only this machine reaches.
 bool IsLoopbackHost(std::string_view host);
 
+// The name of the master's own machine (loopback and the master's interfaces) as MachineOfAddress gives it.
+inline constexpr const char* kOwnMachine = "local";
+
 // The machine a peer address names, as the master counts machines (docs/verification.md): every
 // loopback address, an address the socket could not say (ipc://, inproc://) and an address of
 // `own_addresses` (the master's own interfaces: OwnAddresses in common/host.h) is "local"; any

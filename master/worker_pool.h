@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "common/net_address.h"
 #include "common/result_rules.h"
 #include "master/identities.h"
 #include "master/lease_book.h"
@@ -48,7 +49,7 @@ class WorkerPool {
   // The machine a connection from `peer_address` is of (MachineOfAddress with the own addresses).
   Machine MachineOf(const std::string& peer_address) const;
   // Whether a connection from `peer_address` comes from the master's own machine.
-  bool IsOwnMachine(const std::string& peer_address) const { return MachineOf(peer_address).str() == "local"; }
+  bool IsOwnMachine(const std::string& peer_address) const { return MachineOf(peer_address).str() == kOwnMachine; }
 
   // Adds or refreshes the worker of `routing_id` (a repeated hello keeps what it holds); true if new.
   bool Join(const RoutingId& routing_id, const WorkerRecord& record, Worker::Clock::time_point now);
