@@ -47,3 +47,9 @@ add_test(NAME analysis.report_variants
          COMMAND ${DEBIAN_PYTHON} -m unittest discover -s ${CMAKE_CURRENT_SOURCE_DIR} -p test_report_variants.py -v)
 set_tests_properties(analysis.report_variants PROPERTIES LABELS "integration;slow" TIMEOUT 900
                      ENVIRONMENT "CHAINLAB_BINARY=$<TARGET_FILE:chainlab>")
+# analysis/sensitivity_study.py (issue 28): its tables against SQL, the children's files and
+# variant_stats on a real campaign of 3 variants x 4 runs, and its refusals (about a minute).
+add_test(NAME analysis.sensitivity_study
+         COMMAND ${DEBIAN_PYTHON} -m unittest discover -s ${CMAKE_CURRENT_SOURCE_DIR} -p test_sensitivity_study.py -v)
+set_tests_properties(analysis.sensitivity_study PROPERTIES LABELS "integration" TIMEOUT 600
+                     ENVIRONMENT "CHAINLAB_BINARY=$<TARGET_FILE:chainlab>")
