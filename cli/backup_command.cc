@@ -1,7 +1,10 @@
 // `chainlab backup --db FILE --to COPY [--force]`: a consistent copy of a campaign database, safe
 // while a master writes to it (store/backup.h: SQLite's online backup API). Refuses to overwrite an
 // existing COPY unless --force. The copy is one self-contained file that `chainlab status` opens and
-// `chainlab run --db COPY` resumes; to restore, cp it over the database while nothing runs.
+// `chainlab run --db COPY` resumes; to restore, cp it over the database while nothing runs. The copy
+// is then checked (store/integrity.h QuickCheckFile: it does not change, so the check does not slow a
+// live master): the backup API copies pages as they are, so a damaged database gives a damaged copy,
+// and that is said, with exit status 2 (the copy is kept: it is what there is).
 #include <iostream>
 #include <memory>
 
@@ -9,6 +12,7 @@
 #include "cli/fail.h"
 #include "store/backup.h"
 #include "store/campaign.h"
+#include "store/integrity.h"
 
 namespace chainlab {
 
@@ -32,7 +36,21 @@ void AddBackupCommand(CLI::App& app, int* exit_code) {
       *exit_code = Fail("backup", s.message());
       return;
     }
-    std::cout << "backup: " << *db << " copied to " << *to << "\n";
+    auto check = QuickCheckFile(*to);
+    if (!check.ok()) {
+      *exit_code = Fail("backup", *db + " copied to " + *to + ", but the copy cannot be checked: " +
+                                      check.status().message());
+      return;
+    }
+    if (!check.value().intact) {
+      std::string said;
+      for (const std::string& line : check.value().lines) said += (said.empty() ? "" : "; ") + line;
+      *exit_code = Fail("backup", *db + " copied to " + *to + ", but the copy is damaged (SQLite's quick_check: " +
+                                      said + "), so " + *db +
+                                      " is too: keep an earlier copy, and restore from one (docs/cluster.md, 5a)");
+      return;
+    }
+    std::cout << "backup: " << *db << " copied to " << *to << " (quick_check ok)\n";
     *exit_code = 0;
   });
 }

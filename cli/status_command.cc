@@ -5,10 +5,10 @@
 // (store/lineage_hash.h); --run-hashes one line per run: its place, variant and its own lineage hash
 // (without its run id, so that the same run of two campaigns numbered differently compares equal);
 // --json one JSON object (cli/status_json.h); --watch prints the summary again every SECONDS
-// (default 2, 1..3600) until SIGINT or SIGTERM (exit 0), or --watch-count refreshes.
+// (default 2, 1..3600) until SIGINT or SIGTERM, or --watch-count refreshes.
 // Every kind first runs SQLite's quick_check on the file (store/integrity.h; --watch once, at its
 // first refresh; --no-check: never): a damaged database is named at the top ("DAMAGED: ...", and
-// `integrity` in --json; exit 1 after the status), and its hashes are refused. The summary ends
+// `integrity` in --json; exit 1 after the status, --watch too), and its hashes are refused. The summary ends
 // with whether this chainlab can resume the database (cli/status_checks.h; `resume` in --json).
 #include <chrono>
 #include <iostream>
@@ -159,10 +159,12 @@ Result<StatusOutput> StatusText(const StatusOptions& o, std::optional<IntegrityR
   return StatusOutput{FormatIntegrityLine(checks) + text.value() + FormatResumeLines(checks), damaged};
 }
 
-// Prints the human status every `seconds` until a stop signal or `count` refreshes; the exit code.
+// Prints the human status every `seconds` until a stop signal or `count` refreshes; the exit code:
+// kExitDamaged when the file is damaged (as a single status), else 0.
 int Watch(const StatusOptions& o, double seconds) {
   const std::atomic<bool>& stop = InstallStopSignalHandlers();
   std::optional<IntegrityReport> integrity;  // checked once, at the first refresh
+  bool damaged = false;
   for (int shown = 0; !stop.load() && (o.watch_count == 0 || shown < o.watch_count); ++shown) {
     if (shown > 0) {
       const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
@@ -177,8 +179,9 @@ int Watch(const StatusOptions& o, double seconds) {
     std::cout << (isatty(STDOUT_FILENO) ? "\033[H\033[2J" : "") << "chainlab status --watch: every " << FormatDuration(seconds) << ", "
               << LocalTime(UnixSeconds(), "%Y-%m-%d %H:%M:%S") << " (Ctrl-C to stop)\n"
               << text.value().text << std::flush;
+    damaged = text.value().damaged;
   }
-  return 0;
+  return damaged ? kExitDamaged : 0;
 }
 
 }  // namespace

@@ -115,6 +115,13 @@ TEST_F(DamagedDatabaseTest, OnePageOfLineageOverwrittenIsRefusedByRunMasterAndGr
   } else {
     ADD_FAILURE() << "status --json of a damaged database is not one JSON object: " << json.Describe();
   }
+  RunResult backup = RunChainlab({"backup", "--db", db, "--to", db + ".copy"}, 60s);
+  EXPECT_EQ(backup.code(), 2) << "backup of a damaged database: " << backup.Describe();
+  EXPECT_NE(backup.err.find("but the copy is damaged (SQLite's quick_check: "), std::string::npos) << backup.Describe();
+  EXPECT_TRUE(FileExists(db + ".copy")) << "the copy was not kept";
+  RunResult watch = RunChainlab({"status", "--db", db, "--watch", "1", "--watch-count", "2"}, 60s);
+  EXPECT_EQ(watch.code(), 1) << "status --watch of a damaged database: " << watch.Describe();
+  EXPECT_NE(watch.out.find("DAMAGED: database '" + db + "' is damaged"), std::string::npos) << watch.Describe();
   RunResult hash = RunChainlab({"status", "--db", db, "--lineage-hash"}, 60s);
   EXPECT_EQ(hash.code(), 2) << hash.Describe();
   EXPECT_NE(hash.err.find("is damaged"), std::string::npos) << hash.Describe();
@@ -124,6 +131,7 @@ TEST_F(DamagedDatabaseTest, OnePageOfLineageOverwrittenIsRefusedByRunMasterAndGr
   RunResult ok_status = RunChainlab({"status", "--db", intact}, 60s);
   EXPECT_EQ(ok_status.code(), 0) << ok_status.Describe();
   EXPECT_EQ(ok_status.out.find("DAMAGED"), std::string::npos) << ok_status.out;
+  EXPECT_EQ(RunChainlab({"status", "--db", intact, "--watch", "1", "--watch-count", "1"}, 60s).code(), 0);
   RunResult resumed = RunChainlab({"run", "--db", intact, "-j", "1", "-q"}, 120s);
   EXPECT_EQ(resumed.code(), 0) << resumed.Describe();
   EXPECT_NE(resumed.out.find("8 of 8 runs done"), std::string::npos) << resumed.out;
