@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <iostream>
 
+#include <spdlog/fmt/fmt.h>
 #include <spdlog/spdlog.h>
 
 #include "cli/curve_options.h"
@@ -43,6 +44,7 @@ MasterOptions ToMasterOptions(const CampaignOptions& o) {
   m.prefetch = o.prefetch;
   m.heartbeat_ms = o.heartbeat_ms;
   m.worker_timeout_ms = o.worker_timeout_ms;
+  m.lease_base_seconds = o.lease_seconds;
   return m;
 }
 
@@ -72,6 +74,12 @@ void AddCampaignOptions(CLI::App* cmd, CampaignOptions& o, bool need_db) {
       ->capture_default_str();
   cmd->add_option("--heartbeat-ms", o.heartbeat_ms, "Heartbeat interval")->capture_default_str();
   cmd->add_option("--worker-timeout-ms", o.worker_timeout_ms, "A worker silent this long is gone")
+      ->capture_default_str();
+  cmd->add_option("--lease-seconds", o.lease_seconds,
+                  fmt::format("A connected worker's lease expires after this many seconds plus {:g} s per step "
+                              "asked, and the evaluation is given to another worker (docs/cluster.md)",
+                              MasterOptions{}.lease_per_step_seconds))
+      ->check(CLI::Range(0.1, 86400.0))
       ->capture_default_str();
   cmd->add_option(
       "--speculation", o.speculation,

@@ -24,6 +24,7 @@ struct CampaignOptions {
   int prefetch = 2;
   int heartbeat_ms = 1000;
   int worker_timeout_ms = 10000;
+  double lease_seconds = 60;  // MasterOptions::lease_base_seconds
   std::string endpoint_file;
   std::string curve_secret;  // FILE.key of the master, or ""
   std::string allow;         // allow-list file or folder, or ""
@@ -34,7 +35,7 @@ struct CampaignOptions {
 };
 
 // The flags both commands take (--db, --config, -q, --prefetch, --heartbeat-ms,
-// --worker-timeout-ms, --speculation, --verify, --confirm-machines, --log-file); --db is required
+// --worker-timeout-ms, --lease-seconds, --speculation, --verify, --confirm-machines, --log-file); --db is required
 // when need_db.
 void AddCampaignOptions(CLI::App* cmd, CampaignOptions& options, bool need_db);
 

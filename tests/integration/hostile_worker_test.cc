@@ -31,10 +31,12 @@ class HostileWorkerTest : public ::testing::Test {
                              {"--config", config_, "-j", "2", "-q", "--verify", verify}, "", 180s);
   }
 
-  // A master on an ephemeral port, with --verify `verify`.
-  Process StartMaster(const std::string& db, const std::string& verify) {
-    Process master = SpawnMaster(db, "tcp://127.0.0.1:*", endpoint_file_, {"--config", config_, "--verify", verify},
-                                 dir_.File("master.out"), dir_.File("master.err"));
+  // A master on an ephemeral port, with --verify `verify` and `extra` flags.
+  Process StartMaster(const std::string& db, const std::string& verify, const std::vector<std::string>& extra = {}) {
+    std::vector<std::string> args = {"--config", config_, "--verify", verify};
+    args.insert(args.end(), extra.begin(), extra.end());
+    Process master = SpawnMaster(db, "tcp://127.0.0.1:*", endpoint_file_, args, dir_.File("master.out"),
+                                 dir_.File("master.err"));
     auto endpoint = WaitForEndpoint(master, endpoint_file_);
     EXPECT_TRUE(endpoint.has_value()) << master.Log();
     endpoint_ = endpoint.value_or("");
@@ -209,9 +211,11 @@ TEST_F(HostileWorkerTest, AbsurdCpuSecondsCannotEndACpuBudgetRun) {
   std::string config = SmallConfig();
   const std::string steps_budget = "unit = \"steps\"\nper_run = 8000\n";
   ASSERT_NE(config.find(steps_budget), std::string::npos);
-  // 3 CPU s per run: long enough that the liar, started after the honest worker, joins before the end
-  // even on a loaded machine (at 1.5 s it once got no result in before the campaign ended).
-  config.replace(config.find(steps_budget), steps_budget.size(), "unit = \"cpu_seconds\"\nper_run = 3.0\n");
+  // 6 CPU s per run: long enough that the liar, started after the honest worker, joins before the end
+  // even on a loaded machine (at 1.5 s, and twice at 3 s, it got no result in before the end). The
+  // honest worker must come first: alone, the liar's bounded claims end every run at its first result
+  // and, one machine confirming itself, none of its results stays unconfirmed: nothing to test.
+  config.replace(config.find(steps_budget), steps_budget.size(), "unit = \"cpu_seconds\"\nper_run = 6.0\n");
   WriteFile(config_, config);
   Process master = StartMaster(db, "adopted");
   Process honest = StartHonest();
@@ -226,7 +230,7 @@ TEST_F(HostileWorkerTest, AbsurdCpuSecondsCannotEndACpuBudgetRun) {
                 .value_or(0),
             1)
       << "no result of the liar was applied: nothing was tested";
-  EXPECT_EQ(QueryInt(db, "SELECT count(*) FROM runs WHERE cpu_seconds_spent > 10").value_or(-1), 0)
+  EXPECT_EQ(QueryInt(db, "SELECT count(*) FROM runs WHERE cpu_seconds_spent > 12").value_or(-1), 0)
       << "a claim of 1e9 CPU seconds counted";
   EXPECT_EQ(QueryInt(db, "SELECT count(*) FROM runs WHERE cpu_seconds_spent > steps_spent * " +
                              std::to_string(kMaxCpuPerStep) + " + 1e-9")
@@ -235,7 +239,7 @@ TEST_F(HostileWorkerTest, AbsurdCpuSecondsCannotEndACpuBudgetRun) {
       << "a run counts more CPU than its steps allow (kMaxCpuPerStep)";
   // Unbounded, one claim would end a run after its first result (100 steps); bounded, a run needs
   // at least budget / kMaxCpuPerStep steps.
-  EXPECT_EQ(QueryInt(db, "SELECT count(*) FROM runs WHERE steps_spent < " + std::to_string(1.5 / kMaxCpuPerStep))
+  EXPECT_EQ(QueryInt(db, "SELECT count(*) FROM runs WHERE steps_spent < " + std::to_string(3.0 / kMaxCpuPerStep))
                 .value_or(-1),
             0)
       << "a run ended with fewer steps than its CPU budget allows at the bound";
@@ -243,6 +247,37 @@ TEST_F(HostileWorkerTest, AbsurdCpuSecondsCannotEndACpuBudgetRun) {
   EXPECT_TRUE(honest.Wait(10s).has_value());
   liar.Signal(SIGTERM);
   liar.Wait(10s);
+}
+
+// A worker that stays connected (it heartbeats) but never answers loses each lease at its deadline
+// (--lease-seconds plus 0.01 s per step), while it is still connected: the expiries come before it
+// leaves (after 20 s, so that the test stays short: it is leased again and again while connected),
+// and the campaign ends with the lineage of an undisturbed run.
+TEST_F(HostileWorkerTest, AConnectedWorkerThatNeverAnswersLosesItsLeasesAtTheirDeadline) {
+  const std::string reference = Reference("none");
+  ASSERT_FALSE(reference.empty());
+  const std::string db = dir_.File("expiry.db");
+  Process master = StartMaster(db, "none", {"--lease-seconds", "1"});
+  const std::string share = dir_.File("hoarded.txt");
+  Process hoarder = StartHostile("hoard", share, "20");
+  ASSERT_TRUE(WaitUntil([&] { return FileExists(share); }, 20s, 50ms)) << "the hoarder was given nothing\n"
+                                                                        << master.Log();
+  Process honest = StartHonest();
+  auto exit = master.Wait(240s);
+  ASSERT_TRUE(exit.has_value()) << "the campaign did not complete:\n" << master.Log();
+  EXPECT_TRUE(exit->exited && exit->code == 0) << exit->Describe() << "\n" << master.Log();
+  const std::string log = master.Log();
+  const std::size_t expired = log.find("expired; requeued"), left = log.find("worker hostile-hoard is leaving");
+  ASSERT_NE(expired, std::string::npos) << "no lease expired\n" << log;
+  EXPECT_TRUE(left == std::string::npos || expired < left) << "the first expiry came after the hoarder left\n" << log;
+  EXPECT_EQ(QueryInt(db, "SELECT coalesce(sum(evaluations), 0) FROM workers WHERE worker_id = 'hostile-hoard'")
+                .value_or(-1),
+            0)
+      << "the hoarder is credited with evaluations it never answered";
+  EXPECT_EQ(LineageHash(db), reference) << "an expired lease changed the lineage";
+  honest.Signal(SIGTERM);
+  EXPECT_TRUE(honest.Wait(10s).has_value());
+  EXPECT_TRUE(hoarder.Wait(60s).has_value());
 }
 
 TEST_F(HostileWorkerTest, WithHonestWorkersEveryVerifyPolicyGivesTheSameLineage) {
