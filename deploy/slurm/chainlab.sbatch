@@ -7,11 +7,15 @@
 # usage:
 #   sbatch [SBATCH OPTIONS] deploy/slurm/chainlab.sbatch --db /shared/PATH.db [--config demo|trials|variants|paper|FILE.toml]
 #          [--port P] [--master-addr ADDR] [--chainlab BIN] [--requeue-at-timeout]
+#          [--verify none|adopted|all] [--speculation auto|K] [--log-file MASTER.log]
 #          [--curve-secret MASTER.key --allow DIR_OR_FILE --curve-key WORKER.key --server-public MASTER.pub]
 # usage.
 #
 # Without the four key options the master runs with --insecure on the cluster network (this script
 # says so loudly in the job's output); with them it authenticates every worker (CurveZMQ).
+#
+# --verify, --speculation and --log-file are the master's own options, passed to it as given (it
+# checks them: a bad value ends it before it listens, with its error in the job's output).
 #
 # The defaults below are a starting point; sbatch's command-line options override them.
 #SBATCH --job-name=chainlab
@@ -52,6 +56,7 @@ usage() { sed -n '/^# usage:$/,/^# usage\.$/{/^# usage[:.]$/d;s/^# \{0,1\}//;p}'
 # Arguments.
 DB="" CONFIG="" PORT=0 MASTER_ADDR="" CHAINLAB=chainlab REQUEUE_AT_TIMEOUT=0
 CURVE_SECRET="" ALLOW="" CURVE_KEY="" SERVER_PUBLIC=""
+MASTER_OPTIONS=()  # --verify, --speculation, --log-file: the master's, as given
 while [ $# -gt 0 ]; do
   case "$1" in
     --db) DB=${2:-}; shift 2 ;;
@@ -60,6 +65,9 @@ while [ $# -gt 0 ]; do
     --master-addr) MASTER_ADDR=${2:-}; shift 2 ;;
     --chainlab) CHAINLAB=${2:-}; shift 2 ;;
     --requeue-at-timeout) REQUEUE_AT_TIMEOUT=1; shift ;;
+    --verify | --speculation | --log-file)
+      [ $# -ge 2 ] && [ -n "$2" ] || { usage; die "$1 needs a value"; }
+      MASTER_OPTIONS+=("$1" "$2"); shift 2 ;;
     --curve-secret) CURVE_SECRET=${2:-}; shift 2 ;;
     --allow) ALLOW=${2:-}; shift 2 ;;
     --curve-key) CURVE_KEY=${2:-}; shift 2 ;;
@@ -166,6 +174,7 @@ fi
 
 log "job $SLURM_JOB_ID (restart ${SLURM_RESTART_COUNT:-0}) on ${SLURM_JOB_NODELIST:-?}: $NTASKS tasks x $CPUS_PER_TASK CPU(s)"
 log "database $DB, config ${CONFIG:-(stored in the database)}, master on $MASTER_NODE ($MASTER_ADDR)"
+[ ${#MASTER_OPTIONS[@]} -eq 0 ] || log "master options: ${MASTER_OPTIONS[*]}"
 
 # --------------------------------------------------------------------------------------------
 # Signals. scancel, preemption and the time limit send SIGTERM to every process of the job (this
@@ -278,7 +287,7 @@ CONFIG_ARG=()
 CONFIRM_ARG=()
 [ "${SLURM_JOB_NUM_NODES:-1}" != 1 ] || CONFIRM_ARG=(--confirm-machines 1)
 "$CHAINLAB_PATH" master --db "$DB" "${CONFIG_ARG[@]}" --bind "tcp://*:$BIND_PORT" --endpoint-file "$ENDPOINT_FILE" \
-  "${MASTER_AUTH[@]}" "${CONFIRM_ARG[@]}" -q &
+  "${MASTER_AUTH[@]}" "${CONFIRM_ARG[@]}" "${MASTER_OPTIONS[@]}" -q &
 MASTER_PID=$!
 log "master started (pid $MASTER_PID)"
 

@@ -53,7 +53,7 @@ require_root "network namespaces and Slurm's daemons"
 help_out=$(bash "$SBATCH_SCRIPT" --help 2>&1) || fail "chainlab.sbatch --help exited non-zero"
 grep -q '^  sbatch \[SBATCH OPTIONS\] deploy/slurm/chainlab.sbatch --db' <<<"$help_out" || fail "--help lacks the usage line: $help_out"
 grep -q -- '--server-public MASTER.pub\]$' <<<"$help_out" || fail "--help lacks the key options: $help_out"
-[ "$(wc -l <<<"$help_out")" -eq 3 ] || fail "--help prints more than the 3 usage lines: $help_out"
+[ "$(wc -l <<<"$help_out")" -eq 4 ] || fail "--help prints more than the 4 usage lines: $help_out"
 require_tools ip nsenter unshare slurmctld slurmd slurmstepd sbatch squeue scontrol scancel sinfo munged mungekey \
   sqlite3 bc timeout flock
 
@@ -143,7 +143,9 @@ trap 'log "interrupted (SIGINT): cleaning up"; exit 130' INT
 trap 'log "interrupted (SIGTERM): cleaning up"; exit 143' TERM
 
 # ---------------------------------------------------------------------------------------------
-# The campaign: 8 runs, like the netns test's, a little longer so that the cancel lands mid-run.
+# The campaign: 8 runs, like the netns test's, longer (24,000 steps a run: at 12,000 an unloaded
+# machine had done 6 of 8 runs by the cancel, leaving job 2 too little for its time-limit part)
+# so that the cancel lands mid-run.
 TMP=$(mktemp -d /tmp/cl-slurm-$$.XXXXXX)
 chmod 755 "$TMP"
 cat >"$TMP/small.toml" <<'EOF'
@@ -155,7 +157,7 @@ initial_distances = [0.0, 1.0]
 runs_per_trial = 2
 [budget]
 unit = "steps"
-per_run = 12000
+per_run = 24000
 [scaffold]
 failure_generations = 20
 EOF
@@ -279,7 +281,8 @@ submit() {  # submit [DB [KEY OPTIONS...]]: the command as a user gives it (defa
   local keys=("${KEY_ARGS[@]}")
   [ $# -lt 2 ] || keys=("${@:2}")
   in_ctl sbatch --parsable -J "$JOB_NAME" -D "$TMP" -o "$TMP/job-%j.out" --ntasks=4 --mem-per-cpu=100M --time=30 \
-    "$SBATCH_SCRIPT" --db "$db" --config "$TMP/small.toml" --chainlab "$CHAINLAB" --requeue-at-timeout "${keys[@]}"
+    "$SBATCH_SCRIPT" --db "$db" --config "$TMP/small.toml" --chainlab "$CHAINLAB" --requeue-at-timeout \
+    --verify adopted --log-file "$TMP/master.log" "${keys[@]}"
 }
 
 # Waits up to $2 s for job $1 to leave the running states; sets FINAL_STATE.
@@ -376,6 +379,11 @@ log "job $JOB2 ended: $FINAL_STATE, $(elapsed "$cancel_time") s after the cancel
 [ "$FINAL_STATE" = COMPLETED ] || fail "job $JOB2 ended $FINAL_STATE, not COMPLETED"
 [ "$(grep -c 'resuming campaign' "$OUT2")" -eq 2 ] || fail "job $JOB2's master did not resume the database in both of its runs"
 grep -q 'campaign complete' "$OUT2" || fail "job $JOB2 did not report the campaign complete"
+# The master options reached the master (the default --verify, so that the lineage is the reference's;
+# --log-file proves the passing): the script names them, and the master's log is in the file too.
+grep -q 'master options: --verify adopted --log-file' "$OUT2" || fail "job $JOB2 did not name the master options"
+grep -q 'verify adopted' "$TMP/master.log" || fail "--log-file $TMP/master.log lacks the master's listening line"
+grep -q 'campaign complete' "$TMP/master.log" || fail "--log-file $TMP/master.log lacks the master's log"
 # At the end the workers get SIGTERM (scancel --signal to their step) and leave cleanly, not killed.
 if grep -Eq 'Killed|did not stop within' "$OUT2"; then fail "job $JOB2's workers were killed instead of stopping"; fi
 
