@@ -116,18 +116,18 @@ def group_tables(lines, regime, trial, group, variants, label):
           ["variant", "name", "runs", "not done", "final distances (m), by run index", "median (m)",
            f"{vs.CONFIDENCE:.0%} bootstrap interval (m)"] + [f"runs ≥ {t / 100:.1f} m" for t in THRESHOLDS_CM], rows)
     tests = [vs.paired_wilcoxon(*paired_cm(group.get(0, {}), group.get(v["variant"], {}))) for v in variants[1:]]
-    defined = [i for i, t in enumerate(tests) if t.p is not None]
-    adjusted = dict(zip(defined, vs.holm([tests[i].p for i in defined])))
+    adjusted = vs.holm_of_tests(tests)
     rows = []
     for i, (v, t) in enumerate(zip(variants[1:], tests)):
         reference, other = paired_cm(group.get(0, {}), group.get(v["variant"], {}))
         rows.append([f"{v['variant']} ({v['name']})", f"0 ({variants[0]['name']})", t.pairs, t.dropped, t.n,
                      " ".join(f"{(b - a) / 100:+.2f}" for a, b in zip(reference, other)),
                      fmt(None if t.median_difference is None else t.median_difference / 100, 3),
-                     fmt(t.w_plus, 1), fmt(t.w_minus, 1), t.method or "n/a", fmt_p(t.p), fmt_p(adjusted.get(i)),
-                     verdict(t, adjusted.get(i))])
-    lines.append(f"Wilcoxon signed-rank tests against variant 0, Holm over {len(defined)} "
-                 f"test{'s' if len(defined) != 1 else ''}{holm_bound(tests)}:")
+                     fmt(t.w_plus, 1), fmt(t.w_minus, 1), t.method or "n/a", fmt_p(t.p), fmt_p(adjusted[i]),
+                     verdict(t, adjusted[i])])
+    defined = sum(1 for t in tests if t.p is not None)
+    lines.append(f"Wilcoxon signed-rank tests against variant 0, Holm over {defined} "
+                 f"test{'s' if defined != 1 else ''}{holm_bound(tests)}:")
     lines.append("")
     table(lines, f"wilcoxon-regime-{regime}-trial-{trial}",
           ["variant", "against", "pairs", "equal pairs dropped", "n", "differences (m), by run index",

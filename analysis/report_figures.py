@@ -118,12 +118,13 @@ def fig3_sensors(path, panels):
     plt.close(fig)
 
 
-def comparison(path, panels):
+def comparison(path, panels, ylabels=None):
     """The variants' paired distributions, one panel per regime x trial: one column per variant, each
     run a point, a grey line joining the runs of one index across the variants, and in black each
     variant's median with its bootstrap interval.
     panels: list of (title, [(variant name, run indices, distances, median, low, high)]); low and
-    high None where there is no interval, median None for no runs."""
+    high None where there is no interval, median None for no runs. ylabels: one y-axis label per
+    panel (default: "final distance (m)" for each)."""
     columns = min(3, max(1, len(panels)))
     rows = (len(panels) + columns - 1) // columns
     arms_max = max((len(arms) for _, arms in panels), default=1)
@@ -131,7 +132,7 @@ def comparison(path, panels):
                              squeeze=False)
     for ax in axes.flat[len(panels):]:
         ax.axis("off")
-    for ax, (title, arms) in zip(axes.flat, panels):
+    for ax, (title, arms), ylabel in zip(axes.flat, panels, ylabels or ["final distance (m)"] * len(panels)):
         by_index = {}
         for x, (_, indices, distances, _, _, _) in enumerate(arms):
             for i, d in zip(indices, distances):
@@ -146,7 +147,7 @@ def comparison(path, panels):
         ax.set_xticks(range(len(arms)))
         ax.set_xticklabels([a[0] for a in arms], rotation=30, fontsize=8)
         ax.set_xlim(-0.5, len(arms) - 0.5)
-        ax.set_ylabel("final distance (m)")
+        ax.set_ylabel(ylabel)
         ax.set_title(title, fontsize=9)
         ax.grid(alpha=0.3)
     fig.tight_layout()

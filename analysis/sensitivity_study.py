@@ -40,12 +40,12 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import campaign_db  # noqa: E402
 import plateau  # noqa: E402
 import report_comparison  # noqa: E402
+import report_figures  # noqa: E402
 import variant_stats as vs  # noqa: E402
 from render_robot import find_chainlab  # noqa: E402
 from report_markdown import fmt, fmt_p, table  # noqa: E402
 
-THRESHOLDS_CM = (250, 300)   # the plan: runs past 2.5 m and past 3.0 m
-UPRIGHT_DEG = plateau.TOPPLED_DEG  # a first grip of a target tilted at most this much is of an upright one
+THRESHOLDS_CM = report_comparison.THRESHOLDS_CM  # the plan: runs past 2.5 m and past 3.0 m
 CHILDREN = 200               # the plan's count per run
 FIGURE = "study.png"
 
@@ -76,9 +76,10 @@ def measure_children(chainlab, db, run_ids, out_dir, count, jobs):
 
 
 def upright_grips(children):
-    """(children that grip, of those the ones whose target was upright before the grip)."""
-    gripping = [c for c in children if c["first_grip_step"] >= 0]
-    return len(gripping), sum(1 for c in gripping if c["target_tilt_before_grip"] <= UPRIGHT_DEG)
+    """(children that grip, of those the ones whose target was upright before the grip): plateau.grips'
+    split by the tilt up to the first grip."""
+    toppled, upright = plateau.grips(children)
+    return toppled[1] + upright[1], upright[1]
 
 
 def run_rows(conn):
@@ -107,9 +108,7 @@ def family(arms, variants, key):
     for v in variants[1:]:
         indices, a, b = paired(arms, v["variant"], key)
         results.append((v, indices, a, b, vs.paired_wilcoxon(a, b)))
-    defined = [i for i, r in enumerate(results) if r[4].p is not None]
-    adjusted = dict(zip(defined, vs.holm([results[i][4].p for i in defined])))
-    return [r + (adjusted.get(i),) for i, r in enumerate(results)]
+    return [r + (p,) for r, p in zip(results, vs.holm_of_tests([r[4] for r in results]))]
 
 
 def test_rows(tests, scale, digits):
@@ -125,33 +124,19 @@ def test_rows(tests, scale, digits):
 
 
 def draw(path, arms, variants):
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    fig, axes = plt.subplots(1, 2, figsize=(11, 4.2))
-    for ax, key, scale, label in ((axes[0], "target_cm", 0.01, "final distance (m)"),
-                                  (axes[1], "median_margin", 1.0, "median success margin (D_back − 0.825)")):
-        by_index = {}
-        for x, v in enumerate(variants):
-            for i, r in sorted(arms.get(v["variant"], {}).items()):
-                if r[key] is not None:
-                    by_index.setdefault(i, []).append((x, r[key] * scale))
-        for points in by_index.values():
-            ax.plot([p[0] for p in points], [p[1] for p in points], color="grey", linewidth=0.6, alpha=0.6)
-        for x, v in enumerate(variants):
-            values = [r[key] * scale for r in arms.get(v["variant"], {}).values() if r[key] is not None]
-            ax.scatter([x] * len(values), values, s=16, color=f"C{x}", zorder=2)
-            if values:
-                ax.plot([x - 0.25, x + 0.25], [statistics.median(values)] * 2, color="black", linewidth=1.5)
-        ax.set_xticks(range(len(variants)))
-        ax.set_xticklabels([v["name"] for v in variants], rotation=25, fontsize=8)
-        ax.set_ylabel(label)
-        ax.grid(alpha=0.3)
-    axes[0].set_title("each run's final distance; grey joins one run index across the arms", fontsize=9)
-    axes[1].set_title("each run's median success margin; black: the arm's median", fontsize=9)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    """study.png: report_figures.comparison's paired columns, one panel of the final distances and one
+    of the median success margins (a run without a success is left out of the second)."""
+    panels = []
+    for key, scale, title in (("target_cm", 0.01, "each run's final distance"),
+                              ("median_margin", 1.0, "each run's median success margin")):
+        columns = []
+        for v in variants:
+            runs = [(i, r[key] * scale) for i, r in sorted(arms.get(v["variant"], {}).items()) if r[key] is not None]
+            values = [value for _, value in runs]
+            columns.append((v["name"], [i for i, _ in runs], values, statistics.median(values) if values else None,
+                            None, None))
+        panels.append((title + "; grey joins one run index across the arms", columns))
+    report_figures.comparison(path, panels, ["final distance (m)", "median success margin (D_back − 0.825)"])
 
 
 def write(out_dir, db, campaign, runs, variants, children, count):

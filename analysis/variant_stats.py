@@ -12,6 +12,7 @@ are equal numbers: a pair that differs by 1e-14 m of rounding is a tie, not a di
   exact with ties too, which scipy 1.10 cannot: exact_p_with_ties).
 - exact_p_with_ties: the exact two-sided p of the signed-rank statistic over mid-ranks.
 - holm: Holm's step-down adjustment of a family of p-values.
+- holm_of_tests: the same over a family of PairedTests, None where a test has no p.
 - smallest_exact_p: the smallest two-sided p an exact signed-rank test of n pairs can give.
 """
 
@@ -128,6 +129,14 @@ def holm(pvalues):
         running = max(running, min(1.0, (len(pvalues) - rank) * pvalues[i]))
         adjusted[i] = running
     return adjusted
+
+
+def holm_of_tests(tests):
+    """Holm's adjustment (holm) over the PairedTests of `tests` that have a p, in their order; None in
+    the place of a test without one (no nonzero pair)."""
+    defined = [i for i, t in enumerate(tests) if t.p is not None]
+    adjusted = dict(zip(defined, holm([tests[i].p for i in defined])))
+    return [adjusted.get(i) for i in range(len(tests))]
 
 
 def smallest_exact_p(n):

@@ -43,10 +43,8 @@ void AddBackupCommand(CLI::App& app, int* exit_code) {
       return;
     }
     if (!check.value().intact) {
-      std::string said;
-      for (const std::string& line : check.value().lines) said += (said.empty() ? "" : "; ") + line;
       *exit_code = Fail("backup", *db + " copied to " + *to + ", but the copy is damaged (SQLite's quick_check: " +
-                                      said + "), so " + *db +
+                                      QuickCheckSummary(check.value()) + "), so " + *db +
                                       " is too: keep an earlier copy, and restore from one (docs/cluster.md, 5a)");
       return;
     }

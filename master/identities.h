@@ -6,7 +6,7 @@
 //   WorkerId   the id a worker declares in its Hello (e.g. "host:pid/index"): its word, for records
 //              and logs; a worker that reconnects keeps it.
 //   Machine    what a connection's peer address is of: MachineOfAddress (common/net_address.h),
-//              "local" for the master's own addresses, else the address; what verification counts as
+//              kOwnMachine for the master's own addresses, else the address; what verification counts as
 //              a machine (master/verification.h).
 //   PublicKey  the Z85 CURVE public key the ZAP handler let a connection in with; empty in plaintext.
 //   Culprit    who is cut off for an answer (Answer::Culprit): with a key, that key from that

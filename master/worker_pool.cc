@@ -124,7 +124,7 @@ void WorkerPool::MarkCutOff(const WorkerId& worker_id, const PublicKey& public_k
 
 void WorkerPool::LiftCutOff(const WorkerId& worker_id, const PublicKey& public_key, const Machine& machine) {
   cut_ids_.erase(worker_id);
-  if (!public_key.str().empty()) cut_keys_.erase({public_key, machine});
+  if (!public_key.empty()) cut_keys_.erase({public_key, machine});
 }
 
 }  // namespace chainlab

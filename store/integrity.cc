@@ -73,10 +73,15 @@ std::vector<std::string> MigrationBackupsBeside(const std::string& path) {
   return out;
 }
 
-Status DamagedDatabase(const std::string& path, const IntegrityReport& report) {
+std::string QuickCheckSummary(const IntegrityReport& report) {
   std::string said;
   for (const std::string& line : report.lines) said += (said.empty() ? "" : "; ") + line;
   if (static_cast<int>(report.lines.size()) >= kQuickCheckLines) said += "; ...";
+  return said;
+}
+
+Status DamagedDatabase(const std::string& path, const IntegrityReport& report) {
+  const std::string said = QuickCheckSummary(report);
   std::string backups;
   for (const std::string& b : MigrationBackupsBeside(path)) backups += (backups.empty() ? "" : ", ") + b;
   return Status::FailedPrecondition(

@@ -40,6 +40,10 @@ Result<IntegrityReport> QuickCheckFile(const std::string& path);
 // store/backup.h), newest schema first: the first candidates to restore.
 std::vector<std::string> MigrationBackupsBeside(const std::string& path);
 
+// quick_check's lines of `report` as one text, "; " between them and "; ..." when they were cut at
+// kQuickCheckLines: what the errors quote.
+std::string QuickCheckSummary(const IntegrityReport& report);
+
 // The error for a damaged `path` (report not intact): that it is damaged, what quick_check said,
 // that nothing was written to it, and how to get back (the backups beside it, `chainlab backup`
 // copies; docs/cluster.md, "5a. Keep a copy"). FailedPrecondition.
