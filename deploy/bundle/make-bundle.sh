@@ -34,7 +34,9 @@ LAUNCHER="$BUILD_DIR/deploy/bundle/chainlab-launcher"
 [ -x "$PROGRAM" ] || die "no chainlab executable in $BUILD_DIR"
 [ -x "$LAUNCHER" ] || die "no launcher in $BUILD_DIR/deploy/bundle"
 
-VERSION=$(CHAINLAB_NATIVE_LIBM=1 "$PROGRAM" --version | head -n 1 | awk '{ print $2 }')
+# (awk reads all the input: `head -n 1` would close the pipe early, and the writer's SIGPIPE fails
+# the pipeline under pipefail, silently, when it had more to write.)
+VERSION=$(CHAINLAB_NATIVE_LIBM=1 "$PROGRAM" --version | awk 'NR == 1 { print $2 }')
 COMMIT=$(git rev-parse --short=7 HEAD 2>/dev/null || echo unknown)
 git diff --quiet HEAD 2>/dev/null || COMMIT="$COMMIT-dirty"
 NAME="chainlab-$VERSION-$COMMIT-$(uname -m)"
@@ -66,7 +68,7 @@ if [ -f /usr/share/javascript/three/three.min.js ]; then
   cp -L /usr/share/javascript/three/examples/js/controls/OrbitControls.js "$ROOT/share/javascript/three/examples/js/controls/"
 fi
 
-GLIBC=$(ldd --version | head -n 1 | awk '{ print $NF }')
+GLIBC=$(ldd --version | awk 'NR == 1 { print $NF }')
 DEBIAN=$(cat /etc/debian_version 2>/dev/null || echo "not Debian")
 echo "$NAME (Debian $DEBIAN libraries, glibc $GLIBC)" >"$ROOT/BUNDLE"
 cp deploy/bundle/README.md "$ROOT/README.md"
