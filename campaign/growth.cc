@@ -5,6 +5,8 @@
 #include <optional>
 #include <sstream>
 
+#include <toml++/toml.h>
+
 namespace chainlab {
 namespace {
 
@@ -61,6 +63,32 @@ Result<std::optional<ConfigChange>> VariantsGrowth(const CampaignConfig& current
   return std::optional<ConfigChange>(ConfigChange{"variants", from, to});
 }
 
+// `d` metres as the config's TOML writes it ("1.0").
+std::string DistanceText(double d) {
+  std::ostringstream out;
+  out << toml::value<double>(d);
+  return out.str();
+}
+
+// Ok when `grown`'s distances are `current`'s followed by at least one more, none of them a distance
+// the list already has (a run's draws come from its trial's place: appended trials change no run).
+Status TrialsGrowth(const CampaignConfig& current, const CampaignConfig& grown) {
+  const std::vector<double>& before = current.initial_distances;
+  const std::vector<double>& after = grown.initial_distances;
+  if (after.size() <= before.size() || !std::equal(before.begin(), before.end(), after.begin())) {
+    return Status::InvalidArgument(
+        "trials can only be added after the campaign's own, which stay as they are (same distances, same order): a "
+        "run's random draws come from its trial's place in the list");
+  }
+  for (std::size_t t = before.size(); t < after.size(); ++t) {
+    if (std::find(after.begin(), after.begin() + static_cast<std::ptrdiff_t>(t), after[t]) !=
+        after.begin() + static_cast<std::ptrdiff_t>(t)) {
+      return Status::InvalidArgument("the campaign already has a trial at " + DistanceText(after[t]) + " m");
+    }
+  }
+  return Status::Ok();
+}
+
 }  // namespace
 
 Result<std::vector<ConfigChange>> GrowthChanges(const CampaignConfig& current, const CampaignConfig& grown) {
@@ -82,10 +110,13 @@ Result<std::vector<ConfigChange>> GrowthChanges(const CampaignConfig& current, c
       if (grown.runs_per_trial <= current.runs_per_trial) {
         return Refuse(field, old_value, new_value, "runs can only be added (fewer would drop recorded runs)");
       }
+    } else if (field == "campaign.initial_distances") {
+      if (Status s = TrialsGrowth(current, grown); !s.ok()) return Refuse(field, old_value, new_value, s.message());
     } else {
       return Refuse(field, old_value, new_value,
                     "cannot change in an existing campaign without changing its recorded lineages (only "
-                    "budget.per_run in steps and campaign.runs_per_trial may grow; use another --db)");
+                    "budget.per_run in steps, campaign.runs_per_trial and campaign.initial_distances may grow; "
+                    "use another --db)");
     }
     changes.push_back({field, old_value, new_value});
   }
@@ -100,6 +131,7 @@ Result<std::vector<ConfigChange>> GrowthChanges(const CampaignConfig& current, c
 }
 
 int GrownRunId(const CampaignConfig& current, const CampaignConfig& grown, int old_id) {
+  // (current's trials keep their places in grown: TrialsGrowth)
   const int per_trial = current.runs_per_trial, variants = current.variant_count();
   const int regime = old_id / (per_trial * variants * current.trials());
   const int trial = (old_id / (per_trial * variants)) % current.trials();

@@ -1,12 +1,14 @@
-// `chainlab grow --db FILE [--per-run STEPS] [--runs-per-trial M] [--config NEW]`: grows an existing
+// `chainlab grow --db FILE [--per-run STEPS] [--runs-per-trial M] [--add-trials D,...] [--config NEW]`: grows an existing
 // campaign, finished or not but with no master running on it (campaign/growth.h; docs/config.md,
 // "Growing a campaign"), so that it becomes exactly the campaign created with the larger numbers.
-// --per-run and --runs-per-trial change the stored config; --config gives the whole new config
-// (only those two fields may differ, and variants may be added after the campaign's own). Then resume it with `chainlab run --db FILE` or `chainlab master`.
+// --per-run, --runs-per-trial and --add-trials (initial distances appended after the campaign's own)
+// change the stored config; --config gives the whole new config (only those three fields may differ,
+// and variants may be added after the campaign's own). Then resume it with `chainlab run --db FILE` or `chainlab master`.
 // A damaged database (store/integrity.h) is refused before anything is read from it or written.
 #include <iostream>
 #include <memory>
 #include <optional>
+#include <vector>
 
 #include "campaign/growth.h"
 #include "cli/commands.h"
@@ -23,15 +25,17 @@ struct GrowOptions {
   std::string db;
   std::optional<double> per_run;
   std::optional<int> runs_per_trial;
+  std::vector<double> add_trials;
   std::string config;
 };
 
 int Grow(const GrowOptions& o) {
-  if (!o.per_run && !o.runs_per_trial && o.config.empty()) {
-    return Fail("grow", "nothing to grow: give --per-run, --runs-per-trial or --config");
+  const bool by_flags = o.per_run || o.runs_per_trial || !o.add_trials.empty();
+  if (!by_flags && o.config.empty()) {
+    return Fail("grow", "nothing to grow: give --per-run, --runs-per-trial, --add-trials or --config");
   }
-  if (!o.config.empty() && (o.per_run || o.runs_per_trial)) {
-    return Fail("grow", "give --config alone, or --per-run/--runs-per-trial");
+  if (!o.config.empty() && by_flags) {
+    return Fail("grow", "give --config alone, or --per-run/--runs-per-trial/--add-trials");
   }
   auto lock = CampaignLock::Acquire(o.db);
   if (!lock.ok()) return Fail("grow", lock.status().message());
@@ -60,6 +64,7 @@ int Grow(const GrowOptions& o) {
   }
   if (o.per_run) grown.budget_per_run = *o.per_run;
   if (o.runs_per_trial) grown.runs_per_trial = *o.runs_per_trial;
+  grown.initial_distances.insert(grown.initial_distances.end(), o.add_trials.begin(), o.add_trials.end());
   auto changes = GrowthChanges(current, grown);
   if (!changes.ok()) return Fail("grow", "database '" + o.db + "': " + changes.status().message());
   auto fingerprints = VariantFingerprints(grown, ModelFingerprint(),
@@ -84,12 +89,17 @@ int Grow(const GrowOptions& o) {
 void AddGrowCommand(CLI::App& app, int* exit_code) {
   auto o = std::make_shared<GrowOptions>();
   CLI::App* cmd = app.add_subcommand(
-      "grow", "Grow an existing campaign (a larger steps budget, more runs per trial), exactly as if created so");
+      "grow",
+      "Grow an existing campaign (a larger steps budget, more runs per trial, more trials), exactly as if created so");
   cmd->add_option("--db", o->db, "The campaign database (no master may be running on it)")->required();
   cmd->add_option("--per-run", o->per_run, "The new steps budget per run (larger than the campaign's)");
   cmd->add_option("--runs-per-trial", o->runs_per_trial, "The new number of runs per trial (larger)");
+  cmd->add_option("--add-trials", o->add_trials,
+                  "Initial distances (metres, comma-separated) of trials to append after the campaign's own")
+      ->delimiter(',')
+      ->check(CLI::NonNegativeNumber);
   cmd->add_option("--config", o->config,
-                  "The whole new config (a file or preset): only those two fields may differ, and variants be added");
+                  "The whole new config (a file or preset): only those three fields may differ, and variants be added");
   cmd->callback([o, exit_code] { *exit_code = Grow(*o); });
 }
 

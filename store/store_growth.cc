@@ -32,16 +32,17 @@ Status Store::GrowCampaign(const CampaignConfig& current, const CampaignConfig& 
   auto check = [&status](Status s) {
     if (status.ok() && !s.ok()) status = s;
   };
-  if (grown.runs_per_trial != current.runs_per_trial || grown.variant_count() != current.variant_count()) {
+  if (grown.runs_per_trial != current.runs_per_trial || grown.variant_count() != current.variant_count() ||
+      grown.trials() != current.trials()) {
     // Old id -> (regime, trial, variant, index) -> new id (GrownRunId), through negative ids so that
     // no step collides with a key still in use.
     const std::string m1 = std::to_string(current.runs_per_trial), m2 = std::to_string(grown.runs_per_trial);
     const std::string v1 = std::to_string(current.variant_count()), v2 = std::to_string(grown.variant_count());
-    const std::string t = std::to_string(current.trials());
-    const std::string regime = "(run_id / (" + m1 + " * " + v1 + " * " + t + "))";
-    const std::string trial = "((run_id / (" + m1 + " * " + v1 + ")) % " + t + ")";
+    const std::string t1 = std::to_string(current.trials()), t2 = std::to_string(grown.trials());
+    const std::string regime = "(run_id / (" + m1 + " * " + v1 + " * " + t1 + "))";
+    const std::string trial = "((run_id / (" + m1 + " * " + v1 + ")) % " + t1 + ")";
     const std::string variant = "((run_id / " + m1 + ") % " + v1 + ")";
-    const std::string grown_id = "((" + regime + " * " + t + " + " + trial + ") * " + v2 + " + " + variant + ") * " +
+    const std::string grown_id = "((" + regime + " * " + t2 + " + " + trial + ") * " + v2 + " + " + variant + ") * " +
                                  m2 + " + run_id % " + m1;
     for (const char* table : kRunTables) {
       check(db_.Exec(std::string("UPDATE ") + table + " SET run_id = -1 - (" + grown_id + ")"));

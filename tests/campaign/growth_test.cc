@@ -55,6 +55,54 @@ TEST(GrowthChanges, EveryOtherChangeIsRefusedNamingItsField) {
   EXPECT_FALSE(GrowthChanges(Trials(), Trials()).ok()) << "no change is no growth";
 }
 
+TEST(GrowthChanges, TrialsAppendedAfterTheCampaignsOwnAreAGrowth) {
+  CampaignConfig current = Trials();
+  current.initial_distances = {0.0, 3.0};
+  CampaignConfig grown = current;
+  grown.initial_distances = {0.0, 3.0, 1.0, 2.0};
+  auto changes = GrowthChanges(current, grown);
+  ASSERT_TRUE(changes.ok()) << changes.status().message();
+  ASSERT_EQ(changes.value().size(), 1u);
+  EXPECT_EQ(changes.value()[0].field, "campaign.initial_distances");
+  EXPECT_EQ(changes.value()[0].old_value, "[ 0.0, 3.0 ]");
+  EXPECT_EQ(changes.value()[0].new_value, "[ 0.0, 3.0, 1.0, 2.0 ]");
+}
+
+TEST(GrowthChanges, TrialsInsertedMovedRemovedOrRepeatedAreRefused) {
+  CampaignConfig current = Trials();
+  current.initial_distances = {0.0, 3.0};
+  const std::vector<std::vector<double>> refused = {
+      {1.0, 0.0, 3.0},       // inserted before the campaign's own
+      {3.0, 0.0, 1.0},       // moved
+      {0.0},                 // removed
+      {0.0, 3.0, 3.0},       // a distance the campaign has
+      {0.0, 3.0, 1.0, 1.0},  // one added twice
+  };
+  for (const std::vector<double>& distances : refused) {
+    CampaignConfig grown = current;
+    grown.initial_distances = distances;
+    auto changes = GrowthChanges(current, grown);
+    ASSERT_FALSE(changes.ok()) << distances.size();
+    EXPECT_EQ(changes.status().message().rfind("campaign.initial_distances:", 0), 0u) << changes.status().message();
+  }
+  CampaignConfig repeated = current;
+  repeated.initial_distances = {0.0, 3.0, 0.0};
+  EXPECT_NE(GrowthChanges(current, repeated).status().message().find("already has a trial at 0.0 m"),
+            std::string::npos)
+      << GrowthChanges(current, repeated).status().message();
+}
+
+TEST(GrownRunId, AddedTrialsComeAfterTheCampaignsOwnInEachRegime) {
+  CampaignConfig current = Trials();  // 2 regimes, 2 runs per trial
+  current.initial_distances = {0.0, 3.0};
+  CampaignConfig grown = current;
+  grown.initial_distances = {0.0, 3.0, 1.0, 2.0};
+  EXPECT_EQ(GrownRunId(current, grown, 0), 0);  // regime I, trial 1, index 0
+  EXPECT_EQ(GrownRunId(current, grown, 3), 3);  // regime I, trial 2 (3.0 m), index 1
+  EXPECT_EQ(GrownRunId(current, grown, 4), 8);  // regime II, trial 1, index 0: after regime I's 8 runs
+  EXPECT_EQ(GrownRunId(current, grown, 7), 11);
+}
+
 TEST(GrowthChanges, ACpuSecondsBudgetNeverGrows) {
   CampaignConfig cpu = Trials();
   cpu.budget_unit = BudgetUnit::kCpuSeconds;

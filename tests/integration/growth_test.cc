@@ -1,5 +1,5 @@
 // Growing a campaign (campaign/growth.h, `chainlab grow`): real masters and workers run a small
-// campaign with a smaller budget, or fewer runs per trial, `chainlab grow` raises it, and the resumed
+// campaign with a smaller budget, fewer runs per trial or fewer trials, `chainlab grow` raises it, and the resumed
 // campaign ends with the lineage hash of the campaign created with the larger numbers, speculation
 // and a SIGKILLed master in between. What cannot grow is refused, naming the field, and changes nothing.
 #include <gtest/gtest.h>
@@ -95,6 +95,37 @@ TEST_F(GrowthTest, MoreRunsPerTrialGiveTheLineageOfTheCampaignCreatedWithThem) {
   EXPECT_EQ(QueryInt(db, "SELECT total_runs FROM campaign").value_or(0), 8);
   // Ids stay dense (regime, trial, index): old run 1 (regime I, trial 2) is run 2 now.
   EXPECT_EQ(QueryInt(db, "SELECT count(*) FROM runs WHERE run_id = 2 AND trial = 1 AND run_index = 0").value_or(0), 1);
+  ResumeWithAKill(db, 2s);
+  EXPECT_EQ(LineageHash(db), reference);
+}
+
+TEST_F(GrowthTest, AddedTrialsGiveTheLineageOfTheCampaignCreatedWithThem) {
+  const std::string reference = Reference();
+  ASSERT_FALSE(reference.empty());
+  const std::string db = dir_.File("trials.db");
+  const std::string one = dir_.File("one-trial.toml");
+  WriteFile(one, SmallWith("initial_distances = [0.0, 1.0]", "initial_distances = [0.0]"));
+  // Stopped part way (some runs done, some not), then the trial at 1.0 m appended.
+  Process first = SpawnChainlab({"run", "--db", db, "--config", one, "-j", "2", "-q"}, dir_.File("t.out"),
+                                dir_.File("t.err"));
+  if (!first.Wait(2500ms).has_value()) {
+    first.Signal(SIGTERM);
+    ASSERT_TRUE(first.Wait(30s).has_value());
+  }
+  const RunResult grow = Grow({"--db", db, "--add-trials", "1.0"});
+  ASSERT_EQ(grow.code(), 0) << grow.Describe();
+  EXPECT_NE(grow.out.find("grew campaign.initial_distances: [ 0.0 ] -> [ 0.0, 1.0 ]"), std::string::npos) << grow.out;
+  EXPECT_EQ(QueryInt(db, "SELECT total_runs FROM campaign").value_or(0), 8);
+  // Ids stay dense (regime, trial, index): old run 2 (regime II, trial 1, index 0) is run 4 now, and
+  // the new trial's runs of regime I are runs 2 and 3.
+  EXPECT_EQ(QueryInt(db, "SELECT count(*) FROM runs WHERE run_id = 4 AND regime = 1 AND trial = 0").value_or(0), 1);
+  EXPECT_EQ(QueryInt(db, "SELECT count(*) FROM runs WHERE run_id IN (2, 3) AND trial = 1 AND initial_distance = 1.0 "
+                         "AND status = 'initial' AND generation = 0")
+                .value_or(0),
+            2);
+  const RunResult again = Grow({"--db", db, "--add-trials", "0.0"});
+  EXPECT_EQ(again.code(), 2) << again.Describe();
+  EXPECT_NE(again.err.find("already has a trial at 0.0 m"), std::string::npos) << again.err;
   ResumeWithAKill(db, 2s);
   EXPECT_EQ(LineageHash(db), reference);
 }
