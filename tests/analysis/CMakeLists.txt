@@ -53,3 +53,8 @@ add_test(NAME analysis.sensitivity_study
          COMMAND ${DEBIAN_PYTHON} -m unittest discover -s ${CMAKE_CURRENT_SOURCE_DIR} -p test_sensitivity_study.py -v)
 set_tests_properties(analysis.sensitivity_study PROPERTIES LABELS "integration" TIMEOUT 600
                      ENVIRONMENT "CHAINLAB_BINARY=$<TARGET_FILE:chainlab>")
+# science/sensitivity/paired_shift.py: the paired Hodges–Lehmann shift and its exact interval against
+# the sign-pattern enumeration and scipy's exact signed-rank test inverted; no campaign, a second.
+add_test(NAME analysis.paired_shift
+         COMMAND ${DEBIAN_PYTHON} -m unittest discover -s ${CMAKE_CURRENT_SOURCE_DIR} -p test_paired_shift.py -v)
+set_tests_properties(analysis.paired_shift PROPERTIES LABELS "unit")
