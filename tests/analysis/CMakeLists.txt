@@ -58,3 +58,8 @@ set_tests_properties(analysis.sensitivity_study PROPERTIES LABELS "integration" 
 add_test(NAME analysis.paired_shift
          COMMAND ${DEBIAN_PYTHON} -m unittest discover -s ${CMAKE_CURRENT_SOURCE_DIR} -p test_paired_shift.py -v)
 set_tests_properties(analysis.paired_shift PROPERTIES LABELS "unit")
+# science/fig3/fig3_measures.py: Fig. 3's claw swings, lift-offs and mutations between marks under
+# both readings, on hand-made series and lineages; no campaign, a second.
+add_test(NAME analysis.fig3_measures
+         COMMAND ${DEBIAN_PYTHON} -m unittest discover -s ${CMAKE_CURRENT_SOURCE_DIR} -p test_fig3_measures.py -v)
+set_tests_properties(analysis.fig3_measures PROPERTIES LABELS "unit")
