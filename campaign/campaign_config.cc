@@ -415,6 +415,15 @@ std::vector<int> TrialNumbers(const CampaignConfig& config) {
   return paper.size() == plain.size() ? paper : plain;
 }
 
+std::vector<int> TrialOrder(const CampaignConfig& config) {
+  std::vector<int> order(config.initial_distances.size());
+  for (std::size_t t = 0; t < order.size(); ++t) order[t] = static_cast<int>(t);
+  std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
+    return config.initial_distances[static_cast<std::size_t>(a)] < config.initial_distances[static_cast<std::size_t>(b)];
+  });
+  return order;
+}
+
 std::vector<std::string> RegimeNames(const CampaignConfig& config) {
   std::vector<std::string> paper, plain;
   for (std::size_t g = 0; g < config.regimes.size(); ++g) {

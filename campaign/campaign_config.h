@@ -116,6 +116,13 @@ std::string FormatCampaignConfig(const CampaignConfig& config);
 // name trials by it.
 std::vector<int> TrialNumbers(const CampaignConfig& config);
 
+// The trials (0-based positions in initial_distances) by initial distance, nearest first, ties by
+// position: the order in which `chainlab status`, the dashboard and the report (analysis/
+// campaign_db.py trial_order) list them, whatever the config's order (a grown campaign's appended
+// trials may lie between its own: [0.0, 3.0, 1.0, 2.0] is listed 0.0, 1.0, 2.0, 3.0). A trial's
+// position, not this order, places its runs and seeds (docs/config.md, "Seeding").
+std::vector<int> TrialOrder(const CampaignConfig& config);
+
 // The regimes' names as the paper names them when each regime is a robot of its own (regime I the
 // quadruped, regime II the hexapod, in whatever order the campaign lists them), else "1", "2", ... in
 // config order (a robot listed twice has no paper name). `chainlab status`, the dashboard

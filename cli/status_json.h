@@ -4,7 +4,8 @@
 //   now (Unix time); runs {total, done, active}; evaluations;
 //   trials [{regime, regime_name, morphology, trial (the paper's number), variant, initial_distance,
 //            initial_cm, runs, done, active, best_distance, best_cm, mean_distance, successes,
-//            evaluations, cpu_hours}]  (per regime, trial and variant; distances in m and whole cm)
+//            evaluations, cpu_hours}]  (per regime, trial and variant: by regime, then by initial
+//            distance, whatever the config's order, then by variant; distances in m and whole cm)
 //   budget {unit, per_run, total, used, spent (0..1), remaining}
 //   rate {evaluations_per_second, budget_per_second, window_seconds} or null (the master not running,
 //        or the campaign finished: never a stale rate)

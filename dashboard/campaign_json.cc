@@ -183,7 +183,7 @@ json Fig4Json(const Fig4ByVariant& figures) {
   json regimes = json::array();
   for (std::size_t g = 0; g < config.regimes.size(); ++g) {
     json trials = json::array();
-    for (int t = 0; t < config.trials(); ++t) {
+    for (const int t : TrialOrder(config)) {  // by initial distance, whatever the config's order
       for (const Fig4& fig : figures.figures) {
         const Fig4Trial& trial = fig.regimes[g][static_cast<std::size_t>(t)];
         json cells = json::array();

@@ -23,7 +23,8 @@ nlohmann::json RunsJson(const std::vector<RunRecord>& runs);
 // /api/runs/ID: one run, its Fig. 3a curve, scaffold events and successes.
 nlohmann::json RunJson(const RunDetail& run);
 // /api/fig4: Fig. 4's table per variant: regimes[g].trials holds one entry per trial and variant
-// (trial, then variant: the runs' order), each with its `variant`; `variants` names them.
+// (the trials by initial distance, whatever the config's order: TrialOrder; then variant), each with
+// its `trial` (0-based position in the config), `variant` and `initial_distance`; `variants` names them.
 nlohmann::json Fig4Json(const Fig4ByVariant& figures);
 
 }  // namespace chainlab

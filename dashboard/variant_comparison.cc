@@ -42,7 +42,7 @@ json VariantComparisonJson(const VariantRuns& data) {
 
   json groups = json::array();
   for (std::size_t g = 0; g < config.regimes.size(); ++g) {
-    for (int t = 0; t < config.trials(); ++t) {
+    for (const int t : TrialOrder(config)) {  // by initial distance, whatever the config's order
       auto found = places.find({static_cast<std::int64_t>(g), t});
       std::vector<std::map<std::int64_t, const RunRecord*>> by_variant(variant_count);
       if (found != places.end()) by_variant = found->second;

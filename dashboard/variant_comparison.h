@@ -27,7 +27,8 @@ double Median(std::vector<double> values);
 // variant's run_ids and distances are its runs in index order; `past[k]` counts its runs with
 // target_cm >= kComparisonThresholdsCm[k]; median is null for a variant without runs. A pair's
 // run_ids and distances have one entry per variant (null where that variant lacks the index).
-// Groups follow the config's regimes and trials, in that order.
+// Groups follow the config's regimes, and in each its trials by initial distance (TrialOrder), whatever
+// the config's order.
 nlohmann::json VariantComparisonJson(const VariantRuns& data);
 
 }  // namespace chainlab

@@ -155,7 +155,8 @@ class Store {
   }
 
   // Reads (store_queries.cc).
-  // Per regime, trial and variant, in that order.
+  // Per regime, trial and variant: by regime, then by the trial's initial distance (nearest first,
+  // whatever the config's order: campaign_config.h TrialOrder), then by variant.
   Result<std::vector<TrialSummary>> TrialSummaries();
   // Speculative evaluation summed over the runs (zeros before schema 3).
   Result<SpeculationStats> SpeculationTotals();

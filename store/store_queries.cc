@@ -59,7 +59,7 @@ TrialSummary TrialSummaryFrom(const Statement& q) {
 
 Result<std::vector<TrialSummary>> Store::TrialSummaries() {
   Statement q = db_.Prepare("SELECT " + TrialSummaryColumns(schema_version_) +
-                            " FROM run_state GROUP BY regime, trial, v ORDER BY regime, trial, v");
+                            " FROM run_state GROUP BY regime, trial, v ORDER BY regime, initial_distance, trial, v");
   if (!q.ok()) return q.error();
   std::vector<TrialSummary> trials;
   while (q.Step()) trials.push_back(TrialSummaryFrom(q));

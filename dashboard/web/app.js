@@ -155,11 +155,16 @@ function renderCampaign(c) {
   }
   // The variants (more of them after a growth: the current view is fetched again).
   if (renderVariantPicker() && page.updates > 0) refreshView();
-  // The filter choices follow the campaign.
+  // The filter choices follow the campaign (the trials by distance; a trial grown in is added).
   const regime = $("filter-regime"), trial = $("filter-trial");
-  if (regime.options.length === 1) {
-    c.regimes.forEach((m, g) => regime.add(new Option(regimeName(g, m), String(g))));
-    c.initial_distances.forEach((d, t) => trial.add(new Option(trialNumber(t) + " (d = " + d.toFixed(1) + " m)", String(t))));
+  if (regime.options.length === 1) c.regimes.forEach((m, g) => regime.add(new Option(regimeName(g, m), String(g))));
+  if (trial.options.length !== c.initial_distances.length + 1) {
+    const chosen = trial.value;
+    trial.replaceChildren(new Option("all", ""));
+    for (const t of trialOrder()) {
+      trial.add(new Option(trialNumber(t) + " (d = " + c.initial_distances[t].toFixed(1) + " m)", String(t)));
+    }
+    trial.value = chosen;
   }
 }
 
@@ -177,6 +182,16 @@ function trialNumber(t) {
   return numbers && numbers[t] !== undefined ? numbers[t] : t + 1;
 }
 
+// The trials (positions in the config's initial_distances) by distance, nearest first, ties by position:
+// the order every view lists them in, whatever the config's order (campaign/campaign_config.h TrialOrder;
+// /api/fig4 and /api/variants come in it). A trial keeps its number (trialNumber).
+function trialOrder() {
+  const d = (page.campaign && page.campaign.initial_distances) || [];
+  return d.map((_, t) => t).sort((a, b) => d[a] - d[b] || a - b);
+}
+// A trial's place in that order (the runs table sorts its trial column by it).
+const trialRank = (t) => { const k = trialOrder().indexOf(t); return k < 0 ? t : k; };
+
 // Beside the absolute performance: per trial of regime `g` (and per variant with `byVariant`), how
 // many runs ever succeeded and the distance the runs gained (target minus initial distance), from
 // /api/runs; only variant `v`'s runs unless it is null.
@@ -191,7 +206,7 @@ function gainTable(g, v, byVariant, list) {
   const body = table.createTBody();
   const mine = page.runs.filter((r) => r.regime === g && (v === null || r.variant === v));
   const groups = [...new Set(mine.map((r) => r.trial + "/" + (byVariant ? r.variant : 0)))]
-    .map((k) => k.split("/").map(Number)).sort((a, b) => a[0] - b[0] || a[1] - b[1]);
+    .map((k) => k.split("/").map(Number)).sort((a, b) => trialRank(a[0]) - trialRank(b[0]) || a[1] - b[1]);
   for (const [t, w] of groups) {
     const runs = mine.filter((r) => r.trial === t && (!byVariant || r.variant === w));
     const gained = runs.map((r) => r.target_distance - r.initial_distance);
@@ -280,7 +295,8 @@ function renderRuns() {
   const rows = page.runs.filter((r) => (regime === "" || r.regime === +regime) && (trial === "" || r.trial === +trial) &&
                                        (v === null || r.variant === v) && (status === "" || r.status === status) &&
                                        (Number.isNaN(distance) || r.target_distance >= distance));
-  rows.sort((a, b) => (a[key] < b[key] ? -1 : a[key] > b[key] ? 1 : a.run_id - b.run_id) * (asc ? 1 : -1));
+  const value = (r) => key === "trial" ? trialRank(r.trial) : r[key];  // a trial by its place: by distance
+  rows.sort((a, b) => (value(a) < value(b) ? -1 : value(a) > value(b) ? 1 : a.run_id - b.run_id) * (asc ? 1 : -1));
   const body = $("runs").tBodies[0];
   body.replaceChildren();
   for (const r of rows) {

@@ -462,6 +462,19 @@ TEST(TrialNumbers, ThePapersDistancesGetThePapersNumbersOthersTheirOrder) {
   EXPECT_EQ(TrialNumbers(c), (std::vector<int>{1}));
 }
 
+TEST(TrialOrder, TrialsAreListedByDistanceWhateverTheConfigsOrder) {
+  CampaignConfig c;
+  c.initial_distances = {0.0, 3.0, 1.0, 2.0};  // a campaign grown by 1.0 and 2.0 m (the Fig. 4 plan's)
+  EXPECT_EQ(TrialOrder(c), (std::vector<int>{0, 2, 3, 1}));
+  EXPECT_EQ(TrialNumbers(c), (std::vector<int>{1, 7, 3, 5}));  // the numbers stay the trials' own
+  c.initial_distances = {1.0, 0.0};
+  EXPECT_EQ(TrialOrder(c), (std::vector<int>{1, 0}));
+  c.initial_distances = {0.0, 0.5, 1.0};
+  EXPECT_EQ(TrialOrder(c), (std::vector<int>{0, 1, 2}));
+  c.initial_distances = {};
+  EXPECT_EQ(TrialOrder(c), (std::vector<int>{}));
+}
+
 TEST(RegimeNames, EachRobotOfItsOwnGetsThePapersNumeralWhateverTheOrder) {
   using V = std::vector<std::string>;
   CampaignConfig c;

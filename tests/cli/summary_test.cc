@@ -9,7 +9,9 @@
 #include <string>
 #include <vector>
 
+#include "cli/status_json.h"
 #include "store/campaign.h"
+#include "store/campaign_reader.h"
 #include "tests/test_util.h"
 
 namespace chainlab {
@@ -92,6 +94,78 @@ TEST(Summary, CountsDoneRunsAndEvaluations) {
   auto summary = FormatSummary(*c.store);
   ASSERT_TRUE(summary.ok());
   EXPECT_TRUE(Contains(summary.value(), "1 of 28 runs done, 6 evaluations")) << summary.value();
+}
+
+// A config that lists its trials out of distance order ([1.0, 0.0]: the paper's trials 3 and 1):
+// `chainlab status` lists them by distance, trial 1 first, in the text and in --json, each row with
+// the numbers SQL has for its distance.
+TEST(Summary, TrialsAreListedByDistanceWhateverTheConfigsOrder) {
+  ScratchDir dir;
+  const std::string toml = dir.File("reversed.toml");
+  std::FILE* f = std::fopen(toml.c_str(), "w");
+  ASSERT_NE(f, nullptr);
+  std::fputs("[campaign]\nname = \"reversed\"\nseed = 3\nregimes = [\"quadruped\", \"hexapod\"]\n"
+             "initial_distances = [1.0, 0.0]\nruns_per_trial = 3\n[budget]\nunit = \"steps\"\nper_run = 1000\n",
+             f);
+  std::fclose(f);
+  const std::string db = dir.File("r.db");
+  {
+    auto open = OpenOrCreateCampaign(db, toml, {"model", "numerics", {}});
+    ASSERT_TRUE(open.ok()) << open.status().message();
+  }
+  {  // Distances a campaign might have reached: each run's own, and one done run per quadruped trial
+     // (a run past `initial` has a parent: a quadruped's 1672 bytes, its genes not read here).
+    auto raw = Database::Open(db, Database::Mode::kReadWrite);
+    ASSERT_TRUE(raw.ok()) << raw.status().message();
+    ASSERT_TRUE(raw.value().Exec("UPDATE runs SET target_distance = initial_distance + 0.01 * run_id").ok());
+    ASSERT_TRUE(raw.value()
+                    .Exec("UPDATE runs SET status = 'done', parent_genome = zeroblob(1672) "
+                          "WHERE regime = 0 AND run_index = 0")
+                    .ok());
+  }
+  auto store = Store::Open(db, Store::Access::kReadOnly);
+  ASSERT_TRUE(store.ok()) << store.status().message();
+  auto summary = FormatSummary(*store.value());
+  ASSERT_TRUE(summary.ok()) << summary.status().message();
+  const std::vector<std::string> lines = Lines(summary.value());
+  ASSERT_GE(lines.size(), 7u) << summary.value();
+  auto raw = Database::Open(db, Database::Mode::kReadOnly);
+  ASSERT_TRUE(raw.ok());
+  // Rows 3..6: regime I's trials 1 (d = 0) and 3 (d = 1), then regime II's; best d and done from SQL.
+  const char* regimes[] = {"I\\s+quadruped", "II\\s+hexapod"};
+  for (int row = 0; row < 4; ++row) {
+    const int regime = row / 2;
+    const double d0 = row % 2 == 0 ? 0.0 : 1.0;
+    Statement q = raw.value().Prepare(
+        "SELECT max(target_distance), sum(status = 'done') FROM runs WHERE regime = :regime AND initial_distance = :d");
+    q.Bind(":regime", regime).Bind(":d", d0);
+    ASSERT_TRUE(q.Step());
+    char best[16];
+    std::snprintf(best, sizeof best, "%.2f", q.Real(0));
+    const std::string pattern = std::string("^") + regimes[regime] + "\\s+" + (d0 == 0.0 ? "1" : "3") + "\\s+" +
+                                (d0 == 0.0 ? "0.00" : "1.00") + "\\s+3\\s+" + std::to_string(q.Int(1)) + "\\s+" + best +
+                                "\\s";
+    EXPECT_TRUE(std::regex_search(lines[3 + row], std::regex(pattern))) << lines[3 + row] << "\n  vs " << pattern;
+  }
+
+  auto reader = CampaignReader::Open(db);
+  ASSERT_TRUE(reader.ok()) << reader.status().message();
+  auto j = StatusJson(*store.value(), *reader.value(), 0);
+  ASSERT_TRUE(j.ok()) << j.status().message();
+  const nlohmann::json& trials = j.value()["trials"];
+  ASSERT_EQ(trials.size(), 4u);
+  for (std::size_t k = 0; k < 4; ++k) {
+    const nlohmann::json& t = trials[k];
+    EXPECT_EQ(t["regime"], static_cast<int>(k / 2));
+    EXPECT_EQ(t["initial_distance"], k % 2 == 0 ? 0.0 : 1.0);
+    EXPECT_EQ(t["trial"], k % 2 == 0 ? 1 : 3);  // the paper's numbers, by distance
+    Statement q = raw.value().Prepare(
+        "SELECT max(target_distance), count(*) FROM runs WHERE regime = :regime AND initial_distance = :d");
+    q.Bind(":regime", static_cast<std::int64_t>(k / 2)).Bind(":d", t["initial_distance"].get<double>());
+    ASSERT_TRUE(q.Step());
+    EXPECT_EQ(t["best_distance"], q.Real(0));
+    EXPECT_EQ(t["runs"], q.Int(1));
+  }
 }
 
 TEST(Summary, DatabaseWithoutCampaignIsAnError) {

@@ -222,5 +222,62 @@ TEST(CampaignJson, ACampaignWithoutVariantsHasOneDefaultVariantAndTodaysFig4) {
   EXPECT_EQ(j["groups"][3]["pairs"][0]["run_ids"], json::array({3}));
 }
 
+// A campaign grown from [0.0, 3.0] by 1.0 m (`chainlab grow --add-trials 1.0`): its config lists
+// 0.0, 3.0, 1.0, and /api/fig4 and /api/variants list its trials by distance, 0.0, 1.0, 3.0 (the
+// paper's trials 1, 3, 7), each with its own position, runs and distance as SQL has them.
+TEST(CampaignJson, TrialsAreListedByDistanceWhateverTheConfigsOrder) {
+  ScratchDir dir;
+  auto config = ParseCampaignConfig(
+      "[campaign]\nname = \"grown\"\nseed = 35\nregimes = [\"quadruped\"]\ninitial_distances = [0.0, 3.0, 1.0]\n"
+      "runs_per_trial = 4\n[budget]\nunit = \"steps\"\nper_run = 1000\n",
+      "grown config");
+  ASSERT_TRUE(config.ok()) << config.status().message();
+  auto store = CreateStore(dir.File("grown.db"), config.value());
+  ASSERT_TRUE(store);
+  Database raw = Raw(*store);
+  ASSERT_TRUE(raw.Exec("UPDATE runs SET target_distance = initial_distance + 0.05 * run_id").ok());
+  auto reader = CampaignReader::Open(store->path());
+  ASSERT_TRUE(reader.ok()) << reader.status().message();
+  const std::vector<double> by_distance = {0.0, 1.0, 3.0};
+  const std::vector<int> positions = {0, 2, 1};
+
+  auto figures = reader.value()->Fig4Tables();
+  ASSERT_TRUE(figures.ok()) << figures.status().message();
+  const json f = Fig4Json(figures.value());
+  const json& trials = f["regimes"][0]["trials"];
+  ASSERT_EQ(trials.size(), 3u);
+  for (std::size_t k = 0; k < 3; ++k) {
+    EXPECT_EQ(trials[k]["initial_distance"], by_distance[k]);
+    EXPECT_EQ(trials[k]["trial"], positions[k]);
+    Statement best = raw.Prepare("SELECT run_id FROM runs WHERE trial = :trial ORDER BY target_distance DESC, run_id");
+    best.Bind(":trial", positions[k]);
+    ASSERT_TRUE(best.Step());
+    EXPECT_EQ(trials[k]["best_runs"][0], best.Int(0));  // the best of 4 runs (30 %, rounded half up: 1)
+    Statement d = raw.Prepare("SELECT DISTINCT initial_distance FROM runs WHERE trial = :trial");
+    d.Bind(":trial", positions[k]);
+    ASSERT_TRUE(d.Step());
+    EXPECT_EQ(d.Real(0), by_distance[k]);
+  }
+
+  auto data = reader.value()->Variants();
+  ASSERT_TRUE(data.ok()) << data.status().message();
+  const json j = VariantComparisonJson(data.value());
+  ASSERT_EQ(j["groups"].size(), 3u);
+  for (std::size_t k = 0; k < 3; ++k) {
+    EXPECT_EQ(j["groups"][k]["trial"], positions[k]);
+    EXPECT_EQ(j["groups"][k]["initial_distance"], by_distance[k]);
+    Statement ids = raw.Prepare("SELECT run_id FROM runs WHERE trial = :trial ORDER BY run_index");
+    ids.Bind(":trial", positions[k]);
+    std::vector<std::int64_t> expected;
+    while (ids.Step()) expected.push_back(ids.Int(0));
+    EXPECT_EQ(j["groups"][k]["variants"][0]["run_ids"], json(expected));
+  }
+  auto snapshot = reader.value()->Snapshot(kRateWindowSeconds);
+  ASSERT_TRUE(snapshot.ok());
+  const json c = CampaignJson(snapshot.value(), 0);
+  EXPECT_EQ(c["initial_distances"], json::array({0.0, 3.0, 1.0}));  // the config's own order
+  EXPECT_EQ(c["trial_numbers"], json::array({1, 7, 3}));
+}
+
 }  // namespace
 }  // namespace chainlab
