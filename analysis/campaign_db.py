@@ -73,6 +73,14 @@ def trial_numbers(initial_distances):
     return paper if len(paper) == len(initial_distances) else list(range(1, len(initial_distances) + 1))
 
 
+def trial_order(initial_distances):
+    """The trials (0-based positions in initial_distances) by initial distance, nearest first, ties by
+    position: the order the report lists them in, whatever the config's order (a grown campaign's
+    [0.0, 3.0, 1.0, 2.0] as 0.0, 1.0, 2.0, 3.0); the rule of campaign/campaign_config.h TrialOrder,
+    which the dashboard and `chainlab status` use. A trial's number (trial_numbers) stays its own."""
+    return sorted(range(len(initial_distances)), key=lambda t: (initial_distances[t], t))
+
+
 def regime_names(regimes):
     """The regimes' names as the paper names them when each regime is a robot of its own ("I" the
     quadruped, "II" the hexapod, whatever the campaign's order), else "1", "2", ... in config order;
@@ -128,8 +136,8 @@ def variants(conn):
 
 
 def create_fig4_views(conn, path=FIG4_SQL):
-    """Creates Fig. 4's TEMP views (fig4_layout, fig4_points, fig4_best_runs, fig4_values,
-    fig4_cells) on `conn` by executing the SQL file at `path` (store/fig4.sql), replacing them if
+    """Creates Fig. 4's TEMP views (fig4_runs, fig4_layout, fig4_points, fig4_ranked_runs,
+    fig4_best_runs, fig4_groups, fig4_values, fig4_cells) on `conn` by executing the SQL file at `path` (store/fig4.sql), replacing them if
     they exist. Works on a read-only connection (TEMP views are not written to the database). Raises
     CampaignDbError naming `path` if the file is missing or unreadable, or if SQLite refuses it."""
     try:
@@ -163,33 +171,37 @@ def _nan(value):
 
 def fig4_layout(conn):
     """Fig. 4's points (the fig4_layout and fig4_points views) as a dict: best_fraction (the share
-    of each group's runs kept, 0.3), hourly (True: the start and each CPU hour before the budget's
-    end; False: the start and each 18th of the budget before its end), points (how many points lie
-    before the end; the end is point `points`), labels (points + 1 of them, point order: "start",
-    "1 h", ... or "0/18", ... "17/18", then "end"), budget_unit and budget_per_run."""
+    of each group's runs kept, 0.3), far_target_cm (S3's distance: 300, 3.0 m), hourly (True: the
+    start and each CPU hour before the budget's end; False: the start and each 18th of the budget
+    before its end), points (how many points lie before the end; the end is point `points`), labels
+    (points + 1 of them, point order: "start", "1 h", ... or "0/18", ... "17/18", then "end"),
+    budget_unit and budget_per_run."""
     _fig4_views(conn)
-    fraction, hourly, points, unit, budget = conn.execute(
-        "SELECT best_fraction, hourly, points, budget_unit, budget_per_run FROM fig4_layout").fetchone()
-    return {"best_fraction": fraction, "hourly": bool(hourly), "points": points, "budget_unit": unit,
-            "budget_per_run": budget,
+    fraction, far_cm, hourly, points, unit, budget = conn.execute(
+        "SELECT best_fraction, far_target_cm, hourly, points, budget_unit, budget_per_run FROM fig4_layout").fetchone()
+    return {"best_fraction": fraction, "far_target_cm": far_cm, "hourly": bool(hourly), "points": points,
+            "budget_unit": unit, "budget_per_run": budget,
             "labels": [r[0] for r in conn.execute("SELECT label FROM fig4_points ORDER BY point")]}
 
 
 def fig4_cells(conn, variant=None):
     """Fig. 4's table (the fig4_cells view) of variant `variant`'s runs (None: of every run):
-    {(regime, trial): [cell, ...]}, one cell per point in
-    point order (fig4_layout's labels), each a dict with label, n (how many of the group's best runs
-    have reached the point), mean and se (their mean and the standard error of the mean; mean nan
-    for n = 0, se nan for n < 2), runs (the group's runs), best_runs (how many of them are kept) and
-    not_done (at the end, how many of the best runs are not done; 0 elsewhere). Only groups with
-    runs appear."""
+    {(regime, trial): [cell, ...]}, the groups by regime and then by initial distance (whatever the
+    config's order), one cell per point in point order (fig4_layout's labels), each a dict with
+    label, n (how many of the group's best runs have reached the point), mean and se (their mean and
+    the standard error of the mean of P, the target distance; mean nan for n = 0, se nan for n < 2),
+    gained_mean and gained_se (the same of G, the distance gained: P minus the initial distance), runs
+    (the group's runs), best_runs (how many of them are kept), initial_distance and not_done (at the
+    end, how many of the best runs are not done; 0 elsewhere). Only groups with runs appear."""
     _fig4_views(conn, variant)
     cells = {}
-    for regime, trial, label, runs, best_runs, n, mean, se, not_done in conn.execute(
-            "SELECT regime, trial, label, runs, best_runs, n, mean, se, not_done FROM fig4_cells "
-            "ORDER BY regime, trial, point"):
+    for (regime, trial, label, runs, best_runs, n, mean, se, gained_mean, gained_se, initial_distance,
+         not_done) in conn.execute(
+            "SELECT regime, trial, label, runs, best_runs, n, mean, se, gained_mean, gained_se, initial_distance, "
+            "not_done FROM fig4_cells ORDER BY regime, initial_distance, trial, point"):
         cells.setdefault((regime, trial), []).append(
-            {"label": label, "n": n, "mean": _nan(mean), "se": _nan(se), "runs": runs, "best_runs": best_runs,
+            {"label": label, "n": n, "mean": _nan(mean), "se": _nan(se), "gained_mean": _nan(gained_mean),
+             "gained_se": _nan(gained_se), "runs": runs, "best_runs": best_runs, "initial_distance": initial_distance,
              "not_done": not_done})
     return cells
 
@@ -197,16 +209,40 @@ def fig4_cells(conn, variant=None):
 def fig4_best_runs(conn, variant=None):
     """The best runs of each group of variant `variant`'s runs (None: of every run; the
     fig4_best_runs view: 30 % of the group's runs, rounded half up, at least one, by current target
-    distance, ties by run id): {(regime, trial): [run, ...]},
-    best first, each a dict with run_id, target_distance (its final performance, what the Welch
-    t-tests compare) and status. Only groups with runs appear."""
+    distance, ties by run id): {(regime, trial): [run, ...]}, the groups by regime and then by initial
+    distance, best first, each a dict with run_id, target_distance (P, its final performance, what
+    the Welch t-tests compare), gained (G: P minus the initial distance), initial_distance and status.
+    Only groups with runs appear."""
     _fig4_views(conn, variant)
     best = {}
-    for regime, trial, run_id, target_distance, status in conn.execute(
-            "SELECT regime, trial, run_id, target_distance, status FROM fig4_best_runs ORDER BY regime, trial, rank"):
+    for regime, trial, run_id, target_distance, gained, initial_distance, status in conn.execute(
+            "SELECT regime, trial, run_id, target_distance, gained, initial_distance, status FROM fig4_best_runs "
+            "ORDER BY regime, initial_distance, trial, rank"):
         best.setdefault((regime, trial), []).append(
-            {"run_id": run_id, "target_distance": target_distance, "status": status})
+            {"run_id": run_id, "target_distance": target_distance, "gained": gained,
+             "initial_distance": initial_distance, "status": status})
     return best
+
+
+def fig4_ranked_runs(conn, variant=None):
+    """Every run of variant `variant` (None: every run) with Fig. 4's measures (the fig4_ranked_runs
+    view): {(regime, trial): [run, ...]}, the groups by regime and then by initial distance, best
+    first (the order fig4_best_runs ranks them in), each a dict with run_id, rank (1: the best), best
+    (whether it is one of the group's best runs), status, initial_distance, target_distance (P, m),
+    gained (G, m), target_cm and gained_cm (the same in whole cm, the rank tests' values, so that
+    equal distances are equal), far_success (S3: whether any of its successes had a target at
+    fig4_layout's far_target_cm or further) and far_successes (how many). Only groups with runs
+    appear."""
+    _fig4_views(conn, variant)
+    columns = ("run_id", "rank", "best", "status", "initial_distance", "target_distance", "gained", "target_cm",
+               "gained_cm", "far_success", "far_successes")
+    ranked = {}
+    for row in conn.execute(f"SELECT regime, trial, {', '.join(columns)} FROM fig4_ranked_runs "
+                            "ORDER BY regime, initial_distance, trial, rank"):
+        run = dict(zip(columns, row[2:]))
+        run["best"], run["far_success"] = bool(run["best"]), bool(run["far_success"])
+        ranked.setdefault((row[0], row[1]), []).append(run)
+    return ranked
 
 
 def lineage(conn, run_id):

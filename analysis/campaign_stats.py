@@ -1,34 +1,15 @@
-"""The statistics of the paper's Fig. 4 and Fig. 3, as pure functions of plain values.
+"""The statistics of the paper's Fig. 3, as pure functions of plain values.
 
-Fig. 4's best 30 % of runs and their means ± standard errors are not here: store/fig4.sql defines
-them once, as views (campaign_db.fig4_best_runs and fig4_cells read them).
+Fig. 4's are not here: store/fig4.sql defines its best 30 % of runs, their means ± standard errors
+and its measures once, as views (campaign_db.fig4_* read them), and fig4_stats.py holds its tests
+(Welch's t, Mann–Whitney, Fisher).
 
-- welch: Welch's unequal-variance t-test (scipy.stats.ttest_ind, equal_var=False), two-sided, of the
-  best runs' final performance.
 - marked_successes: Fig. 3's successful controllers at each 0.2 m step of target distance.
 - cumulative_mutations: Fig. 3b's x axis, the genes replaced along the lineage.
 """
 
 MARK_STEP = 0.2      # m: Fig. 3 marks the first success at 0.0, 0.2, ... m beyond the initial distance
 EPSILON = 1e-6       # m: distances are sums of 0.01 m steps, compared with this tolerance
-
-
-def welch(a, b):
-    """Welch's t-test of samples a and b: (t, p, note). t and p are None, and note says why, when the
-    test is not defined (fewer than two values in a sample, or no variance in either)."""
-    if len(a) < 2 or len(b) < 2:
-        return None, None, f"needs at least 2 runs per group (have {len(a)} and {len(b)})"
-    if _variance(a) == 0 and _variance(b) == 0:
-        return None, None, "not defined: no variance in either group" + (
-            " (equal means)" if sum(a) / len(a) == sum(b) / len(b) else "")
-    from scipy import stats  # imported here so that the rest is usable without scipy
-    result = stats.ttest_ind(a, b, equal_var=False)
-    return float(result.statistic), float(result.pvalue), ""
-
-
-def _variance(values):
-    mean = sum(values) / len(values)
-    return sum((v - mean) ** 2 for v in values)
 
 
 def marked_successes(successes, initial_distance, step=MARK_STEP):

@@ -44,6 +44,7 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import campaign_db  # noqa: E402
 import campaign_stats  # noqa: E402
 import report_comparison  # noqa: E402
+import report_fig4  # noqa: E402
 import report_figures  # noqa: E402
 import trace_csv  # noqa: E402
 from report_markdown import fmt, fmt_p, table  # noqa: E402
@@ -83,12 +84,14 @@ class Report:
         self.campaign = campaign_db.campaign(self.conn)
         self.runs = campaign_db.runs(self.conn)
         self.trial_no = campaign_db.trial_numbers(self.campaign["initial_distances"])  # the paper's numbers
+        self.trial_order = campaign_db.trial_order(self.campaign["initial_distances"])  # by distance: as listed
         self.variants = campaign_db.variants(self.conn)  # one, "default", without variants
         # Fig. 4, as store/fig4.sql defines it: its points, and per variant its cells and the best runs
         # of each group (also the default run of Figs. 1 and 3).
         self.fig4_layout = campaign_db.fig4_layout(self.conn)
         self.fig4_cells = {v["variant"]: campaign_db.fig4_cells(self.conn, v["variant"]) for v in self.variants}
         self.fig4_best = {v["variant"]: campaign_db.fig4_best_runs(self.conn, v["variant"]) for v in self.variants}
+        self.fig4_ranked = {v["variant"]: campaign_db.fig4_ranked_runs(self.conn, v["variant"]) for v in self.variants}
         self.lines = []
         self.figures = []  # PNG files written
 
@@ -171,11 +174,12 @@ class Report:
             L.append("")
 
     def groups(self, per_variant):
-        """(regime, morphology, trial, initial distance, variant) of every group in campaign order:
-        regime x trial, and x variant if per_variant (else variant None: all of them)."""
+        """(regime, morphology, trial, initial distance, variant) of every group in the order listed:
+        regime, then trial by initial distance, and x variant if per_variant (else variant None: all
+        of them)."""
         c = self.campaign
-        return [(g, morphology, t, d0, v) for g, morphology in enumerate(c["regimes"])
-                for t, d0 in enumerate(c["initial_distances"])
+        return [(g, morphology, t, c["initial_distances"][t], v) for g, morphology in enumerate(c["regimes"])
+                for t in self.trial_order
                 for v in ([v["variant"] for v in self.variants] if per_variant else [None])]
 
     def variants_table(self):
@@ -207,10 +211,10 @@ class Report:
                 "run's final performance.")
 
     def reference_trial(self):
-        """The trial the t-tests compare the others with: the one at d = 0.0 m (the paper's trial 1),
-        else the campaign's first."""
+        """The trial the tests compare the others with: the one at d = 0.0 m (the paper's trial 1),
+        else the nearest (the first listed)."""
         d = self.campaign["initial_distances"]
-        return next((t for t, x in enumerate(d) if abs(x) < 1e-9), 0)
+        return next((t for t in self.trial_order if abs(d[t]) < 1e-9), self.trial_order[0])
 
     def fig4_section(self):
         L = self.lines
@@ -218,23 +222,25 @@ class Report:
         L.append("")
         x_label, description = self.budget_points()
         L.append(description)
-        L.append(f"Performance is the target distance (m). Per regime and trial, the best "
-                 f"{self.fig4_layout['best_fraction']:.0%} of the runs by final performance (the paper's 30 of 100; "
-                 "rounded half up, at least one; ties by run id); mean ± standard error of the mean; (n=k) where "
-                 "fewer of those runs have reached the point. Trials are numbered in the campaign's order, with "
-                 "their initial distance d.")
+        L.append(f"Performance is read two ways (docs/fig4-plan.md, \"The measures\"): P, the furthest target (the "
+                 "target distance, m: the ruled reading), and G, the distance gained (P minus the trial's initial "
+                 f"distance d, m). Per regime and trial, the best {self.fig4_layout['best_fraction']:.0%} of the runs by "
+                 "final performance (the paper's 30 of 100; rounded half up, at least one; ties by run id; the same "
+                 "runs under P and G); mean ± standard error of the mean; (n=k) where fewer of those runs have "
+                 "reached the point. Trials are listed by their initial distance d, whatever their order in the "
+                 "config, and numbered as the paper numbers them where it can.")
         L.append("")
         if self.compares_variants():
             L.append("One Fig. 4 per variant: the best runs of a regime and trial are chosen among that variant's "
                      "runs alone (store/fig4.sql's views made of them, as the dashboard draws a variant's Fig. 4), and "
-                     "the t-tests compare its trials. Variant 0's tables and figure have the names a campaign without variants has; variant "
-                     "k's end in -variant-k.")
+                     "the tests compare its trials. Variant 0's tables and figure have the names a campaign without "
+                     "variants has; variant k's end in -variant-k.")
             L.append("")
         for v in self.variants:
             self.fig4_variant(v["variant"], x_label)
 
     def fig4_variant(self, v, x_label):
-        """Variant v's Fig. 4: per regime its table and t-tests, and the figure."""
+        """Variant v's Fig. 4: per regime its tables under P and G and its tests, and the figure."""
         L = self.lines
         labels = self.fig4_layout["labels"]
         level = "###"
@@ -242,78 +248,50 @@ class Report:
             L.append(f"### Fig. 4 of {self.variant_title(v)}")
             L.append("")
             level = "####"
-        panels = []
+        header = ["trial", "d (m)", "best runs", "run ids"] + labels
+        panels = {m.key: [] for m in report_fig4.MEASURES}
         for g, morphology in enumerate(self.campaign["regimes"]):
-            trials_plot, rows, finals, final_means = self.fig4_rows(g, v)
             name = self.regime_label(g)
-            panels.append((f"{name}: {morphology}" + (f", {self.variants[v]['name']}" if self.compares_variants()
-                                                      else ""), trials_plot))
+            title = f"{name}: {morphology}" + (f", {self.variants[v]['name']}" if self.compares_variants() else "")
             L.append(f"{level} {name[0].upper() + name[1:]} ({morphology})")
             L.append("")
-            table(L, variant_name(f"fig4-regime-{g}", v), ["trial", "d (m)", "best runs", "run ids"] + labels, rows)
-            self.welch_table(g, finals, final_means, v)
+            for m in report_fig4.MEASURES:
+                trials_plot, rows = report_fig4.fig4_rows(self.fig4_cells[v], self.fig4_best[v], g, self.trial_order,
+                                                          self.trial_no, self.campaign["initial_distances"], m,
+                                                          len(labels))
+                panels[m.key].append((title, trials_plot))
+                if m.key != "P":
+                    L.append(f"The same best runs under {m.key}, the {m.name} (m):")
+                    L.append("")
+                table(L, variant_name(f"fig4-regime-{g}" if m.key == "P" else f"fig4-gained-regime-{g}", v), header,
+                      rows)
+            self.fig4_tests(g, v)
         figure = variant_name("fig4.png", v)
         path = os.path.join(self.out, figure)
-        report_figures.fig4(path, panels, labels, x_label)
+        report_figures.fig4(path, [(f"{m.key}: {m.name} (m)", panels[m.key]) for m in report_fig4.MEASURES], labels,
+                            x_label)
         self.figures.append(path)
         L.append(f"![Fig. 4]({figure})")
         L.append("")
 
-    def fig4_rows(self, g, v):
-        """Regime g's Fig. 4 of variant v: (the figure's trials [(label, means, ses)], the table's rows,
-        {trial: the best runs' final performance}, {trial: their mean, the end cell})."""
-        # A group without runs has no cells in the view: no best runs, nothing at any point.
-        no_cells = [{"n": 0, "mean": math.nan, "se": math.nan, "runs": 0, "best_runs": 0, "not_done": 0}
-                    for _ in self.fig4_layout["labels"]]
-        trials_plot, rows, finals, final_means = [], [], {}, {}
-        for t, d0 in enumerate(self.campaign["initial_distances"]):
-            group_cells = self.fig4_cells[v].get((g, t), no_cells)
-            best = self.fig4_best[v].get((g, t), [])
-            means, ses, cells = [], [], []
-            for cell in group_cells:
-                means.append(cell["mean"])
-                ses.append(0.0 if math.isnan(cell["se"]) else cell["se"])
-                text = f"{fmt(cell['mean'])} ± {fmt(cell['se'])}"
-                if cell["n"] != cell["best_runs"]:
-                    text += f" (n={cell['n']})"
-                if cell["not_done"]:
-                    text += f" ({cell['not_done']} not done)"
-                cells.append(text)
-            finals[t] = [r["target_distance"] for r in best]
-            final_means[t] = group_cells[-1]["mean"]
-            trials_plot.append((f"trial {self.trial_no[t]} (d = {d0:.1f} m)", means, ses))
-            rows.append([self.trial_no[t], fmt(d0, 2), f"{len(best)} of {group_cells[0]['runs']}",
-                         " ".join(str(r["run_id"]) for r in best)] + cells)
-        return trials_plot, rows, finals, final_means
-
-    def welch_table(self, g, finals, final_means, v):
-        """Welch's t-tests of regime g's reference trial against each other, of variant v: finals
-        {trial: the best runs' final performance}, final_means {trial: their mean, Fig. 4's end cell}."""
+    def fig4_tests(self, g, v):
+        """Regime g's tests of variant v (report_fig4.tests_section): the reference trial against each
+        other, in the order they are listed."""
         L = self.lines
-        d = self.campaign["initial_distances"]
-        if len(d) < 2:
-            L.append("Only one trial: no t-test of trial 1 against the others.")
+        if len(self.trial_order) < 2:
+            L.append("Only one trial: no test of trial 1 against the others.")
             L.append("")
             return
         ref = self.reference_trial()
-        rows = []
-        for t in range(len(d)):
-            if t == ref:
-                continue
-            stat, p, note = campaign_stats.welch(finals[ref], finals[t])
-            m1, mt = final_means[ref], final_means[t]
-            verdict = note if stat is None else (f"trial {self.trial_no[ref]} higher" if stat > 0 else
-                                                 f"trial {self.trial_no[ref]} not higher") + (
-                ", significant (p < 0.05)" if p < 0.05 else ", not significant")
-            rows.append([f"{self.trial_no[ref]} vs {self.trial_no[t]}", fmt(m1), fmt(mt), fmt(stat, 3) if stat is not None else "n/a",
-                         fmt_p(p), verdict])
-        reference = (f"trial {self.trial_no[ref]} (d = {d[ref]:.1f} m, the paper's trial 1)" if abs(d[ref]) < 1e-9 else
-                     f"trial {self.trial_no[ref]} (d = {d[ref]:.1f} m: this campaign has no trial at d = 0.0 m)")
-        L.append(f"Welch's t-test (two-sided) of {reference} against each other trial, final performance of the "
-                 "best runs:")
-        L.append("")
-        table(L, variant_name(f"welch-regime-{g}", v),
-              ["trials", "mean reference (m)", "mean other (m)", "t", "p", "verdict"], rows)
+        d = self.campaign["initial_distances"]
+        if abs(d[ref]) >= 1e-9:
+            L.append(f"This campaign has no trial at d = 0.0 m (the paper's trial 1): the tests take trial "
+                     f"{self.trial_no[ref]} (d = {d[ref]:.1f} m), the nearest, as the reference.")
+            L.append("")
+        name = self.regime_label(g) + (f", {self.variants[v]['name']}" if self.compares_variants() else "")
+        report_fig4.tests_section(L, self.fig4_ranked[v], g, ref, [t for t in self.trial_order if t != ref],
+                                  self.trial_no, d, name, self.fig4_layout["far_target_cm"],
+                                  lambda table_id: variant_name(table_id, v))
 
     def regime_label(self, g):
         """'regime I' for the quadruped and 'regime II' for the hexapod, as in the paper (whatever the
@@ -554,7 +532,7 @@ class Report:
         self.fig4_section()
         if self.compares_variants():
             self.figures.append(report_comparison.section(self.lines, c, self.runs, self.variants, self.trial_no,
-                                                          self.regime_label, self.out))
+                                                          self.trial_order, self.regime_label, self.out))
         scratch = tempfile.mkdtemp(prefix="chainlab-report-")
         try:
             self.fig3_and_fig1_sections(scratch)

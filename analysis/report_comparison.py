@@ -135,15 +135,17 @@ def group_tables(lines, regime, trial, group, variants, label):
     return label, panel
 
 
-def section(lines, campaign, runs, variants, trial_no, regime_label, out_dir):
+def section(lines, campaign, runs, variants, trial_no, trial_order, regime_label, out_dir):
     """Appends the comparison section for a campaign of two or more variants to `lines` and writes
     out_dir/comparison.png; returns the figure's path. campaign: campaign_db.campaign's dict; runs:
     campaign_db.runs (with target_cm: schema 6, as every campaign with variants); variants:
-    campaign_db.variants; trial_no: the trials' numbers; regime_label(g): 'regime I', ..."""
+    campaign_db.variants; trial_no: the trials' numbers; trial_order: the trials in the order listed
+    (campaign_db.trial_order: by initial distance); regime_label(g): 'regime I', ..."""
     intro(lines, variants)
     panels = []
     for g, morphology in enumerate(campaign["regimes"]):
-        for t, d0 in enumerate(campaign["initial_distances"]):
+        for t in trial_order:
+            d0 = campaign["initial_distances"][t]
             label = f"{regime_label(g)} ({morphology}), trial {trial_no[t]} (d = {d0:.1f} m)"
             panels.append(group_tables(lines, g, t, arms(runs, g, t), variants, label))
     path = os.path.join(out_dir, FIGURE)

@@ -16,23 +16,29 @@ SENSOR_SERIES = [("claw_rotation", "blue", "claw base rotation"), ("distance_bac
                  ("distance_left", "red", "left tip distance"), ("distance_right", "green", "right tip distance")]
 
 
-def fig4(path, regimes, point_labels, x_label):
-    """Mean performance of the best runs per trial at each budget point, one panel per regime.
-    regimes: list of (title, [(trial label, means, ses)]), means/ses one per point (nan allowed)."""
-    fig, axes = plt.subplots(1, len(regimes), figsize=(7 * len(regimes), 4.5), squeeze=False)
-    for ax, (title, trials) in zip(axes[0], regimes):
-        width = 0.8 / max(1, len(trials))
-        for i, (label, means, ses) in enumerate(trials):
-            xs = [p - 0.4 + width * (i + 0.5) for p in range(len(means))]
-            ax.errorbar(xs, means, yerr=ses, fmt=TRIAL_MARKERS[i % len(TRIAL_MARKERS)], markersize=4,
-                        capsize=2, linewidth=0.8, label=label, markerfacecolor="none", color=f"C{i}")
-        ax.set_title(title)
-        ax.set_xticks(range(len(point_labels)))
-        ax.set_xticklabels(point_labels, rotation=60, fontsize=7)
-        ax.set_xlabel(x_label)
-        ax.set_ylabel("performance: target distance (m)")
-        ax.grid(alpha=0.3)
-        ax.legend(fontsize=7, loc="upper left")
+def fig4(path, measures, point_labels, x_label):
+    """Mean performance of the best runs per trial at each budget point: one row of panels per reading
+    of performance, one panel per regime in each. measures: list of (y label, [(title, [(trial label,
+    trial number, means, ses)])]), means/ses one per point (nan allowed); a trial's marker is the
+    paper's for its number (TRIAL_MARKERS), its colour its place in the list."""
+    columns = max(len(regimes) for _, regimes in measures)
+    fig, axes = plt.subplots(len(measures), columns, figsize=(7 * columns, 4.5 * len(measures)), squeeze=False)
+    for row, (y_label, regimes) in zip(axes, measures):
+        for ax in row[len(regimes):]:
+            ax.axis("off")
+        for ax, (title, trials) in zip(row, regimes):
+            width = 0.8 / max(1, len(trials))
+            for i, (label, number, means, ses) in enumerate(trials):
+                xs = [p - 0.4 + width * (i + 0.5) for p in range(len(means))]
+                ax.errorbar(xs, means, yerr=ses, fmt=TRIAL_MARKERS[(number - 1) % len(TRIAL_MARKERS)], markersize=4,
+                            capsize=2, linewidth=0.8, label=label, markerfacecolor="none", color=f"C{i}")
+            ax.set_title(title)
+            ax.set_xticks(range(len(point_labels)))
+            ax.set_xticklabels(point_labels, rotation=60, fontsize=7)
+            ax.set_xlabel(x_label)
+            ax.set_ylabel(y_label)
+            ax.grid(alpha=0.3)
+            ax.legend(fontsize=7, loc="upper left")
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)

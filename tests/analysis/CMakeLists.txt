@@ -41,6 +41,11 @@ set_tests_properties(analysis.fig1_probe PROPERTIES LABELS "integration"
 add_test(NAME analysis.variant_stats
          COMMAND ${DEBIAN_PYTHON} -m unittest discover -s ${CMAKE_CURRENT_SOURCE_DIR} -p test_variant_stats.py -v)
 set_tests_properties(analysis.variant_stats PROPERTIES LABELS "unit")
+# Fig. 4's tests (analysis/fig4_stats.py: Welch, Mann–Whitney with Hodges–Lehmann, Fisher) and their
+# families (report_fig4.py) against scipy and enumerations on fixture samples: no campaign, ~10 s.
+add_test(NAME analysis.fig4_stats
+         COMMAND ${DEBIAN_PYTHON} -m unittest discover -s ${CMAKE_CURRENT_SOURCE_DIR} -p test_fig4_stats.py -v)
+set_tests_properties(analysis.fig4_stats PROPERTIES LABELS "unit")
 # chainlab report of a real campaign of 3 variants x 2 trials x 8 runs: per-variant Fig. 4 and Fig. 3
 # and the comparison against SQL and scipy (about two minutes on 2 cores).
 add_test(NAME analysis.report_variants

@@ -45,10 +45,10 @@ class Fig4OfAHandMadeDatabase(unittest.TestCase):
     def tearDown(self):
         shutil.rmtree(self.dir, ignore_errors=True)
 
-    def database(self, unit, budget, runs, hardens=()):
+    def database(self, unit, budget, runs, hardens=(), successes=()):
         """A database with `runs` (regime, trial, initial distance, target distance, status, steps
-        spent, CPU s spent; run ids in order) and `hardens` (run id, steps spent, CPU s spent,
-        distance after), opened read-only."""
+        spent, CPU s spent; run ids in order), `hardens` (run id, steps spent, CPU s spent, distance
+        after) and `successes` (run id, target distance), opened read-only."""
         path = os.path.join(self.dir, f"fig4-{len(os.listdir(self.dir))}.db")
         with sqlite3.connect(path) as sql:
             sql.executescript(FIG4_DDL)
@@ -60,6 +60,9 @@ class Fig4OfAHandMadeDatabase(unittest.TestCase):
             for seq, (run_id, steps, cpu, after) in enumerate(hardens):
                 sql.execute("INSERT INTO scaffold_events VALUES (?, ?, 'harden', 0, 0, ?, 100, 100, 0, ?, ?)",
                             (run_id, seq, after, steps, cpu))
+            for seq, (run_id, distance) in enumerate(successes):
+                sql.execute("INSERT INTO successes VALUES (?, ?, ?, 0, 100, 2.0, 50, 0, 0.0, x'00')",
+                            (run_id, seq, distance))
         conn = sqlite3.connect(f"file:{path}?mode=ro", uri=True)
         self.addCleanup(conn.close)
         return conn
@@ -182,32 +185,94 @@ class Fig4OfAHandMadeDatabase(unittest.TestCase):
                             at = [h[3] for h in hardens if h[0] == run_id and (h[2] if unit == "cpu_seconds"
                                                                                else float(h[1])) <= limit]
                             values.append(at[-1] if at else r[2])
-                    total = 0.0
-                    for v in values:
-                        total += v
                     self.assertEqual(cell["n"], len(values), (unit, trial, point))
                     if not values:
                         continue
-                    mean = total / len(values)
-                    self.assertEqual(cell["mean"], mean, (unit, trial, point))
-                    if len(values) > 1:
-                        squares = 0.0
-                        for v in values:
-                            squares += (v - mean) * (v - mean)
-                        self.assertEqual(cell["se"], math.sqrt(squares / (len(values) - 1) / len(values)),
-                                         (unit, trial, point))
+                    # P, and G: each value minus the trial's initial distance, summed the same way.
+                    for key, numbers in (("", values), ("gained_", [v - 0.5 * trial for v in values])):
+                        total = 0.0
+                        for v in numbers:
+                            total += v
+                        mean = total / len(numbers)
+                        self.assertEqual(cell[key + "mean"], mean, (unit, trial, point, key))
+                        if len(numbers) > 1:
+                            squares = 0.0
+                            for v in numbers:
+                                squares += (v - mean) * (v - mean)
+                            self.assertEqual(cell[key + "se"], math.sqrt(squares / (len(numbers) - 1) / len(numbers)),
+                                             (unit, trial, point, key))
 
     def test_the_views_need_their_sql_file(self):
         conn = self.database("steps", 1800, [(0, 0, 0.0, 0.0, "done", 10, 1.0)])
         campaign_db.create_fig4_views(conn)  # read-only: TEMP views only
         campaign_db.create_fig4_views(conn)  # again: replaced
         self.assertEqual(campaign_db.fig4_best_runs(conn), {(0, 0): [{"run_id": 0, "target_distance": 0.0,
+                                                                       "gained": 0.0, "initial_distance": 0.0,
                                                                        "status": "done"}]})
         missing = os.path.join(self.dir, "store", "fig4.sql")
         with self.assertRaises(campaign_db.CampaignDbError) as raised:
             campaign_db.create_fig4_views(conn, missing)
         self.assertIn(missing, str(raised.exception))
         self.assertTrue(os.path.isfile(campaign_db.FIG4_SQL), campaign_db.FIG4_SQL)
+
+
+    def test_measures_of_every_run_and_groups_by_distance(self):
+        """fig4_ranked_runs and fig4_groups (P, G and S3 per run) and the order campaign_db lists
+        groups in, against the rules written out here."""
+        # Trial 0 at d = 1.0 m and trial 1 at d = 0.0 m (a config listing them out of order), 4 runs
+        # each. Successes: at 3.0 m as a sum of steps (2.9999999999999996: 300 cm, S3), at 2.994 m
+        # (299 cm: not), at 3.004 m (300 cm) twice, at 0.5 m.
+        summed = 0.0
+        for _ in range(300):
+            summed += 0.01
+        self.assertNotEqual(summed, 3.0)
+        runs = [(0, 0, 1.0, 3.01, "done", 10, 1.0), (0, 0, 1.0, 1.2, "child", 5, 1.0),
+                (0, 0, 1.0, 3.0, "done", 10, 1.0), (0, 0, 1.0, 1.0, "done", 10, 1.0),
+                (0, 1, 0.0, 0.51, "done", 10, 1.0), (0, 1, 0.0, 3.005, "done", 10, 1.0),
+                (0, 1, 0.0, 0.0, "done", 10, 1.0), (0, 1, 0.0, 0.2, "done", 10, 1.0)]
+        successes = [(0, summed), (1, 1.19), (2, 2.994), (5, 3.004), (5, 3.004), (4, 0.5)]
+        conn = self.database("steps", 1800, runs, successes=successes)
+        ranked = campaign_db.fig4_ranked_runs(conn)
+        self.assertEqual(list(ranked), [(0, 1), (0, 0)])  # by distance: trial 1 (d = 0.0) first
+        far_cm = campaign_db.fig4_layout(conn)["far_target_cm"]
+        self.assertEqual(far_cm, 300)
+        for (regime, trial), group in ranked.items():
+            ids = [i for i, r in enumerate(runs) if r[1] == trial]
+            order = sorted(ids, key=lambda i: (-runs[i][3], i))
+            self.assertEqual([r["run_id"] for r in group], order)
+            self.assertEqual([r["rank"] for r in group], [1, 2, 3, 4])
+            self.assertEqual([r["best"] for r in group], [True, False, False, False])  # 30 % of 4: 1
+            for r in group:
+                d0, distance = runs[r["run_id"]][2], runs[r["run_id"]][3]
+                self.assertEqual((r["initial_distance"], r["target_distance"], r["gained"]), (d0, distance, distance - d0))
+                self.assertEqual(r["target_cm"], math.floor(distance * 100 + 0.5))
+                self.assertEqual(r["gained_cm"], math.floor(distance * 100 + 0.5) - math.floor(d0 * 100 + 0.5))
+                far = [d for i, d in successes if i == r["run_id"] and math.floor(d * 100 + 0.5) >= far_cm]
+                self.assertEqual((r["far_success"], r["far_successes"]), (bool(far), len(far)), r)
+        self.assertEqual([r["far_successes"] for r in ranked[(0, 0)]], [1, 0, 0, 0])  # 3.0 m summed: 300 cm
+        self.assertEqual([r["far_successes"] for r in ranked[(0, 1)]], [2, 0, 0, 0])
+        groups = conn.execute("SELECT regime, trial, initial_distance, runs, best_runs, not_done, far_runs "
+                              "FROM fig4_groups ORDER BY trial").fetchall()
+        self.assertEqual(groups, [(0, 0, 1.0, 4, 1, 0, 1), (0, 1, 0.0, 4, 1, 0, 1)])
+        # The other readers list the groups in the same order, and G's cells are P's minus d.
+        self.assertEqual(list(campaign_db.fig4_cells(conn)), [(0, 1), (0, 0)])
+        self.assertEqual(list(campaign_db.fig4_best_runs(conn)), [(0, 1), (0, 0)])
+        for (regime, trial), cells in campaign_db.fig4_cells(conn).items():
+            d0 = runs[ranked[(regime, trial)][0]["run_id"]][2]
+            self.assertEqual(cells[-1]["initial_distance"], d0)
+            self.assertEqual(cells[-1]["gained_mean"], ranked[(regime, trial)][0]["target_distance"] - d0)
+            self.assertTrue(math.isnan(cells[-1]["gained_se"]))  # one best run
+
+
+class TrialOrder(unittest.TestCase):
+    """campaign_db.trial_order: by distance, whatever the config's order (campaign_config.h TrialOrder)."""
+
+    def test_trials_are_listed_by_distance(self):
+        self.assertEqual(campaign_db.trial_order([0.0, 3.0, 1.0, 2.0]), [0, 2, 3, 1])
+        self.assertEqual(campaign_db.trial_order([1.0, 0.0]), [1, 0])
+        self.assertEqual(campaign_db.trial_order([0.0, 0.5]), [0, 1])
+        self.assertEqual(campaign_db.trial_order([]), [])
+        self.assertEqual(campaign_db.trial_numbers([0.0, 3.0, 1.0, 2.0]), [1, 7, 3, 5])  # numbers stay
 
 
 class TrialNumbers(unittest.TestCase):

@@ -6,12 +6,15 @@ library unittest).
 
 Runs a small real campaign with `chainlab run` (master and two local workers), writes its report,
 and checks every number in the report's tables against the same quantity computed here by direct
-SQL on the database (and, for the t-tests, by Welch's formula written out here). Needs Debian's
+SQL on the database (and, for the tests, by Welch's formula written out here, an enumeration of the
+Mann–Whitney test's permutations and scipy's Fisher test). Its config lists its trials out of distance
+order (0.5 m, then 0.0 m: the paper's trials 2 and 1), and the report lists them by distance. Needs Debian's
 python3 with numpy, scipy and matplotlib, and CHAINLAB_BINARY (ctest sets it; without it the tests
 are skipped, saying so). What the report says when it cannot draw or read: test_report_errors.py;
 campaign_db's reading of Fig. 4's views on hand-made databases: test_campaign_db.py.
 """
 
+import itertools
 import math
 import os
 import shutil
@@ -19,17 +22,20 @@ import sqlite3
 import subprocess
 import unittest
 
+from scipy import stats
+
 from report_fixture import (PNG_MAGIC, SHARES, chainlab, close_report, mean_se_formula, open_report,
                             parse_mean_se, report, run_campaign, tables)
 
 # Both regimes, two trials, 7 runs each (so the best 30 % is 2 runs, and the t-test is defined);
-# trial 1 reaches beyond 0.2 m within the budget (two marked successes), trial 2 does not succeed.
+# trial 1 reaches beyond 0.2 m within the budget (two marked successes). The trials are listed out of
+# distance order: trial 2 (d = 0.5 m) is the config's first, trial 1 (d = 0.0 m) its second.
 CAMPAIGN = """
 [campaign]
 name = "report-test"
 seed = 5
 regimes = ["quadruped", "hexapod"]
-initial_distances = [0.0, 0.5]
+initial_distances = [0.5, 0.0]
 runs_per_trial = 7
 [budget]
 unit = "steps"
@@ -49,6 +55,39 @@ def welch_formula(a, b):
     return t, 2 * student_t.sf(abs(t), df)
 
 
+def welch_interval(a, b):
+    """The difference of the means and its 95 % Welch interval, written out."""
+    from scipy.stats import t as student_t
+    ma, va = sum(a) / len(a), sum((x - sum(a) / len(a)) ** 2 for x in a) / (len(a) - 1)
+    mb, vb = sum(b) / len(b), sum((x - sum(b) / len(b)) ** 2 for x in b) / (len(b) - 1)
+    se2 = va / len(a) + vb / len(b)
+    df = se2 ** 2 / ((va / len(a)) ** 2 / (len(a) - 1) + (vb / len(b)) ** 2 / (len(b) - 1))
+    half = student_t.ppf(0.975, df) * math.sqrt(se2)
+    return ma - mb, ma - mb - half, ma - mb + half
+
+
+def holm_written_out(pvalues):
+    """Holm's step-down adjustment: the k-th smallest p times (m - k + 1), made non-decreasing, at most 1."""
+    order = sorted(range(len(pvalues)), key=lambda i: pvalues[i])
+    adjusted, running = [0.0] * len(pvalues), 0.0
+    for k, i in enumerate(order):
+        running = max(running, min(1.0, (len(pvalues) - k) * pvalues[i]))
+        adjusted[i] = running
+    return adjusted
+
+
+def permutation_p(a, b):
+    """The two-sided p of a's mid-rank sum over every assignment of the pooled values to a sample of
+    len(a) (twice the smaller tail, at most 1), enumerated."""
+    pooled = list(a) + list(b)
+    ranks = stats.rankdata(pooled)
+    observed = sum(ranks[:len(a)])
+    sums = [sum(ranks[i] for i in chosen) for chosen in itertools.combinations(range(len(pooled)), len(a))]
+    low = sum(1 for x in sums if x <= observed + 1e-9) / len(sums)
+    high = sum(1 for x in sums if x >= observed - 1e-9) / len(sums)
+    return min(1.0, 2 * min(low, high))
+
+
 
 class ReportOfASmallCampaign(unittest.TestCase):
     @classmethod
@@ -61,6 +100,22 @@ class ReportOfASmallCampaign(unittest.TestCase):
 
     def q(self, query, *args):
         return self.sql.execute(query, args).fetchall()
+
+    def position(self, number):
+        """The config's position (0-based) of the trial the report numbers `number` (the paper's: trial
+        k at d = 0.5 (k - 1) m)."""
+        (trial,) = self.q("SELECT DISTINCT trial FROM runs WHERE initial_distance = ?", 0.5 * (number - 1))[0]
+        return trial
+
+    def test_trials_are_listed_by_distance_not_in_the_configs_order(self):
+        self.assertEqual(self.q("SELECT DISTINCT trial, initial_distance FROM runs ORDER BY trial"), [(0, 0.5), (1, 0.0)])
+        self.assertEqual([(r[0], r[1], r[2]) for r in self.tables["trials"]],
+                         [("regime I (quadruped)", "1", "0.00"), ("regime I (quadruped)", "2", "0.50"),
+                          ("regime II (hexapod)", "1", "0.00"), ("regime II (hexapod)", "2", "0.50")])
+        for regime in (0, 1):
+            for table in ("fig4-regime", "fig4-gained-regime", "far-regime"):
+                self.assertEqual([r[:2] for r in self.tables[f"{table}-{regime}"]], [["1", "0.00"], ["2", "0.50"]])
+            self.assertEqual([r[0] for r in self.tables[f"welch-regime-{regime}"]], ["1 vs 2", "1 vs 2"])
 
     def test_the_report_runs_and_writes_every_figure(self):
         self.assertEqual(self.result.returncode, 0, self.result.stderr)
@@ -91,7 +146,7 @@ class ReportOfASmallCampaign(unittest.TestCase):
         self.assertEqual(len(trials), 4)
         for cells in trials:
             regime = 0 if cells[0] == "regime I (quadruped)" else 1  # the campaign lists the quadruped first
-            trial = int(cells[1]) - 1
+            trial = self.position(int(cells[1]))
             n, ev, st, su, furthest = self.q(
                 "SELECT count(*), sum(evaluations), sum(steps_spent), sum(successes), max(target_distance) "
                 "FROM runs WHERE regime = ? AND trial = ?", regime, trial)[0]
@@ -121,26 +176,29 @@ class ReportOfASmallCampaign(unittest.TestCase):
         return initial + 0.01 * successes
 
     def test_fig4_means_and_errors_equal_sql(self):
+        # P (the target distance) in fig4-regime-G, G (the distance gained: P minus d) in fig4-gained-regime-G.
         for regime in (0, 1):
-            rows = self.tables[f"fig4-regime-{regime}"]
-            self.assertEqual(len(rows), 2)
-            for cells in rows:
-                trial = int(cells[0]) - 1
-                best = self.best(regime, trial)
-                self.assertEqual(len(best), 2)
-                self.assertEqual(cells[3].split(), [str(r) for r in best])
-                self.assertEqual(len(cells), 4 + SHARES + 1)  # shares 0..17, then the end
-                for share in range(SHARES):
-                    mean, se = mean_se_formula([self.performance_at_share(r, share) for r in best])
-                    got_mean, got_se = parse_mean_se(cells[4 + share])
-                    self.assertAlmostEqual(got_mean, mean, places=4, msg=(regime, trial, share))
-                    self.assertAlmostEqual(got_se, se, places=4, msg=(regime, trial, share))
-                # The end is the runs' final performance: every success counted.
-                mean, se = mean_se_formula([self.performance_at_share(r, 10 ** 9) for r in best])
-                self.assertAlmostEqual(parse_mean_se(cells[-1])[0], mean, places=4)
-                self.assertAlmostEqual(parse_mean_se(cells[-1])[1], se, places=4)
-                finals = [self.q("SELECT target_distance FROM runs WHERE run_id = ?", r)[0][0] for r in best]
-                self.assertAlmostEqual(parse_mean_se(cells[-1])[0], sum(finals) / len(finals), places=4)
+            for table, gained in (("fig4-regime", False), ("fig4-gained-regime", True)):
+                rows = self.tables[f"{table}-{regime}"]
+                self.assertEqual(len(rows), 2)
+                for cells in rows:
+                    trial = self.position(int(cells[0]))
+                    d0 = float(cells[1]) if gained else 0.0
+                    best = self.best(regime, trial)
+                    self.assertEqual(len(best), 2)
+                    self.assertEqual(cells[3].split(), [str(r) for r in best])
+                    self.assertEqual(len(cells), 4 + SHARES + 1)  # shares 0..17, then the end
+                    for share in range(SHARES):
+                        mean, se = mean_se_formula([self.performance_at_share(r, share) - d0 for r in best])
+                        got_mean, got_se = parse_mean_se(cells[4 + share])
+                        self.assertAlmostEqual(got_mean, mean, places=4, msg=(table, regime, trial, share))
+                        self.assertAlmostEqual(got_se, se, places=4, msg=(table, regime, trial, share))
+                    # The end is the runs' final performance: every success counted.
+                    mean, se = mean_se_formula([self.performance_at_share(r, 10 ** 9) - d0 for r in best])
+                    self.assertAlmostEqual(parse_mean_se(cells[-1])[0], mean, places=4)
+                    self.assertAlmostEqual(parse_mean_se(cells[-1])[1], se, places=4)
+                    finals = [self.q("SELECT target_distance - ? FROM runs WHERE run_id = ?", d0, r)[0][0] for r in best]
+                    self.assertAlmostEqual(parse_mean_se(cells[-1])[0], sum(finals) / len(finals), places=4)
 
     def test_fig4_hourly_points_of_a_cpu_budget_equal_sql(self):
         # The same campaign read as if it had a CPU-seconds budget of several hours: every CPU time
@@ -187,25 +245,113 @@ class ReportOfASmallCampaign(unittest.TestCase):
         finally:
             sql.close()
 
-    def test_welch_p_values_equal_the_formula_on_sql(self):
+    def test_welch_tests_equal_the_formula_on_sql(self):
+        # Trial 1 (d = 0.0 m) against trial 2 under P and G: the family of 2 tests, Holm over those with a p.
         defined = 0
+        t1, t2 = self.position(1), self.position(2)
         for regime in (0, 1):
-            (cells,) = self.tables[f"welch-regime-{regime}"]
-            a = [self.q("SELECT target_distance FROM runs WHERE run_id = ?", r)[0][0] for r in self.best(regime, 0)]
-            b = [self.q("SELECT target_distance FROM runs WHERE run_id = ?", r)[0][0] for r in self.best(regime, 1)]
-            self.assertAlmostEqual(float(cells[1]), sum(a) / len(a), places=4)
-            self.assertAlmostEqual(float(cells[2]), sum(b) / len(b), places=4)
-            if len(set(a)) == 1 and len(set(b)) == 1:
-                self.assertEqual(cells[4], "n/a")
-                continue
-            t, p = welch_formula(a, b)
-            self.assertAlmostEqual(float(cells[3]), t, places=3)
-            self.assertAlmostEqual(float(cells[4]), p, delta=max(1e-12, 1e-3 * p))
-            defined += 1
+            rows = self.tables[f"welch-regime-{regime}"]
+            self.assertEqual([r[1] for r in rows], ["P (furthest target)", "G (distance gained)"])
+            pvalues = []
+            for cells, d1, d2 in zip(rows, (0.0, 0.0), (0.0, 0.5)):
+                a = [self.q("SELECT target_distance - ? FROM runs WHERE run_id = ?", d1, r)[0][0] for r in self.best(regime, t1)]
+                b = [self.q("SELECT target_distance - ? FROM runs WHERE run_id = ?", d2, r)[0][0] for r in self.best(regime, t2)]
+                self.assertEqual(cells[2], "2 vs 2")
+                self.assertAlmostEqual(float(cells[3]), sum(a) / len(a), places=4)
+                self.assertAlmostEqual(float(cells[4]), sum(b) / len(b), places=4)
+                self.assertAlmostEqual(float(cells[5]), sum(a) / len(a) - sum(b) / len(b), places=4)
+                if len(set(a)) == 1 and len(set(b)) == 1:
+                    self.assertEqual((cells[7], cells[9], cells[10]), ("n/a", "n/a", "n/a"))
+                    self.assertIn("no variance", cells[11])
+                    continue
+                t, p = welch_formula(a, b)
+                self.assertAlmostEqual(float(cells[7]), t, places=3)
+                self.assertAlmostEqual(float(cells[9]), p, delta=max(1e-12, 1e-3 * p))
+                _, low, high = welch_interval(a, b)
+                self.assertEqual(cells[6], f"{low:.4f} to {high:.4f}")
+                pvalues.append((cells, p))
+                defined += 1
+            for (cells, _), adjusted in zip(pvalues, holm_written_out([p for _, p in pvalues])):
+                self.assertAlmostEqual(float(cells[10]), adjusted, delta=max(1e-12, 1e-3 * adjusted))
+                self.assertTrue(cells[11].endswith("not significant (Holm p ≥ 0.05)" if adjusted >= 0.05 else
+                                                   "significant (Holm p < 0.05)"), cells)
+            self.assertIn(f"Holm's correction over the family \"regime {'I' if regime == 0 else 'II'}: Welch, trial 1 "
+                          f"against trial 2 under P and G\": {len(pvalues)} test", self.markdown)
         self.assertGreater(defined, 0, "the test campaign should give at least one defined t-test")
 
+    def test_mann_whitney_tests_equal_an_enumeration_on_sql(self):
+        # Every run of trial 1 against every run of trial 2, in whole cm, under P and G; exact over the
+        # mid-ranks (the distances tie), the Hodges-Lehmann shift, Holm over the two.
+        t1, t2 = self.position(1), self.position(2)
+        for regime in (0, 1):
+            rows = self.tables[f"mann-whitney-regime-{regime}"]
+            pvalues = []
+            for cells, gained in zip(rows, (False, True)):
+                column = ("CAST(round(target_distance * 100) AS INTEGER)" +
+                          (" - CAST(round(initial_distance * 100) AS INTEGER)" if gained else ""))
+                a = [r[0] for r in self.q(f"SELECT {column} FROM runs WHERE regime = ? AND trial = ?", regime, t1)]
+                b = [r[0] for r in self.q(f"SELECT {column} FROM runs WHERE regime = ? AND trial = ?", regime, t2)]
+                self.assertEqual(cells[2], "7 vs 7")
+                u = sum(1.0 if x > y else 0.5 if x == y else 0.0 for x in a for y in b)
+                self.assertEqual(float(cells[3]), u)
+                self.assertEqual(cells[4], "exact, mid-ranks" if len(set(a + b)) < 14 else "exact")
+                p = permutation_p(a, b)
+                self.assertAlmostEqual(float(cells[5]), p, delta=max(1e-12, 1e-3 * p))
+                differences = sorted(x - y for x in a for y in b)
+                self.assertAlmostEqual(float(cells[7]), differences[24] / 100, places=2)  # the median of 49: the 25th
+                pvalues.append(p)
+            for cells, adjusted in zip(rows, holm_written_out(pvalues)):
+                self.assertAlmostEqual(float(cells[6]), adjusted, delta=max(1e-12, 1e-3 * adjusted))
+            # Not vacuous: under P the trials differ (trial 2 starts 0.5 m further; trial 1 succeeds).
+            self.assertLess(float(rows[0][3]), 24.5)
+
+    def test_s3_and_fisher_equal_sql_on_the_campaign_read_with_far_successes(self):
+        # The campaign's own runs never got 3.0 m away (S3 0 everywhere: Fisher's p 1); the same campaign
+        # read as if the successes of trial 1's even runs had been 2.95 m further, a success at 0.05 m
+        # then at 3.00 m (3.0000000000000004 or 2.9999999999999996: 300 cm counts).
+        for regime in (0, 1):
+            far = self.tables[f"far-regime-{regime}"]
+            self.assertEqual([r[3] for r in far], ["0", "0"])
+            (cells,) = self.tables[f"fisher-regime-{regime}"]
+            self.assertEqual((cells[1], cells[4]), ("0 of 7 vs 0 of 7", "1"))
+        db = os.path.join(self.dir, "far.db")
+        shutil.copy(self.db, db)
+        t1, t2 = self.position(1), self.position(2)
+        with sqlite3.connect(db) as sql:
+            sql.execute("UPDATE successes SET target_distance = target_distance + 2.95 WHERE run_id IN "
+                        "(SELECT run_id FROM runs WHERE trial = ? AND run_index % 2 = 0)", (t1,))
+            quiet = sql.execute("SELECT run_id FROM runs ORDER BY successes, run_id LIMIT 1").fetchone()[0]
+        out = os.path.join(self.dir, "report-far")
+        result = report(db, out, "--run", str(quiet))  # a run with the fewest successes: no replays to wait for
+        self.assertEqual(result.returncode, 0, result.stderr)
+        with open(os.path.join(out, "report.md")) as f:
+            far_tables = tables(f.read())
+        sql = sqlite3.connect(db)
+        try:
+            seen = 0
+            for regime in (0, 1):
+                counts = []
+                for cells, trial in zip(far_tables[f"far-regime-{regime}"], (t1, t2)):
+                    runs = [r[0] for r in sql.execute("SELECT run_id FROM runs WHERE regime = ? AND trial = ?",
+                                                      (regime, trial))]
+                    far_successes = {r: [d for (d,) in sql.execute("SELECT target_distance FROM successes WHERE run_id = ?",
+                                                                    (r,)) if math.floor(d * 100 + 0.5) >= 300] for r in runs}
+                    yes = sum(1 for r in runs if far_successes[r])
+                    self.assertEqual([int(c) for c in cells[2:]],
+                                     [len(runs), yes, sum(len(v) for v in far_successes.values())], cells)
+                    counts.append((yes, len(runs)))
+                    seen += yes
+                (cells,) = far_tables[f"fisher-regime-{regime}"]
+                (y1, n1), (y2, n2) = counts
+                self.assertEqual(cells[1], f"{y1} of {n1} vs {y2} of {n2}")
+                p = stats.fisher_exact([[y1, n1 - y1], [y2, n2 - y2]])[1]
+                self.assertAlmostEqual(float(cells[4]), p, delta=max(1e-12, 1e-3 * p))
+            self.assertGreater(seen, 0, "the shifted successes should give runs with S3")
+        finally:
+            sql.close()
+
     def test_fig3_marks_equal_sql(self):
-        run_id = self.best(0, 0)[0]
+        run_id = self.best(0, self.position(1))[0]
         self.assertIn(f"run {run_id}, the best run of regime I, trial 1 ", self.markdown)
         marks = self.tables["fig3-marks"]
         self.assertGreaterEqual(len(marks), 2, "the test campaign's best run should pass 0.2 m")
@@ -225,7 +371,7 @@ class ReportOfASmallCampaign(unittest.TestCase):
     def test_fig3_sensor_replays_reproduce_the_recorded_fitness(self):
         rows = self.tables["fig3-replays"]
         self.assertEqual(len(rows), len(self.tables["fig3-marks"]))
-        run_id = self.best(0, 0)[0]
+        run_id = self.best(0, self.position(1))[0]
         for cells in rows:
             fitness = self.q("SELECT fitness FROM successes WHERE run_id = ? AND seq = ?", run_id, int(cells[2]))[0][0]
             self.assertAlmostEqual(float(cells[3]), fitness, places=6)
@@ -235,7 +381,7 @@ class ReportOfASmallCampaign(unittest.TestCase):
     def test_the_gait_table_is_one_row_per_fig3_controller_with_every_foot(self):
         rows = self.tables["gait"]
         self.assertEqual(len(rows), len(self.tables["fig3-marks"]))
-        run_id = self.best(0, 0)[0]
+        run_id = self.best(0, self.position(1))[0]
         legs = 4 if self.q("SELECT morphology FROM runs WHERE run_id = ?", run_id)[0][0] == "quadruped" else 6
         for cells in rows:
             shares = cells[2].split(", ")
@@ -245,7 +391,7 @@ class ReportOfASmallCampaign(unittest.TestCase):
 
     def test_fig1_is_the_furthest_success(self):
         (cells,) = self.tables["fig1"]
-        run_id = self.best(0, 0)[0]
+        run_id = self.best(0, self.position(1))[0]
         seq, distance = self.q("SELECT seq, target_distance FROM successes WHERE run_id = ? ORDER BY seq DESC LIMIT 1",
                                run_id)[0]
         self.assertEqual(int(cells[0]), run_id)
@@ -254,7 +400,7 @@ class ReportOfASmallCampaign(unittest.TestCase):
         self.assertEqual(len(cells[3].split()), 7)
 
     def test_another_run_can_be_chosen(self):
-        run_id = self.best(1, 0)[0]
+        run_id = self.best(1, self.position(1))[0]
         out = os.path.join(self.dir, "report-run")
         result = report(self.db, out, "--run", str(run_id))
         self.assertEqual(result.returncode, 0, result.stderr)
@@ -262,7 +408,7 @@ class ReportOfASmallCampaign(unittest.TestCase):
             self.assertIn(f"run {run_id} (chosen with --run)", f.read())
 
     def test_replay_of_a_lineage_entry_with_frames(self):
-        run_id = self.best(0, 0)[0]
+        run_id = self.best(0, self.position(1))[0]
         generation, ordinal, fitness = self.q(
             "SELECT generation, ordinal, fitness FROM lineage WHERE run_id = ? AND ordinal = 5", run_id)[0]
         trace = os.path.join(self.dir, "replay.csv")

@@ -55,7 +55,7 @@ class ReportOfACampaignWithoutSuccesses(unittest.TestCase):
         with open(os.path.join(out, "report.md")) as f:
             markdown = f.read()
         self.assertIn("no successes yet", markdown)
-        self.assertIn("Only one trial: no t-test", markdown)
+        self.assertIn("Only one trial: no test of trial 1 against the others", markdown)
         self.assertIn("Regime II (hexapod)", markdown)  # the paper's numbering, whatever the campaign's order
         self.assertIn("this campaign having no quadruped trial at d = 0.0 m", markdown)
         self.assertIn("lacks regime 'quadruped'", markdown)
