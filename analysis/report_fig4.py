@@ -28,6 +28,11 @@ campaign_db.fig4_ranked_runs run holding it in metres and in whole cm."""
 MEASURES = (Measure("P", "furthest target", "target_distance", "target_cm"),
             Measure("G", "distance gained", "gained", "gained_cm"))
 
+# A distance is a sum of harden steps (0.01 m by default, any size above 0): 2.5 m may be stored as
+# 2.4999999999999907. Welch's t takes distances rounded to a nanometre, far below any step, so that
+# equal distances are equal numbers (two best runs at 2.5 m have no variance, not 1e-31 of it).
+DISTANCE_DIGITS = 9
+
 Comparison = collections.namedtuple("Comparison", "regime reference other measure")
 Comparison.__doc__ = """One test's groups: trial `reference` against trial `other` (0-based positions in
 the config) of `regime`, under `measure` (a Measure; None for S3, which has one reading)."""
@@ -74,8 +79,9 @@ def comparisons(regime, reference, others, measures=MEASURES):
 
 
 def best_values(ranked, regime, trial, measure):
-    """The group's best runs' values of `measure` in metres, best first (what Welch's t compares)."""
-    return [r[measure.metres] for r in ranked.get((regime, trial), []) if r["best"]]
+    """The group's best runs' values of `measure` in metres, best first (what Welch's t compares),
+    rounded to DISTANCE_DIGITS decimals."""
+    return [round(r[measure.metres], DISTANCE_DIGITS) for r in ranked.get((regime, trial), []) if r["best"]]
 
 
 def all_cm(ranked, regime, trial, measure):

@@ -192,7 +192,7 @@ class Families(unittest.TestCase):
         welch = report_fig4.welch_family("the family", ranked, chosen)
         mann_whitney = report_fig4.mann_whitney_family("the family", ranked, chosen)
         for c, w, m in zip(chosen, welch.tests, mann_whitney.tests):
-            best = lambda t: [r[c.measure.metres] for r in ranked[(0, t)][:3]]  # noqa: E731
+            best = lambda t: [round(r[c.measure.metres], 9) for r in ranked[(0, t)][:3]]  # noqa: E731
             every = lambda t: [r[c.measure.cm] for r in ranked[(0, t)]]  # noqa: E731
             self.assertEqual(w, fs.welch(best(0), best(c.other)))
             self.assertEqual(m, fs.mann_whitney(every(0), every(c.other)))
@@ -202,6 +202,20 @@ class Families(unittest.TestCase):
         yes = lambda t: sum(r["far_success"] for r in ranked[(0, t)])  # noqa: E731
         self.assertEqual(fisher.tests, [fs.fisher(yes(0), 10, yes(1), 10)])
         self.assertEqual(fisher.adjusted, [fisher.tests[0].p])  # a family of one: Holm changes nothing
+
+    def test_welch_takes_equal_distances_as_equal_numbers(self):
+        # Two best runs at 2.5 m, one of them summed from 250 steps of 0.01 m: no variance, no test.
+        summed = 0.0
+        for _ in range(250):
+            summed += 0.01
+        self.assertNotEqual(summed, 2.5)
+        ranked = fixture_ranked()
+        for trial in (0, 2):
+            for r, d in zip(ranked[(0, trial)][:3], (2.5, summed, 2.5)):
+                r["target_distance"] = d
+        (test,) = report_fig4.welch_family("f", ranked, report_fig4.comparisons(0, 0, [2], report_fig4.MEASURES[:1])).tests
+        self.assertIsNone(test.p)
+        self.assertEqual(test.note, "not defined: no variance in either group (equal means)")
 
     def test_a_test_without_p_is_left_out_of_holm(self):
         ranked = fixture_ranked()

@@ -254,8 +254,11 @@ class ReportOfASmallCampaign(unittest.TestCase):
             self.assertEqual([r[1] for r in rows], ["P (furthest target)", "G (distance gained)"])
             pvalues = []
             for cells, d1, d2 in zip(rows, (0.0, 0.0), (0.0, 0.5)):
-                a = [self.q("SELECT target_distance - ? FROM runs WHERE run_id = ?", d1, r)[0][0] for r in self.best(regime, t1)]
-                b = [self.q("SELECT target_distance - ? FROM runs WHERE run_id = ?", d2, r)[0][0] for r in self.best(regime, t2)]
+                # To a nanometre, so that equal distances are equal (2.5 m may be stored as 2.4999999999999907).
+                a = [round(self.q("SELECT target_distance - ? FROM runs WHERE run_id = ?", d1, r)[0][0], 9)
+                     for r in self.best(regime, t1)]
+                b = [round(self.q("SELECT target_distance - ? FROM runs WHERE run_id = ?", d2, r)[0][0], 9)
+                     for r in self.best(regime, t2)]
                 self.assertEqual(cells[2], "2 vs 2")
                 self.assertAlmostEqual(float(cells[3]), sum(a) / len(a), places=4)
                 self.assertAlmostEqual(float(cells[4]), sum(b) / len(b), places=4)

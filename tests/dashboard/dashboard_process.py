@@ -149,14 +149,15 @@ def fig4_cell_text(cell, best, last):
     return text
 
 
-def fig4_rows(fig4):
-    """{regime: [rows]} of the dashboard's /api/fig4 written like the report's fig4-regime-G tables."""
+def fig4_rows(fig4, trial_numbers):
+    """{regime: [rows]} of the dashboard's /api/fig4 written like the report's fig4-regime-G tables, in
+    the API's order; trial_numbers: /api/campaign's (a trial's number by its position in the config)."""
     result = {}
     for r in fig4["regimes"]:
         rows = []
         for t in r["trials"]:
             best = len(t["best_runs"])
-            rows.append([str(t["trial"] + 1), f"{t['initial_distance']:.2f}", f"{best} of {t['runs']}",
+            rows.append([str(trial_numbers[t["trial"]]), f"{t['initial_distance']:.2f}", f"{best} of {t['runs']}",
                          " ".join(str(i) for i in t["best_runs"])] +
                         [fig4_cell_text(c, best, k == len(t["cells"]) - 1) for k, c in enumerate(t["cells"])])
         result[r["regime"]] = rows

@@ -23,15 +23,17 @@ import unittest
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import dashboard_process as dp  # noqa: E402
 
-# Both regimes, two trials, 5 runs each (the best 30 % is 2 runs: a standard error); trial 1
-# succeeds within the budget. Run to 5,000 steps, grown to 10,000 (`chainlab grow`), run again: the
-# campaign created with 10,000, with one campaign_changes row for /api/campaign to show.
+# Both regimes, 5 runs a trial (the best 30 % is 2 runs: a standard error). Run to 5,000 steps with one
+# trial (d = 0.5 m, the paper's trial 2), grown to 10,000 steps and by a trial at d = 0.0 m (`chainlab
+# grow --per-run 10000 --add-trials 0.0`), run again: the campaign created with initial_distances
+# [0.5, 0.0] and 10,000 steps, with two campaign_changes rows for /api/campaign to show. Trial 1 (d = 0,
+# the config's second) succeeds within the budget; every endpoint lists it first, by distance.
 CAMPAIGN = """
 [campaign]
 name = "dashboard-api"
 seed = 5
 regimes = ["quadruped", "hexapod"]
-initial_distances = [0.0, 0.5]
+initial_distances = [0.5]
 runs_per_trial = 5
 [budget]
 unit = "steps"
@@ -47,8 +49,8 @@ class DashboardApi(unittest.TestCase):
         cls.addClassCleanup(shutil.rmtree, cls.dir, True)
         cls.db = os.path.join(cls.dir, "c.db")
         dp.run_campaign(cls.db, dp.write_config(cls.dir, "c", CAMPAIGN))
-        subprocess.run([dp.chainlab(), "grow", "--db", cls.db, "--per-run", "10000"], check=True, timeout=60,
-                       stdout=subprocess.DEVNULL)
+        subprocess.run([dp.chainlab(), "grow", "--db", cls.db, "--per-run", "10000", "--add-trials", "0.0"], check=True,
+                       timeout=60, stdout=subprocess.DEVNULL)
         subprocess.run([dp.chainlab(), "run", "--db", cls.db, "-j", "2", "-q"], check=True, timeout=600,
                        stdout=subprocess.DEVNULL)
         cls.hash_before = dp.file_hash(cls.db)
@@ -96,7 +98,8 @@ class DashboardApi(unittest.TestCase):
         changes = self.sql.execute("SELECT at, field, old_value, new_value FROM campaign_changes ORDER BY id").fetchall()
         self.assertEqual([(g["at"], g["field"], g["old_value"], g["new_value"]) for g in c["changes"]],
                          [tuple(g) for g in changes])
-        self.assertEqual([g["field"] for g in c["changes"]], ["budget.per_run"])
+        self.assertEqual([g["field"] for g in c["changes"]], ["budget.per_run", "campaign.initial_distances"])
+        self.assertEqual((c["initial_distances"], c["trial_numbers"]), ([0.5, 0.0], [2, 1]))  # the config's order
         # The rate over the minute before the master's last progress row.
         rows = self.sql.execute("SELECT at, evaluations FROM master_progress ORDER BY at").fetchall()
         last = rows[-1]
@@ -120,14 +123,18 @@ class DashboardApi(unittest.TestCase):
         self.assertEqual(c["variants"], [{"variant": 0, "name": "default", "settings": ""}])
         self.assertEqual(c["layout_version"], 0)
         comparison = self.get("/api/variants")
-        groups = self.sql.execute("SELECT regime, trial, group_concat(run_id, ' ') FROM "
+        # The groups by distance: trial 1 (d = 0.0 m, the config's second) first.
+        groups = self.sql.execute("SELECT regime, trial, initial_distance, group_concat(run_id, ' ') FROM "
                                   "(SELECT * FROM runs ORDER BY run_index) GROUP BY regime, trial "
-                                  "ORDER BY regime, trial").fetchall()
-        self.assertEqual([(g["regime"], g["trial"], " ".join(str(i) for i in g["variants"][0]["run_ids"]))
-                          for g in comparison["groups"]], [tuple(g) for g in groups])
+                                  "ORDER BY regime, initial_distance, trial").fetchall()
+        self.assertEqual([(g["regime"], g["trial"], g["initial_distance"],
+                           " ".join(str(i) for i in g["variants"][0]["run_ids"])) for g in comparison["groups"]],
+                         [tuple(g) for g in groups])
+        self.assertEqual([g["trial"] for g in comparison["groups"]], [1, 0, 1, 0])
         self.assertEqual({len(g["variants"]) for g in comparison["groups"]}, {1})
         for g in self.get("/api/fig4")["regimes"]:
-            self.assertEqual([(t["trial"], t["variant"]) for t in g["trials"]], [(0, 0), (1, 0)])
+            self.assertEqual([(t["trial"], t["variant"], t["initial_distance"]) for t in g["trials"]],
+                             [(1, 0, 0.0), (0, 0, 0.5)])
 
     def test_one_run_has_its_curve_events_and_successes(self):
         run_id = self.sql.execute("SELECT run_id FROM runs ORDER BY successes DESC, run_id LIMIT 1").fetchone()[0]
@@ -151,13 +158,14 @@ class DashboardApi(unittest.TestCase):
     def test_fig4_equals_the_reports_table(self):
         fig4 = self.get("/api/fig4")
         tables = dp.report_tables(self.db, os.path.join(self.dir, "report"))
-        ours = dp.fig4_rows(fig4)
+        ours = dp.fig4_rows(fig4, self.get("/api/campaign")["trial_numbers"])
         self.assertEqual(sorted(ours), [0, 1])
         for g, rows in ours.items():
             theirs = tables[f"fig4-regime-{g}"]
             self.assertEqual(theirs[0][4:], fig4["labels"])  # the header: the points
             self.assertEqual(rows, theirs[1:], f"regime {g}")
-        # Not vacuous: trial 1 of regime I moved, with a standard error.
+        self.assertEqual([row[0] for row in ours[0]], ["1", "2"])  # by distance, as the report lists them
+        # Not vacuous: trial 1 of regime I (listed first) moved, with a standard error.
         self.assertGreater(fig4["regimes"][0]["trials"][0]["cells"][-1]["mean"], 0.0)
         self.assertIsNotNone(fig4["regimes"][0]["trials"][0]["cells"][-1]["se"])
 

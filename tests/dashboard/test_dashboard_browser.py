@@ -29,14 +29,15 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import dashboard_process as dp  # noqa: E402
 from browser import Browser  # noqa: E402
 
-# One regime, two trials of 3 runs: about 20 s on two cores, successes in trial 1. Its trials at 0.0 and
-# 1.0 m are the paper's trials 1 and 3, and the page must name them so.
+# One regime, two trials of 3 runs: about 20 s on two cores, successes in trial 1. Its trials at 1.0 and
+# 0.0 m are the paper's trials 3 and 1, and the page must name them so and list them by distance (trial
+# 1 first), whatever their order in the config.
 CAMPAIGN = """
 [campaign]
 name = "dashboard-browser"
 seed = 1729
 regimes = ["quadruped"]
-initial_distances = [0.0, 1.0]
+initial_distances = [1.0, 0.0]
 runs_per_trial = 3
 [budget]
 unit = "steps"
@@ -142,12 +143,20 @@ class DashboardInBrowser(unittest.TestCase):
         column = b.evaluate(f"Array.from(document.querySelectorAll('#runs tbody tr')).map(r => parseFloat(r.cells[{target}].textContent))")
         self.assertEqual(column, sorted(column, reverse=True))
         self.assertEqual(len(column), total)
-        last = self.sql("SELECT max(trial) FROM runs")[0][0]  # the last trial (0-based)
-        b.evaluate(f"{{ const s = document.getElementById('filter-trial'); s.value = '{last}'; s.oninput(); }}")
+        # The trial filter lists the trials by distance: trial 1 (d = 0.0 m, the config's second) first.
+        self.assertEqual(b.evaluate("Array.from(document.getElementById('filter-trial').options).map(o => o.textContent)"),
+                         ["all", "1 (d = 0.0 m)", "3 (d = 1.0 m)"])
+        far = self.sql("SELECT DISTINCT trial FROM runs WHERE initial_distance = 1.0")[0][0]  # 0: the config's first
+        b.evaluate(f"{{ const s = document.getElementById('filter-trial'); s.value = '{far}'; s.oninput(); }}")
         trials = b.evaluate(f"Array.from(document.querySelectorAll('#runs tbody tr')).map(r => r.cells[{trial}].textContent)")
-        self.assertEqual(set(trials), {"3"})  # the last trial, at 1.0 m: the paper's trial 3
-        self.assertEqual(len(trials), self.sql("SELECT count(*) FROM runs WHERE trial = ?", (last,))[0][0])
+        self.assertEqual(set(trials), {"3"})  # the trial at 1.0 m: the paper's trial 3
+        self.assertEqual(len(trials), self.sql("SELECT count(*) FROM runs WHERE trial = ?", (far,))[0][0])
         b.evaluate("{ const s = document.getElementById('filter-trial'); s.value = ''; s.oninput(); }")
+        # Sorted by the trial column: by distance, trial 1's runs first (by position they would come last).
+        b.evaluate("document.querySelector('#runs th[data-key=\"trial\"]').click()")
+        trials = b.evaluate(f"Array.from(document.querySelectorAll('#runs tbody tr')).map(r => r.cells[{trial}].textContent)")
+        ones = self.sql("SELECT count(*) FROM runs WHERE initial_distance = 0.0")[0][0]
+        self.assertEqual(trials, ["1"] * ones + ["3"] * (total - ones))
 
     def test_3_fig4_on_the_page_equals_the_report(self):
         self.wait_for_campaign_end()
@@ -168,7 +177,7 @@ class DashboardInBrowser(unittest.TestCase):
         expected = [[str(k), f"{d0:.2f}", str(n), str(ok), f"{mean:.2f}", f"{best:.2f}"] for k, (d0, n, ok, mean, best) in
                     zip((1, 3), self.sql("SELECT initial_distance, count(*), sum(successes > 0), "
                                          "avg(target_distance - initial_distance), max(target_distance - initial_distance) "
-                                         "FROM runs WHERE regime = 0 GROUP BY trial ORDER BY trial"))]
+                                         "FROM runs WHERE regime = 0 GROUP BY trial ORDER BY initial_distance"))]
         self.assertEqual(gain, expected)
         # A finished campaign shows no rate: its last minute is history, not a speed.
         self.browser.evaluate("location.hash = '#campaign'")
