@@ -27,6 +27,17 @@ std::vector<std::string> Lines(const std::string& text) {
   return lines;
 }
 
+// Writes `toml` to `path` (a campaign's config file) and returns the path.
+std::string WriteConfig(const std::string& path, const char* toml) {
+  std::FILE* f = std::fopen(path.c_str(), "w");
+  EXPECT_NE(f, nullptr) << path;
+  if (f) {
+    std::fputs(toml, f);
+    std::fclose(f);
+  }
+  return path;
+}
+
 TEST(Summary, FreshTrialsCampaignHasOneLinePerRegimeAndTrial) {
   ScratchDir dir;
   auto open = OpenOrCreateCampaign(dir.File("s.db"), std::string("trials"), {"model", "numerics"});
@@ -55,13 +66,10 @@ TEST(Summary, FreshTrialsCampaignHasOneLinePerRegimeAndTrial) {
 
 TEST(Summary, AHexapodOnlyCampaignCallsItsRegimeIIAsThePaperDoes) {
   ScratchDir dir;
-  const std::string toml = dir.File("hex.toml");
-  std::FILE* f = std::fopen(toml.c_str(), "w");
-  ASSERT_NE(f, nullptr);
-  std::fputs("[campaign]\nname = \"hex\"\nseed = 3\nregimes = [\"hexapod\"]\ninitial_distances = [0.0]\n"
-             "runs_per_trial = 1\n[budget]\nunit = \"steps\"\nper_run = 1000\n",
-             f);
-  std::fclose(f);
+  const std::string toml =
+      WriteConfig(dir.File("hex.toml"),
+                  "[campaign]\nname = \"hex\"\nseed = 3\nregimes = [\"hexapod\"]\ninitial_distances = [0.0]\n"
+                  "runs_per_trial = 1\n[budget]\nunit = \"steps\"\nper_run = 1000\n");
   auto open = OpenOrCreateCampaign(dir.File("s.db"), toml, {"model", "numerics"});
   ASSERT_TRUE(open.ok()) << open.status().message();
   auto summary = FormatSummary(*open.value().store);
@@ -101,13 +109,10 @@ TEST(Summary, CountsDoneRunsAndEvaluations) {
 // the numbers SQL has for its distance.
 TEST(Summary, TrialsAreListedByDistanceWhateverTheConfigsOrder) {
   ScratchDir dir;
-  const std::string toml = dir.File("reversed.toml");
-  std::FILE* f = std::fopen(toml.c_str(), "w");
-  ASSERT_NE(f, nullptr);
-  std::fputs("[campaign]\nname = \"reversed\"\nseed = 3\nregimes = [\"quadruped\", \"hexapod\"]\n"
-             "initial_distances = [1.0, 0.0]\nruns_per_trial = 3\n[budget]\nunit = \"steps\"\nper_run = 1000\n",
-             f);
-  std::fclose(f);
+  const std::string toml = WriteConfig(
+      dir.File("reversed.toml"),
+      "[campaign]\nname = \"reversed\"\nseed = 3\nregimes = [\"quadruped\", \"hexapod\"]\n"
+      "initial_distances = [1.0, 0.0]\nruns_per_trial = 3\n[budget]\nunit = \"steps\"\nper_run = 1000\n");
   const std::string db = dir.File("r.db");
   {
     auto open = OpenOrCreateCampaign(db, toml, {"model", "numerics", {}});
