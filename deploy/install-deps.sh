@@ -31,6 +31,9 @@ TEST_PACKAGES=(
   # brought up by hand (slurmctld, slurmd, munged), sshd instances on loopback, systemd-analyze;
   # util-linux for flock, nsenter and unshare
   slurm-wlm munge openssh-server openssh-client systemd util-linux
+  # the container image and its test (deploy/container): podman with Debian's runc (the runtime
+  # that works on machines like this one: deploy/container/README.md), buildah as the other builder
+  podman buildah runc
 )
 
 PACKAGES=("${MAIN_PACKAGES[@]}")

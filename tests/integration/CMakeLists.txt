@@ -10,6 +10,7 @@ chainlab_test(worker_lifecycle_test SOURCES worker_lifecycle_test.cc LIBS chainl
 # CurveZMQ: a listed worker's campaign (~20 s) and three refused workers (~5 s each).
 chainlab_test(curve_auth_test SOURCES curve_auth_test.cc LIBS chainlab_master chainlab_worker LABELS integration slow)
 add_subdirectory(bundle)
+add_subdirectory(container)
 add_subdirectory(netns)
 add_subdirectory(slurm)
 add_subdirectory(ssh)
