@@ -117,12 +117,12 @@ int RunCampaignSession(const std::string& command, const CampaignOptions& o, boo
   auto curve = LoadCurveServerKeys(o.curve_secret, o.allow);
   if (!curve.ok()) return Fail(command, curve.status().message());
   if (curve.value() && o.insecure) {
-    spdlog::warn("--insecure has no effect: with --curve-secret the master authenticates every worker (CurveZMQ)");
+    spdlog::warn("--insecure has no effect: with --curve-key the master authenticates every worker (CurveZMQ)");
   }
   if (!curve.value() && !IsLoopbackEndpoint(o.bind) && !o.insecure) {
     return Fail(command, "binding " + o.bind +
                              " exposes the master to the network without authentication; "
-                             "give it keys (--curve-secret FILE.key --allow PATH, see docs/security.md) "
+                             "give it keys (--curve-key FILE.key --allow PATH, see docs/security.md) "
                              "or add --insecure to do it anyway");
   }
   auto lock = CampaignLock::Acquire(o.db);

@@ -1,6 +1,6 @@
 // What `chainlab run` and `chainlab master` share: their flags, and one campaign session (open or
 // create the database, bind, optionally start local workers, run the master's loop, print the
-// summary). `chainlab master` is secure by default (docs/security.md): with --curve-secret and
+// summary). `chainlab master` is secure by default (docs/security.md): with --curve-key and
 // --allow its traffic is CurveZMQ and only listed workers get in, on any address; without keys it
 // binds only loopback (or ipc/inproc) unless --insecure is given. Key or list errors exit 2 before
 // any database is touched.

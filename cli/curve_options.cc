@@ -29,7 +29,7 @@ Result<CurveKeyPair> ReadOwnKeyPair(const std::string& key_flag, const std::stri
 
 Result<std::optional<CurveServerKeys>> LoadCurveServerKeys(const std::string& curve_secret, const std::string& allow) {
   if (curve_secret.empty() && allow.empty()) return std::optional<CurveServerKeys>();
-  auto pair = ReadOwnKeyPair("--curve-secret", curve_secret, "--allow", allow,
+  auto pair = ReadOwnKeyPair("--curve-key", curve_secret, "--allow", allow,
                              "the master's key pair and the allow-list of worker public keys go together");
   if (!pair.ok()) return pair.status();
   auto allowed = ReadAllowList(allow);

@@ -1,5 +1,5 @@
-// The CURVE flags of `chainlab master`/`run` (--curve-secret, --allow) and `chainlab worker`
-// (--curve-key, --server-public), read in one way: both flags of a pair or neither; libzmq must
+// The CURVE flags of `chainlab master` (--curve-key, alias --curve-secret; --allow) and `chainlab
+// worker` (--curve-key, --server-public), read in one way: both flags of a pair or neither; libzmq must
 // have CURVE; the key pair file is read and a permission problem warned about (not refused); every
 // error names the flag and the file (docs/security.md).
 #pragma once

@@ -12,8 +12,12 @@ void AddMasterCommand(CLI::App& app, int* exit_code) {
   AddCampaignOptions(cmd, *o, true);
   cmd->add_option("--bind", o->bind, "Endpoint to listen on, e.g. tcp://*:5555")->capture_default_str();
   cmd->add_flag("--insecure", o->insecure, "Allow binding a non-loopback address without authentication");
-  cmd->add_option("--curve-secret", o->curve_secret,
-                  "The master's key pair (FILE.key from chainlab keygen); needs --allow");
+  // One name for a key-pair file on every side, the worker's too: --curve-key. --curve-secret, the
+  // master's former name, stays an alias so that existing command lines, env files and job scripts
+  // go on working.
+  cmd->add_option("--curve-key,--curve-secret", o->curve_secret,
+                  "The master's key pair (FILE.key from chainlab keygen); needs --allow. --curve-secret is its "
+                  "former name, still accepted");
   cmd->add_option("--allow", o->allow,
                   "Worker public keys let in: a folder of *.pub files or a file of keys, one a line");
   cmd->add_flag("--allow-null", o->allow_null, "Accept null evaluators (benchmarks)");

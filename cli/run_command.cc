@@ -4,8 +4,10 @@
 
 #include <memory>
 
+#include "campaign/verify_policy.h"
 #include "cli/campaign_session.h"
 #include "cli/commands.h"
+#include "cli/fail.h"
 
 namespace chainlab {
 
@@ -15,6 +17,16 @@ void AddRunCommand(CLI::App& app, int* exit_code) {
   AddCampaignOptions(cmd, *o, false);
   cmd->add_option("-j,--processes", o->processes, "Local evaluator processes (default: one per core)");
   cmd->callback([o, exit_code] {
+    // run's workers are all this machine's: with two machines required, every result that would
+    // change a lineage would wait for a second machine that can never connect (the master binds
+    // loopback only). Refused before anything is opened; the config's own setting is the master's
+    // to apply (docs/verification.md).
+    if (auto n = ParseConfirmMachines(o->confirm_machines); !o->confirm_machines.empty() && n.ok() && n.value() == 2) {
+      *exit_code = Fail("run", "--confirm-machines 2: every worker of `chainlab run` is this machine's, so a result "
+                               "that changes a lineage would wait forever for a second machine; run `chainlab "
+                               "master` and workers on other machines for that (docs/verification.md)");
+      return;
+    }
     o->bind = "tcp://127.0.0.1:*";
     if (!o->config && access(o->db.c_str(), F_OK) != 0) o->config = "demo";  // a new database: the demo campaign
     *exit_code = RunCampaignSession("run", *o, true);

@@ -9,8 +9,6 @@ set -euo pipefail
 MAIN_PACKAGES=(
   # build
   build-essential cmake pkg-config git
-  # benchmarks, the network-namespace test and process inspection
-  bc time iproute2 iptables procps
   # simulation and maths
   libode-dev libeigen3-dev
   # messaging and storage
@@ -25,6 +23,9 @@ MAIN_PACKAGES=(
 TEST_PACKAGES=(
   # tests and benchmarks
   googletest libgtest-dev libgmock-dev libbenchmark-dev
+  # the benchmarks' and shell tests' arithmetic and timing, the network-namespace tests (ip,
+  # iptables) and process inspection (ps)
+  bc time iproute2 iptables procps
   # the dashboard's browser tests: headless Chromium over its DevTools protocol, screenshots read
   chromium python3-websocket python3-pil
   # cluster launchers and their tests (deploy/slurm, deploy/ssh, deploy/systemd): a Slurm cluster

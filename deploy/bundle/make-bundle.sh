@@ -13,6 +13,8 @@
 #     lib/*.so*              every shared library it loads (ldd), glibc's loader, libc and libm included
 #     share/chainlab/        the analysis scripts, the dashboard's page, store/fig4.sql (as installed)
 #     share/javascript/three three.js for the dashboard (Debian's libjs-three), if installed here
+#     deploy/slurm, deploy/ssh, deploy/systemd   the cluster launchers and their guides, which run
+#                            this bundle's bin/chainlab (deploy/bundle/README.md, "The launchers")
 # and writes OUT_DIR/chainlab-VERSION-COMMIT-x86_64.tar.gz (default OUT_DIR: BUILD_DIR). Prints its path.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
@@ -20,6 +22,7 @@ BUILD_DIR=${BUILD_DIR:-build}
 JOBS=${JOBS:-$(nproc)}
 OUT_DIR=${1:-$BUILD_DIR}
 
+readonly LAUNCHER_DIRS=(slurm ssh systemd)  # deploy/'s folders the bundle carries
 die() { echo "make-bundle: error: $*" >&2; exit 2; }
 command -v ldd >/dev/null || die "ldd is missing (Debian's libc-bin)"
 
@@ -72,6 +75,9 @@ GLIBC=$(ldd --version | awk 'NR == 1 { print $NF }')
 DEBIAN=$(cat /etc/debian_version 2>/dev/null || echo "not Debian")
 echo "$NAME (Debian $DEBIAN libraries, glibc $GLIBC)" >"$ROOT/BUNDLE"
 cp deploy/bundle/README.md "$ROOT/README.md"
+# The launchers, as they are in the source (their modes kept: the scripts are executable).
+mkdir -p "$ROOT/deploy"
+for launcher in "${LAUNCHER_DIRS[@]}"; do cp -a "deploy/$launcher" "$ROOT/deploy/"; done
 
 mkdir -p "$OUT_DIR"
 TARBALL="$(cd "$OUT_DIR" && pwd)/$NAME.tar.gz"

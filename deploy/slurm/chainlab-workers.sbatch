@@ -10,6 +10,10 @@
 #          [--chainlab BIN] [--requeue-at-timeout] [--curve-key WORKER.key --server-public MASTER.pub]
 # usage.
 #
+# Needs Slurm 20.11 or later (`srun --exact`); the script checks srun's version. --chainlab defaults
+# to the bundle's bin/chainlab when this script is the one in an unpacked bundle, else to chainlab on
+# the PATH.
+#
 # Without the two key options the workers talk plaintext to the master (this script says so loudly
 # in the job's output): only on a network you trust, and the master must have been started with
 # --insecure. With them the master is authenticated by its public key, and admits the workers only
@@ -32,6 +36,7 @@ set -uo pipefail
 
 # --------------------------------------------------------------------------------------------
 # Tunables, each with its reason.
+readonly MIN_SLURM=20.11   # `srun --exact` (each worker gets only its task's CPUs) is 20.11's
 readonly WORKER_STOP_S=30  # workers finish the evaluation in hand: one evaluation, ~seconds
 readonly POLL_S=1          # how often the waiting loop looks at the workers' step
 readonly LAST_TASKS_S=120  # after the first worker ends (the campaign complete), srun ends the others
@@ -45,9 +50,41 @@ die() {
 # The lines between the `# usage:` and `# usage.` markers of the header.
 usage() { sed -n '/^# usage:$/,/^# usage\.$/{/^# usage[:.]$/d;s/^# \{0,1\}//;p}' "$0" >&2; }
 
+# The next two functions are also in chainlab.sbatch: sbatch runs a copy of the script alone
+# (in its spool folder), so a job script can source nothing from beside itself.
+
+# Fails (exit 2) unless srun is Slurm MIN_SLURM or later; an unreadable version is only noted.
+check_slurm_version() {
+  local have major minor want_major want_minor
+  have=$(srun --version 2>/dev/null | awk 'NR == 1 { print $2 }')  # "slurm 22.05.8"
+  IFS=. read -r major minor _ <<<"$have"
+  IFS=. read -r want_major want_minor <<<"$MIN_SLURM"
+  case "$major.$minor" in
+    [0-9]*.[0-9]*) ;;
+    *) log "note: cannot read srun's version ('$have'); this script needs Slurm $MIN_SLURM or later"; return 0 ;;
+  esac
+  [ $((10#$major * 100 + 10#$minor)) -ge $((10#$want_major * 100 + 10#$want_minor)) ] ||
+    die "Slurm $have is too old: this script needs $MIN_SLURM or later (srun --exact)"
+}
+
+# The chainlab this job runs unless --chainlab says: the bundle's bin/chainlab when the script
+# submitted is the one in an unpacked bundle (ROOT/deploy/slurm/, beside ROOT/BUNDLE), found from
+# the job's Command (scontrol show job: the path given to sbatch); else chainlab on the PATH.
+default_chainlab() {
+  local command root
+  command=$(scontrol show job -o "$SLURM_JOB_ID" 2>/dev/null | grep -o 'Command=[^ ]*' | cut -d= -f2-)
+  case "$command" in
+    "") echo chainlab; return 0 ;;
+    /*) ;;
+    *) command=${SLURM_SUBMIT_DIR:-.}/$command ;;
+  esac
+  root=$(dirname -- "$(dirname -- "$(dirname -- "$command")")")
+  if [ -f "$root/BUNDLE" ] && [ -x "$root/bin/chainlab" ]; then echo "$root/bin/chainlab"; else echo chainlab; fi
+}
+
 # --------------------------------------------------------------------------------------------
 # Arguments.
-CONNECT="" CHAINLAB=chainlab REQUEUE_AT_TIMEOUT=0 CURVE_KEY="" SERVER_PUBLIC=""
+CONNECT="" CHAINLAB="" REQUEUE_AT_TIMEOUT=0 CURVE_KEY="" SERVER_PUBLIC=""
 while [ $# -gt 0 ]; do
   case "$1" in
     --connect) CONNECT=${2:-}; shift 2 ;;
@@ -65,6 +102,8 @@ case "$CONNECT" in
 esac
 [ -n "${SLURM_JOB_ID:-}" ] || die "not inside a Slurm job: submit this script with sbatch"
 command -v srun >/dev/null 2>&1 || die "srun is not on the PATH of the batch node"
+check_slurm_version
+[ -n "$CHAINLAB" ] || CHAINLAB=$(default_chainlab)
 CHAINLAB_PATH=$(command -v "$CHAINLAB") || die "chainlab binary '$CHAINLAB' not found (give --chainlab /path/to/chainlab)"
 NTASKS=${SLURM_NTASKS:-1}
 CPUS_PER_TASK=${SLURM_CPUS_PER_TASK:-1}

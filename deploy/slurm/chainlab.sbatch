@@ -7,15 +7,24 @@
 # usage:
 #   sbatch [SBATCH OPTIONS] deploy/slurm/chainlab.sbatch --db /shared/PATH.db [--config demo|trials|variants|paper|FILE.toml]
 #          [--port P] [--master-addr ADDR] [--chainlab BIN] [--requeue-at-timeout]
-#          [--verify none|adopted|all] [--speculation auto|K] [--log-file MASTER.log]
-#          [--curve-secret MASTER.key --allow DIR_OR_FILE --curve-key WORKER.key --server-public MASTER.pub]
+#          [--verify none|adopted|all] [--speculation auto|K] [--confirm-machines 1|2|auto] [--log-file MASTER.log]
+#          [--lease-seconds S] [--prefetch N] [--heartbeat-ms MS] [--worker-timeout-ms MS]
+#          [--master-key MASTER.key --allow DIR_OR_FILE --worker-key WORKER.key --server-public MASTER.pub]
 # usage.
 #
-# Without the four key options the master runs with --insecure on the cluster network (this script
-# says so loudly in the job's output); with them it authenticates every worker (CurveZMQ).
+# Needs Slurm 20.11 or later (the workers' step uses `srun --exact`); the script checks srun's version.
 #
-# --verify, --speculation and --log-file are the master's own options, passed to it as given (it
-# checks them: a bad value ends it before it listens, with its error in the job's output).
+# Without the four key options the master runs with --insecure on the cluster network (this script
+# says so loudly in the job's output); with them it authenticates every worker (CurveZMQ). The key
+# options' former names, --curve-secret (the master's) and --curve-key (the workers'), are accepted.
+#
+# --verify, --speculation, --confirm-machines, --log-file, --lease-seconds, --prefetch,
+# --heartbeat-ms and --worker-timeout-ms are the master's own options (`chainlab master --help`),
+# passed to it as given (it checks them: a bad value ends it before it listens, with its error in
+# the job's output). Without --confirm-machines a one-node job passes --confirm-machines 1.
+#
+# --chainlab defaults to the bundle's bin/chainlab when this script is the one in an unpacked bundle
+# (deploy/bundle/README.md), else to chainlab on the PATH.
 #
 # The defaults below are a starting point; sbatch's command-line options override them.
 #SBATCH --job-name=chainlab
@@ -37,6 +46,7 @@ set -uo pipefail
 
 # --------------------------------------------------------------------------------------------
 # Tunables, each with its reason.
+readonly MIN_SLURM=20.11      # `srun --exact` (the workers' step leaves the master's CPUs alone) is 20.11's
 readonly ENDPOINT_WAIT_S=300  # opening (or creating) a large database before binding: minutes at most
 readonly WORKER_STOP_S=30     # workers finish the evaluation in hand: one evaluation, ~seconds
 readonly MASTER_STOP_S=60     # the master commits and exits within a second or two; a large database
@@ -52,11 +62,44 @@ die() {
 # The lines between the `# usage:` and `# usage.` markers of the header.
 usage() { sed -n '/^# usage:$/,/^# usage\.$/{/^# usage[:.]$/d;s/^# \{0,1\}//;p}' "$0" >&2; }
 
+# The next two functions are also in chainlab-workers.sbatch: sbatch runs a copy of the script alone
+# (in its spool folder), so a job script can source nothing from beside itself.
+
+# Fails (exit 2) unless srun is Slurm MIN_SLURM or later; an unreadable version is only noted.
+check_slurm_version() {
+  local have major minor want_major want_minor
+  have=$(srun --version 2>/dev/null | awk 'NR == 1 { print $2 }')  # "slurm 22.05.8"
+  IFS=. read -r major minor _ <<<"$have"
+  IFS=. read -r want_major want_minor <<<"$MIN_SLURM"
+  case "$major.$minor" in
+    [0-9]*.[0-9]*) ;;
+    *) log "note: cannot read srun's version ('$have'); this script needs Slurm $MIN_SLURM or later"; return 0 ;;
+  esac
+  [ $((10#$major * 100 + 10#$minor)) -ge $((10#$want_major * 100 + 10#$want_minor)) ] ||
+    die "Slurm $have is too old: this script needs $MIN_SLURM or later (srun --exact)"
+}
+
+# The chainlab this job runs unless --chainlab says: the bundle's bin/chainlab when the script
+# submitted is the one in an unpacked bundle (ROOT/deploy/slurm/, beside ROOT/BUNDLE), found from
+# the job's Command (scontrol show job: the path given to sbatch); else chainlab on the PATH.
+default_chainlab() {
+  local command root
+  command=$(scontrol show job -o "$SLURM_JOB_ID" 2>/dev/null | grep -o 'Command=[^ ]*' | cut -d= -f2-)
+  case "$command" in
+    "") echo chainlab; return 0 ;;
+    /*) ;;
+    *) command=${SLURM_SUBMIT_DIR:-.}/$command ;;
+  esac
+  root=$(dirname -- "$(dirname -- "$(dirname -- "$command")")")
+  if [ -f "$root/BUNDLE" ] && [ -x "$root/bin/chainlab" ]; then echo "$root/bin/chainlab"; else echo chainlab; fi
+}
+
 # --------------------------------------------------------------------------------------------
 # Arguments.
-DB="" CONFIG="" PORT=0 MASTER_ADDR="" CHAINLAB=chainlab REQUEUE_AT_TIMEOUT=0
-CURVE_SECRET="" ALLOW="" CURVE_KEY="" SERVER_PUBLIC=""
-MASTER_OPTIONS=()  # --verify, --speculation, --log-file: the master's, as given
+DB="" CONFIG="" PORT=0 MASTER_ADDR="" CHAINLAB="" REQUEUE_AT_TIMEOUT=0
+MASTER_KEY="" ALLOW="" WORKER_KEY="" SERVER_PUBLIC=""
+MASTER_OPTIONS=()  # the master's own options, as given
+CONFIRM_GIVEN=0
 while [ $# -gt 0 ]; do
   case "$1" in
     --db) DB=${2:-}; shift 2 ;;
@@ -65,12 +108,13 @@ while [ $# -gt 0 ]; do
     --master-addr) MASTER_ADDR=${2:-}; shift 2 ;;
     --chainlab) CHAINLAB=${2:-}; shift 2 ;;
     --requeue-at-timeout) REQUEUE_AT_TIMEOUT=1; shift ;;
-    --verify | --speculation | --log-file)
+    --verify | --speculation | --confirm-machines | --log-file | --lease-seconds | --prefetch | --heartbeat-ms | --worker-timeout-ms)
       [ $# -ge 2 ] && [ -n "$2" ] || { usage; die "$1 needs a value"; }
+      [ "$1" != --confirm-machines ] || CONFIRM_GIVEN=1
       MASTER_OPTIONS+=("$1" "$2"); shift 2 ;;
-    --curve-secret) CURVE_SECRET=${2:-}; shift 2 ;;
+    --master-key | --curve-secret) MASTER_KEY=${2:-}; shift 2 ;;
     --allow) ALLOW=${2:-}; shift 2 ;;
-    --curve-key) CURVE_KEY=${2:-}; shift 2 ;;
+    --worker-key | --curve-key) WORKER_KEY=${2:-}; shift 2 ;;
     --server-public) SERVER_PUBLIC=${2:-}; shift 2 ;;
     -h|--help) usage; exit 0 ;;
     *) usage; die "unknown argument '$1'" ;;
@@ -79,6 +123,8 @@ done
 [ -n "$DB" ] || { usage; die "--db PATH is required (a path on storage that the first node of every job can reach)"; }
 [ -n "${SLURM_JOB_ID:-}" ] || die "not inside a Slurm job: submit this script with sbatch"
 command -v srun >/dev/null 2>&1 || die "srun is not on the PATH of the batch node"
+check_slurm_version
+[ -n "$CHAINLAB" ] || CHAINLAB=$(default_chainlab)
 CHAINLAB_PATH=$(command -v "$CHAINLAB") || die "chainlab binary '$CHAINLAB' not found (give --chainlab /path/to/chainlab)"
 DB_DIR=$(dirname -- "$DB")
 [ -d "$DB_DIR" ] && [ -w "$DB_DIR" ] || die "the database's folder '$DB_DIR' does not exist or is not writable from $(hostname)"
@@ -90,24 +136,24 @@ case "$PORT" in '' | *[!0-9]*) die "--port must be a number (0: any free port)" 
 # --------------------------------------------------------------------------------------------
 # Authentication: all four key options, or none of them (then --insecure, loudly).
 keys_given=0
-for v in "$CURVE_SECRET" "$ALLOW" "$CURVE_KEY" "$SERVER_PUBLIC"; do [ -z "$v" ] || keys_given=$((keys_given + 1)); done
+for v in "$MASTER_KEY" "$ALLOW" "$WORKER_KEY" "$SERVER_PUBLIC"; do [ -z "$v" ] || keys_given=$((keys_given + 1)); done
 MASTER_AUTH=() WORKER_AUTH=()
 if [ "$keys_given" -eq 4 ]; then
-  for f in "$CURVE_SECRET" "$CURVE_KEY" "$SERVER_PUBLIC"; do [ -r "$f" ] || die "key file '$f' is not readable"; done
+  for f in "$MASTER_KEY" "$WORKER_KEY" "$SERVER_PUBLIC"; do [ -r "$f" ] || die "key file '$f' is not readable"; done
   [ -e "$ALLOW" ] || die "--allow '$ALLOW' does not exist (a folder of *.pub or a file of keys)"
-  MASTER_AUTH=(--curve-secret "$CURVE_SECRET" --allow "$ALLOW")
-  WORKER_AUTH=(--curve-key "$CURVE_KEY" --server-public "$SERVER_PUBLIC")
-  log "authentication: CurveZMQ (master key $CURVE_SECRET, workers allowed by $ALLOW)"
+  MASTER_AUTH=(--curve-key "$MASTER_KEY" --allow "$ALLOW")
+  WORKER_AUTH=(--curve-key "$WORKER_KEY" --server-public "$SERVER_PUBLIC")
+  log "authentication: CurveZMQ (master key $MASTER_KEY, workers allowed by $ALLOW)"
 elif [ "$keys_given" -eq 0 ]; then
   MASTER_AUTH=(--insecure)
   log "WARNING: ************************************************************************"
   log "WARNING: no CurveZMQ keys given: the master listens on the cluster network WITHOUT"
   log "WARNING: authentication (--insecure). Anyone who can reach its port can join as a worker"
-  log "WARNING: and send results. Give --curve-secret/--allow/--curve-key/--server-public"
+  log "WARNING: and send results. Give --master-key/--allow/--worker-key/--server-public"
   log "WARNING: (made with 'chainlab keygen') on any network you do not fully trust."
   log "WARNING: ************************************************************************"
 else
-  die "give all four of --curve-secret, --allow, --curve-key, --server-public, or none of them"
+  die "give all four of --master-key, --allow, --worker-key, --server-public, or none of them"
 fi
 
 # --------------------------------------------------------------------------------------------
@@ -174,6 +220,7 @@ fi
 
 log "job $SLURM_JOB_ID (restart ${SLURM_RESTART_COUNT:-0}) on ${SLURM_JOB_NODELIST:-?}: $NTASKS tasks x $CPUS_PER_TASK CPU(s)"
 log "database $DB, config ${CONFIG:-(stored in the database)}, master on $MASTER_NODE ($MASTER_ADDR)"
+log "chainlab: $CHAINLAB_PATH ($("$CHAINLAB_PATH" --version 2>/dev/null | awk 'NR == 1 { v = $0 } /^bundle / { b = "; " $1 " " $2 } END { print v b }'))"
 [ ${#MASTER_OPTIONS[@]} -eq 0 ] || log "master options: ${MASTER_OPTIONS[*]}"
 
 # --------------------------------------------------------------------------------------------
@@ -285,7 +332,7 @@ CONFIG_ARG=()
 # On more, `auto` (the config's default) makes two machines confirm once a worker of another node
 # connects.
 CONFIRM_ARG=()
-[ "${SLURM_JOB_NUM_NODES:-1}" != 1 ] || CONFIRM_ARG=(--confirm-machines 1)
+[ "${SLURM_JOB_NUM_NODES:-1}" != 1 ] || [ "$CONFIRM_GIVEN" = 1 ] || CONFIRM_ARG=(--confirm-machines 1)
 "$CHAINLAB_PATH" master --db "$DB" "${CONFIG_ARG[@]}" --bind "tcp://*:$BIND_PORT" --endpoint-file "$ENDPOINT_FILE" \
   "${MASTER_AUTH[@]}" "${CONFIRM_ARG[@]}" "${MASTER_OPTIONS[@]}" -q &
 MASTER_PID=$!

@@ -1,5 +1,5 @@
 // CurveZMQ authentication end to end (docs/security.md): real `chainlab keygen`, `chainlab master
-// --curve-secret --allow` and `chainlab worker --curve-key --server-public` processes on
+// --curve-key --allow` (and its former name --curve-secret) and `chainlab worker --curve-key --server-public` processes on
 // tcp://127.0.0.1. A listed worker runs the small campaign to the lineage of a plaintext run; a
 // worker with an unlisted key, one with the wrong server key and one without keys are refused,
 // logged, and change nothing in the database. Also the flag rules: keys go in pairs, bad key files
@@ -36,7 +36,7 @@ class CurveAuthTest : public ::testing::Test {
   void StartCurveMaster() {
     master_ = SpawnChainlab({"master", "--db", db_, "--config", config_, "--bind", "tcp://127.0.0.1:*",
                              "--endpoint-file", endpoint_file_, "-q", "--heartbeat-ms", "200", "--worker-timeout-ms",
-                             "2000", "--curve-secret", dir_.File("master.key"), "--allow", allowed_},
+                             "2000", "--curve-key", dir_.File("master.key"), "--allow", allowed_},
                             dir_.File("master.out"), dir_.File("master.err"));
     auto endpoint = WaitForEndpoint(master_, endpoint_file_);
     ASSERT_TRUE(endpoint.has_value()) << master_.Log();
@@ -158,12 +158,12 @@ TEST_F(CurveAuthTest, APlaintextWorkerIsRefusedAndChangesNothing) {
 
 TEST_F(CurveAuthTest, KeyFlagsGoInPairs) {
   RunResult master =
-      RunChainlab({"master", "--db", db_, "--config", config_, "--curve-secret", dir_.File("master.key")}, 30s);
+      RunChainlab({"master", "--db", db_, "--config", config_, "--curve-key", dir_.File("master.key")}, 30s);
   EXPECT_EQ(master.code(), 2) << master.Describe();
-  EXPECT_NE(master.err.find("--curve-secret needs --allow"), std::string::npos) << master.Describe();
+  EXPECT_NE(master.err.find("--curve-key needs --allow"), std::string::npos) << master.Describe();
   master = RunChainlab({"master", "--db", db_, "--config", config_, "--allow", allowed_}, 30s);
   EXPECT_EQ(master.code(), 2) << master.Describe();
-  EXPECT_NE(master.err.find("--allow needs --curve-secret"), std::string::npos) << master.Describe();
+  EXPECT_NE(master.err.find("--allow needs --curve-key"), std::string::npos) << master.Describe();
   EXPECT_FALSE(FileExists(db_)) << "a refused master left a database behind";
 
   RunResult worker =
@@ -178,7 +178,7 @@ TEST_F(CurveAuthTest, KeyFlagsGoInPairs) {
 TEST_F(CurveAuthTest, BadKeyFilesFailClearlyBeforeAnyDatabaseExists) {
   WriteFile(allowed_ + "/typo.pub", "# fine\nnot-a-key\n");
   RunResult master = RunChainlab(
-      {"master", "--db", db_, "--config", config_, "--curve-secret", dir_.File("master.key"), "--allow", allowed_},
+      {"master", "--db", db_, "--config", config_, "--curve-key", dir_.File("master.key"), "--allow", allowed_},
       30s);
   EXPECT_EQ(master.code(), 2) << master.Describe();
   EXPECT_NE(master.err.find("typo.pub:2: not a public key"), std::string::npos) << master.Describe();
@@ -186,11 +186,11 @@ TEST_F(CurveAuthTest, BadKeyFilesFailClearlyBeforeAnyDatabaseExists) {
   const std::string empty = dir_.File("nobody.txt");
   WriteFile(empty, "# no workers yet\n");
   master = RunChainlab(
-      {"master", "--db", db_, "--config", config_, "--curve-secret", dir_.File("master.key"), "--allow", empty}, 30s);
+      {"master", "--db", db_, "--config", config_, "--curve-key", dir_.File("master.key"), "--allow", empty}, 30s);
   EXPECT_EQ(master.code(), 2) << master.Describe();
   EXPECT_NE(master.err.find("holds no key"), std::string::npos) << master.Describe();
 
-  master = RunChainlab({"master", "--db", db_, "--config", config_, "--curve-secret", dir_.File("master.pub"),
+  master = RunChainlab({"master", "--db", db_, "--config", config_, "--curve-key", dir_.File("master.pub"),
                         "--allow", dir_.File("listed.pub")},
                        30s);
   EXPECT_EQ(master.code(), 2) << master.Describe();
@@ -207,7 +207,8 @@ TEST_F(CurveAuthTest, BadKeyFilesFailClearlyBeforeAnyDatabaseExists) {
 
 // With keys, any address may be bound without --insecure (without keys it is refused: see
 // RunCommandTest.MasterRefusesANonLoopbackBindWithoutInsecure). The master only listens here,
-// for a moment; nothing connects to it.
+// for a moment; nothing connects to it. Given by --curve-secret, the key-pair flag's former name,
+// which stays an alias of --curve-key (docs/security.md).
 TEST_F(CurveAuthTest, WithKeysAMasterMayBindANonLoopbackAddress) {
   master_ = SpawnChainlab({"master", "--db", db_, "--config", config_, "--bind", "tcp://0.0.0.0:*", "--endpoint-file",
                            endpoint_file_, "-q", "--curve-secret", dir_.File("master.key"), "--allow", allowed_},
@@ -225,7 +226,7 @@ TEST_F(CurveAuthTest, WithKeysAMasterMayBindANonLoopbackAddress) {
 TEST_F(CurveAuthTest, InsecureWithKeysIsWarnedAboutAndIgnored) {
   master_ = SpawnChainlab(
       {"master", "--db", db_, "--config", config_, "--bind", "tcp://127.0.0.1:*", "--endpoint-file", endpoint_file_,
-       "-q", "--insecure", "--curve-secret", dir_.File("master.key"), "--allow", allowed_},
+       "-q", "--insecure", "--curve-key", dir_.File("master.key"), "--allow", allowed_},
       dir_.File("master.out"), dir_.File("master.err"));
   auto endpoint = WaitForEndpoint(master_, endpoint_file_);
   ASSERT_TRUE(endpoint.has_value()) << master_.Log();

@@ -85,6 +85,14 @@ TEST_F(RunCommandTest, AConfigWithAnUnknownKeyFailsWithExit2NamingTheKey) {
   EXPECT_FALSE(FileExists(db_)) << "a refused config left a database behind";
 }
 
+TEST_F(RunCommandTest, RunRefusesConfirmMachines2WhoseSecondMachineCouldNeverConnect) {
+  RunResult run = RunChainlab({"run", "--db", db_, "--config", config_, "--confirm-machines", "2", "-j", "1", "-q"}, 30s);
+  EXPECT_EQ(run.code(), 2) << run.Describe();
+  EXPECT_NE(run.err.find("--confirm-machines 2: every worker of `chainlab run` is this machine's"), std::string::npos)
+      << run.Describe();
+  EXPECT_FALSE(FileExists(db_)) << "a refused run left a database behind";
+}
+
 TEST_F(RunCommandTest, MasterRefusesANonLoopbackBindWithoutInsecure) {
   RunResult master = RunChainlab({"master", "--bind", "tcp://0.0.0.0:0", "--db", db_, "--config", config_, "-q"}, 30s);
   EXPECT_EQ(master.code(), 2) << master.Describe();

@@ -52,6 +52,15 @@ log "making the bundle from $BUILD_DIR"
 TARBALL=$(ls "$TMP"/chainlab-*.tar.gz)
 NAME=$(basename "$TARBALL" .tar.gz)
 log "bundle $NAME: $(du -h "$TARBALL" | cut -f1)"
+# The launchers of deploy/ travel with it, the scripts executable (deploy/bundle/README.md).
+listing=$(tar -tvzf "$TARBALL")
+for f in deploy/slurm/chainlab.sbatch deploy/slurm/chainlab-workers.sbatch deploy/ssh/chainlab-workers; do
+  grep -Eq "^-rwx.* $NAME/$f\$" <<<"$listing" || fail "the bundle lacks an executable $f"
+done
+for f in deploy/slurm/README.md deploy/ssh/README.md deploy/systemd/README.md deploy/systemd/chainlab-master.service \
+  deploy/systemd/chainlab-worker.service deploy/systemd/master.env.example deploy/systemd/worker.env.example; do
+  grep -q " $NAME/$f\$" <<<"$listing" || fail "the bundle lacks $f"
+done
 
 # 2. The bare root.
 ROOT="$TMP/root"

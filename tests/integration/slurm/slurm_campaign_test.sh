@@ -17,7 +17,9 @@
 #   1. runs the campaign locally (`chainlab run`, loopback) for the reference lineage hash;
 #   2. submits chainlab.sbatch with sbatch (4 tasks on n1+n2: the master in the batch shell on n1, not
 #      a step of its own, and three workers laid out n1 x1, n2 x2), keyed (CurveZMQ; CL_SLURM_CURVE=0:
-#      plaintext with --insecure);
+#      plaintext with --insecure): the copy of the script in the relocatable bundle made from this
+#      build and unpacked here, without --chainlab, so the job must find the bundle's chainlab by
+#      itself (deploy/bundle/README.md, "The launchers");
 #   3. once workers on both nodes have evaluated, cancels the job with scancel: the master must get
 #      SIGTERM, commit and exit 130, and the script must say so;
 #   4. resubmits the same command (with --requeue-at-timeout); mid-run sends the batch shell the
@@ -44,8 +46,10 @@ export PATH=$PATH:/usr/sbin:/sbin
 [ $# -ge 1 ] || { echo "usage: $0 /path/to/chainlab" >&2; exit 2; }
 CHAINLAB=$(readlink -f "$1")
 [ -x "$CHAINLAB" ] || { echo "$0: $1 is not an executable" >&2; exit 2; }
-SBATCH_SCRIPT=$(readlink -f "$(dirname "$0")/../../../deploy/slurm/chainlab.sbatch")
-WORKERS_SCRIPT=$(readlink -f "$(dirname "$0")/../../../deploy/slurm/chainlab-workers.sbatch")
+SOURCE=$(readlink -f "$(dirname "$0")/../../..")
+BUILD_DIR=$(dirname "$(dirname "$CHAINLAB")")  # BUILD/cli/chainlab
+SBATCH_SCRIPT=$SOURCE/deploy/slurm/chainlab.sbatch
+WORKERS_SCRIPT=$SOURCE/deploy/slurm/chainlab-workers.sbatch
 [ -r "$SBATCH_SCRIPT" ] || fail "no $SBATCH_SCRIPT"
 [ -r "$WORKERS_SCRIPT" ] || fail "no $WORKERS_SCRIPT"
 require_root "network namespaces and Slurm's daemons"
@@ -53,7 +57,7 @@ require_root "network namespaces and Slurm's daemons"
 help_out=$(bash "$SBATCH_SCRIPT" --help 2>&1) || fail "chainlab.sbatch --help exited non-zero"
 grep -q '^  sbatch \[SBATCH OPTIONS\] deploy/slurm/chainlab.sbatch --db' <<<"$help_out" || fail "--help lacks the usage line: $help_out"
 grep -q -- '--server-public MASTER.pub\]$' <<<"$help_out" || fail "--help lacks the key options: $help_out"
-[ "$(wc -l <<<"$help_out")" -eq 4 ] || fail "--help prints more than the 4 usage lines: $help_out"
+[ "$(wc -l <<<"$help_out")" -eq 5 ] || fail "--help prints more than the 5 usage lines: $help_out"
 require_tools ip nsenter unshare slurmctld slurmd slurmstepd sbatch squeue scontrol scancel sinfo munged mungekey \
   sqlite3 bc timeout flock
 
@@ -165,6 +169,17 @@ EOF
 # The reference first, alone on the machine (it times how long the campaign takes).
 reference_run "$TMP" "$TMP/small.toml"
 
+# The bundle made from this build, unpacked as on shared storage: the main job is its copy of
+# chainlab.sbatch, submitted without --chainlab.
+(cd "$SOURCE" && NO_BUILD=1 BUILD_DIR="$BUILD_DIR" deploy/bundle/make-bundle.sh "$TMP") >"$TMP/make-bundle.log" 2>&1 ||
+  fail "make-bundle.sh failed: $(tail -n 5 "$TMP/make-bundle.log")"
+mkdir -p "$TMP/opt"
+tar -xzf "$TMP"/chainlab-*.tar.gz -C "$TMP/opt"
+BUNDLE_ROOT=$(ls -d "$TMP"/opt/chainlab-*)
+SBATCH_SCRIPT=$BUNDLE_ROOT/deploy/slurm/chainlab.sbatch
+[ -x "$SBATCH_SCRIPT" ] || fail "the bundle holds no executable deploy/slurm/chainlab.sbatch"
+log "bundle $(basename "$BUNDLE_ROOT") unpacked: the job is $SBATCH_SCRIPT"
+
 # ---------------------------------------------------------------------------------------------
 # The network.
 log "creating namespaces ${NAMESPACES[*]}"
@@ -270,8 +285,8 @@ if [ "${CL_SLURM_CURVE:-1}" = 1 ]; then
     "$CHAINLAB" keygen --out "$TMP/keys/$name" >/dev/null || fail "chainlab keygen ($name) failed"
   done
   cp "$TMP/keys/worker.pub" "$TMP/keys/workers/"
-  KEY_ARGS=(--curve-secret "$TMP/keys/master.key" --allow "$TMP/keys/workers"
-    --curve-key "$TMP/keys/worker.key" --server-public "$TMP/keys/master.pub")
+  KEY_ARGS=(--master-key "$TMP/keys/master.key" --allow "$TMP/keys/workers"
+    --worker-key "$TMP/keys/worker.key" --server-public "$TMP/keys/master.pub")
 else
   KEYED=0
 fi
@@ -281,8 +296,8 @@ submit() {  # submit [DB [KEY OPTIONS...]]: the command as a user gives it (defa
   local keys=("${KEY_ARGS[@]}")
   [ $# -lt 2 ] || keys=("${@:2}")
   in_ctl sbatch --parsable -J "$JOB_NAME" -D "$TMP" -o "$TMP/job-%j.out" --ntasks=4 --mem-per-cpu=100M --time=30 \
-    "$SBATCH_SCRIPT" --db "$db" --config "$TMP/small.toml" --chainlab "$CHAINLAB" --requeue-at-timeout \
-    --verify adopted --log-file "$TMP/master.log" "${keys[@]}"
+    "$SBATCH_SCRIPT" --db "$db" --config "$TMP/small.toml" --requeue-at-timeout \
+    --verify adopted --log-file "$TMP/master.log" --lease-seconds 60 --prefetch 2 "${keys[@]}"
 }
 
 # Waits up to $2 s for job $1 to leave the running states; sets FINAL_STATE.
@@ -306,6 +321,10 @@ OUT1="$TMP/job-$JOB1.out"
 job_start=$(date +%s.%N)
 wait_for_line "$OUT1" 'workers connect to tcp://10\.78\.0\.1:[0-9]+' 60
 log "job $JOB1: $(grep -Eo 'master bound .*' "$OUT1")"
+# Without --chainlab, the bundle's own (the job found it from the script it was submitted as).
+grep -qF "chainlab: $BUNDLE_ROOT/bin/chainlab (chainlab " "$OUT1" ||
+  fail "job $JOB1 does not run the bundle's chainlab: $(grep -F 'chainlab: ' "$OUT1" | head -n 1)"
+grep -qF "; bundle $(basename "$BUNDLE_ROOT"))" "$OUT1" || fail "job $JOB1's chainlab does not name its bundle"
 if [ "$KEYED" = 1 ]; then
   grep -q 'authentication: CurveZMQ' "$OUT1" || fail "the job did not use the keys"
   if grep -q 'WARNING: no CurveZMQ keys' "$OUT1"; then fail "the job warns about keys it was given"; fi
@@ -381,7 +400,8 @@ log "job $JOB2 ended: $FINAL_STATE, $(elapsed "$cancel_time") s after the cancel
 grep -q 'campaign complete' "$OUT2" || fail "job $JOB2 did not report the campaign complete"
 # The master options reached the master (the default --verify, so that the lineage is the reference's;
 # --log-file proves the passing): the script names them, and the master's log is in the file too.
-grep -q 'master options: --verify adopted --log-file' "$OUT2" || fail "job $JOB2 did not name the master options"
+grep -q "master options: --verify adopted --log-file $TMP/master.log --lease-seconds 60 --prefetch 2" "$OUT2" ||
+  fail "job $JOB2 did not name the master options"
 grep -q 'verify adopted' "$TMP/master.log" || fail "--log-file $TMP/master.log lacks the master's listening line"
 grep -q 'campaign complete' "$TMP/master.log" || fail "--log-file $TMP/master.log lacks the master's log"
 # At the end the workers get SIGTERM (scancel --signal to their step) and leave cleanly, not killed.
@@ -410,8 +430,8 @@ done
 # Workers the master refuses (their key is not on the allow-list): they exit 3, and the job must stop
 # its master and fail with a clear message within seconds, not wait for its time limit.
 if [ "$KEYED" = 1 ]; then
-  JOB3=$(submit "$TMP/refused.db" --curve-secret "$TMP/keys/master.key" --allow "$TMP/keys/workers" \
-    --curve-key "$TMP/keys/stranger.key" --server-public "$TMP/keys/master.pub") || fail "sbatch (refused workers) failed"
+  JOB3=$(submit "$TMP/refused.db" --master-key "$TMP/keys/master.key" --allow "$TMP/keys/workers" \
+    --worker-key "$TMP/keys/stranger.key" --server-public "$TMP/keys/master.pub") || fail "sbatch (refused workers) failed"
   OUT3="$TMP/job-$JOB3.out"
   log "job $JOB3 submitted: workers with a key not on the allow-list"
   refused_start=$(date +%s.%N)
@@ -431,7 +451,7 @@ ODB="$TMP/outside.db"
 outside_keys=()
 worker_keys=()
 if [ "$KEYED" = 1 ]; then
-  outside_keys=(--curve-secret "$TMP/keys/master.key" --allow "$TMP/keys/workers")
+  outside_keys=(--curve-key "$TMP/keys/master.key" --allow "$TMP/keys/workers")
   worker_keys=(--curve-key "$TMP/keys/worker.key" --server-public "$TMP/keys/master.pub")
 else
   outside_keys=(--insecure)
