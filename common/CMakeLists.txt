@@ -3,6 +3,7 @@
 # child processes, the stop signal, the pinning of glibc's libm choice). No ODE, no ZeroMQ, no SQLite.
 add_library(chainlab_common STATIC
   csv.cc
+  file_owner.cc
   ctrnn.cc
   duration_text.cc
   evaluation.cc

@@ -1,7 +1,9 @@
 // `chainlab keygen` as a real process (cli/keygen_command.cc): the two files, their modes and
 // their format as docs/security.md describes it, checked with libzmq itself rather than with
 // chainlab's own parser; and the refusal to overwrite without --force.
+#include <pwd.h>
 #include <sys/stat.h>
+#include <unistd.h>
 
 #include <zmq.h>
 
@@ -74,6 +76,39 @@ TEST(KeygenCommandTest, RefusesToOverwriteWithoutForceAndReplacesWithIt) {
   EXPECT_NE(ReadFile(base + ".key"), key);
   EXPECT_EQ(ModeOf(base + ".key"), 0600u);
   EXPECT_EQ(std::distance(std::filesystem::directory_iterator(dir.path()), {}), 2) << "temporary files left behind";
+}
+
+// As root, for a service account (docs/security.md, "Who reads each key"): both files are that
+// account's, the .key still 0600, so the account reads it and nobody else does.
+TEST(KeygenCommandTest, OwnerGivesBothFilesToTheAccountThatReadsTheKey) {
+  if (geteuid() != 0) GTEST_SKIP() << "giving files to another user needs root (CI runs as root)";
+  TempDir dir;
+  const std::string base = dir.File("master");
+  RunResult keygen = RunChainlab({"keygen", "--out", base, "--owner", "nobody:nogroup"}, 30s);
+  ASSERT_EQ(keygen.code(), 0) << keygen.Describe();
+  struct stat key {}, pub {};
+  ASSERT_EQ(stat((base + ".key").c_str(), &key), 0);
+  ASSERT_EQ(stat((base + ".pub").c_str(), &pub), 0);
+  const passwd* nobody = getpwnam("nobody");
+  ASSERT_NE(nobody, nullptr);
+  EXPECT_EQ(key.st_uid, nobody->pw_uid);
+  EXPECT_EQ(pub.st_uid, nobody->pw_uid);
+  EXPECT_EQ(key.st_gid, pub.st_gid);
+  EXPECT_NE(key.st_gid, 0u) << "the group given, not root's";
+  EXPECT_EQ(key.st_mode & 07777, 0600u);
+  EXPECT_EQ(pub.st_mode & 07777, 0644u);
+  EXPECT_NE(keygen.err.find("readable by nobody:nogroup only"), std::string::npos) << keygen.Describe();
+}
+
+TEST(KeygenCommandTest, AnUnknownOwnerIsRefusedBeforeAnythingIsWritten) {
+  TempDir dir;
+  const std::string base = dir.File("master");
+  RunResult keygen = RunChainlab({"keygen", "--out", base, "--owner", "no-such-user-here"}, 30s);
+  EXPECT_EQ(keygen.code(), 2) << keygen.Describe();
+  EXPECT_NE(keygen.err.find("--owner: no user 'no-such-user-here' on this machine"), std::string::npos)
+      << keygen.Describe();
+  EXPECT_FALSE(FileExists(base + ".key"));
+  EXPECT_FALSE(FileExists(base + ".pub"));
 }
 
 TEST(KeygenCommandTest, AMissingFolderFailsClearly) {

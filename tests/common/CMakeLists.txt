@@ -1,6 +1,7 @@
 # tests/common: one test file per module of common/.
 chainlab_test(duration_text_test SOURCES duration_text_test.cc LIBS chainlab_common LABELS unit)
 chainlab_test(csv_test SOURCES csv_test.cc LIBS chainlab_common LABELS unit)
+chainlab_test(file_owner_test SOURCES file_owner_test.cc LIBS chainlab_common LABELS unit)
 chainlab_test(genome_test SOURCES genome_test.cc LIBS chainlab_common LABELS unit)
 chainlab_test(genome_format_test SOURCES genome_format_test.cc LIBS chainlab_common LABELS unit)
 chainlab_test(ctrnn_test SOURCES ctrnn_test.cc LIBS chainlab_common LABELS unit)

@@ -11,6 +11,7 @@ chainlab_test(worker_lifecycle_test SOURCES worker_lifecycle_test.cc LIBS chainl
 chainlab_test(curve_auth_test SOURCES curve_auth_test.cc LIBS chainlab_master chainlab_worker LABELS integration slow)
 add_subdirectory(bundle)
 add_subdirectory(container)
+add_subdirectory(keys)
 add_subdirectory(netns)
 add_subdirectory(slurm)
 add_subdirectory(ssh)

@@ -141,7 +141,7 @@ start_container() {
 MASTER=cl-$$-master
 start_container "$MASTER" -v "$TMP/work:/work" -v "$TMP/keys:/keys:ro" "$IMAGE" \
   master --db /work/campaign.db --config /work/small.toml --bind "tcp://*:$PORT" --endpoint-file /work/endpoint \
-  --curve-secret /keys/master.key --allow /keys/workers -q
+  --curve-key /keys/master.key --allow /keys/workers -q
 deadline=$(($(date +%s) + LISTEN_DEADLINE_S))
 until [ -s "$TMP/work/endpoint" ]; do
   [ "$("${PODMAN[@]}" inspect -f '{{.State.Running}}' "$MASTER")" = true ] || fail "the master's container ended before it listened"
