@@ -68,7 +68,10 @@ void AddCampaignOptions(CLI::App* cmd, CampaignOptions& o, bool need_db) {
   auto* db = cmd->add_option("--db", o.db, "The campaign database (SQLite)");
   if (need_db) db->required();
   else db->capture_default_str();
-  cmd->add_option("--config", o.config, "demo, trials, variants, paper, or a TOML file (docs/config.md); only to create");
+  cmd->add_option("--config", o.config,
+                  "demo, trials, variants, paper, or a TOML file (docs/config.md): creates the database; on a later "
+                  "start it may be left out, and if given must describe the stored campaign (the same value is "
+                  "accepted, another refused)");
   cmd->add_flag("-q,--quiet", o.quiet, "No progress line");
   cmd->add_option("--prefetch", o.prefetch, "Items kept queued at each worker beyond its capacity")
       ->capture_default_str();
@@ -86,8 +89,8 @@ void AddCampaignOptions(CLI::App* cmd, CampaignOptions& o, bool need_db) {
       "Evaluations in flight per run: auto, or 1 (none) to 64 (default: the config's scheduler.speculation; "
       "docs/speculation.md)");
   cmd->add_option("--verify", o.verify,
-                  "Results confirmed by a second worker: none, adopted or all (default: the config's scheduler.verify; "
-                  "docs/verification.md)");
+                  "Results confirmed by another machine (another address) before they are applied: none, adopted or "
+                  "all (default: the config's scheduler.verify; docs/verification.md)");
   cmd->add_option("--confirm-machines", o.confirm_machines,
                   "Machines that must give a result that changes a lineage: 1, 2 or auto (2 once a worker connects "
                   "from another machine; default: the config's scheduler.confirm_machines; docs/verification.md)");

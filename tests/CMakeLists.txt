@@ -38,6 +38,7 @@ add_subdirectory(dashboard)
 add_subdirectory(cli)
 add_subdirectory(integration)
 add_subdirectory(deploy)
+add_subdirectory(docs)
 add_subdirectory(analysis)
 
 # The architecture the folders promise (architecture_test.sh): which room may include which, SQL
