@@ -5,7 +5,8 @@
 // (store/lineage_hash.h); --run-hashes one line per run: its place, variant and its own lineage hash
 // (without its run id, so that the same run of two campaigns numbered differently compares equal);
 // --json one JSON object (cli/status_json.h); --watch prints the summary again every SECONDS
-// (default 2, 1..3600) until SIGINT or SIGTERM, or --watch-count refreshes.
+// (default 2, 1..3600) until SIGINT or SIGTERM, or --watch-count refreshes; --watch --json prints
+// the JSON object of each refresh as one line (JSON lines: no screen clearing, no header line).
 // Every kind first runs SQLite's quick_check on the file (store/integrity.h; --watch once, at its
 // first refresh; --no-check: never): a damaged database is named at the top ("DAMAGED: ...", and
 // `integrity` in --json; exit 1 after the status, --watch too), and its hashes are refused. The summary ends
@@ -175,10 +176,17 @@ int Watch(const StatusOptions& o, double seconds) {
     }
     auto text = StatusText(o, integrity);
     if (!text.ok()) return Fail("status", text.status().message());
-    // On a terminal, clear it first; then the whole status at once.
-    std::cout << (isatty(STDOUT_FILENO) ? "\033[H\033[2J" : "") << "chainlab status --watch: every " << FormatDuration(seconds) << ", "
-              << LocalTime(UnixSeconds(), "%Y-%m-%d %H:%M:%S") << " (Ctrl-C to stop)\n"
-              << text.value().text << std::flush;
+    if (o.json) {
+      // JSON lines: each refresh's object is one line (StatusText's dump ends it), for a reader that
+      // parses line by line; its `now` says when.
+      std::cout << text.value().text << std::flush;
+    } else {
+      // On a terminal, clear it first; then the whole status at once.
+      std::cout << (isatty(STDOUT_FILENO) ? "\033[H\033[2J" : "") << "chainlab status --watch: every "
+                << FormatDuration(seconds) << ", " << LocalTime(UnixSeconds(), "%Y-%m-%d %H:%M:%S")
+                << " (Ctrl-C to stop)\n"
+                << text.value().text << std::flush;
+    }
     damaged = text.value().damaged;
   }
   return damaged ? kExitDamaged : 0;
@@ -193,9 +201,12 @@ void AddStatusCommand(CLI::App& app, int* exit_code) {
   auto* hash = cmd->add_flag("--lineage-hash", o->hash, "Print only the hash of the lineage, scaffold and success tables");
   auto* runs = cmd->add_flag("--run-hashes", o->run_hashes,
                              "Print each run's place (regime, trial, variant, index) and the hash of its own lineage");
-  auto* json = cmd->add_flag("--json", o->json, "Print one JSON object (for scripts): progress, workers, verification");
+  auto* json = cmd->add_flag("--json", o->json,
+                             "Print one JSON object (for scripts): progress, workers, verification; with --watch, one "
+                             "object a line at each refresh (JSON lines)");
   auto* watch = cmd->add_option("--watch", o->watch,
-                                "Print the summary again every SECONDS (default 2, 1 to 3600) until interrupted")
+                                "Print the summary again every SECONDS (default 2, 1 to 3600) until interrupted; with "
+                                "--json as JSON lines")
                     ->expected(0, 1)
                     ->check(CLI::Range(1.0, 3600.0));
   cmd->add_option("--watch-count", o->watch_count, "With --watch: stop after this many refreshes")
@@ -203,7 +214,7 @@ void AddStatusCommand(CLI::App& app, int* exit_code) {
       ->needs(watch);
   cmd->add_flag("--no-check", o->no_check,
                 "Do not run SQLite's quick_check first (a read of the whole file, ~1 CPU s per GB; docs/cluster.md, 5a)");
-  watch->excludes(hash)->excludes(runs)->excludes(json);
+  watch->excludes(hash)->excludes(runs);
   json->excludes(hash)->excludes(runs);
   cmd->callback([o, watch, exit_code] {
     if (watch->count() > 0) {

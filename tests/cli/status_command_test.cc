@@ -1,7 +1,9 @@
 // `chainlab status --json` and `--watch` as processes, beside a real `chainlab run` (master started
 // with -q: everything comes from the database) and on a finished campaign, checked against SQL.
-#include <csignal>
 #include <cmath>
+#include <csignal>
+#include <sstream>
+#include <vector>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -93,6 +95,23 @@ TEST_F(StatusCommandTest, JsonAndWatchBesideAQuietMaster) {
   RunResult bare = RunChainlab({"status", "--db", db, "--watch", "--watch-count", "1"}, 20s);  // the default, 2 s
   EXPECT_EQ(bare.code(), 0) << bare.Describe();
   EXPECT_NE(bare.out.find("chainlab status --watch: every 2 s,"), std::string::npos) << bare.out;
+  // --watch --json: JSON lines, one whole object per refresh and nothing else, each of its moment.
+  RunResult lines = RunChainlab({"status", "--db", db, "--watch", "1", "--watch-count", "3", "--json"}, 20s);
+  EXPECT_EQ(lines.code(), 0) << lines.Describe();
+  std::vector<json> objects;
+  std::istringstream stream(lines.out);
+  for (std::string line; std::getline(stream, line);) {
+    json object = json::parse(line, nullptr, false);
+    ASSERT_FALSE(object.is_discarded()) << "not one JSON object: '" << line << "'";
+    objects.push_back(object);
+  }
+  ASSERT_EQ(objects.size(), 3u) << lines.out;
+  for (const json& object : objects) {
+    EXPECT_EQ(object["runs"]["total"], 8) << object.dump(1);
+    EXPECT_TRUE(object["resume"].is_object()) << object.dump(1);
+  }
+  EXPECT_GE(objects[2]["now"].get<double>(), objects[0]["now"].get<double>() + 1.0)
+      << "three refreshes a second apart are not of their own moments";
 
   run.Signal(SIGTERM);
   ASSERT_TRUE(run.Wait(60s)) << "the run did not stop on SIGTERM";
