@@ -8,6 +8,8 @@
 
 #include <toml++/toml.h>
 
+#include "common/compiler_warnings.h"
+
 namespace chainlab {
 namespace {
 
@@ -268,6 +270,8 @@ std::string ChoiceValueText(const ChoiceValue& value) {
   return "\"" + std::get<std::string>(value) + "\"";
 }
 
+// GCC 12's false -Wrestrict on a one-character literal joined to a string (common/compiler_warnings.h).
+CHAINLAB_GCC12_FALSE_WRESTRICT_BEGIN
 Result<ChoiceValue> ParseChoiceValue(std::string_view text) {
   toml::table parsed;
   try {
@@ -286,5 +290,6 @@ Result<ChoiceValue> ParseChoiceValue(std::string_view text) {
   if (v->is_string()) return ChoiceValue(*v->value<std::string>());
   return Status::InvalidArgument("'" + std::string(text) + "' is not a value (a number, an integer, true, false or a name)");
 }
+CHAINLAB_GCC12_FALSE_WRESTRICT_END
 
 }  // namespace chainlab

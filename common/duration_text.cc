@@ -3,8 +3,12 @@
 #include <cmath>
 #include <cstdint>
 
+#include "common/compiler_warnings.h"
+
 namespace chainlab {
 
+// GCC 12's false -Wrestrict on a one-character literal joined to a string (common/compiler_warnings.h).
+CHAINLAB_GCC12_FALSE_WRESTRICT_BEGIN
 std::string FormatDuration(double seconds) {
   if (!std::isfinite(seconds) || seconds < 0) return "unknown";
   if (seconds >= 9.2e18) return "unknown";  // beyond a 64-bit count of seconds
@@ -26,5 +30,6 @@ std::string FormatDuration(double seconds) {
   }
   return "0 s";
 }
+CHAINLAB_GCC12_FALSE_WRESTRICT_END
 
 }  // namespace chainlab

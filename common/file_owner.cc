@@ -29,7 +29,7 @@ Result<FileOwner> ParseFileOwner(std::string_view spec) {
   const std::string_view user = spec.substr(0, colon);
   const std::string_view group = colon == std::string_view::npos ? std::string_view() : spec.substr(colon + 1);
   if (user.empty() || (colon != std::string_view::npos && group.empty())) {
-    return Status::InvalidArgument("'" + std::string(spec) + "' is not USER or USER:GROUP");
+    return Status::InvalidArgument("not USER or USER:GROUP: '" + std::string(spec) + "'");
   }
   FileOwner owner;
   owner.text = std::string(spec);

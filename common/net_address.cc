@@ -5,6 +5,8 @@
 
 #include <cstring>
 
+#include "common/compiler_warnings.h"
+
 namespace chainlab {
 
 HostPort SplitHostPort(std::string_view text) {
@@ -38,9 +40,12 @@ HostPort SplitHostPort(std::string_view text) {
   return out;
 }
 
+// GCC 12's false -Wrestrict on a one-character literal joined to a string (common/compiler_warnings.h).
+CHAINLAB_GCC12_FALSE_WRESTRICT_BEGIN
 std::string BracketedHost(std::string_view host) {
   return host.find(':') != std::string_view::npos ? "[" + std::string(host) + "]" : std::string(host);
 }
+CHAINLAB_GCC12_FALSE_WRESTRICT_END
 
 std::string MachineOfAddress(std::string_view peer_address, const std::set<std::string>& own_addresses) {
   if (peer_address.empty() || IsLoopbackHost(peer_address)) return kOwnMachine;

@@ -42,7 +42,7 @@ TEST(FileOwnerTest, UnknownOrMalformedOwnersNameTheProblem) {
   for (const char* bad : {"", ":root", "root:"}) {
     auto parsed = ParseFileOwner(bad);
     ASSERT_FALSE(parsed.ok()) << bad;
-    EXPECT_NE(parsed.status().message().find("is not USER or USER:GROUP"), std::string::npos) << bad;
+    EXPECT_NE(parsed.status().message().find("not USER or USER:GROUP: '"), std::string::npos) << bad;
   }
   // An id without an entry has no primary group to take.
   auto lone = ParseFileOwner("4242");
