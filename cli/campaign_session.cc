@@ -68,7 +68,10 @@ void AddCampaignOptions(CLI::App* cmd, CampaignOptions& o, bool need_db) {
   auto* db = cmd->add_option("--db", o.db, "The campaign database (SQLite)");
   if (need_db) db->required();
   else db->capture_default_str();
-  cmd->add_option("--config", o.config, "demo, trials, variants, paper, or a TOML file (docs/config.md); only to create");
+  cmd->add_option("--config", o.config,
+                  "demo, trials, variants, paper, or a TOML file (docs/config.md): creates the database; on a later "
+                  "start it may be left out, and if given must describe the stored campaign (the same value is "
+                  "accepted, another refused)");
   cmd->add_flag("-q,--quiet", o.quiet, "No progress line");
   cmd->add_option("--prefetch", o.prefetch, "Items kept queued at each worker beyond its capacity")
       ->capture_default_str();
@@ -86,8 +89,8 @@ void AddCampaignOptions(CLI::App* cmd, CampaignOptions& o, bool need_db) {
       "Evaluations in flight per run: auto, or 1 (none) to 64 (default: the config's scheduler.speculation; "
       "docs/speculation.md)");
   cmd->add_option("--verify", o.verify,
-                  "Results confirmed by a second worker: none, adopted or all (default: the config's scheduler.verify; "
-                  "docs/verification.md)");
+                  "Results confirmed by another machine (another address) before they are applied: none, adopted or "
+                  "all (default: the config's scheduler.verify; docs/verification.md)");
   cmd->add_option("--confirm-machines", o.confirm_machines,
                   "Machines that must give a result that changes a lineage: 1, 2 or auto (2 once a worker connects "
                   "from another machine; default: the config's scheduler.confirm_machines; docs/verification.md)");
@@ -117,12 +120,12 @@ int RunCampaignSession(const std::string& command, const CampaignOptions& o, boo
   auto curve = LoadCurveServerKeys(o.curve_secret, o.allow);
   if (!curve.ok()) return Fail(command, curve.status().message());
   if (curve.value() && o.insecure) {
-    spdlog::warn("--insecure has no effect: with --curve-secret the master authenticates every worker (CurveZMQ)");
+    spdlog::warn("--insecure has no effect: with --curve-key the master authenticates every worker (CurveZMQ)");
   }
   if (!curve.value() && !IsLoopbackEndpoint(o.bind) && !o.insecure) {
     return Fail(command, "binding " + o.bind +
                              " exposes the master to the network without authentication; "
-                             "give it keys (--curve-secret FILE.key --allow PATH, see docs/security.md) "
+                             "give it keys (--curve-key FILE.key --allow PATH, see docs/security.md) "
                              "or add --insecure to do it anyway");
   }
   auto lock = CampaignLock::Acquire(o.db);

@@ -9,8 +9,6 @@ set -euo pipefail
 MAIN_PACKAGES=(
   # build
   build-essential cmake pkg-config git
-  # benchmarks, the network-namespace test and process inspection
-  bc time iproute2 iptables procps
   # simulation and maths
   libode-dev libeigen3-dev
   # messaging and storage
@@ -25,12 +23,18 @@ MAIN_PACKAGES=(
 TEST_PACKAGES=(
   # tests and benchmarks
   googletest libgtest-dev libgmock-dev libbenchmark-dev
+  # the benchmarks' and shell tests' arithmetic and timing, the network-namespace tests (ip,
+  # iptables) and process inspection (ps)
+  bc time iproute2 iptables procps
   # the dashboard's browser tests: headless Chromium over its DevTools protocol, screenshots read
   chromium python3-websocket python3-pil
   # cluster launchers and their tests (deploy/slurm, deploy/ssh, deploy/systemd): a Slurm cluster
   # brought up by hand (slurmctld, slurmd, munged), sshd instances on loopback, systemd-analyze;
   # util-linux for flock, nsenter and unshare
   slurm-wlm munge openssh-server openssh-client systemd util-linux
+  # the container image and its test (deploy/container): podman with Debian's runc (the runtime
+  # that works on machines like this one: deploy/container/README.md), buildah as the other builder
+  podman buildah runc
 )
 
 PACKAGES=("${MAIN_PACKAGES[@]}")
