@@ -28,7 +28,7 @@ trap cleanup EXIT
 
 # Verification off (--verify none): confirming null results would measure verification, not dispatch
 # (bench/verify_cost.sh measures verification).
-"$B" master --db "$tmp/n.db" --config "$CONFIG" --bind 'tcp://127.0.0.1:*' --endpoint-file "$tmp/ep" --allow-null \
+"$B" master --db "$tmp/n.db" --create --config "$CONFIG" --bind 'tcp://127.0.0.1:*' --endpoint-file "$tmp/ep" --allow-null \
   --prefetch 512 -q --speculation "$SPECULATION" --verify none > "$tmp/master.out" 2> "$tmp/master.log" &
 master=$!
 for _ in $(seq 100); do [ -f "$tmp/ep" ] && break; sleep 0.1; done

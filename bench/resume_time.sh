@@ -19,7 +19,7 @@ trap cleanup EXIT
 
 start_master() {
   rm -f "$tmp/ep"
-  "$B" master --db "$tmp/n.db" ${1:+--config "$1"} --bind 'tcp://127.0.0.1:*' --endpoint-file "$tmp/ep" \
+  "$B" master --db "$tmp/n.db" ${1:+--create --config "$1"} --bind 'tcp://127.0.0.1:*' --endpoint-file "$tmp/ep" \
     --allow-null --prefetch 512 --heartbeat-ms 200 2> "$tmp/master.log" &
   master=$!
   for _ in $(seq 600); do [ -f "$tmp/ep" ] && break; sleep 0.01; done

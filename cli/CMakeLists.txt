@@ -10,6 +10,7 @@ add_executable(chainlab
   campaign_session.cc
   children_command.cc
   cost_command.cc
+  create_command.cc
   curve_options.cc
   dashboard_command.cc
   eval_command.cc
@@ -20,6 +21,7 @@ add_executable(chainlab
   keygen_command.cc
   main.cc
   master_command.cc
+  metrics_endpoint.cc
   model_command.cc
   replay_command.cc
   report_command.cc

@@ -28,7 +28,7 @@ void AddBackupCommand(CLI::App& app, int* exit_code) {
     // Only a campaign database is copied (the checks of `chainlab status`).
     auto campaign = OpenExistingCampaign(*db);
     if (!campaign.ok()) {
-      *exit_code = Fail("backup", campaign.status().message());
+      *exit_code = Fail("backup", campaign.status());
       return;
     }
     campaign.value().store.reset();
@@ -43,9 +43,11 @@ void AddBackupCommand(CLI::App& app, int* exit_code) {
       return;
     }
     if (!check.value().intact) {
-      *exit_code = Fail("backup", *db + " copied to " + *to + ", but the copy is damaged (SQLite's quick_check: " +
-                                      QuickCheckSummary(check.value()) + "), so " + *db +
-                                      " is too: keep an earlier copy, and restore from one (docs/cluster.md, 5a)");
+      *exit_code = Fail("backup", Status::DataLoss(*db + " copied to " + *to +
+                                                   ", but the copy is damaged (SQLite's quick_check: " +
+                                                   QuickCheckSummary(check.value()) + "), so " + *db +
+                                                   " is too: keep an earlier copy, and restore from one "
+                                                   "(docs/cluster.md, 5a)"));
       return;
     }
     std::cout << "backup: " << *db << " copied to " << *to << " (quick_check ok)\n";

@@ -10,7 +10,9 @@
 
 #include "cli/curve_options.h"
 #include "cli/fail.h"
+#include "cli/metrics_endpoint.h"
 #include "cli/summary.h"
+#include "common/exit_codes.h"
 #include "common/host.h"
 #include "common/logging.h"
 #include "common/net_address.h"
@@ -68,7 +70,8 @@ void AddCampaignOptions(CLI::App* cmd, CampaignOptions& o, bool need_db) {
   auto* db = cmd->add_option("--db", o.db, "The campaign database (SQLite)");
   if (need_db) db->required();
   else db->capture_default_str();
-  cmd->add_option("--config", o.config, "demo, trials, variants, paper, or a TOML file (docs/config.md); only to create");
+  cmd->add_option("--config", o.config, "demo, trials, variants, paper, or a TOML file (docs/config.md): creates the campaign (`run`, `master --create`); "
+                "given to resume one, it must describe it");
   cmd->add_flag("-q,--quiet", o.quiet, "No progress line");
   cmd->add_option("--prefetch", o.prefetch, "Items kept queued at each worker beyond its capacity")
       ->capture_default_str();
@@ -92,11 +95,44 @@ void AddCampaignOptions(CLI::App* cmd, CampaignOptions& o, bool need_db) {
                   "Machines that must give a result that changes a lineage: 1, 2 or auto (2 once a worker connects "
                   "from another machine; default: the config's scheduler.confirm_machines; docs/verification.md)");
   cmd->add_option("--log-file", o.log_file,
-                  "Also append the log (and errors) to this file; `run` passes it to its workers (docs/logs.md)");
+                  "Also append the log (and errors) to this file, reopened on SIGHUP; `run` passes it to its workers "
+                  "(docs/logs.md)");
+  cmd->add_option("--log-format", o.log_format,
+                  "Log lines as text or json (one object a line); `run` passes it to its workers (docs/logs.md)")
+      ->capture_default_str();
+  cmd->add_option("--metrics", o.metrics,
+                  "Serve Prometheus metrics and a health check on HOST:PORT (GET /metrics, /healthz; loopback unless "
+                  "--metrics-token-file; docs/metrics.md)");
+  cmd->add_option("--metrics-token-file", o.metrics_token_file,
+                  "The token every metrics request must carry (Authorization: Bearer); needed off loopback");
 }
 
-int RunCampaignSession(const std::string& command, const CampaignOptions& o, bool local_workers) {
+Result<OpenCampaign> OpenSessionCampaign(const std::string& db, const std::optional<std::string>& config, bool create,
+                                         std::unique_ptr<CampaignLock>* lock, std::string* numerics) {
+  if (create && !config && access(db.c_str(), F_OK) != 0) {
+    return Status::InvalidArgument("no database at '" + db + "' yet: creating it needs --config demo|trials|variants|paper|FILE");
+  }
+  auto locked = CampaignLock::Acquire(db);
+  if (!locked.ok()) return locked.status();
+  *lock = std::move(locked).value();
+  // This command computes the numerics fingerprint a new campaign records (never a worker).
+  auto computed = NumericsFingerprint();
+  if (!computed.ok()) return Status::Internal("cannot compute the numerics fingerprint: " + computed.status().message());
+  *numerics = computed.value();
+  auto opened = OpenOrCreateCampaign(db, config, {ModelFingerprint(), *numerics, {}},
+                                     [](const ModelParameters& m) { return ModelFingerprint(m); });
+  if (!opened.ok()) return opened.status();
+  if (opened.value().fingerprints.numerics.empty()) opened.value().fingerprints.numerics = *numerics;
+  return opened;
+}
+
+int RunCampaignSession(const std::string& command, const CampaignOptions& o, bool local_workers,
+                       const std::string& creating_hint) {
   InstallStopSignalHandlers();
+  SetLogRole("master", false);
+  auto log_format = ParseLogFormat(o.log_format);
+  if (!log_format.ok()) return Fail(command, log_format.status());
+  SetLogFormat(log_format.value());
   if (!o.log_file.empty()) {
     if (Status logging = LogToFile(o.log_file); !logging.ok()) return Fail(command, logging.message());
   }
@@ -125,21 +161,32 @@ int RunCampaignSession(const std::string& command, const CampaignOptions& o, boo
                              "give it keys (--curve-secret FILE.key --allow PATH, see docs/security.md) "
                              "or add --insecure to do it anyway");
   }
-  auto lock = CampaignLock::Acquire(o.db);
-  if (!lock.ok()) return Fail(command, lock.status().message());
-  // This command computes the numerics fingerprint a new campaign records (never a worker).
-  auto numerics = NumericsFingerprint();
-  if (!numerics.ok()) return Fail(command, "cannot compute the numerics fingerprint: " + numerics.status().message());
-  auto opened = OpenOrCreateCampaign(o.db, o.config, {ModelFingerprint(), numerics.value(), {}},
-                                     [](const ModelParameters& m) { return ModelFingerprint(m); });
-  if (!opened.ok()) return Fail(command, opened.status().message());
+  // A missing database is a campaign only where creating one was asked for; refused here, before
+  // the lock file beside it or anything else is written.
+  if (!o.create && access(o.db.c_str(), F_OK) != 0) {
+    return Fail(command, "no database at '" + o.db + "': `chainlab " + command +
+                             "` creates a campaign only when told to; if this is the right path, create it once with: " +
+                             creating_hint);
+  }
+  // Before the database: a port in use or a bad token is refused with nothing written.
+  std::unique_ptr<MetricsEndpoint> metrics;
+  if (!o.metrics.empty()) {
+    auto started = MetricsEndpoint::Start(o.metrics, o.metrics_token_file, o.db);
+    if (!started.ok()) return Fail(command, started.status());
+    metrics = std::move(started).value();
+  } else if (!o.metrics_token_file.empty()) {
+    return Fail(command, "--metrics-token-file needs --metrics HOST:PORT");
+  }
+  std::unique_ptr<CampaignLock> lock;
+  std::string numerics;
+  auto opened = OpenSessionCampaign(o.db, o.config, o.create, &lock, &numerics);
+  if (!opened.ok()) return Fail(command, opened.status());
   OpenCampaign& campaign = opened.value();
-  if (campaign.fingerprints.numerics.empty()) campaign.fingerprints.numerics = numerics.value();
   spdlog::info("{} campaign '{}' in {} ({} runs), numerics {}", campaign.resumed ? "resuming" : "created",
                campaign.config.name, o.db, campaign.runs.size(), campaign.fingerprints.numerics);
-  if (campaign.fingerprints.numerics != numerics.value()) {
+  if (campaign.fingerprints.numerics != numerics) {
     const std::string why = "this machine (" + CpuDescription() + ") computes numerics fingerprint " +
-                            numerics.value() + ", the campaign was created with " + campaign.fingerprints.numerics;
+                            numerics + ", the campaign was created with " + campaign.fingerprints.numerics;
     // The master's own arithmetic does not depend on it (README, "Determinism"); its workers here would.
     if (local_workers) {
       return Fail(command, why + ": its workers would be refused; resume it with `chainlab master` here and workers "
@@ -153,30 +200,35 @@ int RunCampaignSession(const std::string& command, const CampaignOptions& o, boo
     if (!o.endpoint_file.empty()) WriteEndpointFile(o.endpoint_file, endpoint);
     if (!local_workers) return;
     const std::string processes = std::to_string(o.processes > 0 ? o.processes : DefaultProcessCount());
-    std::vector<std::string> argv = {"chainlab", "worker", "--connect", endpoint, "-j", processes};
+    std::vector<std::string> argv = {"chainlab", "worker", "--connect", endpoint, "-j", processes,
+                                     "--log-format", o.log_format};
     if (!o.log_file.empty()) argv.insert(argv.end(), {"--log-file", o.log_file});
     auto pid = SpawnProgram(SelfExecutable(), argv);
     if (pid.ok()) workers = pid.value();
     else spdlog::error("cannot start the local workers: {}", pid.status().message());
+    if (workers > 0) ForwardHangUpTo(workers);  // with a log file, they reopen theirs too
   };
   MasterOptions options = ToMasterOptions(o);
   options.curve = std::move(curve.value());
   options.speculation = speculation.value();
   options.verify = verify;
   options.confirm_machines = confirm_machines;
+  options.metrics = metrics.get();
   auto summary = RunMaster(campaign.config, campaign.fingerprints, *campaign.store, std::move(campaign.runs), options,
                            StopRequested(), on_bound);
   if (workers > 0) {
     // Its evaluators follow the supervisor; they finish the evaluation in hand first.
+    ForwardHangUpTo(0);
     auto end = StopChild(workers);
     if (end && end->killed) spdlog::warn("local workers (pid {}) did not stop within 15 s: killed them", workers);
   }
-  if (!summary.ok()) return Fail(command, summary.status().message());
+  // Whatever failed now failed after the session started (a bind, a commit): kExitFailed.
+  if (!summary.ok()) return FailRunning(command, summary.status().message());
   if (local_workers || summary.value().complete) {
     auto text = FormatSummary(*campaign.store);
     if (text.ok()) std::cout << text.value();
   }
-  return summary.value().complete ? 0 : (StopRequested().load() ? 130 : 1);
+  return summary.value().complete ? kExitOk : (StopRequested().load() ? kExitStopped : kExitFailed);
 }
 
 }  // namespace chainlab

@@ -1,9 +1,9 @@
 // The subcommands of the `chainlab` executable, one file each in cli/ on top of the libraries:
-//   run, master (campaigns: master/), status, backup, export, grow and forgive (store/), worker (worker/supervisor.h), eval, model (the
+//   create, run, master (campaigns: store/, master/), status, backup, export, grow and forgive (store/), worker (worker/supervisor.h), eval, model (the
 //   simulation: worker/), replay, children (the plateau analysis), report (analysis), keygen (proto/curve_keys.h), dashboard
 //   (dashboard/), cost (this machine's speed and a campaign's CPU hours).
-// Each Add*Command registers its subcommand on `app`; when it runs, it sets *exit_code: 0 on
-// success, kExitUsage (2) for bad input (flags, files, databases), other codes as each says.
+// Each Add*Command registers its subcommand on `app`; when it runs, it sets *exit_code to one of
+// common/exit_codes.h (the table every command follows; docs/exit-codes.md).
 #pragma once
 
 #include <CLI/CLI.hpp>
@@ -11,6 +11,7 @@
 namespace chainlab {
 
 void AddRunCommand(CLI::App& app, int* exit_code);
+void AddCreateCommand(CLI::App& app, int* exit_code);
 void AddMasterCommand(CLI::App& app, int* exit_code);
 void AddStatusCommand(CLI::App& app, int* exit_code);
 void AddBackupCommand(CLI::App& app, int* exit_code);

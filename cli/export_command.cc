@@ -68,7 +68,7 @@ void AddExportCommand(CLI::App& app, int* exit_code) {
   cmd->callback([db, out, genomes, exit_code] {
     auto campaign = OpenExistingCampaign(*db);  // the checks of `chainlab status`
     if (!campaign.ok()) {
-      *exit_code = Fail("export", campaign.status().message());
+      *exit_code = Fail("export", campaign.status());
       return;
     }
     std::error_code ec;

@@ -67,7 +67,7 @@ int Forgive(const ForgiveOptions& o) {
     }
   }
   auto opened = Store::Open(o.db);  // refuses a damaged file (store/integrity.h)
-  if (!opened.ok()) return Fail("forgive", opened.status().message());
+  if (!opened.ok()) return Fail("forgive", opened.status());
   Store& store = *opened.value();
   if (!store.HasCampaign()) return Fail("forgive", "database '" + o.db + "' holds no campaign");
   auto workers = store.WorkerTotals();

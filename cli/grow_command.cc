@@ -43,10 +43,10 @@ int Grow(const GrowOptions& o) {
   // (No file, or not a database: OpenExistingCampaign says so in its words.)
   auto integrity = QuickCheckFile(o.db);
   if (integrity.ok() && !integrity.value().intact) {
-    return Fail("grow", DamagedDatabase(o.db, integrity.value()).message());
+    return Fail("grow", DamagedDatabase(o.db, integrity.value()));
   }
   auto opened = OpenExistingCampaign(o.db);  // read-only: checks it is a campaign before any write
-  if (!opened.ok()) return Fail("grow", opened.status().message());
+  if (!opened.ok()) return Fail("grow", opened.status());
   // A campaign of another model cannot be resumed by this chainlab: growing it would only migrate it.
   if (Status s = RequireModel(opened.value(), ModelFingerprint(), o.db,
                               "grow and resume it with the chainlab that made it");
@@ -71,7 +71,7 @@ int Grow(const GrowOptions& o) {
                                           [](const ModelParameters& m) { return ModelFingerprint(m); });
   if (!fingerprints.ok()) return Fail("grow", fingerprints.status().message());
   auto store = Store::Open(o.db);  // migrates an older schema first
-  if (!store.ok()) return Fail("grow", store.status().message());
+  if (!store.ok()) return Fail("grow", store.status());
   if (Status s = store.value()->GrowCampaign(current, grown, changes.value(), fingerprints.value()); !s.ok()) {
     return Fail("grow", s.message());
   }

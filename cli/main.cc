@@ -4,6 +4,7 @@
 
 #include "cli/commands.h"
 #include "cli/version_text.h"
+#include "common/exit_codes.h"
 #include "common/logging.h"
 #include "common/numerics_pin.h"
 #include "worker/numerics_fingerprint.h"
@@ -22,6 +23,7 @@ int main(int argc, char** argv) {
                        "Print the version, the fingerprints and the numerics of this machine");
   app.require_subcommand(1);
   int exit_code = 0;
+  chainlab::AddCreateCommand(app, &exit_code);
   chainlab::AddRunCommand(app, &exit_code);
   chainlab::AddMasterCommand(app, &exit_code);
   chainlab::AddWorkerCommand(app, &exit_code);
@@ -38,6 +40,15 @@ int main(int argc, char** argv) {
   chainlab::AddKeygenCommand(app, &exit_code);
   chainlab::AddDashboardCommand(app, &exit_code);
   chainlab::AddCostCommand(app, &exit_code);
-  CLI11_PARSE(app, argc, argv);
+  // CLI11's own exit codes (106 for a missing flag, 109 for an unknown one, ...) never leave: every
+  // parse error is a refusal before anything was written (common/exit_codes.h).
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? chainlab::kExitOk : chainlab::kExitUsage;  // --help and --version are 0
+  } catch (const std::exception& e) {
+    spdlog::error("chainlab: internal error: {}", e.what());
+    return chainlab::kExitFailed;
+  }
   return exit_code;
 }

@@ -58,7 +58,7 @@ int Replay(const ReplayOptions& o) {
     return Fail("replay", "--frames needs --trace FILE.csv (the frames are drawn from it)");
   if (o.frame_every < 0) return Fail("replay", "--frame-every must be >= 1 (or 0: about 100 frames)");
   auto campaign = OpenExistingCampaign(o.db);
-  if (!campaign.ok()) return Fail("replay", campaign.status().message());
+  if (!campaign.ok()) return Fail("replay", campaign.status());
   OpenCampaign& c = campaign.value();
   // Another robot model would not reproduce what the campaign recorded: refuse, as the master does.
   if (Status s = RequireModel(c, ModelFingerprint(), o.db,

@@ -1,5 +1,7 @@
-// `chainlab run`: master and local workers in one command, on loopback (cli/campaign_session.h). A
-// new database gets the demo campaign unless --config says otherwise; an existing one is resumed.
+// `chainlab run`: master and local workers in one command, on loopback (cli/campaign_session.h).
+// --config creates the campaign when the database is missing (and must describe it when it is
+// there); with neither --db nor --config, the demo campaign in campaign.db (the README's first use).
+// A --db that does not exist, without --config, is refused with the line that would create it.
 #include <unistd.h>
 
 #include <memory>
@@ -14,10 +16,12 @@ void AddRunCommand(CLI::App& app, int* exit_code) {
   CLI::App* cmd = app.add_subcommand("run", "Run a campaign on this machine: master and local workers");
   AddCampaignOptions(cmd, *o, false);
   cmd->add_option("-j,--processes", o->processes, "Local evaluator processes (default: one per core)");
-  cmd->callback([o, exit_code] {
+  CLI::Option* db = cmd->get_option("--db");
+  cmd->callback([o, db, exit_code] {
     o->bind = "tcp://127.0.0.1:*";
-    if (!o->config && access(o->db.c_str(), F_OK) != 0) o->config = "demo";  // a new database: the demo campaign
-    *exit_code = RunCampaignSession("run", *o, true);
+    if (!o->config && db->count() == 0 && access(o->db.c_str(), F_OK) != 0) o->config = "demo";  // bare `run`
+    o->create = o->config.has_value();
+    *exit_code = RunCampaignSession("run", *o, true, "chainlab run --db " + o->db + " --config demo|trials|variants|paper|FILE");
   });
 }
 

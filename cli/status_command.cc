@@ -37,7 +37,6 @@
 namespace chainlab {
 namespace {
 
-constexpr int kExitDamaged = 1;  // the status was printed, and the database is damaged
 
 // "regime R trial T variant NAME index I HASH" per run, in run order.
 Result<std::string> RunHashes(const OpenCampaign& campaign) {
@@ -119,7 +118,7 @@ Result<StatusOutput> StatusText(const StatusOptions& o, std::optional<IntegrityR
   auto damaged_and = [&](const Status& failed) -> Result<StatusOutput> {
     if (!damaged) return failed;
     if (!o.json || o.hash || o.run_hashes) {
-      return Status::FailedPrecondition(DamagedDatabase(o.db, *integrity).message() +
+      return Status::DataLoss(DamagedDatabase(o.db, *integrity).message() +
                                         "; the status cannot be read: " + failed.message());
     }
     nlohmann::json out = StatusChecksJson(checks);
@@ -174,7 +173,7 @@ int Watch(const StatusOptions& o, double seconds) {
       if (stop.load()) break;
     }
     auto text = StatusText(o, integrity);
-    if (!text.ok()) return Fail("status", text.status().message());
+    if (!text.ok()) return Fail("status", text.status());
     // On a terminal, clear it first; then the whole status at once.
     std::cout << (isatty(STDOUT_FILENO) ? "\033[H\033[2J" : "") << "chainlab status --watch: every " << FormatDuration(seconds) << ", "
               << LocalTime(UnixSeconds(), "%Y-%m-%d %H:%M:%S") << " (Ctrl-C to stop)\n"
@@ -214,7 +213,7 @@ void AddStatusCommand(CLI::App& app, int* exit_code) {
     std::optional<IntegrityReport> integrity;
     auto text = StatusText(*o, integrity);
     if (!text.ok()) {
-      *exit_code = Fail("status", text.status().message());
+      *exit_code = Fail("status", text.status());
       return;
     }
     std::cout << text.value().text;

@@ -3,6 +3,8 @@
 // (worker/supervisor.h). With keys (both or neither; read once here, inherited by the evaluators)
 // the connection is CurveZMQ and the master is authenticated by its public key; a key error exits 2
 // at once, and a master that refuses the key ends every evaluator with exit 3 (kEvaluatorRefused).
+// --give-up-after D: the worker exits 5 once no master answered for D. Exit codes: common/exit_codes.h.
+#include <algorithm>
 #include <iostream>
 #include <memory>
 #include <string>
@@ -11,6 +13,8 @@
 #include "cli/curve_options.h"
 #include "cli/fail.h"
 #include "cli/version_text.h"
+#include "common/duration_text.h"
+#include "common/exit_codes.h"
 #include "common/host.h"
 #include "common/logging.h"
 #include "proto/wire.h"
@@ -32,7 +36,7 @@ int CheckNumerics(const std::string& expect) {
   }
   std::cout << "numerics fingerprint " << numerics.value() << " differs from the expected " << expect
             << ": a campaign created with " << expect << " refuses this machine's workers (README, \"Determinism\")\n";
-  return 1;
+  return kExitFailed;
 }
 
 }  // namespace
@@ -45,6 +49,8 @@ void AddWorkerCommand(CLI::App& app, int* exit_code) {
     bool check = false;         // print the fingerprints and exit
     std::string expect;         // with --check: the numerics fingerprint expected
     std::string log_file;       // also append the log here, or ""
+    std::string give_up_after;  // a duration (common/duration_text.h), or "": never
+    std::string log_format = "text";
   };
   auto o = std::make_shared<Options>();
   o->supervisor.processes = 0;
@@ -71,9 +77,21 @@ void AddWorkerCommand(CLI::App& app, int* exit_code) {
   cmd->add_flag("--exit-when-complete", o->supervisor.exit_when_complete,
                 "Exit (status 0) when the master says the campaign is complete, instead of waiting for it to "
                 "come back (a workers-only batch job: deploy/slurm/chainlab-workers.sbatch)");
+  cmd->add_option("--give-up-after", o->give_up_after,
+                  "Exit (status 5) when no master answered for this long, e.g. 30m: from the start, or since the "
+                  "last word of a master (a workers-only batch job: deploy/slurm/chainlab-workers.sbatch)");
   cmd->add_option("--log-file", o->log_file,
-                  "Also append the log of the supervisor and its evaluators (and errors) to this file (docs/logs.md)");
+                  "Also append the log of the supervisor and its evaluators (and errors) to this file, reopened on "
+                  "SIGHUP (docs/logs.md)");
+  cmd->add_option("--log-format", o->log_format, "Log lines as text or json (one object a line; docs/logs.md)")
+      ->capture_default_str();
   cmd->callback([o, exit_code] {
+    auto log_format = ParseLogFormat(o->log_format);
+    if (!log_format.ok()) {
+      *exit_code = Fail("worker", log_format.status());
+      return;
+    }
+    SetLogFormat(log_format.value());
     if (!o->log_file.empty()) {
       if (Status logging = LogToFile(o->log_file); !logging.ok()) {
         *exit_code = Fail("worker", logging.message());
@@ -87,6 +105,14 @@ void AddWorkerCommand(CLI::App& app, int* exit_code) {
     if (o->supervisor.endpoint.empty()) {
       *exit_code = Fail("worker", "--connect tcp://HOST:PORT is required (or --check)");
       return;
+    }
+    if (!o->give_up_after.empty()) {
+      auto give_up = ParseDuration(o->give_up_after);
+      if (!give_up.ok()) {
+        *exit_code = Fail("worker", "--give-up-after: " + give_up.status().message());
+        return;
+      }
+      o->supervisor.give_up_after_ms = std::max(1L, static_cast<long>(give_up.value() * 1000));
     }
     auto curve = LoadCurveClientKeys(o->curve_key, o->server_public);
     if (!curve.ok()) {

@@ -1,7 +1,9 @@
 #include "common/duration_text.h"
 
+#include <cctype>
 #include <cmath>
 #include <cstdint>
+#include <cstdlib>
 
 namespace chainlab {
 
@@ -25,6 +27,48 @@ std::string FormatDuration(double seconds) {
     return out;
   }
   return "0 s";
+}
+
+Result<double> ParseDuration(std::string_view text) {
+  const auto bad = [&] {
+    return Status::InvalidArgument("'" + std::string(text) +
+                                   "' is not a duration: give seconds, or numbers with units s, m (or min), h, d, "
+                                   "e.g. 90, 30m, 1h30m");
+  };
+  struct Unit {
+    std::string_view name;
+    double seconds;
+  };
+  static constexpr Unit kUnits[] = {{"min", 60}, {"s", 1}, {"m", 60}, {"h", 3600}, {"d", 86400}};
+  const std::string whole(text);
+  double total = 0;
+  std::size_t at = 0;
+  bool any = false;
+  while (at < whole.size()) {
+    if (!std::isdigit(static_cast<unsigned char>(whole[at])) && whole[at] != '.') return bad();
+    char* end = nullptr;
+    const double number = std::strtod(whole.c_str() + at, &end);
+    const std::size_t used = static_cast<std::size_t>(end - (whole.c_str() + at));
+    if (used == 0) return bad();
+    at += used;
+    double unit = 0;
+    if (at == whole.size() && !any) {
+      unit = 1;  // a bare number: seconds
+    } else {
+      for (const Unit& u : kUnits) {
+        if (whole.compare(at, u.name.size(), u.name) == 0) {
+          unit = u.seconds;
+          at += u.name.size();
+          break;
+        }
+      }
+      if (unit == 0) return bad();
+    }
+    total += number * unit;
+    any = true;
+  }
+  if (!any || !std::isfinite(total) || total <= 0) return bad();
+  return total;
 }
 
 }  // namespace chainlab

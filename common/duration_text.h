@@ -4,6 +4,9 @@
 #pragma once
 
 #include <string>
+#include <string_view>
+
+#include "common/status.h"
 
 namespace chainlab {
 
@@ -11,5 +14,10 @@ namespace chainlab {
 // next one, the second left out when it is 0 ("3 h", "2 d"); "0 s" below one second; "unknown" for a
 // negative or non-finite value.
 std::string FormatDuration(double seconds);
+
+// A duration a person typed, in seconds: a number of seconds ("90", "2.5"), or numbers each with a
+// unit, largest first or not ("30s", "10m", "10min", "2h", "1d", "1h30m"). Error (InvalidArgument,
+// quoting the text) for anything else, a negative or non-finite value, or zero.
+Result<double> ParseDuration(std::string_view text);
 
 }  // namespace chainlab

@@ -11,7 +11,7 @@ namespace chainlab {
 
 class Status {
  public:
-  enum class Code { kOk, kInvalidArgument, kNotFound, kIoError, kFailedPrecondition, kInternal };
+  enum class Code { kOk, kInvalidArgument, kNotFound, kIoError, kFailedPrecondition, kDataLoss, kInternal };
 
   Status() = default;  // OK
   static Status Ok() { return Status(); }
@@ -19,6 +19,8 @@ class Status {
   static Status NotFound(std::string message) { return {Code::kNotFound, std::move(message)}; }
   static Status IoError(std::string message) { return {Code::kIoError, std::move(message)}; }
   static Status FailedPrecondition(std::string message) { return {Code::kFailedPrecondition, std::move(message)}; }
+  // Stored data is damaged (a database SQLite's quick_check finds damage in): nothing was written to it.
+  static Status DataLoss(std::string message) { return {Code::kDataLoss, std::move(message)}; }
   static Status Internal(std::string message) { return {Code::kInternal, std::move(message)}; }
 
   bool ok() const { return code_ == Code::kOk; }

@@ -12,6 +12,8 @@ add_library(chainlab_dashboard STATIC
   campaign_json.cc
   connection_limit.cc
   door.cc
+  http_front.cc
+  metrics_server.cc
   replay_service.cc
   server.cc
   socket.cc

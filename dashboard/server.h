@@ -2,10 +2,10 @@
 // campaign database opened read-only (store/campaign_reader.h), the page's static files,
 // and replays (dashboard/replay_service.h). No endpoint writes anything.
 //
-// Every request is checked before it is routed: GET or HEAD only; a target (path and query) of at
-// most kMaxTargetLength bytes; with a token, the token (constant-time); on a loopback bind, a Host
-// header naming a loopback address (so that a web page elsewhere cannot reach it through DNS
-// rebinding). A bad request gets a 4xx answer with a JSON body {"error": "...", "status": N}.
+// Every request is checked before it is routed (dashboard/http_front.h): GET or HEAD only; a target
+// (path and query) of at most kMaxTargetLength bytes; with a token, the token (constant-time); on a
+// loopback bind, a Host header naming a loopback address (so that a web page elsewhere cannot reach
+// it through DNS rebinding). A bad request gets a 4xx answer with a JSON body {"error": "...", "status": N}.
 //
 // Before that, every connection passes the door (dashboard/door.h): it is let in only once it has
 // sent its complete request head, within a short deadline, and one address holds only a few
@@ -22,10 +22,9 @@
 
 #include "common/status.h"
 #include "dashboard/access.h"
+#include "dashboard/http_front.h"
 
 namespace chainlab {
-
-inline constexpr std::size_t kMaxTargetLength = 2048;  // bytes of path and query string
 
 struct DashboardOptions {
   std::string db;

@@ -14,6 +14,7 @@
 #include "dashboard/access.h"
 #include "dashboard/door.h"
 #include "dashboard/http.h"
+#include "dashboard/http_front.h"
 #include "dashboard/replay_service.h"
 #include "dashboard/server.h"
 #include "store/campaign_reader.h"
@@ -25,6 +26,7 @@ struct DashboardServer::Impl {
   std::unique_ptr<CampaignReader> reader;
   std::unique_ptr<ReplayService> replays;
   std::map<std::string, StaticFile> files;
+  FrontOptions front;                       // the checks every request passes (dashboard/http_front.h)
   HttpServer http;                          // the routes; given its connections by the door
   std::unique_ptr<Door> door;               // the public port (dashboard/door.h)
   std::atomic<bool> stop_requested{false};  // Stop()
@@ -38,8 +40,6 @@ struct DashboardServer::Impl {
   std::map<std::string, Cached> cache;
 };
 
-// The JSON error answer: {"error": message, "status": status}.
-void SendError(httplib::Response& res, int status, const std::string& message);
 // A JSON answer with status 200 (or `status`).
 void SendJson(httplib::Response& res, const std::string& body, int status = 200);
 

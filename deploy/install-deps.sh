@@ -27,6 +27,8 @@ TEST_PACKAGES=(
   googletest libgtest-dev libgmock-dev libbenchmark-dev
   # the dashboard's browser tests: headless Chromium over its DevTools protocol, screenshots read
   chromium python3-websocket python3-pil
+  # the master's --metrics scraped and parsed as Prometheus reads it (tests/cli/test_metrics_scrape.py)
+  python3-prometheus-client
   # cluster launchers and their tests (deploy/slurm, deploy/ssh, deploy/systemd): a Slurm cluster
   # brought up by hand (slurmctld, slurmd, munged), sshd instances on loopback, systemd-analyze;
   # util-linux for flock, nsenter and unshare

@@ -11,7 +11,7 @@ DB=${1:-demo.db}
 REPORT=${2:-demo-report}
 BUILD_WHAT=main deploy/build.sh
 PREFIX=${PREFIX:-/usr/local}
-"$PREFIX/bin/chainlab" run --db "$DB"
+"$PREFIX/bin/chainlab" run --db "$DB" --config demo   # creates the demo campaign in DB, or resumes it
 "$PREFIX/bin/chainlab" report --db "$DB" --out "$REPORT"
 echo "run-main: the campaign is in $DB (sqlite3 $DB 'SELECT * FROM run_state'); its report is $REPORT/report.md"
 echo "run-main: watch it in a browser, and replay any success in 3D:"

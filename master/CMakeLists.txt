@@ -7,6 +7,7 @@ add_library(chainlab_master STATIC
   admission.cc
   cpu_bound.cc
   lease_book.cc
+  metrics_text.cc
   progress.cc
   run_pipeline.cc
   run_queue.cc
@@ -14,6 +15,7 @@ add_library(chainlab_master STATIC
   scheduler_dispatch.cc
   scheduler_lifts.cc
   scheduler_messages.cc
+  scheduler_metrics.cc
   scheduler_results.cc
   verification.cc
   worker_conduct.cc

@@ -46,4 +46,27 @@ std::string FormatProgressLine(const ProgressSnapshot& p) {
   return out;
 }
 
+LogFields ProgressFields(const ProgressSnapshot& p) {
+  const double rate = p.elapsed_seconds > 0 ? static_cast<double>(p.applied) / p.elapsed_seconds : 0;
+  LogFields fields = {{"runs_active", std::int64_t{p.active_runs}},
+                      {"runs_done", std::int64_t{p.done_runs}},
+                      {"evaluations", p.applied},
+                      {"evaluations_per_second", rate},
+                      {"workers", std::int64_t{p.workers}},
+                      {"slots", std::int64_t{p.slots}},
+                      {"budget_share", p.budget_share}};
+  if (p.eta_seconds >= 0 && p.waiting.empty()) fields.emplace_back("eta_seconds", p.eta_seconds);
+  fields.insert(fields.end(), {{"speculation", std::int64_t{p.speculation_limit}},
+                               {"speculative_applied", p.speculative_applied},
+                               {"speculative_wasted", p.speculative_wasted},
+                               {"cut_off", p.cut_off},
+                               {"disagreements", p.disagreements},
+                               {"confirmed", p.confirmed},
+                               {"self_confirmed", p.self_confirmed}});
+  if (!p.waiting.empty()) fields.emplace_back("waiting", p.waiting);
+  return fields;
+}
+
+void LogProgress(const ProgressSnapshot& p) { LogInfoWithFields(FormatProgressLine(p), ProgressFields(p)); }
+
 }  // namespace chainlab

@@ -1,11 +1,13 @@
-// The master's progress line on stderr (every 2 s unless -q), as a pure function of what the
-// scheduler counted, e.g.
+// The master's progress line, a line of its log (every 2 s unless -q: stderr, and the --log-file),
+// as a pure function of what the scheduler counted, e.g.
 //   [master] runs: 1 active, 0 done | 8124 evaluations (40.1/s) | 1 workers, 2 slots | budget 41.2% |
 //   ETA 4 min 51 s | speculation 2: 93% useful
 #pragma once
 
 #include <cstdint>
 #include <string>
+
+#include "common/logging.h"
 
 namespace chainlab {
 
@@ -29,5 +31,14 @@ struct ProgressSnapshot {
 // for the results a lone machine confirmed itself); the workers part once a worker was cut off. While something waits, the ETA gives way to "WAITING for ..." (the line's end):
 // a run that cannot progress is never shown with an estimate.
 std::string FormatProgressLine(const ProgressSnapshot& p);
+
+// The same numbers as the fields of a structured log line (`--log-format json`): runs_active,
+// runs_done, evaluations, evaluations_per_second, workers, slots, budget_share, eta_seconds (absent
+// while unknown), speculation, speculative_applied, speculative_wasted, cut_off, disagreements,
+// confirmed, self_confirmed, waiting (absent while nothing waits).
+LogFields ProgressFields(const ProgressSnapshot& p);
+
+// Logs the progress line with its fields (common/logging.h).
+void LogProgress(const ProgressSnapshot& p);
 
 }  // namespace chainlab

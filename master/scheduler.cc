@@ -61,6 +61,7 @@ Result<MasterSummary> Scheduler::Run(const std::atomic<bool>& stop,
     if (options_.progress && Seconds(now - last_progress_) >= options_.progress_interval_seconds) {
       PrintProgress(now);
     }
+    if (options_.metrics && Seconds(now - last_metrics_) >= options_.metrics_interval_seconds) PublishMetrics(now);
   }
   MasterSummary summary;
   summary.complete = AllDone();
@@ -176,7 +177,7 @@ void Scheduler::PrintProgress(Clock::time_point now) {
   p.confirmed = confirmed_;
   p.self_confirmed = self_confirmed_;
   p.waiting = Waiting();
-  std::fprintf(stderr, "%s\n", FormatProgressLine(p).c_str());
+  LogProgress(p);
   last_progress_ = now;
 }
 

@@ -31,6 +31,8 @@
 
 namespace chainlab {
 
+class MetricsSink;  // master/metrics.h
+
 struct MasterOptions {
   std::string bind = "tcp://127.0.0.1:5555";
   int heartbeat_ms = 1000;         // to each worker when nothing else was sent for this long
@@ -49,6 +51,9 @@ struct MasterOptions {
 
   std::optional<CurveServerKeys> curve;  // CurveZMQ (docs/security.md); unset: plaintext (the caller
                                          // restricts it to loopback)
+  MetricsSink* metrics = nullptr;        // given a snapshot every metrics_interval_seconds (master/metrics.h); must
+                                         // outlive RunMaster
+  double metrics_interval_seconds = 1.0;
 };
 
 struct MasterSummary {

@@ -271,6 +271,10 @@ class Scheduler {
 
   void PrintProgress(Clock::time_point now);
 
+  // Fills a MasterMetrics snapshot from the loop's state and hands it to options_.metrics
+  // (scheduler_metrics.cc: the one place that reads the scheduler for a monitoring stack).
+  void PublishMetrics(Clock::time_point now);
+
   const CampaignConfig& config_;
   std::string fingerprint_;  // the model's
   std::string numerics_;     // the campaign's numerics fingerprint
@@ -313,6 +317,7 @@ class Scheduler {
   std::int64_t confirmed_ = 0, self_confirmed_ = 0;  // results applied, in this session
   std::int64_t start_steps_ = 0;
   Clock::time_point start_, last_commit_, last_progress_, last_record_, last_allow_poll_;
+  Clock::time_point last_metrics_;  // the last PublishMetrics (epoch: never)
 };
 
 }  // namespace chainlab::scheduling

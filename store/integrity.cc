@@ -84,7 +84,7 @@ Status DamagedDatabase(const std::string& path, const IntegrityReport& report) {
   const std::string said = QuickCheckSummary(report);
   std::string backups;
   for (const std::string& b : MigrationBackupsBeside(path)) backups += (backups.empty() ? "" : ", ") + b;
-  return Status::FailedPrecondition(
+  return Status::DataLoss(
       "database '" + path + "' is damaged (SQLite's quick_check: " + said +
       "); nothing was written to it. To get back, stop everything that uses it and restore the latest good copy "
       "over it: one made with `chainlab backup`" +

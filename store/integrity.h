@@ -46,7 +46,7 @@ std::string QuickCheckSummary(const IntegrityReport& report);
 
 // The error for a damaged `path` (report not intact): that it is damaged, what quick_check said,
 // that nothing was written to it, and how to get back (the backups beside it, `chainlab backup`
-// copies; docs/cluster.md, "5a. Keep a copy"). FailedPrecondition.
+// copies; docs/cluster.md, "5a. Keep a copy"). DataLoss (common/exit_codes.h kExitDamaged).
 Status DamagedDatabase(const std::string& path, const IntegrityReport& report);
 
 // True if the file at `path` begins with SQLite's header ("SQLite format 3"): a database, damaged or

@@ -1,5 +1,6 @@
 #include "store/store.h"
 
+#include <chrono>
 #include <cstring>
 #include <filesystem>
 #include <ctime>
@@ -282,17 +283,28 @@ void Store::RecordTransition(const CampaignConfig& config, const RunState& after
 void Store::RecordProgress(const ProgressRecord& progress) { progress_.push_back({UnixSeconds(), progress}); }
 
 Status Store::Commit() {
-  if (buffered() == 0) return Status::Ok();
-  if (Status s = db_.Exec("BEGIN IMMEDIATE"); !s.ok()) return s;
-  if (Status s = WriteBuffer(); !s.ok()) {
+  if (buffered() == 0) {
+    commit_stats_.last_ok_unix = UnixSeconds();
+    return Status::Ok();
+  }
+  const auto start = std::chrono::steady_clock::now();
+  auto failed = [&](Status s) {
     db_.Exec("ROLLBACK");
+    ++commit_stats_.failures;
+    return s;
+  };
+  if (Status s = db_.Exec("BEGIN IMMEDIATE"); !s.ok()) {
+    ++commit_stats_.failures;
     return s;
   }
-  if (Status s = db_.Exec("COMMIT"); !s.ok()) {
-    db_.Exec("ROLLBACK");
-    return s;
-  }
+  if (Status s = WriteBuffer(); !s.ok()) return failed(s);
+  if (Status s = db_.Exec("COMMIT"); !s.ok()) return failed(s);
   ClearBuffer();
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  ++commit_stats_.commits;
+  commit_stats_.seconds_sum += seconds;
+  commit_stats_.last_seconds = seconds;
+  commit_stats_.last_ok_unix = UnixSeconds();
   return Status::Ok();
 }
 

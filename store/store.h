@@ -60,6 +60,15 @@ inline bool IsSettingChange(const ConfigChange& change) { return change.field.rf
 // The campaign_changes rows of `db` (schema 4 or newer), oldest first: (at, change).
 Result<std::vector<std::pair<std::string, ConfigChange>>> ReadCampaignChanges(Database& db);
 
+// How Store::Commit has gone in this process (for the master's metrics, master/metrics.h).
+struct CommitStats {
+  std::int64_t commits = 0;  // commits that wrote something
+  double seconds_sum = 0;    // their time, summed
+  double last_seconds = 0;   // the last one's
+  double last_ok_unix = 0;   // when Commit last succeeded (also with nothing to write); 0: never
+  std::int64_t failures = 0;  // commits that failed
+};
+
 // The workers table, summed (for `chainlab status`).
 struct WorkerSummary {
   std::int64_t seen = 0, accepted = 0, rejected = 0, verified = 0, disagreements = 0;
@@ -147,6 +156,8 @@ class Store {
   // Writes everything buffered in one transaction. On error nothing of the batch is written and
   // the buffer is kept, so that a later Commit can retry.
   Status Commit();
+  // How the commits of this Store went so far.
+  const CommitStats& commit_stats() const { return commit_stats_; }
   // How many records wait for the next Commit, of every kind (0: Commit has nothing to write).
   std::size_t buffered() const {
     return lineage_.size() + events_.size() + successes_.size() + reevaluations_.size() + evaluations_.size() +
@@ -248,6 +259,7 @@ class Store {
   };
 
   Database db_;
+  CommitStats commit_stats_;
   int schema_version_ = kSchemaVersion;
   // The variants rows of variants `from` .. of `config`, with their model fingerprints (one per
   // variant of `config`). Inside the caller's transaction.

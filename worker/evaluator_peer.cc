@@ -12,6 +12,7 @@
 #include <spdlog/spdlog.h>
 #include <zmq.hpp>
 
+#include "common/duration_text.h"
 #include "common/host.h"
 #include "proto/evaluation_wire.h"
 #include "proto/handshake_monitor.h"
@@ -37,14 +38,25 @@ bool Send(zmq::socket_t& socket, wire::Envelope& envelope) {
   return socket.send(zmq::buffer(bytes), zmq::send_flags::dontwait).has_value();
 }
 
-// One connection's life: returns when the master is gone (reconnect), refused us, or we stop.
-enum class SessionEnd { kMasterGone, kRefused, kStopped, kCampaignComplete };
+// One connection's life: returns when the master is gone (reconnect), refused us, we stop, or no
+// master was heard from for give_up_after_ms.
+enum class SessionEnd { kMasterGone, kRefused, kStopped, kCampaignComplete, kGaveUp };
+
+// True when options.give_up_after_ms is set and no master was heard from for that long.
+bool TimeToGiveUp(const EvaluatorOptions& options, Clock::time_point last_heard) {
+  return options.give_up_after_ms > 0 && MillisSince(last_heard) >= options.give_up_after_ms;
+}
 
 class Session {
  public:
+  // `last_heard`: when a master last sent anything, across sessions (updated here).
   Session(zmq::context_t& context, const EvaluatorOptions& options, const std::string& numerics,
-          const std::atomic<bool>& stop)
-      : options_(options), numerics_(numerics), stop_(stop), socket_(context, zmq::socket_type::dealer) {
+          const std::atomic<bool>& stop, Clock::time_point& last_heard)
+      : options_(options),
+        numerics_(numerics),
+        stop_(stop),
+        last_heard_(last_heard),
+        socket_(context, zmq::socket_type::dealer) {
     socket_.set(zmq::sockopt::linger, 0);
     socket_.set(zmq::sockopt::maxmsgsize, static_cast<int64_t>(4 * kMaxMessageBytes));
     if (options.curve) {
@@ -66,6 +78,7 @@ class Session {
         if (auto end = Receive(welcomed)) return *end;
       }
       if (HandshakeRefused()) return SessionEnd::kRefused;
+      if (TimeToGiveUp(options_, last_heard_)) return SessionEnd::kGaveUp;
       // Checked right after receiving: what the master sent during a long evaluation counts.
       if (MillisSince(last_received_) >= options_.master_timeout_ms) {
         spdlog::warn("master at {} silent for {} ms: reconnecting", options_.endpoint, MillisSince(last_received_));
@@ -134,7 +147,7 @@ class Session {
   std::optional<SessionEnd> Receive(bool* welcomed) {
     zmq::message_t message;
     while (socket_.recv(message, zmq::recv_flags::dontwait)) {
-      last_received_ = Clock::now();
+      last_received_ = last_heard_ = Clock::now();
       auto decoded = DecodeEnvelope(message.data(), message.size());
       if (!decoded.ok()) {
         spdlog::warn("refusing a message from the master: {}", decoded.message());
@@ -251,6 +264,7 @@ class Session {
   std::vector<std::pair<ModelParameters, std::string>> fingerprints_;
   const std::string& numerics_;  // this process's numerics fingerprint ("" for a null evaluator)
   const std::atomic<bool>& stop_;
+  Clock::time_point& last_heard_;
   zmq::socket_t socket_;
   std::unique_ptr<HandshakeMonitor> monitor_;  // of socket_; destroyed before it
   std::set<std::string> handshake_warned_;     // failures already logged in this session
@@ -278,11 +292,12 @@ int RunEvaluator(const EvaluatorOptions& options, const std::atomic<bool>& stop)
   }
   zmq::context_t context(1);
   int backoff_ms = options.backoff_initial_ms;
+  Clock::time_point last_heard = Clock::now();
   while (!stop.load()) {
     bool welcomed = false;
     SessionEnd end;
     try {
-      Session session(context, options, numerics, stop);
+      Session session(context, options, numerics, stop, last_heard);
       end = session.Run(&welcomed);
     } catch (const zmq::error_t& error) {
       if (error.num() == EINTR) continue;  // a signal during a send: the loop sees the stop flag
@@ -292,14 +307,19 @@ int RunEvaluator(const EvaluatorOptions& options, const std::atomic<bool>& stop)
     if (end == SessionEnd::kStopped) return kEvaluatorStopped;
     if (end == SessionEnd::kRefused) return kEvaluatorRefused;
     if (end == SessionEnd::kCampaignComplete) return kEvaluatorDone;
+    if (end == SessionEnd::kGaveUp) break;
     if (welcomed) backoff_ms = options.backoff_initial_ms;
-    // Back off before reconnecting, waking early to stop.
-    for (int waited = 0; waited < backoff_ms && !stop.load(); waited += 50) {
+    // Back off before reconnecting, waking early to stop or to give up.
+    for (int waited = 0; waited < backoff_ms && !stop.load() && !TimeToGiveUp(options, last_heard); waited += 50) {
       std::this_thread::sleep_for(std::chrono::milliseconds(50));
     }
+    if (TimeToGiveUp(options, last_heard)) break;
     backoff_ms = std::min(backoff_ms * 2, options.backoff_max_ms);
   }
-  return kEvaluatorStopped;
+  if (stop.load()) return kEvaluatorStopped;
+  spdlog::error("no master answered at {} for {} (--give-up-after): giving up", options.endpoint,
+                FormatDuration(static_cast<double>(MillisSince(last_heard)) / 1000));
+  return kEvaluatorGaveUp;
 }
 
 }  // namespace chainlab

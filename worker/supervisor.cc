@@ -11,6 +11,8 @@
 
 #include <spdlog/spdlog.h>
 
+#include "common/duration_text.h"
+#include "common/exit_codes.h"
 #include "common/host.h"
 #include "common/logging.h"
 #include "common/stop_signal.h"
@@ -37,16 +39,25 @@ Result<pid_t> StartEvaluator(const SupervisorOptions& o, int index) {
     e.master_timeout_ms = o.master_timeout_ms;
     e.curve = o.curve;
     e.exit_when_complete = o.exit_when_complete;
-    SetLogRole("worker " + std::to_string(getpid()));
+    e.give_up_after_ms = o.give_up_after_ms;
+    SetLogRole("worker", true);
     return RunEvaluator(e, StopRequested());
   });
 }
 
 }  // namespace
 
+int SupervisorExitCode(const std::vector<int>& ended, bool stopped_by_signal) {
+  if (stopped_by_signal) return kExitOk;
+  for (int code : {kEvaluatorRefused, kEvaluatorFailed, kEvaluatorGaveUp}) {
+    if (std::find(ended.begin(), ended.end(), code) != ended.end()) return code;
+  }
+  return kExitOk;
+}
+
 int Supervise(const SupervisorOptions& o) {
   InstallStopSignalHandlers();
-  SetLogRole("worker supervisor " + std::to_string(getpid()));
+  SetLogRole("worker supervisor", true);
   std::map<pid_t, int> children;  // pid -> evaluator index
   std::map<int, int> restarts;    // index -> consecutive quick deaths
   for (int i = 0; i < o.processes; ++i) {
@@ -60,12 +71,17 @@ int Supervise(const SupervisorOptions& o) {
   spdlog::info("{} evaluator process(es) connecting to {} ({})", children.size(), o.endpoint,
                o.curve ? "CURVE, worker key " + o.curve->public_z85 : std::string("plaintext"));
   bool forwarded = false;
-  int refused = 0;
+  unsigned hangups = HangUps();  // SIGHUPs passed on (with a log file: each process reopens its own)
+  std::vector<int> ended;  // the exit code of each evaluator that was not restarted
   while (!children.empty()) {
     if (StopRequested().load() && !forwarded) {
       spdlog::info("stopping: each evaluator finishes the evaluation in hand");
       for (const auto& [pid, index] : children) kill(pid, SIGTERM);
       forwarded = true;
+    }
+    if (HangUps() != hangups) {
+      hangups = HangUps();
+      for (const auto& [pid, index] : children) kill(pid, SIGHUP);
     }
     int status = 0;
     const pid_t pid = waitpid(-1, &status, WNOHANG);
@@ -81,11 +97,12 @@ int Supervise(const SupervisorOptions& o) {
     if (StopRequested().load()) continue;
     if (code == kEvaluatorDone) {
       spdlog::info("evaluator {}: the campaign is complete", index);
+      ended.push_back(code);
       continue;
     }
-    if (code == kEvaluatorRefused || code == kEvaluatorFailed) {
+    if (code == kEvaluatorRefused || code == kEvaluatorFailed || code == kEvaluatorGaveUp) {
       spdlog::error("evaluator {} exited with code {}: not restarting it", index, code);
-      if (code == kEvaluatorRefused) ++refused;
+      ended.push_back(code);
       continue;
     }
     const int delay_ms = std::min(kRestartDelayMs << std::min(restarts[index]++, 6), kRestartDelayMaxMs);
@@ -97,7 +114,18 @@ int Supervise(const SupervisorOptions& o) {
     if (replacement.ok()) children[replacement.value()] = index;
     else spdlog::error("cannot restart evaluator {}: {}", index, replacement.status().message());
   }
-  return refused > 0 ? kEvaluatorRefused : 0;
+  // None left that could be started or restarted: they could not start.
+  if (ended.empty() && !StopRequested().load()) ended.push_back(kEvaluatorFailed);
+  const int exit_code = SupervisorExitCode(ended, StopRequested().load());
+  if (exit_code == kExitWorkerRefused) {
+    spdlog::error("the master at {} refused this worker (exit {}): see above", o.endpoint, exit_code);
+  } else if (exit_code == kExitWorkerFailed) {
+    spdlog::error("evaluators could not start (exit {}): see above", exit_code);
+  } else if (exit_code == kExitWorkerGaveUp) {
+    spdlog::error("gave up (exit {}): no master answered at {} for {} (--give-up-after)", exit_code, o.endpoint,
+                  FormatDuration(static_cast<double>(o.give_up_after_ms) / 1000));
+  }
+  return exit_code;
 }
 
 }  // namespace chainlab

@@ -1,13 +1,16 @@
 #!/usr/bin/env bash
 # chainlab workers on a Slurm allocation for a master that runs elsewhere (a lab machine, another
 # job): one worker on every task (one evaluator per allocated CPU), no master and no database here.
-# The job ends when the master says the campaign is complete (the workers run with
-# --exit-when-complete), at scancel, or at its time limit; submit it again to add more.
+# The job ends COMPLETED when the master says the campaign is complete (the workers run with
+# --exit-when-complete); FAILED, with the reason as its last line, when the workers were refused,
+# could not start, or gave up because no master answered for --give-up-after (default below); or at
+# scancel or its time limit. Submit it again to add more.
 # Guide: deploy/slurm/README.md ("Workers for a master elsewhere").
 #
 # usage:
 #   sbatch [SBATCH OPTIONS] deploy/slurm/chainlab-workers.sbatch --connect tcp://HOST:PORT
-#          [--chainlab BIN] [--requeue-at-timeout] [--curve-key WORKER.key --server-public MASTER.pub]
+#          [--chainlab BIN] [--requeue-at-timeout] [--give-up-after DURATION|none]
+#          [--curve-key WORKER.key --server-public MASTER.pub]
 # usage.
 #
 # Without the two key options the workers talk plaintext to the master (this script says so loudly
@@ -36,8 +39,10 @@ readonly WORKER_STOP_S=30  # workers finish the evaluation in hand: one evaluati
 readonly POLL_S=1          # how often the waiting loop looks at the workers' step
 readonly LAST_TASKS_S=120  # after the first worker ends (the campaign complete), srun ends the others
                            # this much later: a worker that was reconnecting missed the master's word
+readonly GIVE_UP_AFTER_DEFAULT=30m  # a master's restart takes seconds, its machine's reboot minutes; past
+                                    # this, the allocation is given back instead of burnt waiting
 
-log() { printf '[chainlab-workers.sbatch %(%F %T)T] %s\n' -1 "$*"; }
+log() { TZ=UTC0 printf '[chainlab-workers.sbatch %(%FT%TZ)T] %s\n' -1 "$*"; }
 die() {
   log "error: $*" >&2
   exit 2
@@ -47,12 +52,13 @@ usage() { sed -n '/^# usage:$/,/^# usage\.$/{/^# usage[:.]$/d;s/^# \{0,1\}//;p}'
 
 # --------------------------------------------------------------------------------------------
 # Arguments.
-CONNECT="" CHAINLAB=chainlab REQUEUE_AT_TIMEOUT=0 CURVE_KEY="" SERVER_PUBLIC=""
+CONNECT="" CHAINLAB=chainlab REQUEUE_AT_TIMEOUT=0 CURVE_KEY="" SERVER_PUBLIC="" GIVE_UP_AFTER=$GIVE_UP_AFTER_DEFAULT
 while [ $# -gt 0 ]; do
   case "$1" in
     --connect) CONNECT=${2:-}; shift 2 ;;
     --chainlab) CHAINLAB=${2:-}; shift 2 ;;
     --requeue-at-timeout) REQUEUE_AT_TIMEOUT=1; shift ;;
+    --give-up-after) GIVE_UP_AFTER=${2:-}; shift 2 ;;
     --curve-key) CURVE_KEY=${2:-}; shift 2 ;;
     --server-public) SERVER_PUBLIC=${2:-}; shift 2 ;;
     -h|--help) usage; exit 0 ;;
@@ -81,6 +87,10 @@ else
   die "give both of --curve-key and --server-public, or neither"
 fi
 
+# --give-up-after none: wait for the master as long as the job lasts.
+GIVE_UP=(--give-up-after "$GIVE_UP_AFTER")
+[ "$GIVE_UP_AFTER" != none ] || GIVE_UP=()
+
 # In a job given memory per node (--mem), a step without a memory request of its own takes all of it;
 # the workers' step asks for it per CPU instead. With --mem-per-cpu (the default above) steps inherit it.
 STEP_MEM=()
@@ -88,7 +98,7 @@ if [ -n "${SLURM_MEM_PER_NODE:-}" ] && [ -z "${SLURM_MEM_PER_CPU:-}" ]; then
   STEP_MEM=(--mem-per-cpu=$((SLURM_MEM_PER_NODE / ${SLURM_CPUS_ON_NODE:-1}))M)
 fi
 
-log "job $SLURM_JOB_ID (restart ${SLURM_RESTART_COUNT:-0}) on ${SLURM_JOB_NODELIST:-?}: $NTASKS worker(s) x $CPUS_PER_TASK evaluator(s), master $CONNECT"
+log "job $SLURM_JOB_ID (restart ${SLURM_RESTART_COUNT:-0}) on ${SLURM_JOB_NODELIST:-?}: $NTASKS worker(s) x $CPUS_PER_TASK evaluator(s), master $CONNECT, giving up after $GIVE_UP_AFTER without it"
 
 # --------------------------------------------------------------------------------------------
 # Signals. scancel, preemption and the time limit send SIGTERM to every process of the job; the
@@ -113,7 +123,7 @@ trap 'TIMEOUT_SIGNAL=1; on_stop "SIGUSR1 (time limit near)"' USR1
 
 env srun --ntasks="$NTASKS" --cpus-per-task="$CPUS_PER_TASK" --exact "${STEP_MEM[@]}" --kill-on-bad-exit=0 --wait="$LAST_TASKS_S" \
   --job-name=chainlab-workers "$CHAINLAB_PATH" worker --connect "$CONNECT" -j "$CPUS_PER_TASK" --exit-when-complete \
-  "${WORKER_AUTH[@]}" &
+  "${GIVE_UP[@]}" "${WORKER_AUTH[@]}" &
 WORKER_STEP=$!
 log "worker step started (srun pid $WORKER_STEP)"
 
@@ -142,10 +152,16 @@ if [ "$STOPPING" = 1 ]; then
   fi
   exit 0
 fi
+# The step's status is its tasks' highest exit status: chainlab worker's (docs/exit-codes.md).
 case "$rc" in
   0) log "campaign complete: every worker exited (the master said so)"; exit 0 ;;
+  2) log "error: the workers refused their command line (worker step status 2: a bad option or key file); see above"; exit 2 ;;
   3) log "error: the master refused the workers (worker step status 3): their public key is not on its" \
        "allow-list, another chainlab version, or another numerics fingerprint; see above"; exit 1 ;;
+  4) log "error: the workers' evaluators could not start (worker step status 4: ODE not usable, or an endpoint" \
+       "ZeroMQ cannot use: --connect $CONNECT); see above"; exit 1 ;;
+  5) log "error: the workers gave up (worker step status 5): no master answered at $CONNECT for $GIVE_UP_AFTER" \
+       "(--give-up-after); start the master, or check --connect, and submit again"; exit 1 ;;
   *) log "error: the workers' step ended with status $rc: see above (srun ends the workers still running" \
        "${LAST_TASKS_S}s after the first one ended; after 'the campaign is complete' that is harmless)"; exit 1 ;;
 esac

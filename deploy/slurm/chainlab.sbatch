@@ -1,20 +1,23 @@
 #!/usr/bin/env bash
 # A chainlab campaign on a Slurm allocation: the master in this batch shell on the first node, one
 # worker on every other task (one evaluator per allocated CPU), the database where the user says.
-# Resubmit the same command to resume: the master picks the campaign up from its database.
-# Guide: deploy/slurm/README.md.
+# The job never creates a campaign: create it once, on the login node, before the first submission,
+#   chainlab create --db /shared/PATH.db --config paper
+# (a missing database fails the job with exit 2, nothing written). Resubmit the same command to
+# resume: the master picks the campaign up from its database. Guide: deploy/slurm/README.md.
 #
 # usage:
 #   sbatch [SBATCH OPTIONS] deploy/slurm/chainlab.sbatch --db /shared/PATH.db [--config demo|trials|variants|paper|FILE.toml]
 #          [--port P] [--master-addr ADDR] [--chainlab BIN] [--requeue-at-timeout]
-#          [--verify none|adopted|all] [--speculation auto|K] [--log-file MASTER.log]
+#          [--verify none|adopted|all] [--speculation auto|K] [--log-file MASTER.log] [--metrics HOST:PORT]
 #          [--curve-secret MASTER.key --allow DIR_OR_FILE --curve-key WORKER.key --server-public MASTER.pub]
 # usage.
 #
 # Without the four key options the master runs with --insecure on the cluster network (this script
 # says so loudly in the job's output); with them it authenticates every worker (CurveZMQ).
 #
-# --verify, --speculation and --log-file are the master's own options, passed to it as given (it
+# --config, if given, must describe the campaign in --db (the master checks it). --verify,
+# --speculation, --log-file and --metrics are the master's own options, passed to it as given (it
 # checks them: a bad value ends it before it listens, with its error in the job's output).
 #
 # The defaults below are a starting point; sbatch's command-line options override them.
@@ -44,7 +47,7 @@ readonly MASTER_STOP_S=60     # the master commits and exits within a second or 
 readonly WORKERS_GONE_S=5     # a scancel may end the workers' step before this shell hears of it
 readonly POLL_S=1             # how often the waiting loop looks at the master and the workers
 
-log() { printf '[chainlab.sbatch %(%F %T)T] %s\n' -1 "$*"; }
+log() { TZ=UTC0 printf '[chainlab.sbatch %(%FT%TZ)T] %s\n' -1 "$*"; }
 die() {
   log "error: $*" >&2
   exit 2
@@ -56,7 +59,7 @@ usage() { sed -n '/^# usage:$/,/^# usage\.$/{/^# usage[:.]$/d;s/^# \{0,1\}//;p}'
 # Arguments.
 DB="" CONFIG="" PORT=0 MASTER_ADDR="" CHAINLAB=chainlab REQUEUE_AT_TIMEOUT=0
 CURVE_SECRET="" ALLOW="" CURVE_KEY="" SERVER_PUBLIC=""
-MASTER_OPTIONS=()  # --verify, --speculation, --log-file: the master's, as given
+MASTER_OPTIONS=()  # --verify, --speculation, --log-file, --metrics: the master's, as given
 while [ $# -gt 0 ]; do
   case "$1" in
     --db) DB=${2:-}; shift 2 ;;
@@ -65,7 +68,7 @@ while [ $# -gt 0 ]; do
     --master-addr) MASTER_ADDR=${2:-}; shift 2 ;;
     --chainlab) CHAINLAB=${2:-}; shift 2 ;;
     --requeue-at-timeout) REQUEUE_AT_TIMEOUT=1; shift ;;
-    --verify | --speculation | --log-file)
+    --verify | --speculation | --log-file | --metrics)
       [ $# -ge 2 ] && [ -n "$2" ] || { usage; die "$1 needs a value"; }
       MASTER_OPTIONS+=("$1" "$2"); shift 2 ;;
     --curve-secret) CURVE_SECRET=${2:-}; shift 2 ;;
@@ -82,6 +85,9 @@ command -v srun >/dev/null 2>&1 || die "srun is not on the PATH of the batch nod
 CHAINLAB_PATH=$(command -v "$CHAINLAB") || die "chainlab binary '$CHAINLAB' not found (give --chainlab /path/to/chainlab)"
 DB_DIR=$(dirname -- "$DB")
 [ -d "$DB_DIR" ] && [ -w "$DB_DIR" ] || die "the database's folder '$DB_DIR' does not exist or is not writable from $(hostname)"
+# Before the lock file beside it: a missing database leaves nothing behind (the master would refuse it too).
+[ -e "$DB" ] || die "no database at $DB: the job never creates a campaign; if this is the right path, create it once" \
+  "with '$CHAINLAB create --db $DB --config demo|trials|variants|paper|FILE' and submit again"
 NTASKS=${SLURM_NTASKS:-1}
 [ "$NTASKS" -ge 2 ] || die "the allocation has $NTASKS task(s): one is the master, so ask for at least 2 (--ntasks)"
 CPUS_PER_TASK=${SLURM_CPUS_PER_TASK:-1}
@@ -271,6 +277,12 @@ finish() {
       log "requeueing job $SLURM_JOB_ID (--requeue-at-timeout)"
       scontrol requeue "$SLURM_JOB_ID" || log "scontrol requeue failed: resubmit by hand"
     fi
+  elif [ "$rc" -eq 2 ]; then
+    log "the master refused to start (exit status 2: a bad option, config or key, or no database at $DB;" \
+      "nothing was written; docs/exit-codes.md): see its error above. A new campaign is created once with" \
+      "'$CHAINLAB_PATH create --db $DB --config CONFIG' before the first submission."
+  elif [ "$rc" -eq 6 ]; then
+    log "the master refused a damaged database (exit status 6; nothing was written to it): see its error above"
   else
     log "the master failed (exit status $rc): see its messages above"
   fi

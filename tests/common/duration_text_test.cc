@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <limits>
+#include <string>
 
 namespace chainlab {
 namespace {
@@ -29,6 +30,27 @@ TEST(FormatDuration, UnknownForNegativeOrNonFinite) {
   EXPECT_EQ(FormatDuration(std::nan("")), "unknown");
   EXPECT_EQ(FormatDuration(std::numeric_limits<double>::infinity()), "unknown");
   EXPECT_EQ(FormatDuration(1e30), "unknown");
+}
+
+TEST(ParseDuration, SecondsAloneOrNumbersWithUnits) {
+  EXPECT_DOUBLE_EQ(ParseDuration("90").value(), 90);
+  EXPECT_DOUBLE_EQ(ParseDuration("2.5").value(), 2.5);
+  EXPECT_DOUBLE_EQ(ParseDuration("30s").value(), 30);
+  EXPECT_DOUBLE_EQ(ParseDuration("10m").value(), 600);
+  EXPECT_DOUBLE_EQ(ParseDuration("10min").value(), 600);
+  EXPECT_DOUBLE_EQ(ParseDuration("2h").value(), 7200);
+  EXPECT_DOUBLE_EQ(ParseDuration("1d").value(), 86400);
+  EXPECT_DOUBLE_EQ(ParseDuration("1h30m").value(), 5400);
+  EXPECT_DOUBLE_EQ(ParseDuration("1h30m15s").value(), 5415);
+}
+
+TEST(ParseDuration, AnythingElseIsAnErrorQuotingTheText) {
+  for (const char* text : {"", "0", "0s", "-5", "m", "10x", "1h30", "ten", "1e400", "1 h", "nan"}) {
+    auto parsed = ParseDuration(text);
+    ASSERT_FALSE(parsed.ok()) << text;
+    EXPECT_NE(parsed.status().message().find(std::string("'") + text + "'"), std::string::npos)
+        << parsed.status().message();
+  }
 }
 
 }  // namespace

@@ -96,7 +96,7 @@ TEST_F(CampaignDeterminismTest, MasterRestartedOnTheSamePortWhileTheWorkerKeepsR
   const std::string endpoint_file = dir_.File("endpoint.txt");
   auto start_master = [&](int index, const std::string& bind, bool create) {
     std::vector<std::string> extra;
-    if (create) extra = {"--config", config_};
+    if (create) extra = {"--create", "--config", config_};
     return SpawnMaster(db, bind, endpoint_file, extra, dir_.File("master" + std::to_string(index) + ".out"),
                        dir_.File("master" + std::to_string(index) + ".err"));
   };

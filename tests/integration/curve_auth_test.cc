@@ -34,7 +34,7 @@ class CurveAuthTest : public ::testing::Test {
 
   // A master with keys, listening on 127.0.0.1; its endpoint in endpoint_.
   void StartCurveMaster() {
-    master_ = SpawnChainlab({"master", "--db", db_, "--config", config_, "--bind", "tcp://127.0.0.1:*",
+    master_ = SpawnChainlab({"master", "--db", db_, "--create", "--config", config_, "--bind", "tcp://127.0.0.1:*",
                              "--endpoint-file", endpoint_file_, "-q", "--heartbeat-ms", "200", "--worker-timeout-ms",
                              "2000", "--curve-secret", dir_.File("master.key"), "--allow", allowed_},
                             dir_.File("master.out"), dir_.File("master.err"));
@@ -158,10 +158,10 @@ TEST_F(CurveAuthTest, APlaintextWorkerIsRefusedAndChangesNothing) {
 
 TEST_F(CurveAuthTest, KeyFlagsGoInPairs) {
   RunResult master =
-      RunChainlab({"master", "--db", db_, "--config", config_, "--curve-secret", dir_.File("master.key")}, 30s);
+      RunChainlab({"master", "--db", db_, "--create", "--config", config_, "--curve-secret", dir_.File("master.key")}, 30s);
   EXPECT_EQ(master.code(), 2) << master.Describe();
   EXPECT_NE(master.err.find("--curve-secret needs --allow"), std::string::npos) << master.Describe();
-  master = RunChainlab({"master", "--db", db_, "--config", config_, "--allow", allowed_}, 30s);
+  master = RunChainlab({"master", "--db", db_, "--create", "--config", config_, "--allow", allowed_}, 30s);
   EXPECT_EQ(master.code(), 2) << master.Describe();
   EXPECT_NE(master.err.find("--allow needs --curve-secret"), std::string::npos) << master.Describe();
   EXPECT_FALSE(FileExists(db_)) << "a refused master left a database behind";
@@ -178,7 +178,7 @@ TEST_F(CurveAuthTest, KeyFlagsGoInPairs) {
 TEST_F(CurveAuthTest, BadKeyFilesFailClearlyBeforeAnyDatabaseExists) {
   WriteFile(allowed_ + "/typo.pub", "# fine\nnot-a-key\n");
   RunResult master = RunChainlab(
-      {"master", "--db", db_, "--config", config_, "--curve-secret", dir_.File("master.key"), "--allow", allowed_},
+      {"master", "--db", db_, "--create", "--config", config_, "--curve-secret", dir_.File("master.key"), "--allow", allowed_},
       30s);
   EXPECT_EQ(master.code(), 2) << master.Describe();
   EXPECT_NE(master.err.find("typo.pub:2: not a public key"), std::string::npos) << master.Describe();
@@ -186,11 +186,11 @@ TEST_F(CurveAuthTest, BadKeyFilesFailClearlyBeforeAnyDatabaseExists) {
   const std::string empty = dir_.File("nobody.txt");
   WriteFile(empty, "# no workers yet\n");
   master = RunChainlab(
-      {"master", "--db", db_, "--config", config_, "--curve-secret", dir_.File("master.key"), "--allow", empty}, 30s);
+      {"master", "--db", db_, "--create", "--config", config_, "--curve-secret", dir_.File("master.key"), "--allow", empty}, 30s);
   EXPECT_EQ(master.code(), 2) << master.Describe();
   EXPECT_NE(master.err.find("holds no key"), std::string::npos) << master.Describe();
 
-  master = RunChainlab({"master", "--db", db_, "--config", config_, "--curve-secret", dir_.File("master.pub"),
+  master = RunChainlab({"master", "--db", db_, "--create", "--config", config_, "--curve-secret", dir_.File("master.pub"),
                         "--allow", dir_.File("listed.pub")},
                        30s);
   EXPECT_EQ(master.code(), 2) << master.Describe();
@@ -209,7 +209,7 @@ TEST_F(CurveAuthTest, BadKeyFilesFailClearlyBeforeAnyDatabaseExists) {
 // RunCommandTest.MasterRefusesANonLoopbackBindWithoutInsecure). The master only listens here,
 // for a moment; nothing connects to it.
 TEST_F(CurveAuthTest, WithKeysAMasterMayBindANonLoopbackAddress) {
-  master_ = SpawnChainlab({"master", "--db", db_, "--config", config_, "--bind", "tcp://0.0.0.0:*", "--endpoint-file",
+  master_ = SpawnChainlab({"master", "--db", db_, "--create", "--config", config_, "--bind", "tcp://0.0.0.0:*", "--endpoint-file",
                            endpoint_file_, "-q", "--curve-secret", dir_.File("master.key"), "--allow", allowed_},
                           dir_.File("master.out"), dir_.File("master.err"));
   auto endpoint = WaitForEndpoint(master_, endpoint_file_);
@@ -224,7 +224,7 @@ TEST_F(CurveAuthTest, WithKeysAMasterMayBindANonLoopbackAddress) {
 // --insecure together with keys changes nothing (the master still authenticates), and says so.
 TEST_F(CurveAuthTest, InsecureWithKeysIsWarnedAboutAndIgnored) {
   master_ = SpawnChainlab(
-      {"master", "--db", db_, "--config", config_, "--bind", "tcp://127.0.0.1:*", "--endpoint-file", endpoint_file_,
+      {"master", "--db", db_, "--create", "--config", config_, "--bind", "tcp://127.0.0.1:*", "--endpoint-file", endpoint_file_,
        "-q", "--insecure", "--curve-secret", dir_.File("master.key"), "--allow", allowed_},
       dir_.File("master.out"), dir_.File("master.err"));
   auto endpoint = WaitForEndpoint(master_, endpoint_file_);

@@ -38,7 +38,7 @@ class CutOffLiftTest : public ::testing::Test {
 
   // A master of the small campaign on 127.0.0.1 (with CURVE keys if `curve`), --verify none.
   void StartMaster(const std::string& db, bool curve, const std::string& log) {
-    std::vector<std::string> extra = {"--config", config_, "--verify", "none", "--worker-timeout-ms", "2000"};
+    std::vector<std::string> extra = {"--create", "--config", config_, "--verify", "none", "--worker-timeout-ms", "2000"};
     if (curve) extra.insert(extra.end(), {"--curve-secret", dir_.File("master.key"), "--allow", allowed_});
     master_ = SpawnMaster(db, "tcp://127.0.0.1:*", endpoint_file_, extra, dir_.File(log + ".out"),
                           dir_.File(log + ".err"));

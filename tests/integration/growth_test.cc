@@ -178,7 +178,7 @@ TEST_F(GrowthTest, WhatCannotGrowIsRefusedNamingTheFieldAndNothingChanges) {
 TEST_F(GrowthTest, AMasterRunningOnTheDatabaseKeepsGrowAndASecondMasterOut) {
   const std::string db = dir_.File("busy.db");
   const std::string endpoint_file = dir_.File("endpoint.txt");
-  Process master = SpawnMaster(db, "tcp://127.0.0.1:*", endpoint_file, {"--config", config_}, dir_.File("m.out"),
+  Process master = SpawnMaster(db, "tcp://127.0.0.1:*", endpoint_file, {"--create", "--config", config_}, dir_.File("m.out"),
                                dir_.File("m.err"));
   ASSERT_TRUE(WaitForEndpoint(master, endpoint_file).has_value()) << master.Log();
   const RunResult grow = Grow({"--db", db, "--per-run", "9000"});

@@ -33,7 +33,7 @@ class HostileWorkerTest : public ::testing::Test {
 
   // A master on an ephemeral port, with --verify `verify` and `extra` flags.
   Process StartMaster(const std::string& db, const std::string& verify, const std::vector<std::string>& extra = {}) {
-    std::vector<std::string> args = {"--config", config_, "--verify", verify};
+    std::vector<std::string> args = {"--create", "--config", config_, "--verify", verify};
     args.insert(args.end(), extra.begin(), extra.end());
     Process master = SpawnMaster(db, "tcp://127.0.0.1:*", endpoint_file_, args, dir_.File("master.out"),
                                  dir_.File("master.err"));

@@ -88,7 +88,7 @@ class MasterProtocolTest : public ::testing::Test {
     ASSERT_TRUE(guard_.subreaper()) << "cannot become a child subreaper";
     WriteFile(config_, SmallConfig());
     master_ = SpawnMaster(db_, "tcp://127.0.0.1:*", endpoint_file_,
-                          {"--config", config_, "--worker-timeout-ms", "2000", "--verify", "none"},
+                          {"--create", "--config", config_, "--worker-timeout-ms", "2000", "--verify", "none"},
                           dir_.File("master.out"), dir_.File("master.err"));
     auto endpoint = WaitForEndpoint(master_, endpoint_file_);
     ASSERT_TRUE(endpoint.has_value()) << master_.Log();

@@ -101,7 +101,7 @@ TEST_F(NumericsTest, WorkersOfBothKindsVerifyEachOtherAndNobodyIsCutOff) {
   // The master started as the older CPU would, its workers one of each kind: every confirmation of
   // `adopted` compares answers of the two kinds (one evaluator each, in different `chainlab worker`s).
   Process master(WithEnv({kOlderCpu}, {"master", "--db", db, "--bind", "tcp://127.0.0.1:*", "--endpoint-file",
-                                       endpoint_file_, "-q", "--heartbeat-ms", "200", "--config", config_,
+                                       endpoint_file_, "-q", "--heartbeat-ms", "200", "--create", "--config", config_,
                                        "--verify", "adopted"}),
                  dir_.File("master.out"), dir_.File("master.err"));
   auto endpoint = WaitForEndpoint(master, endpoint_file_);
@@ -126,7 +126,7 @@ TEST_F(NumericsTest, AMachineThatComputesOtherBitsIsRefusedAtTheDoorAndCountsAga
   const std::string plain = RunSmall(dir_.File("plain.db"), {});
   ASSERT_FALSE(plain.empty());
   const std::string db = dir_.File("door.db");
-  Process master = StartMaster(db, {"--config", config_, "--verify", "adopted"});
+  Process master = StartMaster(db, {"--create", "--config", config_, "--verify", "adopted"});
   // A test worker that says another numerics fingerprint.
   Process other(
       {CHAINLAB_HOSTILE_WORKER, "--connect", endpoint_, "--fingerprint", ModelFingerprint(), "--numerics",
@@ -177,7 +177,7 @@ TEST_F(NumericsTest, ARunThatCannotProgressSaysWhatItWaitsForInTheProgressLineAn
   const std::string db = dir_.File("wait.db");
   // No -q: the progress line, every 2 s.
   Process master({CHAINLAB_BINARY, "master", "--db", db, "--bind", "tcp://127.0.0.1:*", "--endpoint-file",
-                  endpoint_file_, "--heartbeat-ms", "200", "--config", config_, "--verify", "adopted"},
+                  endpoint_file_, "--heartbeat-ms", "200", "--create", "--config", config_, "--verify", "adopted"},
                  dir_.File("master.out"), dir_.File("master.err"));
   auto endpoint = WaitForEndpoint(master, endpoint_file_);
   ASSERT_TRUE(endpoint.has_value()) << master.Log();
@@ -217,7 +217,7 @@ TEST_F(NumericsTest, AnEvaluationLongerThanTheWorkerTimeoutIsAnsweredAndAccepted
             "runs_per_trial = 1\n[budget]\nunit = \"steps\"\nper_run = 40000\n[scaffold]\ninitial_steps = 20000\n"
             "[scheduler]\nverify = \"none\"\nspeculation = 1\n");
   const std::string db = dir_.File("long.db");
-  Process master = StartMaster(db, {"--config", config, "--worker-timeout-ms", "1000"});
+  Process master = StartMaster(db, {"--create", "--config", config, "--worker-timeout-ms", "1000"});
   Process worker = StartWorker("worker", {}, "1");
   auto exit = master.Wait(120s);
   ASSERT_TRUE(exit.has_value()) << "the campaign did not complete:\n" << master.Log();

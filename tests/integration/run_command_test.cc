@@ -86,7 +86,7 @@ TEST_F(RunCommandTest, AConfigWithAnUnknownKeyFailsWithExit2NamingTheKey) {
 }
 
 TEST_F(RunCommandTest, MasterRefusesANonLoopbackBindWithoutInsecure) {
-  RunResult master = RunChainlab({"master", "--bind", "tcp://0.0.0.0:0", "--db", db_, "--config", config_, "-q"}, 30s);
+  RunResult master = RunChainlab({"master", "--bind", "tcp://0.0.0.0:0", "--db", db_, "--create", "--config", config_, "-q"}, 30s);
   EXPECT_EQ(master.code(), 2) << master.Describe();
   EXPECT_NE(master.err.find("--insecure"), std::string::npos) << master.Describe();
   EXPECT_FALSE(FileExists(db_)) << "a refused master left a database behind";

@@ -90,7 +90,7 @@ TEST_F(SpeculationTest, KilledMastersAndAKilledEvaluatorChangeNothing) {
   const std::string endpoint_file = dir_.File("endpoint.txt");
   auto start_master = [&](int index, const std::string& bind, bool create) {
     std::vector<std::string> extra = {"--speculation", "4"};
-    if (create) extra.insert(extra.end(), {"--config", long_config_});
+    if (create) extra.insert(extra.end(), {"--create", "--config", long_config_});
     return SpawnMaster(db, bind, endpoint_file, extra, dir_.File("master" + std::to_string(index) + ".out"),
                        dir_.File("master" + std::to_string(index) + ".err"));
   };

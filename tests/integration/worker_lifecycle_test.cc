@@ -28,7 +28,7 @@ class WorkerLifecycleTest : public ::testing::Test {
   // A standalone master on the small campaign, quick to notice a silent worker.
   void StartMaster() {
     master_ =
-        SpawnChainlab({"master", "--db", db_, "--config", config_, "--bind", "tcp://127.0.0.1:*", "--endpoint-file",
+        SpawnChainlab({"master", "--db", db_, "--create", "--config", config_, "--bind", "tcp://127.0.0.1:*", "--endpoint-file",
                        dir_.File("endpoint.txt"), "-q", "--heartbeat-ms", "200", "--worker-timeout-ms", "2000"},
                       dir_.File("master.out"), dir_.File("master.err"));
     auto endpoint = WaitForEndpoint(master_, dir_.File("endpoint.txt"));

@@ -13,3 +13,5 @@ chainlab_test(worker_pool_test SOURCES worker_pool_test.cc LIBS chainlab_master 
 chainlab_test(worker_counts_test SOURCES worker_counts_test.cc LIBS chainlab_master LABELS unit)
 chainlab_test(lease_book_test SOURCES lease_book_test.cc LIBS chainlab_master LABELS unit)
 chainlab_test(identities_test SOURCES identities_test.cc LIBS chainlab_master LABELS unit)
+# The metrics text format, /healthz verdict and rate (master/metrics_text.h).
+chainlab_test(metrics_text_test SOURCES metrics_text_test.cc LIBS chainlab_master LABELS unit)

@@ -168,7 +168,7 @@ if [ "${CL_NETNS_CURVE:-1}" = 1 ]; then
   W2_SECURITY=(--curve-key "$TMP/w2.key" --server-public "$TMP/master.pub")
 fi
 log "starting the master in $NS_M on $ENDPOINT (${MASTER_SECURITY[0]})"
-ip netns exec "$NS_M" "$CHAINLAB" master --db "$DB" --config "$TMP/small.toml" --bind "$ENDPOINT" "${MASTER_SECURITY[@]}" -q \
+ip netns exec "$NS_M" "$CHAINLAB" master --db "$DB" --create --config "$TMP/small.toml" --bind "$ENDPOINT" "${MASTER_SECURITY[@]}" -q \
   --heartbeat-ms 200 --worker-timeout-ms 3000 >"$TMP/master.log" 2>&1 &
 MASTER_PID=$!
 wait_for_line "$TMP/master.log" "listening on tcp://$MASTER_IP:$PORT" 30 "$MASTER_PID"

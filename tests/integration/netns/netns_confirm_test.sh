@@ -84,7 +84,7 @@ trap 'log "interrupted (SIGTERM): cleaning up"; exit 143' TERM
 start_master() {
   local part=$1
   shift
-  ip netns exec "$NS_M" "$CHAINLAB" master --db "$TMP/$part.db" --config "$TMP/small.toml" --heartbeat-ms 200 \
+  ip netns exec "$NS_M" "$CHAINLAB" master --db "$TMP/$part.db" --create --config "$TMP/small.toml" --heartbeat-ms 200 \
     --worker-timeout-ms 3000 "$@" >"$TMP/$part-master.log" 2>&1 &
   MASTER_PID=$!
   PIDS+=("$MASTER_PID")

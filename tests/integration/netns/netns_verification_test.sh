@@ -119,7 +119,7 @@ MODEL=$("$CHAINLAB" --version | sed -n 's/^model fingerprint //p')
 NUMERICS=$("$CHAINLAB" --version | sed -n 's/^numerics fingerprint //p')
 [ -n "$MODEL" ] && [ -n "$NUMERICS" ] || fail "cannot read the fingerprints from chainlab --version"
 
-ip netns exec "$NS_M" "$CHAINLAB" master --db "$DB" --config "$TMP/small.toml" --bind "$ENDPOINT" \
+ip netns exec "$NS_M" "$CHAINLAB" master --db "$DB" --create --config "$TMP/small.toml" --bind "$ENDPOINT" \
   --curve-secret "$TMP/master.key" --allow "$TMP/allowed" --heartbeat-ms 200 --worker-timeout-ms 3000 \
   >"$TMP/master.log" 2>&1 &
 MASTER_PID=$!

@@ -31,6 +31,10 @@
 #      as on a lab machine) and deploy/slurm/chainlab-workers.sbatch's workers-only job on n1+n2: the
 #      job must end COMPLETED by itself when the campaign completes (--exit-when-complete), the master
 #      exit 0, with the reference's lineage hash and workers of both nodes.
+#   8. the workers-only job again with no master left to answer: its workers give up
+#      (--give-up-after 5s, exit 5) and the job ends FAILED saying so; and chainlab.sbatch on a
+#      database never created (`chainlab create` is the creating step): FAILED at once, exit 2,
+#      naming the path and the creating step, nothing written.
 # Every daemon is stopped by PID, any job process left over (found by the SLURM_CONF of this test in
 # its environment, which nothing else has) is killed by PID, the namespaces and the temp dir are
 # removed on any exit (CL_SLURM_KEEP=1 keeps the temp dir). Needs root and the packages of
@@ -300,6 +304,8 @@ wait_job_end() {
 # The hosts (n1, n2) of the workers that have evaluations in the database.
 worker_hosts() { sql "$DB" "select distinct substr(worker_id, 1, instr(worker_id, ':') - 1) from workers where evaluations > 0 order by 1" | tr '\n' ' '; }
 
+# The creating step, once (README, "Running on a cluster"): the job itself never creates a campaign.
+"$CHAINLAB" create --db "$DB" --config "$TMP/small.toml" >/dev/null || fail "chainlab create failed"
 JOB1=$(submit) || fail "sbatch failed"
 log "job $JOB1 submitted (sbatch $(basename "$SBATCH_SCRIPT"))"
 OUT1="$TMP/job-$JOB1.out"
@@ -410,6 +416,7 @@ done
 # Workers the master refuses (their key is not on the allow-list): they exit 3, and the job must stop
 # its master and fail with a clear message within seconds, not wait for its time limit.
 if [ "$KEYED" = 1 ]; then
+  "$CHAINLAB" create --db "$TMP/refused.db" --config "$TMP/small.toml" >/dev/null || fail "chainlab create failed"
   JOB3=$(submit "$TMP/refused.db" --curve-secret "$TMP/keys/master.key" --allow "$TMP/keys/workers" \
     --curve-key "$TMP/keys/stranger.key" --server-public "$TMP/keys/master.pub") || fail "sbatch (refused workers) failed"
   OUT3="$TMP/job-$JOB3.out"
@@ -436,7 +443,7 @@ if [ "$KEYED" = 1 ]; then
 else
   outside_keys=(--insecure)
 fi
-nsenter --net="/run/netns/$NS_BR" "$CHAINLAB" master --db "$ODB" --config "$TMP/small.toml" \
+nsenter --net="/run/netns/$NS_BR" "$CHAINLAB" master --db "$ODB" --create --config "$TMP/small.toml" \
   --bind "tcp://$CTLD_IP:*" --endpoint-file "$TMP/outside.endpoint" "${outside_keys[@]}" -q \
   --log-file "$TMP/outside-master.log" >"$TMP/outside-master.out" 2>&1 &
 OUTSIDE_MASTER_PID=$!
@@ -470,6 +477,32 @@ log "lineage hash: master outside + workers-only job $OHASH, reference $REF_HASH
 [ "$OHASH" = "$REF_HASH" ] || fail "the workers-only job's lineage hash differs from the local reference"
 ohosts=$(sql "$ODB" "select distinct substr(worker_id, 1, instr(worker_id, ':') - 1) from workers where evaluations > 0 order by 1" | tr '\n' ' ')
 [ "$ohosts" = "n1 n2 " ] || fail "the outside master's evaluations are not from workers on both nodes: $ohosts"
+
+# ---------------------------------------------------------------------------------------------
+# Workers-only job with no master to answer (the outside master has ended): every worker gives up
+# after --give-up-after (exit 5), and the job must end FAILED saying so, not wait for its time limit.
+JOB5=$(in_ctl sbatch --parsable -J "$JOB_NAME-giveup" -D "$TMP" -o "$TMP/job-%j.out" --ntasks=2 --mem-per-cpu=100M \
+  --time=30 "$WORKERS_SCRIPT" --connect "$OUTSIDE_ENDPOINT" --chainlab "$CHAINLAB" --give-up-after 5s \
+  "${worker_keys[@]}") || fail "sbatch (workers-only job, no master) failed"
+OUT5="$TMP/job-$JOB5.out"
+giveup_start=$(date +%s.%N)
+wait_job_end "$JOB5" "$JOB_END_S"
+log "job $JOB5 (no master, --give-up-after 5s) ended $(elapsed "$giveup_start") s after submission: $FINAL_STATE"
+[ "$FINAL_STATE" = FAILED ] || fail "the workers-only job with no master ended $FINAL_STATE, not FAILED"
+grep -q 'the workers gave up (worker step status 5): no master answered at' "$OUT5" ||
+  fail "job $JOB5 did not say that the workers gave up: $(tail -n 5 "$OUT5")"
+if grep -q 'campaign complete' "$OUT5"; then fail "job $JOB5 claims the campaign complete"; fi
+
+# A job on a database that was never created: refused at once (exit 2, FAILED), naming the creating
+# step, and nothing written beside the path (not even the lock file).
+JOB6=$(submit "$TMP/never-created.db") || fail "sbatch (missing database) failed"
+wait_job_end "$JOB6" "$JOB_END_S"
+[ "$FINAL_STATE" = FAILED ] || fail "the job on a missing database ended $FINAL_STATE, not FAILED"
+grep -q "no database at $TMP/never-created.db: the job never creates a campaign" "$TMP/job-$JOB6.out" ||
+  fail "job $JOB6 did not name the missing database: $(tail -n 3 "$TMP/job-$JOB6.out")"
+grep -q "chainlab create --db $TMP/never-created.db" "$TMP/job-$JOB6.out" || fail "job $JOB6 did not name the creating step"
+ls "$TMP"/never-created.db* >/dev/null 2>&1 && fail "the job on a missing database left files: $(ls "$TMP"/never-created.db*)"
+log "job $JOB6 on a missing database: FAILED at once, nothing written"
 
 teardown
 [ ${#LEFT[@]} -eq 0 ] || fail "cleanup left behind: ${LEFT[*]}"

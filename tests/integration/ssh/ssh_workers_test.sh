@@ -174,7 +174,7 @@ log "keys: $([ "$KEYED" = 1 ] && echo "CurveZMQ (chainlab keygen)" || echo "none
 
 # ---------------------------------------------------------------------------------------------
 # 2. The master, then the workers.
-"$CHAINLAB" master --db "$TMP/campaign.db" --config "$TMP/small.toml" --bind 'tcp://127.0.0.1:*' \
+"$CHAINLAB" master --db "$TMP/campaign.db" --create --config "$TMP/small.toml" --bind 'tcp://127.0.0.1:*' \
   --endpoint-file "$TMP/endpoint" -q "${MASTER_AUTH[@]}" >"$TMP/master.log" 2>&1 &
 MASTER_PID=$!
 deadline=$(($(date +%s) + 30))

@@ -6,9 +6,14 @@
 #      both units at most 2.5 ("OK").
 #   2. The units' command lines, expanded from env files by this script the way systemd does for
 #      the forms they use (${VAR} one word, $VAR split into words, an empty $VAR none), run for real
-#      on loopback: the master starts and listens, the worker joins it, the ExecStartPre warnings
-#      appear exactly when there are no keys, SIGTERM stops the worker (0) and the master (130, which
-#      the unit declares a success).
+#      on loopback: the master starts (on the campaign made once by `chainlab create`, the README's
+#      creating step) and listens, the worker joins it, the ExecStartPre warnings appear exactly
+#      when there are no keys, SIGTERM stops the worker (0) and the master (130, which the unit
+#      declares a success).
+#   3. Each unit's command line with a typo in its arguments (an unknown flag, a bad value, a missing
+#      database, a malformed endpoint) exits with a code the unit does not restart on (0, its
+#      SuccessExitStatus or its RestartPreventExitStatus; docs/exit-codes.md), and a worker that gave
+#      up too: a typo never makes a restart loop.
 #
 #   systemd_units_test.sh /path/to/chainlab
 #
@@ -128,9 +133,11 @@ else
 fi
 log "keys: $([ "$KEYED" = 1 ] && echo "CurveZMQ (chainlab keygen)" || echo "none (CL_SYSTEMD_CURVE=0): --insecure")"
 # On loopback, any free port: the worker's env file is written once the master says which.
+# The creating step, once (deploy/systemd/README.md): the unit itself never creates a campaign.
+"$CHAINLAB" create --db "$TMP/campaign.db" --config "$TMP/tiny.toml" >"$TMP/create.log" 2>&1 ||
+  fail "chainlab create failed: $(cat "$TMP/create.log")"
 cat >"$TMP/master-run.env" <<EOF
 CHAINLAB_DB=$TMP/campaign.db
-CHAINLAB_CONFIG=$TMP/tiny.toml
 CHAINLAB_BIND=tcp://127.0.0.1:*
 CHAINLAB_MASTER_AUTH=$MASTER_AUTH_VALUE
 CHAINLAB_MASTER_ARGS=--heartbeat-ms 200
@@ -218,4 +225,62 @@ success=$(sed -n 's/^SuccessExitStatus=//p' "$TMP/chainlab-master.service")
 [ "$rc" -eq 0 ] || [[ " $success " == *" $rc "* ]] || fail "the master exited $rc, not 0 nor in SuccessExitStatus=$success"
 log "worker exited 0, master exited $rc (SuccessExitStatus=$success)"
 [ "$(sql "$TMP/campaign.db" "select count(*) from runs")" -eq 1 ] || fail "the master's database has no run"
+# ---------------------------------------------------------------------------------------------
+# 3. A typo in a unit's arguments: an exit code the unit does not restart on.
+
+# True if unit file $1 does not restart a process that exited $2: Restart=on-failure restarts any
+# code but 0, SuccessExitStatus and RestartPreventExitStatus.
+not_restarted() {
+  local unit=$1 rc=$2 success prevent
+  success=$(sed -n 's/^SuccessExitStatus=//p' "$unit")
+  prevent=$(sed -n 's/^RestartPreventExitStatus=//p' "$unit")
+  [ "$(sed -n 's/^Restart=//p' "$unit")" = on-failure ] || fail "$(basename "$unit"): Restart= is not on-failure"
+  [ "$rc" -eq 0 ] || [[ " $success $prevent " == *" $rc "* ]]
+}
+# Runs unit $1's ExecStart with env file $2 (bounded), expects exit status $3 and output matching $4.
+typo_case() {
+  local unit=$1 env=$2 want=$3 pattern=$4 rc=0
+  expand_line "$unit" ExecStart "$env"
+  timeout 60 "${CMD[@]}" >"$TMP/typo.log" 2>&1 || rc=$?
+  [ "$rc" -ne 124 ] || fail "$(basename "$unit"): ${CMD[*]}: still running after 60 s"
+  [ "$rc" -eq "$want" ] || fail "$(basename "$unit"): ${CMD[*]} exited $rc, expected $want: $(tail -n 3 "$TMP/typo.log")"
+  grep -Eq -- "$pattern" "$TMP/typo.log" || fail "$(basename "$unit"): no '$pattern' in: $(tail -n 3 "$TMP/typo.log")"
+  not_restarted "$unit" "$rc" || fail "$(basename "$unit") restarts on exit $rc: a restart loop"
+  log "$(basename "$unit") ${CMD[*]:2}: exit $rc, not restarted"
+}
+master_env() {
+  cat >"$TMP/typo.env" <<ENV
+CHAINLAB_DB=${2:-$TMP/campaign.db}
+CHAINLAB_BIND=tcp://127.0.0.1:*
+CHAINLAB_MASTER_AUTH=$MASTER_AUTH_VALUE
+CHAINLAB_MASTER_ARGS=$1
+ENV
+}
+worker_env() {
+  cat >"$TMP/typo.env" <<ENV
+CHAINLAB_MASTER=$2
+CHAINLAB_WORKER_AUTH=$WORKER_AUTH_VALUE
+CHAINLAB_WORKER_ARGS=$1
+ENV
+}
+MASTER_UNIT="$TMP/chainlab-master.service" WORKER_UNIT="$TMP/chainlab-worker.service"
+master_env "--heartbeat-msx 200"
+typo_case "$MASTER_UNIT" "$TMP/typo.env" 2 'heartbeat-msx'
+master_env "--heartbeat-ms 2OO"
+typo_case "$MASTER_UNIT" "$TMP/typo.env" 2 'heartbeat-ms'
+master_env "--speculation sometimes"
+typo_case "$MASTER_UNIT" "$TMP/typo.env" 2 'speculation sometimes'
+master_env "" "$TMP/campaign-typo.db"
+typo_case "$MASTER_UNIT" "$TMP/typo.env" 2 "no database at '$TMP/campaign-typo.db'"
+[ ! -e "$TMP/campaign-typo.db" ] && [ ! -e "$TMP/campaign-typo.db.writer.lock" ] ||
+  fail "a master refused for a missing database left files behind"
+# The master is stopped: nothing answers at its port any more.
+worker_env "-j x" "tcp://127.0.0.1:$port"
+typo_case "$WORKER_UNIT" "$TMP/typo.env" 2 'processes'
+worker_env "--heartbeat-msx 200" "tcp://127.0.0.1:$port"
+typo_case "$WORKER_UNIT" "$TMP/typo.env" 2 'heartbeat-msx'
+worker_env "-j 1" "tcp//127.0.0.1:$port"
+typo_case "$WORKER_UNIT" "$TMP/typo.env" 4 'evaluators could not start'
+worker_env "-j 1 --give-up-after 1s" "tcp://127.0.0.1:$port"
+typo_case "$WORKER_UNIT" "$TMP/typo.env" 5 'gave up'
 echo "systemd units: PASS"
