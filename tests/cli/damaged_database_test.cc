@@ -93,7 +93,7 @@ TEST_F(DamagedDatabaseTest, OnePageOfLineageOverwrittenIsRefusedByRunMasterAndGr
       {"grow", {"grow", "--db", db, "--per-run", "16000"}}};
   for (const auto& [name, args] : writers) {
     RunResult r = RunChainlab(args, 60s);
-    EXPECT_EQ(r.code(), 2) << name << ": " << r.Describe();
+    EXPECT_EQ(r.code(), 6) << name << ": " << r.Describe();  // kExitDamaged (docs/exit-codes.md)
     EXPECT_NE(r.err.find("is damaged (SQLite's quick_check: "), std::string::npos) << name << ": " << r.err;
     EXPECT_NE(r.err.find("nothing was written to it"), std::string::npos) << name << ": " << r.err;
     EXPECT_NE(r.err.find("chainlab backup"), std::string::npos) << name << ": " << r.err;
@@ -104,10 +104,10 @@ TEST_F(DamagedDatabaseTest, OnePageOfLineageOverwrittenIsRefusedByRunMasterAndGr
   EXPECT_FALSE(FileExists(db + ".schema-6.bak")) << "a backup was made of a damaged database";
 
   RunResult status = RunChainlab({"status", "--db", db}, 60s);
-  EXPECT_EQ(status.code(), 1) << status.Describe();
+  EXPECT_EQ(status.code(), 6) << status.Describe();
   EXPECT_EQ(status.out.rfind("DAMAGED: database '" + db + "' is damaged", 0), 0u) << status.Describe();
   RunResult json = RunChainlab({"status", "--db", db, "--json"}, 60s);
-  EXPECT_EQ(json.code(), 1) << json.Describe();
+  EXPECT_EQ(json.code(), 6) << json.Describe();
   if (nlohmann::json j = nlohmann::json::parse(json.out, nullptr, false); !j.is_discarded()) {
     EXPECT_EQ(j["integrity"]["checked"], true);
     EXPECT_EQ(j["integrity"]["intact"], false);
@@ -116,14 +116,14 @@ TEST_F(DamagedDatabaseTest, OnePageOfLineageOverwrittenIsRefusedByRunMasterAndGr
     ADD_FAILURE() << "status --json of a damaged database is not one JSON object: " << json.Describe();
   }
   RunResult backup = RunChainlab({"backup", "--db", db, "--to", db + ".copy"}, 60s);
-  EXPECT_EQ(backup.code(), 2) << "backup of a damaged database: " << backup.Describe();
+  EXPECT_EQ(backup.code(), 6) << "backup of a damaged database: " << backup.Describe();
   EXPECT_NE(backup.err.find("but the copy is damaged (SQLite's quick_check: "), std::string::npos) << backup.Describe();
   EXPECT_TRUE(FileExists(db + ".copy")) << "the copy was not kept";
   RunResult watch = RunChainlab({"status", "--db", db, "--watch", "1", "--watch-count", "2"}, 60s);
-  EXPECT_EQ(watch.code(), 1) << "status --watch of a damaged database: " << watch.Describe();
+  EXPECT_EQ(watch.code(), 6) << "status --watch of a damaged database: " << watch.Describe();
   EXPECT_NE(watch.out.find("DAMAGED: database '" + db + "' is damaged"), std::string::npos) << watch.Describe();
   RunResult hash = RunChainlab({"status", "--db", db, "--lineage-hash"}, 60s);
-  EXPECT_EQ(hash.code(), 2) << hash.Describe();
+  EXPECT_EQ(hash.code(), 6) << hash.Describe();
   EXPECT_NE(hash.err.find("is damaged"), std::string::npos) << hash.Describe();
   EXPECT_EQ(Checksum(db), before) << "status wrote to the damaged database";
 
