@@ -138,7 +138,13 @@ class MetricsScrapeTest(unittest.TestCase):
 
         # While it runs: two evaluators of this machine, their slots, health, the families' types.
         deadline = time.monotonic() + START_TIMEOUT_S
+        status, _, body = get(port, "/healthz")  # between the bind and the loop's first report, or after it
+        self.assertIn(status, (200, 503), body)
         while True:
+            self.assertLess(time.monotonic(), deadline, f"no 2 workers evaluating after {START_TIMEOUT_S} s")
+            if get(port, "/metrics")[0] == 503:  # the loop has not reported yet
+                time.sleep(0.1)
+                continue
             samples, types = scrape(port)
             if samples.get(("chainlab_workers", (("machine", "local"),))) == 2 and \
                     samples[("chainlab_evaluations_total", ())] > 0:
