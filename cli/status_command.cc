@@ -38,7 +38,6 @@
 namespace chainlab {
 namespace {
 
-constexpr int kExitDamaged = 1;  // the status was printed, and the database is damaged
 
 // "regime R trial T variant NAME index I HASH" per run, in run order.
 Result<std::string> RunHashes(const OpenCampaign& campaign) {
@@ -120,7 +119,7 @@ Result<StatusOutput> StatusText(const StatusOptions& o, std::optional<IntegrityR
   auto damaged_and = [&](const Status& failed) -> Result<StatusOutput> {
     if (!damaged) return failed;
     if (!o.json || o.hash || o.run_hashes) {
-      return Status::FailedPrecondition(DamagedDatabase(o.db, *integrity).message() +
+      return Status::DataLoss(DamagedDatabase(o.db, *integrity).message() +
                                         "; the status cannot be read: " + failed.message());
     }
     nlohmann::json out = StatusChecksJson(checks);
@@ -175,7 +174,7 @@ int Watch(const StatusOptions& o, double seconds) {
       if (stop.load()) break;
     }
     auto text = StatusText(o, integrity);
-    if (!text.ok()) return Fail("status", text.status().message());
+    if (!text.ok()) return Fail("status", text.status());
     if (o.json) {
       // JSON lines: each refresh's object is one line (StatusText's dump ends it), for a reader that
       // parses line by line; its `now` says when.
@@ -225,7 +224,7 @@ void AddStatusCommand(CLI::App& app, int* exit_code) {
     std::optional<IntegrityReport> integrity;
     auto text = StatusText(*o, integrity);
     if (!text.ok()) {
-      *exit_code = Fail("status", text.status().message());
+      *exit_code = Fail("status", text.status());
       return;
     }
     std::cout << text.value().text;

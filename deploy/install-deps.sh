@@ -28,6 +28,8 @@ TEST_PACKAGES=(
   bc time iproute2 iptables procps
   # the dashboard's browser tests: headless Chromium over its DevTools protocol, screenshots read
   chromium python3-websocket python3-pil
+  # the master's --metrics scraped and parsed as Prometheus reads it (tests/cli/test_metrics_scrape.py)
+  python3-prometheus-client
   # cluster launchers and their tests (deploy/slurm, deploy/ssh, deploy/systemd): a Slurm cluster
   # brought up by hand (slurmctld, slurmd, munged), sshd instances on loopback, systemd-analyze;
   # util-linux for flock, nsenter and unshare

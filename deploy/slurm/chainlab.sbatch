@@ -1,14 +1,16 @@
 #!/usr/bin/env bash
 # A chainlab campaign on a Slurm allocation: the master in this batch shell on the first node, one
 # worker on every other task (one evaluator per allocated CPU), the database where the user says.
-# Resubmit the same command to resume: the master picks the campaign up from its database.
-# Guide: deploy/slurm/README.md.
+# The job never creates a campaign: create it once, on the login node, before the first submission,
+#   chainlab create --db /shared/PATH.db --config paper
+# (a missing database fails the job with exit 2, nothing written). Resubmit the same command to
+# resume: the master picks the campaign up from its database. Guide: deploy/slurm/README.md.
 #
 # usage:
 #   sbatch [SBATCH OPTIONS] deploy/slurm/chainlab.sbatch --db /shared/PATH.db [--config demo|trials|variants|paper|FILE.toml]
 #          [--port P] [--master-addr ADDR] [--chainlab BIN] [--requeue-at-timeout]
 #          [--verify none|adopted|all] [--speculation auto|K] [--confirm-machines 1|2|auto] [--log-file MASTER.log]
-#          [--lease-seconds S] [--prefetch N] [--heartbeat-ms MS] [--worker-timeout-ms MS]
+#          [--metrics HOST:PORT] [--lease-seconds S] [--prefetch N] [--heartbeat-ms MS] [--worker-timeout-ms MS]
 #          [--master-key MASTER.key --allow DIR_OR_FILE --worker-key WORKER.key --server-public MASTER.pub]
 # usage.
 #
@@ -18,7 +20,8 @@
 # says so loudly in the job's output); with them it authenticates every worker (CurveZMQ). The key
 # options' former names, --curve-secret (the master's) and --curve-key (the workers'), are accepted.
 #
-# --verify, --speculation, --confirm-machines, --log-file, --lease-seconds, --prefetch,
+# --config, if given, must describe the campaign in --db (the master checks it). --verify,
+# --speculation, --confirm-machines, --log-file, --metrics, --lease-seconds, --prefetch,
 # --heartbeat-ms and --worker-timeout-ms are the master's own options (`chainlab master --help`),
 # passed to it as given (it checks them: a bad value ends it before it listens, with its error in
 # the job's output). Without --confirm-machines a one-node job passes --confirm-machines 1.
@@ -54,7 +57,7 @@ readonly MASTER_STOP_S=60     # the master commits and exits within a second or 
 readonly WORKERS_GONE_S=5     # a scancel may end the workers' step before this shell hears of it
 readonly POLL_S=1             # how often the waiting loop looks at the master and the workers
 
-log() { printf '[chainlab.sbatch %(%F %T)T] %s\n' -1 "$*"; }
+log() { TZ=UTC0 printf '[chainlab.sbatch %(%FT%TZ)T] %s\n' -1 "$*"; }
 die() {
   log "error: $*" >&2
   exit 2
@@ -108,7 +111,7 @@ while [ $# -gt 0 ]; do
     --master-addr) MASTER_ADDR=${2:-}; shift 2 ;;
     --chainlab) CHAINLAB=${2:-}; shift 2 ;;
     --requeue-at-timeout) REQUEUE_AT_TIMEOUT=1; shift ;;
-    --verify | --speculation | --confirm-machines | --log-file | --lease-seconds | --prefetch | --heartbeat-ms | --worker-timeout-ms)
+    --verify | --speculation | --confirm-machines | --log-file | --metrics | --lease-seconds | --prefetch | --heartbeat-ms | --worker-timeout-ms)
       [ $# -ge 2 ] && [ -n "$2" ] || { usage; die "$1 needs a value"; }
       [ "$1" != --confirm-machines ] || CONFIRM_GIVEN=1
       MASTER_OPTIONS+=("$1" "$2"); shift 2 ;;
@@ -128,6 +131,9 @@ check_slurm_version
 CHAINLAB_PATH=$(command -v "$CHAINLAB") || die "chainlab binary '$CHAINLAB' not found (give --chainlab /path/to/chainlab)"
 DB_DIR=$(dirname -- "$DB")
 [ -d "$DB_DIR" ] && [ -w "$DB_DIR" ] || die "the database's folder '$DB_DIR' does not exist or is not writable from $(hostname)"
+# Before the lock file beside it: a missing database leaves nothing behind (the master would refuse it too).
+[ -e "$DB" ] || die "no database at $DB: the job never creates a campaign; if this is the right path, create it once" \
+  "with '$CHAINLAB create --db $DB --config demo|trials|variants|paper|FILE' and submit again"
 NTASKS=${SLURM_NTASKS:-1}
 [ "$NTASKS" -ge 2 ] || die "the allocation has $NTASKS task(s): one is the master, so ask for at least 2 (--ntasks)"
 CPUS_PER_TASK=${SLURM_CPUS_PER_TASK:-1}
@@ -318,6 +324,12 @@ finish() {
       log "requeueing job $SLURM_JOB_ID (--requeue-at-timeout)"
       scontrol requeue "$SLURM_JOB_ID" || log "scontrol requeue failed: resubmit by hand"
     fi
+  elif [ "$rc" -eq 2 ]; then
+    log "the master refused to start (exit status 2: a bad option, config or key, or no database at $DB;" \
+      "nothing was written; docs/exit-codes.md): see its error above. A new campaign is created once with" \
+      "'$CHAINLAB_PATH create --db $DB --config CONFIG' before the first submission."
+  elif [ "$rc" -eq 6 ]; then
+    log "the master refused a damaged database (exit status 6; nothing was written to it): see its error above"
   else
     log "the master failed (exit status $rc): see its messages above"
   fi

@@ -138,9 +138,12 @@ start_container() {
   "${PODMAN[@]}" run -d --name "$name" "${NET[@]}" "$@" >/dev/null 2>>"$TMP/in-image.log" ||
     fail "podman run of $name failed: $(tail -n 3 "$TMP/in-image.log")"
 }
+# The creating step, by the image, as deploy/container/README.md gives it (a master never creates one).
+"${PODMAN[@]}" run --rm "${NET[@]}" -v "$TMP/work:/work" "$IMAGE" create --db /work/campaign.db --config /work/small.toml \
+  >>"$TMP/in-image.log" 2>&1 || fail "chainlab create in the image failed: $(tail -n 3 "$TMP/in-image.log")"
 MASTER=cl-$$-master
 start_container "$MASTER" -v "$TMP/work:/work" -v "$TMP/keys:/keys:ro" "$IMAGE" \
-  master --db /work/campaign.db --config /work/small.toml --bind "tcp://*:$PORT" --endpoint-file /work/endpoint \
+  master --db /work/campaign.db --bind "tcp://*:$PORT" --endpoint-file /work/endpoint \
   --curve-key /keys/master.key --allow /keys/workers -q
 deadline=$(($(date +%s) + LISTEN_DEADLINE_S))
 until [ -s "$TMP/work/endpoint" ]; do

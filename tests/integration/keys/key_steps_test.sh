@@ -1,19 +1,24 @@
 #!/usr/bin/env bash
-# The documented key steps, run as they stand (docs/security.md, "Where each key lives"): the blocks
-# that follow the line `<!-- key steps: tests/integration/keys/key_steps_test.sh runs this block as
-# it stands -->` in deploy/systemd/README.md and docs/cluster.md, with `chainlab` the build's.
+# The documented key steps and creating steps, run as they stand (docs/security.md, "Where each key
+# lives"; the campaign is created once, by hand, docs/exit-codes.md): the blocks that follow the
+# lines `<!-- key steps: tests/integration/keys/key_steps_test.sh runs this block as it stands -->`
+# and `<!-- creating step: ... -->` in deploy/systemd/README.md and docs/cluster.md, with `chainlab`
+# the build's.
 #
 #   key_steps_test.sh /path/to/chainlab
 #
 # 1. deploy/systemd/README.md's steps, as root, in a mount namespace of their own over a copy of /etc
-#    (and an empty /var/log, which useradd writes to): nothing of this machine's /etc changes. Then:
-#    the folders are root:chainlab 750 each, the keys chainlab's (master.key and worker.key 0600);
-#    the public keys are copied as the README says; the master and a worker run as user chainlab with
-#    the example env files' CHAINLAB_MASTER_AUTH and CHAINLAB_WORKER_AUTH (the paths the steps made),
-#    neither warns about a key's mode, the master accepts the worker's key and records its
+#    (and an empty /var/log, which useradd writes to, an empty /var/lib, and a /usr/local/bin
+#    holding only the build's chainlab): nothing of this machine's /etc changes. Then: the folders
+#    are root:chainlab 750 each, the keys chainlab's (master.key and worker.key 0600); the public
+#    keys are copied as the README says; the creating step makes /var/lib/chainlab/campaign.db,
+#    chainlab's; the master runs as user chainlab on it as the unit does (no --config) with the
+#    example env files' CHAINLAB_MASTER_AUTH, a worker with CHAINLAB_WORKER_AUTH (the paths the steps
+#    made), neither warns about a key's mode, the master accepts the worker's key and records its
 #    evaluations; user nobody cannot read master.key.
 # 2. docs/cluster.md's shared-storage steps, with /shared/cl a temp folder: both folders mode 700,
-#    both keys 0600, worker.pub in workers/.
+#    both keys 0600, worker.pub in workers/; its creating step (with the bundle's chainlab there the
+#    build's) makes runs/paper.db holding the campaign 'paper'.
 # Needs root (useradd, chown, another user's processes); fails, never skips, without it.
 set -euo pipefail
 TEST_NAME=keys
@@ -24,12 +29,13 @@ export PATH=$PATH:/usr/sbin:/sbin
 CHAINLAB=$(readlink -f "$1")
 [ -x "$CHAINLAB" ] || { echo "$0: $1 is not an executable" >&2; exit 2; }
 SOURCE=$(readlink -f "$(dirname "$0")/../../..")
-readonly MARKER='<!-- key steps: tests/integration/keys/key_steps_test.sh runs this block as it stands -->'
+readonly KEY_MARKER='<!-- key steps: tests/integration/keys/key_steps_test.sh runs this block as it stands -->'
+readonly CREATE_MARKER='<!-- creating step: tests/integration/keys/key_steps_test.sh runs this block as it stands -->'
 readonly JOIN_DEADLINE_S=60
 
-# The indented block after MARKER in file $1, its four spaces of indent removed.
+# The indented block after marker $2 in file $1, its four spaces of indent removed.
 documented_steps() {
-  awk -v marker="$MARKER" '
+  awk -v marker="$2" '
     $0 == marker { found = 1; next }
     found && /^    / { in_block = 1; print substr($0, 5); next }
     found && in_block && !/^    / && $0 != "" { exit }
@@ -46,9 +52,13 @@ if [ "${CL_KEYS_INSIDE:-}" = 1 ]; then
   mount --bind "$TMP/etc" /etc
   mkdir -p "$TMP/varlog"
   mount --bind "$TMP/varlog" /var/log
+  # The creating step's /var/lib/chainlab and /usr/local/bin/chainlab, here only.
+  mkdir -p "$TMP/varlib"
+  mount --bind "$TMP/varlib" /var/lib
+  mount --bind "$TMP/bin" /usr/local/bin
   getent passwd chainlab >/dev/null && fail "a user chainlab exists already in the copy of /etc: the steps would not be tested"
 
-  documented_steps "$SOURCE/deploy/systemd/README.md" >"$TMP/systemd-steps.sh"
+  documented_steps "$SOURCE/deploy/systemd/README.md" "$KEY_MARKER" >"$TMP/systemd-steps.sh"
   [ -s "$TMP/systemd-steps.sh" ] || fail "no key steps block in deploy/systemd/README.md"
   log "deploy/systemd/README.md's steps:"; sed 's/^/    /' "$TMP/systemd-steps.sh"
   PATH="$TMP/bin:$PATH" bash -euo pipefail "$TMP/systemd-steps.sh" >"$TMP/systemd-steps.log" 2>&1 ||
@@ -68,6 +78,18 @@ if [ "${CL_KEYS_INSIDE:-}" = 1 ]; then
     fail "user nobody can read master.key"
   fi
 
+  # The creating step (after the keys: it needs user chainlab), as root.
+  documented_steps "$SOURCE/deploy/systemd/README.md" "$CREATE_MARKER" >"$TMP/systemd-create.sh"
+  [ -s "$TMP/systemd-create.sh" ] || fail "no creating step block in deploy/systemd/README.md"
+  log "deploy/systemd/README.md's creating step:"; sed 's/^/    /' "$TMP/systemd-create.sh"
+  bash -euo pipefail "$TMP/systemd-create.sh" >"$TMP/systemd-create.log" 2>&1 ||
+    fail "the documented creating step failed: $(tail -n 5 "$TMP/systemd-create.log")"
+  DB=/var/lib/chainlab/campaign.db
+  [ "$(stat -c '%U:%G %a' /var/lib/chainlab)" = "chainlab:chainlab 750" ] ||
+    fail "/var/lib/chainlab is $(stat -c '%U:%G %a' /var/lib/chainlab), not chainlab:chainlab 750"
+  [ "$(stat -c %U "$DB")" = chainlab ] || fail "$DB is $(stat -c %U "$DB")'s, not chainlab's"
+  [ "$(sql "$DB" "select name from campaign")" = paper ] || fail "$DB does not hold the campaign 'paper'"
+
   # The env files' key options, word-split as systemd splits $VAR.
   env_value() { sed -n "s/^$1=//p" "$SOURCE/deploy/systemd/$2"; }
   read -ra MASTER_AUTH <<<"$(env_value CHAINLAB_MASTER_AUTH master.env.example)"
@@ -76,7 +98,8 @@ if [ "${CL_KEYS_INSIDE:-}" = 1 ]; then
     fail "the example env files do not give --curve-key: ${MASTER_AUTH[*]} / ${WORKER_AUTH[*]}"
   mkdir -p "$TMP/state" && chown chainlab:chainlab "$TMP/state" && chmod 755 "$TMP"
   as_chainlab() { setpriv --reuid=chainlab --regid=chainlab --init-groups "$@"; }
-  as_chainlab "$CHAINLAB" master --db "$TMP/state/campaign.db" --config "$SOURCE/tests/integration/small.toml" \
+  # As chainlab-master.service starts it: the database the creating step made, no --config.
+  as_chainlab "$CHAINLAB" master --db "$DB" \
     --bind 'tcp://127.0.0.1:*' --endpoint-file "$TMP/state/endpoint" -q "${MASTER_AUTH[@]}" >"$TMP/master.log" 2>&1 &
   MASTER_PID=$!
   deadline=$(($(date +%s) + JOIN_DEADLINE_S))
@@ -87,7 +110,7 @@ if [ "${CL_KEYS_INSIDE:-}" = 1 ]; then
   done
   as_chainlab "$CHAINLAB" worker --connect "$(cat "$TMP/state/endpoint")" -j 1 "${WORKER_AUTH[@]}" >"$TMP/worker.log" 2>&1 &
   WORKER_PID=$!
-  until [ "$(sql "$TMP/state/campaign.db" "select count(*) from workers where evaluations > 0" 2>/dev/null || echo 0)" -ge 1 ]; do
+  until [ "$(sql "$DB" "select count(*) from workers where evaluations > 0" 2>/dev/null || echo 0)" -ge 1 ]; do
     alive "$WORKER_PID" || fail "the worker (as chainlab) ended: $(tail -n 5 "$TMP/worker.log")"
     [ "$(date +%s)" -lt "$deadline" ] || fail "no evaluation from the worker within ${JOIN_DEADLINE_S}s"
     sleep 0.2
@@ -116,7 +139,7 @@ CL_KEYS_INSIDE=1 CL_KEYS_TMP=$TMP unshare --mount --propagation private "$0" "$C
 [ "$(md5sum /etc/passwd /etc/group)" = "$passwd_before" ] || fail "this machine's /etc/passwd or /etc/group changed"
 
 # 2. The shared-storage steps of docs/cluster.md, with /shared/cl a temp folder.
-documented_steps "$SOURCE/docs/cluster.md" | sed "s|/shared/cl|$TMP/shared/cl|g" >"$TMP/cluster-steps.sh"
+documented_steps "$SOURCE/docs/cluster.md" "$KEY_MARKER" | sed "s|/shared/cl|$TMP/shared/cl|g" >"$TMP/cluster-steps.sh"
 [ -s "$TMP/cluster-steps.sh" ] || fail "no key steps block in docs/cluster.md"
 mkdir -p "$TMP/shared/cl"
 (umask 022 && PATH="$TMP/bin:$PATH" bash -euo pipefail "$TMP/cluster-steps.sh") >"$TMP/cluster-steps.log" 2>&1 ||
@@ -127,4 +150,15 @@ K=$TMP/shared/cl/keys
 [ "$(stat -c %a "$K/master.key") $(stat -c %a "$K/worker.key")" = "600 600" ] || fail "the secret keys are not 0600"
 cmp -s "$K/worker.pub" "$K/workers/worker.pub" || fail "worker.pub is not in keys/workers/"
 log "docs/cluster.md steps: keys/ and keys/workers/ 700, secret keys 600"
+
+# Its creating step, with the unpacked bundle's chainlab (/shared/cl/chainlab/bin/chainlab) the build's.
+documented_steps "$SOURCE/docs/cluster.md" "$CREATE_MARKER" | sed "s|/shared/cl|$TMP/shared/cl|g" >"$TMP/cluster-create.sh"
+[ -s "$TMP/cluster-create.sh" ] || fail "no creating step block in docs/cluster.md"
+mkdir -p "$TMP/shared/cl/chainlab/bin"
+ln -s "$CHAINLAB" "$TMP/shared/cl/chainlab/bin/chainlab"
+(PATH="$TMP/bin:$PATH" bash -euo pipefail "$TMP/cluster-create.sh") >"$TMP/cluster-create.log" 2>&1 ||
+  fail "docs/cluster.md's creating step failed: $(tail -n 5 "$TMP/cluster-create.log")"
+[ "$(sql "$TMP/shared/cl/runs/paper.db" "select name from campaign")" = paper ] ||
+  fail "docs/cluster.md's creating step did not make runs/paper.db with the campaign 'paper'"
+log "docs/cluster.md creating step: runs/paper.db holds the campaign 'paper'"
 echo "key steps: PASS"
