@@ -5,6 +5,8 @@
 // logged, and change nothing in the database. Also the flag rules: keys go in pairs, bad key files
 // fail before any database exists, and keys make a non-loopback bind acceptable.
 #include <set>
+#include <sstream>
+#include <string>
 
 #include <gtest/gtest.h>
 
@@ -62,8 +64,16 @@ class CurveAuthTest : public ::testing::Test {
     }
     text += "evaluations in run_state " +
             std::to_string(QueryInt(db_, "SELECT total(evaluations) FROM run_state").value_or(-1)) + "\n";
+    // `status`, without the lines of the master's own progress record ("waiting (the master's last
+    // progress record ...)", "master: running (last progress record N s ago)"): the running master
+    // writes one every few seconds whoever connects, so they change with the clock, not the campaign.
     RunResult status = RunChainlab({"status", "--db", db_}, 30s);
-    return text + status.out;
+    std::istringstream lines(status.out);
+    for (std::string line; std::getline(lines, line);) {
+      if (line.rfind("waiting (the master's last progress record", 0) == 0 || line.rfind("master: ", 0) == 0) continue;
+      text += line + "\n";
+    }
+    return text;
   }
 
   // Runs the refused `worker` for a few seconds after the master logged `refusal`, and checks
