@@ -20,22 +20,4 @@ for round in $(seq "$ROUNDS"); do
     fi
   done
 done
-python3 - "$tmp" "$ROUNDS" <<'PY'
-import csv, statistics, sys
-tmp, rounds = sys.argv[1], int(sys.argv[2])
-names = {"hexapod:0": "quadruped", "hexapod:1": "hexapod"}
-times = {}
-for kind in ("native", "pinned"):
-    for r in range(1, rounds + 1):
-        with open(f"{tmp}/{kind}.{r}.csv") as f:
-            rows = [row for row in csv.reader(f) if row and row[0].startswith("BM_")]
-        for row in rows:
-            name = row[0]
-            for k, v in names.items():
-                name = name.replace(k, v)
-            times.setdefault(name.split("/min_time")[0], {}).setdefault(kind, []).append(float(row[3]))  # cpu_time, ms
-for name, t in times.items():
-    ratios = [p / n for n, p in zip(t["native"], t["pinned"])]
-    print(f"{name:40s} native {' '.join(f'{x:7.2f}' for x in t['native'])} ms | pinned "
-          f"{' '.join(f'{x:7.2f}' for x in t['pinned'])} ms | pinned/native median {statistics.median(ratios):.3f}")
-PY
+python3 bench/bench_rounds.py "$tmp" "$ROUNDS" native pinned

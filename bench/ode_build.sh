@@ -103,23 +103,4 @@ for round in $(seq "$ROUNDS"); do
   "$BUILD/bench/evaluation_bench" --benchmark_filter="$FILTER" --benchmark_format=csv 2>/dev/null >"$tmp/debian.$round.csv"
   "$OWN/bench/evaluation_bench" --benchmark_filter="$FILTER" --benchmark_format=csv 2>/dev/null >"$tmp/own.$round.csv"
 done
-python3 - "$tmp" "$ROUNDS" <<'PY'
-import csv, statistics, sys
-tmp, rounds = sys.argv[1], int(sys.argv[2])
-names = {"hexapod:0": "quadruped", "hexapod:1": "hexapod"}
-times = {}
-for kind in ("debian", "own"):
-    for r in range(1, rounds + 1):
-        with open(f"{tmp}/{kind}.{r}.csv") as f:
-            rows = [row for row in csv.reader(f) if row and row[0].startswith("BM_")]
-        for row in rows:
-            name = row[0]
-            for k, v in names.items():
-                name = name.replace(k, v)
-            times.setdefault(name.split("/min_time")[0], {}).setdefault(kind, []).append(float(row[3]))  # cpu_time
-for name, t in times.items():
-    ratios = [o / d for d, o in zip(t["debian"], t["own"])]
-    print(f"{name:36s} debian {' '.join(f'{x:8.3f}' for x in t['debian'])} | own "
-          f"{' '.join(f'{x:8.3f}' for x in t['own'])} | own/debian median {statistics.median(ratios):.3f} "
-          f"(range {min(ratios):.3f}-{max(ratios):.3f})")
-PY
+python3 bench/bench_rounds.py "$tmp" "$ROUNDS" debian own
